@@ -1,0 +1,120 @@
+"""The command line: ``main(argv)`` builds the parser, runs one command, maps errors to exit codes.
+
+Exit codes: 0 success (``check``: the plan is valid), 1 the plan is invalid or
+planning failed, 2 unusable input (one line on stderr, never a traceback),
+3 an internal error (set AGRILOGIC_DEBUG=1 for the traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import traceback
+from collections.abc import Sequence
+
+from agrilogic import commands
+from agrilogic.errors import AgrilogicError
+
+EPILOG = "Exit codes: 0 ok/valid, 1 invalid plan or planning failure, 2 unusable input, 3 internal error."
+
+
+def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
+    p.add_argument("scene", help="scene graph JSON file (see 'agrilogic schema scene')")
+    if plan_input:
+        p.add_argument("plan_file", metavar="PLAN", help="plan JSON file, or - for standard input")
+    p.add_argument("--rules", action="append", default=[], metavar="DIR_OR_FILE",
+                   help="extra or overriding .lp rules (repeatable); a file named like a packaged "
+                        "one (e.g. precondition.lp) replaces it, any other is added to the checks")
+    p.add_argument("-c", "--const", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a #const of the rules, e.g. -c delta_leaf=4 (repeatable)")
+    p.add_argument("--tau-det", type=float, default=0.05, metavar="S",
+                   help="admission gate: drop objects with score below S (default 0.05)")
+    p.add_argument("--k-rel", type=int, default=100, metavar="K",
+                   help="admission gate: keep the top K relations by s_i*s_j*s_rel (default 100)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="agrilogic",
+        description="Auditable planning for dual-arm greenhouse robots: scene graph -> FACTs -> "
+                    "plan -> clingo verification and explanation.",
+        epilog=EPILOG,
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = sub.add_parser("facts", help="print the closed FACT set of a scene",
+                       description="Admit the scene through the gates and print its FACTs (Eq. 19). "
+                                   "Same input, byte-identical output.", epilog=EPILOG)
+    _common(p)
+    p.add_argument("--format", choices=("asp", "text", "json"), default="asp",
+                   help="asp: ASP atoms (default); text: the compact prompt serialisation; json")
+    p.set_defaults(func=commands.cmd_facts)
+
+    p = sub.add_parser("plan", help="plan on a scene and verify the plan",
+                       description="Run a planner on the scene's FACTs; the plan is always verified.",
+                       epilog=EPILOG)
+    _common(p)
+    p.add_argument("--planner", choices=commands.PLANNERS, default="rules",
+                   help="rules: Algorithm 1 (default)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    commands.add_planner_arguments(p)
+    p.set_defaults(func=commands.cmd_plan)
+
+    p = sub.add_parser("check", help="verify a plan against a scene",
+                       description="Schema, FACT consistency, preconditions and action order. "
+                                   "Exit 0 valid, 1 invalid, 2 unusable input.", epilog=EPILOG)
+    _common(p, plan_input=True)
+    p.add_argument("--json", action="store_true", help="print the verdict as JSON")
+    p.add_argument("--feasibility", action="store_true",
+                   help="also screen every primitive with the motion layer (needs the 'motion' extra)")
+    p.add_argument("--robot", metavar="PATH", help="robot URDF for --feasibility (default: see docs)")
+    p.set_defaults(func=commands.cmd_check)
+
+    p = sub.add_parser("explain", help="explain why a plan is valid or not",
+                       description="Each violation with its rule text and location, and the FACT that "
+                                   "triggered it or is missing; the supporting FACTs when valid.",
+                       epilog=EPILOG)
+    _common(p, plan_input=True)
+    p.add_argument("--json", action="store_true", help="print the explanation as JSON")
+    p.set_defaults(func=commands.cmd_explain)
+
+    p = sub.add_parser("rules", help="list every check of the verifier",
+                       description="Every violation code with category, severity and rule location.")
+    p.add_argument("--rules", action="append", default=[], metavar="DIR_OR_FILE",
+                   help="extra or overriding .lp rules (repeatable)")
+    p.add_argument("--json", action="store_true", help="print as JSON")
+    p.set_defaults(func=commands.cmd_rules)
+
+    p = sub.add_parser("schema", help="print a JSON Schema (plan or scene)",
+                       description="Print the published JSON Schema of a plan or a scene.")
+    p.add_argument("which", choices=("plan", "scene"))
+    p.set_defaults(func=commands.cmd_schema)
+
+    commands.add_extension_parsers(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; returns the exit code (never raises for bad input)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its usage line
+        return int(exc.code or 0)
+    try:
+        return int(args.func(args))
+    except AgrilogicError as exc:
+        print(f"agrilogic: error: {exc.one_line()}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print("agrilogic: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+    except Exception as exc:  # a bug, not bad input: say so in one line
+        if os.environ.get("AGRILOGIC_DEBUG"):
+            traceback.print_exc()
+        print(f"agrilogic: internal error: {type(exc).__name__}: {exc} "
+              "(set AGRILOGIC_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 3

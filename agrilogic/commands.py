@@ -1,0 +1,199 @@
+"""The handlers behind each CLI command. Each returns an exit code; errors are typed."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from importlib import resources
+from typing import Any
+
+from agrilogic.errors import BackendError, InputError
+from agrilogic.explain import explain
+from agrilogic.facts import FactSet, build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.planners.base import PlannerResult
+from agrilogic.planners.rules import RulePlanner
+from agrilogic.rules import RuleSet
+from agrilogic.scene import load_scene, read_json
+from agrilogic.verify import CheckResult, Verifier
+
+PLANNERS = ("rules", "asp", "llm")
+
+
+def _print_json(value: Any) -> None:
+    sys.stdout.write(json.dumps(value, indent=2, sort_keys=False) + "\n")
+
+
+def _facts(args: argparse.Namespace) -> FactSet:
+    gates = GateConfig(tau_det=args.tau_det, k_rel=args.k_rel)
+    return build_facts(load_scene(args.scene), gates)
+
+
+def _rules(args: argparse.Namespace) -> RuleSet:
+    return RuleSet.load(args.rules, getattr(args, "const", []) or [])
+
+
+def _read_plan(path: str) -> Any:
+    if path == "-":
+        text = sys.stdin.read()
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"<stdin>:{exc.lineno}:{exc.colno}", f"malformed JSON ({exc.msg})") from None
+    return read_json(path, "plan")
+
+
+def cmd_facts(args: argparse.Namespace) -> int:
+    facts = _facts(args)
+    if args.format == "json":
+        _print_json(facts.to_json())
+    elif args.format == "text":
+        sys.stdout.write(facts.to_text())
+    else:
+        sys.stdout.write(facts.to_asp())
+        for d in facts.gates.dropped:
+            sys.stdout.write(f"% gate dropped {d.kind} {tuple(d.item)}: {d.reason}\n")
+    if args.format != "asp" and facts.gates.dropped:
+        print(f"agrilogic: gates dropped {len(facts.gates.dropped)} item(s) "
+              f"(see --format json)", file=sys.stderr)
+    return 0
+
+
+def add_planner_arguments(p: argparse.ArgumentParser) -> None:
+    """Options of the non-baseline planners (each group only matters for its planner)."""
+    g = p.add_argument_group("asp planner")
+    g.add_argument("--alternatives", type=int, default=0, metavar="N",
+                   help="also report the N next-best valid plans the solver rejected")
+    try:
+        from agrilogic.planners.llm.cli_args import add_llm_arguments
+    except ImportError:
+        return
+    add_llm_arguments(p.add_argument_group("llm planner"))
+
+
+def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> Any:
+    if args.planner == "rules":
+        return RulePlanner(rules, verifier)
+    if args.planner == "asp":
+        try:
+            from agrilogic.planners.asp import AspPlanner
+        except ImportError as exc:
+            raise BackendError(f"the asp planner is not available ({exc})") from None
+        return AspPlanner(rules, verifier, alternatives=args.alternatives)
+    try:
+        from agrilogic.planners.llm import LLMPlanner
+        from agrilogic.planners.llm.cli_args import llm_options_from_args
+    except ImportError as exc:
+        raise BackendError(
+            f"the llm planner needs the 'llm' extra (pip install 'agrilogic[llm]'): {exc}"
+        ) from None
+    return LLMPlanner(verifier=verifier, **llm_options_from_args(args))
+
+
+def _plan_text(result: PlannerResult) -> str:
+    lines = [f"planner: {result.planner}"]
+    plan = result.plan
+    if plan is None:
+        failure = result.extra.get("failure") or {}
+        lines.append(f"no plan: {failure.get('reason', 'planning failed')}")
+    else:
+        target = plan["target_id"]
+        lines.append(f"decision: {plan['task']} target {target if target is not None else '-'}, "
+                     f"cooperation {'yes' if plan['cooperation'] else 'no'}")
+        for k, a in enumerate(plan["actions"], start=1):
+            disp = f"  ({a['displacement']:.3f} m)" if "displacement" in a else ""
+            lines.append(f"  {k}. {a['primitive']:<9}{a['arm']:<10} object {a['object_id']}{disp}")
+    if result.verification is not None:
+        lines.append(_verdict_line(result.verification))
+        lines.extend(f"  [{v.severity}] {v.code}: {v.message}" for v in result.verification.violations)
+    trace = result.extra.get("trace")
+    if trace:
+        lines.append(f"trace (Algorithm 1): task {trace['task']}, V* = {trace['targets']}, "
+                     f"V_rig = {trace['rigid_occluders']}, V_flex = {trace['flexible_occluders']}, "
+                     f"c = {int(trace['cooperation'])}")
+    return "\n".join(lines) + "\n"
+
+
+def _verdict_line(check: CheckResult) -> str:
+    n_err = len(check.errors)
+    return (f"verification: {'valid' if check.valid else 'INVALID'} "
+            f"({n_err} errors, {len(check.violations) - n_err} warnings)"
+            + (", hallucination" if check.hallucination else ""))
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    rules = _rules(args)
+    verifier = Verifier(rules)
+    facts = _facts(args)
+    result = _planner(args, rules, verifier).plan(facts)
+    if args.json:
+        _print_json(result.to_json())
+    else:
+        sys.stdout.write(_plan_text(result))
+    return 0 if result.accepted else 1
+
+
+def _feasibility(args: argparse.Namespace, plan: Any, facts: FactSet) -> tuple[Any, ...]:
+    try:
+        from motion.feasibility import FeasibilityGate
+    except ImportError as exc:
+        raise BackendError(f"--feasibility needs the 'motion' extra (pip install 'agrilogic[motion]'): {exc}") from None
+    gate = FeasibilityGate.create(robot=args.robot)
+    return tuple(gate.screen(plan, facts.scene.to_json()).violations)
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    verifier = Verifier(_rules(args))
+    facts = _facts(args)
+    plan = _read_plan(args.plan_file)
+    result = verifier.check(facts, plan)
+    if args.feasibility and result.valid:
+        result = verifier.check(facts, plan, extra=_feasibility(args, plan, facts))
+    if args.json:
+        _print_json(result.to_json())
+    else:
+        lines = [_verdict_line(result)]
+        for v in result.violations:
+            lines.append(f"  [{v.severity}] {v.category}/{v.code}: {v.message}  ({v.rule})")
+        sys.stdout.write("\n".join(lines) + "\n")
+    return 0 if result.valid else 1
+
+
+def cmd_explain(args: argparse.Namespace) -> int:
+    verifier = Verifier(_rules(args))
+    facts = _facts(args)
+    explanation = explain(verifier, facts, _read_plan(args.plan_file))
+    if args.json:
+        _print_json(explanation.to_json())
+    else:
+        sys.stdout.write(explanation.to_text())
+    return 0 if explanation.result.valid else 1
+
+
+def cmd_rules(args: argparse.Namespace) -> int:
+    checks = RuleSet.load(args.rules).checks("verify")
+    rows = sorted(checks.values(), key=lambda c: (c.category, c.code))
+    if args.json:
+        _print_json([{"code": c.code, "category": c.category, "severity": c.severity,
+                      "message": c.template, "rules": list(c.locations)} for c in rows])
+        return 0
+    for c in rows:
+        sys.stdout.write(f"{c.category:<13}{c.severity:<8}{c.code:<30}{', '.join(c.locations)}\n")
+    return 0
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    path = resources.files("agrilogic").joinpath("schemas", f"{args.which}.schema.json")
+    sys.stdout.write(path.read_text(encoding="utf-8"))
+    return 0
+
+
+def add_extension_parsers(sub: Any) -> None:
+    """Commands contributed by optional stages (the simulation), when installed."""
+    try:
+        from agrilogic.sim.cli import add_sim_parser
+    except ImportError:
+        pass
+    else:
+        add_sim_parser(sub)

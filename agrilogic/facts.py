@@ -1,0 +1,151 @@
+"""The deterministic re-encoding g(.) (Eq. 19): an admitted scene -> a closed FACT set.
+
+Atoms (all written in sorted order, so the same input gives byte-identical output):
+
+- ``obj(I,Class)``                          object facts
+- ``attr(I,A)``                             stated attributes plus derived ripeness (Eq. 16)
+                                            and rigidity (Eq. 17)
+- ``rel(I,R,J)``                            subject-centric relations
+- ``score(I,P)`` / ``rel_score(I,R,J,P)``   detector / relation confidence in permille
+- ``box(I,X1,Y1,X2,Y2)``                    the box in whole pixels (rounded)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+from clingo import ast
+
+from agrilogic.gates import GateConfig, GateReport, admit
+from agrilogic.ontology import Ontology
+from agrilogic.scene import Scene
+
+
+def _permille(score: float) -> int:
+    return int(round(score * 1000))
+
+
+@dataclass(frozen=True)
+class ObjectFact:
+    id: int
+    cls: str
+    attributes: tuple[str, ...]  # sorted, stated + derived
+    score_permille: int
+    box_px: tuple[int, int, int, int]
+
+
+@dataclass(frozen=True)
+class RelationFact:
+    subject: int
+    predicate: str
+    object: int
+    score_permille: int
+
+
+@dataclass(frozen=True)
+class FactSet:
+    """The closed FACT set F of one scene, with the gate report that produced it."""
+
+    scene_id: str
+    objects: tuple[ObjectFact, ...]  # sorted by id
+    relations: tuple[RelationFact, ...]  # sorted by (subject, predicate, object)
+    gates: GateReport
+
+    @property
+    def object_ids(self) -> tuple[int, ...]:
+        return tuple(o.id for o in self.objects)
+
+    @property
+    def scene(self) -> Scene:
+        """The admitted scene (extras such as camera and depth included)."""
+        return self.gates.scene
+
+    def object(self, object_id: int) -> ObjectFact | None:
+        for obj in self.objects:
+            if obj.id == object_id:
+                return obj
+        return None
+
+    def atoms(self) -> tuple[str, ...]:
+        """Every FACT atom as text, in the canonical order (objects, then relations)."""
+        out: list[str] = []
+        for o in self.objects:
+            out.append(f"obj({o.id},{o.cls})")
+            out.extend(f"attr({o.id},{a})" for a in o.attributes)
+            out.append(f"score({o.id},{o.score_permille})")
+            out.append("box({},{},{},{},{})".format(o.id, *o.box_px))
+        for r in self.relations:
+            out.append(f"rel({r.subject},{r.predicate},{r.object})")
+            out.append(f"rel_score({r.subject},{r.predicate},{r.object},{r.score_permille})")
+        return tuple(out)
+
+    @cached_property
+    def statements(self) -> tuple[Any, ...]:
+        """The FACT program parsed once into clingo AST statements (cheap to add to each solve)."""
+        return parse_program(self.to_asp())
+
+    def to_asp(self) -> str:
+        """The FACT set as an ASP program, one atom per line."""
+        head = f"% FACTs of scene {self.scene_id}: {len(self.objects)} objects, {len(self.relations)} relations\n"
+        return head + "".join(f"{a}.\n" for a in self.atoms())
+
+    def to_text(self) -> str:
+        """Compact serialisation x = ser(F) for prompts: one line per object, one per relation."""
+        lines = [f"scene {self.scene_id}"]
+        for o in self.objects:
+            attrs = "".join(f" attr({o.id},{a})" for a in o.attributes)
+            lines.append(f"obj({o.id},{o.cls}){attrs}")
+        lines.extend(f"rel({r.subject},{r.predicate},{r.object})" for r in self.relations)
+        return "\n".join(lines) + "\n"
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "scene_id": self.scene_id,
+            "objects": [
+                {"id": o.id, "class": o.cls, "attributes": list(o.attributes),
+                 "score_permille": o.score_permille, "box_px": list(o.box_px)}
+                for o in self.objects
+            ],
+            "relations": [
+                {"subject": r.subject, "predicate": r.predicate, "object": r.object,
+                 "score_permille": r.score_permille}
+                for r in self.relations
+            ],
+            "gates": self.gates.to_json(),
+        }
+
+
+def parse_program(text: str) -> tuple[Any, ...]:
+    """Parse ASP text into AST statements."""
+    out: list[Any] = []
+    ast.parse_string(text, out.append)
+    return tuple(out)
+
+
+def _object_fact(obj: Any, onto: Ontology) -> ObjectFact:
+    attrs = set(obj.attributes)
+    attrs.add(onto.rigidity(obj.cls))  # Eq. (17)
+    for token in obj.attributes:
+        if onto.kind_of(token) == "colour":
+            ripe = onto.ripeness(obj.cls, token)  # Eq. (16)
+            if ripe:
+                attrs.add(ripe)
+    box = tuple(int(round(v)) for v in obj.bbox_px)
+    return ObjectFact(obj.id, obj.cls, tuple(sorted(attrs)), _permille(obj.score), box)  # type: ignore[arg-type]
+
+
+def build_facts(scene: Scene, gates: GateConfig | None = None, onto: Ontology | None = None) -> FactSet:
+    """g(.): admit the scene through the gates, then re-encode it as FACTs (Eq. 19)."""
+    onto = onto or Ontology.load()
+    report = admit(scene, gates, onto.relations)
+    admitted = report.scene
+    objects = tuple(sorted((_object_fact(o, onto) for o in admitted.objects), key=lambda o: o.id))
+    relations = tuple(
+        sorted(
+            (RelationFact(r.subject, r.predicate, r.object, _permille(r.score)) for r in admitted.relations),
+            key=lambda r: (r.subject, r.predicate, r.object),
+        )
+    )
+    return FactSet(admitted.scene_id, objects, relations, report)

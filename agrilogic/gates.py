@@ -1,0 +1,108 @@
+"""Admission gates (Section 3.2.5): which predictions become FACTs.
+
+Nodes: admitted if s_i^obj >= tau_det. Edges: at most one predicate per ordered
+pair, the highest-scoring (Eq. 20), then the top K_rel triplets ranked by
+s_ij = s_i * s_j * s_rel (Eq. 15). The gate never edits g(.) itself; it only
+decides what g(.) sees, and reports what it dropped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+from agrilogic.errors import InputError
+from agrilogic.scene import Relation, Scene
+
+
+@dataclass(frozen=True)
+class GateConfig:
+    """Gate thresholds. Defaults follow the paper's Table 1 operating point."""
+
+    tau_det: float = 0.05
+    k_rel: int = 100
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.tau_det <= 1.0:
+            raise InputError("gates", f"tau_det must be in [0, 1], got {self.tau_det}")
+        if self.k_rel < 0:
+            raise InputError("gates", f"k_rel must be >= 0, got {self.k_rel}")
+
+
+@dataclass(frozen=True)
+class Dropped:
+    """One thing a gate refused, and why (``below_tau_det``, ``dangling``, ``pair_duplicate``, ``over_k_rel``)."""
+
+    kind: str
+    item: tuple[Any, ...]
+    reason: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {"kind": self.kind, "item": list(self.item), "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class GateReport:
+    """The admitted scene and everything that was dropped, in a stable order."""
+
+    scene: Scene
+    dropped: tuple[Dropped, ...]
+    config: GateConfig
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "tau_det": self.config.tau_det,
+            "k_rel": self.config.k_rel,
+            "dropped": [d.to_json() for d in self.dropped],
+        }
+
+
+def _triplet(rel: Relation) -> tuple[int, str, int]:
+    return (rel.subject, rel.predicate, rel.object)
+
+
+def admit(scene: Scene, config: GateConfig | None = None, predicate_order: tuple[str, ...] = ()) -> GateReport:
+    """Apply the node and edge gates.
+
+    Ties are broken deterministically: for one pair, the predicate earlier in
+    ``predicate_order`` (the ontology order) wins; in the K_rel ranking, the
+    lower (subject, predicate, object) wins.
+    """
+    config = config or GateConfig()
+    dropped: list[Dropped] = []
+    kept_objects = []
+    for obj in scene.objects:
+        if obj.score < config.tau_det:
+            dropped.append(Dropped("object", (obj.id,), "below_tau_det"))
+        else:
+            kept_objects.append(obj)
+    scores = {o.id: o.score for o in kept_objects}
+
+    order = {p: k for k, p in enumerate(predicate_order)}
+    best: dict[tuple[int, int], Relation] = {}
+    for rel in scene.relations:
+        if rel.subject not in scores or rel.object not in scores:
+            dropped.append(Dropped("relation", _triplet(rel), "dangling"))
+            continue
+        pair = (rel.subject, rel.object)
+        held = best.get(pair)
+        if held is None:
+            best[pair] = rel
+            continue
+        new_key = (-rel.score, order.get(rel.predicate, len(order)), rel.predicate)
+        old_key = (-held.score, order.get(held.predicate, len(order)), held.predicate)
+        loser = held if new_key < old_key else rel
+        best[pair] = rel if new_key < old_key else held
+        dropped.append(Dropped("relation", _triplet(loser), "pair_duplicate"))
+
+    def rank(rel: Relation) -> tuple[float, int, str, int]:
+        s_ij = scores[rel.subject] * scores[rel.object] * rel.score  # Eq. (15)
+        return (-s_ij, rel.subject, rel.predicate, rel.object)
+
+    ranked = sorted(best.values(), key=rank)
+    kept = ranked[: config.k_rel]
+    dropped.extend(Dropped("relation", _triplet(r), "over_k_rel") for r in ranked[config.k_rel :])
+    kept_sorted = tuple(sorted(kept, key=_triplet))
+    admitted = replace(scene, objects=tuple(kept_objects), relations=kept_sorted)
+    dropped.sort(key=lambda d: (d.kind, d.reason, tuple(str(x) for x in d.item)))
+    return GateReport(admitted, tuple(dropped), config)

@@ -1,0 +1,145 @@
+"""The plan (decision schema, Eq. 21): schema check, typed value, candidate atoms.
+
+A plan is first checked against its JSON Schema (``schema`` violations); a
+schema-valid plan becomes an immutable :class:`Plan` and then the candidate
+atoms that the clingo verifier checks against the FACTs.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import clingo
+import jsonschema
+
+from agrilogic.ontology import Ontology
+from agrilogic.schemas import plan_schema
+from agrilogic.violation import Violation
+
+SCHEMA_RULE = "agrilogic/schemas/plan.schema.json"
+_IDENT = re.compile(r"[a-z][A-Za-z0-9_]*")
+_SCHEMA_CODES = {
+    "required": "missing_field",
+    "additionalProperties": "extra_field",
+    "type": "wrong_type",
+    "enum": "unknown_token",
+    "minItems": "wrong_length",
+    "maxItems": "too_long",
+    "exclusiveMinimum": "out_of_range",
+    "minimum": "out_of_range",
+    "maximum": "out_of_range",
+}
+
+
+@dataclass(frozen=True)
+class Action:
+    """One primitive a_k of Eq. (23) with its parameters theta_k."""
+
+    primitive: str
+    arm: str
+    object_id: int
+    displacement_m: float | None = None
+
+
+@dataclass(frozen=True)
+class Plan:
+    """pi^(s) = (tau, v*, kappa, A) (Eq. 21) plus the FACTs it claims to rely on."""
+
+    task: str
+    target_id: int | None
+    cooperation: bool
+    actions: tuple[Action, ...]
+    evidence_attributes: tuple[tuple[int, str], ...] = ()
+    evidence_relations: tuple[tuple[int, str, int], ...] = ()
+
+    @staticmethod
+    def from_json(raw: dict[str, Any]) -> Plan:
+        """Build from a SCHEMA-VALID plan (see :func:`schema_violations`)."""
+        ev = raw.get("evidence") or {}
+        return Plan(
+            task=raw["task"],
+            target_id=raw["target_id"],
+            cooperation=raw["cooperation"],
+            actions=tuple(
+                Action(a["primitive"], a["arm"], a["object_id"], a.get("displacement"))
+                for a in raw["actions"]
+            ),
+            evidence_attributes=tuple((int(i), str(t)) for i, t in ev.get("attributes", [])),
+            evidence_relations=tuple((int(i), str(r), int(j)) for i, r, j in ev.get("relations", [])),
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        actions = []
+        for a in self.actions:
+            act: dict[str, Any] = {"primitive": a.primitive, "arm": a.arm, "object_id": a.object_id}
+            if a.displacement_m is not None:
+                act["displacement"] = a.displacement_m
+            actions.append(act)
+        return {
+            "task": self.task,
+            "target_id": self.target_id,
+            "cooperation": self.cooperation,
+            "actions": actions,
+            "evidence": {
+                "attributes": [list(x) for x in self.evidence_attributes],
+                "relations": [list(x) for x in self.evidence_relations],
+            },
+        }
+
+    def candidate_atoms(self) -> tuple[clingo.Symbol, ...]:
+        """The plan as candidate atoms for the verifier (see asp/verify/fact.lp)."""
+        fn, num = clingo.Function, clingo.Number
+        out = [fn("cand_task", [_token(self.task)]), fn("cand_coop", [num(int(self.cooperation))])]
+        if self.target_id is not None:
+            out.append(fn("cand_target", [num(self.target_id)]))
+        for k, a in enumerate(self.actions, start=1):
+            out.append(fn("cand_action", [num(k), _token(a.primitive), _token(a.arm), num(a.object_id)]))
+            if a.displacement_m is not None:
+                out.append(fn("cand_displacement", [num(k), num(int(round(a.displacement_m * 1000)))]))
+        for i, t in self.evidence_attributes:
+            out.append(fn("cand_evidence_attr", [num(i), _token(t)]))
+        for i, r, j in self.evidence_relations:
+            out.append(fn("cand_evidence_rel", [num(i), _token(r), num(j)]))
+        return tuple(out)
+
+
+def _token(text: str) -> clingo.Symbol:
+    """A plan token as an ASP term: a constant when it looks like one, else a string."""
+    return clingo.Function(text) if _IDENT.fullmatch(text) else clingo.String(text)
+
+
+@lru_cache(maxsize=4)
+def _validator(onto: Ontology) -> jsonschema.protocols.Validator:
+    schema = plan_schema(onto)
+    cls = jsonschema.validators.validator_for(schema)
+    return cls(schema)  # type: ignore[no-any-return]
+
+
+def _json_path(path: Any) -> str:
+    out = "plan"
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else f".{part}"
+    return out
+
+
+def schema_violations(raw: Any, onto: Ontology | None = None) -> tuple[Violation, ...]:
+    """C_schema: every JSON-Schema error of the plan as a ``schema`` violation."""
+    onto = onto or Ontology.load()
+    errors = sorted(_validator(onto).iter_errors(raw), key=lambda e: (list(map(str, e.path)), e.validator))
+    out = []
+    for err in errors:
+        where = _json_path(err.path)
+        step = err.path[1] + 1 if len(err.path) > 1 and err.path[0] == "actions" and isinstance(err.path[1], int) else None
+        pointer = "/".join(str(p) for p in err.schema_path)
+        out.append(
+            Violation(
+                category="schema", severity="error",
+                code=_SCHEMA_CODES.get(str(err.validator), "schema_invalid"),
+                message=f"{where}: {err.message}",
+                rule=f"{SCHEMA_RULE}#/{pointer}", step=step,
+            )
+        )
+    return tuple(out)

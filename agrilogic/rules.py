@@ -1,0 +1,274 @@
+"""The rule files in ``asp/``: loading, user overrides, parsing, locations, grounding.
+
+A :class:`RuleSet` is built once (files parsed to clingo ASTs, every check's
+location found in the parsed program) and then solved many times: each call of
+:meth:`RuleSet.solve` makes a fresh clingo control, adds the parsed statements
+and the given facts, grounds and returns the shown atoms.
+
+User rules (``--rules DIR_OR_FILE``, repeatable): a file whose path relative to
+the given directory (or whose file name) matches a packaged file replaces it;
+any other ``.lp`` file is added to the programs that check validity (the
+verifier and the solver planner).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import clingo
+from clingo import ast
+
+from agrilogic.errors import RulesError
+from agrilogic.ontology import Ontology
+
+#: Which packaged files make up each program (a prefix ending in "/" names a folder).
+GROUPS: Mapping[str, tuple[str, ...]] = {
+    "verify": ("domain.lp", "verify/"),
+    "baseline": ("domain.lp", "baseline.lp"),
+    "planner": ("domain.lp", "verify/", "planner.lp"),
+}
+#: Programs that user files without a packaged namesake join.
+USER_GROUPS = ("verify", "planner")
+_CONST = re.compile(r"^([a-z_][A-Za-z0-9_]*)=(-?[0-9]+|[a-z][A-Za-z0-9_]*)$")
+_MSG_LOC = re.compile(r"^(?P<file>.*?):(?P<line>\d+):(?P<col>\d+)(?:-\d+(?::\d+)?)?: (?P<kind>error|warning|info): (?P<text>.*)$", re.S)
+
+
+def packaged_dir() -> Path:
+    """The installed ``asp/`` folder."""
+    return Path(str(resources.files("agrilogic.asp")))
+
+
+@dataclass(frozen=True)
+class CheckInfo:
+    """What a violation code means, from its ``violation_kind/4`` fact and its rule."""
+
+    code: str
+    category: str
+    severity: str
+    template: str
+    locations: tuple[str, ...]  # "asp/verify/precondition.lp:42", one per rule
+    rule_texts: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class RuleFile:
+    name: str  # logical name, relative to asp/ (e.g. verify/precondition.lp)
+    display: str  # how messages name it (asp/verify/... or the user's path)
+    path: Path
+    statements: tuple[ast.AST, ...] = field(repr=False)
+
+
+def _discover(root: Path) -> dict[str, Path]:
+    return {p.relative_to(root).as_posix(): p for p in sorted(root.rglob("*.lp"))}
+
+
+def _in_group(name: str, group: str) -> bool:
+    return any(name == pre or (pre.endswith("/") and name.startswith(pre)) for pre in GROUPS[group])
+
+
+class _Log:
+    """Collects clingo's messages so errors can be reported with file:line."""
+
+    def __init__(self, names: Mapping[str, str]) -> None:
+        self.names = names
+        self.errors: list[tuple[str | None, str]] = []
+
+    def __call__(self, code: clingo.MessageCode, message: str) -> None:
+        first = message.strip().splitlines()[0] if message.strip() else message
+        m = _MSG_LOC.match(first)
+        if m is None:
+            if "error" in first:
+                self.errors.append((None, first))
+            return
+        if m.group("kind") != "error":
+            return
+        file = self.names.get(m.group("file"), m.group("file"))
+        self.errors.append((f"{file}:{m.group('line')}", m.group("text").strip()))
+
+    def raise_first(self, fallback: str) -> None:
+        if self.errors:
+            loc, text = self.errors[0]
+            raise RulesError(text, loc)
+        raise RulesError(fallback)
+
+
+def _parse(path: Path, display: str) -> tuple[ast.AST, ...]:
+    stmts: list[ast.AST] = []
+    log = _Log({str(path): display})
+    try:
+        ast.parse_files([str(path)], stmts.append, logger=log, message_limit=5)
+    except RuntimeError:
+        log.raise_first(f"{display}: cannot parse")
+    return tuple(stmts)
+
+
+def _head_name(stmt: ast.AST) -> tuple[str, list[ast.AST]] | None:
+    if stmt.ast_type != ast.ASTType.Rule or stmt.head.ast_type != ast.ASTType.Literal:
+        return None
+    atom = stmt.head.atom
+    if atom.ast_type != ast.ASTType.SymbolicAtom:
+        return None
+    sym = atom.symbol
+    if sym.ast_type != ast.ASTType.Function:
+        return None
+    return sym.name, list(sym.arguments)
+
+
+def _source_lines(path: Path, begin: int, end: int) -> str:
+    lines = path.read_text(encoding="utf-8").splitlines()
+    return "\n".join(lines[begin - 1 : end])
+
+
+def _const_args(consts: Iterable[str]) -> list[str]:
+    args: list[str] = []
+    for item in consts:
+        if not _CONST.match(item.strip()):
+            raise RulesError(f"bad constant {item!r}: expected NAME=VALUE with an integer or lower-case symbol")
+        args += ["-c", item.strip()]
+    return args
+
+
+@dataclass(frozen=True)
+class RuleSet:
+    """The parsed rule files, ready to ground."""
+
+    files: tuple[RuleFile, ...]
+    groups: Mapping[str, tuple[str, ...]]  # group -> logical names
+    consts: tuple[str, ...] = ()
+    _cache: dict[tuple[str, str], Any] = field(default_factory=dict, compare=False, repr=False)
+
+    @staticmethod
+    def load(extra: Sequence[str | Path] = (), consts: Sequence[str] = ()) -> RuleSet:
+        """Load the packaged rules, then apply the user's ``--rules`` paths in order."""
+        root = packaged_dir()
+        chosen: dict[str, tuple[Path, str]] = {
+            name: (path, f"asp/{name}") for name, path in _discover(root).items()
+        }
+        added: list[str] = []
+        for item in extra:
+            p = Path(item)
+            if p.is_dir():
+                entries = [(rel, path, str(path)) for rel, path in _discover(p).items()]
+            elif p.is_file():
+                entries = [(p.name, p, str(p))]
+            else:
+                raise RulesError(f"rules path not found: {item}")
+            for rel, path, display in entries:
+                target = _match(rel, chosen)
+                if target is None:
+                    target = f"user/{display}"
+                    added.append(target)
+                chosen[target] = (path, display)
+        files = tuple(RuleFile(n, d, p, _parse(p, d)) for n, (p, d) in sorted(chosen.items()))
+        groups = {
+            g: tuple(f.name for f in files if _in_group(f.name, g) or (g in USER_GROUPS and f.name in added))
+            for g in GROUPS
+        }
+        rules = RuleSet(files, groups, tuple(consts))
+        _const_args(consts)
+        rules.checks()  # fail early on a check without a violation_kind
+        return rules
+
+    def program(self, group: str) -> tuple[RuleFile, ...]:
+        names = set(self.groups[group])
+        return tuple(f for f in self.files if f.name in names)
+
+    def checks(self, group: str = "verify") -> Mapping[str, CheckInfo]:
+        """Every violation code of a program with its category, template and rule locations."""
+        return _checks(self, group)
+
+    def solve(
+        self, group: str, statements: Sequence[ast.AST], text: str = "", extra_args: Sequence[str] = ()
+    ) -> list[clingo.Symbol]:
+        """Ground ``group`` with parsed statements (the FACTs) and extra program text.
+
+        Returns the shown atoms of the first model; raises RulesError with file:line on clingo errors.
+        """
+        files = self.program(group)
+        names = {str(f.path): f.display for f in files}
+        log = _Log(names)
+        program = _grounded_statements(self, group)
+        try:
+            ctl = clingo.Control([*_const_args(self.consts), *extra_args, "--warn=none"], logger=log, message_limit=5)
+            with ast.ProgramBuilder(ctl) as builder:
+                for stmt in program:
+                    builder.add(stmt)
+                for stmt in statements:
+                    builder.add(stmt)
+            if text:
+                ctl.add("base", [], text)
+            ctl.ground([("base", [])])
+            shown: list[clingo.Symbol] = []
+            with ctl.solve(yield_=True) as handle:
+                for model in handle:
+                    shown = list(model.symbols(shown=True))
+                    break
+                else:
+                    raise RulesError(f"the {group} program has no answer set for this input")
+            return shown
+        except RuntimeError:
+            log.raise_first(f"clingo failed on the {group} program")
+            raise  # unreachable
+
+
+def _grounded_statements(rules: RuleSet, group: str) -> tuple[ast.AST, ...]:
+    """The statements to ground: everything but the ``violation_kind/4`` documentation facts,
+    which are read statically (see :func:`_checks`) and need not be grounded on every call."""
+    key = ("program", group)
+    if key not in rules._cache:
+        rules._cache[key] = tuple(
+            s for f in rules.program(group) for s in f.statements
+            if (_head_name(s) or ("",))[0] != "violation_kind" or s.body
+        )
+    return rules._cache[key]  # type: ignore[no-any-return]
+
+
+def _checks(rules: RuleSet, group: str) -> Mapping[str, CheckInfo]:
+    if ("checks", group) in rules._cache:
+        return rules._cache[("checks", group)]  # type: ignore[no-any-return]
+    kinds: dict[str, tuple[str, str, str]] = {}
+    locs: dict[str, list[tuple[str, str]]] = {}
+    for f in rules.program(group):
+        for stmt in f.statements:
+            head = _head_name(stmt)
+            if head is None:
+                continue
+            name, args = head
+            if name == "violation_kind" and len(args) == 4 and not stmt.body:
+                code, cat, sev, tmpl = (str(a) for a in args)
+                kinds[code] = (cat, sev, tmpl.strip('"').replace('\\"', '"'))
+            elif name == "violation" and len(args) == 4:
+                loc = stmt.location
+                text = _source_lines(f.path, loc.begin.line, loc.end.line)
+                locs.setdefault(str(args[0]), []).append((f"{f.display}:{loc.begin.line}", text))
+    out: dict[str, CheckInfo] = {}
+    for code, found in locs.items():
+        if code not in kinds:
+            raise RulesError(f"violation code {code} has no violation_kind/4 fact", found[0][0])
+        cat, sev, tmpl = kinds[code]
+        out[code] = CheckInfo(code, cat, sev, tmpl, tuple(x for x, _ in found), tuple(t for _, t in found))
+    rules._cache[("checks", group)] = out
+    return out
+
+
+def _match(rel: str, chosen: Mapping[str, Any]) -> str | None:
+    if rel in chosen:
+        return rel
+    same = [name for name in chosen if Path(name).name == Path(rel).name and not name.startswith("user/")]
+    return same[0] if len(same) == 1 else None
+
+
+def vocabulary_atoms(onto: Ontology) -> str:
+    """``vocab(Kind, Token).`` for every token of the ontology (the verifier's vocabulary)."""
+    rows = [("class", t) for t in onto.classes]
+    rows += [("attribute", t) for t in onto.attribute_tokens]
+    rows += [("relation", t) for t in onto.relations]
+    rows += [("task", t) for t in onto.tasks]
+    rows += [("primitive", t) for t in onto.primitives]
+    rows += [("arm", t) for t in onto.arms]
+    return "".join(f"vocab({k},{t}).\n" for k, t in rows)

@@ -1,0 +1,220 @@
+"""The scene graph: the planner's only evidence, loaded and checked at the boundary.
+
+A scene is JSON (schema: ``agrilogic/schemas/scene.schema.json``). Every token is
+checked against the ontology; bad input raises :class:`~agrilogic.errors.SceneError`
+or :class:`~agrilogic.errors.UnknownTokenError` naming the place it was found.
+Extra keys (``image``, ``camera``, per-object ``depth`` / ``center_3d`` ...) are kept
+untouched for later stages in ``extras``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Mapping
+
+from agrilogic.errors import InputError, SceneError
+from agrilogic.ontology import Ontology
+
+_OBJECT_KEYS = frozenset({"id", "class", "bbox", "score", "attributes"})
+_RELATION_KEYS = frozenset({"subject", "predicate", "object", "score"})
+_SCENE_KEYS = frozenset({"scene_id", "objects", "relations"})
+
+
+def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
+    return MappingProxyType(dict(mapping))
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """A detected node v_i: class omega_i, box b_i [px], detector score s_i^obj."""
+
+    id: int
+    cls: str
+    bbox_px: tuple[float, float, float, float]
+    score: float = 1.0
+    attributes: tuple[str, ...] = ()
+    extras: Mapping[str, Any] = field(default_factory=lambda: _frozen({}))
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A directed, subject-centric edge <subject, predicate, object> with score s_rel."""
+
+    subject: int
+    predicate: str
+    object: int
+    score: float = 1.0
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A checked scene graph G = (V, E) plus any extra keys for later stages."""
+
+    scene_id: str
+    objects: tuple[SceneObject, ...]
+    relations: tuple[Relation, ...]
+    extras: Mapping[str, Any] = field(default_factory=lambda: _frozen({}))
+    source: str = "<scene>"
+
+    def object(self, object_id: int) -> SceneObject:
+        for obj in self.objects:
+            if obj.id == object_id:
+                return obj
+        raise KeyError(object_id)
+
+    def to_json(self) -> dict[str, Any]:
+        """The scene back as JSON (extras included), e.g. for later stages or logs."""
+        out: dict[str, Any] = {"scene_id": self.scene_id, **dict(self.extras)}
+        out["objects"] = [
+            {"id": o.id, "class": o.cls, "bbox": list(o.bbox_px), "score": o.score,
+             "attributes": list(o.attributes), **dict(o.extras)}
+            for o in self.objects
+        ]
+        out["relations"] = [
+            {"subject": r.subject, "predicate": r.predicate, "object": r.object, "score": r.score}
+            for r in self.relations
+        ]
+        return out
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _score(raw: Mapping[str, Any], where: str) -> float:
+    value = raw.get("score", 1.0)
+    if not _is_number(value) or not math.isfinite(value) or not 0.0 <= value <= 1.0:
+        raise SceneError(where, f"score must be a number in [0, 1], got {value!r}")
+    return float(value)
+
+
+def _bbox(raw: Any, where: str) -> tuple[float, float, float, float]:
+    if not isinstance(raw, list) or len(raw) != 4 or not all(_is_number(v) for v in raw):
+        raise SceneError(where, f"bbox must be [x1, y1, x2, y2] numbers, got {raw!r}")
+    x1, y1, x2, y2 = (float(v) for v in raw)
+    if not all(math.isfinite(v) for v in (x1, y1, x2, y2)):
+        raise SceneError(where, f"bbox has a non-finite value: {raw!r}")
+    if min(x1, y1, x2, y2) < 0:
+        raise SceneError(where, f"bbox has a negative coordinate: {raw!r}")
+    if x2 <= x1 or y2 <= y1:
+        raise SceneError(where, f"bbox must have x2 > x1 and y2 > y1, got {raw!r}")
+    return (x1, y1, x2, y2)
+
+
+def _attributes(raw: Any, cls: str, onto: Ontology, where: str) -> tuple[str, ...]:
+    if raw is None:
+        return ()
+    if not isinstance(raw, list):
+        raise SceneError(where, f"attributes must be a list of tokens, got {raw!r}")
+    rigidity = dict(onto.attribute_kinds).get("rigidity", ())
+    out: list[str] = []
+    for k, token in enumerate(raw):
+        at = f"{where}.attributes[{k}]"
+        if token in rigidity:
+            raise SceneError(at, f"{token!r} is not an input: rigidity is derived from the class (Eq. 17)")
+        out.append(onto.require("attribute", token, at))
+    colours = [t for t in out if onto.kind_of(t) == "colour"]
+    stated = [t for t in out if onto.kind_of(t) == "ripeness"]
+    implied = {onto.ripeness(cls, c) for c in colours} - {None}
+    if len(set(colours)) > 1:
+        raise SceneError(where, f"more than one colour: {sorted(set(colours))}")
+    if stated and cls not in onto.ripeness_classes:
+        raise SceneError(where, f"ripeness {stated[0]!r} given for a {cls} (only for {', '.join(onto.ripeness_classes)})")
+    if len(set(stated) | implied) > 1:
+        raise SceneError(where, f"contradictory ripeness: {sorted(set(stated) | implied)} (Eq. 16)")
+    return tuple(dict.fromkeys(out))
+
+
+def _object(raw: Any, k: int, onto: Ontology, src: str) -> SceneObject:
+    where = f"{src}: objects[{k}]"
+    if not isinstance(raw, dict):
+        raise SceneError(where, "each object must be a JSON object")
+    for key in ("id", "class", "bbox"):
+        if key not in raw:
+            raise SceneError(where, f"missing required key {key!r}")
+    if not _is_int(raw["id"]):
+        raise SceneError(where, f"id must be an integer, got {raw['id']!r}")
+    cls = onto.require("class", raw["class"], f"{where}.class")
+    extras = {key: val for key, val in raw.items() if key not in _OBJECT_KEYS}
+    return SceneObject(
+        id=raw["id"], cls=cls, bbox_px=_bbox(raw["bbox"], f"{where}.bbox"),
+        score=_score(raw, where), attributes=_attributes(raw.get("attributes"), cls, onto, where),
+        extras=_frozen(extras),
+    )
+
+
+def _relation(raw: Any, k: int, ids: set[int], onto: Ontology, src: str) -> Relation:
+    where = f"{src}: relations[{k}]"
+    if not isinstance(raw, dict):
+        raise SceneError(where, "each relation must be a JSON object")
+    for key in ("subject", "predicate", "object"):
+        if key not in raw:
+            raise SceneError(where, f"missing required key {key!r}")
+    unknown = sorted(set(raw) - _RELATION_KEYS)
+    if unknown:
+        raise SceneError(where, f"unknown key {unknown[0]!r}")
+    pred = onto.require("relation", raw["predicate"], f"{where}.predicate")
+    for end in ("subject", "object"):
+        if not _is_int(raw[end]):
+            raise SceneError(where, f"{end} must be an integer id, got {raw[end]!r}")
+        if raw[end] not in ids:
+            raise SceneError(where, f"{end} {raw[end]} is not an object id in this scene")
+    if raw["subject"] == raw["object"]:
+        raise SceneError(where, f"relation from object {raw['subject']} to itself")
+    return Relation(raw["subject"], pred, raw["object"], _score(raw, where))
+
+
+def scene_from_json(raw: Any, source: str = "<scene>", onto: Ontology | None = None) -> Scene:
+    """Check a parsed JSON value and build a :class:`Scene`.
+
+    Raises:
+        SceneError / UnknownTokenError: naming the offending key, id or token.
+    """
+    onto = onto or Ontology.load()
+    if not isinstance(raw, dict):
+        raise SceneError(source, "a scene must be a JSON object")
+    if "objects" not in raw or not isinstance(raw["objects"], list):
+        raise SceneError(source, "a scene needs an 'objects' list")
+    relations_raw = raw.get("relations", [])
+    if not isinstance(relations_raw, list):
+        raise SceneError(source, "'relations' must be a list")
+    scene_id = raw.get("scene_id", Path(source).stem)
+    if not isinstance(scene_id, str) or not scene_id:
+        raise SceneError(source, f"scene_id must be a non-empty string, got {scene_id!r}")
+    objects = tuple(_object(o, k, onto, source) for k, o in enumerate(raw["objects"]))
+    ids: set[int] = set()
+    for k, obj in enumerate(objects):
+        if obj.id in ids:
+            raise SceneError(f"{source}: objects[{k}]", f"duplicate object id {obj.id}")
+        ids.add(obj.id)
+    relations = tuple(_relation(r, k, ids, onto, source) for k, r in enumerate(relations_raw))
+    extras = {key: val for key, val in raw.items() if key not in _SCENE_KEYS}
+    return Scene(scene_id, objects, relations, _frozen(extras), source)
+
+
+def read_json(path: str | Path, what: str = "file") -> Any:
+    """Read a JSON file; malformed JSON becomes a one-line InputError with line:column."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(str(p), f"{what} not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(str(p), f"cannot read {what} ({exc})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{p}:{exc.lineno}:{exc.colno}", f"malformed JSON ({exc.msg})") from None
+
+
+def load_scene(path: str | Path, onto: Ontology | None = None) -> Scene:
+    """Load and check a scene JSON file."""
+    return scene_from_json(read_json(path, "scene"), str(path), onto)

@@ -1,0 +1,1 @@
+"""Packaged rule files (the .lp files beside this one); see agrilogic.rules."""

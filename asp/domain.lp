@@ -1,0 +1,48 @@
+% =============================================================================
+% domain.lp -- what the tasks and primitives mean, shared by every program
+% (the verifier, the rule baseline and the solver planner).
+%
+% Inputs:  the FACTs  obj/2, attr/2, rel/3, score/2, box/5, rel_score/4
+%          and the vocabulary  vocab(Kind, Token)  written from ontology/*.yaml.
+% =============================================================================
+
+% -----------------------------------------------------------------------------
+% Constants (override with -c NAME=VALUE)
+% -----------------------------------------------------------------------------
+% Longest admissible primitive sequence (CAS bound on plan length).
+#const max_actions = 6.
+% Default push displacement alpha of Eq. (28), in millimetres (0.08 m).
+#const push_displacement_mm = 80.
+% Admissible push displacement range, in millimetres.
+#const min_push_mm = 10.
+#const max_push_mm = 200.
+
+% -----------------------------------------------------------------------------
+% Task semantics (paper Section 3.3: harvest ripe fruit, thin unripe fruit,
+% prune leaves; idle does nothing)
+% -----------------------------------------------------------------------------
+% The class the target of each task must have.
+task_target_class(harvest, fruit).
+task_target_class(thin, fruit).
+task_target_class(prune, leaf).
+% The attribute the target of each task must carry.
+task_target_attr(harvest, ripe).
+task_target_attr(thin, unripe).
+% Tasks that act on a target.
+acting_task(T) :- task_target_class(T, _).
+
+% -----------------------------------------------------------------------------
+% Primitive semantics (Eq. 23): the primary arm approaches, the secondary pushes
+% -----------------------------------------------------------------------------
+primitive_arm(approach, primary).
+primitive_arm(push, secondary).
+
+% -----------------------------------------------------------------------------
+% Derived scene notions
+% -----------------------------------------------------------------------------
+% An object id is known when the FACT set has an object fact for it.
+known(I) :- obj(I, _).
+% J occludes I: the subject-centric <I, occluded, J> (J is the occluder).
+occluder(I, J) :- rel(I, occluded, J).
+% Box area in square pixels.
+area(I, (X2 - X1) * (Y2 - Y1)) :- box(I, X1, Y1, X2, Y2).

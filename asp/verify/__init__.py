@@ -1,0 +1,1 @@
+"""Packaged verifier rule files."""

@@ -1,0 +1,48 @@
+% =============================================================================
+% verify/sequence.lp -- CAS: the order and shape of the primitive sequence.
+% Voice: violation(Code, Step, Object, Detail); Step 0 = the whole plan.
+% =============================================================================
+
+n_actions(N) :- N = #count { K : cand_action(K, _, _, _) }.
+n_approach(N) :- N = #count { K : cand_action(K, approach, _, _) }.
+
+% -----------------------------------------------------------------------------
+% Exactly one approach, last
+% -----------------------------------------------------------------------------
+% A task that acts ends with an approach on its target.
+violation(missing_approach, 0, none, T) :- cand_task(T), acting_task(T), n_approach(0).
+violation_kind(missing_approach, sequence, error,
+    "task {detail} has no approach; end the sequence with one approach by the primary arm on the target").
+
+% Only one approach per plan.
+violation(multiple_approach, K, I, none) :-
+    cand_action(K, approach, _, I), cand_action(K0, approach, _, _), K0 < K.
+violation_kind(multiple_approach, sequence, error,
+    "step {step}: a second approach (object {object}); a plan has a single final approach").
+
+% Pushes come before the approach.
+violation(push_after_approach, K, I, none) :-
+    cand_action(K, push, _, I), cand_action(K0, approach, _, _), K0 < K.
+violation_kind(push_after_approach, sequence, error,
+    "step {step}: push on object {object} after the approach; move every push before the approach").
+
+% -----------------------------------------------------------------------------
+% Pushes
+% -----------------------------------------------------------------------------
+% No object is pushed twice.
+violation(repeated_push, K, I, none) :- cand_action(K, push, _, I), cand_action(K0, push, _, I), K0 < K.
+violation_kind(repeated_push, sequence, error,
+    "step {step}: object {object} is pushed again; push each occluder once").
+
+% -----------------------------------------------------------------------------
+% Arms and length
+% -----------------------------------------------------------------------------
+% Each primitive runs on its arm: primary approaches, secondary pushes.
+violation(wrong_arm, K, I, arm(P, A)) :- cand_action(K, P, Used, I), primitive_arm(P, A), Used != A.
+violation_kind(wrong_arm, sequence, error,
+    "step {step}: wrong arm for the action on object {object}; {detail} means that primitive must use that arm (primary approaches, secondary pushes)").
+
+% The sequence is at most max_actions long.
+violation(too_many_actions, 0, none, max(max_actions)) :- n_actions(N), N > max_actions.
+violation_kind(too_many_actions, sequence, error,
+    "the plan has more actions than allowed ({detail}); drop pushes that are not needed").

@@ -1,0 +1,1 @@
+"""Packaged ontology YAML; see agrilogic.ontology."""
