@@ -13,6 +13,7 @@ from functools import lru_cache
 from typing import Any
 
 import clingo
+import fastjsonschema
 import jsonschema
 
 from agrilogic.ontology import Ontology
@@ -61,10 +62,11 @@ class Plan:
         ev = raw.get("evidence") or {}
         return Plan(
             task=raw["task"],
-            target_id=raw["target_id"],
+            target_id=None if raw["target_id"] is None else int(raw["target_id"]),
             cooperation=raw["cooperation"],
             actions=tuple(
-                Action(a["primitive"], a["arm"], a["object_id"], a.get("displacement"))
+                Action(a["primitive"], a["arm"], int(a["object_id"]),
+                       None if a.get("displacement") is None else float(a["displacement"]))
                 for a in raw["actions"]
             ),
             evidence_attributes=tuple((int(i), str(t)) for i, t in ev.get("attributes", [])),
@@ -118,6 +120,12 @@ def _validator(onto: Ontology) -> jsonschema.protocols.Validator:
     return cls(schema)  # type: ignore[no-any-return]
 
 
+@lru_cache(maxsize=4)
+def _fast_check(onto: Ontology) -> Any:
+    """A compiled validator of the same schema: a fast yes/no before the detailed pass."""
+    return fastjsonschema.compile(plan_schema(onto))
+
+
 def _json_path(path: Any) -> str:
     out = "plan"
     for part in path:
@@ -128,6 +136,11 @@ def _json_path(path: Any) -> str:
 def schema_violations(raw: Any, onto: Ontology | None = None) -> tuple[Violation, ...]:
     """C_schema: every JSON-Schema error of the plan as a ``schema`` violation."""
     onto = onto or Ontology.load()
+    try:
+        _fast_check(onto)(raw)
+        return ()
+    except fastjsonschema.JsonSchemaException:
+        pass
     errors = sorted(_validator(onto).iter_errors(raw), key=lambda e: (list(map(str, e.path)), e.validator))
     out = []
     for err in errors:

@@ -11,7 +11,7 @@ from typing import Any
 
 from agrilogic.ontology import Ontology
 
-DRAFT = "https://json-schema.org/draft/2020-12/schema"
+DRAFT = "http://json-schema.org/draft-07/schema#"
 #: Hard bound on the action list, so a generated plan always ends (grammar bound too).
 MAX_ACTIONS_SCHEMA = 16
 #: Hard bound on each evidence list.
@@ -54,14 +54,14 @@ def plan_schema(onto: Ontology | None = None) -> dict[str, Any]:
                 "properties": {
                     "attributes": {
                         "type": "array", "maxItems": MAX_EVIDENCE_SCHEMA,
-                        "items": {"type": "array", "prefixItems": [object_id, {"type": "string"}],
-                                  "minItems": 2, "maxItems": 2},
+                        "items": {"type": "array", "items": [object_id, {"type": "string"}],
+                                  "additionalItems": False, "minItems": 2},
                     },
                     "relations": {
                         "type": "array", "maxItems": MAX_EVIDENCE_SCHEMA,
                         "items": {"type": "array",
-                                  "prefixItems": [object_id, {"type": "string"}, object_id],
-                                  "minItems": 3, "maxItems": 3},
+                                  "items": [object_id, {"type": "string"}, object_id],
+                                  "additionalItems": False, "minItems": 3},
                     },
                 },
             },
