@@ -107,6 +107,14 @@ def _plan_text(result: PlannerResult) -> str:
     if result.verification is not None:
         lines.append(_verdict_line(result.verification))
         lines.extend(f"  [{v.severity}] {v.code}: {v.message}" for v in result.verification.violations)
+    if result.extra.get("cost") is not None:
+        lines.append(f"optimisation cost (priority {' > '.join(result.extra['preferences'])}): {result.extra['cost']}")
+    for k, alt in enumerate(result.extra.get("alternatives", []), start=1):
+        p = alt["plan"]
+        acts = ", ".join(f"{a['primitive']} {a['object_id']}" for a in p["actions"]) or "no actions"
+        lines.append(f"  alternative {k}: {p['task']} target {p['target_id']} ({acts}), cost {alt['cost']}")
+    for r in result.extra.get("replans", []):
+        lines.append(f"  re-planned after: {'; '.join(v['message'] for v in r['violations'])}")
     trace = result.extra.get("trace")
     if trace:
         lines.append(f"trace (Algorithm 1): task {trace['task']}, V* = {trace['targets']}, "

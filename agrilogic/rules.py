@@ -14,7 +14,9 @@ verifier and the solver planner).
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from functools import lru_cache
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -29,11 +31,16 @@ from agrilogic.ontology import Ontology
 #: Which packaged files make up each program (a prefix ending in "/" names a folder).
 GROUPS: Mapping[str, tuple[str, ...]] = {
     "verify": ("domain.lp", "verify/"),
-    "baseline": ("domain.lp", "baseline.lp"),
-    "planner": ("domain.lp", "verify/", "planner.lp"),
+    "baseline": ("domain.lp", "agronomy.lp", "baseline.lp"),
+    # every valid plan: the verifier's rules + choice rules over the plan (generate.lp)
+    "space": ("domain.lp", "verify/", "generate.lp"),
+    # the solver planner: the space + agronomic preferences
+    "planner": ("domain.lp", "verify/", "generate.lp", "agronomy.lp", "planner.lp"),
+    # the nearest valid plan to a candidate
+    "fix": ("domain.lp", "verify/", "generate.lp", "fix.lp"),
 }
 #: Programs that user files without a packaged namesake join.
-USER_GROUPS = ("verify", "planner")
+USER_GROUPS = ("verify", "space", "planner", "fix")
 _CONST = re.compile(r"^([a-z_][A-Za-z0-9_]*)=(-?[0-9]+|[a-z][A-Za-z0-9_]*)$")
 _MSG_LOC = re.compile(r"^(?P<file>.*?):(?P<line>\d+):(?P<col>\d+)(?:-\d+(?::\d+)?)?: (?P<kind>error|warning|info): (?P<text>.*)$", re.S)
 
@@ -89,6 +96,14 @@ class _Log:
             return
         file = self.names.get(m.group("file"), m.group("file"))
         self.errors.append((f"{file}:{m.group('line')}", m.group("text").strip()))
+
+    @contextmanager
+    def guard(self, fallback: str) -> Iterator[None]:
+        """Turn a clingo RuntimeError inside the block into RulesError with file:line."""
+        try:
+            yield
+        except RuntimeError:
+            self.raise_first(fallback)
 
     def raise_first(self, fallback: str) -> None:
         if self.errors:
@@ -182,6 +197,27 @@ class RuleSet:
         """Every violation code of a program with its category, template and rule locations."""
         return _checks(self, group)
 
+    def control(
+        self, group: str, statements: Sequence[ast.AST], text: str = "", extra_args: Sequence[str] = ()
+    ) -> Grounded:
+        """Build (not yet ground) a clingo control with ``group``, the parsed FACT statements and text.
+
+        The returned :class:`Grounded` grounds and solves, and turns clingo's errors into
+        RulesError with file:line. Use it directly for multi-shot solving.
+        """
+        files = self.program(group)
+        log = _Log({str(f.path): f.display for f in files})
+        with log.guard(f"clingo failed on the {group} program"):
+            ctl = clingo.Control([*_const_args(self.consts), *extra_args, "--warn=none"], logger=log, message_limit=5)
+            with ast.ProgramBuilder(ctl) as builder:
+                for stmt in _grounded_statements(self, group):
+                    builder.add(stmt)
+                for stmt in statements:
+                    builder.add(stmt)
+            if text:
+                ctl.add("base", [], text)
+        return Grounded(ctl, log, group)
+
     def solve(
         self, group: str, statements: Sequence[ast.AST], text: str = "", extra_args: Sequence[str] = ()
     ) -> list[clingo.Symbol]:
@@ -189,41 +225,61 @@ class RuleSet:
 
         Returns the shown atoms of the first model; raises RulesError with file:line on clingo errors.
         """
-        files = self.program(group)
-        names = {str(f.path): f.display for f in files}
-        log = _Log(names)
-        program = _grounded_statements(self, group)
-        try:
-            ctl = clingo.Control([*_const_args(self.consts), *extra_args, "--warn=none"], logger=log, message_limit=5)
-            with ast.ProgramBuilder(ctl) as builder:
-                for stmt in program:
-                    builder.add(stmt)
-                for stmt in statements:
-                    builder.add(stmt)
-            if text:
-                ctl.add("base", [], text)
-            ctl.ground([("base", [])])
-            shown: list[clingo.Symbol] = []
-            with ctl.solve(yield_=True) as handle:
+        g = self.control(group, statements, text, extra_args)
+        g.ground([("base", [])])
+        models = g.models(limit=1)
+        if not models:
+            raise RulesError(f"the {group} program has no answer set for this input")
+        return models[0][0]
+
+
+@dataclass
+class Grounded:
+    """A clingo control of one program, with clingo's messages turned into RulesError."""
+
+    ctl: clingo.Control
+    log: _Log
+    group: str
+
+    def ground(self, parts: Sequence[tuple[str, Sequence[clingo.Symbol]]]) -> None:
+        with self.log.guard(f"clingo failed to ground the {self.group} program"):
+            self.ctl.ground(parts)
+
+    def models(
+        self, limit: int = 0, assumptions: Sequence[tuple[clingo.Symbol, bool]] = (), optimal_only: bool = False
+    ) -> list[tuple[list[clingo.Symbol], list[int]]]:
+        """Solve; return (shown atoms, cost) per model in the order found (the last is optimal)."""
+        out: list[tuple[list[clingo.Symbol], list[int]]] = []
+        with self.log.guard(f"clingo failed to solve the {self.group} program"):
+            with self.ctl.solve(yield_=True, assumptions=list(assumptions)) as handle:
                 for model in handle:
-                    shown = list(model.symbols(shown=True))
-                    break
-                else:
-                    raise RulesError(f"the {group} program has no answer set for this input")
-            return shown
-        except RuntimeError:
-            log.raise_first(f"clingo failed on the {group} program")
-            raise  # unreachable
+                    out.append((list(model.symbols(shown=True)), list(model.cost)))
+                    if limit and len(out) >= limit and not optimal_only:
+                        break
+        return out
+
+    def core(self, assumptions: Sequence[tuple[clingo.Symbol, bool]]) -> list[int] | None:
+        """Solve under assumptions; None when satisfiable, else clingo's (not minimal) core."""
+        found: list[int] | None = None
+
+        def on_core(core: Sequence[int]) -> None:
+            nonlocal found
+            found = list(core)
+
+        with self.log.guard(f"clingo failed to solve the {self.group} program"):
+            result = self.ctl.solve(assumptions=list(assumptions), on_core=on_core)
+        return None if result.satisfiable else (found or [])
 
 
 def _grounded_statements(rules: RuleSet, group: str) -> tuple[ast.AST, ...]:
-    """The statements to ground: everything but the ``violation_kind/4`` documentation facts,
-    which are read statically (see :func:`_checks`) and need not be grounded on every call."""
+    """The statements to ground. The verifier reads the ``violation_kind/4`` documentation
+    facts statically (see :func:`_checks`), so its program leaves them out; the programs
+    that search over plans need them (error_code/1 in generate.lp)."""
     key = ("program", group)
     if key not in rules._cache:
         rules._cache[key] = tuple(
             s for f in rules.program(group) for s in f.statements
-            if (_head_name(s) or ("",))[0] != "violation_kind" or s.body
+            if group != "verify" or (_head_name(s) or ("",))[0] != "violation_kind" or s.body
         )
     return rules._cache[key]  # type: ignore[no-any-return]
 
@@ -261,6 +317,14 @@ def _match(rel: str, chosen: Mapping[str, Any]) -> str | None:
         return rel
     same = [name for name in chosen if Path(name).name == Path(rel).name and not name.startswith("user/")]
     return same[0] if len(same) == 1 else None
+
+
+@lru_cache(maxsize=4)
+def vocabulary_program(onto: Ontology) -> tuple[ast.AST, ...]:
+    """The vocabulary atoms, parsed once per ontology."""
+    out: list[ast.AST] = []
+    ast.parse_string(vocabulary_atoms(onto), out.append)
+    return tuple(out)
 
 
 def vocabulary_atoms(onto: Ontology) -> str:

@@ -16,10 +16,10 @@ from typing import Any
 
 import clingo
 
-from agrilogic.facts import FactSet, parse_program
+from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
-from agrilogic.rules import CheckInfo, RuleSet, vocabulary_atoms
+from agrilogic.rules import CheckInfo, RuleSet, vocabulary_program
 from agrilogic.violation import Violation
 
 _INT = re.compile(r"-?\d+")
@@ -66,13 +66,22 @@ def _objects(obj: clingo.Symbol, detail: clingo.Symbol) -> tuple[int, ...]:
     return tuple(dict.fromkeys(ids))
 
 
+def _with_target(term: clingo.Symbol, target_id: int | None) -> clingo.Symbol:
+    """Write the plan's target id in place of the constant ``target`` inside a detail term."""
+    if term.type == clingo.SymbolType.Function:
+        if term.name == "target" and not term.arguments and target_id is not None:
+            return clingo.Number(target_id)
+        return clingo.Function(term.name, [_with_target(a, target_id) for a in term.arguments], term.positive)
+    return term
+
+
 class Verifier:
     """Checks plans against a FACT set with the rules of a :class:`RuleSet`."""
 
     def __init__(self, rules: RuleSet | None = None, onto: Ontology | None = None) -> None:
         self.rules = rules or RuleSet.load()
         self.onto = onto or Ontology.load()
-        self._vocab = parse_program(vocabulary_atoms(self.onto))
+        self._vocab = vocabulary_program(self.onto)
         self._checks = self.rules.checks("verify")
 
     def check(self, facts: FactSet, plan: Any, extra: Sequence[Violation] = ()) -> CheckResult:
@@ -110,7 +119,7 @@ class Verifier:
         step = step_sym.number if step_sym.type == clingo.SymbolType.Number and step_sym.number > 0 else None
         obj = str(obj_sym)
         fact = facts.object(obj_sym.number) if obj_sym.type == clingo.SymbolType.Number else None
-        detail = None if str(detail_sym) == "none" else str(detail_sym)
+        detail = None if str(detail_sym) == "none" else str(_with_target(detail_sym, plan.target_id))
         fields = {
             "code": code, "step": step if step is not None else "-", "object": obj,
             "detail": detail or "", "class": fact.cls if fact else "unknown",
@@ -120,7 +129,7 @@ class Verifier:
         return Violation(
             category=info.category,  # type: ignore[arg-type]
             severity=info.severity,  # type: ignore[arg-type]
-            code=code, message=message, objects=_objects(obj_sym, detail_sym),
+            code=code, message=message, objects=_objects(obj_sym, _with_target(detail_sym, plan.target_id)),
             rule=info.locations[0] if info.locations else "", step=step, detail=detail,
         )
 

@@ -3,7 +3,7 @@
 % decision, Park and Son 2025), plus the deterministic choice of ONE target
 % that an executable plan needs.
 %
-% Reads the FACTs and domain.lp. Writes:
+% Reads the FACTs, domain.lp and agronomy.lp. Writes:
 %   alg_task(T)       the task tau_t                       (Alg. 1 lines 4-11)
 %   vstar(I)          the target set V*_t                  (Alg. 1 lines 5, 7, 9)
 %   v_occ(J) v_rig(J) v_flex(J), alg_coop                  (Alg. 1 lines 12-15, Eq. 31)
@@ -13,47 +13,17 @@
 % =============================================================================
 
 % -----------------------------------------------------------------------------
-% Constants
-% -----------------------------------------------------------------------------
-% delta_leaf: prune when at least this many leaves are seen (Alg. 1 line 6).
-#const delta_leaf = 3.
-% cluster_min: a dense unripe cluster has at least this many unripe fruits
-% connected through near (either direction) (Alg. 1 line 8).
-#const cluster_min = 3.
-
-% -----------------------------------------------------------------------------
-% Alg. 1 lines 1-3: the candidate sets
-% -----------------------------------------------------------------------------
-ripe_fruit(I) :- obj(I, fruit), attr(I, ripe).
-unripe_fruit(I) :- obj(I, fruit), attr(I, unripe).
-leaf(I) :- obj(I, leaf).
-n_ripe(N) :- N = #count { I : ripe_fruit(I) }.
-n_leaf(N) :- N = #count { I : leaf(I) }.
-
-% -----------------------------------------------------------------------------
-% EXISTS DENSE UNRIPE CLUSTER: connected components of unripe fruits under near
-% -----------------------------------------------------------------------------
-linked(I, J) :- unripe_fruit(I), unripe_fruit(J), rel(I, near, J).
-linked(J, I) :- linked(I, J).
-reach(I, I) :- unripe_fruit(I).
-reach(I, K) :- reach(I, J), linked(J, K).
-% A cluster is named by its lowest member id.
-cluster_of(I, R) :- unripe_fruit(I), R = #min { J : reach(I, J) }.
-cluster_size(R, N) :- cluster_of(_, R), N = #count { I : cluster_of(I, R) }.
-dense(R) :- cluster_size(R, N), N >= cluster_min.
-
-% -----------------------------------------------------------------------------
 % Alg. 1 lines 4-11: the task and the target set V*
 % -----------------------------------------------------------------------------
-alg_task(harvest) :- n_ripe(N), N > 0.
-alg_task(prune) :- n_ripe(0), n_leaf(L), L >= delta_leaf.
-alg_task(thin) :- n_ripe(0), n_leaf(L), L < delta_leaf, dense(_).
+alg_task(harvest) :- warranted(harvest).
+alg_task(prune) :- not warranted(harvest), warranted(prune).
+alg_task(thin) :- not warranted(harvest), not warranted(prune), warranted(thin).
 alg_task(idle) :- not alg_task(harvest), not alg_task(prune), not alg_task(thin).
 
 vstar(I) :- alg_task(harvest), ripe_fruit(I).
 vstar(I) :- alg_task(prune), leaf(I).
 % SELECT THIN TARGETS: every unripe fruit of a dense cluster.
-vstar(I) :- alg_task(thin), cluster_of(I, R), dense(R).
+vstar(I) :- alg_task(thin), in_dense(I).
 
 % -----------------------------------------------------------------------------
 % Alg. 1 lines 12-15 / Eq. (31): occluder sets over V* and the cooperation flag
@@ -76,7 +46,6 @@ n_occ(I, N) :- vstar(I), N = #count { J : occluder(I, J) }.
 key(I, 1, N, -S) :- alg_task(harvest), vstar(I), n_occ(I, N), score(I, S), rigid_blocked(I).
 key(I, 0, N, -S) :- alg_task(harvest), vstar(I), n_occ(I, N), score(I, S), not rigid_blocked(I).
 
-occludes_fruits(I, N) :- vstar(I), N = #count { F : obj(F, fruit), occluder(F, I) }.
 key(I, -N, -A, 0) :- alg_task(prune), vstar(I), occludes_fruits(I, N), area(I, A).
 
 max_cluster(M) :- alg_task(thin), M = #max { N : cluster_size(R, N), dense(R) }.
@@ -109,6 +78,5 @@ plan_evidence_rel(T, occluded, J) :- chosen(T), plan_push(J).
 #show plan_push/1.
 #show plan_evidence_attr/2.
 #show plan_evidence_rel/3.
-% The push displacement of Eq. (28) the plan uses, in millimetres.
-push_displacement(push_displacement_mm).
-#show push_displacement/1.
+% The push displacement of Eq. (28) the plan uses, in millimetres (domain.lp).
+#show default_push_mm/1.

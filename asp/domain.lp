@@ -13,6 +13,7 @@
 #const max_actions = 6.
 % Default push displacement alpha of Eq. (28), in millimetres (0.08 m).
 #const push_displacement_mm = 80.
+default_push_mm(push_displacement_mm).
 % Admissible push displacement range, in millimetres.
 #const min_push_mm = 10.
 #const max_push_mm = 200.

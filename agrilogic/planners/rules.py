@@ -102,6 +102,6 @@ class RulePlanner:
 
 def _push_displacement_m(shown: list[clingo.Symbol], rules: RuleSet) -> float:
     for s in shown:
-        if s.name == "push_displacement" and len(s.arguments) == 1:
+        if s.name == "default_push_mm" and len(s.arguments) == 1:
             return s.arguments[0].number / 1000.0
-    raise RulesError("baseline.lp must show push_displacement/1 (millimetres)")
+    raise RulesError("baseline.lp must show default_push_mm/1 (millimetres, from domain.lp)")

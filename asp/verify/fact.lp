@@ -5,7 +5,9 @@
 % Candidate atoms (written from the plan):
 %   cand_task(T)  cand_target(I)  cand_coop(0|1)  cand_action(K, Prim, Arm, I)
 %   cand_displacement(K, Millimetres)  cand_evidence_attr(I, A)  cand_evidence_rel(I, R, J)
-% Voice: violation(Code, Step, Object, Detail); Step 0 = the whole plan.
+% Voice: violation(Code, Step, Object, Detail); Step 0 = the whole plan. In a
+% Detail term the constant `target` stands for the plan's target id (the
+% verifier writes the id in), which keeps the checks linear in the scene size.
 % violation_kind(Code, Category, Severity, Template) documents each code.
 % =============================================================================
 

@@ -3,8 +3,13 @@
 % Voice: violation(Code, Step, Object, Detail); Step 0 = the whole plan.
 % =============================================================================
 
-n_actions(N) :- N = #count { K : cand_action(K, _, _, _) }.
-n_approach(N) :- N = #count { K : cand_action(K, approach, _, _) }.
+% Projections of cand_action/4 (they keep the checks linear when a solver
+% searches over plans, see generate.lp).
+action_at(K) :- cand_action(K, _, _, _).
+approach_at(K) :- cand_action(K, approach, _, _).
+pushed_at(K, I) :- cand_action(K, push, _, I).
+n_actions(N) :- N = #count { K : action_at(K) }.
+n_approach(N) :- N = #count { K : approach_at(K) }.
 
 % -----------------------------------------------------------------------------
 % Exactly one approach, last
@@ -15,14 +20,12 @@ violation_kind(missing_approach, sequence, error,
     "task {detail} has no approach; end the sequence with one approach by the primary arm on the target").
 
 % Only one approach per plan.
-violation(multiple_approach, K, I, none) :-
-    cand_action(K, approach, _, I), cand_action(K0, approach, _, _), K0 < K.
+violation(multiple_approach, K, I, none) :- cand_action(K, approach, _, I), approach_at(K0), K0 < K.
 violation_kind(multiple_approach, sequence, error,
     "step {step}: a second approach (object {object}); a plan has a single final approach").
 
 % Pushes come before the approach.
-violation(push_after_approach, K, I, none) :-
-    cand_action(K, push, _, I), cand_action(K0, approach, _, _), K0 < K.
+violation(push_after_approach, K, I, none) :- pushed_at(K, I), approach_at(K0), K0 < K.
 violation_kind(push_after_approach, sequence, error,
     "step {step}: push on object {object} after the approach; move every push before the approach").
 
@@ -30,7 +33,7 @@ violation_kind(push_after_approach, sequence, error,
 % Pushes
 % -----------------------------------------------------------------------------
 % No object is pushed twice.
-violation(repeated_push, K, I, none) :- cand_action(K, push, _, I), cand_action(K0, push, _, I), K0 < K.
+violation(repeated_push, K, I, none) :- pushed_at(K, I), pushed_at(K0, I), K0 < K.
 violation_kind(repeated_push, sequence, error,
     "step {step}: object {object} is pushed again; push each occluder once").
 

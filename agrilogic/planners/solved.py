@@ -1,0 +1,64 @@
+"""Reading plans back from answer sets of the plan-space programs (generate.lp and friends)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import clingo
+
+
+def plan_from_symbols(shown: Sequence[clingo.Symbol]) -> dict[str, Any]:
+    """The plan JSON that the ``cand_*`` atoms of a model describe."""
+    task = "idle"
+    target: int | None = None
+    coop = False
+    push_mm = None
+    actions: dict[int, dict[str, Any]] = {}
+    attrs: list[tuple[int, str]] = []
+    rels: list[tuple[int, str, int]] = []
+    for s in shown:
+        args = s.arguments
+        if s.name == "cand_task":
+            task = str(args[0])
+        elif s.name == "cand_target":
+            target = args[0].number
+        elif s.name == "cand_coop":
+            coop = args[0].number == 1
+        elif s.name == "default_push_mm":
+            push_mm = args[0].number
+        elif s.name == "cand_action":
+            actions[args[0].number] = {"primitive": str(args[1]), "arm": str(args[2]),
+                                       "object_id": args[3].number}
+        elif s.name == "cand_evidence_attr":
+            attrs.append((args[0].number, _token(args[1])))
+        elif s.name == "cand_evidence_rel":
+            rels.append((args[0].number, _token(args[1]), args[2].number))
+    ordered = [actions[k] for k in sorted(actions)]
+    for a in ordered:
+        if a["primitive"] == "push" and push_mm is not None:
+            a["displacement"] = push_mm / 1000.0
+    return {
+        "task": task, "target_id": target, "cooperation": coop, "actions": ordered,
+        "evidence": {"attributes": [list(a) for a in sorted(attrs)], "relations": [list(r) for r in sorted(rels)]},
+    }
+
+
+def _token(sym: clingo.Symbol) -> str:
+    return sym.string if sym.type == clingo.SymbolType.String else str(sym)
+
+
+def decision_key(plan: dict[str, Any]) -> tuple[Any, ...]:
+    """What identifies a decision: task, target, cooperation and the action list."""
+    return (plan["task"], plan["target_id"], plan["cooperation"],
+            tuple((a["primitive"], a["arm"], a["object_id"]) for a in plan["actions"]))
+
+
+def exclusion_constraint(plan: dict[str, Any]) -> str:
+    """An integrity constraint that removes exactly this decision from the plan space."""
+    body = [f"cand_task({plan['task']})", f"cand_coop({int(plan['cooperation'])})"]
+    body.append("cand_no_target" if plan["target_id"] is None else f"cand_target({plan['target_id']})")
+    for k, a in enumerate(plan["actions"], start=1):
+        body.append(f"cand_action({k},{a['primitive']},{a['arm']},{a['object_id']})")
+    body.append(f"not action_at({len(plan['actions']) + 1})")
+    return ":- " + ", ".join(body) + ".\n"

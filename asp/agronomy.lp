@@ -1,0 +1,46 @@
+% =============================================================================
+% agronomy.lp -- what the crop asks for: the candidate sets of Algorithm 1
+% (ripe fruit, leaves, unripe fruit), dense unripe clusters, and which tasks
+% the scene warrants. Shared by the rule baseline and the solver planner.
+% =============================================================================
+
+% -----------------------------------------------------------------------------
+% Constants
+% -----------------------------------------------------------------------------
+% delta_leaf: prune when at least this many leaves are seen (Alg. 1 line 6).
+#const delta_leaf = 3.
+% cluster_min: a dense unripe cluster has at least this many unripe fruits
+% connected through near (either direction) (Alg. 1 line 8).
+#const cluster_min = 3.
+
+% -----------------------------------------------------------------------------
+% The candidate sets of Alg. 1 lines 1-3
+% -----------------------------------------------------------------------------
+ripe_fruit(I) :- obj(I, fruit), attr(I, ripe).
+unripe_fruit(I) :- obj(I, fruit), attr(I, unripe).
+leaf(I) :- obj(I, leaf).
+n_ripe(N) :- N = #count { I : ripe_fruit(I) }.
+n_leaf(N) :- N = #count { I : leaf(I) }.
+
+% -----------------------------------------------------------------------------
+% EXISTS DENSE UNRIPE CLUSTER: connected components of unripe fruits under near
+% -----------------------------------------------------------------------------
+linked(I, J) :- unripe_fruit(I), unripe_fruit(J), rel(I, near, J).
+linked(J, I) :- linked(I, J).
+reach(I, I) :- unripe_fruit(I).
+reach(I, K) :- reach(I, J), linked(J, K).
+% A cluster is named by its lowest member id.
+cluster_of(I, R) :- unripe_fruit(I), R = #min { J : reach(I, J) }.
+cluster_size(R, N) :- cluster_of(_, R), N = #count { I : cluster_of(I, R) }.
+dense(R) :- cluster_size(R, N), N >= cluster_min.
+
+% -----------------------------------------------------------------------------
+% Which tasks the scene warrants (the conditions of Alg. 1 lines 4, 6 and 8)
+% -----------------------------------------------------------------------------
+warranted(harvest) :- n_ripe(N), N > 0.
+warranted(prune) :- n_leaf(L), L >= delta_leaf.
+warranted(thin) :- dense(_).
+% An unripe fruit in a dense cluster.
+in_dense(I) :- cluster_of(I, R), dense(R).
+% How many fruits a leaf occludes.
+occludes_fruits(I, N) :- leaf(I), N = #count { F : obj(F, fruit), occluder(F, I) }.

@@ -1,0 +1,51 @@
+% =============================================================================
+% generate.lp -- the space of plans: choice rules over every claim a plan can
+% make (task, target, cooperation, each action, each evidence item), tested by
+% the verifier's own rules in verify/*.lp. No check is restated here: the only
+% test is that no error-severity violation/4 is derived.
+%
+% Generate -> (Define: verify/*.lp) -> Test -> Display, as in Potassco's encodings.
+% Optional input: claimed_obj(I), claimed_attr(I, A), claimed_rel(I, R, J) widen
+% the domains with what a candidate plan mentions (so that plan is representable).
+% =============================================================================
+
+% -----------------------------------------------------------------------------
+% Domains
+% -----------------------------------------------------------------------------
+step(1..max_actions).
+plan_obj(I) :- known(I).
+plan_obj(I) :- claimed_obj(I).
+% Evidence is drawn from the FACTs and from what the candidate claims: an
+% evidence item outside both can never be part of a valid plan (verify/fact.lp),
+% so leaving it out of the domain only bounds the search.
+ev_attr(I, A) :- attr(I, A).
+ev_attr(I, A) :- claimed_attr(I, A).
+ev_rel(I, R, J) :- rel(I, R, J).
+ev_rel(I, R, J) :- claimed_rel(I, R, J).
+
+% -----------------------------------------------------------------------------
+% Generate
+% -----------------------------------------------------------------------------
+1 { cand_task(T) : vocab(task, T) } 1.
+{ cand_target(I) : plan_obj(I) } 1.
+1 { cand_coop(0) ; cand_coop(1) } 1.
+{ cand_action(K, P, A, I) : vocab(primitive, P), vocab(arm, A), plan_obj(I) } 1 :- step(K).
+% Steps are numbered 1..N without gaps.
+:- action_at(K), K > 1, not action_at(K - 1).
+{ cand_evidence_attr(I, A) : ev_attr(I, A) }.
+{ cand_evidence_rel(I, R, J) : ev_rel(I, R, J) }.
+cand_no_target :- not cand_target(_).
+
+% -----------------------------------------------------------------------------
+% Test: the verifier's errors are hard constraints
+% -----------------------------------------------------------------------------
+error_code(C) :- violation_kind(C, _, error, _).
+:- violation(C, _, _, _), error_code(C).
+
+#show default_push_mm/1.
+#show cand_task/1.
+#show cand_target/1.
+#show cand_coop/1.
+#show cand_action/4.
+#show cand_evidence_attr/2.
+#show cand_evidence_rel/3.

@@ -1,0 +1,74 @@
+% =============================================================================
+% planner.lp -- the solver planner (--planner asp): among the valid plans of
+% generate.lp, the one agronomy and effort prefer. Every preference is one
+% #minimize statement with a priority (higher @ is more important) and a
+% preference/2 fact naming it, so 'agrilogic why' can say which one ruled a
+% decision out. Edit the weights or priorities here, or override this file
+% with --rules.
+% =============================================================================
+
+% -----------------------------------------------------------------------------
+% Hard: act when the scene warrants it (agronomy.lp), idle only when nothing is
+% -----------------------------------------------------------------------------
+% An acting task is chosen only when the scene warrants it.
+:- cand_task(T), acting_task(T), not warranted(T).
+% Idle is chosen only when no task is warranted.
+:- cand_task(idle), warranted(_).
+
+% -----------------------------------------------------------------------------
+% Preferences, most important first
+% -----------------------------------------------------------------------------
+% Task priority: harvest before prune before thin.
+task_rank(harvest, 0).
+task_rank(prune, 1).
+task_rank(thin, 2).
+task_rank(idle, 3).
+preference(6, "task priority: harvest before prune before thin").
+#minimize { R@6 : cand_task(T), task_rank(T, R) }.
+
+% A thinning target lies in a dense unripe cluster.
+preference(5, "a thinning target lies in a dense unripe cluster").
+#minimize { 1@5 : cand_task(thin), cand_target(I), not in_dense(I) }.
+
+% Every verifier warning costs (rigid occluder on the approach line,
+% a flexible occluder left in place).
+preference(4, "no verifier warning (no rigid occluder on the approach line, no occluding leaf left in place)").
+#minimize { 1@4, C, S, O, D : violation(C, S, O, D), violation_kind(C, _, warning, _) }.
+
+% Effort: fewest pushes.
+preference(3, "effort: fewest pushes").
+#minimize { 1@3, K : cand_action(K, push, _, _) }.
+
+% A pruning target occludes as many fruits as possible.
+preference(2, "prune the leaf that occludes the most fruits").
+#minimize { -N@2 : cand_task(prune), cand_target(I), occludes_fruits(I, N) }.
+
+% Detection confidence of the target (score in permille).
+preference(1, "higher detection confidence of the target").
+#minimize { 1000 - S@1 : cand_target(I), score(I, S) }.
+
+% Determinism: lowest target id, then pushes in increasing id order.
+preference(0, "tie-breaks: lowest target id, pushes in increasing id order").
+#minimize { I@0 : cand_target(I) }.
+% (maximising the sum of step * id over pushes sorts them by increasing id)
+#minimize { -K * J@0, K : cand_action(K, push, _, J) }.
+
+% -----------------------------------------------------------------------------
+% Evidence: the plan cites exactly the FACTs its decision rests on
+% (support/2 of verify/support.lp, other than the evidence itself)
+% -----------------------------------------------------------------------------
+plan_support(F) :- support(C, F), C != evidence.
+:- cand_evidence_attr(I, A), not plan_support(attr(I, A)).
+:- cand_evidence_rel(I, R, J), not plan_support(rel(I, R, J)).
+:- plan_support(attr(I, A)), not cand_evidence_attr(I, A).
+:- plan_support(rel(I, R, J)), not cand_evidence_rel(I, R, J).
+
+#show preference/2.
+
+% -----------------------------------------------------------------------------
+% Feasibility in the loop: a primitive the motion gate reported infeasible for
+% this target is not planned again. The re-plan loop grounds one part per report.
+% -----------------------------------------------------------------------------
+#program infeasible(p, a, i, t).
+% The primitive p by arm a on object i is infeasible when the target is t.
+:- cand_action(_, p, a, i), cand_target(t).
