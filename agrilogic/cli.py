@@ -77,7 +77,22 @@ def build_parser() -> argparse.ArgumentParser:
                        epilog=EPILOG)
     _common(p, plan_input=True)
     p.add_argument("--json", action="store_true", help="print the explanation as JSON")
+    p.add_argument("--minimal", action="store_true",
+                   help="the smallest set of the plan's claims that cannot hold together (minimal "
+                        "unsatisfiable core over clingo assumptions), with the checks that rule it out")
+    p.add_argument("--fix", action="store_true",
+                   help="the nearest valid plan (smallest weighted edit: task > target > cooperation > "
+                        "action > evidence), as a diff")
     p.set_defaults(func=commands.cmd_explain)
+
+    p = sub.add_parser("why", help="why the planners do not choose a decision",
+                       description="Which rule, planner exclusion or preference rules out a task/target.",
+                       epilog=EPILOG)
+    _common(p)
+    p.add_argument("--task", required=True, help="harvest, prune, thin or idle")
+    p.add_argument("--target", type=int, default=None, help="target object id (omit for idle)")
+    p.add_argument("--json", action="store_true", help="print as JSON")
+    p.set_defaults(func=commands.cmd_why)
 
     p = sub.add_parser("rules", help="list every check of the verifier",
                        description="Every violation code with category, severity and rule location.")

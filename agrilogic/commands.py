@@ -169,14 +169,71 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def cmd_explain(args: argparse.Namespace) -> int:
-    verifier = Verifier(_rules(args))
+    rules = _rules(args)
+    verifier = Verifier(rules)
     facts = _facts(args)
-    explanation = explain(verifier, facts, _read_plan(args.plan_file))
+    plan = _read_plan(args.plan_file)
+    explanation = explain(verifier, facts, plan)
+    deep = args.minimal or args.fix
+    out: dict[str, Any] = explanation.to_json() if args.json and not deep else {}
+    text = [explanation.to_text()]
+    if args.minimal or args.fix:
+        from agrilogic.diagnose import Diagnoser
+
+        diag = Diagnoser(rules)
+        typed = explanation.result.plan is not None
+        if args.minimal:
+            core = diag.minimal_core(facts, plan) if typed else None
+            part = core.to_json() if core else {"core": [], "atoms": [], "violations": []}
+            out.update(part if not args.fix else {"minimal": part})
+            text.append(_core_text(core, not typed))
+        if args.fix:
+            fix = diag.nearest_fix(facts, plan) if typed else None
+            if fix is None:
+                fix_json: dict[str, Any] = {"fix": None, "cost": None, "diff": []}
+            else:
+                fix_json = fix
+            out.update(fix_json)
+            text.append(_fix_text(fix))
     if args.json:
-        _print_json(explanation.to_json())
+        _print_json(out)
     else:
-        sys.stdout.write(explanation.to_text())
+        sys.stdout.write("\n".join(text))
     return 0 if explanation.result.valid else 1
+
+
+def _core_text(core: Any, schema_invalid: bool) -> str:
+    if schema_invalid:
+        return "minimal core: the plan fails its JSON Schema; fix the schema violations first\n"
+    if core is None:
+        return "minimal core: none (the plan's claims hold together)\n"
+    lines = ["minimal core: these claims cannot hold together with the FACTs and rules:"]
+    lines += [f"  - {c.label}" for c in core.claims]
+    lines.append("  ruled out by:")
+    lines += [f"    {v.code}: {v.message} ({v.rule})" for v in core.violations]
+    return "\n".join(lines) + "\n"
+
+
+def _fix_text(fix: Any) -> str:
+    if fix is None:
+        return "nearest valid plan: the plan fails its JSON Schema; fix that first\n"
+    if not fix["diff"]:
+        return "nearest valid plan: the plan itself (edit cost 0)\n"
+    lines = [f"nearest valid plan (edit cost {fix['cost']}):"]
+    for d in fix["diff"]:
+        lines.append(f"  {d['field']}: {json.dumps(d['from'])} -> {json.dumps(d['to'])}")
+    return "\n".join(lines) + "\n"
+
+
+def cmd_why(args: argparse.Namespace) -> int:
+    from agrilogic.diagnose import Diagnoser
+
+    answer = Diagnoser(_rules(args)).why(_facts(args), args.task, args.target)
+    if args.json:
+        _print_json(answer.to_json())
+    else:
+        sys.stdout.write(answer.to_text())
+    return 0
 
 
 def cmd_rules(args: argparse.Namespace) -> int:

@@ -36,11 +36,15 @@ GROUPS: Mapping[str, tuple[str, ...]] = {
     "space": ("domain.lp", "verify/", "generate.lp"),
     # the solver planner: the space + agronomic preferences
     "planner": ("domain.lp", "verify/", "generate.lp", "agronomy.lp", "planner.lp"),
+    # the plan space with the errors made soft (unavoidable violations)
+    "relaxed": ("domain.lp", "verify/", "generate.lp", "relax.lp"),
+    # the planner with the errors made soft ('why')
+    "why": ("domain.lp", "verify/", "generate.lp", "agronomy.lp", "planner.lp", "relax.lp"),
     # the nearest valid plan to a candidate
     "fix": ("domain.lp", "verify/", "generate.lp", "fix.lp"),
 }
 #: Programs that user files without a packaged namesake join.
-USER_GROUPS = ("verify", "space", "planner", "fix")
+USER_GROUPS = ("verify", "space", "planner", "relaxed", "why", "fix")
 _CONST = re.compile(r"^([a-z_][A-Za-z0-9_]*)=(-?[0-9]+|[a-z][A-Za-z0-9_]*)$")
 _MSG_LOC = re.compile(r"^(?P<file>.*?):(?P<line>\d+):(?P<col>\d+)(?:-\d+(?::\d+)?)?: (?P<kind>error|warning|info): (?P<text>.*)$", re.S)
 
@@ -217,6 +221,21 @@ class RuleSet:
             if text:
                 ctl.add("base", [], text)
         return Grounded(ctl, log, group)
+
+    def locate(self, group: str, predicate: str, key: str) -> tuple[tuple[str, str], ...]:
+        """(file:line, rule text) of every rule whose head is ``predicate(key...)`` or ``predicate(key(...))``."""
+        out = []
+        for f in self.program(group):
+            for stmt in f.statements:
+                head = _head_name(stmt)
+                if head is None or head[0] != predicate or not head[1]:
+                    continue
+                first = head[1][0]
+                name = first.name if first.ast_type == ast.ASTType.Function else str(first)
+                if name == key:
+                    loc = stmt.location
+                    out.append((f"{f.display}:{loc.begin.line}", _source_lines(f.path, loc.begin.line, loc.end.line)))
+        return tuple(out)
 
     def solve(
         self, group: str, statements: Sequence[ast.AST], text: str = "", extra_args: Sequence[str] = ()

@@ -44,3 +44,5 @@ warranted(thin) :- dense(_).
 in_dense(I) :- cluster_of(I, R), dense(R).
 % How many fruits a leaf occludes.
 occludes_fruits(I, N) :- leaf(I), N = #count { F : obj(F, fruit), occluder(F, I) }.
+
+#show warranted/1.

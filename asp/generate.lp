@@ -5,8 +5,9 @@
 % test is that no error-severity violation/4 is derived.
 %
 % Generate -> (Define: verify/*.lp) -> Test -> Display, as in Potassco's encodings.
-% Optional input: claimed_obj(I), claimed_attr(I, A), claimed_rel(I, R, J) widen
-% the domains with what a candidate plan mentions (so that plan is representable).
+% Optional input: claimed_obj(I), claimed_attr(I, A), claimed_rel(I, R, J) and
+% claimed_displacement(K, Millimetres) widen the domains with what a candidate
+% plan mentions, so that the candidate itself is a point of the space.
 % =============================================================================
 
 % -----------------------------------------------------------------------------
@@ -34,13 +35,15 @@ ev_rel(I, R, J) :- claimed_rel(I, R, J).
 :- action_at(K), K > 1, not action_at(K - 1).
 { cand_evidence_attr(I, A) : ev_attr(I, A) }.
 { cand_evidence_rel(I, R, J) : ev_rel(I, R, J) }.
+{ cand_displacement(K, D) : claimed_displacement(K, D) } 1 :- step(K).
 cand_no_target :- not cand_target(_).
 
 % -----------------------------------------------------------------------------
 % Test: the verifier's errors are hard constraints
 % -----------------------------------------------------------------------------
 error_code(C) :- violation_kind(C, _, error, _).
-:- violation(C, _, _, _), error_code(C).
+% (relax.lp turns this into a soft constraint, to find the unavoidable violations)
+:- violation(C, _, _, _), error_code(C), not relaxed.
 
 #show default_push_mm/1.
 #show cand_task/1.

@@ -8,12 +8,15 @@
 % =============================================================================
 
 % -----------------------------------------------------------------------------
-% Hard: act when the scene warrants it (agronomy.lp), idle only when nothing is
+% Hard: act when the scene warrants it (agronomy.lp), idle only when nothing is.
+% Each exclusion is one excluded/1 atom, so 'why' can name it; relax.lp makes
+% them soft.
 % -----------------------------------------------------------------------------
 % An acting task is chosen only when the scene warrants it.
-:- cand_task(T), acting_task(T), not warranted(T).
+excluded(not_warranted(T)) :- cand_task(T), acting_task(T), not warranted(T).
 % Idle is chosen only when no task is warranted.
-:- cand_task(idle), warranted(_).
+excluded(idle_while_warranted(T)) :- cand_task(idle), warranted(T).
+:- excluded(_), not relaxed.
 
 % -----------------------------------------------------------------------------
 % Preferences, most important first
@@ -53,6 +56,9 @@ preference(0, "tie-breaks: lowest target id, pushes in increasing id order").
 % (maximising the sum of step * id over pushes sorts them by increasing id)
 #minimize { -K * J@0, K : cand_action(K, push, _, J) }.
 
+% Every preference level is present in the cost vector, even with nothing to pay.
+#minimize { 0@L, level : preference(L, _) }.
+
 % -----------------------------------------------------------------------------
 % Evidence: the plan cites exactly the FACTs its decision rests on
 % (support/2 of verify/support.lp, other than the evidence itself)
@@ -71,4 +77,5 @@ plan_support(F) :- support(C, F), C != evidence.
 % -----------------------------------------------------------------------------
 #program infeasible(p, a, i, t).
 % The primitive p by arm a on object i is infeasible when the target is t.
-:- cand_action(_, p, a, i), cand_target(t).
+excluded(infeasible(p, a, i, t)) :- cand_action(_, p, a, i), cand_target(t).
+:- excluded(infeasible(p, a, i, t)), not relaxed.

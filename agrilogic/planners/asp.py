@@ -18,6 +18,7 @@ from typing import Any
 
 import clingo
 
+from agrilogic.errors import RulesError
 from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.planners.base import FeasibilityCallback, PlannerResult
@@ -59,6 +60,9 @@ class PlanSpace:
         if not models:
             return None, []
         shown, cost = models[-1]
+        levels = preferences(shown)
+        if levels and len(cost) != len(levels):
+            raise RulesError(f"planner cost has {len(cost)} levels but {len(levels)} preference/2 facts")
         return SolvedPlan(plan_from_symbols(shown), tuple(cost)), shown
 
     def exclude(self, plan: dict[str, Any]) -> None:

@@ -15,6 +15,7 @@ def plan_from_symbols(shown: Sequence[clingo.Symbol]) -> dict[str, Any]:
     coop = False
     push_mm = None
     actions: dict[int, dict[str, Any]] = {}
+    displacement_mm: dict[int, int] = {}
     attrs: list[tuple[int, str]] = []
     rels: list[tuple[int, str, int]] = []
     for s in shown:
@@ -30,14 +31,17 @@ def plan_from_symbols(shown: Sequence[clingo.Symbol]) -> dict[str, Any]:
         elif s.name == "cand_action":
             actions[args[0].number] = {"primitive": str(args[1]), "arm": str(args[2]),
                                        "object_id": args[3].number}
+        elif s.name == "cand_displacement":
+            displacement_mm[args[0].number] = args[1].number
         elif s.name == "cand_evidence_attr":
             attrs.append((args[0].number, _token(args[1])))
         elif s.name == "cand_evidence_rel":
             rels.append((args[0].number, _token(args[1]), args[2].number))
+    for k, a in actions.items():
+        mm = displacement_mm.get(k, push_mm)
+        if a["primitive"] == "push" and mm is not None:
+            a["displacement"] = mm / 1000.0
     ordered = [actions[k] for k in sorted(actions)]
-    for a in ordered:
-        if a["primitive"] == "push" and push_mm is not None:
-            a["displacement"] = push_mm / 1000.0
     return {
         "task": task, "target_id": target, "cooperation": coop, "actions": ordered,
         "evidence": {"attributes": [list(a) for a in sorted(attrs)], "relations": [list(r) for r in sorted(rels)]},

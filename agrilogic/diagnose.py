@@ -1,0 +1,277 @@
+"""Deep explanations from the solver: minimal unsatisfiable claims, the nearest valid plan, 'why not'.
+
+All three run the plan-space programs (generate.lp + the verifier's rules), so
+validity keeps its one definition: a claim set is inconsistent, a fix is valid
+and a decision is excluded exactly when asp/ says so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import clingo
+
+from agrilogic.errors import InputError
+from agrilogic.facts import FactSet
+from agrilogic.ontology import Ontology
+from agrilogic.plan import Plan, schema_violations
+from agrilogic.planners.solved import plan_from_symbols
+from agrilogic.rules import RuleSet, vocabulary_program
+from agrilogic.verify import Verifier
+from agrilogic.violation import Violation
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of a plan, as the atom the plan space assumes for it."""
+
+    label: str  # e.g. "task=harvest", "step 2: push secondary 7", "evidence rel(1,occluded,2)"
+    atom: clingo.Symbol
+
+
+def claims_of(plan: Plan) -> tuple[Claim, ...]:
+    """Every claim of the plan: task, target, cooperation, each action, each evidence item."""
+    fn, num = clingo.Function, clingo.Number
+    out = [Claim(f"task={plan.task}", fn("cand_task", [fn(plan.task)]))]
+    if plan.target_id is None:
+        out.append(Claim("target_id=null", fn("cand_no_target")))
+    else:
+        out.append(Claim(f"target_id={plan.target_id}", fn("cand_target", [num(plan.target_id)])))
+    out.append(Claim(f"cooperation={str(plan.cooperation).lower()}", fn("cand_coop", [num(int(plan.cooperation))])))
+    for sym in plan.candidate_atoms():
+        if sym.name == "cand_action":
+            k, p, a, i = sym.arguments
+            out.append(Claim(f"step {k}: {p} {a} object {i}", sym))
+        elif sym.name == "cand_displacement":
+            k, d = sym.arguments
+            out.append(Claim(f"step {k}: displacement {d.number / 1000:.3f} m", sym))
+        elif sym.name == "cand_evidence_attr":
+            i, t = sym.arguments
+            out.append(Claim(f"evidence attr({i},{t})", sym))
+        elif sym.name == "cand_evidence_rel":
+            i, r, j = sym.arguments
+            out.append(Claim(f"evidence rel({i},{r},{j})", sym))
+    return tuple(out)
+
+
+def _claimed(plan: Plan) -> str:
+    """claimed_* facts that widen the plan space's domains to hold this plan."""
+    lines = []
+    ids = {plan.target_id} if plan.target_id is not None else set()
+    ids |= {a.object_id for a in plan.actions}
+    ids |= {i for i, _ in plan.evidence_attributes}
+    ids |= {i for i, _, _ in plan.evidence_relations} | {j for _, _, j in plan.evidence_relations}
+    lines += [f"claimed_obj({i})." for i in sorted(ids)]
+    for sym in plan.candidate_atoms():
+        if sym.name == "cand_evidence_attr":
+            lines.append(f"claimed_attr({sym.arguments[0]},{sym.arguments[1]}).")
+        elif sym.name == "cand_evidence_rel":
+            lines.append("claimed_rel({},{},{}).".format(*sym.arguments))
+        elif sym.name == "cand_displacement":
+            lines.append("claimed_displacement({},{}).".format(*sym.arguments))
+    return "\n".join(lines) + "\n"
+
+
+def _typed(plan_json: Any) -> Plan:
+    bad = schema_violations(plan_json)
+    if bad:
+        raise InputError("plan", f"the plan fails its JSON Schema ({bad[0].message}); fix that first")
+    return Plan.from_json(plan_json)
+
+
+@dataclass(frozen=True)
+class MinimalCore:
+    """The smallest set of the plan's claims that no valid plan can contain together."""
+
+    claims: tuple[Claim, ...]
+    violations: tuple[Violation, ...]  # the checks that rule the set out (unavoidable under it)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"core": [c.label for c in self.claims], "atoms": [str(c.atom) for c in self.claims],
+                "violations": [v.to_json() for v in self.violations]}
+
+
+class Diagnoser:
+    """Minimal cores, nearest fixes and 'why not' answers over one RuleSet."""
+
+    def __init__(self, rules: RuleSet | None = None, onto: Ontology | None = None) -> None:
+        self.rules = rules or RuleSet.load()
+        self.onto = onto or Ontology.load()
+        self.verifier = Verifier(self.rules, self.onto)
+
+    def _statements(self, facts: FactSet) -> tuple[Any, ...]:
+        return facts.statements + vocabulary_program(self.onto)
+
+    def minimal_core(self, facts: FactSet, plan_json: Any) -> MinimalCore | None:
+        """None when the plan is valid; else a subset-minimal core (deletion-based shrinking)."""
+        plan = _typed(plan_json)
+        g = self.rules.control("space", self._statements(facts), _claimed(plan))
+        g.ground([("base", [])])
+        claims = claims_of(plan)
+
+        def unsat(subset: list[Claim]) -> list[Claim] | None:
+            core = g.core([(c.atom, True) for c in subset])
+            if core is None:
+                return None
+            by_literal = {g.ctl.symbolic_atoms[c.atom].literal: c for c in subset if g.ctl.symbolic_atoms[c.atom] is not None}
+            found = [by_literal[x] for x in core if x in by_literal]
+            return found or subset
+
+        core = unsat(list(claims))
+        if core is None:
+            return None
+        # A claim that is inconsistent on its own is a smallest core; look for one first.
+        for claim in claims:
+            if unsat([claim]) is not None:
+                return MinimalCore((claim,), self._unavoidable(facts, plan, [claim]))
+        k = 0
+        while k < len(core):
+            trial = core[:k] + core[k + 1 :]
+            smaller = unsat(trial)
+            if smaller is not None:
+                core = [c for c in trial if c in smaller] or trial
+            else:
+                k += 1
+        return MinimalCore(tuple(core), self._unavoidable(facts, plan, core))
+
+    def _unavoidable(self, facts: FactSet, plan: Plan, core: list[Claim]) -> tuple[Violation, ...]:
+        g = self.rules.control("relaxed", self._statements(facts), _claimed(plan))
+        g.ground([("base", [])])
+        models = g.models(assumptions=[(c.atom, True) for c in core], optimal_only=True)
+        if not models:
+            return ()
+        shown, _ = models[-1]
+        found = plan_from_symbols(shown)
+        return self.verifier.check(facts, found).errors
+
+    def nearest_fix(self, facts: FactSet, plan_json: Any) -> dict[str, Any]:
+        """The valid plan with the smallest weighted edit from the candidate (fix.lp)."""
+        plan = _typed(plan_json)
+        g = self.rules.control("fix", self._statements(facts), _claimed(plan) + _orig(plan))
+        g.ground([("base", [])])
+        models = g.models(optimal_only=True)
+        if not models:
+            raise InputError("plan", "no valid plan exists for these FACTs and rules")
+        shown, cost = models[-1]
+        fix = plan_from_symbols(shown)
+        return {"fix": fix, "cost": cost[0] if cost else 0, "diff": diff(plan.to_json(), fix)}
+
+
+def _orig(plan: Plan) -> str:
+    lines = []
+    for sym in plan.candidate_atoms():
+        name = sym.name.replace("cand_", "orig_", 1)
+        if name == "orig_target" or sym.name != "cand_target":
+            lines.append(str(clingo.Function(name, sym.arguments)) + ".")
+        else:
+            lines.append(str(sym) + ".")
+    if plan.target_id is None:
+        lines.append("orig_no_target.")
+    return "\n".join(lines) + "\n"
+
+
+def diff(old: dict[str, Any], new: dict[str, Any]) -> list[dict[str, Any]]:
+    """Field-by-field changes from one plan to another (for display)."""
+    out: list[dict[str, Any]] = []
+    for key in ("task", "target_id", "cooperation"):
+        if old.get(key) != new.get(key):
+            out.append({"field": key, "from": old.get(key), "to": new.get(key)})
+    a_old, a_new = old.get("actions", []), new.get("actions", [])
+    for k in range(max(len(a_old), len(a_new))):
+        x = a_old[k] if k < len(a_old) else None
+        y = a_new[k] if k < len(a_new) else None
+        if x != y:
+            out.append({"field": f"actions[{k}]", "from": x, "to": y})
+    for part in ("attributes", "relations"):
+        before = {tuple(e) for e in (old.get("evidence") or {}).get(part, [])}
+        after = {tuple(e) for e in (new.get("evidence") or {}).get(part, [])}
+        for e in sorted(before - after, key=str):
+            out.append({"field": f"evidence.{part}", "from": list(e), "to": None})
+        for e in sorted(after - before, key=str):
+            out.append({"field": f"evidence.{part}", "from": None, "to": list(e)})
+    return out
+
+
+@dataclass(frozen=True)
+class WhyAnswer:
+    """Why the planners do (not) choose a decision."""
+
+    decision: dict[str, Any]
+    chosen: bool  # the solver planner's optimum makes this decision
+    reasons: tuple[dict[str, Any], ...]  # each: kind, message, rule(s)
+    best_plan: dict[str, Any] | None  # the best plan that makes this decision, if any is valid
+    planner_plan: dict[str, Any] | None  # what the solver planner chooses
+    baseline_decision: dict[str, Any]  # what Algorithm 1 chooses
+
+    def to_json(self) -> dict[str, Any]:
+        return {"decision": self.decision, "chosen_by_asp_planner": self.chosen, "reasons": list(self.reasons),
+                "best_plan_with_decision": self.best_plan, "asp_planner_plan": self.planner_plan,
+                "baseline_decision": self.baseline_decision}
+
+    def to_text(self) -> str:
+        d = self.decision
+        lines = [f"decision: task {d['task']}, target {d['target_id']}"]
+        b = self.baseline_decision
+        lines.append(f"rule baseline (Algorithm 1) chooses: task {b['task']}, target {b['target_id']}")
+        if self.planner_plan:
+            lines.append(f"asp planner chooses: task {self.planner_plan['task']}, target {self.planner_plan['target_id']}")
+        if self.chosen:
+            lines.append("the asp planner chooses this decision.")
+        for r in self.reasons:
+            lines.append(f"- [{r['kind']}] {r['message']}")
+            for rule in r.get("rules", []):
+                lines.append(f"    rule at {rule}")
+        return "\n".join(lines) + "\n"
+
+
+def _why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyAnswer:
+    from agrilogic.planners.asp import PlanSpace, preferences
+    from agrilogic.planners.rules import RulePlanner
+
+    self.onto.require("task", task, "--task")
+    fn, num = clingo.Function, clingo.Number
+    assume = [(fn("cand_task", [fn(task)]), True)]
+    assume.append((fn("cand_no_target"), True) if target is None else (fn("cand_target", [num(target)]), True))
+    text = f"claimed_obj({target}).\n" if target is not None else ""
+    trace, base_plan = RulePlanner(self.rules, self.verifier).decide(facts)
+    baseline = {"task": trace.task, "target_id": base_plan["target_id"]}
+    space = PlanSpace(self.rules, facts, "planner", onto=self.onto)
+    best, shown = space.best()
+    prefs = preferences(shown)
+    planner_plan = best.plan if best else None
+    decision = {"task": task, "target_id": target}
+    g = self.rules.control("why", self._statements(facts), text)
+    g.ground([("base", [])])
+    models = g.models(assumptions=assume, optimal_only=True)
+    reasons: list[dict[str, Any]] = []
+    if not models:
+        reasons.append({"kind": "impossible", "message": "no plan of the plan space makes this decision", "rules": []})
+        return WhyAnswer(decision, False, tuple(reasons), None, planner_plan, baseline)
+    forced_shown, _ = models[-1]
+    forced = plan_from_symbols(forced_shown)
+    errors = self.verifier.check(facts, forced).errors
+    for v in errors:
+        reasons.append({"kind": f"rule:{v.category}", "message": v.message, "code": v.code, "rules": [v.rule]})
+    for s in forced_shown:
+        if s.name == "excluded":
+            key = s.arguments[0].name
+            locs = [loc for loc, _ in self.rules.locate("planner", "excluded", key)]
+            reasons.append({"kind": "planner", "code": key, "rules": locs,
+                            "message": f"excluded by the planner: {s.arguments[0]}"})
+    valid_forced = not errors and not any(s.name == "excluded" for s in forced_shown)
+    chosen = bool(planner_plan) and planner_plan["task"] == task and planner_plan["target_id"] == target
+    if valid_forced and best is not None and not chosen:
+        levels = sorted(prefs, reverse=True)
+        same = space.grounded.models(assumptions=assume, optimal_only=True)
+        mine = list(same[-1][1]) if same else []
+        for level, a, b in zip(levels, mine, best.cost):
+            if a != b:
+                reasons.append({"kind": "preference", "priority": level, "rules": [
+                    loc for loc, _ in self.rules.locate("planner", "preference", str(level))],
+                    "message": f"preference {level} ({prefs[level]}): this decision costs {a}, the chosen plan {b}"})
+                break
+    return WhyAnswer(decision, chosen, tuple(reasons), forced if valid_forced else None, planner_plan, baseline)
+
+
+Diagnoser.why = _why  # type: ignore[attr-defined]

@@ -1,0 +1,55 @@
+"""Command-line options of the language-model planner, for ``agrilogic plan --planner llm``.
+
+The CLI calls :func:`add_llm_arguments` on its parser and :func:`llm_options_from_args` on the
+parsed namespace; the result's keys are :class:`~agrilogic.planners.llm.planner.LLMOptions`
+fields (``LLMOptions(**llm_options_from_args(ns))``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from agrilogic.planners.llm.grammar import DECODINGS
+from agrilogic.planners.llm.loop import DEFAULT_MAX_REPAIRS
+
+
+def add_llm_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """Add ``--model``, ``--llm-url``, ``--decoding`` ... to a parser or an argument group.
+
+    The options go straight into ``parser`` (no nested group: argparse deprecates nesting).
+    """
+    group = parser
+    group.add_argument("--model", metavar="PATH", default=None,
+                       help="GGUF model for llama.cpp in-process (default: embedded Gemma 3 270M)")
+    group.add_argument("--llm-url", metavar="URL", default=None,
+                       help="OpenAI-compatible API base, e.g. http://127.0.0.1:8080/v1 "
+                            "(used instead of the in-process model)")
+    group.add_argument("--decoding", choices=DECODINGS, default="free",
+                       help="free: generate then verify (paper); schema: grammar from the plan "
+                            "schema; facts: schema grammar with ids/tokens restricted to the FACTs")
+    group.add_argument("--max-repairs", metavar="N", type=int, default=DEFAULT_MAX_REPAIRS,
+                       help="repair attempts after the first candidate "
+                            f"(default {DEFAULT_MAX_REPAIRS})")
+    group.add_argument("--temperature", type=float, default=0.2, help="sampling temperature (0.2)")
+    group.add_argument("--top-p", type=float, default=0.9, help="nucleus sampling top-p (0.9)")
+    group.add_argument("--max-tokens", metavar="N", type=int, default=512,
+                       help="bound on generated tokens per attempt (512)")
+    group.add_argument("--seed", type=int, default=0, help="sampling seed (0)")
+    group.add_argument("--log", metavar="FILE", default=None,
+                       help="append each decision with all its attempts as a JSON line")
+
+
+def llm_options_from_args(ns: argparse.Namespace) -> dict[str, Any]:
+    """The :class:`LLMOptions` keyword arguments given by a parsed namespace."""
+    return {
+        "model_path": ns.model,
+        "url": ns.llm_url,
+        "decoding": ns.decoding,
+        "max_repairs": ns.max_repairs,
+        "temperature": ns.temperature,
+        "top_p": ns.top_p,
+        "max_tokens": ns.max_tokens,
+        "seed": ns.seed,
+        "log_path": ns.log,
+    }

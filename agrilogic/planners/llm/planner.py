@@ -1,0 +1,211 @@
+"""LLMPlanner: the language-model planner on FACTs, with clingo-verified repair (``--planner llm``).
+
+Wiring only: the backend generates, :mod:`~agrilogic.planners.llm.loop` runs Algorithm 2, the
+:class:`~agrilogic.verify.Verifier` (the rules in ``asp/``) decides validity.  Nothing here
+judges a plan.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from agrilogic.errors import InputError
+from agrilogic.facts import FactSet
+from agrilogic.ontology import Ontology
+from agrilogic.planners.base import FeasibilityCallback, PlannerResult
+from agrilogic.planners.llm.backend import (
+    DEFAULT_TIMEOUT_S,
+    Backend,
+    Generation,
+    GenerationRequest,
+    HttpBackend,
+    LlamaCppBackend,
+)
+from agrilogic.planners.llm.grammar import DECODINGS, build_grammar, ontology_vocabulary
+from agrilogic.planners.llm.loop import DEFAULT_MAX_REPAIRS, LoopResult, run_loop
+from agrilogic.planners.llm.prompt import Feedback, PromptTemplate, prompt_context
+from agrilogic.rules import RuleSet
+from agrilogic.schemas import plan_schema
+from agrilogic.verify import Verifier
+
+
+@dataclass(frozen=True)
+class LLMOptions:
+    """Configuration of the language-model planner (defaults: the paper's sampling settings).
+
+    Attributes:
+        model_path: GGUF file for the in-process backend; None = the embedded Gemma 3 270M.
+        url: OpenAI-compatible API base (``http://host:port/v1``); when set, used instead.
+        http_model: the ``model`` field sent to the HTTP backend.
+        decoding: ``free`` | ``schema`` | ``facts`` (see :mod:`.grammar`).
+        max_repairs: repairs after the first candidate (paper: 3).
+        temperature, top_p: sampling (paper: 0.2, 0.9).
+        max_tokens: bound on generated tokens per attempt (paper: 512).
+        seed: sampling seed (fixed, for reproducible runs); attempt k uses ``seed + k``.
+        timeout_s: per-generation limit [s].
+        n_ctx: context window of the in-process backend [tokens].
+        n_threads: CPU threads of the in-process backend (None = all cores).
+        prompt_path: prompt template file; None = ``agrilogic/prompts/plan.txt``.
+        log_path: append every decision as one JSON line to this file.
+    """
+
+    model_path: str | None = None
+    url: str | None = None
+    http_model: str = "default"
+    decoding: str = "free"
+    max_repairs: int = DEFAULT_MAX_REPAIRS
+    temperature: float = 0.2
+    top_p: float = 0.9
+    max_tokens: int = 512
+    seed: int = 0
+    timeout_s: float = DEFAULT_TIMEOUT_S
+    n_ctx: int = 2048
+    n_threads: int | None = None
+    prompt_path: str | None = None
+    log_path: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.decoding not in DECODINGS:
+            raise InputError(
+                "--decoding", f"{self.decoding!r} is not one of {', '.join(DECODINGS)}"
+            )
+        if self.max_repairs < 0:
+            raise InputError("--max-repairs", f"must be >= 0, got {self.max_repairs}")
+        if self.max_tokens < 1:
+            raise InputError("--max-tokens", f"must be >= 1, got {self.max_tokens}")
+        if self.temperature < 0.0 or not 0.0 < self.top_p <= 1.0:
+            raise InputError("--temperature/--top-p", "need temperature >= 0 and 0 < top_p <= 1")
+
+
+def make_backend(options: LLMOptions) -> Backend:
+    """The backend the options name (HTTP when ``url`` is set, else llama.cpp in-process)."""
+    if options.url:
+        return HttpBackend(options.url, model=options.http_model, timeout_s=options.timeout_s)
+    return LlamaCppBackend(
+        options.model_path, n_ctx=options.n_ctx, n_threads=options.n_threads,
+        timeout_s=options.timeout_s,
+    )
+
+
+class LLMPlanner:
+    """Plans one decision per FACT set with a language model and the verifier.
+
+    Args:
+        options: configuration (see :class:`LLMOptions`); or give its fields as keyword
+            arguments (``LLMPlanner(verifier=v, **llm_options_from_args(ns))``), not both.
+        backend: a ready backend (tests, benchmarks); default: built from ``options`` on first use.
+        verifier: the verifier (default: one over ``rules`` and ``ontology``).
+        rules: the rule set of the default verifier (default: the packaged ``asp/``).
+        ontology: the vocabulary (default: the packaged ontology).
+        feasibility: optional gate ``(plan, scene_json) -> violations`` run on valid plans.
+    """
+
+    name = "llm"
+
+    def __init__(
+        self,
+        options: LLMOptions | None = None,
+        *,
+        backend: Backend | None = None,
+        verifier: Verifier | None = None,
+        rules: RuleSet | None = None,
+        ontology: Ontology | None = None,
+        feasibility: FeasibilityCallback | None = None,
+        **option_fields: Any,
+    ) -> None:
+        if options is not None and option_fields:
+            raise TypeError("give LLMOptions or its fields as keywords, not both")
+        self.options = options or LLMOptions(**option_fields)
+        self.ontology = ontology or (verifier.onto if verifier else Ontology.load())
+        self.verifier = verifier or Verifier(rules, self.ontology)
+        self.template = PromptTemplate.load(self.options.prompt_path)
+        self.schema = plan_schema(self.ontology)
+        self.feasibility = feasibility
+        self._backend = backend
+
+    @property
+    def backend(self) -> Backend:
+        """The backend, created on first use (loading a model takes a moment)."""
+        if self._backend is None:
+            self._backend = make_backend(self.options)
+        return self._backend
+
+    def decide(self, facts: FactSet, scene_json: Mapping[str, Any] | None = None) -> LoopResult:
+        """Run Algorithm 2 on one FACT set and return the full loop record.
+
+        Raises:
+            BackendError: the backend cannot be created, or the grammar cannot be built
+                (faults during generation are recorded attempts, not exceptions).
+        """
+        opts = self.options
+        grammar = build_grammar(
+            opts.decoding, self.schema, facts.object_ids, ontology_vocabulary(self.ontology)
+        )
+        backend = self.backend
+        check_grammar = getattr(backend, "grammar", None)
+        if grammar is not None and callable(check_grammar):
+            check_grammar(grammar.text)  # llama.cpp's parser must accept it before we sample
+        context = prompt_context(self.ontology, facts.to_text(), facts.object_ids, self.schema)
+
+        def render(feedback: Feedback | None) -> str:
+            return self.template.render(context, feedback)
+
+        def generate(prompt: str, index: int) -> Generation:
+            # Attempt k samples with seed + k: reproducible, yet a repair is not forced to
+            # replay the rejected candidate token for token.
+            return backend.generate(GenerationRequest(
+                prompt=prompt, grammar=grammar.text if grammar else None,
+                max_tokens=opts.max_tokens, temperature=opts.temperature, top_p=opts.top_p,
+                seed=opts.seed + index,
+            ))
+
+        if scene_json is None and self.feasibility is not None:
+            scene_json = facts.scene.to_json()
+        return run_loop(
+            generate, render, lambda plan: self.verifier.check(facts, plan),
+            max_repairs=opts.max_repairs, feasibility=self.feasibility, scene_json=scene_json,
+        )
+
+    def plan(self, facts: FactSet, scene_json: Mapping[str, Any] | None = None) -> PlannerResult:
+        """One decision as a :class:`PlannerResult` (``plan`` is None on a planning failure).
+
+        The result's JSON carries ``hallucination``, ``failure`` and ``attempts`` next to
+        ``plan``/``verification``; with ``log_path`` set it is also appended as a JSON line.
+        """
+        outcome = self.decide(facts, scene_json)
+        result = PlannerResult(
+            planner=self.name, plan=outcome.plan, verification=outcome.verification,
+            extra=self.extra(outcome),
+        )
+        if self.options.log_path:
+            self._log(facts, result)
+        return result
+
+    def extra(self, outcome: LoopResult) -> dict[str, Any]:
+        """The LLM-specific keys of the planner's JSON output."""
+        config = asdict(self.options)
+        config.pop("log_path")
+        config["backend"] = getattr(self.backend, "name", type(self.backend).__name__)
+        model = getattr(self.backend, "model_path", None)
+        config["model"] = str(model) if model else config.pop("model_path")
+        config.pop("model_path", None)
+        return {
+            "hallucination": outcome.hallucination,
+            "failure": None if outcome.failure is None else {"reason": outcome.failure},
+            "repairs": outcome.repairs,
+            "attempts": [a.to_json() for a in outcome.attempts],
+            "llm": config,
+        }
+
+    def _log(self, facts: FactSet, result: PlannerResult) -> None:
+        path = Path(str(self.options.log_path))
+        record = {"scene_id": facts.scene_id, **result.to_json()}
+        try:
+            with path.open("a", encoding="utf-8") as out:
+                out.write(json.dumps(record, separators=(",", ":")) + "\n")
+        except OSError as exc:
+            raise InputError(str(path), f"cannot append to the log ({exc.strerror})") from exc
