@@ -16,7 +16,8 @@ from collections.abc import Sequence
 from agrilogic import commands
 from agrilogic.errors import AgrilogicError
 
-EPILOG = "Exit codes: 0 ok/valid, 1 invalid plan or planning failure, 2 unusable input, 3 internal error."
+EPILOG = ("Exit codes: 0 ok/valid, 1 invalid plan or planning failure, 2 unusable input, "
+          "3 internal error, 4 re-observe (--confidence).")
 
 
 def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:

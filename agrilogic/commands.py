@@ -8,6 +8,7 @@ import sys
 from importlib import resources
 from typing import Any
 
+from agrilogic import confidence
 from agrilogic.errors import BackendError, InputError
 from agrilogic.explain import explain
 from agrilogic.facts import FactSet, build_facts
@@ -62,6 +63,11 @@ def cmd_facts(args: argparse.Namespace) -> int:
 
 def add_planner_arguments(p: argparse.ArgumentParser) -> None:
     """Options of the non-baseline planners (each group only matters for its planner)."""
+    p.add_argument("--confidence", choices=("off", "conservative", "reobserve"), default="off",
+                   help="confidence-aware FACTs (off by default): reobserve = a decision resting on an "
+                        "occluded relation scored below the band (-c confidence_band=500, permille) "
+                        "returns re-observe (exit 4); conservative = the asp planner avoids such "
+                        "decisions first")
     g = p.add_argument_group("asp planner")
     g.add_argument("--alternatives", type=int, default=0, metavar="N",
                    help="also report the N next-best valid plans the solver rejected")
@@ -74,13 +80,17 @@ def add_planner_arguments(p: argparse.ArgumentParser) -> None:
 
 def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> Any:
     if args.planner == "rules":
+        if args.confidence == "conservative":
+            raise InputError("--confidence", "conservative planning needs --planner asp "
+                             "(Algorithm 1 is fixed); use reobserve with the rule planner")
         return RulePlanner(rules, verifier)
     if args.planner == "asp":
         try:
             from agrilogic.planners.asp import AspPlanner
         except ImportError as exc:
             raise BackendError(f"the asp planner is not available ({exc})") from None
-        return AspPlanner(rules, verifier, alternatives=args.alternatives)
+        group = "planner_conservative" if args.confidence == "conservative" else "planner"
+        return AspPlanner(rules, verifier, alternatives=args.alternatives, group=group)
     try:
         from agrilogic.planners.llm import LLMPlanner
         from agrilogic.planners.llm.cli_args import llm_options_from_args
@@ -94,7 +104,10 @@ def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> An
 def _plan_text(result: PlannerResult) -> str:
     lines = [f"planner: {result.planner}"]
     plan = result.plan
-    if plan is None:
+    if plan is None and result.extra.get("outcome") == "re-observe":
+        lines.append("outcome: RE-OBSERVE: the decision rests on uncertain FACTs: "
+                     + ", ".join(result.extra["uncertain_facts"]))
+    elif plan is None:
         failure = result.extra.get("failure") or {}
         lines.append(f"no plan: {failure.get('reason', 'planning failed')}")
     else:
@@ -135,10 +148,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
     verifier = Verifier(rules)
     facts = _facts(args)
     result = _planner(args, rules, verifier).plan(facts)
+    result = confidence.apply(confidence.ConfidenceConfig(args.confidence), rules, facts, result)
     if args.json:
         _print_json(result.to_json())
     else:
         sys.stdout.write(_plan_text(result))
+    if result.extra.get("outcome") == "re-observe":
+        return 4
     return 0 if result.accepted else 1
 
 

@@ -40,11 +40,15 @@ GROUPS: Mapping[str, tuple[str, ...]] = {
     "relaxed": ("domain.lp", "verify/", "generate.lp", "relax.lp"),
     # the planner with the errors made soft ('why')
     "why": ("domain.lp", "verify/", "generate.lp", "agronomy.lp", "planner.lp", "relax.lp"),
+    # the solver planner, conservative about uncertain critical FACTs
+    "planner_conservative": ("domain.lp", "verify/", "generate.lp", "agronomy.lp", "planner.lp", "confidence.lp"),
+    # which uncertain FACTs a plan's decision rests on
+    "confidence": ("domain.lp", "confidence.lp"),
     # the nearest valid plan to a candidate
     "fix": ("domain.lp", "verify/", "generate.lp", "fix.lp"),
 }
 #: Programs that user files without a packaged namesake join.
-USER_GROUPS = ("verify", "space", "planner", "relaxed", "why", "fix")
+USER_GROUPS = ("verify", "space", "planner", "planner_conservative", "relaxed", "why", "fix")
 _CONST = re.compile(r"^([a-z_][A-Za-z0-9_]*)=(-?[0-9]+|[a-z][A-Za-z0-9_]*)$")
 _MSG_LOC = re.compile(r"^(?P<file>.*?):(?P<line>\d+):(?P<col>\d+)(?:-\d+(?::\d+)?)?: (?P<kind>error|warning|info): (?P<text>.*)$", re.S)
 

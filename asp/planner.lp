@@ -26,29 +26,29 @@ task_rank(harvest, 0).
 task_rank(prune, 1).
 task_rank(thin, 2).
 task_rank(idle, 3).
-preference(6, "task priority: harvest before prune before thin").
-#minimize { R@6 : cand_task(T), task_rank(T, R) }.
+preference(60, "task priority: harvest before prune before thin").
+#minimize { R@60 : cand_task(T), task_rank(T, R) }.
 
 % A thinning target lies in a dense unripe cluster.
-preference(5, "a thinning target lies in a dense unripe cluster").
-#minimize { 1@5 : cand_task(thin), cand_target(I), not in_dense(I) }.
+preference(50, "a thinning target lies in a dense unripe cluster").
+#minimize { 1@50 : cand_task(thin), cand_target(I), not in_dense(I) }.
 
 % Every verifier warning costs (rigid occluder on the approach line,
 % a flexible occluder left in place).
-preference(4, "no verifier warning (no rigid occluder on the approach line, no occluding leaf left in place)").
-#minimize { 1@4, C, S, O, D : violation(C, S, O, D), violation_kind(C, _, warning, _) }.
+preference(40, "no verifier warning (no rigid occluder on the approach line, no occluding leaf left in place)").
+#minimize { 1@40, C, S, O, D : violation(C, S, O, D), violation_kind(C, _, warning, _) }.
 
 % Effort: fewest pushes.
-preference(3, "effort: fewest pushes").
-#minimize { 1@3, K : cand_action(K, push, _, _) }.
+preference(30, "effort: fewest pushes").
+#minimize { 1@30, K : cand_action(K, push, _, _) }.
 
 % A pruning target occludes as many fruits as possible.
-preference(2, "prune the leaf that occludes the most fruits").
-#minimize { -N@2 : cand_task(prune), cand_target(I), occludes_fruits(I, N) }.
+preference(20, "prune the leaf that occludes the most fruits").
+#minimize { -N@20 : cand_task(prune), cand_target(I), occludes_fruits(I, N) }.
 
 % Detection confidence of the target (score in permille).
-preference(1, "higher detection confidence of the target").
-#minimize { 1000 - S@1 : cand_target(I), score(I, S) }.
+preference(10, "higher detection confidence of the target").
+#minimize { 1000 - S@10 : cand_target(I), score(I, S) }.
 
 % Determinism: lowest target id, then pushes in increasing id order.
 preference(0, "tie-breaks: lowest target id, pushes in increasing id order").

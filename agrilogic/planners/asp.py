@@ -99,8 +99,9 @@ class AspPlanner:
     def __init__(
         self, rules: RuleSet | None = None, verifier: Verifier | None = None, alternatives: int = 0,
         feasibility: FeasibilityCallback | None = None, scene_json: Mapping[str, Any] | None = None,
-        max_replans: int = 20,
+        max_replans: int = 20, group: str = "planner",
     ) -> None:
+        self.group = group
         self.rules = rules or RuleSet.load()
         self.verifier = verifier or Verifier(self.rules)
         self.alternatives = alternatives
@@ -110,7 +111,7 @@ class AspPlanner:
 
     def plan(self, facts: FactSet) -> PlannerResult:
         t0 = time.perf_counter()
-        space = PlanSpace(self.rules, facts)
+        space = PlanSpace(self.rules, facts, self.group)
         replans: list[dict[str, Any]] = []
         solved, shown = space.best()
         prefs = preferences(shown)
@@ -156,7 +157,7 @@ class AspPlanner:
 
     def enumerate(self, facts: FactSet, n: int) -> list[SolvedPlan]:
         """The n best valid decisions, best first (the LLM's menu for ``--decoding choices``)."""
-        space = PlanSpace(self.rules, facts)
+        space = PlanSpace(self.rules, facts, self.group)
         best, _ = space.best()
         if best is None:
             return []
