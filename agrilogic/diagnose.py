@@ -17,7 +17,7 @@ from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
 from agrilogic.planners.solved import plan_from_symbols
-from agrilogic.rules import RuleSet, vocabulary_program
+from agrilogic.rules import Grounded, RuleSet, vocabulary_program
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
 
@@ -70,6 +70,8 @@ def _claimed(plan: Plan) -> str:
             lines.append("claimed_rel({},{},{}).".format(*sym.arguments))
         elif sym.name == "cand_displacement":
             lines.append("claimed_displacement({},{}).".format(*sym.arguments))
+        elif sym.name == "cand_action":
+            lines.append("claimed_action({},{},{},{}).".format(*sym.arguments))
     return "\n".join(lines) + "\n"
 
 
@@ -106,8 +108,9 @@ class Diagnoser:
     def minimal_core(self, facts: FactSet, plan_json: Any) -> MinimalCore | None:
         """None when the plan is valid; else a subset-minimal core (deletion-based shrinking)."""
         plan = _typed(plan_json)
-        g = self.rules.control("space", self._statements(facts), _claimed(plan))
+        g = self.rules.control("relaxed", self._statements(facts), _claimed(plan))
         g.ground([("base", [])])
+        g.ctl.assign_external(clingo.Function("relaxed"), False)
         claims = claims_of(plan)
 
         def unsat(subset: list[Claim]) -> list[Claim] | None:
@@ -124,7 +127,7 @@ class Diagnoser:
         # A claim that is inconsistent on its own is a smallest core; look for one first.
         for claim in claims:
             if unsat([claim]) is not None:
-                return MinimalCore((claim,), self._unavoidable(facts, plan, [claim]))
+                return MinimalCore((claim,), self._unavoidable(g, facts, [claim]))
         k = 0
         while k < len(core):
             trial = core[:k] + core[k + 1 :]
@@ -133,12 +136,13 @@ class Diagnoser:
                 core = [c for c in trial if c in smaller] or trial
             else:
                 k += 1
-        return MinimalCore(tuple(core), self._unavoidable(facts, plan, core))
+        return MinimalCore(tuple(core), self._unavoidable(g, facts, core))
 
-    def _unavoidable(self, facts: FactSet, plan: Plan, core: list[Claim]) -> tuple[Violation, ...]:
-        g = self.rules.control("relaxed", self._statements(facts), _claimed(plan))
-        g.ground([("base", [])])
+    def _unavoidable(self, g: Grounded, facts: FactSet, core: list[Claim]) -> tuple[Violation, ...]:
+        """The checks that no plan with these claims escapes (the fewest errors, relax.lp)."""
+        g.ctl.assign_external(clingo.Function("relaxed"), True)
         models = g.models(assumptions=[(c.atom, True) for c in core], optimal_only=True)
+        g.ctl.assign_external(clingo.Function("relaxed"), False)
         if not models:
             return ()
         shown, _ = models[-1]
@@ -243,6 +247,7 @@ def _why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyA
     decision = {"task": task, "target_id": target}
     g = self.rules.control("why", self._statements(facts), text)
     g.ground([("base", [])])
+    g.ctl.assign_external(fn("relaxed"), True)
     models = g.models(assumptions=assume, optimal_only=True)
     reasons: list[dict[str, Any]] = []
     if not models:

@@ -5,8 +5,8 @@
 % test is that no error-severity violation/4 is derived.
 %
 % Generate -> (Define: verify/*.lp) -> Test -> Display, as in Potassco's encodings.
-% Optional input: claimed_obj(I), claimed_attr(I, A), claimed_rel(I, R, J) and
-% claimed_displacement(K, Millimetres) widen the domains with what a candidate
+% Optional input: claimed_obj(I), claimed_action(K, P, A, I), claimed_attr(I, A),
+% claimed_rel(I, R, J) and claimed_displacement(K, Millimetres) widen the domains with what a candidate
 % plan mentions, so that the candidate itself is a point of the space.
 % =============================================================================
 
@@ -19,6 +19,10 @@ plan_obj(I) :- claimed_obj(I).
 % Evidence is drawn from the FACTs and from what the candidate claims: an
 % evidence item outside both can never be part of a valid plan (verify/fact.lp),
 % so leaving it out of the domain only bounds the search.
+% Each primitive is drawn with the arm domain.lp assigns it (primitive_arm/2),
+% plus whatever the candidate claims.
+action_choice(P, A, I) :- primitive_arm(P, A), plan_obj(I).
+action_choice(P, A, I) :- claimed_action(_, P, A, I).
 ev_attr(I, A) :- attr(I, A).
 ev_attr(I, A) :- claimed_attr(I, A).
 ev_rel(I, R, J) :- rel(I, R, J).
@@ -30,7 +34,7 @@ ev_rel(I, R, J) :- claimed_rel(I, R, J).
 1 { cand_task(T) : vocab(task, T) } 1.
 { cand_target(I) : plan_obj(I) } 1.
 1 { cand_coop(0) ; cand_coop(1) } 1.
-{ cand_action(K, P, A, I) : vocab(primitive, P), vocab(arm, A), plan_obj(I) } 1 :- step(K).
+{ cand_action(K, P, A, I) : action_choice(P, A, I) } 1 :- step(K).
 % Steps are numbered 1..N without gaps.
 :- action_at(K), K > 1, not action_at(K - 1).
 { cand_evidence_attr(I, A) : ev_attr(I, A) }.
