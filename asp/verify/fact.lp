@@ -27,10 +27,12 @@ violation_kind(unknown_action_object, fact, error,
 % -----------------------------------------------------------------------------
 % Evidence: attributes
 % -----------------------------------------------------------------------------
-% An evidence attribute must name an object of this scene.
-violation(evidence_unknown_object, 0, I, obj(I)) :- cand_evidence_attr(I, _), not known(I).
-violation(evidence_unknown_object, 0, I, obj(I)) :- cand_evidence_rel(I, _, _), not known(I).
-violation(evidence_unknown_object, 0, J, obj(J)) :- cand_evidence_rel(_, _, J), not known(J).
+% The objects the evidence cites.
+evidence_obj(I) :- cand_evidence_attr(I, _).
+evidence_obj(I) :- cand_evidence_rel(I, _, _).
+evidence_obj(J) :- cand_evidence_rel(_, _, J).
+% Evidence must cite objects of this scene only.
+violation(evidence_unknown_object, 0, I, obj(I)) :- evidence_obj(I), not known(I).
 violation_kind(evidence_unknown_object, fact, error,
     "evidence cites object {object}, which is not in the FACT set; remove it").
 

@@ -57,8 +57,8 @@ violation_kind(push_on_target, precondition, error,
     "step {step}: push on the target {object} itself; push its occluders, then approach it").
 
 % A push displacement lies in [min_push_mm, max_push_mm] (alpha of Eq. 28).
-violation(push_displacement_range, K, J, mm(D)) :- pushed_at(K, J), cand_displacement(K, D), D < min_push_mm.
-violation(push_displacement_range, K, J, mm(D)) :- pushed_at(K, J), cand_displacement(K, D), D > max_push_mm.
+displacement_ok(K) :- cand_displacement(K, D), min_push_mm <= D, D <= max_push_mm.
+violation(push_displacement_range, K, J, mm(D)) :- pushed_at(K, J), cand_displacement(K, D), not displacement_ok(K).
 violation_kind(push_displacement_range, precondition, error,
     "step {step}: push displacement {detail} on object {object} is outside the admissible range").
 
