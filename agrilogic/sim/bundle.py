@@ -1,0 +1,199 @@
+"""Scene bundles: one observed canopy as files the rest of the tools read.
+
+A bundle directory holds ``rgb.png``, ``depth.npy`` (float32 metres, 0 = no return),
+``seg.png`` (uint16 ground-truth object ids, 0 = none) and ``seg.npy`` (the same, int32),
+``scene.json`` (the core scene format; its ``sim`` block says how to regenerate it),
+``gt.json`` (reference labels by the rule sheet) and ``preview.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from agrilogic.errors import InputError
+from agrilogic.sim.canopy import Canopy, generate_canopy, get_scenario
+from agrilogic.sim.ground_truth import GTConfig, observe_scene
+from agrilogic.sim.labels import RuleSheet, reference_labels
+from agrilogic.sim.mjcf import CompiledScene, compile_scene
+from agrilogic.sim.render import Observation, SceneRenderer, check_resolution
+
+BUNDLE_VERSION = 1
+DEFAULT_GT, DEFAULT_SHEET = GTConfig(), RuleSheet()  # frozen, so safe as defaults
+FILES = ("rgb.png", "depth.npy", "seg.png", "seg.npy", "scene.json", "gt.json", "preview.png")
+
+
+def scene_id_for(seed: int) -> str:
+    return f"sim-{int(seed):06d}"
+
+
+def mask_scale_for(width: int) -> int:
+    """Full-mask passes run at about 320 px wide (1280 -> 1/4, 640 -> 1/2)."""
+    return max(1, width // 320)
+
+
+@dataclass
+class SimScene:
+    """A live simulated scene: compiled model, MuJoCo data, renderer, latest observation.
+
+    Not a value: ``data`` advances when the arms act. ``close()`` frees the renderer.
+    """
+
+    canopy: Canopy
+    compiled: CompiledScene
+    data: object
+    renderer: SceneRenderer
+    obs: Observation
+    graph: dict[str, object]
+    labels: dict[str, object]
+    gt_config: GTConfig = field(default_factory=GTConfig)
+    sheet: RuleSheet = field(default_factory=RuleSheet)
+
+    def close(self) -> None:
+        self.renderer.close()
+
+    def reobserve(self) -> tuple[Observation, dict[str, object]]:
+        """Render again from the current state and regenerate ground truth."""
+        import mujoco
+
+        mujoco.mj_forward(self.compiled.model, self.data)
+        return observe_scene(self.renderer, self.data, str(self.graph["scene_id"]),
+                             self.gt_config)
+
+
+def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
+                      gt_config: GTConfig = DEFAULT_GT,
+                      sheet: RuleSheet = DEFAULT_SHEET) -> SimScene:
+    """Compile, render and label any canopy (generated or hand-built)."""
+    import mujoco
+
+    check_resolution(width, height)
+    compiled = compile_scene(canopy, width, height)
+    data = mujoco.MjData(compiled.model)
+    mujoco.mj_forward(compiled.model, data)
+    renderer = SceneRenderer(compiled, mask_scale_for(width))
+    obs, graph = observe_scene(renderer, data, scene_id_for(canopy.seed), gt_config)
+    labels = reference_labels(graph, canopy, sheet)
+    graph["sim"] = {"version": BUNDLE_VERSION, "seed": canopy.seed,
+                    "scenario": canopy.scenario, "variant": canopy.variant, "width": width,
+                    "height": height, "lighting": asdict(canopy.lighting)}
+    return SimScene(canopy, compiled, data, renderer, obs, graph, labels, gt_config, sheet)
+
+
+def build_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,
+                variant: int = 0, gt_config: GTConfig = DEFAULT_GT,
+                sheet: RuleSheet = DEFAULT_SHEET) -> SimScene:
+    """Generate, compile, render and label one canopy variant (no label search)."""
+    check_resolution(width, height)
+    canopy = generate_canopy(seed, scenario, variant=variant)
+    return scene_from_canopy(canopy, width, height, gt_config, sheet)
+
+
+def generate_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,
+                   max_variants: int = 16, gt_config: GTConfig = DEFAULT_GT,
+                   sheet: RuleSheet = DEFAULT_SHEET) -> SimScene:
+    """The first variant (0, 1, ...) whose reference labels match the scenario's intent.
+
+    Deterministic per (seed, scenario). If none of ``max_variants`` matches, the last
+    is returned with ``labels["matches_scenario"] = False``.
+    """
+    intended = get_scenario(scenario).intended
+    scene: SimScene | None = None
+    for variant in range(max(1, max_variants)):
+        if scene is not None:
+            scene.close()
+        scene = build_scene(seed, scenario, width, height, variant, gt_config, sheet)
+        if (scene.labels["task"], scene.labels["cooperation"]) == intended:
+            break
+    assert scene is not None
+    scene.labels["matches_scenario"] = (scene.labels["task"],
+                                        scene.labels["cooperation"]) == intended
+    scene.labels["intended"] = {"task": intended[0], "cooperation": intended[1]}
+    return scene
+
+
+def _gt_id_image(obs: Observation, graph: dict[str, object]) -> np.ndarray:
+    lut = np.zeros(int(obs.instance.max()) + 1, dtype=np.int32)
+    for o in graph["objects"]:  # type: ignore[union-attr]
+        lut[int(o["sim_part"])] = int(o["id"])  # type: ignore[index]
+    return lut[obs.instance]
+
+
+def _write_json(path: Path, obj: object) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(obj, indent=2, sort_keys=False) + "\n")
+    os.replace(tmp, path)
+
+
+def write_bundle(scene: SimScene, out_dir: str | os.PathLike[str]) -> Path:
+    """Write the bundle files for ``scene`` into ``out_dir`` (created if missing)."""
+    from PIL import Image
+
+    from agrilogic.sim.preview import draw_preview
+
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(str(out), f"cannot create bundle directory ({exc.strerror})") from None
+    seg = _gt_id_image(scene.obs, scene.graph)
+    Image.fromarray(scene.obs.rgb).save(out / "rgb.png")
+    np.save(out / "depth.npy", scene.obs.depth_m.astype(np.float32))
+    np.save(out / "seg.npy", seg)
+    Image.fromarray(seg.astype(np.uint16)).save(out / "seg.png")
+    _write_json(out / "scene.json", scene.graph)
+    _write_json(out / "gt.json", scene.labels)
+    draw_preview(scene.obs.rgb, scene.graph, scene.labels).save(out / "preview.png")
+    return out
+
+
+@dataclass(frozen=True)
+class Bundle:
+    """A bundle read back from disk (arrays are read-only)."""
+
+    path: Path
+    scene: dict[str, object]
+    gt: dict[str, object]
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    seg: np.ndarray
+
+    @property
+    def sim(self) -> dict[str, object]:
+        return dict(self.scene["sim"])  # type: ignore[arg-type]
+
+
+def read_bundle(path: str | os.PathLike[str]) -> Bundle:
+    """Read a bundle; raises InputError naming the missing or malformed file."""
+    from PIL import Image
+
+    root = Path(path)
+    if not root.is_dir():
+        raise InputError(str(root), "not a scene bundle directory")
+    for name in ("rgb.png", "depth.npy", "seg.npy", "scene.json", "gt.json"):
+        if not (root / name).is_file():
+            raise InputError(str(root / name), "missing from the scene bundle")
+    docs = []
+    for name in ("scene.json", "gt.json"):
+        try:
+            docs.append(json.loads((root / name).read_text()))
+        except json.JSONDecodeError as exc:
+            raise InputError(f"{root / name}:{exc.lineno}", f"invalid JSON ({exc.msg})") from None
+    if "sim" not in docs[0]:
+        raise InputError(str(root / "scene.json"), "no 'sim' block: not a simulated scene")
+    arrays = [np.asarray(Image.open(root / "rgb.png").convert("RGB")),
+              np.load(root / "depth.npy"), np.load(root / "seg.npy")]
+    for a in arrays:
+        a.setflags(write=False)
+    return Bundle(root, docs[0], docs[1], *arrays)
+
+
+def rebuild_scene(bundle: Bundle) -> SimScene:
+    """Regenerate the live scene a bundle was written from (deterministic per seed)."""
+    sim = bundle.sim
+    return build_scene(int(sim["seed"]), str(sim["scenario"]), int(sim["width"]),
+                       int(sim["height"]), int(sim["variant"]))

@@ -1,0 +1,150 @@
+"""``agrilogic sim ...``: make a scene bundle, execute a plan in it, look at a trial.
+
+``add_sim_parser(subparsers)`` registers the ``sim`` command; each handler takes the
+parsed arguments and returns an exit code. Bad input raises
+:class:`agrilogic.errors.InputError`, which the main CLI prints as one line (exit 2).
+``sim run`` exits 0 when the trial succeeded and 1 when it failed or aborted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+from agrilogic.errors import InputError
+
+TRIAL_DIR = "trial"
+
+
+def _headless() -> None:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def add_sim_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:  # type: ignore[type-arg]
+    """Register ``sim scene|run|view`` on the main CLI's subparsers."""
+    sim = subparsers.add_parser("sim", help="the simulated tomato greenhouse (MuJoCo)")
+    sub = sim.add_subparsers(dest="sim_command", required=True)
+    p = sub.add_parser("scene", help="generate a canopy and write a scene bundle")
+    p.add_argument("--seed", type=int, required=True)
+    p.add_argument("--scenario", default="ripe_leaf_occluded",
+                   help="ripe_free, ripe_leaf_occluded, ripe_stem_occluded, dense_unripe, "
+                        "dense_unripe_occluded, heavy_foliage, heavy_foliage_occluded, "
+                        "nothing_to_do")
+    p.add_argument("--out", required=True, help="bundle directory to write")
+    p.add_argument("--width", type=int, default=1280)
+    p.add_argument("--height", type=int, default=720)
+    p.set_defaults(func=cmd_scene)
+    p = sub.add_parser("run", help="execute a plan in a scene bundle's simulation")
+    p.add_argument("bundle", metavar="SCENE_BUNDLE")
+    p.add_argument("plan", metavar="PLAN")
+    p.add_argument("--json", action="store_true", help="print the outcome as JSON")
+    p.add_argument("--no-record", action="store_true",
+                   help="do not record overview frames into SCENE_BUNDLE/trial/")
+    p.set_defaults(func=cmd_run)
+    p = sub.add_parser("view", help="write a GIF of the bundle (and its last trial)")
+    p.add_argument("bundle", metavar="SCENE_BUNDLE")
+    p.add_argument("--out", default=None, help="GIF path (default SCENE_BUNDLE/view.gif)")
+    p.set_defaults(func=cmd_view)
+    return sim
+
+
+def cmd_scene(args: argparse.Namespace) -> int:
+    _headless()
+    from agrilogic.sim.bundle import generate_scene, write_bundle
+    from agrilogic.sim.canopy import get_scenario
+
+    get_scenario(args.scenario)
+    scene = generate_scene(args.seed, args.scenario, args.width, args.height)
+    try:
+        out = write_bundle(scene, args.out)
+    finally:
+        scene.close()
+    lab = scene.labels
+    print(f"{out}: {scene.graph['scene_id']} {args.scenario} variant "
+          f"{scene.graph['sim']['variant']}: task={lab['task']} "  # type: ignore[index]
+          f"cooperation={lab['cooperation']} target={lab['target_id']} "
+          f"({len(scene.graph['objects'])} objects, "  # type: ignore[arg-type]
+          f"{len(scene.graph['relations'])} relations)")  # type: ignore[arg-type]
+    return 0
+
+
+def _read_plan(path: str) -> dict[str, object]:
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(path, "plan file not found")
+    try:
+        plan = json.loads(p.read_text())
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}:{exc.lineno}", f"invalid JSON ({exc.msg})") from None
+    if not isinstance(plan, dict):
+        raise InputError(path, "a plan must be a JSON object")
+    return plan
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    _headless()
+    import numpy as np
+
+    from agrilogic.sim.bundle import read_bundle, rebuild_scene
+    from agrilogic.sim.execute import ExecConfig, execute_plan
+
+    bundle = read_bundle(args.bundle)
+    plan = _read_plan(args.plan)
+    sim = rebuild_scene(bundle)
+    sim.graph = dict(bundle.scene)  # the plan's ids refer to the bundle as written
+    try:
+        cfg = ExecConfig(frame_every_s=0.0 if args.no_record else 0.1)
+        outcome = execute_plan(sim, plan, cfg)
+    finally:
+        sim.close()
+    trial = bundle.path / TRIAL_DIR
+    trial.mkdir(exist_ok=True)
+    (trial / "outcome.json").write_text(json.dumps(outcome.to_json(), indent=2) + "\n")
+    if outcome.frames:
+        np.savez_compressed(trial / "frames.npz", frames=np.stack(outcome.frames))
+    elif (trial / "frames.npz").exists():
+        (trial / "frames.npz").unlink()
+    if args.json:
+        print(json.dumps(outcome.to_json(), indent=2))
+    else:
+        steps = ", ".join(f"{a.primitive}({a.arm}, {a.object_id}): "
+                          f"{'reached' if a.reached else f'missed by {a.error_m:.3f} m'}"
+                          for a in outcome.actions)
+        extra = f"; aborted: {'; '.join(outcome.abort_reasons)}" if outcome.aborted else ""
+        events = f"; safety events: {len(outcome.events)}" if outcome.events else ""
+        print(f"{outcome.outcome} in {outcome.time_s:.2f} s simulated ({steps}){events}{extra}")
+    return 0 if outcome.success else 1
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    import numpy as np
+    from PIL import Image
+
+    from agrilogic.sim.bundle import read_bundle
+
+    bundle = read_bundle(args.bundle)
+    out = Path(args.out) if args.out else bundle.path / "view.gif"
+    frames_file = bundle.path / TRIAL_DIR / "frames.npz"
+    if frames_file.is_file():
+        frames = [Image.fromarray(f) for f in np.load(frames_file)["frames"]]
+        duration = 100
+    else:
+        depth = bundle.depth_m
+        valid = depth[depth > 0]
+        lo, hi = (float(valid.min()), float(valid.max())) if valid.size else (0.0, 1.0)
+        grey = (255 * (1 - np.clip((depth - lo) / max(1e-6, hi - lo), 0, 1))).astype(np.uint8)
+        grey[depth <= 0] = 0
+        frames = [Image.fromarray(np.asarray(bundle.rgb)),
+                  Image.fromarray(np.stack([grey] * 3, axis=-1))]
+        preview = bundle.path / "preview.png"
+        if preview.is_file():
+            frames.append(Image.open(preview).convert("RGB").resize(frames[0].size))
+        duration = 1200
+    try:
+        frames[0].save(out, save_all=True, append_images=frames[1:], duration=duration, loop=0)
+    except OSError as exc:
+        raise InputError(str(out), f"cannot write GIF ({exc.strerror})") from None
+    print(f"{out}: {len(frames)} frames")
+    return 0

@@ -1,0 +1,156 @@
+"""MJCF for a canopy: the row, the cart, the D435i-like camera and the two arm tools.
+
+Build (``build_mjcf`` returns the XML text and the geom->part table) is kept apart
+from compiling (``compile_scene``), so the XML can be inspected or saved.
+
+Collision bits: rigid organs contype 1, leaves contype 4, tools contype 2 with
+conaffinity 1|2|4 (rigid, the other tool, leaves). Organs never collide with one
+another, so the canopy rests exactly as generated. Tools sit in geom group 3, which
+observation renders hide (the arms are not part of the scene graph).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+from agrilogic.sim.canopy import Canopy
+from agrilogic.sim.plants import CAMERA_POS_B, FLOOR_Z_M
+
+D435I_FOVY_DEG = 42.5  # vertical field of view of the D435i colour stream (~69.4 deg horizontal)
+TOOL_HOME_B = {"primary": (0.18, -0.20, 0.28), "secondary": (0.18, 0.20, 0.28)}
+TOOL_RADIUS_M = 0.010  # fingertip of the kinematic arm proxy
+TOOL_LENGTH_M = 0.04
+SHAFT_LENGTH_M = 0.25  # drawn only (no collision): the proxy has no arm links
+TOOL_GROUP = 3
+RIGID_BITS, TOOL_BITS, LEAF_BITS = 1, 2, 4
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    """The compiled-model inputs: XML text and, per geom name order, the part id (0 = none)."""
+
+    xml: str
+    width: int
+    height: int
+
+
+def _f(v: object) -> str:
+    if isinstance(v, (tuple, list, np.ndarray)):
+        return " ".join(f"{float(x):.6g}" for x in v)
+    return f"{float(v):.6g}"  # type: ignore[arg-type]
+
+
+def _xyaxes(pos: np.ndarray, target: np.ndarray) -> str:
+    fwd = (target - pos) / np.linalg.norm(target - pos)
+    right = np.cross(fwd, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    return _f(np.concatenate([right, up]))
+
+
+def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720) -> SceneSpec:
+    """The MJCF text for ``canopy`` rendered at ``width`` x ``height``."""
+    light = canopy.lighting
+    root = ET.Element("mujoco", model=f"greenhouse-{canopy.scenario}-{canopy.seed}")
+    ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+    ET.SubElement(root, "option", timestep="0.002", integrator="implicitfast")
+    vis = ET.SubElement(root, "visual")
+    ET.SubElement(vis, "global", offwidth=str(max(width, 640)), offheight=str(max(height, 360)))
+    ET.SubElement(vis, "headlight", ambient=_f([light.ambient] * 3),
+                  diffuse=_f([0.25] * 3), specular="0.05 0.05 0.05")
+    ET.SubElement(vis, "map", znear="0.01", zfar="40")
+    ET.SubElement(vis, "quality", shadowsize="0")
+    asset = ET.SubElement(root, "asset")
+    ET.SubElement(asset, "texture", name="soil", type="2d", builtin="checker", width="64",
+                  height="64", rgb1="0.42 0.36 0.28", rgb2="0.38 0.33 0.26")
+    ET.SubElement(asset, "material", name="soil", texture="soil", texrepeat="60 60")
+    default = ET.SubElement(root, "default")
+    ET.SubElement(default, "geom", contype="0", conaffinity="0", friction="0.6 0.005 0.0001",
+                  solref="0.004 1")
+    world = ET.SubElement(root, "worldbody")
+    az, el = light.key_azimuth_rad, light.key_elevation_rad
+    key_dir = -np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+    key_dir[0] = abs(key_dir[0])
+    ET.SubElement(world, "light", name="key", directional="true", castshadow="false",
+                  pos="0 0 3", dir=_f(key_dir), diffuse=_f([light.key_diffuse] * 3))
+    ET.SubElement(world, "light", name="fill", directional="true", castshadow="false",
+                  pos="0 0 3", dir="1 0 -0.3", diffuse="0.2 0.2 0.2")
+    ET.SubElement(world, "geom", name="floor", type="plane", pos=_f([0, 0, FLOOR_Z_M]),
+                  size="30 30 0.1", material="soil")
+    ET.SubElement(world, "geom", name="film", type="box", pos="2.6 0 0.5", size="0.01 6 3",
+                  rgba="0.86 0.88 0.86 1")
+    ET.SubElement(world, "geom", name="cart", type="box", pos=_f([-0.15, 0, FLOOR_Z_M / 2]),
+                  size=_f([0.3, 0.35, abs(FLOOR_Z_M) / 2 - 0.01]), rgba="0.55 0.55 0.58 1")
+    ET.SubElement(world, "geom", name="torso", type="box", pos="-0.1 0 0.25",
+                  size="0.08 0.14 0.25", rgba="0.85 0.85 0.85 1", group=str(TOOL_GROUP))
+    fovy = D435I_FOVY_DEG
+    ET.SubElement(world, "camera", name="d435i", pos=_f(CAMERA_POS_B), xyaxes="0 -1 0 0 0 1",
+                  fovy=_f(fovy))
+    view_pos = np.array([-0.35, -0.95, 0.95])
+    ET.SubElement(world, "camera", name="overview", pos=_f(view_pos),
+                  xyaxes=_xyaxes(view_pos, np.array([0.45, 0.0, 0.35])), fovy="50")
+    for part in canopy.parts:
+        if part.leaf is None:
+            for k, g in enumerate(part.geoms):
+                ET.SubElement(world, "geom", name=f"p{part.part_id}_g{k}", type=g.kind,
+                              pos=_f(g.pos), size=_f(g.size), quat=_f(g.quat), rgba=_f(g.rgba),
+                              contype=str(RIGID_BITS))
+            continue
+        anchor = np.asarray(part.leaf.anchor)
+        body = ET.SubElement(world, "body", name=f"leaf{part.part_id}", pos=_f(anchor),
+                             gravcomp="1")
+        ET.SubElement(body, "joint", name=f"leafjoint{part.part_id}", type="ball",
+                      stiffness=_f(part.leaf.stiffness_nm_per_rad),
+                      damping=_f(part.leaf.damping_nms_per_rad), armature="0.00002")
+        for k, g in enumerate(part.geoms):
+            ET.SubElement(body, "geom", name=f"p{part.part_id}_g{k}", type=g.kind,
+                          pos=_f(np.asarray(g.pos) - anchor), size=_f(g.size), quat=_f(g.quat),
+                          rgba=_f(g.rgba), contype=str(LEAF_BITS), mass="0.002")
+    actuators = ET.SubElement(root, "actuator")
+    for arm, home in TOOL_HOME_B.items():
+        body = ET.SubElement(world, "body", name=f"tool_{arm}", pos=_f(home), gravcomp="1")
+        for axis, vec in zip("xyz", ("1 0 0", "0 1 0", "0 0 1"), strict=True):
+            ET.SubElement(body, "joint", name=f"{arm}_{axis}", type="slide", axis=vec,
+                          range="-1.5 1.5", damping="2")
+            ET.SubElement(actuators, "position", name=f"{arm}_{axis}", joint=f"{arm}_{axis}",
+                          kp="600", kv="30")
+        rgba = "0.95 0.55 0.1 1" if arm == "primary" else "0.15 0.45 0.95 1"
+        ET.SubElement(body, "geom", name=f"tool_{arm}", type="capsule",
+                      fromto=_f([-TOOL_LENGTH_M, 0, 0, 0, 0, 0]), size=_f(TOOL_RADIUS_M),
+                      rgba=rgba, mass="0.4", contype=str(TOOL_BITS),
+                      conaffinity=str(RIGID_BITS | TOOL_BITS | LEAF_BITS), group=str(TOOL_GROUP))
+        ET.SubElement(body, "geom", name=f"shaft_{arm}", type="capsule", mass="0.01",
+                      fromto=_f([-SHAFT_LENGTH_M, 0, 0, -TOOL_LENGTH_M, 0, 0]),
+                      size=_f(TOOL_RADIUS_M * 0.8), rgba="0.7 0.7 0.72 1", group=str(TOOL_GROUP))
+    ET.indent(root)
+    return SceneSpec(ET.tostring(root, encoding="unicode"), width, height)
+
+
+@dataclass(frozen=True)
+class CompiledScene:
+    """A compiled model plus lookups: ``geom_part[g]`` is the part id of geom g (0 = none)."""
+
+    model: object  # mujoco.MjModel
+    geom_part: np.ndarray
+    canopy: Canopy
+    width: int
+    height: int
+
+
+def compile_scene(canopy: Canopy, width: int = 1280, height: int = 720) -> CompiledScene:
+    """Compile the MJCF for ``canopy`` and index its geoms by part id."""
+    import mujoco
+
+    spec = build_mjcf(canopy, width, height)
+    model = mujoco.MjModel.from_xml_string(spec.xml)
+    geom_part = np.zeros(model.ngeom + 1, dtype=np.int32)
+    for g in range(model.ngeom):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+        if name.startswith("p") and "_g" in name:
+            geom_part[g] = int(name[1:name.index("_g")])
+    geom_part.setflags(write=False)
+    return CompiledScene(model, geom_part, canopy, width, height)

@@ -1,0 +1,45 @@
+"""Bundles: round trip, determinism (same seed => identical GT and images), bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agrilogic.errors import InputError
+from agrilogic.sim.bundle import FILES, generate_scene, read_bundle, write_bundle
+
+
+def _write(seed: int, out: Path) -> None:
+    sim = generate_scene(seed, "ripe_leaf_occluded", 320, 180)
+    try:
+        write_bundle(sim, out)
+    finally:
+        sim.close()
+
+
+def test_same_seed_gives_identical_ground_truth_and_images(tmp_path: Path) -> None:
+    _write(5, tmp_path / "a")
+    _write(5, tmp_path / "b")
+    for name in FILES:
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
+    a = read_bundle(tmp_path / "a")
+    assert a.scene["scene_id"] == "sim-000005" and a.gt["task"] == "harvest"
+    assert a.depth_m.dtype == np.float32 and a.seg.shape == (180, 320)
+    ids = {o["id"] for o in a.scene["objects"]}
+    assert set(np.unique(a.seg)) - {0} <= ids
+
+
+def test_missing_and_broken_bundles_raise_input_error(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="not a scene bundle"):
+        read_bundle(tmp_path / "nope")
+    _write(6, tmp_path / "c")
+    (tmp_path / "c" / "gt.json").write_text("{broken")
+    with pytest.raises(InputError, match="invalid JSON"):
+        read_bundle(tmp_path / "c")
+    (tmp_path / "c" / "gt.json").write_text(json.dumps({}))
+    (tmp_path / "c" / "depth.npy").unlink()
+    with pytest.raises(InputError, match="missing"):
+        read_bundle(tmp_path / "c")
