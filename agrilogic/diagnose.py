@@ -117,7 +117,8 @@ class Diagnoser:
             core = g.core([(c.atom, True) for c in subset])
             if core is None:
                 return None
-            by_literal = {g.ctl.symbolic_atoms[c.atom].literal: c for c in subset if g.ctl.symbolic_atoms[c.atom] is not None}
+            atoms = g.ctl.symbolic_atoms
+            by_literal = {atoms[c.atom].literal: c for c in subset if atoms[c.atom] is not None}
             found = [by_literal[x] for x in core if x in by_literal]
             return found or subset
 
@@ -219,7 +220,8 @@ class WhyAnswer:
         b = self.baseline_decision
         lines.append(f"rule baseline (Algorithm 1) chooses: task {b['task']}, target {b['target_id']}")
         if self.planner_plan:
-            lines.append(f"asp planner chooses: task {self.planner_plan['task']}, target {self.planner_plan['target_id']}")
+            p = self.planner_plan
+            lines.append(f"asp planner chooses: task {p['task']}, target {p['target_id']}")
         if self.chosen:
             lines.append("the asp planner chooses this decision.")
         for r in self.reasons:
@@ -270,7 +272,7 @@ def _why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyA
         levels = sorted(prefs, reverse=True)
         same = space.grounded.models(assumptions=assume, optimal_only=True)
         mine = list(same[-1][1]) if same else []
-        for level, a, b in zip(levels, mine, best.cost):
+        for level, a, b in zip(levels, mine, best.cost, strict=False):
             if a != b:
                 reasons.append({"kind": "preference", "priority": level, "rules": [
                     loc for loc, _ in self.rules.locate("planner", "preference", str(level))],

@@ -16,8 +16,8 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from functools import lru_cache
 from dataclasses import dataclass, field
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -50,7 +50,9 @@ GROUPS: Mapping[str, tuple[str, ...]] = {
 #: Programs that user files without a packaged namesake join.
 USER_GROUPS = ("verify", "space", "planner", "planner_conservative", "relaxed", "why", "fix")
 _CONST = re.compile(r"^([a-z_][A-Za-z0-9_]*)=(-?[0-9]+|[a-z][A-Za-z0-9_]*)$")
-_MSG_LOC = re.compile(r"^(?P<file>.*?):(?P<line>\d+):(?P<col>\d+)(?:-\d+(?::\d+)?)?: (?P<kind>error|warning|info): (?P<text>.*)$", re.S)
+_MSG_LOC = re.compile(
+    r"^(?P<file>.*?):(?P<line>\d+):(?P<col>\d+)(?:-\d+(?::\d+)?)?: (?P<kind>error|warning|info): (?P<text>.*)$", re.S
+)
 
 
 def packaged_dir() -> Path:
@@ -273,12 +275,14 @@ class Grounded:
     ) -> list[tuple[list[clingo.Symbol], list[int]]]:
         """Solve; return (shown atoms, cost) per model in the order found (the last is optimal)."""
         out: list[tuple[list[clingo.Symbol], list[int]]] = []
-        with self.log.guard(f"clingo failed to solve the {self.group} program"):
-            with self.ctl.solve(yield_=True, assumptions=list(assumptions)) as handle:
-                for model in handle:
-                    out.append((list(model.symbols(shown=True)), list(model.cost)))
-                    if limit and len(out) >= limit and not optimal_only:
-                        break
+        with (
+            self.log.guard(f"clingo failed to solve the {self.group} program"),
+            self.ctl.solve(yield_=True, assumptions=list(assumptions)) as handle,
+        ):
+            for model in handle:
+                out.append((list(model.symbols(shown=True)), list(model.cost)))
+                if limit and len(out) >= limit and not optimal_only:
+                    break
         return out
 
     def core(self, assumptions: Sequence[tuple[clingo.Symbol, bool]]) -> list[int] | None:

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any
 
 from agrilogic.errors import InputError, SceneError
 from agrilogic.ontology import Ontology
@@ -127,7 +128,8 @@ def _attributes(raw: Any, cls: str, onto: Ontology, where: str) -> tuple[str, ..
     if len(set(colours)) > 1:
         raise SceneError(where, f"more than one colour: {sorted(set(colours))}")
     if stated and cls not in onto.ripeness_classes:
-        raise SceneError(where, f"ripeness {stated[0]!r} given for a {cls} (only for {', '.join(onto.ripeness_classes)})")
+        only = ", ".join(onto.ripeness_classes)
+        raise SceneError(where, f"ripeness {stated[0]!r} given for a {cls} (only for {only})")
     if len(set(stated) | implied) > 1:
         raise SceneError(where, f"contradictory ripeness: {sorted(set(stated) | implied)} (Eq. 16)")
     return tuple(dict.fromkeys(out))

@@ -134,7 +134,9 @@ class Verifier:
         )
 
     @staticmethod
-    def _result(violations: tuple[Violation, ...], support: tuple[tuple[str, str], ...], plan: Plan | None) -> CheckResult:
+    def _result(
+        violations: tuple[Violation, ...], support: tuple[tuple[str, str], ...], plan: Plan | None
+    ) -> CheckResult:
         order = {c: k for k, c in enumerate(("schema", "fact", "precondition", "sequence", "feasibility"))}
         ordered = tuple(
             sorted(violations, key=lambda v: (order[v.category], v.step or 0, v.code, v.objects, v.message))

@@ -46,9 +46,12 @@ def main() -> int:
         facts = build_facts(scene_from_json(synthetic_scene(n, n)), GateConfig(k_rel=10 * n))
         result = verifier.check(facts, FIG4_PLAN)
         assert result.valid, result.to_json()
-        lo, med, p90 = _median_ms(lambda f=facts: verifier.check(f, FIG4_PLAN), max(10, args.repeats * 100 // max(n, 100)))
+        repeats = max(10, args.repeats * 100 // max(n, 100))
+        lo, med, p90 = _median_ms(lambda f=facts: verifier.check(f, FIG4_PLAN), repeats)
         base = base or med
-        print(f"| {n} | {len(facts.relations)} | {len(facts.atoms())} | {lo:.2f} | {med:.2f} | {p90:.2f} | {med / base:.1f} |")
+        row = (n, len(facts.relations), len(facts.atoms()),
+               f"{lo:.2f}", f"{med:.2f}", f"{p90:.2f}", f"{med / base:.1f}")
+        print("| " + " | ".join(str(x) for x in row) + " |")
     return 0
 
 

@@ -127,7 +127,8 @@ class AspPlanner:
             for prim, arm, obj in sorted(forbidden):
                 space.forbid(prim, arm, obj, solved.plan["target_id"])
             solved, _ = space.best()
-        extra: dict[str, Any] = {"cost": None, "preferences": {str(k): v for k, v in sorted(prefs.items(), reverse=True)},
+        ranked = {str(k): v for k, v in sorted(prefs.items(), reverse=True)}
+        extra: dict[str, Any] = {"cost": None, "preferences": ranked,
                                  "alternatives": [], "replans": replans}
         if solved is None:
             reason = ("no feasible plan: every valid decision was rejected by the feasibility gate"
