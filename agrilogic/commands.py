@@ -243,8 +243,9 @@ def _fix_text(fix: Any) -> str:
 
 def cmd_why(args: argparse.Namespace) -> int:
     from agrilogic.diagnose import Diagnoser
+    from agrilogic.why import why
 
-    answer = Diagnoser(_rules(args)).why(_facts(args), args.task, args.target)
+    answer = why(Diagnoser(_rules(args)), _facts(args), args.task, args.target)
     if args.json:
         _print_json(answer.to_json())
     else:

@@ -162,6 +162,12 @@ class Diagnoser:
         fix = plan_from_symbols(shown)
         return {"fix": fix, "cost": cost[0] if cost else 0, "diff": diff(plan.to_json(), fix)}
 
+    def why(self, facts: FactSet, task: str, target: int | None) -> Any:
+        """See :func:`agrilogic.why.why`."""
+        from agrilogic.why import why
+
+        return why(self, facts, task, target)
+
 
 def _orig(plan: Plan) -> str:
     lines = []
@@ -196,89 +202,3 @@ def diff(old: dict[str, Any], new: dict[str, Any]) -> list[dict[str, Any]]:
         for e in sorted(after - before, key=str):
             out.append({"field": f"evidence.{part}", "from": None, "to": list(e)})
     return out
-
-
-@dataclass(frozen=True)
-class WhyAnswer:
-    """Why the planners do (not) choose a decision."""
-
-    decision: dict[str, Any]
-    chosen: bool  # the solver planner's optimum makes this decision
-    reasons: tuple[dict[str, Any], ...]  # each: kind, message, rule(s)
-    best_plan: dict[str, Any] | None  # the best plan that makes this decision, if any is valid
-    planner_plan: dict[str, Any] | None  # what the solver planner chooses
-    baseline_decision: dict[str, Any]  # what Algorithm 1 chooses
-
-    def to_json(self) -> dict[str, Any]:
-        return {"decision": self.decision, "chosen_by_asp_planner": self.chosen, "reasons": list(self.reasons),
-                "best_plan_with_decision": self.best_plan, "asp_planner_plan": self.planner_plan,
-                "baseline_decision": self.baseline_decision}
-
-    def to_text(self) -> str:
-        d = self.decision
-        lines = [f"decision: task {d['task']}, target {d['target_id']}"]
-        b = self.baseline_decision
-        lines.append(f"rule baseline (Algorithm 1) chooses: task {b['task']}, target {b['target_id']}")
-        if self.planner_plan:
-            p = self.planner_plan
-            lines.append(f"asp planner chooses: task {p['task']}, target {p['target_id']}")
-        if self.chosen:
-            lines.append("the asp planner chooses this decision.")
-        for r in self.reasons:
-            lines.append(f"- [{r['kind']}] {r['message']}")
-            for rule in r.get("rules", []):
-                lines.append(f"    rule at {rule}")
-        return "\n".join(lines) + "\n"
-
-
-def _why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyAnswer:
-    from agrilogic.planners.asp import PlanSpace, preferences
-    from agrilogic.planners.rules import RulePlanner
-
-    self.onto.require("task", task, "--task")
-    fn, num = clingo.Function, clingo.Number
-    assume = [(fn("cand_task", [fn(task)]), True)]
-    assume.append((fn("cand_no_target"), True) if target is None else (fn("cand_target", [num(target)]), True))
-    text = f"claimed_obj({target}).\n" if target is not None else ""
-    trace, base_plan = RulePlanner(self.rules, self.verifier).decide(facts)
-    baseline = {"task": trace.task, "target_id": base_plan["target_id"]}
-    space = PlanSpace(self.rules, facts, "planner", onto=self.onto)
-    best, shown = space.best()
-    prefs = preferences(shown)
-    planner_plan = best.plan if best else None
-    decision = {"task": task, "target_id": target}
-    g = self.rules.control("why", self._statements(facts), text)
-    g.ground([("base", [])])
-    g.ctl.assign_external(fn("relaxed"), True)
-    models = g.models(assumptions=assume, optimal_only=True)
-    reasons: list[dict[str, Any]] = []
-    if not models:
-        reasons.append({"kind": "impossible", "message": "no plan of the plan space makes this decision", "rules": []})
-        return WhyAnswer(decision, False, tuple(reasons), None, planner_plan, baseline)
-    forced_shown, _ = models[-1]
-    forced = plan_from_symbols(forced_shown)
-    errors = self.verifier.check(facts, forced).errors
-    for v in errors:
-        reasons.append({"kind": f"rule:{v.category}", "message": v.message, "code": v.code, "rules": [v.rule]})
-    for s in forced_shown:
-        if s.name == "excluded":
-            key = s.arguments[0].name
-            locs = [loc for loc, _ in self.rules.locate("planner", "excluded", key)]
-            reasons.append({"kind": "planner", "code": key, "rules": locs,
-                            "message": f"excluded by the planner: {s.arguments[0]}"})
-    valid_forced = not errors and not any(s.name == "excluded" for s in forced_shown)
-    chosen = bool(planner_plan) and planner_plan["task"] == task and planner_plan["target_id"] == target
-    if valid_forced and best is not None and not chosen:
-        levels = sorted(prefs, reverse=True)
-        same = space.grounded.models(assumptions=assume, optimal_only=True)
-        mine = list(same[-1][1]) if same else []
-        for level, a, b in zip(levels, mine, best.cost, strict=False):
-            if a != b:
-                reasons.append({"kind": "preference", "priority": level, "rules": [
-                    loc for loc, _ in self.rules.locate("planner", "preference", str(level))],
-                    "message": f"preference {level} ({prefs[level]}): this decision costs {a}, the chosen plan {b}"})
-                break
-    return WhyAnswer(decision, chosen, tuple(reasons), forced if valid_forced else None, planner_plan, baseline)
-
-
-Diagnoser.why = _why  # type: ignore[attr-defined]
