@@ -35,6 +35,17 @@ def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
                    help="admission gate: keep the top K relations by s_i*s_j*s_rel (default 100)")
 
 
+def _motion_options(p: argparse.ArgumentParser, gate_only: bool = False) -> None:
+    if not gate_only:
+        p.add_argument("--feasibility", action="store_true",
+                       help="screen every primitive with the motion layer (IK, collision, OMPL); "
+                            "infeasible steps become 'feasibility' violations (needs the 'motion' extra)")
+    p.add_argument("--robot", metavar="PATH",
+                   help="robot URDF (default: $AGRILOGIC_ROBOT, then robot_descriptions' rby1, then the "
+                        "embedded dual 7-DoF model)")
+    p.add_argument("--motion-seed", type=int, default=0, help="seed of the IK restarts and OMPL (default 0)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="agrilogic",
@@ -60,6 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rules: Algorithm 1 (default)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     commands.add_planner_arguments(p)
+    _motion_options(p)
     p.set_defaults(func=commands.cmd_plan)
 
     p = sub.add_parser("check", help="verify a plan against a scene",
@@ -67,9 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "Exit 0 valid, 1 invalid, 2 unusable input.", epilog=EPILOG)
     _common(p, plan_input=True)
     p.add_argument("--json", action="store_true", help="print the verdict as JSON")
-    p.add_argument("--feasibility", action="store_true",
-                   help="also screen every primitive with the motion layer (needs the 'motion' extra)")
-    p.add_argument("--robot", metavar="PATH", help="robot URDF for --feasibility (default: see docs)")
+    _motion_options(p)
     p.set_defaults(func=commands.cmd_check)
 
     p = sub.add_parser("explain", help="explain why a plan is valid or not",
@@ -94,6 +104,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target", type=int, default=None, help="target object id (omit for idle)")
     p.add_argument("--json", action="store_true", help="print as JSON")
     p.set_defaults(func=commands.cmd_why)
+
+    p = sub.add_parser("motion", help="screen a plan's primitives geometrically (Eqs. 24-29)",
+                       description="Goals, joint solutions, path lengths, timings and feasibility "
+                                   "violations for each primitive of a plan. Exit 0 feasible and valid, "
+                                   "1 otherwise.", epilog=EPILOG)
+    _common(p, plan_input=True)
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    _motion_options(p, gate_only=True)
+    p.set_defaults(func=commands.cmd_motion)
 
     p = sub.add_parser("rules", help="list every check of the verifier",
                        description="Every violation code with category, severity and rule location.")

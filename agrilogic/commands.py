@@ -6,10 +6,12 @@ import argparse
 import json
 import sys
 from importlib import resources
+from pathlib import Path
+from dataclasses import replace
 from typing import Any
 
 from agrilogic import confidence
-from agrilogic.errors import BackendError, InputError
+from agrilogic.errors import AgrilogicError, BackendError, InputError
 from agrilogic.explain import explain
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
@@ -79,6 +81,7 @@ def add_planner_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> Any:
+    feasibility = _feasibility_callback(args) if args.feasibility else None
     if args.planner == "rules":
         if args.confidence == "conservative":
             raise InputError("--confidence", "conservative planning needs --planner asp "
@@ -90,7 +93,7 @@ def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> An
         except ImportError as exc:
             raise BackendError(f"the asp planner is not available ({exc})") from None
         group = "planner_conservative" if args.confidence == "conservative" else "planner"
-        return AspPlanner(rules, verifier, alternatives=args.alternatives, group=group)
+        return AspPlanner(rules, verifier, alternatives=args.alternatives, group=group, feasibility=feasibility)
     try:
         from agrilogic.planners.llm import LLMPlanner
         from agrilogic.planners.llm.cli_args import llm_options_from_args
@@ -98,7 +101,7 @@ def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> An
         raise BackendError(
             f"the llm planner needs the 'llm' extra (pip install 'agrilogic[llm]'): {exc}"
         ) from None
-    return LLMPlanner(verifier=verifier, **llm_options_from_args(args))
+    return LLMPlanner(verifier=verifier, feasibility=feasibility, **llm_options_from_args(args))
 
 
 def _plan_text(result: PlannerResult) -> str:
@@ -148,6 +151,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     verifier = Verifier(rules)
     facts = _facts(args)
     result = _planner(args, rules, verifier).plan(facts)
+    if args.feasibility and args.planner == "rules" and result.accepted and result.plan is not None:
+        found = _feasibility_callback(args)(result.plan, facts.scene.to_json())
+        result = replace(result, verification=verifier.check(facts, result.plan, extra=found))
     result = confidence.apply(confidence.ConfidenceConfig(args.confidence), rules, facts, result)
     if args.json:
         _print_json(result.to_json())
@@ -158,13 +164,28 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0 if result.accepted else 1
 
 
-def _feasibility(args: argparse.Namespace, plan: Any, facts: FactSet) -> tuple[Any, ...]:
+def _gate(args: argparse.Namespace) -> Any:
     try:
         from motion.feasibility import FeasibilityGate
     except ImportError as exc:
-        raise BackendError(f"--feasibility needs the 'motion' extra (pip install 'agrilogic[motion]'): {exc}") from None
-    gate = FeasibilityGate.create(robot=args.robot)
-    return tuple(gate.screen(plan, facts.scene.to_json()).violations)
+        raise BackendError(
+            f"feasibility screening needs the 'motion' extra (pip install 'agrilogic[motion]'): {exc}"
+        ) from None
+    return FeasibilityGate.create(robot=args.robot, seed=args.motion_seed)
+
+
+def _feasibility_callback(args: argparse.Namespace) -> Any:
+    """The motion gate as a (plan, scene) -> violations callback, depth images resolved beside the scene."""
+    gate = _gate(args)
+    scene_dir = Path(args.scene).resolve().parent
+
+    def check(plan: dict[str, Any], scene: Any) -> tuple[Any, ...]:
+        try:
+            return tuple(gate.screen(plan, scene, scene_dir=scene_dir).violations)
+        except AgrilogicError:
+            return tuple(gate.as_callback()(plan, scene))
+
+    return check
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -173,7 +194,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     plan = _read_plan(args.plan_file)
     result = verifier.check(facts, plan)
     if args.feasibility and result.valid:
-        result = verifier.check(facts, plan, extra=_feasibility(args, plan, facts))
+        found = _feasibility_callback(args)(plan, facts.scene.to_json())
+        result = verifier.check(facts, plan, extra=found)
     if args.json:
         _print_json(result.to_json())
     else:
@@ -251,6 +273,22 @@ def cmd_why(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(answer.to_text())
     return 0
+
+
+def cmd_motion(args: argparse.Namespace) -> int:
+    verifier = Verifier(_rules(args))
+    facts = _facts(args)
+    plan = _read_plan(args.plan_file)
+    check = verifier.check(facts, plan)
+    if check.plan is None:
+        raise InputError(args.plan_file, "the plan fails its JSON Schema; run 'agrilogic check' for the details")
+    report = _gate(args).screen(plan, facts.scene.to_json(), scene_dir=Path(args.scene).resolve().parent)
+    if args.json:
+        _print_json({**report.to_json(), "verification": check.to_json()})
+    else:
+        text = report.to_text()
+        sys.stdout.write(_verdict_line(check) + "\n" + text + ("" if text.endswith("\n") else "\n"))
+    return 0 if report.feasible and check.valid else 1
 
 
 def cmd_rules(args: argparse.Namespace) -> int:

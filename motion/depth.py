@@ -1,0 +1,133 @@
+"""Depth images: loading (16-bit PNG in millimetres, .npy in metres) and the box statistic.
+
+The robust per-object depth is the median of the valid pixels (finite, > 0) inside
+the object's box; an empty set gives NaN, which the caller reports as ``bad_depth``.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from motion.errors import DepthError
+
+FloatArray = NDArray[np.float64]
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def load_depth_image(path: Path) -> FloatArray:
+    """The depth image at ``path`` as a read-only (H, W) array in metres.
+
+    ``.png`` must be single-channel 16-bit (millimetres; 0 = no reading);
+    ``.npy`` must hold a 2-D float array in metres.
+
+    Raises:
+        DepthError: the file is missing, unreadable or has the wrong format.
+    """
+    where = f"depth_image {path}"
+    if not path.is_file():
+        raise DepthError("file not found", where)
+    suffix = path.suffix.lower()
+    try:
+        depth_m: FloatArray
+        if suffix == ".npy":
+            depth_m = np.load(path, allow_pickle=False).astype(np.float64)
+        elif suffix == ".png":
+            depth_m = _read_png16(path.read_bytes()).astype(np.float64) / 1000.0
+        else:
+            raise DepthError(f"unsupported format {suffix!r} (expected .png or .npy)", where)
+    except DepthError:
+        raise
+    except (OSError, ValueError, zlib.error, struct.error) as exc:
+        raise DepthError(f"unreadable ({' '.join(str(exc).split())})", where) from None
+    if depth_m.ndim != 2:
+        raise DepthError(f"expected a 2-D image, got shape {depth_m.shape}", where)
+    depth_m.setflags(write=False)
+    return depth_m
+
+
+def box_median_depth(depth_m: FloatArray, bbox_px: tuple[float, float, float, float]) -> float:
+    """Median depth [m] of the valid pixels inside ``bbox_px`` = (x1, y1, x2, y2); NaN if none."""
+    h, w = depth_m.shape
+    x1, y1, x2, y2 = bbox_px
+    c0, c1 = max(int(np.floor(x1)), 0), min(int(np.ceil(x2)), w)
+    r0, r1 = max(int(np.floor(y1)), 0), min(int(np.ceil(y2)), h)
+    if c1 <= c0 or r1 <= r0:
+        return float("nan")
+    patch = depth_m[r0:r1, c0:c1]
+    valid = patch[np.isfinite(patch) & (patch > 0.0)]
+    return float(np.median(valid)) if valid.size else float("nan")
+
+
+def _read_png16(data: bytes) -> NDArray[np.uint16]:
+    """Decode a non-interlaced 16-bit greyscale PNG (all five row filters)."""
+    if not data.startswith(_PNG_SIGNATURE):
+        raise ValueError("not a PNG file")
+    pos, idat, header = 8, bytearray(), None
+    while pos < len(data):
+        (length,) = struct.unpack(">I", data[pos : pos + 4])
+        kind, body = data[pos + 4 : pos + 8], data[pos + 8 : pos + 8 + length]
+        pos += 12 + length
+        if kind == b"IHDR":
+            header = struct.unpack(">IIBBBBB", body)
+        elif kind == b"IDAT":
+            idat += body
+        elif kind == b"IEND":
+            break
+    if header is None:
+        raise ValueError("PNG has no IHDR chunk")
+    width, height, bit_depth, colour, _, _, interlace = header
+    if bit_depth != 16 or colour != 0 or interlace != 0:
+        raise ValueError(
+            f"PNG must be 16-bit greyscale, non-interlaced (got depth {bit_depth}, colour {colour})"
+        )
+    raw = np.frombuffer(zlib.decompress(bytes(idat)), dtype=np.uint8)
+    stride = 2 * width
+    if raw.size != height * (stride + 1):
+        raise ValueError("PNG image data has the wrong size")
+    rows = raw.reshape(height, stride + 1)
+    out = np.zeros((height, stride), dtype=np.uint8)
+    prev = np.zeros(stride, dtype=np.int32)
+    for r in range(height):
+        kind, line = rows[r, 0], rows[r, 1:].astype(np.int32)
+        if kind == 0:
+            cur = line
+        elif kind == 1:
+            cur = _undo_sub(line, np.zeros(stride, dtype=np.int32), 0)
+        elif kind == 2:
+            cur = (line + prev) & 0xFF
+        elif kind in (3, 4):
+            cur = _undo_sub(line, prev, int(kind))
+        else:
+            raise ValueError(f"unknown PNG filter type {kind}")
+        out[r] = cur
+        prev = cur
+    return out.view(">u2").astype(np.uint16)
+
+
+def _undo_sub(line: NDArray[np.int32], prev: NDArray[np.int32], kind: int) -> NDArray[np.int32]:
+    """Sequential PNG filters (1 Sub, 3 Average, 4 Paeth) with 2 bytes per pixel."""
+    if kind == 1:
+        # Sub: a cumulative sum per byte lane (bpp = 2) modulo 256.
+        cur = np.empty_like(line)
+        for lane in (0, 1):
+            cur[lane::2] = np.cumsum(line[lane::2]) & 0xFF
+        return cur
+    vals = [0] * line.size
+    up = prev.tolist()
+    for i, x in enumerate(line.tolist()):
+        a = vals[i - 2] if i >= 2 else 0
+        b = up[i]
+        if kind == 3:
+            vals[i] = (x + (a + b) // 2) & 0xFF
+        else:
+            c = up[i - 2] if i >= 2 else 0
+            p = a + b - c
+            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+            pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+            vals[i] = (x + pred) & 0xFF
+    return np.array(vals, dtype=np.int32)

@@ -1,0 +1,226 @@
+"""The feasibility gate: screen a verified plan against the robot and the 3-D scene.
+
+Section 3.4.3: every primitive of the plan gets its goal poses (Eqs. 26-28), an IK
+solution within the joint limits (Eq. 29), collision checks against the rigid plant and
+the robot itself, and a collision-free OMPL path from the state the previous steps left.
+A primitive that fails is rejected with ``feasibility`` violations, which the LLM repair
+loop and the ASP re-planner consume. Usage::
+
+    gate = FeasibilityGate.create(robot=None, seed=0)
+    report = gate.screen(plan, scene)          # raw JSON dicts
+    report.feasible, report.violations, report.to_json(), report.to_text()
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agrilogic.errors import InputError
+from agrilogic.violation import Violation
+from motion.camera import D435I_1280X720, FloatArray, Intrinsics, camera_from_scene
+from motion.collision import SAFETY_MARGIN_M, CollisionWorld, obstacles_from_scene
+from motion.ik import IKConfig
+from motion.planning import PlanningConfig
+from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M, camera_facing_rotation
+from motion.robot import RobotConfig, RobotModel, load_robot
+from motion.scene3d import SceneGeometry, reconstruct
+from motion.screening import ActionResult, Context, screen_approach, screen_push, violation
+
+# What the planners call: (plan, scene) -> violations.
+Callback = Callable[[Mapping[str, Any], Mapping[str, Any]], tuple[Violation, ...]]
+
+
+@dataclass(frozen=True)
+class GateConfig:
+    """Every setting of the gate, with its unit; defaults follow the paper and the RB-Y1.
+
+    Attributes:
+        delta_app_m: Δ_app of Eq. (26) [m].
+        default_displacement_m: α of Eq. (28) when a push gives no ``displacement`` [m].
+        precontact_m: pre-contact stand-off behind the occluder centre [m].
+        safety_margin_m: inflation of every rigid plant shape [m].
+        segment_step_m: sample spacing on a straight push segment [m].
+        roll_rad: roll of the camera-facing TCP orientation about the optical axis.
+        intrinsics: camera intrinsics used when the scene's camera block omits them.
+    """
+
+    delta_app_m: float = DELTA_APP_M
+    default_displacement_m: float = ALPHA_M
+    precontact_m: float = PRECONTACT_M
+    safety_margin_m: float = SAFETY_MARGIN_M
+    segment_step_m: float = 0.01
+    roll_rad: float = 0.0
+    intrinsics: Intrinsics = D435I_1280X720
+    ik: IKConfig = field(default_factory=IKConfig)
+    planning: PlanningConfig = field(default_factory=PlanningConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+
+
+@dataclass(frozen=True)
+class FeasibilityReport:
+    """The gate's verdict on one plan: per-action results and all violations."""
+
+    scene_id: str | None
+    robot_name: str
+    robot_source: str
+    seed: int
+    camera_source: str
+    actions: tuple[ActionResult, ...]
+    violations: tuple[Violation, ...]
+    total_ms: float
+
+    @property
+    def feasible(self) -> bool:
+        """True when no violation of severity ``error`` was found."""
+        return not any(v.is_error for v in self.violations)
+
+    def to_json(self) -> dict[str, Any]:
+        from motion.report import report_json
+
+        return report_json(self)
+
+    def to_text(self) -> str:
+        from motion.report import report_text
+
+        return report_text(self)
+
+
+@dataclass(frozen=True, eq=False)
+class FeasibilityGate:
+    """A resolved robot model plus the settings; :meth:`screen` is deterministic per seed."""
+
+    robot: RobotModel
+    seed: int = 0
+    config: GateConfig = field(default_factory=GateConfig)
+
+    @classmethod
+    def create(cls, robot: str | Path | None = None, seed: int = 0,
+               config: GateConfig | None = None, **overrides: Any) -> FeasibilityGate:
+        """Resolve the robot (``robot`` path, ``$AGRILOGIC_ROBOT``, robot_descriptions,
+        embedded) and build the gate. ``overrides`` are :class:`GateConfig` field names,
+        plus ``primary_side`` (``right``/``left``).
+
+        Raises:
+            RobotModelError, MotionDependencyError: the robot or a dependency is unusable.
+            TypeError: an unknown override.
+        """
+        cfg = config or GateConfig()
+        if "primary_side" in overrides:
+            cfg = replace(cfg, robot=replace(cfg.robot, primary_side=overrides.pop("primary_side")))
+        names = {f.name for f in fields(GateConfig)}
+        unknown = sorted(set(overrides) - names)
+        if unknown:
+            raise TypeError(f"unknown gate settings {unknown}; expected some of {sorted(names)}")
+        cfg = replace(cfg, **overrides)
+        return cls(load_robot(robot, cfg.robot), seed, cfg)
+
+    def as_callback(self) -> Callback:
+        """``(plan, scene) -> violations`` for the planners' repair and re-plan loops.
+
+        Input errors (a malformed camera or depth image) come back as one ``bad_camera`` /
+        ``bad_depth`` violation instead of an exception, so the loop can keep going.
+        """
+
+        def check(plan: Mapping[str, Any], scene: Mapping[str, Any]) -> tuple[Violation, ...]:
+            try:
+                return self.screen(plan, scene).violations
+            except InputError as exc:
+                code = "bad_depth" if "depth" in type(exc).__name__.lower() else "bad_camera"
+                return (violation(code, f"the scene cannot be screened: {exc.one_line()}",
+                                  None, (), "motion/feasibility.py:screen"),)
+
+        return check
+
+    def screen(self, plan: Mapping[str, Any], scene: Mapping[str, Any],
+               scene_dir: str | Path | None = None,
+               q_start: FloatArray | None = None) -> FeasibilityReport:
+        """Screen every action of ``plan`` in ``scene``, in order, from ``q_start``.
+
+        Args:
+            plan, scene: the plan and scene JSON documents (see docs/motion.md).
+            scene_dir: where a relative ``depth_image`` path is resolved (default: cwd).
+            q_start: the 14-DoF start configuration [rad]; default the model's home pose.
+
+        Raises:
+            CameraError, DepthError, SceneError: the camera, a depth source or an object
+                is malformed (one-line messages).
+        """
+        t0 = time.perf_counter()
+        cfg, robot = self.config, self.robot
+        camera = camera_from_scene(scene, robot.T_base_head_camera, cfg.intrinsics)
+        geometry = reconstruct(scene, camera, Path(scene_dir) if scene_dir else None)
+        actions = plan.get("actions") or []
+        q0 = np.asarray(q_start if q_start is not None else robot.q_home, dtype=np.float64)
+        ctx = self._context(geometry, q0)
+        results: list[ActionResult] = []
+        violations: list[Violation] = list(self._unplaced_warnings(geometry, actions))
+        target = plan.get("target_id")
+        for step, action in enumerate(actions, start=1):
+            ctx.timings = {}
+            t_step = time.perf_counter()
+            result = self._screen_action(ctx, step, action, target)
+            timings = {**ctx.timings, "total_ms": (time.perf_counter() - t_step) * 1e3}
+            results.append(replace(result, timings_ms=tuple(sorted(timings.items()))))
+            violations.extend(result.violations)
+        sid = scene.get("scene_id")
+        return FeasibilityReport(
+            str(sid) if sid is not None else None, robot.name, robot.source, self.seed,
+            camera.source, tuple(results), tuple(violations), (time.perf_counter() - t0) * 1e3)
+
+    def _context(self, geometry: SceneGeometry, q0: FloatArray) -> Context:
+        import pinocchio as pin
+
+        robot, cfg = self.robot, self.config
+        world = CollisionWorld(robot, obstacles_from_scene(geometry, cfg.safety_margin_m))
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, np.asarray(robot.q_home))
+        shoulders = {a.side: np.array(data.oMf[a.shoulder_frame].translation) for a in robot.arms}
+        R_ee = camera_facing_rotation(geometry.camera.z_base, roll_rad=cfg.roll_rad)  # noqa: N806
+        return Context(robot, geometry, world, R_ee, q0, self.seed, cfg.ik, cfg.planning,
+                       shoulders)
+
+    def _screen_action(self, ctx: Context, step: int, action: Any,
+                       target_id: int | None) -> ActionResult:
+        cfg = self.config
+        if not isinstance(action, Mapping):
+            return ActionResult(step, "?", "?", "?", None, violations=(violation(
+                "bad_action", f"step {step} is not an object", step, (), "motion/feasibility.py"),))
+        primitive, arm, oid = action.get("primitive"), action.get("arm"), action.get("object_id")
+        try:
+            side = cfg.robot.side_of(str(arm))
+        except ValueError:
+            side = "?"
+        if primitive not in ("approach", "push") or side == "?" or not isinstance(oid, int):
+            return ActionResult(step, str(primitive), str(arm), side, None, violations=(violation(
+                "bad_action", f"step {step}: expected primitive approach|push, arm "
+                f"primary|secondary and an integer object_id, got {dict(action)}", step, (),
+                "motion/feasibility.py:screen"),))
+        if primitive == "approach":
+            return screen_approach(ctx, step, str(arm), side, oid, cfg.delta_app_m)
+        alpha = action.get("displacement", cfg.default_displacement_m)
+        if isinstance(alpha, bool) or not isinstance(alpha, int | float) or not alpha > 0:
+            return ActionResult(step, "push", str(arm), side, oid, violations=(violation(
+                "bad_action", f"step {step}: push displacement must be a positive number of "
+                f"metres, got {alpha!r}", step, (oid,), "motion/feasibility.py:screen"),))
+        return screen_push(ctx, step, str(arm), side, oid, target_id, float(alpha),
+                           cfg.precontact_m, cfg.segment_step_m)
+
+    @staticmethod
+    def _unplaced_warnings(geometry: SceneGeometry, actions: list[Any]) -> list[Violation]:
+        """Rigid objects no step names but that cannot be placed: warn, they are unchecked."""
+        named = {a.get("object_id") for a in actions if isinstance(a, Mapping)}
+        out = []
+        for p in geometry.problems:
+            if p.object_id in named or p.cls == "leaf":
+                continue
+            out.append(Violation(
+                "feasibility", "warning", p.code, f"{p.cls} {p.object_id} is left out of "
+                f"collision checking because {p.reason}", (p.object_id,),
+                "motion/scene3d.py:reconstruct"))
+        return out

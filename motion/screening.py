@@ -1,0 +1,279 @@
+"""Screening one action: goals (Eqs. 26-28) → IK (Eq. 29) → collision → OMPL path.
+
+Each failure becomes one ``feasibility`` violation whose message names the step, the
+arm, the object and the reason, so a language model (or the ASP re-planner) can repair
+the plan. Objects that cannot be placed give ``bad_depth``/``bad_camera``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Any
+
+import numpy as np
+
+from agrilogic.violation import Violation
+from motion.camera import FloatArray, frozen_array
+from motion.collision import Checker, CollisionWorld, Contact
+from motion.errors import IKFailure, PlanningFailure
+from motion.ik import IKConfig, build_ik, solve_ik
+from motion.planning import (
+    CartesianPath,
+    JointPath,
+    PlanningConfig,
+    cartesian_segment,
+    plan_joint_path,
+)
+from motion.primitives import Goal, approach_goal, push_goals, straight_segment
+from motion.robot import RobotModel
+from motion.scene3d import ObjectGeometry, SceneGeometry
+
+
+@dataclass(frozen=True)
+class GoalResult:
+    """One goal pose and the arm configuration that reaches it (None if none does) [rad]."""
+
+    label: str
+    goal: Goal
+    q_arm_rad: FloatArray | None
+
+
+@dataclass(frozen=True)
+class ActionResult:
+    """The screening result of one plan action (1-based ``step``)."""
+
+    step: int
+    primitive: str
+    arm: str
+    side: str
+    object_id: int | None
+    goals: tuple[GoalResult, ...] = ()
+    path: JointPath | None = None
+    segment: CartesianPath | None = None
+    violations: tuple[Violation, ...] = ()
+    timings_ms: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def feasible(self) -> bool:
+        return not any(v.is_error for v in self.violations)
+
+
+@dataclass
+class Context:
+    """Everything the steps of one plan share; ``q`` is the robot state as steps advance."""
+
+    robot: RobotModel
+    scene: SceneGeometry
+    world: CollisionWorld
+    R_ee_base: FloatArray  # noqa: N815 - the paper's R_EE^B
+    q: FloatArray
+    seed: int
+    ik: IKConfig
+    planning: PlanningConfig
+    shoulder_base: dict[str, FloatArray] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def violation(code: str, message: str, step: int | None, objects: tuple[int, ...], rule: str,
+              detail: str | None = None, **extra: Any) -> Violation:
+    """A feasibility error in the shape every check speaks (agrilogic.violation)."""
+    return Violation("feasibility", "error", code, message, tuple(objects), rule, step, detail,
+                     tuple(sorted(extra.items())))
+
+
+def who(step: int, primitive: str, arm: str, side: str) -> str:
+    return f"step {step} ({primitive}, {arm} arm = {side})"
+
+
+def object_label(ctx: Context, object_id: int) -> str:
+    return f"{ctx.scene.classes().get(object_id, 'object')} {object_id}"
+
+
+def locate(ctx: Context, object_id: int, step: int, head: str, role: str
+           ) -> ObjectGeometry | Violation:
+    """The object's 3-D geometry, or the violation saying why it has none."""
+    obj = ctx.scene.get(object_id)
+    if obj is not None:
+        return obj
+    problem = ctx.scene.problem(object_id)
+    if problem is None:
+        return violation("unknown_object", f"{head}: the {role} {object_id} is not in the scene",
+                         step, (object_id,), "motion/scene3d.py:reconstruct")
+    return violation(problem.code, f"{head}: the {role} {problem.cls} {object_id} cannot be "
+                     f"placed in 3-D because {problem.reason}; its position is unknown",
+                     step, (object_id,), "motion/scene3d.py:reconstruct", problem.reason)
+
+
+def contact_violation(ctx: Context, contacts: tuple[Contact, ...], step: int, head: str,
+                      where: str, objects: tuple[int, ...], rule: str) -> Violation:
+    """collision_rigid (naming the structure) or self_collision, from the first contact."""
+    if not contacts:
+        return violation("no_path", f"{head}: {where} is blocked", step, objects, rule)
+    c = contacts[0]
+    link = c.robot_shape.split("/")[0]
+    if c.object_id is not None:
+        return violation(
+            "collision_rigid", f"{head}: {where}, {link} would touch {c.other}, which is rigid "
+            f"(safety margin included); avoid or clear {c.other}, or choose another target",
+            step, tuple(dict.fromkeys((*objects, c.object_id))), rule,
+            f"{link} x {c.other}", obstacle_id=c.object_id)
+    other = c.other.split("/")[0]
+    return violation("self_collision", f"{head}: {where}, the robot would collide with itself "
+                     f"({link} x {other})", step, objects, rule, f"{link} x {other}")
+
+
+def reach(ctx: Context, goal: Goal, side: str, checker: Checker, step: int, head: str,
+          what: str, objects: tuple[int, ...], attempt_seed: int) -> FloatArray | Violation:
+    """Workspace check, then IK (Eq. 29) accepting only collision-free solutions."""
+    arm = ctx.robot.arm(side)
+    dist = float(np.linalg.norm(goal.pose.p - ctx.shoulder_base[side]))
+    if dist > arm.reach_m:
+        return violation(
+            "out_of_workspace", f"{head}: {what} is {dist:.2f} m from the {side} shoulder, beyond "
+            f"the arm's {arm.reach_m:.2f} m reach; the target cannot be reached from here",
+            step, objects, "motion/screening.py:reach", f"{dist:.3f} m > {arm.reach_m:.3f} m")
+    t0 = time.perf_counter()
+    try:
+        sol = solve_ik(ctx.robot, build_ik(side, goal.pose, ctx.q, attempt_seed, ctx.ik),
+                       accept=checker.is_free)
+    except IKFailure as exc:
+        if exc.reason == "rejected":
+            return contact_violation(ctx, checker.contacts(np.asarray(exc.q_rejected)), step,
+                                     head, f"at {what}", objects, "motion/ik.py:solve_ik")
+        if exc.reason == "joint_limits":
+            limits = "; ".join(f"{lv.joint} at {lv.value_rad:.2f} rad, limits "
+                               f"[{lv.lower_rad:.2f}, {lv.upper_rad:.2f}]" for lv in exc.limits)
+            return violation("joint_limits", f"{head}: {what} needs joints outside their "
+                             f"limits ({limits})", step, objects, "motion/ik.py:solve_ik", limits)
+        return violation(
+            "ik_unreachable", f"{head}: no inverse-kinematics solution puts the {side} tool at "
+            f"{what} with the camera-facing orientation (best residual "
+            f"{exc.position_error_m * 1000:.0f} mm, {exc.rotation_error_rad:.2f} rad)",
+            step, objects, "motion/ik.py:solve_ik")
+    finally:
+        ctx.timings["ik_ms"] = ctx.timings.get("ik_ms", 0.0) + (time.perf_counter() - t0) * 1e3
+    return sol.q
+
+
+def move(ctx: Context, q_goal: FloatArray, side: str, checker: Checker, step: int, head: str,
+         what: str, objects: tuple[int, ...]) -> JointPath | Violation:
+    """OMPL path from the current state to q_goal (the same validity checker as IK)."""
+    t0 = time.perf_counter()
+    try:
+        return plan_joint_path(ctx.robot, checker, side, ctx.q, q_goal,
+                               ctx.seed * 1009 + step, ctx.planning)
+    except PlanningFailure as exc:
+        if exc.reason == "start_in_collision":
+            return contact_violation(ctx, checker.contacts(ctx.q), step, head,
+                                     "at the start configuration", objects,
+                                     "motion/planning.py:plan_joint_path")
+        return violation(
+            "no_path", f"{head}: no collision-free path moves the {side} arm from its current "
+            f"pose to {what} ({exc.reason}, RRTConnect, {ctx.planning.time_limit_s:.1f} s limit)",
+            step, objects, "motion/planning.py:plan_joint_path", exc.reason)
+    finally:
+        ctx.timings["plan_ms"] = ctx.timings.get("plan_ms", 0.0) + (time.perf_counter() - t0) * 1e3
+
+
+def full_q(ctx: Context, side: str, q_arm: FloatArray) -> FloatArray:
+    q = np.array(ctx.q)
+    q[ctx.robot.arm(side).q_slice] = q_arm
+    return frozen_array(q)
+
+
+def screen_approach(ctx: Context, step: int, arm: str, side: str, object_id: int,
+                    delta_app_m: float) -> ActionResult:
+    """Approach (Eq. 26): IK for X_app, then an OMPL path there. The approaching arm may
+    touch its own target (it is about to grasp it); everything else rigid is an obstacle."""
+    head = who(step, "approach", arm, side)
+    base = partial(ActionResult, step, "approach", arm, side, object_id)
+    obj = locate(ctx, object_id, step, head, "target")
+    if isinstance(obj, Violation):
+        return base(violations=(obj,))
+    goal = approach_goal(obj.p_base, ctx.R_ee_base, delta_app_m)
+    what = f"the approach pose {delta_app_m:.2f} m in front of {object_label(ctx, object_id)}"
+    checker = ctx.world.checker({(side, object_id)})
+    q = reach(ctx, goal, side, checker, step, head, what, (object_id,), ctx.seed * 1009 + step)
+    if isinstance(q, Violation):
+        return base(goals=(GoalResult(goal.label, goal, None),), violations=(q,))
+    sl = ctx.robot.arm(side).q_slice
+    goals = (GoalResult(goal.label, goal, frozen_array(q[sl])),)
+    path = move(ctx, q, side, checker, step, head, what, (object_id,))
+    if isinstance(path, Violation):
+        return base(goals=goals, violations=(path,))
+    ctx.q = frozen_array(q)
+    return base(goals=goals, path=path)
+
+
+def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
+                target_id: int | None, alpha_m: float, precontact_m: float,
+                segment_step_m: float) -> ActionResult:
+    """Push (Eqs. 27-28): reach the pre-contact pose by an OMPL path, then follow the
+    straight TCP segment to p_occ' (IK at every sample, checked for collisions)."""
+    head = who(step, "push", arm, side)
+    base = partial(ActionResult, step, "push", arm, side, object_id)
+    occ = locate(ctx, object_id, step, head, "occluder")
+    if isinstance(occ, Violation):
+        return base(violations=(occ,))
+    label = object_label(ctx, object_id)
+    if occ.rigid:
+        return base(violations=(violation(
+            "collision_rigid", f"{head}: {label} is rigid and may not be touched; only flexible "
+            f"objects (leaves) can be pushed", step, (object_id,),
+            "motion/screening.py:screen_push",
+            f"push {label}", obstacle_id=object_id),))
+    if target_id is None:
+        return base(violations=(violation(
+            "push_degenerate", f"{head}: the push direction (Eq. 27) needs the plan's target, "
+            "but target_id is null", step, (object_id,), "motion/primitives.py:push_direction"),))
+    tar = locate(ctx, target_id, step, head, "target")
+    if isinstance(tar, Violation):
+        return base(violations=(tar,))
+    try:
+        pre, end, _ = push_goals(occ.p_base, tar.p_base, ctx.R_ee_base, alpha_m, precontact_m)
+    except ValueError as exc:
+        return base(violations=(violation(
+            "push_degenerate", f"{head}: cannot push {label} away from the target: {exc}", step,
+            (object_id, target_id), "motion/primitives.py:push_goals"),))
+    objects = (object_id,)
+    checker = ctx.world.checker()
+    what = f"the pre-contact pose of {label}"
+    q_pre = reach(ctx, pre, side, checker, step, head, what, objects, ctx.seed * 1009 + step)
+    if isinstance(q_pre, Violation):
+        return base(goals=(GoalResult(pre.label, pre, None),),
+                            violations=(q_pre,))
+    sl = ctx.robot.arm(side).q_slice
+    goals = [GoalResult(pre.label, pre, frozen_array(q_pre[sl]))]
+    path = move(ctx, q_pre, side, checker, step, head, what, objects)
+    if isinstance(path, Violation):
+        return base(goals=(*goals, GoalResult(end.label, end, None)),
+                            violations=(path,))
+    t0 = time.perf_counter()
+    poses = straight_segment(pre.pose, end.pose, segment_step_m)
+    line = f"the straight push of {label} by {alpha_m:.2f} m (Eq. 28)"
+    result: CartesianPath | Violation
+    try:
+        result = cartesian_segment(ctx.robot, checker, side, q_pre, poses,
+                                   IKConfig(restarts=0), ctx.planning)
+    except IKFailure as exc:
+        result = violation("ik_unreachable" if exc.reason != "joint_limits" else "joint_limits",
+                           f"{head}: the {side} tool cannot follow {line} ({exc})", step, objects,
+                           "motion/planning.py:cartesian_segment")
+    except PlanningFailure as exc:
+        if exc.reason == "collision":
+            result = contact_violation(ctx, checker.contacts(np.asarray(exc.q_blocked)), step,
+                                       head, f"during {line}", objects,
+                                       "motion/planning.py:cartesian_segment")
+        else:
+            result = violation("no_path", f"{head}: {line} needs a joint jump larger than "
+                               f"{ctx.planning.max_jump_rad:.2f} rad", step, objects,
+                               "motion/planning.py:cartesian_segment", exc.reason)
+    ctx.timings["segment_ms"] = (time.perf_counter() - t0) * 1e3
+    if isinstance(result, Violation):
+        return base(goals=(*goals, GoalResult(end.label, end, None)), path=path,
+                            violations=(result,))
+    goals.append(GoalResult(end.label, end, frozen_array(result.waypoints[-1])))
+    ctx.q = full_q(ctx, side, result.waypoints[-1])
+    return base(goals=tuple(goals), path=path, segment=result)

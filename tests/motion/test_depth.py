@@ -1,0 +1,93 @@
+"""Depth images: the 16-bit PNG / .npy readers and the robust box statistic."""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from motion.depth import box_median_depth, load_depth_image
+from motion.errors import DepthError
+
+
+def _paeth(a: int, b: int, c: int) -> int:
+    p = a + b - c
+    pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+    return a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+
+
+def write_png16(path: Path, depth_mm: np.ndarray, filters: tuple[int, ...] = (0,)) -> None:
+    """A minimal 16-bit greyscale PNG encoder; row r uses filters[r % len(filters)]."""
+    h, w = depth_mm.shape
+    raw = depth_mm.astype(">u2").tobytes()
+    stride, rows, prev = 2 * w, bytearray(), [0] * (2 * w)
+    for r in range(h):
+        line = list(raw[r * stride:(r + 1) * stride])
+        kind = filters[r % len(filters)]
+        out = []
+        for i, x in enumerate(line):
+            a = line[i - 2] if i >= 2 else 0
+            b, c = prev[i], (prev[i - 2] if i >= 2 else 0)
+            pred = [0, a, b, (a + b) // 2, _paeth(a, b, c)][kind]
+            out.append((x - pred) & 0xFF)
+        rows += bytes([kind, *out])
+        prev = line
+
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(
+            ">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+
+    header = struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0)
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
+                     + chunk(b"IDAT", zlib.compress(bytes(rows))) + chunk(b"IEND", b""))
+
+
+@pytest.mark.parametrize("filters", [(0,), (1,), (2,), (3,), (4,), (0, 1, 2, 3, 4)])
+def test_png16_round_trip_in_millimetres(tmp_path: Path, filters: tuple[int, ...]) -> None:
+    rng = np.random.default_rng(3)
+    mm = rng.integers(0, 65535, size=(7, 9)).astype(np.uint16)
+    write_png16(tmp_path / "d.png", mm, filters)
+    depth = load_depth_image(tmp_path / "d.png")
+    assert depth.shape == (7, 9) and not depth.flags.writeable
+    assert np.allclose(depth, mm / 1000.0)
+
+
+def test_npy_in_metres(tmp_path: Path) -> None:
+    np.save(tmp_path / "d.npy", np.full((4, 5), 0.6))
+    assert np.allclose(load_depth_image(tmp_path / "d.npy"), 0.6)
+
+
+def test_box_median_ignores_invalid_pixels() -> None:
+    depth = np.full((10, 10), 0.5)
+    depth[2:5, 2:5] = [[0.0, np.nan, 0.61], [0.62, 0.0, 0.60], [np.inf, 0.0, 0.0]]
+    assert box_median_depth(depth, (2, 2, 5, 5)) == pytest.approx(0.61)
+    empty = np.zeros((10, 10))
+    assert np.isnan(box_median_depth(empty, (0, 0, 10, 10)))
+    assert np.isnan(box_median_depth(depth, (20, 20, 30, 30)))
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "fragment"),
+    [("missing.png", None, "file not found"), ("d.tiff", b"x", "unsupported format"),
+     ("d.png", b"not a png", "not a PNG"), ("d.npy", b"garbage", "unreadable")],
+)
+def test_bad_depth_files_give_depth_errors(tmp_path: Path, name: str, content: bytes | None,
+                                           fragment: str) -> None:
+    if content is not None:
+        (tmp_path / name).write_bytes(content)
+    with pytest.raises(DepthError) as info:
+        load_depth_image(tmp_path / name)
+    assert fragment in str(info.value) and "\n" not in info.value.one_line()
+
+
+def test_eight_bit_png_is_rejected(tmp_path: Path) -> None:
+    path = tmp_path / "d.png"
+    write_png16(path, np.zeros((2, 2), dtype=np.uint16))
+    data = bytearray(path.read_bytes())
+    data[24] = 8  # IHDR bit depth
+    path.write_bytes(bytes(data))
+    with pytest.raises(DepthError, match="16-bit"):
+        load_depth_image(path)

@@ -1,0 +1,170 @@
+"""The feasibility gate on the example scenes, both robot models, and broken inputs."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from agrilogic.errors import InputError
+from agrilogic.violation import Violation
+from motion.errors import CameraError
+from motion.feasibility import FeasibilityGate, FeasibilityReport
+
+pytest.importorskip("pinocchio")
+pytest.importorskip("ompl")
+ROOT = Path(__file__).resolve().parents[2]
+RBY1 = ROOT.parent / "shared" / "robots" / "rby1a" / "model.urdf"
+EXAMPLES = ROOT / "examples"
+MODELS = ["embedded", pytest.param("rby1a", marks=pytest.mark.skipif(
+    not RBY1.is_file(), reason="../shared RB-Y1 URDF absent"))]
+
+
+def load(name: str) -> tuple[dict[str, Any], dict[str, Any]]:
+    scene = json.loads((EXAMPLES / f"{name}.json").read_text())
+    plan = json.loads((EXAMPLES / f"{name}.plan.json").read_text())
+    return scene, plan
+
+
+@pytest.fixture(scope="module", params=MODELS)
+def gate(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+         ) -> FeasibilityGate:
+    if request.param == "embedded":
+        from motion.embedded import embedded_urdf
+
+        path = tmp_path_factory.mktemp("robot") / "embedded.urdf"
+        path.write_text(embedded_urdf())  # explicit: immune to $AGRILOGIC_ROBOT
+        return FeasibilityGate.create(robot=path, seed=0)
+    return FeasibilityGate.create(robot=RBY1, seed=0)
+
+
+def codes(report: FeasibilityReport) -> list[str]:
+    return [v.code for v in report.violations if v.is_error]
+
+
+def test_fig4_push_then_approach_is_feasible(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_occluded_fruit")
+    report = gate.screen(plan, scene)
+    assert report.feasible, report.to_text()
+    push, approach = report.actions
+    assert (push.side, approach.side) == ("left", "right")
+    assert [g.label for g in push.goals] == ["push_precontact", "push_end"]
+    assert push.segment is not None and push.segment.length_m == pytest.approx(0.11)
+    assert approach.path is not None and approach.goals[0].q_arm_rad is not None
+
+
+def test_unreachable_target_is_out_of_workspace(gate: FeasibilityGate) -> None:
+    report = gate.screen(*reversed(load("reach_unreachable")))
+    assert codes(report) == ["out_of_workspace"]
+    v = report.violations[0]
+    assert (v.category, v.severity, v.step, v.objects) == ("feasibility", "error", 1, (1,))
+    assert "fruit 1" in v.message and "right" in v.message and "reach" in v.message
+    assert v.rule.startswith("motion/")
+
+
+def test_rigid_stem_blocking_names_the_stem(gate: FeasibilityGate) -> None:
+    report = gate.screen(*reversed(load("reach_stem_blocked")))
+    assert codes(report) == ["collision_rigid"]
+    v = report.violations[0]
+    assert 2 in v.objects and "stem 2" in v.message and "step 1" in v.message
+    assert dict(v.extra)["obstacle_id"] == 2
+
+
+def test_same_seed_gives_identical_reports(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_occluded_fruit")
+
+    def stable(report: FeasibilityReport) -> dict[str, Any]:
+        out = report.to_json()
+        out.pop("timings_ms")
+        for a in out["actions"]:
+            a.pop("timings_ms")
+        return out
+
+    again = FeasibilityGate.create(robot=gate.robot.source.split(" ", 1)[1], seed=0)
+    assert stable(gate.screen(plan, scene)) == stable(again.screen(plan, scene))
+
+
+def test_idle_plan_is_trivially_feasible(gate: FeasibilityGate) -> None:
+    scene, _ = load("reach_occluded_fruit")
+    report = gate.screen({"task": "idle", "target_id": None, "actions": []}, scene)
+    assert report.feasible and report.actions == ()
+
+
+def test_bad_depth_becomes_a_step_violation(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_occluded_fruit")
+    for bad in (None, 0.0, float("nan")):
+        broken = copy.deepcopy(scene)
+        broken["objects"][0]["depth"] = bad
+        report = gate.screen(plan, broken)
+        assert "bad_depth" in codes(report)
+        v = next(v for v in report.violations if v.code == "bad_depth")
+        assert v.objects == (1,) and "fruit 1" in v.message
+
+
+def test_unplaced_rigid_object_not_in_the_plan_is_a_warning(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_occluded_fruit")
+    broken = copy.deepcopy(scene)
+    del broken["objects"][2]["depth"]  # stem 3
+    report = gate.screen(plan, broken)
+    assert report.feasible
+    assert [(v.severity, v.code, v.objects) for v in report.violations] == [
+        ("warning", "bad_depth", (3,))]
+
+
+def test_missing_camera_uses_the_head_link(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_occluded_fruit")
+    del scene["camera"]
+    report = gate.screen(plan, scene)
+    assert report.camera_source == "head_link" and report.feasible
+
+
+def test_malformed_camera_raises_and_the_callback_reports_it(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_occluded_fruit")
+    scene["camera"]["T_base_camera"] = [[1, 0, 0]]
+    with pytest.raises(CameraError) as info:
+        gate.screen(plan, scene)
+    assert isinstance(info.value, InputError) and "\n" not in info.value.one_line()
+    violations = gate.as_callback()(plan, scene)
+    assert [v.code for v in violations] == ["bad_camera"]
+    assert all(isinstance(v, Violation) for v in violations)
+
+
+def test_callback_returns_the_violations(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_stem_blocked")
+    assert [v.code for v in gate.as_callback()(plan, scene)] == ["collision_rigid"]
+
+
+@pytest.mark.parametrize(
+    ("action", "target", "code"),
+    [({"primitive": "push", "arm": "secondary", "object_id": 3}, 1, "collision_rigid"),
+     ({"primitive": "push", "arm": "secondary", "object_id": 2}, None, "push_degenerate"),
+     ({"primitive": "push", "arm": "secondary", "object_id": 2, "displacement": -1}, 1,
+      "bad_action"),
+     ({"primitive": "wave", "arm": "primary", "object_id": 1}, 1, "bad_action"),
+     ({"primitive": "approach", "arm": "primary", "object_id": 42}, 1, "unknown_object")],
+)
+def test_broken_actions_give_specific_codes(gate: FeasibilityGate, action: dict, target: Any,
+                                            code: str) -> None:
+    scene, _ = load("reach_occluded_fruit")
+    report = gate.screen({"task": "harvest", "target_id": target, "actions": [action]}, scene)
+    assert codes(report) == [code] and report.violations[0].step == 1
+
+
+def test_primary_side_is_configurable() -> None:
+    gate = FeasibilityGate.create(seed=0, primary_side="left")
+    scene, plan = load("reach_occluded_fruit")
+    report = gate.screen(plan, scene)
+    assert [a.side for a in report.actions] == ["right", "left"]
+    with pytest.raises(TypeError, match="unknown gate settings"):
+        FeasibilityGate.create(speed=3)
+
+
+def test_start_configuration_is_a_parameter(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_unreachable")
+    q = np.array(gate.robot.q_home)
+    report = gate.screen(plan, scene, q_start=q)
+    assert codes(report) == ["out_of_workspace"]
