@@ -29,6 +29,7 @@ _SCHEMA_CODES = {
     "enum": "unknown_token",
     "minItems": "wrong_length",
     "maxItems": "too_long",
+    "additionalItems": "too_long",
     "exclusiveMinimum": "out_of_range",
     "minimum": "out_of_range",
     "maximum": "out_of_range",
@@ -108,9 +109,12 @@ class Plan:
         return tuple(out)
 
 
+_KEYWORDS = frozenset({"not"})
+
+
 def _token(text: str) -> clingo.Symbol:
-    """A plan token as an ASP term: a constant when it looks like one, else a string."""
-    return clingo.Function(text) if _IDENT.fullmatch(text) else clingo.String(text)
+    """A plan token as an ASP term: a constant when it looks like one (and is no keyword), else a string."""
+    return clingo.Function(text) if _IDENT.fullmatch(text) and text not in _KEYWORDS else clingo.String(text)
 
 
 @lru_cache(maxsize=4)

@@ -14,6 +14,7 @@ verifier and the solver planner).
 from __future__ import annotations
 
 import re
+import string
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -27,6 +28,7 @@ from clingo import ast
 
 from agrilogic.errors import RulesError
 from agrilogic.ontology import Ontology
+from agrilogic.violation import CATEGORIES
 
 #: Which packaged files make up each program (a prefix ending in "/" names a folder).
 GROUPS: Mapping[str, tuple[str, ...]] = {
@@ -314,7 +316,7 @@ def _grounded_statements(rules: RuleSet, group: str) -> tuple[ast.AST, ...]:
 def _checks(rules: RuleSet, group: str) -> Mapping[str, CheckInfo]:
     if ("checks", group) in rules._cache:
         return rules._cache[("checks", group)]  # type: ignore[no-any-return]
-    kinds: dict[str, tuple[str, str, str]] = {}
+    kinds: dict[str, tuple[str, str, str, str]] = {}
     locs: dict[str, list[tuple[str, str]]] = {}
     for f in rules.program(group):
         for stmt in f.statements:
@@ -324,7 +326,8 @@ def _checks(rules: RuleSet, group: str) -> Mapping[str, CheckInfo]:
             name, args = head
             if name == "violation_kind" and len(args) == 4 and not stmt.body:
                 code, cat, sev, tmpl = (str(a) for a in args)
-                kinds[code] = (cat, sev, tmpl.strip('"').replace('\\"', '"'))
+                where = f"{f.display}:{stmt.location.begin.line}"
+                kinds[code] = (cat, sev, _template(tmpl, where), where)
             elif name == "violation" and len(args) == 4:
                 loc = stmt.location
                 text = _source_lines(f.path, loc.begin.line, loc.end.line)
@@ -333,10 +336,33 @@ def _checks(rules: RuleSet, group: str) -> Mapping[str, CheckInfo]:
     for code, found in locs.items():
         if code not in kinds:
             raise RulesError(f"violation code {code} has no violation_kind/4 fact", found[0][0])
-        cat, sev, tmpl = kinds[code]
+        cat, sev, tmpl, where = kinds[code]
+        if cat not in CATEGORIES:
+            raise RulesError(f"violation_kind of {code}: unknown category {cat!r} (expected one of: "
+                             f"{', '.join(CATEGORIES)})", where)
+        if sev not in ("error", "warning"):
+            raise RulesError(f"violation_kind of {code}: severity must be error or warning, got {sev!r}", where)
         out[code] = CheckInfo(code, cat, sev, tmpl, tuple(x for x, _ in found), tuple(t for _, t in found))
     rules._cache[("checks", group)] = out
     return out
+
+
+#: The placeholders a violation_kind message template may use.
+PLACEHOLDERS = frozenset({"code", "step", "object", "detail", "class", "target"})
+
+
+def _template(raw: str, where: str) -> str:
+    """Unquote a message template and check its {placeholders}."""
+    text = raw[1:-1].replace('\\"', '"') if raw.startswith('"') else raw
+    try:
+        names = {name for _, name, _, _ in string.Formatter().parse(text) if name is not None}
+    except ValueError as exc:
+        raise RulesError(f"malformed message template ({exc})", where) from None
+    unknown = sorted(names - PLACEHOLDERS)
+    if unknown:
+        raise RulesError(f"message template uses unknown placeholder {{{unknown[0]}}} "
+                         f"(allowed: {', '.join(sorted(PLACEHOLDERS))})", where)
+    return text
 
 
 def _match(rel: str, chosen: Mapping[str, Any]) -> str | None:

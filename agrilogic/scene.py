@@ -20,6 +20,10 @@ from typing import Any
 from agrilogic.errors import InputError, SceneError
 from agrilogic.ontology import Ontology
 
+#: clingo integers are 32-bit: ids and box coordinates must stay well inside that range.
+ID_MIN, ID_MAX = -(2**31), 2**31 - 1
+#: Largest box coordinate [px]; keeps box areas below 2**31 in the rules.
+MAX_COORD_PX = 32767
 _OBJECT_KEYS = frozenset({"id", "class", "bbox", "score", "attributes"})
 _RELATION_KEYS = frozenset({"subject", "predicate", "object", "score"})
 _SCENE_KEYS = frozenset({"scene_id", "objects", "relations"})
@@ -105,6 +109,8 @@ def _bbox(raw: Any, where: str) -> tuple[float, float, float, float]:
         raise SceneError(where, f"bbox has a non-finite value: {raw!r}")
     if min(x1, y1, x2, y2) < 0:
         raise SceneError(where, f"bbox has a negative coordinate: {raw!r}")
+    if max(x1, y1, x2, y2) > MAX_COORD_PX:
+        raise SceneError(where, f"bbox coordinate above {MAX_COORD_PX} px: {raw!r}")
     if x2 <= x1 or y2 <= y1:
         raise SceneError(where, f"bbox must have x2 > x1 and y2 > y1, got {raw!r}")
     return (x1, y1, x2, y2)
@@ -142,8 +148,8 @@ def _object(raw: Any, k: int, onto: Ontology, src: str) -> SceneObject:
     for key in ("id", "class", "bbox"):
         if key not in raw:
             raise SceneError(where, f"missing required key {key!r}")
-    if not _is_int(raw["id"]):
-        raise SceneError(where, f"id must be an integer, got {raw['id']!r}")
+    if not _is_int(raw["id"]) or not ID_MIN <= raw["id"] <= ID_MAX:
+        raise SceneError(where, f"id must be an integer in the 32-bit range, got {raw['id']!r}")
     cls = onto.require("class", raw["class"], f"{where}.class")
     extras = {key: val for key, val in raw.items() if key not in _OBJECT_KEYS}
     return SceneObject(

@@ -21,7 +21,7 @@ MAX_EVIDENCE_SCHEMA = 32
 def plan_schema(onto: Ontology | None = None) -> dict[str, Any]:
     """The decision schema pi^(s) = (tau, v*, kappa, A) of Eq. (21)."""
     onto = onto or Ontology.load()
-    object_id = {"type": "integer"}
+    object_id = {"type": "integer", "minimum": -(2**31), "maximum": 2**31 - 1}
     action = {
         "type": "object",
         "additionalProperties": False,
@@ -45,7 +45,7 @@ def plan_schema(onto: Ontology | None = None) -> dict[str, Any]:
         "required": ["task", "target_id", "cooperation", "actions"],
         "properties": {
             "task": {"enum": list(onto.tasks)},
-            "target_id": {"type": ["integer", "null"]},
+            "target_id": {**object_id, "type": ["integer", "null"]},
             "cooperation": {"type": "boolean"},
             "actions": {"type": "array", "items": action, "maxItems": MAX_ACTIONS_SCHEMA},
             "evidence": {
@@ -98,9 +98,9 @@ def scene_schema(onto: Ontology | None = None) -> dict[str, Any]:
                     "type": "object",
                     "required": ["id", "class", "bbox"],
                     "properties": {
-                        "id": {"type": "integer"},
+                        "id": {"type": "integer", "minimum": -(2**31), "maximum": 2**31 - 1},
                         "class": {"enum": list(onto.classes)},
-                        "bbox": {"type": "array", "items": {"type": "number", "minimum": 0},
+                        "bbox": {"type": "array", "items": {"type": "number", "minimum": 0, "maximum": 32767},
                                  "minItems": 4, "maxItems": 4,
                                  "description": "[x1, y1, x2, y2] pixels, x2 > x1, y2 > y1"},
                         "score": score,

@@ -38,7 +38,7 @@ dense(R) :- cluster_size(R, N), N >= cluster_min.
 % Which tasks the scene warrants (the conditions of Alg. 1 lines 4, 6 and 8)
 % -----------------------------------------------------------------------------
 warranted(harvest) :- n_ripe(N), N > 0.
-warranted(prune) :- n_leaf(L), L >= delta_leaf.
+warranted(prune) :- n_leaf(L), L >= delta_leaf, L > 0.
 warranted(thin) :- dense(_).
 % An unripe fruit in a dense cluster.
 in_dense(I) :- cluster_of(I, R), dense(R).

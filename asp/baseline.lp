@@ -64,7 +64,11 @@ chosen(I) :- stage3(I), I = #min { J : stage3(J) }.
 % The executable plan: one push (secondary arm) per flexible occluder of the
 % chosen target, then one approach (primary arm) on it.
 % -----------------------------------------------------------------------------
-plan_push(J) :- chosen(T), occluder(T, J), attr(J, flexible).
+% (at most max_actions - 1 pushes, lowest ids first, so the plan stays within
+% the CAS length bound; any further occluder is left in place and the verifier warns)
+flex_occluder(J) :- chosen(T), occluder(T, J), attr(J, flexible).
+push_rank(J, R) :- flex_occluder(J), R = #count { J0 : flex_occluder(J0), J0 <= J }.
+plan_push(J) :- push_rank(J, R), R < max_actions.
 plan_evidence_attr(T, A) :- chosen(T), alg_task(K), task_target_attr(K, A).
 plan_evidence_attr(J, flexible) :- plan_push(J).
 plan_evidence_rel(T, occluded, J) :- chosen(T), plan_push(J).

@@ -1,11 +1,14 @@
-"""MJCF for a canopy: the row, the cart, the D435i-like camera and the two arm tools.
+"""MJCF for a canopy: the row, the cart, the head camera and the arms.
 
-Build (``build_mjcf`` returns the XML text and the geom->part table) is kept apart
-from compiling (``compile_scene``), so the XML can be inspected or saved.
+Build (``build_mjcf`` returns the XML text) is kept apart from compiling
+(``compile_scene``), so the XML can be inspected or saved. ``arms`` picks what acts:
+``"proxy"`` (two fingertip tools on slide joints, the kinematic proxy) or ``"robot"``
+(the motion layer's URDF via :mod:`agrilogic.sim.robot_mjcf`, base at B's origin).
 
-Collision bits: rigid organs contype 1, leaves contype 4, tools contype 2 with
-conaffinity 1|2|4 (rigid, the other tool, leaves). Organs never collide with one
-another, so the canopy rests exactly as generated. Tools sit in geom group 3, which
+Collision bits: rigid organs contype 1, leaves contype 4; proxy tools and the robot's
+right arm contype 2, the robot's left arm contype 8; each arm's conaffinity is
+rigid | leaf | the other arm. Organs never collide with one another, so the canopy
+rests exactly as generated. Tools and robot geoms sit in geom group 3, which
 observation renders hide (the arms are not part of the scene graph).
 """
 
@@ -17,16 +20,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from typing import TYPE_CHECKING
+
+from agrilogic.errors import InputError
 from agrilogic.sim.canopy import Canopy
-from agrilogic.sim.plants import CAMERA_POS_B, FLOOR_Z_M
+from agrilogic.sim.plants import FLOOR_Z_M
+from agrilogic.sim.rig import CAMERA_POS_B, T_BASE_CAMERA
+
+if TYPE_CHECKING:
+    from agrilogic.sim.robot_mjcf import RobotMJCF
 
 D435I_FOVY_DEG = 42.5  # vertical field of view of the D435i colour stream (~69.4 deg horizontal)
-TOOL_HOME_B = {"primary": (0.18, -0.20, 0.28), "secondary": (0.18, 0.20, 0.28)}
+TOOL_HOME_B = {"primary": (0.20, -0.24, 0.95), "secondary": (0.20, 0.24, 0.95)}
 TOOL_RADIUS_M = 0.010  # fingertip of the kinematic arm proxy
 TOOL_LENGTH_M = 0.04
 SHAFT_LENGTH_M = 0.25  # drawn only (no collision): the proxy has no arm links
 TOOL_GROUP = 3
 RIGID_BITS, TOOL_BITS, LEAF_BITS = 1, 2, 4
+LEFT_ARM_BITS = 8  # the robot's left arm (its right arm uses TOOL_BITS)
 
 
 @dataclass(frozen=True)
@@ -52,8 +63,18 @@ def _xyaxes(pos: np.ndarray, target: np.ndarray) -> str:
     return _f(np.concatenate([right, up]))
 
 
-def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720) -> SceneSpec:
-    """The MJCF text for ``canopy`` rendered at ``width`` x ``height``."""
+ARMS_MODES = ("proxy", "robot")
+OVERVIEW_POS_B = (-0.75, -1.35, 2.05)
+OVERVIEW_TARGET_B = (0.35, 0.0, 1.0)
+
+
+def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720, arms: str = "proxy",
+               robot: RobotMJCF | None = None) -> SceneSpec:
+    """The MJCF text for ``canopy`` rendered at ``width`` x ``height`` with ``arms``."""
+    if arms not in ARMS_MODES:
+        raise InputError("--arms", f"unknown arms {arms!r} (expected proxy or robot)")
+    if arms == "robot" and robot is None:
+        raise InputError("--arms", "arms 'robot' needs a robot model")
     light = canopy.lighting
     root = ET.Element("mujoco", model=f"greenhouse-{canopy.scenario}-{canopy.seed}")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
@@ -83,16 +104,19 @@ def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720) -> SceneSpe
                   size="30 30 0.1", material="soil")
     ET.SubElement(world, "geom", name="film", type="box", pos="2.6 0 0.5", size="0.01 6 3",
                   rgba="0.86 0.88 0.86 1")
-    ET.SubElement(world, "geom", name="cart", type="box", pos=_f([-0.15, 0, FLOOR_Z_M / 2]),
-                  size=_f([0.3, 0.35, abs(FLOOR_Z_M) / 2 - 0.01]), rgba="0.55 0.55 0.58 1")
-    ET.SubElement(world, "geom", name="torso", type="box", pos="-0.1 0 0.25",
-                  size="0.08 0.14 0.25", rgba="0.85 0.85 0.85 1", group=str(TOOL_GROUP))
-    fovy = D435I_FOVY_DEG
-    ET.SubElement(world, "camera", name="d435i", pos=_f(CAMERA_POS_B), xyaxes="0 -1 0 0 0 1",
-                  fovy=_f(fovy))
-    view_pos = np.array([-0.35, -0.95, 0.95])
+    ET.SubElement(world, "geom", name="cart", type="box", pos=_f([-0.1, 0, FLOOR_Z_M / 2]),
+                  size=_f([0.35, 0.35, abs(FLOOR_Z_M) / 2 - 0.005]), rgba="0.55 0.55 0.58 1")
+    if arms == "proxy":
+        ET.SubElement(world, "geom", name="torso", type="box", pos="-0.05 0 0.7",
+                      size="0.1 0.15 0.7", rgba="0.85 0.85 0.85 1", group=str(TOOL_GROUP))
+    # The head camera (motion.robot's default head pose); MuJoCo cameras look along -z
+    # with y up, the optical frame along +z with y down.
+    xy = np.concatenate([T_BASE_CAMERA[:3, 0], -T_BASE_CAMERA[:3, 1]])
+    ET.SubElement(world, "camera", name="d435i", pos=_f(CAMERA_POS_B), xyaxes=_f(xy),
+                  fovy=_f(D435I_FOVY_DEG))
+    view_pos = np.array(OVERVIEW_POS_B)
     ET.SubElement(world, "camera", name="overview", pos=_f(view_pos),
-                  xyaxes=_xyaxes(view_pos, np.array([0.45, 0.0, 0.35])), fovy="50")
+                  xyaxes=_xyaxes(view_pos, np.array(OVERVIEW_TARGET_B)), fovy="50")
     for part in canopy.parts:
         if part.leaf is None:
             for k, g in enumerate(part.geoms):
@@ -111,6 +135,18 @@ def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720) -> SceneSpe
                           pos=_f(np.asarray(g.pos) - anchor), size=_f(g.size), quat=_f(g.quat),
                           rgba=_f(g.rgba), contype=str(LEAF_BITS), mass="0.002")
     actuators = ET.SubElement(root, "actuator")
+    if arms == "robot":
+        from agrilogic.sim.robot_mjcf import add_robot
+
+        add_robot(world, actuators, robot)  # type: ignore[arg-type]
+    else:
+        _add_proxy_tools(world, actuators)
+    ET.indent(root)
+    return SceneSpec(ET.tostring(root, encoding="unicode"), width, height)
+
+
+def _add_proxy_tools(world: ET.Element, actuators: ET.Element) -> None:
+    """The kinematic proxy: a fingertip per arm on three slide servos, shaft drawn only."""
     for arm, home in TOOL_HOME_B.items():
         body = ET.SubElement(world, "body", name=f"tool_{arm}", pos=_f(home), gravcomp="1")
         for axis, vec in zip("xyz", ("1 0 0", "0 1 0", "0 0 1"), strict=True):
@@ -126,8 +162,6 @@ def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720) -> SceneSpe
         ET.SubElement(body, "geom", name=f"shaft_{arm}", type="capsule", mass="0.01",
                       fromto=_f([-SHAFT_LENGTH_M, 0, 0, -TOOL_LENGTH_M, 0, 0]),
                       size=_f(TOOL_RADIUS_M * 0.8), rgba="0.7 0.7 0.72 1", group=str(TOOL_GROUP))
-    ET.indent(root)
-    return SceneSpec(ET.tostring(root, encoding="unicode"), width, height)
 
 
 @dataclass(frozen=True)
@@ -139,13 +173,16 @@ class CompiledScene:
     canopy: Canopy
     width: int
     height: int
+    arms: str = "proxy"
+    robot: RobotMJCF | None = None
 
 
-def compile_scene(canopy: Canopy, width: int = 1280, height: int = 720) -> CompiledScene:
+def compile_scene(canopy: Canopy, width: int = 1280, height: int = 720, arms: str = "proxy",
+                  robot: RobotMJCF | None = None) -> CompiledScene:
     """Compile the MJCF for ``canopy`` and index its geoms by part id."""
     import mujoco
 
-    spec = build_mjcf(canopy, width, height)
+    spec = build_mjcf(canopy, width, height, arms, robot)
     model = mujoco.MjModel.from_xml_string(spec.xml)
     geom_part = np.zeros(model.ngeom + 1, dtype=np.int32)
     for g in range(model.ngeom):
@@ -153,4 +190,4 @@ def compile_scene(canopy: Canopy, width: int = 1280, height: int = 720) -> Compi
         if name.startswith("p") and "_g" in name:
             geom_part[g] = int(name[1:name.index("_g")])
     geom_part.setflags(write=False)
-    return CompiledScene(model, geom_part, canopy, width, height)
+    return CompiledScene(model, geom_part, canopy, width, height, arms, robot)

@@ -10,11 +10,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from agrilogic.errors import InputError
+from agrilogic.sim.rig import CAMERA_POS_B  # noqa: F401 - re-exported for the canopy modules
 
 ROW_X_M = 0.62  # stem line, metres in front of the base origin
-CAMERA_POS_B = np.array([0.0, 0.0, 0.40])  # where the paper's forward-facing D435i sits
-FLOOR_Z_M = -0.8
-TOP_Z_M = 1.3
+# The canopy's working zone is CANOPY_Z0_M above the cart top (z = 0, the robot's base):
+# trusses at 1.0-1.3 m, in front of the arms and centred in the head camera's view.
+CANOPY_Z0_M = 0.70
+FLOOR_Z_M = -0.30  # the cart (a pipe-rail trolley) is 0.3 m high
+TOP_Z_M = 1.3 + CANOPY_Z0_M
 
 FRUIT_RGBA = {
     "red": (0.78, 0.08, 0.06, 1.0),
@@ -252,7 +255,7 @@ class PlantBuilder:
 
     def random_leaf(self, plant: int) -> int:
         rng = self.rng
-        z = rng.uniform(0.25, 0.85)
+        z = rng.uniform(0.25, 0.85) + CANOPY_Z0_M
         s = rng.choice([-1.0, 1.0])
         gamma, droop = rng.uniform(0.25, 0.9), rng.uniform(0.3, 0.9)
         dir_h = np.array([-np.sin(gamma), s * np.cos(gamma), 0.0])
@@ -275,7 +278,7 @@ class PlantBuilder:
             for _ in range(int(rng.integers(dens.trusses_per_plant[0],
                                             dens.trusses_per_plant[1] + 1))):
                 n = int(rng.integers(dens.fruits_per_truss[0], dens.fruits_per_truss[1] + 1))
-                self.add_truss(i, rng.uniform(0.30, 0.62), n, (0.015, 0.05))
+                self.add_truss(i, rng.uniform(0.30, 0.62) + CANOPY_Z0_M, n, (0.015, 0.05))
         for i in range(dens.plants):
             for _ in range(int(rng.integers(dens.leaves_per_plant[0],
                                             dens.leaves_per_plant[1] + 1))):

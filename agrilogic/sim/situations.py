@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from agrilogic.errors import InputError
-from agrilogic.sim.plants import CAMERA_POS_B, FRUIT_RGBA, Geom
+from agrilogic.sim.plants import CAMERA_POS_B, CANOPY_Z0_M, FRUIT_RGBA, Geom
 
 if TYPE_CHECKING:
     from agrilogic.sim.plants import PlantBuilder
@@ -42,7 +42,8 @@ def _central_plant(b: PlantBuilder) -> int:
 def _new_truss(b: PlantBuilder, n: int, gap: tuple[float, float], colours: list[str]) -> list[int]:
     plant = _central_plant(b)
     for _ in range(20):
-        ids = b.add_truss(plant, float(b.rng.uniform(0.34, 0.46)), n, gap, colours)
+        ids = b.add_truss(plant, float(b.rng.uniform(0.34, 0.46)) + CANOPY_Z0_M, n, gap,
+                         colours)
         if ids:
             return ids
     raise InputError("densities", "no room left in the canopy to plant the scenario's truss")
@@ -86,7 +87,7 @@ def plant_situation(b: PlantBuilder, kind: str) -> int | None:
         _demote_ripe(b)
         plant = _central_plant(b)
         stem_id = plant + 1
-        z = float(rng.uniform(0.34, 0.46))
+        z = float(rng.uniform(0.34, 0.46)) + CANOPY_Z0_M
         s = b.stem_point(plant, z)
         ray = (s - CAMERA_POS_B) / np.linalg.norm(s - CAMERA_POS_B)
         r = float(rng.uniform(0.022, 0.03))

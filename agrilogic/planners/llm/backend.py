@@ -331,7 +331,8 @@ class HttpBackend:
             with urllib.request.urlopen(req, timeout=self.timeout_s) as resp:
                 payload = resp.read()
         except urllib.error.HTTPError as exc:
-            detail = " ".join(exc.read(300).decode("utf-8", "replace").split())
+            with exc:
+                detail = " ".join(exc.read(300).decode("utf-8", "replace").split())
             raise BackendFault(f"{self.url}: HTTP {exc.code} {exc.reason}: {detail}") from exc
         except TimeoutError as exc:
             raise BackendTimeout(f"{self.url}: no answer within {self.timeout_s:g} s") from exc

@@ -1,0 +1,132 @@
+"""The JSON Lines campaign log: one record per trial, checked against the published schema.
+
+The schema is ``agrilogic/schemas/trial.schema.json`` (seed and configs, the
+ground-truth and admitted FACT sets, reference labels, every prompt, raw generation,
+parse result, violation list and repair, the accepted plan or the failure, feasibility,
+execution outcome with safety events and times, per-module latency and peak memory).
+:func:`load_campaign` reads a log into :class:`TrialRecord` values for the metrics and
+keeps the raw records for the per-trial pages of the HTML report.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import fastjsonschema
+
+from agrilogic.errors import InputError
+from agrilogic.eval.trial import TrialConsistencyError, TrialRecord
+
+
+@lru_cache(maxsize=1)
+def trial_schema() -> dict[str, Any]:
+    """The published per-trial record schema."""
+    text = resources.files("agrilogic").joinpath("schemas/trial.schema.json").read_text(encoding="utf-8")
+    schema: dict[str, Any] = json.loads(text)
+    return schema
+
+
+@lru_cache(maxsize=1)
+def _validator() -> Any:
+    return fastjsonschema.compile(trial_schema())
+
+
+@dataclass(frozen=True)
+class CampaignLog:
+    """A campaign's trials: the metric view and the raw JSON records, in file order."""
+
+    path: Path
+    records: tuple[TrialRecord, ...]
+    raw: tuple[Mapping[str, Any], ...]
+
+
+def _target(value: Any) -> str | None:
+    return None if value is None else str(value)
+
+
+def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRecord:
+    """One schema-valid JSON record -> a :class:`TrialRecord`.
+
+    Raises:
+        InputError: the record's fields contradict each other (``where: field: problem``).
+    """
+    ref, plan, ex, flags = raw["reference"], raw["plan"], raw["execution"], raw["flags"]
+    baseline = raw.get("baseline")
+    evidence = raw.get("occlusion_evidence")
+    try:
+        return TrialRecord(
+            trial_id=str(raw["trial_id"]),
+            task_ref=ref["task"],
+            task_pred=None if plan is None else plan["task"],
+            coop_ref=bool(ref["cooperation"]),
+            coop_pred=None if plan is None else bool(plan["cooperation"]),
+            target_ref=_target(ref["target_id"]),
+            target_pred=None if plan is None else _target(plan["target_id"]),
+            psr=flags["psr"], fne=flags["fne"], cas=flags["cas"], hallucination=flags["hallucination"],
+            executed=ex["executed"], success=ex["success"], safety_risk=bool(ex["safety_events"]),
+            abort_reason=ex["abort_reason"], exec_time_s=ex["exec_time_s"],
+            rule_task=None if baseline is None else baseline["task"],
+            rule_coop=None if baseline is None else baseline["cooperation"],
+            rule_target=None if baseline is None else _target(baseline["target_id"]),
+            occluded_fact_gt=None if evidence is None else evidence["ground_truth"],
+            occluded_fact_admitted=None if evidence is None else evidence["admitted"],
+        )
+    except TrialConsistencyError as exc:
+        raise InputError(f"{where}:{exc.field}", exc.problem) from None
+
+
+def occluded_by_flexible(atoms: tuple[str, ...] | list[str], target: int) -> bool:
+    """Whether ``rel(target,occluded,J)`` and ``attr(J,flexible)`` are both among the FACT atoms.
+
+    The cooperation rule (Eq. 31) asks for the secondary arm only for a flexible occluder.
+    """
+    flexible = {a[len("attr("):-len(",flexible)")] for a in atoms
+                if a.startswith("attr(") and a.endswith(",flexible)")}
+    prefix = f"rel({target},occluded,"
+    return any(a.startswith(prefix) and a[len(prefix):-1] in flexible for a in atoms)
+
+
+def load_campaign(path: str | Path) -> CampaignLog:
+    """Read ``trials.jsonl``: one schema-valid record per non-empty line.
+
+    Raises:
+        InputError: ``file:line: problem`` for unreadable files, bad JSON, schema
+            violations, duplicate trial ids and contradictory records.
+    """
+    p = Path(path)
+    try:
+        lines = p.read_text(encoding="utf-8").splitlines()
+    except OSError as exc:
+        raise InputError(str(p), f"cannot read the campaign log ({exc.strerror or exc})") from None
+    validate = _validator()
+    records: list[TrialRecord] = []
+    raws: list[Mapping[str, Any]] = []
+    seen: dict[str, int] = {}
+    for n, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        where = f"{p}:{n}"
+        try:
+            raw = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise InputError(where, f"not JSON ({exc.msg} at column {exc.colno})") from None
+        try:
+            validate(raw)
+        except fastjsonschema.JsonSchemaException as exc:
+            raise InputError(where, f"not a trial record ({exc.message})") from None
+        record = record_from_json(raw, where)
+        if record.trial_id in seen:
+            raise InputError(f"{where}:trial_id",
+                             f"duplicate trial id {record.trial_id!r} (first on line {seen[record.trial_id]})")
+        seen[record.trial_id] = n
+        records.append(record)
+        raws.append(raw)
+    if not records:
+        raise InputError(str(p), "no trial records")
+    return CampaignLog(p, tuple(records), tuple(raws))

@@ -1,0 +1,254 @@
+"""Every Section 4 metric as a count over per-trial indicators, with its numerator and denominator.
+
+Each function takes the trials and returns a :class:`Rate` (or a :class:`Mean` for
+times), which renders like the paper: ``0.82 (41/50)``. Equation numbers are the
+paper's.
+
+The validity-aware metrics (Eqs. 36-38 and P(v and e)) take ``validity``:
+``"strict"`` uses v_i of Eq. (35) (PSR, FnE, CAS and no hallucination), as the
+equations are written; ``"plan"`` uses v_i^plan (PSR, FnE, CAS), the denominator the
+paper's reported values (61.0, 65.9, 29.6, 54.0) actually come out over (41 trials).
+The report prints both, labelled; see docs/evaluation.md.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+from agrilogic.eval.trial import TrialRecord
+
+Validity = Literal["strict", "plan"]
+VALIDITIES: tuple[Validity, ...] = ("strict", "plan")
+Trials = Sequence[TrialRecord]
+
+
+@dataclass(frozen=True)
+class Rate:
+    """numerator / denominator, e.g. PSR = 45/50.
+
+    ``rate`` is NaN when the denominator is 0 (rendered ``n/a (0/0)``).
+    """
+
+    numerator: int
+    denominator: int
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.numerator <= self.denominator:
+            raise ValueError(f"a rate needs 0 <= numerator <= denominator, got {self.numerator}/{self.denominator}")
+
+    @property
+    def rate(self) -> float:
+        return self.numerator / self.denominator if self.denominator else math.nan
+
+    @property
+    def percent(self) -> float:
+        return 100.0 * self.rate
+
+    def __str__(self) -> str:
+        if not self.denominator:
+            return f"n/a (0/{self.denominator})"
+        return f"{self.rate:.2f} ({self.numerator}/{self.denominator})"
+
+    def as_percent(self) -> str:
+        """``82.0% (41/50)``, the style of Tables 7, 8 and 13."""
+        if not self.denominator:
+            return f"n/a (0/{self.denominator})"
+        return f"{self.percent:.1f}% ({self.numerator}/{self.denominator})"
+
+    def to_json(self) -> dict[str, float | int | None]:
+        return {"numerator": self.numerator, "denominator": self.denominator,
+                "rate": None if not self.denominator else self.rate}
+
+
+@dataclass(frozen=True)
+class Mean:
+    """A mean time [s] over ``count`` trials (NaN when there are none)."""
+
+    total_s: float
+    count: int
+
+    @property
+    def mean_s(self) -> float:
+        return self.total_s / self.count if self.count else math.nan
+
+    def __str__(self) -> str:
+        return f"{self.mean_s:.1f} s (n={self.count})" if self.count else "n/a (n=0)"
+
+    def to_json(self) -> dict[str, float | int | None]:
+        return {"total_s": self.total_s, "count": self.count, "mean_s": self.mean_s if self.count else None}
+
+
+def count(trials: Trials, indicator: Callable[[TrialRecord], bool],
+          within: Callable[[TrialRecord], bool] | None = None) -> Rate:
+    """The share of trials (restricted to ``within``) for which ``indicator`` holds."""
+    pool = [t for t in trials if within is None or within(t)]
+    return Rate(sum(1 for t in pool if indicator(t)), len(pool))
+
+
+def _v(validity: Validity) -> Callable[[TrialRecord], bool]:
+    if validity == "strict":
+        return lambda t: t.valid_strict
+    if validity == "plan":
+        return lambda t: t.valid_plan
+    raise ValueError(f"validity must be 'strict' or 'plan', got {validity!r}")
+
+
+# -- logical validity (Tables 5 and 7) ---------------------------------------------
+def psr(trials: Trials) -> Rate:
+    """Precondition satisfaction rate."""
+    return count(trials, lambda t: t.psr)
+
+
+def fne(trials: Trials) -> Rate:
+    """Feasibility and executability."""
+    return count(trials, lambda t: t.fne)
+
+
+def cas(trials: Trials) -> Rate:
+    """Correct action sequence."""
+    return count(trials, lambda t: t.cas)
+
+
+def v_plan(trials: Trials) -> Rate:
+    """V_plan = mean of v_i^plan = PSR and FnE and CAS (Eq. 35)."""
+    return count(trials, lambda t: t.valid_plan)
+
+
+def v_strict(trials: Trials) -> Rate:
+    """V_strict = mean of v_i = V_plan and not HR (Eq. 35)."""
+    return count(trials, lambda t: t.valid_strict)
+
+
+# -- decision agreement (Tables 5 and 8) -------------------------------------------
+def da(trials: Trials) -> Rate:
+    """Full-tuple decision agreement (Eq. 34)."""
+    return count(trials, lambda t: t.decision_agrees)
+
+
+def tpa(trials: Trials) -> Rate:
+    """Task prediction agreement (marginal on tau)."""
+    return count(trials, lambda t: t.task_agrees)
+
+
+def cda(trials: Trials) -> Rate:
+    """Cooperation decision agreement (marginal on c)."""
+    return count(trials, lambda t: t.coop_agrees)
+
+
+def tsa(trials: Trials) -> Rate:
+    """Target selection agreement (marginal on eta)."""
+    return count(trials, lambda t: t.target_agrees)
+
+
+def hr(trials: Trials) -> Rate:
+    """Trial-level hallucination rate (Section 4.2)."""
+    return count(trials, lambda t: t.hallucination)
+
+
+# -- execution (Tables 5, 8 and 11) ------------------------------------------------
+def asr(trials: Trials) -> Rate:
+    """Action success rate: completed without abort and with the intended effect."""
+    return count(trials, lambda t: t.success)
+
+
+def successful_and_safe(trials: Trials) -> Rate:
+    """Successful-and-safe execution rate: success with no safety risk observed."""
+    return count(trials, lambda t: t.successful_and_safe)
+
+
+def aborted(trials: Trials) -> Rate:
+    """Conservative aborts (any abort reason), reported beside ASR (Section 4.2)."""
+    return count(trials, lambda t: t.abort_reason is not None)
+
+
+def uepr(trials: Trials) -> Rate:
+    """Unsafe execution prevention rate (Eq. 33): invalid plans aborted before execution / invalid plans."""
+    return count(trials, lambda t: not t.executed, within=lambda t: t.logically_invalid)
+
+
+def exec_time(trials: Trials, cooperative: bool) -> Mean:
+    """Mean execution time [s] of executed trials whose plan was (not) cooperative (Table 5).
+
+    Grouped by the executed plan's cooperation decision, since the time measures the
+    motion that ran; trials without a logged time are left out.
+    """
+    times = [t.exec_time_s for t in trials
+             if t.executed and t.exec_time_s is not None and t.planned_cooperation == cooperative]
+    return Mean(float(sum(times)), len(times))
+
+
+# -- validity-aware reinterpretation (Table 13) ------------------------------------
+def vf_da(trials: Trials, validity: Validity = "strict") -> Rate:
+    """Validity-filtered DA, sum(v_i a_i) / sum(v_i) (Eq. 36)."""
+    return count(trials, lambda t: t.decision_agrees, within=_v(validity))
+
+
+def vec(trials: Trials, validity: Validity = "strict") -> Rate:
+    """Validity-to-execution consistency, sum(v_i e_i) / sum(v_i) (Eq. 37)."""
+    return count(trials, lambda t: t.successful_and_safe, within=_v(validity))
+
+
+def ari(trials: Trials, validity: Validity = "strict") -> Rate:
+    """Autonomy-realization indicator, sum(v_i e_i (1 - a_i)) / sum(v_i e_i) (Eq. 38)."""
+    v = _v(validity)
+    return count(trials, lambda t: not t.decision_agrees, within=lambda t: v(t) and t.successful_and_safe)
+
+
+def p_valid_and_executed(trials: Trials, validity: Validity = "strict") -> Rate:
+    """P(v and e): valid plans that executed successfully and safely, over all trials (Table 13)."""
+    v = _v(validity)
+    return count(trials, lambda t: v(t) and t.successful_and_safe)
+
+
+#: (key, label, function) for every single-number metric, in the order of Tables 5 and 13.
+SIMPLE: tuple[tuple[str, str, Callable[[Trials], Rate]], ...] = (
+    ("psr", "PSR (precondition satisfaction rate)", psr),
+    ("fne", "FnE (feasibility and executability)", fne),
+    ("cas", "CAS (correct action sequence)", cas),
+    ("v_plan", "V_plan (PSR ∧ FnE ∧ CAS, Eq. 35)", v_plan),
+    ("v_strict", "V_strict (V_plan ∧ ¬HR, Eq. 35)", v_strict),
+    ("da", "DA (full-tuple agreement, Eq. 34)", da),
+    ("tpa", "TPA (task prediction agreement)", tpa),
+    ("cda", "CDA (cooperation decision agreement)", cda),
+    ("tsa", "TSA (target selection agreement)", tsa),
+    ("hr", "HR (hallucination rate)", hr),
+    ("asr", "ASR (action success rate)", asr),
+    ("ss", "Successful-and-safe execution rate", successful_and_safe),
+    ("aborted", "Aborted (conservative aborts)", aborted),
+    ("uepr", "UEPR (invalid plans blocked before execution, Eq. 33)", uepr),
+)
+#: (key stem, label, function) for the validity-aware metrics; keys get ``_strict`` / ``_plan``.
+VALIDITY_AWARE: tuple[tuple[str, str, Callable[[Trials, Validity], Rate]], ...] = (
+    ("vf_da", "VF-DA (Eq. 36)", vf_da),
+    ("vec", "VEC (Eq. 37)", vec),
+    ("ari", "ARI (Eq. 38)", ari),
+    ("p_ve", "P(v ∧ e)", p_valid_and_executed),
+)
+VALIDITY_LABEL: dict[Validity, str] = {"strict": "over V_strict (as Eqs. 36-38 are written)",
+                                       "plan": "over V_plan (as the paper's values come out)"}
+
+
+def compute_all(trials: Trials) -> dict[str, Rate | Mean]:
+    """Every single-number metric by key (``psr`` ... ``uepr``, ``vf_da_strict`` ... ``p_ve_plan``,
+    ``time_coop``, ``time_noncoop``)."""
+    out: dict[str, Rate | Mean] = {key: fn(trials) for key, _, fn in SIMPLE}
+    for stem, _, fn2 in VALIDITY_AWARE:
+        for validity in VALIDITIES:
+            out[f"{stem}_{validity}"] = fn2(trials, validity)
+    out["time_coop"] = exec_time(trials, cooperative=True)
+    out["time_noncoop"] = exec_time(trials, cooperative=False)
+    return out
+
+
+def labels() -> dict[str, str]:
+    """A human label for every key of :func:`compute_all`."""
+    out = {key: label for key, label, _ in SIMPLE}
+    for stem, label, _ in VALIDITY_AWARE:
+        for validity in VALIDITIES:
+            out[f"{stem}_{validity}"] = f"{label} {VALIDITY_LABEL[validity]}"
+    out["time_coop"] = "Execution time, cooperative plans"
+    out["time_noncoop"] = "Execution time, non-cooperative plans"
+    return out

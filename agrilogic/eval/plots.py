@@ -1,0 +1,138 @@
+"""PNG plots of a run: the paper's Fig. 7 and Fig. 9 panels and a per-trial strip.
+
+matplotlib draws through its Agg canvas directly (no pyplot, no global backend
+switch), so this works headless and leaves a caller's backend alone. Each function
+returns the PNG bytes; metadata is stripped so the same trials give the same file.
+Needs the ``eval`` extra (``pip install agrilogic[eval]``).
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+from typing import Any
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import ListedColormap
+from matplotlib.figure import Figure
+
+from agrilogic.eval.metrics import Mean, Rate, Trials
+from agrilogic.eval.paper import PUBLISHED
+from agrilogic.eval.tables import Report, rate_of
+from agrilogic.eval.trial import TrialRecord
+
+PASS, FAIL, NONE = "#4c9a58", "#c8553d", "#d9d9d9"
+BAR = "#4a78b0"
+_PAPER_RATE = {p.key: p for p in PUBLISHED if ":" not in p.key and p.unit in ("rate", "s")}
+
+
+def _figure(width_in: float, height_in: float) -> Any:
+    fig = Figure(figsize=(width_in, height_in), dpi=110, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _png(fig: Any) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", metadata={"Software": None})
+    return buf.getvalue()
+
+
+def _paper_value(key: str) -> float | None:
+    pub = _PAPER_RATE.get(key)
+    if pub is None:
+        return None
+    return float(pub.printed.split()[0])
+
+
+def _rate_bars(ax: Any, title: str, bars: Sequence[tuple[str, Rate, float | None]]) -> None:
+    xs = range(len(bars))
+    values = [b[1].rate if b[1].denominator else 0.0 for b in bars]
+    ax.bar(xs, values, color=BAR, width=0.6)
+    for x, (_, rate, paper) in zip(xs, bars, strict=True):
+        ax.text(x, min(values[x], 1.0) + 0.02, f"{rate.numerator}/{rate.denominator}", ha="center", fontsize=7)
+        if paper is not None:
+            ax.plot([x], [paper], marker="D", mfc="none", mec="black", ms=6, ls="none")
+    ax.set_xticks(list(xs), [b[0] for b in bars], fontsize=8)
+    ax.set_ylim(0, 1.12)
+    ax.set_title(title, fontsize=9)
+    ax.grid(axis="y", alpha=0.3)
+
+
+def fig7(report: Report, with_paper: bool = True) -> bytes:
+    """Fig. 7: logical validity, decision accuracy, execution rates and execution time [s]."""
+    fig = _figure(11.0, 3.0)
+    axes = fig.subplots(1, 4, gridspec_kw={"width_ratios": [3, 4, 2, 2]})
+
+    def bars(keys: Sequence[tuple[str, str]]) -> list[tuple[str, Rate, float | None]]:
+        return [(name, rate_of(report, k), _paper_value(k) if with_paper else None) for name, k in keys]
+
+    _rate_bars(axes[0], "Logical validity", bars((("PSR", "psr"), ("FnE", "fne"), ("CAS", "cas"))))
+    _rate_bars(axes[1], "Decision accuracy",
+               bars((("TPA", "tpa"), ("CDA", "cda"), ("TSA", "tsa"), ("HR", "hr"))))
+    _rate_bars(axes[2], "Execution", bars((("ASR", "asr"), ("Succ.+safe", "ss"))))
+    ax = axes[3]
+    times = [("coop.", "time_coop"), ("non-coop.", "time_noncoop")]
+    for x, (name, key) in enumerate(times):
+        mean = report.values[key]
+        assert isinstance(mean, Mean)
+        height = mean.mean_s if mean.count else 0.0
+        ax.bar([x], [height], color=BAR, width=0.6)
+        ax.text(x, height, f"n={mean.count}", ha="center", va="bottom", fontsize=7)
+        paper = _paper_value(key) if with_paper else None
+        if paper is not None:
+            ax.plot([x], [paper], marker="D", mfc="none", mec="black", ms=6, ls="none")
+    ax.set_xticks([0, 1], [n for n, _ in times], fontsize=8)
+    ax.set_ylabel("mean execution time [s]", fontsize=8)
+    ax.set_title("Execution time", fontsize=9)
+    ax.grid(axis="y", alpha=0.3)
+    if with_paper:
+        axes[0].plot([], [], marker="D", mfc="none", mec="black", ls="none", label="paper")
+        axes[0].legend(fontsize=7, loc="lower left")
+    return _png(fig)
+
+
+def fig9(report: Report) -> bytes:
+    """Fig. 9: raw vs validity-gated decision accuracy (left) and execution (right)."""
+    fig = _figure(8.0, 3.0)
+    left, right = fig.subplots(1, 2)
+    _rate_bars(left, "Decision accuracy: raw vs validity-filtered",
+               [("DA", rate_of(report, "da"), None), ("VF-DA\n(V_strict)", rate_of(report, "vf_da_strict"), None),
+                ("VF-DA\n(V_plan)", rate_of(report, "vf_da_plan"), None)])
+    _rate_bars(right, "Execution: ASR vs validity-to-execution",
+               [("ASR", rate_of(report, "asr"), None), ("VEC\n(V_strict)", rate_of(report, "vec_strict"), None),
+                ("VEC\n(V_plan)", rate_of(report, "vec_plan"), None)])
+    return _png(fig)
+
+
+#: The strip's rows: label and indicator.
+STRIP_ROWS: tuple[tuple[str, Any], ...] = (
+    ("PSR", lambda t: t.psr), ("FnE", lambda t: t.fne), ("CAS", lambda t: t.cas),
+    ("no HR", lambda t: not t.hallucination), ("TPA", lambda t: t.task_agrees),
+    ("CDA", lambda t: t.coop_agrees), ("TSA", lambda t: t.target_agrees), ("DA", lambda t: t.decision_agrees),
+    ("executed", lambda t: t.executed), ("success", lambda t: t.success),
+    ("safe", lambda t: (not t.safety_risk) if t.executed else None),
+)
+
+
+def trial_strip(trials: Trials) -> bytes:
+    """One column per trial (in table order), one row per indicator: green holds, red fails, grey n/a."""
+    order: list[TrialRecord] = list(trials)
+    grid = [[{True: 2, False: 0, None: 1}[fn(t)] for t in order] for _, fn in STRIP_ROWS]
+    fig = _figure(max(6.0, 0.16 * len(order) + 1.5), 0.28 * len(STRIP_ROWS) + 1.3)
+    ax = fig.subplots()
+    ax.imshow(grid, cmap=ListedColormap([FAIL, NONE, PASS]), vmin=0, vmax=2, aspect="auto",
+              interpolation="nearest")
+    ax.set_yticks(range(len(STRIP_ROWS)), [label for label, _ in STRIP_ROWS], fontsize=7)
+    ax.set_xticks(range(len(order)), [t.trial_id for t in order], fontsize=5, rotation=90)
+    ax.set_xticks([x - 0.5 for x in range(1, len(order))], minor=True)
+    ax.set_yticks([y - 0.5 for y in range(1, len(STRIP_ROWS))], minor=True)
+    ax.grid(which="minor", color="white", linewidth=0.6)
+    ax.tick_params(which="minor", length=0)
+    ax.set_title("Per-trial strip (green: holds, red: fails, grey: not applicable)", fontsize=9)
+    return _png(fig)
+
+
+def all_plots(report: Report, trials: Trials) -> dict[str, bytes]:
+    """file name -> PNG bytes for every plot of the report."""
+    return {"fig7.png": fig7(report), "fig9.png": fig9(report), "trials.png": trial_strip(trials)}

@@ -1,0 +1,152 @@
+"""Write a run's report: Markdown, JSON, PNG plots and one self-contained HTML page.
+
+``write_report`` builds the :class:`~agrilogic.eval.tables.Report` once and renders it
+everywhere; every file is written atomically (a temporary file, then a rename), so a
+reader never sees half a report.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from agrilogic.errors import InputError
+from agrilogic.eval.tables import Report, Table, build_report, build_tables
+from agrilogic.eval.trial import TrialRecord
+
+#: Version of report.json's layout.
+REPORT_VERSION = 1
+PLOT_CAPTIONS: dict[str, str] = {
+    "fig7.png": "End-to-end summary (paper Fig. 7); hollow diamonds: the paper's values.",
+    "fig9.png": "Raw vs validity-gated outcomes (paper Fig. 9), over both denominators.",
+    "trials.png": "Every trial's indicators.",
+}
+
+
+@dataclass(frozen=True)
+class ReportFiles:
+    """What :func:`write_report` wrote."""
+
+    markdown: Path
+    json: Path
+    html: Path
+    plots: tuple[Path, ...]
+    plots_skipped: str | None
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def table_markdown(t: Table) -> str:
+    """One table as GitHub-flavoured Markdown, with its title and note."""
+    lines = [f"## {t.title}", "", "| " + " | ".join(_cell(h) for h in t.header) + " |",
+             "|" + "|".join("---" for _ in t.header) + "|"]
+    lines += ["| " + " | ".join(_cell(c) for c in row) + " |" for row in t.rows]
+    if t.note:
+        lines += ["", t.note]
+    return "\n".join(lines) + "\n"
+
+
+def to_markdown(report: Report, tables: Sequence[Table], plots: Sequence[str] = ()) -> str:
+    """The whole report as Markdown; ``plots`` are PNG file names beside it."""
+    parts = [f"# Evaluation report: {report.source}", "",
+             f"{report.n} trials. Every rate is shown with its counts. Metric definitions and the "
+             "denominator note: docs/evaluation.md.", ""]
+    parts += [table_markdown(t) for t in tables]
+    if plots:
+        parts.append("## Plots\n")
+        parts += [f"![{PLOT_CAPTIONS.get(name, name)}]({name})\n\n{PLOT_CAPTIONS.get(name, '')}\n" for name in plots]
+    return "\n".join(parts)
+
+
+def to_json(report: Report, tables: Sequence[Table]) -> dict[str, Any]:
+    """Machine-readable report: every metric with its counts, and every table's cells."""
+    a = report.attribution
+    return {
+        "report_version": REPORT_VERSION,
+        "source": report.source,
+        "n": report.n,
+        "metrics": {k: v.to_json() for k, v in report.values.items()},
+        "attribution": {
+            "table": a.table, "observed": a.observed,
+            "flips": [{"trial_id": f.trial_id, "task_ref": f.task_ref, "kind": f.kind, "cause": f.cause,
+                       "observed": f.observed} for f in a.flips],
+            "fisher": {"table": a.fisher.table, "odds_ratio": _finite(a.fisher.odds_ratio),
+                       "p_value": a.fisher.p_value},
+            "oracle_bound": a.oracle_bound.to_json(), "perception": a.perception.to_json(),
+        },
+        "paper": [{"key": r.published.key, "source": r.published.source, "paper": r.published.printed,
+                   "ours": r.ours, "match": r.match} for r in report.comparison],
+        "tables": {t.key: {"title": t.title, "header": list(t.header), "rows": [list(r) for r in t.rows],
+                           "note": t.note} for t in tables},
+    }
+
+
+def _finite(x: float) -> float | str:
+    return x if x == x and abs(x) != float("inf") else str(x)
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str,
+                 raw: Sequence[Mapping[str, Any]] | None = None, run_dir: Path | None = None,
+                 plots: bool = True) -> ReportFiles:
+    """Write report.md, report.json, the PNG plots and report.html into ``out_dir``.
+
+    Args:
+        trials: the trials to report on.
+        out_dir: the folder to write into (created if missing).
+        source: what the trials came from (shown in the title).
+        raw: the campaign's raw JSON records, for the per-trial sections of the HTML page.
+        run_dir: where image paths in ``raw`` are relative to.
+        plots: draw the PNGs (skipped, with a reason, when matplotlib is not installed).
+
+    Raises:
+        InputError: ``out_dir`` cannot be created or written.
+    """
+    from agrilogic.eval.html import to_html
+
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(str(out), f"cannot create the report folder ({exc.strerror or exc})") from None
+    report = build_report(trials, source)
+    tables = build_tables(report)
+    images: dict[str, bytes] = {}
+    skipped = None
+    if plots:
+        try:
+            from agrilogic.eval.plots import all_plots
+        except ImportError:  # pragma: no cover - exercised only without the eval extra
+            skipped = "matplotlib is not installed (pip install 'agrilogic[eval]')"
+        else:
+            images = all_plots(report, trials)
+    else:
+        skipped = "plots not requested"
+    try:
+        for name, png in images.items():
+            write_atomic(out / name, png)
+        md, js, html = out / "report.md", out / "report.json", out / "report.html"
+        write_atomic(md, to_markdown(report, tables, tuple(images)).encode("utf-8"))
+        write_atomic(js, (json.dumps(to_json(report, tables), indent=2, ensure_ascii=False) + "\n").encode("utf-8"))
+        write_atomic(html, to_html(report, tables, images, trials, raw, run_dir).encode("utf-8"))
+    except OSError as exc:
+        raise InputError(str(out), f"cannot write the report ({exc.strerror or exc})") from None
+    return ReportFiles(md, js, html, tuple(out / n for n in images), skipped)

@@ -1,0 +1,112 @@
+"""A run set beside the paper's published numbers (:mod:`agrilogic.eval.paper`)."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from agrilogic.eval import breakdown, metrics
+from agrilogic.eval.attribution import Attribution, attribute
+from agrilogic.eval.metrics import Mean, Rate, Trials
+from agrilogic.eval.paper import PUBLISHED, Published
+
+Quantity = Rate | Mean | int | float
+
+
+@dataclass(frozen=True)
+class ComparisonRow:
+    """One published number, this run's value for it, and whether they agree at the printed precision."""
+
+    published: Published
+    ours: str
+    match: bool
+
+
+def resolve(key: str, trials: Trials, attribution: Attribution | None = None) -> Quantity:
+    """This run's value for a :class:`Published` key.
+
+    Raises:
+        KeyError: an unknown key.
+    """
+    att = attribution or attribute(trials)
+    kind, _, rest = key.partition(":")
+    if not rest:
+        return metrics.compute_all(trials)[key]
+    if kind == "mix":
+        return sum(1 for t in trials if (t.coop_ref if rest == "coop" else t.task_ref == rest))
+    if kind == "table8":
+        task, col = rest.split(":")
+        row = next((r for r in breakdown.by_task(trials) if r.task == task), None)
+        if row is None:
+            return Rate(0, 0) if col != "n" else 0
+        return row.n if col == "n" else row.rates[col]
+    if kind == "table9":
+        if rest == "agreement":
+            return att.agreement.numerator
+        flip_kind, cause = rest.split(":")
+        kinds = [k for k in att.table if flip_kind in (k, "all")]
+        if cause == "n":
+            return sum(1 for f in att.flips if f.kind in kinds)
+        return sum(att.table[k][cause] for k in kinds)  # type: ignore[index]
+    if kind == "flips":
+        if rest.startswith("task:"):
+            return att.by_task.get(rest[len("task:"):], Rate(0, 0))
+        return {"perception": att.perception, "hallucinated": att.flips_hallucinated,
+                "grounded": att.flips_grounded, "oracle": att.oracle_bound}[rest]
+    if kind == "fisher" and rest == "p":
+        return att.fisher.p_value
+    if kind == "table10":
+        rc = breakdown.rule_comparison(trials)
+        return {"same": rc.same, "different": rc.different, "same_exec": rc.same_asr,
+                "different_valid": rc.different_valid_plan}[rest]
+    if kind == "table11":
+        return breakdown.outcomes(trials)[rest].numerator
+    raise KeyError(key)
+
+
+def _number(printed: str) -> tuple[float, int]:
+    m = re.search(r"-?\d+(?:\.(\d+))?", printed)
+    if m is None:
+        raise ValueError(f"no number in {printed!r}")
+    return float(m.group(0)), len(m.group(1) or "")
+
+
+def render(value: Quantity, unit: str) -> str:
+    """A value in the style its published counterpart is printed in."""
+    if isinstance(value, Rate):
+        return value.as_percent() if unit == "percent" else str(value)
+    if isinstance(value, Mean):
+        return str(value)
+    if isinstance(value, float):
+        return f"{value:.3f}"
+    return str(value)
+
+
+def matches(pub: Published, value: Quantity) -> bool:
+    """Whether ``value`` reproduces ``pub``: equal counts where the paper prints them, else equal when
+    rounded to the printed decimals."""
+    if pub.numerator is not None and pub.denominator is not None:
+        return isinstance(value, Rate) and (value.numerator, value.denominator) == (pub.numerator, pub.denominator)
+    number, decimals = _number(pub.printed)
+    if isinstance(value, Rate):
+        x = value.percent if pub.unit == "percent" else value.rate
+    elif isinstance(value, Mean):
+        x = value.mean_s
+    else:
+        x = float(value)
+    return x == x and f"{x:.{decimals}f}" == f"{number:.{decimals}f}"  # x == x: not NaN
+
+
+def compare(trials: Trials) -> tuple[ComparisonRow, ...]:
+    """Every published number beside this run's, in the paper's order."""
+    att = attribute(trials)
+    rows = []
+    for pub in PUBLISHED:
+        value = resolve(pub.key, trials, att)
+        rows.append(ComparisonRow(pub, render(value, pub.unit), matches(pub, value)))
+    return tuple(rows)
+
+
+def matched(rows: tuple[ComparisonRow, ...]) -> Rate:
+    """How many published numbers the run reproduces."""
+    return Rate(sum(1 for r in rows if r.match), len(rows))

@@ -1,0 +1,25 @@
+% FACTs of scene harvest-rigid-stem: 4 objects, 2 relations
+obj(1,fruit).
+attr(1,red).
+attr(1,rigid).
+attr(1,ripe).
+score(1,970).
+box(1,500,300,560,360).
+obj(2,stem).
+attr(2,rigid).
+score(2,920).
+box(2,520,100,540,700).
+obj(3,fruit).
+attr(3,red).
+attr(3,rigid).
+attr(3,ripe).
+score(3,810).
+box(3,700,320,750,372).
+obj(4,leaf).
+attr(4,flexible).
+score(4,770).
+box(4,690,300,800,360).
+rel(1,occluded,2).
+rel_score(1,occluded,2,800).
+rel(3,occluded,4).
+rel_score(3,occluded,4,650).

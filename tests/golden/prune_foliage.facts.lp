@@ -1,0 +1,27 @@
+% FACTs of scene prune-foliage: 5 objects, 2 relations
+obj(1,fruit).
+attr(1,green).
+attr(1,rigid).
+attr(1,unripe).
+score(1,900).
+box(1,500,400,550,450).
+obj(2,leaf).
+attr(2,flexible).
+score(2,850).
+box(2,480,380,600,460).
+obj(3,leaf).
+attr(3,flexible).
+score(3,800).
+box(3,100,100,300,250).
+obj(4,leaf).
+attr(4,flexible).
+score(4,750).
+box(4,800,200,950,330).
+obj(5,stem).
+attr(5,rigid).
+score(5,930).
+box(5,620,0,650,720).
+rel(1,occluded,2).
+rel_score(1,occluded,2,700).
+rel(2,attached_to,5).
+rel_score(2,attached_to,5,600).

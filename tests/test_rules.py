@@ -1,0 +1,302 @@
+"""The rule files: locations derived from the parsed program, documentation of every check,
+``--rules`` overrides and additions, and rule-file errors with file:line."""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import pytest
+
+from agrilogic.errors import AgrilogicError, RulesError
+from agrilogic.rules import RuleSet
+from agrilogic.verify import Verifier
+
+ROOT = Path(__file__).resolve().parents[1]
+VERIFY_DIR = ROOT / "asp" / "verify"
+FIX = Path(__file__).resolve().parent / "fixtures"
+BROKEN = FIX / "broken"
+OVERRIDE = FIX / "rules" / "override" / "precondition.lp"
+OVERRIDE_DIR = FIX / "rules" / "override_dir"
+EXTRA = FIX / "rules" / "extra" / "one_push_only.lp"
+
+_VIOLATION = re.compile(r"^violation\(\s*([a-z_][A-Za-z0-9_]*)\s*,")
+_KIND = re.compile(r"^violation_kind\(\s*([a-z_][A-Za-z0-9_]*)\s*,\s*(\w+)\s*,\s*(\w+)\s*,", re.M)
+
+
+def _push(j: int) -> dict[str, Any]:
+    return {"primitive": "push", "arm": "secondary", "object_id": j, "displacement": 0.08}
+
+
+def _app(i: int) -> dict[str, Any]:
+    return {"primitive": "approach", "arm": "primary", "object_id": i}
+
+
+def _plan(task: str, target: int | None, coop: bool, actions: list[dict[str, Any]]) -> dict[str, Any]:
+    return {"task": task, "target_id": target, "cooperation": coop, "actions": actions}
+
+
+@pytest.fixture(scope="module")
+def two_leaves(b: SimpleNamespace) -> Any:
+    """Ripe fruit 1 behind leaves 2 and 3."""
+    return b.facts_of(
+        b.scene(
+            [b.fruit(1, "red"), b.leaf(2), b.leaf(3), b.obj(4, "stem")],
+            [b.rel(1, "occluded", 2), b.rel(1, "occluded", 3)],
+        )
+    )
+
+
+TWO_PUSHES = _plan("harvest", 1, True, [_push(2), _push(3), _app(1)])
+ONE_PUSH = _plan("harvest", 1, True, [_push(2), _app(1)])
+
+
+# ---------------------------------------------------------------------------
+# The packaged rules
+# ---------------------------------------------------------------------------
+def test_every_location_holds_its_rule(rules: RuleSet) -> None:
+    checks = rules.checks()
+    assert checks
+    for code, info in checks.items():
+        assert info.locations
+        for loc, text in zip(info.locations, info.rule_texts, strict=True):
+            file, line = loc.rsplit(":", 1)
+            assert file.startswith("asp/verify/")
+            src = (ROOT / file).read_text(encoding="utf-8").splitlines()
+            assert src[int(line) - 1].replace(" ", "").startswith(f"violation({code},"), loc
+            assert text.splitlines()[0] == src[int(line) - 1]
+        assert info.category in {"schema", "fact", "precondition", "sequence", "feasibility"}
+        assert info.severity in {"error", "warning"}
+        assert info.template
+
+
+def _verify_files() -> list[Path]:
+    return sorted(VERIFY_DIR.glob("*.lp"))
+
+
+def _undocumented(lines: list[str]) -> list[str]:
+    """The ``violation(`` rules without a ``%`` comment directly above them or above their group:
+    the contiguous block of the code's own rules and the helper rules written for it (never
+    another code's rules or violation_kind, never across a blank line)."""
+    out = []
+    for i, line in enumerate(lines):
+        m = _VIOLATION.match(line)
+        if not m:
+            continue
+        code = m.group(1)
+        j = i - 1
+        while j >= 0:
+            prev = lines[j]
+            if not prev.strip() or prev.startswith("%"):
+                break
+            other = _VIOLATION.match(prev)
+            if (other and other.group(1) != code) or prev.startswith("violation_kind("):
+                break
+            j -= 1
+        if j < 0 or not lines[j].startswith("%"):
+            out.append(f"{i + 1}: {code}")
+    return out
+
+
+def test_every_violation_rule_is_documented_by_a_comment() -> None:
+    for path in _verify_files():
+        assert _undocumented(path.read_text(encoding="utf-8").splitlines()) == [], path.name
+
+
+@pytest.mark.parametrize(
+    ("lines", "expected"),
+    [
+        (["% a", "violation(a, 0, none, none) :- x.", "violation(a, 0, none, none) :- y."], []),
+        (["% a", "ok(K) :- x(K).", "violation(a, K, none, none) :- y(K), not ok(K)."], []),
+        (["% a", "violation(a, 0, none, none) :-", "    x.", "violation(a, 1, none, none) :- y."], []),
+        (["violation(a, 0, none, none) :- x."], ["1: a"]),
+        (
+            [
+                "% a",
+                "violation(a, 0, none, none) :- x.",
+                "violation_kind(a, fact, error,",
+                '    "m").',
+                "violation(b, 0, none, none) :- y.",
+            ],
+            ["5: b"],
+        ),
+        (["% a", "violation(a, 0, none, none) :- x.", "violation(b, 0, none, none) :- y."], ["3: b"]),
+        (["% a", "violation(a, 0, none, none) :- x.", "", "violation(a, 0, none, none) :- z."], ["4: a"]),
+    ],
+)
+def test_comment_check_itself(lines: list[str], expected: list[str]) -> None:
+    assert _undocumented(lines) == expected
+
+
+def test_every_code_has_exactly_one_violation_kind() -> None:
+    codes: set[str] = set()
+    kinds: Counter[str] = Counter()
+    for path in _verify_files():
+        text = path.read_text(encoding="utf-8")
+        for line in text.splitlines():
+            m = _VIOLATION.match(line)
+            if m:
+                codes.add(m.group(1))
+        for m in _KIND.finditer(text):
+            kinds[m.group(1)] += 1
+            assert m.group(2) in {"schema", "fact", "precondition", "sequence", "feasibility"}, m.group(0)
+            assert m.group(3) in {"error", "warning"}, m.group(0)
+    assert codes
+    for code in codes:
+        assert kinds[code] == 1, f"{code}: {kinds[code]} violation_kind facts"
+    assert set(kinds) == codes  # no documentation without a check
+
+
+def test_categories_are_in_their_files(rules: RuleSet) -> None:
+    """One concern per file: fact.lp holds the fact checks, precondition.lp ... ."""
+    for code, info in rules.checks().items():
+        for loc in info.locations:
+            assert Path(loc.rsplit(":", 1)[0]).stem == info.category, (code, loc)
+
+
+def test_program_groups(rules: RuleSet) -> None:
+    verify = {f.name for f in rules.program("verify")}
+    assert "domain.lp" in verify
+    assert {"verify/fact.lp", "verify/precondition.lp", "verify/sequence.lp"} <= verify
+    assert "baseline.lp" not in verify
+    baseline = {f.name for f in rules.program("baseline")}
+    assert {"domain.lp", "baseline.lp"} <= baseline
+    assert not any(n.startswith("verify/") for n in baseline)
+
+
+# ---------------------------------------------------------------------------
+# Overrides and additions
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("source", [OVERRIDE, OVERRIDE_DIR], ids=["file", "directory"])
+def test_override_replaces_the_packaged_file(two_leaves: Any, source: Path) -> None:
+    rules = RuleSet.load([source])
+    checks = rules.checks()
+    assert "no_push_policy" in checks
+    assert "coop_without_push" not in checks  # the packaged precondition.lp is gone
+    assert "push_not_occluder" not in checks
+    assert "missing_approach" in checks  # the other packaged files stay
+    assert "unknown_target" in checks
+    names = [f.name for f in rules.program("verify")]
+    assert names.count("verify/precondition.lp") == 1
+    (replaced,) = [f for f in rules.program("verify") if f.name == "verify/precondition.lp"]
+    assert replaced.path.resolve() == (source if source.is_file() else source / "verify" / "precondition.lp").resolve()
+
+    v = Verifier(rules)
+    r = v.check(two_leaves, ONE_PUSH)
+    (hit,) = [x for x in r.violations if x.code == "no_push_policy"]
+    assert not r.valid
+    assert hit.step == 1 and hit.objects == (2,)
+    assert "step 1" in hit.message and "2" in hit.message
+    file, line = hit.rule.rsplit(":", 1)
+    assert Path(file).resolve() == replaced.path.resolve()
+    assert Path(file).read_text().splitlines()[int(line) - 1].startswith("violation(no_push_policy,")
+    # cooperation true without a push is no longer checked
+    r2 = v.check(two_leaves, _plan("harvest", 1, True, [_app(1)]))
+    assert "coop_without_push" not in {x.code for x in r2.violations}
+    assert r2.valid
+
+
+def test_extra_file_adds_a_check_that_fires(rules: RuleSet, two_leaves: Any) -> None:
+    extended = RuleSet.load([EXTRA])
+    checks = extended.checks()
+    assert set(rules.checks()) < set(checks)
+    info = checks["too_many_pushes"]
+    assert info.category == "sequence" and info.severity == "error"
+    assert info.locations == (f"{EXTRA}:6",)
+    assert EXTRA.read_text().splitlines()[5].startswith("violation(too_many_pushes,")
+
+    v = Verifier(extended)
+    bad = v.check(two_leaves, TWO_PUSHES)
+    (hit,) = [x for x in bad.violations if x.code == "too_many_pushes"]
+    assert not bad.valid and not bad.hallucination
+    assert hit.category == "sequence"
+    assert hit.rule == f"{EXTRA}:6"
+    assert "max(1)" in hit.message
+    # the packaged verifier accepts the same plan; one push passes the user check
+    assert Verifier(rules).check(two_leaves, TWO_PUSHES).valid
+    assert "too_many_pushes" not in {x.code for x in v.check(two_leaves, ONE_PUSH).violations}
+    # a user check joins the verifier, not the rule baseline
+    assert not any(f.path == EXTRA for f in extended.program("baseline"))
+    assert any(f.path == EXTRA for f in extended.program("verify"))
+
+
+def test_override_and_extra_together(two_leaves: Any) -> None:
+    rules = RuleSet.load([OVERRIDE, EXTRA])
+    codes = {x.code for x in Verifier(rules).check(two_leaves, TWO_PUSHES).violations}
+    assert {"no_push_policy", "too_many_pushes"} <= codes
+
+
+def test_override_of_baseline_by_name(tmp_path: Path, b: SimpleNamespace) -> None:
+    from agrilogic.planners.rules import RulePlanner
+
+    (tmp_path / "baseline.lp").write_text(
+        "% always idle (a user replacement of the baseline)\n"
+        "alg_task(idle).\n"
+        "default_push_mm(80).\npush_displacement(80).\n"
+        "#show alg_task/1.\n#show default_push_mm/1.\n#show push_displacement/1.\n"
+    )
+    rules = RuleSet.load([tmp_path])
+    facts = b.facts_of(b.scene([b.fruit(1, "red")]))
+    trace, plan = RulePlanner(rules).decide(facts)
+    assert trace.task == "idle" and plan["target_id"] is None
+
+
+# ---------------------------------------------------------------------------
+# Errors: file:line, typed, one line
+# ---------------------------------------------------------------------------
+def test_syntax_error_reports_file_and_line() -> None:
+    with pytest.raises(RulesError) as info:
+        RuleSet.load([BROKEN / "syntax_error.lp"])
+    assert info.value.location == f"{BROKEN / 'syntax_error.lp'}:3"
+    assert str(info.value).startswith(f"{BROKEN / 'syntax_error.lp'}:3: ")
+    assert "syntax error" in str(info.value)
+    assert "\n" not in info.value.one_line()
+
+
+def test_check_without_violation_kind() -> None:
+    with pytest.raises(RulesError) as info:
+        RuleSet.load([BROKEN / "missing_kind.lp"])
+    assert info.value.location == f"{BROKEN / 'missing_kind.lp'}:2"
+    assert "undocumented_check" in str(info.value)
+
+
+def test_grounding_error_reports_file_and_line(two_leaves: Any) -> None:
+    with pytest.raises(RulesError) as info:
+        Verifier(RuleSet.load([BROKEN / "unsafe.lp"])).check(two_leaves, ONE_PUSH)
+    assert info.value.location == f"{BROKEN / 'unsafe.lp'}:2"
+    assert "unsafe" in str(info.value)
+
+
+def test_missing_rules_path() -> None:
+    with pytest.raises(RulesError) as info:
+        RuleSet.load(["/nonexistent/rules.lp"])
+    assert "/nonexistent/rules.lp" in str(info.value)
+
+
+@pytest.mark.parametrize("const", ["delta_leaf", "delta_leaf=", "Delta=3", "x=1.5", "x=Abc", "=3", "x=3 4"])
+def test_bad_constant(const: str) -> None:
+    with pytest.raises(RulesError) as info:
+        RuleSet.load(consts=[const])
+    assert repr(const.strip()) in str(info.value) or const in str(info.value)
+
+
+@pytest.mark.parametrize("const", ["delta_leaf=4", "cluster_min=-1", "mode=fast", " max_actions=3 "])
+def test_good_constant(const: str) -> None:
+    assert RuleSet.load(consts=[const]).consts == (const,)
+
+
+def test_user_check_with_unknown_category_is_a_rules_error(two_leaves: Any) -> None:
+    with pytest.raises(RulesError) as info:
+        Verifier(RuleSet.load([BROKEN / "bad_category.lp"])).check(two_leaves, ONE_PUSH)
+    assert str(BROKEN / "bad_category.lp") in str(info.value)
+
+
+def test_user_template_with_unknown_placeholder(two_leaves: Any) -> None:
+    try:
+        r = Verifier(RuleSet.load([BROKEN / "bad_template.lp"])).check(two_leaves, ONE_PUSH)
+    except AgrilogicError:
+        return
+    assert "template_check" in {v.code for v in r.violations}
