@@ -43,6 +43,11 @@ def claims_of(plan: Plan) -> tuple[Claim, ...]:
         if sym.name == "cand_action":
             k, p, a, i = sym.arguments
             out.append(Claim(f"step {k}: {p} {a} object {i}", sym))
+    n = len(plan.actions)
+    out.append(Claim(f"the sequence ends after {n} action{'s' if n != 1 else ''}", fn("plan_length", [num(n)])))
+    for sym in plan.candidate_atoms():
+        if sym.name == "cand_action":
+            continue
         elif sym.name == "cand_displacement":
             k, d = sym.arguments
             out.append(Claim(f"step {k}: displacement {d.number / 1000:.3f} m", sym))
@@ -160,6 +165,10 @@ class Diagnoser:
             raise InputError("plan", "no valid plan exists for these FACTs and rules")
         shown, cost = models[-1]
         fix = plan_from_symbols(shown)
+        for old, new in zip(plan.actions, fix["actions"], strict=False):
+            same = (old.primitive, old.arm, old.object_id) == (new["primitive"], new["arm"], new["object_id"])
+            if same and old.displacement_m is None:
+                new.pop("displacement", None)  # keep the candidate's own omission of the default
         return {"fix": fix, "cost": cost[0] if cost else 0, "diff": diff(plan.to_json(), fix)}
 
     def why(self, facts: FactSet, task: str, target: int | None) -> Any:

@@ -14,6 +14,7 @@
 % Domains
 % -----------------------------------------------------------------------------
 step(1..max_actions).
+step(K) :- claimed_action(K, _, _, _).
 plan_obj(I) :- known(I).
 plan_obj(I) :- claimed_obj(I).
 % Evidence is drawn from the FACTs and from what the candidate claims: an
@@ -41,6 +42,8 @@ ev_rel(I, R, J) :- claimed_rel(I, R, J).
 { cand_evidence_rel(I, R, J) : ev_rel(I, R, J) }.
 { cand_displacement(K, D) : claimed_displacement(K, D) } 1 :- step(K).
 cand_no_target :- not cand_target(_).
+% How many actions the plan has (a claim of its own: "the sequence ends here").
+plan_length(N) :- N = #count { K : action_at(K) }.
 
 % -----------------------------------------------------------------------------
 % Test: the verifier's errors are hard constraints

@@ -158,6 +158,8 @@ class AspPlanner:
 
     def enumerate(self, facts: FactSet, n: int) -> list[SolvedPlan]:
         """The n best valid decisions, best first (the LLM's menu for ``--decoding choices``)."""
+        if n <= 0:
+            return []
         space = PlanSpace(self.rules, facts, self.group)
         best, _ = space.best()
         if best is None:
