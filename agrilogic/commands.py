@@ -310,7 +310,10 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 
 def add_extension_parsers(sub: Any) -> None:
-    """Commands contributed by optional stages (the simulation), when installed."""
+    """Commands contributed by later stages (evaluation report; the simulation, when installed)."""
+    from agrilogic.eval.cli import add_report_parser
+
+    add_report_parser(sub)
     try:
         from agrilogic.sim.cli import add_sim_parser
     except ImportError:

@@ -15,5 +15,5 @@ fi
 # kernel, which segfaults (ggml_backend_amx_mul_mat) on some CPUs; build a
 # portable AVX2 kernel set instead.
 export CMAKE_ARGS="${CMAKE_ARGS:--DGGML_NATIVE=OFF -DGGML_AVX=ON -DGGML_AVX2=ON -DGGML_FMA=ON -DGGML_F16C=ON -DGGML_BMI2=ON}"
-.venv/bin/python -m pip install --quiet -e ".[dev,motion,sim,llm,llm-server]"
+.venv/bin/python -m pip install --quiet -e ".[dev,motion,sim,eval,llm,llm-server]"
 echo "setup: ok ($(.venv/bin/agrilogic --help >/dev/null && echo 'agrilogic CLI at .venv/bin/agrilogic'))"

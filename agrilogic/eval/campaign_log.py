@@ -58,7 +58,7 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
     """
     ref, plan, ex, flags = raw["reference"], raw["plan"], raw["execution"], raw["flags"]
     baseline = raw.get("baseline")
-    evidence = raw.get("occlusion_evidence")
+    evidence = raw.get("occlusion_evidence") or _evidence_from_facts(raw)
     try:
         return TrialRecord(
             trial_id=str(raw["trial_id"]),
@@ -79,6 +79,17 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
         )
     except TrialConsistencyError as exc:
         raise InputError(f"{where}:{exc.field}", exc.problem) from None
+
+
+def _evidence_from_facts(raw: Mapping[str, Any]) -> dict[str, bool] | None:
+    """The occlusion evidence on the decision's target, read off the two FACT sets."""
+    plan, ref = raw["plan"], raw["reference"]
+    target = plan["target_id"] if plan is not None and plan["cooperation"] else ref["target_id"]
+    if target is None:
+        return None
+    facts = raw["facts"]
+    return {"ground_truth": occluded_by_flexible(facts["ground_truth"], target),
+            "admitted": occluded_by_flexible(facts["admitted"], target)}
 
 
 def occluded_by_flexible(atoms: tuple[str, ...] | list[str], target: int) -> bool:
@@ -119,7 +130,7 @@ def load_campaign(path: str | Path) -> CampaignLog:
         try:
             validate(raw)
         except fastjsonschema.JsonSchemaException as exc:
-            raise InputError(where, f"not a trial record ({exc.message})") from None
+            raise InputError(where, f"not a trial record ({exc})") from None
         record = record_from_json(raw, where)
         if record.trial_id in seen:
             raise InputError(f"{where}:trial_id",

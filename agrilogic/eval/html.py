@@ -18,6 +18,11 @@ from agrilogic.eval.breakdown import outcome_of
 from agrilogic.eval.tables import Report, Table
 from agrilogic.eval.trial import COLUMNS, TrialRecord
 
+PLOT_CAPTIONS: dict[str, str] = {
+    "fig7.png": "End-to-end summary (paper Fig. 7); hollow diamonds: the paper's values.",
+    "fig9.png": "Raw vs validity-gated outcomes (paper Fig. 9), over both denominators.",
+    "trials.png": "Every trial's indicators.",
+}
 STYLE = """
 body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1200px;color:#222;line-height:1.4}
 table{border-collapse:collapse;margin:.5em 0 1.5em;font-size:.9em}
@@ -47,7 +52,7 @@ def table_html(t: Table) -> str:
 
 
 def _flag_table(trials: Sequence[TrialRecord]) -> str:
-    cols = [c for c in COLUMNS]
+    cols = list(COLUMNS)
     head = "".join(f"<th>{escape(c)}</th>" for c in cols) + "<th>outcome</th>"
     rows = []
     for t in trials:
@@ -125,8 +130,6 @@ def _trial_section(t: TrialRecord, raw: Mapping[str, Any], run_dir: Path | None)
 def to_html(report: Report, tables: Sequence[Table], images: Mapping[str, bytes], trials: Sequence[TrialRecord],
             raw: Sequence[Mapping[str, Any]] | None = None, run_dir: Path | None = None) -> str:
     """The complete page (no external files: styles inline, images as data URIs)."""
-    from agrilogic.eval.report import PLOT_CAPTIONS
-
     plots = "".join(f"<figure>{_img(png, name)}<figcaption class='note'>{escape(PLOT_CAPTIONS.get(name, name))}"
                     "</figcaption></figure>" for name, png in images.items())
     if raw is not None:

@@ -45,12 +45,20 @@ def _paper_value(key: str) -> float | None:
     return float(pub.printed.split()[0])
 
 
+def _label(ax: Any, x: float, height: float, text: str, inside: bool) -> None:
+    """A count on its bar: inside near the top (white), or above a short bar."""
+    if inside:
+        ax.text(x, height * 0.97, text, ha="center", va="top", fontsize=7, color="white")
+    else:
+        ax.text(x, height, text, ha="center", va="bottom", fontsize=7)
+
+
 def _rate_bars(ax: Any, title: str, bars: Sequence[tuple[str, Rate, float | None]]) -> None:
     xs = range(len(bars))
     values = [b[1].rate if b[1].denominator else 0.0 for b in bars]
     ax.bar(xs, values, color=BAR, width=0.6)
     for x, (_, rate, paper) in zip(xs, bars, strict=True):
-        ax.text(x, min(values[x], 1.0) + 0.02, f"{rate.numerator}/{rate.denominator}", ha="center", fontsize=7)
+        _label(ax, x, values[x], f"{rate.numerator}/{rate.denominator}", inside=values[x] > 0.12)
         if paper is not None:
             ax.plot([x], [paper], marker="D", mfc="none", mec="black", ms=6, ls="none")
     ax.set_xticks(list(xs), [b[0] for b in bars], fontsize=8)
@@ -73,12 +81,12 @@ def fig7(report: Report, with_paper: bool = True) -> bytes:
     _rate_bars(axes[2], "Execution", bars((("ASR", "asr"), ("Succ.+safe", "ss"))))
     ax = axes[3]
     times = [("coop.", "time_coop"), ("non-coop.", "time_noncoop")]
-    for x, (name, key) in enumerate(times):
+    for x, (_, key) in enumerate(times):
         mean = report.values[key]
         assert isinstance(mean, Mean)
         height = mean.mean_s if mean.count else 0.0
         ax.bar([x], [height], color=BAR, width=0.6)
-        ax.text(x, height, f"n={mean.count}", ha="center", va="bottom", fontsize=7)
+        _label(ax, x, height, f"n={mean.count}", inside=height > 0)
         paper = _paper_value(key) if with_paper else None
         if paper is not None:
             ax.plot([x], [paper], marker="D", mfc="none", mec="black", ms=6, ls="none")

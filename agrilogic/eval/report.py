@@ -16,22 +16,20 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
+from agrilogic.eval.html import PLOT_CAPTIONS, to_html
 from agrilogic.eval.tables import Report, Table, build_report, build_tables
 from agrilogic.eval.trial import TrialRecord
 
 #: Version of report.json's layout.
 REPORT_VERSION = 1
-PLOT_CAPTIONS: dict[str, str] = {
-    "fig7.png": "End-to-end summary (paper Fig. 7); hollow diamonds: the paper's values.",
-    "fig9.png": "Raw vs validity-gated outcomes (paper Fig. 9), over both denominators.",
-    "trials.png": "Every trial's indicators.",
-}
 
 
 @dataclass(frozen=True)
 class ReportFiles:
-    """What :func:`write_report` wrote."""
+    """What :func:`write_report` wrote, and the report it rendered."""
 
+    report: Report
+    tables: tuple[Table, ...]
     markdown: Path
     json: Path
     html: Path
@@ -98,6 +96,7 @@ def write_atomic(path: Path, data: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a report is meant to be read
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -120,8 +119,6 @@ def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str
     Raises:
         InputError: ``out_dir`` cannot be created or written.
     """
-    from agrilogic.eval.html import to_html
-
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -149,4 +146,4 @@ def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str
         write_atomic(html, to_html(report, tables, images, trials, raw, run_dir).encode("utf-8"))
     except OSError as exc:
         raise InputError(str(out), f"cannot write the report ({exc.strerror or exc})") from None
-    return ReportFiles(md, js, html, tuple(out / n for n in images), skipped)
+    return ReportFiles(report, tables, md, js, html, tuple(out / n for n in images), skipped)

@@ -141,12 +141,13 @@ def _table11(r: Report) -> Table:
 
 
 def _versus(r: Report) -> Table:
+    m = matched(r.comparison)
     rows = tuple((row.published.label, row.published.source, row.published.printed, row.ours,
                   "yes" if row.match else "no") for row in r.comparison)
     return Table("versus", "This run beside the paper's published numbers",
                  ("Quantity", "Paper source", "Paper", "This run", "Match"), rows,
-                 f"Reproduced: {matched(r.comparison)} published numbers (counts where the paper prints them, "
-                 "else the value at the printed precision).")
+                 f"Reproduced {m.numerator} of {m.denominator} published numbers (counts where the paper prints "
+                 "them, else the value at the printed precision).")
 
 
 def build_tables(r: Report) -> tuple[Table, ...]:

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import cast
 
 from agrilogic.eval import breakdown, metrics
-from agrilogic.eval.attribution import Attribution, attribute
+from agrilogic.eval.attribution import Attribution, Cause, attribute
 from agrilogic.eval.metrics import Mean, Rate, Trials
 from agrilogic.eval.paper import PUBLISHED, Published
 
@@ -47,7 +48,7 @@ def resolve(key: str, trials: Trials, attribution: Attribution | None = None) ->
         kinds = [k for k in att.table if flip_kind in (k, "all")]
         if cause == "n":
             return sum(1 for f in att.flips if f.kind in kinds)
-        return sum(att.table[k][cause] for k in kinds)  # type: ignore[index]
+        return sum(att.table[k][cast(Cause, cause)] for k in kinds)
     if kind == "flips":
         if rest.startswith("task:"):
             return att.by_task.get(rest[len("task:"):], Rate(0, 0))

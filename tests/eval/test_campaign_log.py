@@ -1,0 +1,97 @@
+"""The JSON Lines campaign log: the published schema, the loader, and its one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import pytest
+
+from agrilogic.errors import InputError
+from agrilogic.eval.campaign_log import load_campaign, occluded_by_flexible, record_from_json, trial_schema
+from agrilogic.ontology import Ontology
+
+RUN = Path(__file__).resolve().parent / "fixtures" / "run"
+LOG = RUN / "trials.jsonl"
+
+
+def first_record() -> dict[str, Any]:
+    raw: dict[str, Any] = json.loads(LOG.read_text(encoding="utf-8").splitlines()[0])
+    return raw
+
+
+def test_schema_is_a_valid_draft7_schema_with_the_ontologys_tasks() -> None:
+    schema = trial_schema()
+    jsonschema.Draft7Validator.check_schema(schema)
+    assert tuple(schema["definitions"]["task"]["enum"]) == Ontology.load().tasks
+
+
+def test_schema_covers_what_the_issue_asks_to_log() -> None:
+    props = trial_schema()["properties"]
+    for key in ("seed", "config", "facts", "reference", "attempts", "plan", "failure", "feasibility",
+                "execution", "timing"):
+        assert key in props
+    assert set(props["facts"]["required"]) == {"ground_truth", "admitted"}
+    attempt = trial_schema()["definitions"]["attempt"]["properties"]
+    assert {"prompt", "raw", "parse", "violations", "repair"} <= set(attempt)
+    assert "safety_events" in props["execution"]["required"]
+    module = props["timing"]["properties"]["modules"]["additionalProperties"]["properties"]
+    assert {"latency_s", "peak_memory_bytes"} <= set(module)
+
+
+def test_fixture_records_validate_and_load() -> None:
+    validator = jsonschema.Draft7Validator(trial_schema())
+    for line in LOG.read_text(encoding="utf-8").splitlines():
+        assert not list(validator.iter_errors(json.loads(line)))
+    log = load_campaign(LOG)
+    t1, t2, t3 = log.records
+    assert len(log.raw) == 3 and log.raw[0]["trial_id"] == "t1"
+    assert (t1.target_ref, t1.rule_decision, t1.exec_time_s) == ("3", ("harvest", True, "3"), 9.5)
+    assert (t2.coop_pred, t2.hallucination, t2.abort_reason) == (False, True, "infeasible")
+    assert (t2.occluded_fact_gt, t2.occluded_fact_admitted) == (True, False)  # the relation was not admitted
+    assert t3.task_pred is None and t3.coop_pred is None and t3.abort_reason == "invalid_plan"
+    assert (t3.occluded_fact_gt, t3.occluded_fact_admitted) == (False, False)  # derived from the FACT sets
+
+
+def test_safety_events_set_the_risk_flag() -> None:
+    raw = first_record()
+    raw["execution"]["safety_events"] = [{"t_s": 1.2, "kind": "rigid_contact"}]
+    assert record_from_json(raw).safety_risk
+
+
+def test_occluded_by_flexible_needs_a_flexible_occluder() -> None:
+    atoms = ["attr(7,flexible)", "attr(8,rigid)", "rel(3,occluded,7)", "rel(4,occluded,8)"]
+    assert occluded_by_flexible(atoms, 3)
+    assert not occluded_by_flexible(atoms, 4)  # a stem does not ask for the second arm
+    assert not occluded_by_flexible(atoms, 5)
+
+
+def _write(tmp_path: Path, lines: list[str]) -> Path:
+    path = tmp_path / "trials.jsonl"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def test_broken_logs_name_file_and_line(tmp_path: Path) -> None:
+    good = json.dumps(first_record())
+    no_flags = first_record()
+    del no_flags["flags"]
+    contradictory = first_record()
+    contradictory["execution"]["executed"] = False
+    cases = [
+        (["{not json"], ":1: not JSON"),
+        ([good, "", json.dumps(no_flags)], ":3: not a trial record"),
+        ([good, good], ":2:trial_id: duplicate trial id 't1' (first on line 1)"),
+        ([json.dumps(contradictory)], ":1:success: true although executed is false"),
+    ]
+    for lines, says in cases:
+        path = _write(tmp_path, lines)
+        with pytest.raises(InputError) as info:
+            load_campaign(path)
+        assert info.value.one_line().startswith(f"{path}{says}"), info.value.one_line()
+    with pytest.raises(InputError, match="no trial records"):
+        load_campaign(_write(tmp_path, [""]))
+    with pytest.raises(InputError, match="cannot read the campaign log"):
+        load_campaign(tmp_path / "missing.jsonl")

@@ -1,0 +1,78 @@
+"""``agrilogic report``: the parser, the two inputs, --json, and one-line errors for bad input."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from agrilogic.errors import InputError
+from agrilogic.eval.cli import add_report_parser
+
+ROOT = Path(__file__).resolve().parents[2]
+FIXTURES = Path(__file__).resolve().parent / "fixtures"
+
+
+def run(*argv: str | Path) -> int:
+    parser = argparse.ArgumentParser(prog="agrilogic")
+    add_report_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["report", *map(str, argv)])
+    return int(args.func(args))
+
+
+def test_help_documents_the_inputs(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        run("--help")
+    out = capsys.readouterr().out
+    for word in ("RUN_DIR", "--table", "--out", "--json", "trial_id,task_ref", "Exit codes"):
+        assert word in out
+
+
+def test_table_reproduces_the_paper(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert run("--table", ROOT / "examples" / "trials_paper.csv", "--out", tmp_path, "--no-plots") == 0
+    out = capsys.readouterr().out
+    assert "50 trials" in out and "PSR 0.90 (45/50)" in out and "UEPR 1.00 (12/12)" in out
+    assert "VF-DA 0.64 (25/39) over V_strict, 0.61 (25/41) over V_plan" in out
+    assert (tmp_path / "report.md").is_file() and (tmp_path / "report.html").is_file()
+
+
+def test_json_on_stdout(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert run("--table", FIXTURES / "good.csv", "--out", tmp_path, "--json", "--no-plots") == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["n"] == 4 and data["metrics"]["psr"]["numerator"] == 3
+
+
+def test_run_directory_and_default_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    run_dir = tmp_path / "run"
+    shutil.copytree(FIXTURES / "run", run_dir)
+    assert run(run_dir, "--no-plots") == 0
+    assert "3 trials" in capsys.readouterr().out
+    page = (run_dir / "report" / "report.html").read_text(encoding="utf-8")
+    assert 'id="trial-t2"' in page
+
+
+def test_table_default_output_is_beside_it(tmp_path: Path) -> None:
+    table = tmp_path / "field.csv"
+    shutil.copy(FIXTURES / "good.csv", table)
+    assert run("--table", table, "--no-plots") == 0
+    assert (tmp_path / "field-report" / "report.md").is_file()
+
+
+@pytest.mark.parametrize("argv, says", [
+    ((), "give RUN_DIR or --table"),
+    (("somewhere", "--table", "x.csv"), "not both"),
+    (("/nonexistent/run",), "no such run directory"),
+    (("--table", FIXTURES / "broken" / "bad_bool.csv"), "bad_bool.csv:3:psr: expected a boolean"),
+])
+def test_bad_input_raises_one_line_errors(argv: tuple[str, ...], says: str) -> None:
+    with pytest.raises(InputError) as info:
+        run(*argv)
+    assert says in info.value.one_line()
+
+
+def test_a_folder_without_trials_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="not a run directory"):
+        run(tmp_path)
