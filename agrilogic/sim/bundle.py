@@ -12,6 +12,7 @@ import json
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from agrilogic.sim.ground_truth import GTConfig, observe_scene
 from agrilogic.sim.labels import RuleSheet, reference_labels
 from agrilogic.sim.mjcf import CompiledScene, compile_scene
 from agrilogic.sim.render import Observation, SceneRenderer, check_resolution
+
+if TYPE_CHECKING:
+    from agrilogic.sim.robot_mjcf import RobotMJCF
 
 BUNDLE_VERSION = 1
 DEFAULT_GT, DEFAULT_SHEET = GTConfig(), RuleSheet()  # frozen, so safe as defaults
@@ -67,13 +71,20 @@ class SimScene:
 
 def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
                       gt_config: GTConfig = DEFAULT_GT,
-                      sheet: RuleSheet = DEFAULT_SHEET) -> SimScene:
-    """Compile, render and label any canopy (generated or hand-built)."""
+                      sheet: RuleSheet = DEFAULT_SHEET, arms: str = "proxy",
+                      robot: RobotMJCF | None = None) -> SimScene:
+    """Compile, render and label any canopy (generated or hand-built).
+
+    ``arms``: ``"proxy"`` (fingertip tools) or ``"robot"`` (``robot``'s arms, at home).
+    The arms are hidden from the observation, so they do not change images or labels.
+    """
     import mujoco
 
     check_resolution(width, height)
-    compiled = compile_scene(canopy, width, height)
+    compiled = compile_scene(canopy, width, height, arms, robot)
     data = mujoco.MjData(compiled.model)
+    if robot is not None and arms == "robot":
+        robot.apply_home(compiled.model, data)
     mujoco.mj_forward(compiled.model, data)
     renderer = SceneRenderer(compiled, mask_scale_for(width))
     obs, graph = observe_scene(renderer, data, scene_id_for(canopy.seed), gt_config)
@@ -86,11 +97,12 @@ def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
 
 def build_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,
                 variant: int = 0, gt_config: GTConfig = DEFAULT_GT,
-                sheet: RuleSheet = DEFAULT_SHEET) -> SimScene:
+                sheet: RuleSheet = DEFAULT_SHEET, arms: str = "proxy",
+                robot: RobotMJCF | None = None) -> SimScene:
     """Generate, compile, render and label one canopy variant (no label search)."""
     check_resolution(width, height)
     canopy = generate_canopy(seed, scenario, variant=variant)
-    return scene_from_canopy(canopy, width, height, gt_config, sheet)
+    return scene_from_canopy(canopy, width, height, gt_config, sheet, arms, robot)
 
 
 def generate_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,
@@ -192,8 +204,10 @@ def read_bundle(path: str | os.PathLike[str]) -> Bundle:
     return Bundle(root, docs[0], docs[1], *arrays)
 
 
-def rebuild_scene(bundle: Bundle) -> SimScene:
-    """Regenerate the live scene a bundle was written from (deterministic per seed)."""
+def rebuild_scene(bundle: Bundle, arms: str = "proxy",
+                  robot: RobotMJCF | None = None) -> SimScene:
+    """Regenerate the live scene a bundle was written from (deterministic per seed),
+    with ``arms`` (``proxy`` or ``robot``) to act in it."""
     sim = bundle.sim
     return build_scene(int(sim["seed"]), str(sim["scenario"]), int(sim["width"]),
-                       int(sim["height"]), int(sim["variant"]))
+                       int(sim["height"]), int(sim["variant"]), arms=arms, robot=robot)

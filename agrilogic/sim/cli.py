@@ -42,6 +42,16 @@ def add_sim_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--json", action="store_true", help="print the outcome as JSON")
     p.add_argument("--no-record", action="store_true",
                    help="do not record overview frames into SCENE_BUNDLE/trial/")
+    p.add_argument("--frame-every", type=float, default=0.1, metavar="SECONDS",
+                   help="simulated seconds between recorded overview frames (default 0.1)")
+    p.add_argument("--arms", choices=("robot", "proxy"), default="robot",
+                   help="robot: the motion layer's robot model, plan screened by the "
+                        "feasibility gate, joint paths tracked (default); proxy: the "
+                        "kinematic fingertip proxy")
+    p.add_argument("--robot", default=None, metavar="PATH",
+                   help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the feasibility gate's planner (default 0)")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("view", help="write a GIF of the bundle (and its last trial)")
     p.add_argument("bundle", metavar="SCENE_BUNDLE")
@@ -92,11 +102,18 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     bundle = read_bundle(args.bundle)
     plan = _read_plan(args.plan)
-    sim = rebuild_scene(bundle)
+    arms = None
+    if args.arms == "robot":
+        from agrilogic.sim.robot_exec import load_arms
+
+        arms = load_arms(args.robot, args.seed)
+    sim = rebuild_scene(bundle, args.arms, arms.mjcf if arms else None)
     sim.graph = dict(bundle.scene)  # the plan's ids refer to the bundle as written
     try:
-        cfg = ExecConfig(frame_every_s=0.0 if args.no_record else 0.1)
-        outcome = execute_plan(sim, plan, cfg)
+        if not args.no_record and not args.frame_every > 0:
+            raise InputError("--frame-every", f"must be > 0 s, got {args.frame_every}")
+        cfg = ExecConfig(frame_every_s=0.0 if args.no_record else args.frame_every)
+        outcome = execute_plan(sim, plan, cfg, gate=arms.gate if arms else None)
     finally:
         sim.close()
     trial = bundle.path / TRIAL_DIR
@@ -112,9 +129,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         steps = ", ".join(f"{a.primitive}({a.arm}, {a.object_id}): "
                           f"{'reached' if a.reached else f'missed by {a.error_m:.3f} m'}"
                           for a in outcome.actions)
-        extra = f"; aborted: {'; '.join(outcome.abort_reasons)}" if outcome.aborted else ""
+        extra = (f"; aborted ({outcome.abort_code}): {'; '.join(outcome.abort_reasons)}"
+                 if outcome.aborted else "")
         events = f"; safety events: {len(outcome.events)}" if outcome.events else ""
-        print(f"{outcome.outcome} in {outcome.time_s:.2f} s simulated ({steps}){events}{extra}")
+        arms_text = outcome.robot or "kinematic proxy"
+        print(f"{outcome.outcome} in {outcome.time_s:.2f} s simulated with {arms_text} "
+              f"({steps}){events}{extra}")
     return 0 if outcome.success else 1
 
 

@@ -1,28 +1,34 @@
 """Physical execution of approach/push plans in the simulated greenhouse.
 
-Mode ``kinematic_proxy`` (the only mode so far, since motion/ has no feasibility gate
-with joint paths yet): each arm is a fingertip (a 1-cm capsule) on three actuated
-slide joints, tracking straight segments with position servos. There are no arm
-links, no IK and no joint limits; reach is a sphere around each shoulder. Goals come
-from the plan and the scene's vision-derived geometry: ``center_3d`` mapped to the
-base frame by Eq. (25); approach point by Eq. (26); push direction and displaced point
-by Eqs. (27)-(28), starting from a pre-contact point ``precontact_m`` behind the
-occluder centre on the target side. Transit legs ignore foliage (the tip passes
-through leaves, as an arm brushes them aside); the push's contact segment collides
-with leaves, and every leg collides with rigid organs and with the other arm.
+Two kinds of arms (``ExecConfig``/``sim run --arms``):
+
+* ``robot`` (default, :mod:`agrilogic.sim.robot_exec`): the motion layer's robot model
+  (embedded dual 7-DoF arms or the RB-Y1 URDF) stands on the cart at B's origin. The plan
+  is first screened by ``motion.feasibility.FeasibilityGate``; an infeasible plan aborts
+  with reason ``infeasible``. A feasible one is executed by tracking the gate's joint
+  paths with position servos on the 14 arm joints (time-parameterised, bounded joint
+  velocity), the push as the gate's joint samples along the straight Cartesian segment.
+* ``proxy`` (``kinematic_proxy``, this module): a fingertip per arm (a 1-cm capsule) on
+  three slide servos tracking straight segments; no arm links, no IK, no joint limits;
+  reach is a sphere around each shoulder. Goals come from the plan and the scene's
+  vision-derived geometry: ``center_3d`` mapped to the base frame by Eq. (25); approach
+  point by Eq. (26); push direction and displaced point by Eqs. (27)-(28), starting from
+  a pre-contact point ``precontact_m`` behind the occluder centre on the target side.
+  Transit legs ignore foliage; the push's contact segment collides with leaves.
 
 Outcomes (Section 4.2, Table 4): success = every action reached its goal within
 ``reach_tolerance_m`` and, for a cooperative plan, the target's visible fraction after
 the push (re-observed, arms hidden) is at least ``visible_fraction_min`` and higher
-than before; safety risk = a contact above ``rigid_force_limit_n`` with a rigid organ
-other than the target, or any arm-arm contact; abort = the plan could not be started
-(reasons recorded). Time is simulated seconds.
+than before; safety risk = a contact above ``rigid_force_limit_n`` between an arm and a
+rigid organ other than its own target, or any arm-arm contact; abort = the plan could
+not be started (reasons recorded). Time is simulated seconds.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -32,20 +38,25 @@ from agrilogic.sim.mjcf import TOOL_HOME_B
 from motion.primitives import displaced_point, push_direction
 
 ARMS = ("primary", "secondary")
-SHOULDER_B = {"primary": np.array([0.0, -0.22, 0.35]), "secondary": np.array([0.0, 0.22, 0.35])}
+# The robot's shoulder height (embedded model, torso upright) for the proxy's reach sphere.
+SHOULDER_B = {"primary": np.array([0.0, -0.22, 1.37]), "secondary": np.array([0.0, 0.22, 1.37])}
 
 
 @dataclass(frozen=True)
 class ExecConfig:
     """Execution parameters; lengths in metres, speeds in m/s, forces in newtons."""
 
-    approach_offset_m: float = 0.10  # Δ_app, Eq. (26)
-    precontact_m: float = 0.03
-    transit_speed_m_s: float = 0.30
-    contact_speed_m_s: float = 0.10
+    approach_offset_m: float = 0.10  # Δ_app, Eq. (26) (proxy; the robot uses the gate's)
+    precontact_m: float = 0.03  # (proxy; the robot uses the gate's)
+    transit_speed_m_s: float = 0.30  # proxy tip speed on transit legs
+    contact_speed_m_s: float = 0.10  # tip / TCP speed on the push's contact segment
+    joint_speed_rad_s: float = 1.0  # robot: peak joint speed of every tracked motion
+    joint_accel_rad_s2: float = 3.0  # robot: peak joint acceleration
     settle_s: float = 0.25
+    rest_speed_rad_s: float = 0.05  # re-observe once every leaf swings slower than this ...
+    rest_timeout_s: float = 3.0  # ... for 0.1 s, or after this long
     reach_tolerance_m: float = 0.02
-    reach_radius_m: float = 0.95
+    reach_radius_m: float = 0.95  # proxy only: reach sphere around each shoulder
     rigid_force_limit_n: float = 2.0
     visible_fraction_min: float = 0.5
     frame_every_s: float = 0.0  # > 0: record overview frames for a GIF
@@ -60,6 +71,8 @@ class SafetyEvent:
     arm: str
     part_id: int
     force_n: float
+    link: str = ""  # robot: the arm link (body) in contact
+    penetration_m: float = 0.0  # how deep the geoms overlapped when first seen
 
 
 @dataclass(frozen=True)
@@ -74,6 +87,9 @@ class ActionResult:
     reached: bool
     error_m: float
     end_time_s: float
+    rotation_error_rad: float | None = None  # robot: TCP orientation error at the goal
+    max_joint_error_rad: float | None = None  # robot: largest servo lag while tracking
+    line_deviation_m: float | None = None  # robot push: TCP's largest distance off the line
 
 
 @dataclass(frozen=True)
@@ -91,21 +107,34 @@ class Outcome:
     time_s: float
     visible_fraction_before: float | None
     visible_fraction_after: float | None
-    mode: str = "kinematic_proxy"
+    mode: str = "kinematic_proxy"  # or "robot"
     frames: tuple[np.ndarray, ...] = field(default=(), repr=False, compare=False)
+    abort_code: str | None = None  # invalid_plan | infeasible
+    robot: str | None = None  # robot: model name and where it came from
+    feasibility: tuple[str, ...] = ()  # robot: the gate's violation codes (errors)
+    screening_ms: float | None = None  # robot: the gate's wall time for the plan
 
     def to_json(self) -> dict[str, object]:
+        def r(x: float | None, n: int) -> float | None:
+            return None if x is None else round(x, n)
+
         return {
             "outcome": self.outcome, "success": self.success, "safety_risk": self.safety_risk,
-            "aborted": self.aborted, "abort_reasons": list(self.abort_reasons),
-            "time_s": round(self.time_s, 3), "mode": self.mode,
+            "aborted": self.aborted, "abort_code": self.abort_code,
+            "abort_reasons": list(self.abort_reasons),
+            "time_s": round(self.time_s, 3), "mode": self.mode, "robot": self.robot,
+            "feasibility": list(self.feasibility), "screening_ms": r(self.screening_ms, 1),
             "visible_fraction_before": self.visible_fraction_before,
             "visible_fraction_after": self.visible_fraction_after,
             "actions": [{**a.__dict__, "goal_b": [round(x, 4) for x in a.goal_b],
-                         "error_m": round(a.error_m, 4), "end_time_s": round(a.end_time_s, 3)}
+                         "error_m": round(a.error_m, 4), "end_time_s": round(a.end_time_s, 3),
+                         "rotation_error_rad": r(a.rotation_error_rad, 4),
+                         "max_joint_error_rad": r(a.max_joint_error_rad, 4),
+                         "line_deviation_m": r(a.line_deviation_m, 4)}
                         for a in self.actions],
             "events": [{**e.__dict__, "time_s": round(e.time_s, 3),
-                        "force_n": round(e.force_n, 3)} for e in self.events],
+                        "force_n": round(e.force_n, 3),
+                        "penetration_m": round(e.penetration_m, 5)} for e in self.events],
         }
 
 
@@ -202,7 +231,7 @@ class Executor:
 
 
 def _validate(plan: dict[str, object], scene: dict[str, object], cfg: ExecConfig,
-              pts: dict[int, np.ndarray]) -> list[str]:
+              pts: dict[int, np.ndarray], reach: bool = True) -> list[str]:
     reasons = []
     actions = plan.get("actions")
     if not isinstance(actions, list) or not actions:
@@ -222,9 +251,36 @@ def _validate(plan: dict[str, object], scene: dict[str, object], cfg: ExecConfig
             continue
         if prim == "push" and (not isinstance(target, int) or target not in pts or target == oid):
             reasons.append(f"action {n}: push needs a target_id other than the occluder")
-        if arm in ARMS and np.linalg.norm(pts[oid] - SHOULDER_B[arm]) > cfg.reach_radius_m:
+        if reach and arm in ARMS and np.linalg.norm(pts[oid] - SHOULDER_B[arm]) > cfg.reach_radius_m:
             reasons.append(f"action {n}: object {oid} is out of the {arm} arm's reach")
     return reasons
+
+
+def leaf_dofs(model: object) -> np.ndarray:
+    """Velocity indices of every leaf's ball joint."""
+    import mujoco
+
+    m: Any = model
+    out = []
+    for j in range(m.njnt):
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or ""
+        if name.startswith("leafjoint"):
+            out.extend(range(int(m.jnt_dofadr[j]), int(m.jnt_dofadr[j]) + 3))
+    return np.asarray(out, dtype=int)
+
+
+def wait_for_rest(step: Callable[[], None], data: object, dofs: np.ndarray,
+                  cfg: ExecConfig) -> None:
+    """Step until every leaf turns slower than ``rest_speed_rad_s`` for 0.1 s (or
+    ``rest_timeout_s`` passes), so a re-observation does not catch a leaf mid-swing."""
+    d: Any = data
+    start, calm_since = float(d.time), float(d.time)
+    while float(d.time) - start < cfg.rest_timeout_s:
+        if dofs.size and float(np.max(np.abs(d.qvel[dofs]))) >= cfg.rest_speed_rad_s:
+            calm_since = float(d.time)
+        elif float(d.time) - calm_since >= 0.1:
+            return
+        step()
 
 
 def _visible(graph: dict[str, object], part: int | None) -> float:
@@ -235,13 +291,25 @@ def _visible(graph: dict[str, object], part: int | None) -> float:
 
 
 def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = ExecConfig(),
-                 on_executor: Callable[[Executor], None] | None = None) -> Outcome:
-    """Execute ``plan`` (the core plan JSON) in ``sim``; see the module docstring."""
+                 on_executor: Callable[[object], None] | None = None,
+                 gate: object | None = None) -> Outcome:
+    """Execute ``plan`` (the core plan JSON) in ``sim``; see the module docstring.
+
+    ``sim`` decides the arms: a scene compiled with ``arms="robot"`` needs ``gate`` (a
+    ``motion.feasibility.FeasibilityGate`` for the same robot model); the proxy ignores it.
+    """
+    if sim.compiled.arms == "robot":
+        from agrilogic.sim.robot_exec import execute_robot_plan
+
+        if gate is None:
+            raise InputError("execute", "robot arms need the feasibility gate of their model")
+        return execute_robot_plan(sim, plan, gate, config, on_executor)  # type: ignore[arg-type]
     scene = sim.graph
     pts = _points_b(scene)
     reasons = _validate(plan, scene, config, pts)
     if reasons:
-        return Outcome("abort", False, False, True, tuple(reasons), (), (), 0.0, None, None)
+        return Outcome("abort", False, False, True, tuple(reasons), (), (), 0.0, None, None,
+                       abort_code="invalid_plan")
     ex = Executor(sim, config)
     if on_executor is not None:
         on_executor(ex)
@@ -267,6 +335,7 @@ def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = Ex
             goal = displaced_point(pts[oid], v, alpha)  # Eq. (28)
             ex.move(arm, pts[oid] - config.precontact_m * v, config.transit_speed_m_s, False)
             err = ex.move(arm, np.asarray(goal), config.contact_speed_m_s, foliage=True)
+            wait_for_rest(ex._step, sim.data, leaf_dofs(sim.compiled.model), config)
             _, graph = sim.reobserve()
             after, pushed = _visible(graph, target_part), True  # type: ignore[arg-type]
         results.append(ActionResult(n, str(a["primitive"]), arm, oid,

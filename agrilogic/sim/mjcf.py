@@ -17,10 +17,9 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-
-from typing import TYPE_CHECKING
 
 from agrilogic.errors import InputError
 from agrilogic.sim.canopy import Canopy
@@ -64,8 +63,8 @@ def _xyaxes(pos: np.ndarray, target: np.ndarray) -> str:
 
 
 ARMS_MODES = ("proxy", "robot")
-OVERVIEW_POS_B = (-0.75, -1.35, 2.05)
-OVERVIEW_TARGET_B = (0.35, 0.0, 1.0)
+OVERVIEW_POS_B = (-0.05, -1.45, 1.8)
+OVERVIEW_TARGET_B = (0.45, 0.0, 1.0)
 
 
 def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720, arms: str = "proxy",
@@ -114,6 +113,9 @@ def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720, arms: str =
     xy = np.concatenate([T_BASE_CAMERA[:3, 0], -T_BASE_CAMERA[:3, 1]])
     ET.SubElement(world, "camera", name="d435i", pos=_f(CAMERA_POS_B), xyaxes=_f(xy),
                   fovy=_f(D435I_FOVY_DEG))
+    ET.SubElement(world, "geom", name="d435i_housing", type="box", group=str(TOOL_GROUP),
+                  pos=_f(CAMERA_POS_B - 0.0135 * T_BASE_CAMERA[:3, 2]), size="0.0125 0.045 0.0125",
+                  rgba="0.15 0.15 0.17 1")
     view_pos = np.array(OVERVIEW_POS_B)
     ET.SubElement(world, "camera", name="overview", pos=_f(view_pos),
                   xyaxes=_xyaxes(view_pos, np.array(OVERVIEW_TARGET_B)), fovy="50")

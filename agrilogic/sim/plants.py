@@ -12,10 +12,10 @@ import numpy as np
 from agrilogic.errors import InputError
 from agrilogic.sim.rig import CAMERA_POS_B  # noqa: F401 - re-exported for the canopy modules
 
-ROW_X_M = 0.62  # stem line, metres in front of the base origin
+ROW_X_M = 0.70  # stem line, metres in front of the base origin
 # The canopy's working zone is CANOPY_Z0_M above the cart top (z = 0, the robot's base):
 # trusses at 1.0-1.3 m, in front of the arms and centred in the head camera's view.
-CANOPY_Z0_M = 0.70
+CANOPY_Z0_M = 0.72
 FLOOR_Z_M = -0.30  # the cart (a pipe-rail trolley) is 0.3 m high
 TOP_Z_M = 1.3 + CANOPY_Z0_M
 

@@ -59,7 +59,21 @@ class RobotMJCF:
     arm_bodies: dict[str, tuple[str, ...]]  # side -> bodies whose geoms belong to that arm
     shapes: tuple[ShapeSpec, ...]
     servo: ServoConfig
+    home: dict[str, tuple[float, ...]]  # side -> the motion layer's home arm posture [rad]
 
+    def apply_home(self, model: object, data: object) -> None:
+        """Put both arms at the home posture (qpos) with their servos holding it (ctrl).
+
+        (Not via ``qpos0``: MuJoCo measures hinge angles from qpos0, so changing it would
+        move the joints' zero.)"""
+        import mujoco
+
+        for side in SIDES:
+            for joint, q in zip(self.arm_joints[side], self.home[side], strict=True):
+                j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+                a = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"act_{joint}")
+                data.qpos[model.jnt_qposadr[j]] = q  # type: ignore[attr-defined]
+                data.ctrl[a] = q  # type: ignore[attr-defined]
 
 def urdf_text_for(source: str) -> str:
     """The URDF text behind a ``RobotModel.source`` (``embedded`` or ``<label> <path>``)."""
@@ -79,7 +93,8 @@ def _rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
     rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
     ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
     rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
-    return rz @ ry @ rx
+    out: np.ndarray = rz @ ry @ rx
+    return out
 
 
 def _matrix_rpy(m: np.ndarray) -> tuple[float, float, float]:
@@ -90,7 +105,8 @@ def _matrix_rpy(m: np.ndarray) -> tuple[float, float, float]:
 def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
     a = axis / np.linalg.norm(axis)
     k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+    out: np.ndarray = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+    return out
 
 
 def _quat(m: np.ndarray) -> tuple[float, ...]:
@@ -208,12 +224,6 @@ def build_robot_mjcf(urdf_text: str, source: str, config: RobotConfig | None = N
             attrs.update(rgba=colours[side], contype=str(arm_bits[side]),
                          conaffinity=str(RIGID_BITS | LEAF_BITS | other))
         body.insert(0, ET.Element("geom", attrs))
-    if "link_head_2" in bodies:  # the D435i housing on the head, drawn only
-        mount = np.asarray(config.camera_mount_m) - np.array([0.012, 0.0, 0.0])
-        bodies["link_head_2"].insert(0, ET.Element("geom", {
-            "name": "robot_camera_housing", "type": "box", "size": "0.0125 0.045 0.0125",
-            "pos": _f(mount), "rgba": "0.15 0.15 0.17 1", "group": str(TOOL_GROUP),
-            "contype": "0", "conaffinity": "0"}))
     for side in SIDES:  # the gate's TCP: tcp_offset_m along -z of ee_<side>, z flipped
         bodies[f"ee_{side}"].append(ET.Element("site", {
             "name": f"tcp_{side}", "pos": f"0 0 {-config.tcp_offset_m:.6g}", "quat": "0 1 0 0",
@@ -230,7 +240,8 @@ def build_robot_mjcf(urdf_text: str, source: str, config: RobotConfig | None = N
     ET.indent(base)
     return RobotMJCF(str(mj_root.get("model", "robot")), source,
                      ET.tostring(base, encoding="unicode"), arm_joints, arm_bodies,
-                     patched.shapes, servo)
+                     patched.shapes, servo,
+                     {"right": tuple(config.home_right_rad), "left": tuple(config.home_left_rad)})
 
 
 

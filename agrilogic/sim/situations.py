@@ -49,13 +49,22 @@ def _new_truss(b: PlantBuilder, n: int, gap: tuple[float, float], colours: list[
     raise InputError("densities", "no room left in the canopy to plant the scenario's truss")
 
 
+# How far in front of the covered organ's surface (towards the camera) a planted leaf
+# blade hangs [m]: far enough that a pushing gripper fits between leaf and fruit.
+LEAF_STANDOFF_M = (0.09, 0.13)
+LEAF_LEFT_SHARE = 1.0  # share of planted leaves offset to the robot's left of the organ
+
+
 def _leaf_over(b: PlantBuilder, point: np.ndarray, radius: float, plant: int) -> int:
     """A leaf hanging from above whose blade passes between the camera and ``point``."""
     rng = b.rng
     ray = point - CAMERA_POS_B
     ray = ray / np.linalg.norm(ray)
-    front = point - ray * (radius + rng.uniform(0.03, 0.05))
-    lateral = rng.choice([-1.0, 1.0]) * rng.uniform(0.7, 1.2) * radius
+    front = point - ray * (radius + rng.uniform(LEAF_STANDOFF_M[0], LEAF_STANDOFF_M[1]))
+    # On the robot's left (+y) of the organ: the secondary (left) arm pushes it without
+    # reaching across the primary (right) arm's approach corridor.
+    side = 1.0 if rng.uniform() < LEAF_LEFT_SHARE else -1.0
+    lateral = side * rng.uniform(0.7, 1.2) * radius
     front = front + np.array([0.0, lateral, rng.uniform(-0.3, 0.3) * radius])
     anchor = b.stem_point(plant, float(point[2] + rng.uniform(0.12, 0.18)))
     direc = front - anchor

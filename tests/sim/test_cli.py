@@ -1,8 +1,9 @@
-"""``sim scene`` -> ``sim run`` -> ``sim view`` through argparse, and bad input."""
+"""``sim scene`` -> ``sim run`` (robot and proxy arms) -> ``sim view``, and bad input."""
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 from pathlib import Path
 
@@ -10,6 +11,8 @@ import pytest
 
 from agrilogic.errors import InputError
 from agrilogic.sim.cli import add_sim_parser
+
+HAS_MOTION = all(importlib.util.find_spec(m) for m in ("pinocchio", "ompl"))
 
 
 def _run(argv: list[str]) -> int:
@@ -19,22 +22,49 @@ def _run(argv: list[str]) -> int:
     return int(args.func(args))
 
 
-def test_scene_run_view(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def _bundle_and_plan(tmp_path: Path) -> tuple[Path, Path]:
     out = tmp_path / "b"
-    assert _run(["sim", "scene", "--seed", "1", "--scenario", "ripe_free", "--out", str(out),
-                 "--width", "320", "--height", "180"]) == 0
+    assert _run(["sim", "scene", "--seed", "0", "--scenario", "ripe_leaf_occluded", "--out",
+                 str(out), "--width", "320", "--height", "180"]) == 0
     gt = json.loads((out / "gt.json").read_text())
     plan = tmp_path / "plan.json"
     plan.write_text(json.dumps({"task": "harvest", "target_id": gt["target_id"],
-                                "cooperation": False, "actions": [
+                                "cooperation": True, "actions": [
+                                    {"primitive": "push", "arm": "secondary",
+                                     "object_id": gt["flexible_occluders"][0],
+                                     "displacement": 0.08},
                                     {"primitive": "approach", "arm": "primary",
                                      "object_id": gt["target_id"]}]}))
-    code = _run(["sim", "run", str(out), str(plan), "--json"])
-    outcome = json.loads(capsys.readouterr().out.split("\n", 1)[1])
-    assert code == 0 and outcome["outcome"] == "success_safe"
+    return out, plan
+
+
+def _outcome(capsys: pytest.CaptureFixture[str]) -> dict:
+    return json.loads(capsys.readouterr().out.split("\n", 1)[1])
+
+
+@pytest.mark.skipif(not HAS_MOTION, reason="the robot arms need the motion extra")
+def test_scene_run_with_the_robot_then_view(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    out, plan = _bundle_and_plan(tmp_path)
+    code = _run(["sim", "run", str(out), str(plan), "--json", "--frame-every", "1.0"])
+    outcome = _outcome(capsys)
+    assert code == 0 and outcome["outcome"] == "success_safe" and outcome["mode"] == "robot"
     assert (out / "trial" / "frames.npz").is_file()
     assert _run(["sim", "view", str(out), "--out", str(tmp_path / "t.gif")]) == 0
     assert (tmp_path / "t.gif").stat().st_size > 0
+    with pytest.raises(InputError, match="file not found"):
+        _run(["sim", "run", str(out), str(plan), "--robot", str(tmp_path / "none.urdf")])
+
+
+def test_proxy_arms_still_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out, plan = _bundle_and_plan(tmp_path)
+    code = _run(["sim", "run", str(out), str(plan), "--arms", "proxy", "--json",
+                 "--no-record"])
+    outcome = _outcome(capsys)
+    assert outcome["mode"] == "kinematic_proxy" and not outcome["aborted"]
+    assert code == (0 if outcome["success"] else 1)
+    assert [a["primitive"] for a in outcome["actions"]] == ["push", "approach"]
+    assert all(a["reached"] for a in outcome["actions"])
 
 
 def test_bad_input_raises_input_error(tmp_path: Path) -> None:

@@ -20,7 +20,7 @@ def test_mjcf_compiles_and_indexes_every_plant_geom() -> None:
     balls = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_BALL]
     assert len(balls) == len(leaves)
     assert np.all(model.jnt_stiffness[balls] > 0)
-    assert model.nu == 6  # three slide servos per arm tool
+    assert model.nu == 6  # three slide servos per proxy tool (the default arms)
 
 
 def test_build_is_inspectable_text() -> None:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.sim.fixtures import hand_scene
+from agrilogic.sim.fixtures import HAND_FRUIT_B, hand_scene
 from agrilogic.sim.mjcf import compile_scene
 from agrilogic.sim.render import Intrinsics, SceneRenderer, check_resolution
 
@@ -34,7 +34,7 @@ def test_depth_is_metric_and_back_projection_lands_on_the_object() -> None:
     i = int(np.argmin(obs.depth_m[vs, us]))
     p_c = obs.intrinsics.back_project(float(us[i]), float(vs[i]), float(obs.depth_m[vs[i], us[i]]))
     p_b = obs.T_base_camera[:3, :3] @ p_c + obs.T_base_camera[:3, 3]
-    assert abs(np.linalg.norm(p_b - np.array([0.60, 0.0, 0.40])) - 0.03) < 0.004
+    assert abs(np.linalg.norm(p_b - HAND_FRUIT_B) - 0.03) < 0.004
 
 
 def test_bad_resolution_is_an_input_error() -> None:
