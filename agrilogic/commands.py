@@ -315,6 +315,12 @@ def add_extension_parsers(sub: Any) -> None:
 
     add_report_parser(sub)
     try:
+        from perception.cli import add_sgg_parser
+    except ImportError:
+        pass
+    else:
+        add_sgg_parser(sub)
+    try:
         from agrilogic.sim.cli import add_sim_parser
     except ImportError:
         pass

@@ -1,0 +1,301 @@
+"""``agrilogic sgg ...``: train, evaluate, predict, import, export, eval-coco, perturb.
+
+``add_sgg_parser(subparsers)`` registers the ``sgg`` command; each handler takes the parsed
+arguments and returns an exit code (0 ok). Bad input raises
+:class:`agrilogic.errors.InputError`, which the main CLI prints as one line (exit 2).
+:func:`main` runs the same commands standalone (``python -m perception.cli sgg ...``).
+The torch-based commands import torch only when they run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from agrilogic.errors import AgrilogicError, InputError
+
+PROFILES = ("cpu", "paper", "tiny")
+FORMATS = ("coco", "vg", "sggbench", "laboro")
+
+
+def _add_model_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--checkpoint", required=True, metavar="DIR_OR_NAME",
+                   help="a training run folder, or a run NAME under ~/.cache/agrilogic/models/")
+    p.add_argument("--weights", metavar="FILE", help="user weights (.pt state dict) loaded over the checkpoint")
+    p.add_argument("--threads", type=int, default=None, help="torch CPU threads (default: torch's choice)")
+    p.add_argument("--device", default="cpu", help="cpu (default), cuda, cuda:N or auto")
+
+
+def _add_gate_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--tau-det", type=float, default=0.05, metavar="S", help="drop objects below score S (0.05)")
+    p.add_argument("--k-rel", type=int, default=100, metavar="K", help="keep the top K relations (100)")
+
+
+def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:  # type: ignore[type-arg]
+    """Register ``sgg train|eval|predict|import|export|eval-coco|perturb``."""
+    sgg: argparse.ArgumentParser = subparsers.add_parser(
+        "sgg", help="the scene-graph generator (Neural Motifs): train, evaluate, predict",
+        description="Perception: images -> scene graphs in the core format (Section 3.2).")
+    sub = sgg.add_subparsers(dest="sgg_command", metavar="SGG_COMMAND", required=True)
+
+    p = sub.add_parser("train", help="train (or resume) a model; checkpoints under ~/.cache/agrilogic/models/NAME",
+                       description="Deterministic, resumable training with a progress bar; a config.json is "
+                                   "written beside checkpoint.pt.")
+    p.add_argument("--data", required=True, help="scenes folder, COCO file, VG-h5 folder or Laboro folder")
+    p.add_argument("--format", default="auto", choices=("auto", "scenes", "coco", "vg", "laboro"))
+    p.add_argument("--images", help="images folder (COCO / VG)")
+    p.add_argument("--relationships", help="per-image relationship JSONs (COCO)")
+    p.add_argument("--name", default="sgg", help="run name (default folder ~/.cache/agrilogic/models/NAME)")
+    p.add_argument("--out", help="run folder (overrides the default location)")
+    p.add_argument("--profile", choices=PROFILES, default="cpu",
+                   help="cpu: MobileNetV3-FPN at 320/640 (default); paper: ResNet-50-FPN at 600/1000, "
+                        "Table 1's schedule; tiny: a smoke-test model")
+    p.add_argument("--backbone", choices=("resnet50", "mobilenet_v3"), help="override the profile's backbone")
+    p.add_argument("--min-size", type=int, help="network input shorter side [px]")
+    p.add_argument("--max-size", type=int, help="network input longer side [px]")
+    p.add_argument("--steps", type=int, help="training iterations")
+    p.add_argument("--batch-size", type=int, help="images per step")
+    p.add_argument("--lr", type=float, help="learning rate (default 0.015 x batch / 16, Table 1)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--checkpoint-every", type=int, default=500, metavar="N")
+    p.add_argument("--detector-only", action="store_true",
+                   help="no relation head (data without relations, e.g. the laboro-fruit model)")
+    p.add_argument("--all-splits", action="store_true", help="train on every sample (no held-out split)")
+    p.add_argument("--no-resume", action="store_true", help="start over even if a checkpoint exists")
+    p.add_argument("--weights", metavar="FILE", help="initial weights (.pt) for a fresh run")
+    p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    p.add_argument("--device", default="auto", help="auto (CUDA when available; default), cpu, cuda, cuda:N")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("eval", help="PredCls/SGCls/SGDet R@K, mR@K, mAP, OCA, attributes (Table 6)",
+                       description="Evaluate a checkpoint on a dataset split, or score scene-graph JSONs "
+                                   "(--pred-scenes) against ground-truth ones (--gt-scenes).")
+    p.add_argument("--checkpoint", metavar="DIR_OR_NAME", help="a training run folder or name")
+    p.add_argument("--weights", metavar="FILE")
+    p.add_argument("--data", help="dataset to evaluate on (with --checkpoint)")
+    p.add_argument("--format", default="auto", choices=("auto", "scenes", "coco", "vg", "laboro"))
+    p.add_argument("--images")
+    p.add_argument("--relationships")
+    p.add_argument("--split", default="test", choices=("train", "val", "test", "all"))
+    p.add_argument("--mode", default="predcls,sgcls,sgdet", help="comma-separated modes")
+    p.add_argument("--no-baseline", action="store_true", help="skip the frequency-only baseline")
+    p.add_argument("--pred-scenes", metavar="DIR", help="predicted core scenes (*.json) to score")
+    p.add_argument("--gt-scenes", metavar="DIR", help="ground-truth core scenes, matched by scene_id")
+    p.add_argument("--absent-as-zero", action="store_true",
+                   help="count predicates absent from the split as recall 0 in mR (SGG-Benchmark)")
+    p.add_argument("--plus-one", action="store_true", help="maskrcnn-benchmark's inclusive-pixel IoU")
+    p.add_argument("--json", action="store_true", help="print the full report as JSON")
+    p.add_argument("--threads", type=int, default=None)
+    p.add_argument("--device", default="cpu", help="cpu (default), cuda, cuda:N or auto")
+    p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("predict", help="image -> scene JSON in the core format, through the gates",
+                       description="SGDet on one image; the output feeds 'agrilogic facts|plan'.")
+    p.add_argument("image")
+    _add_model_options(p)
+    _add_gate_options(p)
+    p.add_argument("--out", help="write the scene here (default: standard output)")
+    p.set_defaults(func=cmd_predict)
+
+    p = sub.add_parser("import", help="convert COCO / VG-h5 / SGG-Benchmark predictions / Laboro into core scenes",
+                       description="Writes one core scene JSON per image into --out.")
+    p.add_argument("source", choices=FORMATS)
+    p.add_argument("input", help="COCO instances file, VG folder, custom_prediction.json or Laboro folder")
+    p.add_argument("--out", required=True, help="folder for the scene JSONs")
+    p.add_argument("--relationships", help="COCO: per-image relationship JSONs")
+    p.add_argument("--info", help="sggbench: custom_data_info.json (default: beside the prediction)")
+    p.add_argument("--images", help="sggbench: folder of the images (for their sizes)")
+    p.add_argument("--image-size", metavar="WxH", help="sggbench: one size for every image")
+    p.add_argument("--box-frame", choices=("resized", "original"), default="resized",
+                   help="sggbench: boxes in the network's 600/1000 frame (default) or in image pixels")
+    p.add_argument("--split", default=None, help="laboro: train or valid; vg: train/val/test")
+    _add_gate_options(p)
+    p.set_defaults(func=cmd_import)
+
+    p = sub.add_parser("export", help="write core scenes as COCO (+relationships) / VG-h5 / SGG-Benchmark / Laboro",
+                       description="Reads every *.json core scene of SCENES.")
+    p.add_argument("target", choices=FORMATS)
+    p.add_argument("scenes", help="folder of core scene JSONs")
+    p.add_argument("--out", required=True, help="output file (coco, laboro) or folder (vg, sggbench)")
+    p.add_argument("--relationships", help="coco: folder for the per-image relationship JSONs")
+    p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("eval-coco", help="fruit mAP@0.5 and colour accuracy on a COCO-format fruit set",
+                       description="Laboro class mapping by default (b_fully_ripened/b_half_ripened/b_green).")
+    _add_model_options(p)
+    p.add_argument("--images", required=True, help="folder of the images")
+    p.add_argument("--annotations", required=True, help="COCO instances JSON")
+    p.add_argument("--limit", type=int, help="evaluate the first N images only")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_eval_coco)
+
+    p = sub.add_parser("perturb", help="the perception error model: ground-truth scenes -> imperfect ones",
+                       description="Seeded misses, false positives, confusions, box noise and scores.")
+    p.add_argument("scenes", help="folder of ground-truth core scene JSONs")
+    p.add_argument("--out", required=True)
+    p.add_argument("--preset", default="paper_sgdet", help="perfect, mild, paper_predcls, paper_sgcls, paper_sgdet")
+    p.add_argument("--relation-quality", type=float, default=1.0,
+                   help="scale the relation miss/false-positive rates (0 = none, 2 = double)")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=cmd_perturb)
+    return sgg
+
+
+# -- helpers ---------------------------------------------------------------------------------
+def _threads(n: int | None) -> None:
+    if n:
+        import torch
+
+        torch.set_num_threads(n)
+
+
+def _run_dir(spec: str) -> Path:
+    p = Path(spec).expanduser()
+    if p.exists():
+        return p
+    from perception.model.train import default_dir
+
+    d = default_dir(spec)
+    if not d.exists():
+        raise InputError(spec, f"no model folder here nor at {d} (train one with 'agrilogic sgg train')")
+    return d
+
+
+def _scenes_in(folder: str) -> list[Any]:
+    from agrilogic.scene import load_scene
+
+    p = Path(folder)
+    if not p.is_dir():
+        raise InputError(folder, "not a folder of scene JSONs")
+    return [load_scene(f) for f in sorted(p.glob("*.json"))]
+
+
+def _write_scenes(scenes: Sequence[Any], out: str) -> int:
+    d = Path(out)
+    d.mkdir(parents=True, exist_ok=True)
+    for s in scenes:
+        raw = s.to_json() if hasattr(s, "to_json") else s
+        (d / f"{raw['scene_id']}.json").write_text(json.dumps(raw, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {len(scenes)} scenes to {d}")
+    return 0
+
+
+# -- handlers --------------------------------------------------------------------------------
+def cmd_train(args: argparse.Namespace) -> int:
+    _threads(args.threads)
+    from perception.model.runs import config_from_args
+    from perception.model.train import train
+
+    cfg = config_from_args(args)
+    res = train(cfg, resume=not args.no_resume, progress=not args.quiet, weights=args.weights)
+    last = f", last loss {res.losses[-1]:.4f}" if res.losses else " (already complete)"
+    print(f"{cfg.name}: step {res.step}/{cfg.steps}{last}; checkpoint in {res.directory}")
+    return 0
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    from perception.evaluate import EvalConfig, evaluate, recall_table, table6
+
+    cfg = EvalConfig(plus_one=args.plus_one, absent_as_zero=args.absent_as_zero)
+    modes = [m.strip() for m in args.mode.split(",") if m.strip()]
+    if args.pred_scenes or args.gt_scenes:
+        if not (args.pred_scenes and args.gt_scenes):
+            raise InputError("eval", "--pred-scenes and --gt-scenes go together")
+        from perception.graph import ground_truth, prediction_from_scene
+
+        preds = {s.scene_id: s for s in _scenes_in(args.pred_scenes)}
+        gts = _scenes_in(args.gt_scenes)
+        missing = [g.scene_id for g in gts if g.scene_id not in preds]
+        if missing:
+            raise InputError(args.pred_scenes, f"no prediction for scene {missing[0]!r}")
+        reports = [evaluate([ground_truth(g) for g in gts], [prediction_from_scene(preds[g.scene_id]) for g in gts],
+                            m, cfg) for m in modes]
+        out: dict[str, Any] = {r.mode: r.to_json() for r in reports}
+        text = table6(reports, label="scenes") + "\n\n" + recall_table(reports)
+    else:
+        if not (args.checkpoint and args.data):
+            raise InputError("eval", "give --checkpoint and --data (or --pred-scenes and --gt-scenes)")
+        _threads(args.threads)
+        from perception.model.runs import evaluate_run
+
+        result = evaluate_run(_run_dir(args.checkpoint), args, modes, cfg)
+        out = result.to_json()
+        text = table6(result.reports, baseline=result.baseline) + "\n\n" + recall_table(result.reports)
+    print(json.dumps(out, indent=1) if args.json else text)
+    return 0
+
+
+def cmd_predict(args: argparse.Namespace) -> int:
+    _threads(args.threads)
+    from agrilogic.gates import GateConfig
+    from perception.model.predict import Predictor, load_model
+
+    run = _run_dir(args.checkpoint)
+    model, _ = load_model(run, args.weights, args.device)
+    scene = Predictor(model, GateConfig(args.tau_det, args.k_rel), name=run.name).scene(args.image)
+    text = json.dumps(scene, indent=1) + "\n"
+    if args.out:
+        Path(args.out).write_text(text, encoding="utf-8")
+        print(f"wrote {args.out}: {len(scene['objects'])} objects, {len(scene['relations'])} relations")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def cmd_import(args: argparse.Namespace) -> int:
+    from perception.data.convert import import_scenes
+
+    return _write_scenes(import_scenes(args), args.out)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from perception.data.convert import export_scenes
+
+    where = export_scenes(args.target, _scenes_in(args.scenes), args.out, args.relationships)
+    print(f"wrote {where}")
+    return 0
+
+
+def cmd_eval_coco(args: argparse.Namespace) -> int:
+    _threads(args.threads)
+    from perception.model.runs import eval_coco_run
+
+    res = eval_coco_run(_run_dir(args.checkpoint), args)
+    if args.json:
+        print(json.dumps(res.to_json(), indent=1))
+    else:
+        print(f"{res.num_images} images, {res.num_fruits} fruits: fruit mAP@0.5 {res.map50:.3f}, "
+              f"colour accuracy {res.colour_accuracy:.3f} on {res.matched_fruits} matched fruits")
+    return 0
+
+
+def cmd_perturb(args: argparse.Namespace) -> int:
+    from perception.errors import perturb_scene, preset, scale_relations
+
+    model = scale_relations(preset(args.preset), args.relation_quality)
+    scenes = [perturb_scene(s, model, args.seed + k) for k, s in enumerate(_scenes_in(args.scenes))]
+    return _write_scenes(scenes, args.out)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Standalone entry point with the main CLI's error handling (exit 2 for bad input)."""
+    parser = argparse.ArgumentParser(prog="agrilogic")
+    add_sgg_parser(parser.add_subparsers(dest="command", required=True))
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    try:
+        return int(args.func(args))
+    except AgrilogicError as exc:
+        print(f"agrilogic: error: {exc.one_line()}", file=sys.stderr)
+        return exc.exit_code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,127 @@
+"""Inference: a checkpoint folder (or user weights) + an image -> a core scene, through the gates.
+
+:func:`load_model` reads ``config.json`` + ``checkpoint.pt`` of a training run (or a bare
+``.pt``). ``weights`` may be a file of user-trained weights: a full state dict of this model,
+or just a torchvision Faster R-CNN's (loaded into the detector). :class:`Predictor` turns one
+image into the scene the planner reads: every detection with s_i >= tau_det and, per ordered
+pair, its best predicate; then :func:`agrilogic.gates.admit` keeps one predicate per pair and
+the top K_rel triplets by s_i * s_j * s_rel (Eqs. 15, 20). Colour is given to fruit only;
+rigidity is never written (Eq. 17 is applied downstream).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from agrilogic.errors import InputError
+from agrilogic.gates import GateConfig, admit
+from agrilogic.ontology import Ontology
+from agrilogic.scene import scene_from_json
+from perception.graph import Prediction, default_vocab, scene_json
+from perception.model.sgg import ModelConfig, SceneGraphModel
+from perception.model.tensors import load_image, target
+
+CHECKPOINT, CONFIG = "checkpoint.pt", "config.json"
+
+
+def load_weights(model: SceneGraphModel, path: str | Path) -> int:
+    """Load user weights into ``model``; returns how many tensors were loaded.
+
+    Raises:
+        InputError: unreadable file, or no tensor in it fits this model.
+    """
+    p = Path(path)
+    try:
+        state = torch.load(p, map_location="cpu", weights_only=False)
+    except FileNotFoundError:
+        raise InputError(str(p), "weights file not found") from None
+    except Exception as exc:  # torch raises many kinds for a bad file
+        raise InputError(str(p), f"cannot read weights ({type(exc).__name__}: {exc})") from None
+    if isinstance(state, dict) and "model" in state and isinstance(state["model"], dict):
+        state = state["model"]
+    if not isinstance(state, dict):
+        raise InputError(str(p), "not a state dict")
+    for target_module in (model, model.detector):
+        own = target_module.state_dict()
+        fit = {k: v for k, v in state.items() if k in own and getattr(v, "shape", None) == own[k].shape}
+        if len(fit) >= max(1, len(state) // 2):
+            target_module.load_state_dict(fit, strict=False)
+            return len(fit)
+    raise InputError(str(p), "no tensor in this file fits the model (backbone or class count differ?)")
+
+
+def load_model(checkpoint: str | Path, weights: str | Path | None = None,
+               device: str = "cpu") -> tuple[SceneGraphModel, dict[str, Any]]:
+    """The model of a training run folder (``config.json`` + ``checkpoint.pt``), optionally re-weighted.
+
+    Raises:
+        InputError: the folder has no config or checkpoint.
+    """
+    p = Path(checkpoint).expanduser()
+    folder = p if p.is_dir() else p.parent
+    cfg_path = folder / CONFIG
+    if not cfg_path.exists():
+        raise InputError(str(folder), f"not a model folder (no {CONFIG}); train one with 'agrilogic sgg train'")
+    meta = json.loads(cfg_path.read_text(encoding="utf-8"))
+    model = SceneGraphModel(ModelConfig.from_json(meta["train"]["model"]))
+    ckpt = p if p.is_file() else folder / CHECKPOINT
+    if ckpt.exists():
+        state = torch.load(ckpt, map_location="cpu", weights_only=False)
+        model.load_state_dict(state.get("model", state))
+    elif weights is None:
+        raise InputError(str(folder), f"no {CHECKPOINT} here and no --weights given")
+    if weights is not None:
+        load_weights(model, weights)
+    from perception.model.train import pick_device
+
+    model.to(pick_device(device))
+    model.eval()
+    return model, meta
+
+
+def as_prediction(raw: dict[str, np.ndarray], image_id: str) -> Prediction:
+    return Prediction(image_id, raw["boxes"], raw["labels"], raw["scores"], raw["pairs"], raw["rel_scores"],
+                      raw["colours"])
+
+
+@dataclass
+class Predictor:
+    """A loaded model plus the gates; one image in, one admitted core scene out."""
+
+    model: SceneGraphModel
+    gates: GateConfig = GateConfig()
+    name: str = "model"
+
+    def raw(self, image: torch.Tensor, mode: str = "sgdet", gt: dict[str, torch.Tensor] | None = None
+            ) -> dict[str, np.ndarray]:
+        return self.model.predict([image], mode, [gt] if gt is not None else None)[0]
+
+    def scene(self, image_path: str | Path, scene_id: str | None = None) -> dict[str, Any]:
+        """The admitted scene (SGDet) of one image, as core-format JSON."""
+        path = Path(image_path)
+        image = load_image(path)
+        pred = as_prediction(self.raw(image, "sgdet"), scene_id or path.stem)
+        raw = scene_json(pred, default_vocab(), image=str(path))
+        raw["width"], raw["height"] = int(image.shape[-1]), int(image.shape[-2])
+        onto = Ontology.load()
+        checked = scene_from_json(raw, str(path), onto)
+        report = admit(checked, self.gates, onto.relations)
+        out = report.scene.to_json()
+        out["perception"] = {"model": self.name, "mode": "sgdet", "backbone": self.model.config.detector.backbone,
+                             "candidates": {"objects": len(checked.objects), "relations": len(checked.relations)},
+                             "gates": {"tau_det": self.gates.tau_det, "k_rel": self.gates.k_rel}}
+        return out
+
+    def evaluate_sample(self, image: torch.Tensor, gt_target: dict[str, torch.Tensor], mode: str,
+                        image_id: str) -> Prediction:
+        """The prediction evaluated under ``mode`` (GT boxes/labels given for PredCls and SGCls)."""
+        return as_prediction(self.raw(image, mode, gt_target if mode != "sgdet" else None), image_id)
+
+
+__all__ = ["Predictor", "as_prediction", "load_model", "load_weights", "target"]

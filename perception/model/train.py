@@ -1,0 +1,212 @@
+"""Training: deterministic seeds, resumable checkpoints, a progress bar, a config beside each checkpoint.
+
+A run lives in one folder (default ``~/.cache/agrilogic/models/NAME/``, or under
+``$AGRILOGIC_CACHE/models/``): ``checkpoint.pt`` (model, optimizer, scheduler, step, RNG
+states), ``config.json`` (the training and model configuration and the data it saw) and
+``log.jsonl`` (one line of losses per step). Re-running with ``resume=True`` continues from
+the last checkpoint. The schedule is Table 1's, scaled to ``steps``: SGD with momentum 0.9,
+weight decay 1e-4, the learning rate divided by 10 at 50 % and 75 % of the steps (20k and
+30k of 40k), after a short linear warm-up.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from agrilogic.errors import InputError
+from perception.data.scenes import load_samples
+from perception.graph import default_vocab
+from perception.model.detector import DetectorConfig
+from perception.model.freq_bias import frequency_bias
+from perception.model.motifs import MotifsConfig
+from perception.model.sgg import ModelConfig, SceneGraphModel
+from perception.model.tensors import sample_tensors
+
+CHECKPOINT, CONFIG, LOG = "checkpoint.pt", "config.json", "log.jsonl"
+
+
+def default_dir(name: str) -> Path:
+    """``$AGRILOGIC_CACHE/models/NAME`` (default cache ``~/.cache/agrilogic``)."""
+    return Path(os.environ.get("AGRILOGIC_CACHE", "~/.cache/agrilogic")).expanduser() / "models" / name
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run (learning rate per image batch; Table 1 uses 0.015 at batch 16)."""
+
+    name: str
+    data: str
+    data_format: str = "auto"
+    images_dir: str | None = None
+    relationships_dir: str | None = None
+    split_seed: int = 0
+    train_split: str | None = "train"  # None: every sample (no held-out split)
+    steps: int = 40000
+    batch_size: int = 2
+    lr: float = 0.015 * 2 / 16
+    momentum: float = 0.9
+    weight_decay: float = 1e-4
+    lr_steps: tuple[float, float] = (0.5, 0.75)
+    warmup: int = 100
+    seed: int = 0
+    checkpoint_every: int = 500
+    train_detector: bool = True
+    relations: bool | None = None  # None: on when the training split has relations
+    model: ModelConfig = field(default_factory=ModelConfig)
+    out_dir: str | None = None
+    device: str = "auto"  # auto: CUDA when available, else CPU
+
+    @property
+    def directory(self) -> Path:
+        return Path(self.out_dir).expanduser() if self.out_dir else default_dir(self.name)
+
+    def to_json(self) -> dict[str, Any]:
+        raw = asdict(self)
+        raw["model"] = self.model.to_json()
+        raw["lr_steps"] = list(self.lr_steps)
+        return raw
+
+    @staticmethod
+    def from_json(raw: dict[str, Any]) -> TrainConfig:
+        rest = {k: v for k, v in raw.items() if k != "model"}
+        rest["lr_steps"] = tuple(rest.get("lr_steps", (0.5, 0.75)))
+        return TrainConfig(model=ModelConfig.from_json(raw.get("model", {})), **rest)
+
+
+def pick_device(name: str = "auto") -> torch.device:
+    """``auto``: the first CUDA device when there is one, else the CPU."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    try:
+        return torch.device(name)
+    except RuntimeError:
+        raise InputError("device", f"unknown device {name!r} (auto, cpu, cuda, cuda:1 ...)") from None
+
+
+def seed_everything(seed: int) -> torch.Generator:
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
+    return torch.Generator().manual_seed(seed)
+
+
+def _atomic_save(obj: Any, path: Path) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+def _write_json(path: Path, raw: Any) -> None:
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(raw, indent=1) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    directory: Path
+    step: int
+    losses: list[float]
+
+
+def _lr_factor(cfg: TrainConfig, step: int) -> float:
+    warm = min(1.0, (step + 1) / cfg.warmup) if cfg.warmup else 1.0
+    drops = sum(step >= int(f * cfg.steps) for f in cfg.lr_steps)
+    return warm * (0.1**drops)
+
+
+def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights: str | None = None) -> TrainResult:
+    """Train (or continue) one run; returns where it lives, the last step and the step losses.
+
+    Raises:
+        InputError: no training samples, or unusable data / weights.
+    """
+    from tqdm import tqdm
+
+    out = cfg.directory
+    out.mkdir(parents=True, exist_ok=True)
+    generator = seed_everything(cfg.seed)
+    samples = load_samples(cfg.data, cfg.data_format, cfg.train_split, cfg.images_dir, cfg.relationships_dir,
+                           cfg.split_seed)
+    if not samples:
+        raise InputError(cfg.data, "no training samples in this split")
+    vocab = default_vocab()
+    data = [sample_tensors(s, vocab) for s in samples]
+    gts = [g for _, _, g in data]
+    has_rel = any(len(g.relations) for g in gts)
+    model_cfg = replace(cfg.model, relations=has_rel if cfg.relations is None else cfg.relations)
+    bias = frequency_bias(gts, len(vocab.classes), len(vocab.predicates))
+    model = SceneGraphModel(model_cfg, bias)
+    device = pick_device(cfg.device)
+    params = [p for p in model.parameters() if p.requires_grad]
+    opt = torch.optim.SGD(params, lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda s: _lr_factor(cfg, s))
+    start = 0
+    ckpt = out / CHECKPOINT
+    if resume and ckpt.exists():
+        state = torch.load(ckpt, map_location="cpu", weights_only=False)
+        model.load_state_dict(state["model"])
+        model.to(device)
+        opt.load_state_dict(state["optimizer"])
+        sched.load_state_dict(state["scheduler"])
+        start = int(state["step"])
+        generator.set_state(state["generator"])
+        torch.set_rng_state(state["torch_rng"])
+    elif weights:
+        from perception.model.predict import load_weights
+
+        load_weights(model, weights)
+    meta = {"train": cfg.to_json() | {"model": model_cfg.to_json()}, "num_train_images": len(data),
+            "vocab": {"classes": vocab.classes, "predicates": vocab.predicates, "colours": vocab.colours}}
+    _write_json(out / CONFIG, meta)
+    model.to(device)
+    model.train()
+    losses: list[float] = []
+    order: list[int] = []
+    bar = tqdm(range(start, cfg.steps), initial=start, total=cfg.steps, disable=not progress,
+               desc=cfg.name, unit="step", dynamic_ncols=True)
+    with (out / LOG).open("a", encoding="utf-8") as log:
+        for step in bar:
+            if len(order) < cfg.batch_size:
+                order += torch.randperm(len(data), generator=generator).tolist()
+            batch, order = order[: cfg.batch_size], order[cfg.batch_size:]
+            images = [data[i][0].to(device) for i in batch]
+            targets = [{k: v.to(device) for k, v in data[i][1].items()} for i in batch]
+            parts = model.losses(images, targets, generator, train_detector=cfg.train_detector)
+            loss = torch.stack(list(parts.values())).sum()
+            if not torch.isfinite(loss):
+                raise InputError(cfg.name, f"the loss diverged at step {step} ({float(loss.detach())}); lower --lr")
+            opt.zero_grad(set_to_none=True)
+            loss.backward()  # type: ignore[no-untyped-call]
+            torch.nn.utils.clip_grad_norm_(params, 5.0)
+            opt.step()
+            sched.step()
+            value = float(loss.detach())
+            losses.append(value)
+            bar.set_postfix(loss=f"{value:.3f}", lr=f"{sched.get_last_lr()[0]:.2g}")
+            log.write(json.dumps({"step": step + 1, "loss": value,
+                                  **{k: round(float(v.detach()), 5) for k, v in parts.items()}}) + "\n")
+            if (step + 1) % cfg.checkpoint_every == 0 or step + 1 == cfg.steps:
+                _atomic_save({"model": model.state_dict(), "optimizer": opt.state_dict(),
+                              "scheduler": sched.state_dict(), "step": step + 1, "generator": generator.get_state(),
+                              "torch_rng": torch.get_rng_state(), "config": meta}, ckpt)
+    bar.close()
+    return TrainResult(out, max(start, cfg.steps) if losses else start, losses)
+
+
+def small_config(name: str, data: str, steps: int, backbone: str = "mobilenet_v3", **kw: Any) -> TrainConfig:
+    """A tiny configuration (narrow Motifs, small input) for smoke runs and tests."""
+    size = kw.pop("min_size", None), kw.pop("max_size", None)
+    det = DetectorConfig(backbone=backbone, min_size=size[0], max_size=size[1], representation=256,
+                         box_batch=64, rpn_batch=64, detections_per_img=16)
+    mot = MotifsConfig(hidden=64, embed=32, pos=16, pair=128)
+    model = ModelConfig(detector=det, motifs=mot, max_pairs=64, max_fg_pairs=32, max_objects=16)
+    return TrainConfig(name=name, data=data, steps=steps, model=model, **kw)
