@@ -34,7 +34,6 @@ class PlanningConfig:
     resolution_rad: float = 0.05  # OMPL's motion-validation step (coarse; re-checked densely)
     dense_step_rad: float = 0.01  # the re-check step after simplification
     direct_first: bool = True  # try the straight joint-space segment before RRTConnect
-    simplify_time_s: float = 0.05
     attempts: int = 2
     max_jump_rad: float = 0.35  # largest joint change between push-segment samples
 
@@ -144,8 +143,10 @@ def plan_joint_path(robot: RobotModel, checker: Checker, side: str, q_start: Flo
             if remaining <= 0 or not setup.solve(remaining) or not setup.haveExactSolutionPath():
                 reason = "timeout"
                 break
-            setup.simplifySolution(cfg.simplify_time_s)
             path = setup.getSolutionPath()
+            # simplifyMax runs to a fixed point with the seeded RNG: the same seed gives
+            # the same path however loaded the machine is (a time-bounded simplify does not).
+            og.PathSimplifier(si).simplifyMax(path)
             wp = np.array([[path.getState(k)[i] for i in idx]
                            for k in range(path.getStateCount())])
             del path, setup, si, s, g, space, bounds
