@@ -22,6 +22,10 @@ from typing import Any, Protocol
 from agrilogic.errors import BackendError
 
 DEFAULT_TIMEOUT_S = 120.0
+#: Sampling beyond temperature/top-p, fixed for every backend: llama.cpp's default top-k (it
+#: also keeps top-p from sorting a 262k-token vocabulary), no min-p, no repetition penalty
+#: (JSON repeats its keys on purpose).
+TOP_K = 40
 
 
 class BackendUnavailable(BackendError):
@@ -176,7 +180,8 @@ class LlamaCppBackend:
     Args:
         model_path: a GGUF file; None = the embedded Gemma 3 270M.
         n_ctx: context window [tokens].
-        n_threads: CPU threads (default: all cores).
+        n_threads: CPU threads (default: half the cores, at least 1 — llama-cpp-python's own
+            default; ggml's threads spin-wait, so more threads than free cores is much slower).
         timeout_s: per-generation wall-clock limit [s], checked after every token.
     """
 
@@ -199,7 +204,7 @@ class LlamaCppBackend:
         path = Path(model_path) if model_path else embedded_model_path()
         if not path.is_file():
             raise BackendUnavailable(f"{path}: model file not found")
-        threads = n_threads or os.cpu_count() or 1
+        threads = n_threads or max((os.cpu_count() or 2) // 2, 1)
         try:
             self.llm = llama_cpp.Llama(
                 model_path=str(path), n_ctx=n_ctx, n_threads=threads, n_threads_batch=threads,
@@ -258,9 +263,9 @@ class LlamaCppBackend:
         tokens = self.prompt_tokens(request.prompt)
         stop = _Stop(self.llm, len(tokens), start + self.timeout_s)
         try:
-            out = self.llm.create_completion(
+            out: Any = self.llm.create_completion(
                 tokens, max_tokens=request.max_tokens, temperature=request.temperature,
-                top_p=request.top_p, top_k=0, min_p=0.0, repeat_penalty=1.0,
+                top_p=request.top_p, top_k=TOP_K, min_p=0.0, repeat_penalty=1.0,
                 seed=request.seed, grammar=grammar,
                 stopping_criteria=self._lib.StoppingCriteriaList([stop]),
             )
@@ -313,7 +318,7 @@ class HttpBackend:
             "messages": [{"role": "user", "content": request.prompt}],
             "max_tokens": request.max_tokens, "temperature": request.temperature,
             "top_p": request.top_p, "seed": request.seed, "stream": False,
-            "top_k": 0, "min_p": 0.0, "repeat_penalty": 1.0,
+            "top_k": TOP_K, "min_p": 0.0, "repeat_penalty": 1.0,
         }
         if request.grammar:
             body["grammar"] = request.grammar

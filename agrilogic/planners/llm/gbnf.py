@@ -156,7 +156,7 @@ class _Builder:
         if kind == "string":
             lo = int(schema.get("minLength", 0))
             hi = int(schema.get("maxLength", self.max_string_chars))
-            if hi < lo:
+            if hi < lo:  # never pass {m,n} with n < m on: llama.cpp's parser hangs on it
                 raise GrammarError(ptr, f"maxLength {hi} < minLength {lo}")
             return self.rule(f"{hint}-string", f'"\\"" char{{{lo},{hi}}} "\\""')
         if kind == "array":

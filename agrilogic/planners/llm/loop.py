@@ -226,17 +226,16 @@ def _attempt(
         elapsed = time.perf_counter() - started
         return Attempt(index, prompt, "", None, f"backend: {exc.one_line()}", None,
                        generation_s=elapsed)
-    counts = {"tokens_in": gen.tokens_in, "tokens_out": gen.tokens_out,
-              "generation_s": gen.generation_s}
     plan, error = parse_candidate(gen.text)
     if error is not None and gen.finish_reason == "length":
         error = f"output over the length bound: stopped after {gen.tokens_out} tokens ({error})"
     if error is not None:
-        return Attempt(index, prompt, gen.text, None, error, None, **counts)
+        return Attempt(index, prompt, gen.text, None, error, None, gen.tokens_in,
+                       gen.tokens_out, gen.generation_s)
     started = time.perf_counter()
     verdict = check(plan)
     if verdict.valid and feasibility is not None and isinstance(plan, dict):
         verdict = _gate(verdict, plan, scene_json, feasibility)
     verification_s = time.perf_counter() - started
-    return Attempt(index, prompt, gen.text, plan, None, verdict, verification_s=verification_s,
-                   **counts)
+    return Attempt(index, prompt, gen.text, plan, None, verdict, gen.tokens_in, gen.tokens_out,
+                   gen.generation_s, verification_s)

@@ -48,7 +48,7 @@ class LLMOptions:
         seed: sampling seed (fixed, for reproducible runs); attempt k uses ``seed + k``.
         timeout_s: per-generation limit [s].
         n_ctx: context window of the in-process backend [tokens].
-        n_threads: CPU threads of the in-process backend (None = all cores).
+        n_threads: CPU threads of the in-process backend (None = half the cores).
         prompt_path: prompt template file; None = ``agrilogic/prompts/plan.txt``.
         log_path: append every decision as one JSON line to this file.
     """

@@ -1,0 +1,49 @@
+"""The --planner llm command-line options."""
+
+from __future__ import annotations
+
+import argparse
+
+import pytest
+
+from agrilogic.errors import InputError
+from agrilogic.planners.llm.cli_args import add_llm_arguments, llm_options_from_args
+from agrilogic.planners.llm.planner import LLMOptions
+
+
+def parse(*argv: str) -> argparse.Namespace:
+    parser = argparse.ArgumentParser()
+    add_llm_arguments(parser.add_argument_group("llm planner"))
+    return parser.parse_args(list(argv))
+
+
+def test_defaults_are_the_paper_configuration() -> None:
+    options = LLMOptions(**llm_options_from_args(parse()))
+    assert (options.temperature, options.top_p, options.max_tokens) == (0.2, 0.9, 512)
+    assert options.max_repairs == 3 and options.decoding == "free" and options.seed == 0
+    assert options.model_path is None and options.url is None and options.log_path is None
+
+
+def test_every_option() -> None:
+    ns = parse("--model", "m.gguf", "--llm-url", "http://127.0.0.1:8080/v1", "--decoding",
+               "facts", "--max-repairs", "1", "--temperature", "0", "--top-p", "0.5",
+               "--max-tokens", "64", "--seed", "7", "--log", "out.jsonl")
+    assert llm_options_from_args(ns) == {
+        "model_path": "m.gguf", "url": "http://127.0.0.1:8080/v1", "decoding": "facts",
+        "max_repairs": 1, "temperature": 0.0, "top_p": 0.5, "max_tokens": 64, "seed": 7,
+        "log_path": "out.jsonl",
+    }
+
+
+def test_bad_decoding_is_rejected_by_argparse() -> None:
+    with pytest.raises(SystemExit):
+        parse("--decoding", "json")
+
+
+@pytest.mark.parametrize("fields", [
+    {"max_repairs": -1}, {"max_tokens": 0}, {"top_p": 0.0}, {"temperature": -0.1},
+    {"decoding": "json"},
+])
+def test_bad_values_are_input_errors(fields: dict[str, object]) -> None:
+    with pytest.raises(InputError):
+        LLMOptions(**fields)  # type: ignore[arg-type]
