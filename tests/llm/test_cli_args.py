@@ -27,9 +27,11 @@ def test_defaults_are_the_paper_configuration() -> None:
 def test_every_option() -> None:
     ns = parse("--model", "m.gguf", "--llm-url", "http://127.0.0.1:8080/v1", "--decoding",
                "facts", "--max-repairs", "1", "--temperature", "0", "--top-p", "0.5",
-               "--max-tokens", "64", "--seed", "7", "--log", "out.jsonl")
+               "--max-tokens", "64", "--seed", "7", "--log", "out.jsonl", "--choices", "5",
+               "--repair-fix")
     assert llm_options_from_args(ns) == {
         "model_path": "m.gguf", "url": "http://127.0.0.1:8080/v1", "decoding": "facts",
+        "choices": 5, "repair_fix": True,
         "max_repairs": 1, "temperature": 0.0, "top_p": 0.5, "max_tokens": 64, "seed": 7,
         "log_path": "out.jsonl",
     }

@@ -27,7 +27,13 @@ def add_llm_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup)
                             "(used instead of the in-process model)")
     group.add_argument("--decoding", choices=DECODINGS, default="free",
                        help="free: generate then verify (paper); schema: grammar from the plan "
-                            "schema; facts: schema grammar with ids/tokens restricted to the FACTs")
+                            "schema; facts: schema grammar with ids/tokens restricted to the FACTs; "
+                            "choices: the grammar admits only the solver's best valid decisions")
+    group.add_argument("--choices", metavar="N", type=int, default=8,
+                       help="how many solver-ranked valid decisions --decoding choices offers (8)")
+    group.add_argument("--repair-fix", action="store_true",
+                       help="add the nearest valid plan (explain --fix) to each repair prompt "
+                            "(off by default: the paper's protocol)")
     group.add_argument("--max-repairs", metavar="N", type=int, default=DEFAULT_MAX_REPAIRS,
                        help="repair attempts after the first candidate "
                             f"(default {DEFAULT_MAX_REPAIRS})")
@@ -46,6 +52,8 @@ def llm_options_from_args(ns: argparse.Namespace) -> dict[str, Any]:
         "model_path": ns.model,
         "url": ns.llm_url,
         "decoding": ns.decoding,
+        "choices": ns.choices,
+        "repair_fix": ns.repair_fix,
         "max_repairs": ns.max_repairs,
         "temperature": ns.temperature,
         "top_p": ns.top_p,

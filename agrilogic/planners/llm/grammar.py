@@ -1,4 +1,4 @@
-"""Decoding constraints for the three modes: ``free``, ``schema``, ``facts``.
+"""Decoding constraints for the four modes: ``free``, ``schema``, ``facts``, ``choices``.
 
 * ``free``   — no grammar (the paper: generate, then verify).
 * ``schema`` — the GBNF of the decision JSON Schema (``agrilogic.schemas.plan_schema``).
@@ -6,6 +6,9 @@
   set and every token position restricted to the ontology vocabulary, so an unsupported object
   reference cannot be generated at all.  (Whether a cited pair or triple *is* a FACT is still the
   verifier's call; the grammar only narrows the alphabet.)
+* ``choices`` — the solver as the model's menu: clingo enumerates the best valid decisions of this
+  scene (``AspPlanner.enumerate``, ranked by the planner's preferences) and the grammar admits
+  exactly those JSON texts, so the model chooses among verified plans instead of writing one.
 
 The positions are named by JSON pointer (``prefixItems`` also matches the older tuple form
 ``"items": [...]``) in :data:`ID_POSITIONS` / :data:`TOKEN_POSITIONS`; a
@@ -15,13 +18,14 @@ pointer that no longer resolves in the schema is a :class:`GrammarError`, never 
 from __future__ import annotations
 
 import copy
+import json
 from collections.abc import Mapping, Sequence
 from typing import Any, Literal
 
-from agrilogic.planners.llm.gbnf import Grammar, GrammarError, schema_to_gbnf
+from agrilogic.planners.llm.gbnf import Grammar, GrammarError, literal, schema_to_gbnf
 
-Decoding = Literal["free", "schema", "facts"]
-DECODINGS: tuple[str, ...] = ("free", "schema", "facts")
+Decoding = Literal["free", "schema", "facts", "choices"]
+DECODINGS: tuple[str, ...] = ("free", "schema", "facts", "choices")
 
 #: Integer positions that hold a scene object id.
 ID_POSITIONS: tuple[str, ...] = (
@@ -104,11 +108,27 @@ def facts_schema(
     return out
 
 
+def choice_text(plan: Mapping[str, Any]) -> str:
+    """The one JSON text of a menu plan (compact, key order as given): what the grammar admits."""
+    return json.dumps(plan, separators=(",", ":"))
+
+
+def choices_grammar(plans: Sequence[Mapping[str, Any]]) -> Grammar:
+    """A grammar whose language is exactly the given plans' JSON texts (``choices`` mode)."""
+    if not plans:
+        raise GrammarError("", "the solver found no valid decision to offer (choices mode)")
+    names = [f"choice{k}" for k in range(len(plans))]
+    lines = ["root ::= " + " | ".join(names)]
+    lines += [f"{name} ::= {literal(plan)}" for name, plan in zip(names, plans, strict=True)]
+    return Grammar("\n".join(lines) + "\n")
+
+
 def build_grammar(
     decoding: str,
     schema: Mapping[str, Any],
     object_ids: Sequence[int] = (),
     vocabulary: Mapping[str, Sequence[str]] | None = None,
+    choices: Sequence[Mapping[str, Any]] = (),
 ) -> Grammar | None:
     """The grammar for a decoding mode, or None for ``free``.
 
@@ -121,6 +141,8 @@ def build_grammar(
         return schema_to_gbnf(schema)
     if decoding == "facts":
         return schema_to_gbnf(facts_schema(schema, object_ids, vocabulary or {}))
+    if decoding == "choices":
+        return choices_grammar(choices)
     raise GrammarError("", f"unknown decoding mode {decoding!r} (expected one of {DECODINGS})")
 
 

@@ -172,6 +172,7 @@ def run_loop(
     max_repairs: int = DEFAULT_MAX_REPAIRS,
     feasibility: FeasibilityGate | None = None,
     scene_json: Mapping[str, Any] | None = None,
+    hint: Callable[[Any], str | None] | None = None,
 ) -> LoopResult:
     """Algorithm 2, steps 1–7: generate, verify, repair up to ``max_repairs`` times.
 
@@ -183,6 +184,8 @@ def run_loop(
         max_repairs: repairs after the first candidate (the paper: 3).
         feasibility: optional gate run on verifier-valid plans; its errors reject the plan.
         scene_json: the raw scene, passed to the gate.
+        hint: optional extra repair line for a rejected, parsed candidate (e.g. the nearest
+            valid plan); off by default so the paper's repair protocol stays as published.
 
     Returns:
         A :class:`LoopResult`; its ``plan`` is set only for a candidate the verifier (and the
@@ -200,7 +203,8 @@ def run_loop(
         if attempt.accepted:
             assert attempt.verification is not None
             return LoopResult(attempt.plan, attempt.verification, tuple(attempts), flagged, None)
-        feedback = Feedback(_quote(attempt.raw), attempt.problems())
+        extra = hint(attempt.plan) if hint is not None and attempt.plan is not None else None
+        feedback = Feedback(_quote(attempt.raw), attempt.problems() + ((extra,) if extra else ()))
     last = attempts[-1]
     reason = (
         f"no valid plan after {len(attempts)} attempt(s) ({max_repairs} repair(s)); "

@@ -41,7 +41,10 @@ class LLMOptions:
         model_path: GGUF file for the in-process backend; None = the embedded Gemma 3 270M.
         url: OpenAI-compatible API base (``http://host:port/v1``); when set, used instead.
         http_model: the ``model`` field sent to the HTTP backend.
-        decoding: ``free`` | ``schema`` | ``facts`` (see :mod:`.grammar`).
+        decoding: ``free`` | ``schema`` | ``facts`` | ``choices`` (see :mod:`.grammar`).
+        choices: how many solver-ranked valid decisions ``choices`` mode offers.
+        repair_fix: add the nearest valid plan (``explain --fix``) to each repair prompt
+            (off by default: the paper's repair protocol).
         max_repairs: repairs after the first candidate (paper: 3).
         temperature, top_p: sampling (paper: 0.2, 0.9).
         max_tokens: bound on generated tokens per attempt (paper: 512).
@@ -57,6 +60,8 @@ class LLMOptions:
     url: str | None = None
     http_model: str = "default"
     decoding: str = "free"
+    choices: int = 8
+    repair_fix: bool = False
     max_repairs: int = DEFAULT_MAX_REPAIRS
     temperature: float = 0.2
     top_p: float = 0.9
@@ -73,6 +78,8 @@ class LLMOptions:
             raise InputError(
                 "--decoding", f"{self.decoding!r} is not one of {', '.join(DECODINGS)}"
             )
+        if self.choices < 1:
+            raise InputError("--choices", f"must be >= 1, got {self.choices}")
         if self.max_repairs < 0:
             raise InputError("--max-repairs", f"must be >= 0, got {self.max_repairs}")
         if self.max_tokens < 1:
@@ -142,14 +149,16 @@ class LLMPlanner:
                 (faults during generation are recorded attempts, not exceptions).
         """
         opts = self.options
+        menu = self._menu(facts) if opts.decoding == "choices" else ()
         grammar = build_grammar(
-            opts.decoding, self.schema, facts.object_ids, ontology_vocabulary(self.ontology)
+            opts.decoding, self.schema, facts.object_ids, ontology_vocabulary(self.ontology), menu
         )
         backend = self.backend
         check_grammar = getattr(backend, "grammar", None)
         if grammar is not None and callable(check_grammar):
             check_grammar(grammar.text)  # llama.cpp's parser must accept it before we sample
-        context = prompt_context(self.ontology, facts.to_text(), facts.object_ids, self.schema)
+        fact_text = facts.to_text() + _menu_text(menu)
+        context = prompt_context(self.ontology, fact_text, facts.object_ids, self.schema)
 
         def render(feedback: Feedback | None) -> str:
             return self.template.render(context, feedback)
@@ -168,7 +177,31 @@ class LLMPlanner:
         return run_loop(
             generate, render, lambda plan: self.verifier.check(facts, plan),
             max_repairs=opts.max_repairs, feasibility=self.feasibility, scene_json=scene_json,
+            hint=self._fix_hint(facts) if opts.repair_fix else None,
         )
+
+    def _menu(self, facts: FactSet) -> tuple[dict[str, Any], ...]:
+        """The solver's best valid decisions for this scene (``choices`` mode)."""
+        from agrilogic.planners.asp import AspPlanner
+
+        solved = AspPlanner(self.verifier.rules, self.verifier).enumerate(facts, self.options.choices)
+        return tuple(s.plan for s in solved)
+
+    def _fix_hint(self, facts: FactSet) -> Any:
+        """A repair line with the nearest valid plan (asp/fix.lp), for ``repair_fix``."""
+        from agrilogic.diagnose import Diagnoser
+        from agrilogic.errors import AgrilogicError
+
+        diag = Diagnoser(self.verifier.rules, self.ontology)
+
+        def hint(plan: Any) -> str | None:
+            try:
+                fix = diag.nearest_fix(facts, plan)
+            except AgrilogicError:
+                return None  # a schema-invalid candidate: the violations say why
+            return "nearest valid plan: " + json.dumps(fix["fix"], separators=(",", ":"))
+
+        return hint
 
     def plan(self, facts: FactSet, scene_json: Mapping[str, Any] | None = None) -> PlannerResult:
         """One decision as a :class:`PlannerResult` (``plan`` is None on a planning failure).
@@ -209,3 +242,14 @@ class LLMPlanner:
                 out.write(json.dumps(record, separators=(",", ":")) + "\n")
         except OSError as exc:
             raise InputError(str(path), f"cannot append to the log ({exc.strerror})") from exc
+
+
+def _menu_text(menu: tuple[dict[str, Any], ...]) -> str:
+    """The menu as prompt lines (``choices`` mode): the model copies one of them."""
+    if not menu:
+        return ""
+    from agrilogic.planners.llm.grammar import choice_text
+
+    lines = ["valid decisions (answer with exactly one of these lines):"]
+    lines += [choice_text(plan) for plan in menu]
+    return "\n".join(lines) + "\n"
