@@ -67,7 +67,7 @@ def test_missing_model_is_a_backend_error(fig4_facts: Any, tmp_path: Path,
         planner.plan(fig4_facts)
 
 
-@pytest.mark.parametrize("decoding", ["free", "schema", "facts"])
+@pytest.mark.parametrize("decoding", ["free", "schema", "facts", "choices"])
 def test_real_embedded_model(decoding: str, embedded_backend: Any, fig4_facts: Any,
                              tmp_path: Path) -> None:
     """No mock: Gemma 3 270M plans; the run ends verified or as a clean, fully logged failure."""
@@ -93,6 +93,8 @@ def test_real_embedded_model(decoding: str, embedded_backend: Any, fig4_facts: A
             assert error.startswith("output over the length bound"), error
         if decoding == "facts":
             assert not {v["code"] for v in attempt["violations"]} & UNREACHABLE_IN_FACTS_MODE
+        if decoding == "choices":  # the grammar admits only verified plans
+            assert attempt["accepted"], attempt
     assert out["hallucination"] == any(a["hallucination"] for a in out["attempts"])
     logged = json.loads(log.read_text())
     assert logged["attempts"] == out["attempts"] and logged["llm"]["decoding"] == decoding

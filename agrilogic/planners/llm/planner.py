@@ -25,7 +25,7 @@ from agrilogic.planners.llm.backend import (
     HttpBackend,
     LlamaCppBackend,
 )
-from agrilogic.planners.llm.grammar import DECODINGS, build_grammar, ontology_vocabulary
+from agrilogic.planners.llm.grammar import DECODINGS, build_grammar, choice_text, ontology_vocabulary
 from agrilogic.planners.llm.loop import DEFAULT_MAX_REPAIRS, LoopResult, run_loop
 from agrilogic.planners.llm.prompt import Feedback, PromptTemplate, prompt_context
 from agrilogic.rules import RuleSet
@@ -158,6 +158,9 @@ class LLMPlanner:
         if grammar is not None and callable(check_grammar):
             check_grammar(grammar.text)  # llama.cpp's parser must accept it before we sample
         fact_text = facts.to_text() + _menu_text(menu)
+        # A choices grammar has a finite language, which bounds the length by itself: let the
+        # token bound admit the longest choice (a token is at least one character).
+        max_tokens = max([opts.max_tokens, *(len(choice_text(p)) for p in menu)])
         context = prompt_context(self.ontology, fact_text, facts.object_ids, self.schema)
 
         def render(feedback: Feedback | None) -> str:
@@ -168,7 +171,7 @@ class LLMPlanner:
             # replay the rejected candidate token for token.
             return backend.generate(GenerationRequest(
                 prompt=prompt, grammar=grammar.text if grammar else None,
-                max_tokens=opts.max_tokens, temperature=opts.temperature, top_p=opts.top_p,
+                max_tokens=max_tokens, temperature=opts.temperature, top_p=opts.top_p,
                 seed=opts.seed + index,
             ))
 
@@ -248,8 +251,6 @@ def _menu_text(menu: tuple[dict[str, Any], ...]) -> str:
     """The menu as prompt lines (``choices`` mode): the model copies one of them."""
     if not menu:
         return ""
-    from agrilogic.planners.llm.grammar import choice_text
-
     lines = ["valid decisions (answer with exactly one of these lines):"]
     lines += [choice_text(plan) for plan in menu]
     return "\n".join(lines) + "\n"
