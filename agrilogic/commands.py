@@ -314,6 +314,9 @@ def add_extension_parsers(sub: Any) -> None:
     from agrilogic.eval.cli import add_report_parser
 
     add_report_parser(sub)
+    from agrilogic.eval.campaign_cli import add_campaign_parser
+
+    add_campaign_parser(sub)
     try:
         from perception.cli import add_sgg_parser
     except ImportError:
