@@ -15,9 +15,20 @@ step $A check "$SCENE" examples/fig4_hallucinated.plan.json
 step $A explain "$SCENE" examples/fig4_hallucinated.plan.json --minimal --fix
 step $A why "$SCENE" --task prune --target 2
 if $A plan --help | grep -q -- "--decoding"; then
-    step $A plan "$SCENE" --planner llm --decoding facts
+    step $A plan "$SCENE" --planner llm --decoding choices
 fi
 if $A --help | grep -q " motion "; then
     step $A motion examples/reach_occluded_fruit.json examples/reach_occluded_fruit.plan.json
+    step $A plan examples/reach_stem_blocked.json --planner asp --feasibility
+fi
+if $A --help | grep -q " sim "; then
+    # The whole loop in the simulated greenhouse: observe, plan with the motion gate, execute.
+    export MUJOCO_GL=${MUJOCO_GL:-egl}
+    OUT=$(mktemp -d)
+    step $A sim scene --seed 0 --scenario ripe_leaf_occluded --out "$OUT/bundle" --width 640 --height 360
+    $A plan "$OUT/bundle/scene.json" --planner asp --k-rel 1000 --feasibility --json \
+        | .venv/bin/python -c 'import json, sys; json.dump(json.load(sys.stdin)["plan"], sys.stdout)' > "$OUT/plan.json"
+    step $A sim run "$OUT/bundle" "$OUT/plan.json"
+    step $A sim view "$OUT/bundle" --out "$OUT/trial.gif"
 fi
 exit 0
