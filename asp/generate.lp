@@ -20,9 +20,15 @@ plan_obj(I) :- claimed_obj(I).
 % Evidence is drawn from the FACTs and from what the candidate claims: an
 % evidence item outside both can never be part of a valid plan (verify/fact.lp),
 % so leaving it out of the domain only bounds the search.
-% Each primitive is drawn with the arm domain.lp assigns it (primitive_arm/2),
-% plus whatever the candidate claims.
-action_choice(P, A, I) :- primitive_arm(P, A), plan_obj(I).
+% Targets are drawn from the classes some task acts on (task_target_class/2 of
+% domain.lp), plus whatever the candidate claims: any other target breaks
+% target_wrong_class, so leaving it out only bounds the search.
+target_choice(I) :- obj(I, C), task_target_class(_, C).
+target_choice(I) :- claimed_obj(I).
+% Each primitive is drawn with the arm domain.lp assigns it (primitive_arm/2); an
+% approach over the possible targets; plus whatever the candidate claims.
+action_choice(approach, A, I) :- primitive_arm(approach, A), target_choice(I).
+action_choice(P, A, I) :- primitive_arm(P, A), P != approach, plan_obj(I).
 action_choice(P, A, I) :- claimed_action(_, P, A, I).
 ev_attr(I, A) :- attr(I, A).
 ev_attr(I, A) :- claimed_attr(I, A).
@@ -33,7 +39,7 @@ ev_rel(I, R, J) :- claimed_rel(I, R, J).
 % Generate
 % -----------------------------------------------------------------------------
 1 { cand_task(T) : vocab(task, T) } 1.
-{ cand_target(I) : plan_obj(I) } 1.
+{ cand_target(I) : target_choice(I) } 1.
 1 { cand_coop(0) ; cand_coop(1) } 1.
 { cand_action(K, P, A, I) : action_choice(P, A, I) } 1 :- step(K).
 % Steps are numbered 1..N without gaps.
