@@ -12,8 +12,12 @@ import argparse
 import json
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from agrilogic.errors import InputError
+
+if TYPE_CHECKING:
+    from agrilogic.sim.execute import Outcome
 
 TRIAL_DIR = "trial"
 
@@ -102,6 +106,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     bundle = read_bundle(args.bundle)
     plan = _read_plan(args.plan)
+    rejected = _verify(bundle.scene, plan)
+    if rejected is not None:
+        return _report(args, rejected)
     arms = None
     if args.arms == "robot":
         from agrilogic.sim.robot_exec import load_arms
@@ -118,11 +125,39 @@ def cmd_run(args: argparse.Namespace) -> int:
         sim.close()
     trial = bundle.path / TRIAL_DIR
     trial.mkdir(exist_ok=True)
-    (trial / "outcome.json").write_text(json.dumps(outcome.to_json(), indent=2) + "\n")
     if outcome.frames:
         np.savez_compressed(trial / "frames.npz", frames=np.stack(outcome.frames))
     elif (trial / "frames.npz").exists():
         (trial / "frames.npz").unlink()
+    return _report(args, outcome, bundle.path)
+
+
+def _verify(scene: dict[str, object], plan: dict[str, object]) -> Outcome | None:
+    """The verifier's verdict first (asp/verify/*.lp, the one definition of validity): an
+    invalid plan is never executed; returns the abort outcome, or None when the plan is valid."""
+    from agrilogic.facts import build_facts
+    from agrilogic.gates import GateConfig
+    from agrilogic.scene import scene_from_json
+    from agrilogic.sim.execute import Outcome
+    from agrilogic.verify import Verifier
+
+    # ground-truth graphs score every relation 1.0: keep them all (K_rel as large as the graph)
+    relations = scene.get("relations") or []
+    facts = build_facts(scene_from_json(dict(scene), "scene.json"),
+                        GateConfig(k_rel=max(100, len(relations))))  # type: ignore[arg-type]
+    check = Verifier().check(facts, plan)
+    if check.valid:
+        return None
+    reasons = tuple(f"{v.category}/{v.code}: {v.message}" for v in check.errors)
+    return Outcome("abort", False, False, True, reasons, (), (), 0.0, None, None,
+                   abort_code="invalid_plan")
+
+
+def _report(args: argparse.Namespace, outcome: Outcome, bundle_path: Path | None = None) -> int:
+    """Write trial/outcome.json and print the outcome; exit 0 only on success."""
+    trial = (bundle_path or Path(args.bundle)) / TRIAL_DIR
+    trial.mkdir(exist_ok=True)
+    (trial / "outcome.json").write_text(json.dumps(outcome.to_json(), indent=2) + "\n")
     if args.json:
         print(json.dumps(outcome.to_json(), indent=2))
     else:

@@ -72,3 +72,16 @@ def test_bad_input_raises_input_error(tmp_path: Path) -> None:
         _run(["sim", "scene", "--seed", "1", "--scenario", "jungle", "--out", str(tmp_path)])
     with pytest.raises(InputError, match="not a scene bundle"):
         _run(["sim", "run", str(tmp_path / "none"), str(tmp_path / "p.json")])
+
+
+def test_an_invalid_plan_is_never_executed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out, plan = _bundle_and_plan(tmp_path)
+    good = json.loads(plan.read_text())
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({**good, "actions": list(reversed(good["actions"]))}))
+    code = _run(["sim", "run", str(out), str(bad), "--arms", "proxy", "--json", "--no-record"])
+    outcome = _outcome(capsys)
+    assert code == 1 and outcome["aborted"] and outcome["abort_code"] == "invalid_plan"
+    assert outcome["actions"] == [] and outcome["time_s"] == 0.0
+    assert any(r.startswith("sequence/push_after_approach") for r in outcome["abort_reasons"])
+    assert json.loads((out / "trial" / "outcome.json").read_text())["abort_code"] == "invalid_plan"
