@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
-from dataclasses import replace
 from typing import Any
 
 from agrilogic import confidence
-from agrilogic.errors import AgrilogicError, BackendError, InputError
+from agrilogic.errors import BackendError, InputError
 from agrilogic.explain import explain
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
@@ -176,16 +176,7 @@ def _gate(args: argparse.Namespace) -> Any:
 
 def _feasibility_callback(args: argparse.Namespace) -> Any:
     """The motion gate as a (plan, scene) -> violations callback, depth images resolved beside the scene."""
-    gate = _gate(args)
-    scene_dir = Path(args.scene).resolve().parent
-
-    def check(plan: dict[str, Any], scene: Any) -> tuple[Any, ...]:
-        try:
-            return tuple(gate.screen(plan, scene, scene_dir=scene_dir).violations)
-        except AgrilogicError:
-            return tuple(gate.as_callback()(plan, scene))
-
-    return check
+    return _gate(args).as_callback(scene_dir=Path(args.scene).resolve().parent)
 
 
 def cmd_check(args: argparse.Namespace) -> int:

@@ -120,16 +120,17 @@ class FeasibilityGate:
         cfg = replace(cfg, **overrides)
         return cls(load_robot(robot, cfg.robot), seed, cfg)
 
-    def as_callback(self) -> Callback:
+    def as_callback(self, scene_dir: str | Path | None = None) -> Callback:
         """``(plan, scene) -> violations`` for the planners' repair and re-plan loops.
 
         Input errors (a malformed camera or depth image) come back as one ``bad_camera`` /
         ``bad_depth`` violation instead of an exception, so the loop can keep going.
+        ``scene_dir``: where a relative ``depth_image`` path is resolved (see :meth:`screen`).
         """
 
         def check(plan: Mapping[str, Any], scene: Mapping[str, Any]) -> tuple[Violation, ...]:
             try:
-                return self.screen(plan, scene).violations
+                return self.screen(plan, scene, scene_dir=scene_dir).violations
             except InputError as exc:
                 code = "bad_depth" if "depth" in type(exc).__name__.lower() else "bad_camera"
                 return (violation(code, f"the scene cannot be screened: {exc.one_line()}",
