@@ -27,6 +27,7 @@ import clingo
 from clingo import ast
 
 from agrilogic.errors import RulesError
+from agrilogic.facts import parse_program
 from agrilogic.ontology import Ontology
 from agrilogic.violation import CATEGORIES
 
@@ -375,9 +376,7 @@ def _match(rel: str, chosen: Mapping[str, Any]) -> str | None:
 @lru_cache(maxsize=4)
 def vocabulary_program(onto: Ontology) -> tuple[ast.AST, ...]:
     """The vocabulary atoms, parsed once per ontology."""
-    out: list[ast.AST] = []
-    ast.parse_string(vocabulary_atoms(onto), out.append)
-    return tuple(out)
+    return parse_program(vocabulary_atoms(onto))
 
 
 def vocabulary_atoms(onto: Ontology) -> str:
