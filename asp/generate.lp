@@ -20,15 +20,27 @@ plan_obj(I) :- claimed_obj(I).
 % Evidence is drawn from the FACTs and from what the candidate claims: an
 % evidence item outside both can never be part of a valid plan (verify/fact.lp),
 % so leaving it out of the domain only bounds the search.
+% Search bounds. Each one leaves out only arguments that an error-severity check
+% of verify/*.lp rejects in every plan, and each is keyed to that check's
+% severity: turn the check into a warning (or drop it) with --rules and the
+% bound is lifted with it, so the verifier stays the one definition of validity.
+bound(target_class) :- violation_kind(target_wrong_class, _, error, _).
+bound(push_occluder) :- violation_kind(push_not_occluder, _, error, _).
 % Targets are drawn from the classes some task acts on (task_target_class/2 of
 % domain.lp), plus whatever the candidate claims: any other target breaks
-% target_wrong_class, so leaving it out only bounds the search.
-target_choice(I) :- obj(I, C), task_target_class(_, C).
+% target_wrong_class.
+target_choice(I) :- obj(I, C), task_target_class(_, C), bound(target_class).
+target_choice(I) :- plan_obj(I), not bound(target_class).
 target_choice(I) :- claimed_obj(I).
 % Each primitive is drawn with the arm domain.lp assigns it (primitive_arm/2); an
-% approach over the possible targets; plus whatever the candidate claims.
+% approach over the possible targets; a push over the objects that occlude some
+% object (occluder/2 of domain.lp: a push on anything else breaks
+% push_not_occluder); plus whatever the candidate claims.
 action_choice(approach, A, I) :- primitive_arm(approach, A), target_choice(I).
-action_choice(P, A, I) :- primitive_arm(P, A), P != approach, plan_obj(I).
+pushable(I) :- occluder(_, I), bound(push_occluder).
+pushable(I) :- plan_obj(I), not bound(push_occluder).
+action_choice(push, A, I) :- primitive_arm(push, A), pushable(I).
+action_choice(P, A, I) :- primitive_arm(P, A), P != approach, P != push, plan_obj(I).
 action_choice(P, A, I) :- claimed_action(_, P, A, I).
 ev_attr(I, A) :- attr(I, A).
 ev_attr(I, A) :- claimed_attr(I, A).

@@ -353,3 +353,53 @@ def test_feasible_first_plan_is_kept(asp: AspPlanner, rules: RuleSet, verifier: 
     result = AspPlanner(rules, verifier, feasibility=gate).plan(facts)
     assert result.plan == asp.plan(facts).plan
     assert result.extra["replans"] == [] and len(gate.calls) == 1
+
+
+# ---------------------------------------------------------------------------
+# Search bounds of generate.lp follow the severity of the checks they rest on
+# ---------------------------------------------------------------------------
+def _push_arguments(space: PlanSpace) -> set[int]:
+    atoms = space.grounded.ctl.symbolic_atoms.by_signature("action_choice", 3)
+    return {a.symbol.arguments[2].number for a in atoms if a.symbol.arguments[0].name == "push"}
+
+
+def _softened(tmp_path: Path, code: str) -> RuleSet:
+    """The packaged rules with check ``code`` turned from an error into a warning (--rules override)."""
+    for name in ("precondition.lp", "fact.lp", "sequence.lp"):
+        text = (ROOT / "asp" / "verify" / name).read_text()
+        head = f"violation_kind({code}, "
+        if head in text:
+            start = text.index(head)
+            end = text.index(".", text.index('"', start))
+            kind = text[start:end].replace(", error,", ", warning,", 1)
+            assert kind != text[start:end]
+            (tmp_path / name).write_text(text[:start] + kind + text[end:])
+            return RuleSet.load([tmp_path / name])
+    raise AssertionError(f"no check {code}")
+
+
+def test_push_bound_keeps_only_occluders(rules: RuleSet) -> None:
+    facts = _facts(ROOT / "examples" / "fig4_leaf_occlusion.json")
+    occluders = {r.object for r in facts.relations if r.predicate == "occluded"}
+    space = PlanSpace(rules, facts)
+    assert occluders and _push_arguments(space) == occluders
+
+
+def test_softening_push_not_occluder_lifts_the_push_bound(tmp_path: Path) -> None:
+    facts = _facts(ROOT / "examples" / "fig4_leaf_occlusion.json")
+    softened = _softened(tmp_path, "push_not_occluder")
+    space = PlanSpace(softened, facts)
+    assert _push_arguments(space) == {o.id for o in facts.objects}
+
+
+def test_softening_target_wrong_class_lifts_the_target_bound(tmp_path: Path) -> None:
+    facts = _facts(ROOT / "examples" / "harvest_rigid_stem.json")
+    softened = _softened(tmp_path, "target_wrong_class")
+    lifted, default = PlanSpace(softened, facts), PlanSpace(RuleSet.load(), facts)
+    assert _targets(lifted) == {o.id for o in facts.objects}
+    assert _targets(default) == {o.id for o in facts.objects if o.cls in ("fruit", "leaf")}
+
+
+def _targets(space: PlanSpace) -> set[int]:
+    atoms = space.grounded.ctl.symbolic_atoms.by_signature("target_choice", 1)
+    return {a.symbol.arguments[0].number for a in atoms}
