@@ -92,12 +92,24 @@ class FactSet:
         return head + "".join(f"{a}.\n" for a in self.atoms())
 
     def to_text(self) -> str:
-        """Compact serialisation x = ser(F) for prompts: one line per object, one per relation."""
+        """Compact serialisation x = ser(F, C) for prompts (Sec. 3.3): ids, classes, attribute
+        and predicate tokens, nothing else.
+
+        One line per object (``id class attribute...``), then one line per predicate listing
+        its relations grouped by subject: ``occluded: 21>22,23 24>25`` stands for
+        rel(21,occluded,22), rel(21,occluded,23) and rel(24,occluded,25). Lossless and
+        deterministic (objects in id order, predicates alphabetical, subjects and objects in id
+        order); about
+        half the tokens of one atom per line, which is what a CPU language model pays for.
+        """
         lines = [f"scene {self.scene_id}"]
-        for o in self.objects:
-            attrs = "".join(f" attr({o.id},{a})" for a in o.attributes)
-            lines.append(f"obj({o.id},{o.cls}){attrs}")
-        lines.extend(f"rel({r.subject},{r.predicate},{r.object})" for r in self.relations)
+        lines.extend(" ".join((str(o.id), o.cls, *o.attributes)) for o in self.objects)
+        grouped: dict[str, dict[int, list[int]]] = {}
+        for r in self.relations:
+            grouped.setdefault(r.predicate, {}).setdefault(r.subject, []).append(r.object)
+        for predicate, by_subject in sorted(grouped.items()):
+            pairs = " ".join(f"{s}>{','.join(map(str, objs))}" for s, objs in by_subject.items())
+            lines.append(f"{predicate}: {pairs}")
         return "\n".join(lines) + "\n"
 
     def to_json(self) -> dict[str, Any]:

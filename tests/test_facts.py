@@ -121,10 +121,23 @@ def test_to_text_is_compact(b: SimpleNamespace) -> None:
     facts = b.facts_of(b.scene([b.fruit(1, "red"), b.leaf(2)], [b.rel(1, "occluded", 2)], scene_id="s"))
     assert facts.to_text() == (
         "scene s\n"
-        "obj(1,fruit) attr(1,red) attr(1,rigid) attr(1,ripe)\n"
-        "obj(2,leaf) attr(2,flexible)\n"
-        "rel(1,occluded,2)\n"
+        "1 fruit red rigid ripe\n"
+        "2 leaf flexible\n"
+        "occluded: 1>2\n"
     )
+
+
+def test_to_text_groups_relations_by_predicate_and_subject(b: SimpleNamespace) -> None:
+    objs = [b.fruit(1, "red"), b.leaf(2), b.leaf(3), b.fruit(4, "green")]
+    rels = [b.rel(4, "near", 1), b.rel(1, "occluded", 3), b.rel(1, "near", 4), b.rel(1, "occluded", 2),
+            b.rel(4, "occluded", 2)]
+    facts = b.facts_of(b.scene(objs, rels, scene_id="g"))
+    lines = facts.to_text().splitlines()
+    assert lines[-2:] == ["near: 1>4 4>1", "occluded: 1>2,3 4>2"]
+    # lossless: every relation can be read back from the text
+    back = {(int(s), line.split(":")[0], int(o)) for line in lines[-2:]
+            for s, objs_ in (pair.split(">") for pair in line.split(": ")[1].split()) for o in objs_.split(",")}
+    assert back == {(r.subject, r.predicate, r.object) for r in facts.relations}
 
 
 def test_ids_are_the_scenes_own(b: SimpleNamespace) -> None:

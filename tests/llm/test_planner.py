@@ -81,7 +81,7 @@ def test_real_embedded_model(decoding: str, embedded_backend: Any, fig4_facts: A
         assert out["verification"] is None or not out["verification"]["valid"]
     assert 1 <= len(out["attempts"]) <= 2
     for attempt in out["attempts"]:
-        assert attempt["prompt"] and "obj(1,fruit)" in attempt["prompt"]
+        assert attempt["prompt"] and "\n1 fruit red rigid ripe\n" in attempt["prompt"]
         assert ("plan" in attempt) != ("parse_error" in attempt)
         assert attempt["generation_s"] > 0
         error = attempt.get("parse_error", "")

@@ -13,6 +13,7 @@ from agrilogic.planners.llm.prompt import (
     Feedback,
     PromptTemplate,
     default_prompt_path,
+    id_ranges,
     prompt_context,
 )
 from agrilogic.schemas import plan_schema
@@ -42,7 +43,7 @@ def test_repair_prompt_extends_the_first_prompt(context: dict[str, str]) -> None
     head = first.rstrip().removesuffix("JSON:")
     assert repair.startswith(head)  # same prefix: llama.cpp reuses its KV cache
     assert '{"task": "dance"}' in repair and "- [schema/x] bad task" in repair
-    assert "1,2,3,4,5" in repair[len(head):]
+    assert "ids only from: 1-5)" in repair[len(head):]
     empty = template.render(context, Feedback("  ", ("empty output",)))
     assert "(empty output)" in empty
 
@@ -72,3 +73,11 @@ def test_broken_templates(tmp_path: Path, text: str, words: str) -> None:
 def test_missing_template_file(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="cannot read prompt template"):
         PromptTemplate.load(tmp_path / "nope.txt")
+
+
+@pytest.mark.parametrize(("ids", "text"), [
+    ((), ""), ((3,), "3"), ((1, 2), "1,2"), ((1, 2, 3), "1-3"), ((5, 1, 2, 3, 9, 10, 11, 40), "1-3,5,9-11,40"),
+    ((2, 2, 1), "1,2"),
+])
+def test_object_ids_are_written_as_runs(ids: tuple[int, ...], text: str) -> None:
+    assert id_ranges(ids) == text

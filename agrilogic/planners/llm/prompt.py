@@ -148,5 +148,17 @@ def prompt_context(
         "relations": "|".join(ontology.relations),
         "schema": json.dumps(schema, separators=(",", ":"), sort_keys=False),
         "facts": facts_text.rstrip("\n"),
-        "object_ids": ",".join(str(i) for i in object_ids),
+        "object_ids": id_ranges(object_ids),
     }
+
+
+def id_ranges(ids: Sequence[int]) -> str:
+    """Ids as sorted runs, ``1-25,31,40-42``: a scene's ids are mostly consecutive, and each
+    id costs a CPU model one to three tokens to read."""
+    runs: list[list[int]] = []
+    for i in sorted(set(ids)):
+        if runs and i == runs[-1][1] + 1:
+            runs[-1][1] = i
+        else:
+            runs.append([i, i])
+    return ",".join(str(a) if a == b else f"{a}-{b}" if b > a + 1 else f"{a},{b}" for a, b in runs)
