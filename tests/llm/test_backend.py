@@ -177,3 +177,13 @@ def test_real_llama_server_facts_mode(llama_server: str, fig4_facts: Any, tmp_pa
 def test_llama_cpp_rejects_bad_grammar_before_sampling(embedded_backend: Any, bad: str) -> None:
     with pytest.raises(BackendFault, match="llama.cpp rejected the grammar"):
         embedded_backend.grammar(bad)
+
+
+def test_flash_attention_is_on_by_default_and_can_be_turned_off(embedded_backend: Any) -> None:
+    import llama_cpp
+
+    from agrilogic.planners.llm.backend import LlamaCppBackend
+
+    assert embedded_backend.llm.context_params.flash_attn_type == llama_cpp.LLAMA_FLASH_ATTN_TYPE_ENABLED
+    plain = LlamaCppBackend(n_ctx=256, flash_attn=False)
+    assert plain.llm.context_params.flash_attn_type == llama_cpp.LLAMA_FLASH_ATTN_TYPE_DISABLED

@@ -57,6 +57,7 @@ def test_planner_offers_the_solver_menu_in_grammar_and_prompt(fig4_facts: Any, v
     assert result.accepted and result.plan == menu[-1]
     request = backend.requests[0]
     assert request.grammar is not None and _language(request.grammar) == {choice_text(p) for p in menu}
+    assert set(request.choices) == {choice_text(p) for p in menu}  # the language, for an early stop
     for plan in menu:
         assert choice_text(plan) in request.prompt
 
@@ -76,3 +77,18 @@ def test_repair_fix_adds_the_nearest_valid_plan_only_when_asked(fig4_facts: Any,
         assert planner.plan(fig4_facts).accepted
         repair_prompt = backend.requests[1].prompt
         assert ("nearest valid plan:" in repair_prompt) is repair_fix
+
+
+def test_stopping_at_the_one_choice_left_gives_the_fully_sampled_text(
+        embedded_backend: Any, fig4_facts: Any, verifier: Any) -> None:
+    """A real llama.cpp run, greedy, with and without the early stop: the same text, fewer tokens."""
+    menu = [s.plan for s in AspPlanner(verifier.rules, verifier).enumerate(fig4_facts, 4)]
+    texts = tuple(choice_text(p) for p in menu)
+    grammar = choices_grammar(menu).text
+    prompt = "Pick one decision:\n" + "\n".join(texts) + "\nAnswer: "
+    full = embedded_backend.generate(GenerationRequest(prompt, grammar, max_tokens=400, temperature=0.0))
+    early = embedded_backend.generate(GenerationRequest(prompt, grammar, max_tokens=400, temperature=0.0,
+                                                        choices=texts))
+    assert full.text in texts and full.completed == 0
+    assert early.text == full.text
+    assert early.completed > 0 and early.tokens_out < full.tokens_out

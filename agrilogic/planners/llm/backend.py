@@ -50,6 +50,10 @@ class GenerationRequest:
         max_tokens: bound on generated tokens; hitting it gives ``finish_reason == "length"``.
         temperature, top_p: sampling settings (the paper: 0.2, 0.9).
         seed: sampling seed, fixed for reproducibility.
+        choices: the grammar's whole language when it is a finite list of texts (``choices``
+            mode). A backend may then stop as soon as the text so far is a prefix of exactly
+            one of them and return that one: the grammar admits no other continuation, so
+            the text is the same as sampling it to the end (``Generation.completed``).
     """
 
     prompt: str
@@ -58,6 +62,7 @@ class GenerationRequest:
     temperature: float = 0.2
     top_p: float = 0.9
     seed: int = 0
+    choices: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -68,8 +73,10 @@ class Generation:
         text: the generated text (no prompt).
         finish_reason: ``stop`` (end of turn / grammar complete) or ``length`` (hit max_tokens).
         tokens_in: prompt tokens, as the backend counted them.
-        tokens_out: generated tokens.
+        tokens_out: generated (sampled) tokens.
         generation_s: wall time of the call [s].
+        completed: characters appended from the one choice left (see
+            ``GenerationRequest.choices``); 0 when every character was sampled.
     """
 
     text: str
@@ -77,6 +84,7 @@ class Generation:
     tokens_in: int
     tokens_out: int
     generation_s: float
+    completed: int = 0
 
 
 class Backend(Protocol):
@@ -148,13 +156,16 @@ def json_complete(text: str) -> bool:
 
 
 class _Stop:
-    """llama-cpp-python stopping criterion: the deadline, then the end of the JSON value."""
+    """llama-cpp-python stopping criterion: the deadline, then the end of the JSON value, or
+    (with a finite list of choices) the moment only one choice is still possible."""
 
-    def __init__(self, llm: Any, n_prompt: int, deadline: float) -> None:
+    def __init__(self, llm: Any, n_prompt: int, deadline: float, choices: tuple[str, ...] = ()) -> None:
         self.llm = llm
         self.n_prompt = n_prompt
         self.deadline = deadline
+        self.choices = choices
         self.timed_out = False
+        self.only: str | None = None
 
     def __call__(self, input_ids: Any, _logits: Any) -> bool:
         if time.perf_counter() > self.deadline:
@@ -164,6 +175,11 @@ class _Stop:
         if not generated:
             return False
         text = self.llm.detokenize(generated).decode("utf-8", errors="ignore")
+        if self.choices:
+            left = [c for c in self.choices if c.startswith(text)]
+            if len(left) == 1:
+                self.only = left[0]
+                return True
         return json_complete(text)
 
 
@@ -183,6 +199,8 @@ class LlamaCppBackend:
         n_threads: CPU threads (default: half the cores, at least 1 — llama-cpp-python's own
             default; ggml's threads spin-wait, so more threads than free cores is much slower).
         timeout_s: per-generation wall-clock limit [s], checked after every token.
+        flash_attn: llama.cpp's fused attention kernel (on by default: 19 % faster on a
+            1,300-token prompt on one core, same greedy output; see BENCHMARKS.md).
     """
 
     name = "llama.cpp"
@@ -194,6 +212,7 @@ class LlamaCppBackend:
         n_ctx: int = 2048,
         n_threads: int | None = None,
         timeout_s: float = DEFAULT_TIMEOUT_S,
+        flash_attn: bool = True,
     ) -> None:
         try:
             import llama_cpp
@@ -208,7 +227,7 @@ class LlamaCppBackend:
         try:
             self.llm = llama_cpp.Llama(
                 model_path=str(path), n_ctx=n_ctx, n_threads=threads, n_threads_batch=threads,
-                verbose=False,
+                flash_attn=flash_attn, verbose=False,
             )
         except (ValueError, RuntimeError, OSError) as exc:
             raise BackendUnavailable(f"{path}: cannot load model ({exc})") from exc
@@ -261,7 +280,7 @@ class LlamaCppBackend:
         grammar = self.grammar(request.grammar) if request.grammar else None
         start = time.perf_counter()
         tokens = self.prompt_tokens(request.prompt)
-        stop = _Stop(self.llm, len(tokens), start + self.timeout_s)
+        stop = _Stop(self.llm, len(tokens), start + self.timeout_s, request.choices)
         try:
             out: Any = self.llm.create_completion(
                 tokens, max_tokens=request.max_tokens, temperature=request.temperature,
@@ -276,12 +295,18 @@ class LlamaCppBackend:
             raise BackendTimeout(f"llama.cpp generation exceeded {self.timeout_s:g} s")
         choice = out["choices"][0]
         usage = out.get("usage") or {}
+        text = choice.get("text") or ""
+        completed = 0
+        if stop.only is not None and stop.only.startswith(text):
+            completed = len(stop.only) - len(text)
+            text = stop.only
         return Generation(
-            text=choice.get("text") or "",
-            finish_reason=str(choice.get("finish_reason") or "stop"),
+            text=text,
+            finish_reason="stop" if completed else str(choice.get("finish_reason") or "stop"),
             tokens_in=int(usage.get("prompt_tokens", len(tokens))),
             tokens_out=int(usage.get("completion_tokens", 0)),
             generation_s=elapsed,
+            completed=completed,
         )
 
 

@@ -162,6 +162,7 @@ class LLMPlanner:
         # token bound admit the longest choice (a token is at least one character).
         max_tokens = max([opts.max_tokens, *(len(choice_text(p)) for p in menu)])
         context = prompt_context(self.ontology, fact_text, facts.object_ids, self.schema)
+        choices = tuple(choice_text(p) for p in menu)
 
         def render(feedback: Feedback | None) -> str:
             return self.template.render(context, feedback)
@@ -172,7 +173,7 @@ class LLMPlanner:
             return backend.generate(GenerationRequest(
                 prompt=prompt, grammar=grammar.text if grammar else None,
                 max_tokens=max_tokens, temperature=opts.temperature, top_p=opts.top_p,
-                seed=opts.seed + index,
+                seed=opts.seed + index, choices=choices,
             ))
 
         if scene_json is None and self.feasibility is not None:
