@@ -1,6 +1,9 @@
 """Evaluation (the paper's Section 4): per-trial records -> metrics, attribution, report.
 
 ``trial`` (TrialRecord, the CSV table) and ``campaign_log`` (JSON Lines) give records;
-``metrics``, ``breakdown`` and ``attribution`` count over them; ``tables``, ``report``,
-``plots`` and ``html`` render; ``cli`` adds ``agrilogic report``. See docs/evaluation.md.
+``metrics``, ``measured`` (what a ``--no-execute`` run did not measure), ``breakdown``,
+``attribution`` and ``sgg_recall`` (the admitted relations' recall) count over them;
+``planner_split`` groups them by planner; ``tables``, ``report``, ``multi_report``, ``plots``
+and ``html`` render; ``cli`` adds ``agrilogic report``. Campaigns: ``campaign``,
+``trial_run``, ``trial_confidence`` (``--confidence``), ``campaign_cli``. See docs/evaluation.md.
 """

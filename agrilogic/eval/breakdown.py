@@ -1,4 +1,9 @@
-"""The paper's breakdown tables: task-stratified (Table 8), outcomes (Table 11), rule baseline (Table 10)."""
+"""The paper's breakdown tables: task-stratified (Table 8), outcomes (Table 11), rule baseline (Table 10).
+
+Execution-based cells are :class:`~agrilogic.eval.measured.NotMeasured` when the trials were
+only screened (``--no-execute``); Table 11 gains a category for such trials and one for
+re-observe decisions (``--confidence``), shown only when they occur.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +11,7 @@ from collections import Counter
 from dataclasses import dataclass
 
 from agrilogic.eval import metrics as m
+from agrilogic.eval.measured import NotMeasured, execution_reason
 from agrilogic.eval.metrics import Rate, Trials, count
 from agrilogic.eval.trial import TrialRecord
 
@@ -19,6 +25,8 @@ STRATIFIED_COLUMNS: tuple[tuple[str, str], ...] = (
 )
 _STRATIFIED_FNS = {"tpa": m.tpa, "cda": m.cda, "tsa": m.tsa, "hr": m.hr, "asr": m.asr,
                    "ss": m.successful_and_safe}
+_EXECUTION_COLUMNS = ("asr", "ss")
+Cell = Rate | NotMeasured
 
 
 @dataclass(frozen=True)
@@ -27,7 +35,7 @@ class StratumRow:
 
     task: str
     n: int
-    rates: dict[str, Rate]
+    rates: dict[str, Cell]
 
 
 def tasks_present(trials: Trials) -> tuple[str, ...]:
@@ -39,9 +47,12 @@ def tasks_present(trials: Trials) -> tuple[str, ...]:
 def by_task(trials: Trials) -> tuple[StratumRow, ...]:
     """Table 8: TPA, CDA, TSA, HR, ASR and successful-and-safe per reference task, then overall."""
     rows = []
+    reason = execution_reason(trials)
     for task in tasks_present(trials) + ("overall",):
         pool = list(trials) if task == "overall" else [t for t in trials if t.task_ref == task]
-        rows.append(StratumRow(task, len(pool), {k: fn(pool) for k, fn in _STRATIFIED_FNS.items()}))
+        rates: dict[str, Cell] = {k: (NotMeasured(reason) if reason and k in _EXECUTION_COLUMNS else fn(pool))
+                                  for k, fn in _STRATIFIED_FNS.items()}
+        rows.append(StratumRow(task, len(pool), rates))
     return tuple(rows)
 
 
@@ -53,11 +64,21 @@ OUTCOMES: tuple[tuple[str, str], ...] = (
     ("executed_failed", "Executed, but failed (no effect, no abort)"),
     ("aborted_invalid_plan", "Aborted due to invalid logical plan"),
     ("aborted_infeasible", "Aborted due to physical infeasibility"),
+    ("re_observe", "Re-observe: the decision rests on an uncertain FACT (--confidence)"),
+    ("not_executed", "Screened, not executed (--no-execute)"),
 )
+#: Categories only shown when a trial falls in them (absent from the paper's protocol).
+OPTIONAL_OUTCOMES: tuple[str, ...] = ("re_observe", "not_executed")
+#: Categories that need an observed execution.
+EXECUTED_OUTCOMES: tuple[str, ...] = ("successful_safe", "successful_risk", "executed_failed")
 
 
 def outcome_of(t: TrialRecord) -> str:
     """The Table 11 category of one trial."""
+    if t.reobserve:
+        return "re_observe"
+    if t.execution_skipped:
+        return "not_executed"
     if t.success:
         return "successful_risk" if t.safety_risk else "successful_safe"
     if t.abort_reason == "invalid_plan":
@@ -67,10 +88,13 @@ def outcome_of(t: TrialRecord) -> str:
     return "executed_failed"
 
 
-def outcomes(trials: Trials) -> dict[str, Rate]:
-    """Table 11: each outcome category's count over all trials."""
+def outcomes(trials: Trials) -> dict[str, Cell]:
+    """Table 11: each outcome category's count over all trials (not measured for the executed
+    categories when executions were skipped)."""
     tally = Counter(outcome_of(t) for t in trials)
-    return {key: Rate(tally[key], len(trials)) for key, _ in OUTCOMES}
+    reason = execution_reason(trials)
+    return {key: NotMeasured(reason) if reason and key in EXECUTED_OUTCOMES else Rate(tally[key], len(trials))
+            for key, _ in OUTCOMES}
 
 
 # -- Table 10 ------------------------------------------------------------------------
@@ -90,8 +114,8 @@ class RuleComparison:
 
     same: Rate
     different: Rate
-    same_asr: Rate
-    same_ss: Rate
+    same_asr: Cell
+    same_ss: Cell
     same_cda: Rate
     different_valid_plan: Rate
     different_valid_strict: Rate
@@ -106,11 +130,12 @@ def rule_comparison(trials: Trials) -> RuleComparison:
     def diff(t: TrialRecord) -> bool:
         return not t.same_action_as_rule
 
+    reason = execution_reason(trials)
     return RuleComparison(
         same=count(trials, same),
         different=count(trials, diff),
-        same_asr=count(trials, lambda t: t.success, within=same),
-        same_ss=count(trials, lambda t: t.successful_and_safe, within=same),
+        same_asr=NotMeasured(reason) if reason else count(trials, lambda t: t.success, within=same),
+        same_ss=NotMeasured(reason) if reason else count(trials, lambda t: t.successful_and_safe, within=same),
         same_cda=count(trials, lambda t: t.coop_agrees, within=same),
         different_valid_plan=count(trials, lambda t: t.valid_plan, within=diff),
         different_valid_strict=count(trials, lambda t: t.valid_strict, within=diff),

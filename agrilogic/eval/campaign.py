@@ -14,7 +14,8 @@ added, and the trial count raised, on a later run).
 When the campaign ends the log is rewritten sorted by trial and planner (atomically: a
 temporary file, fsync, rename), so serial and parallel runs give the same file apart from
 the timing fields; with several planners, ``RUN_DIR/planners/LABEL/trials.jsonl`` holds each
-planner's records alone (what ``agrilogic report`` reads per planner).
+planner's records alone, a convenience copy (``agrilogic report RUN_DIR`` itself reports every
+planner in its own section, and ``--planner LABEL`` one of them).
 """
 
 from __future__ import annotations
@@ -231,8 +232,12 @@ def check_run_config(out: Path, campaign: Campaign) -> dict[str, Any]:
     except (OSError, json.JSONDecodeError) as exc:
         raise InputError(str(path), f"unreadable campaign config ({exc})") from None
     for key, value in campaign.defining().items():
-        if old.get(key) != value:
-            diff = _first_difference(old.get(key), value)
+        was = old.get(key)
+        if key == "trial" and isinstance(was, dict):
+            # options added since the run started were at their defaults then
+            was = {**TrialConfig().to_json(), **was}
+        if was != value:
+            diff = _first_difference(was, value)
             raise InputError(str(path), f"this run was started with other options ({key}{diff}); "
                              f"resume with the same options or use another --out")
     labels = {p["label"] for p in old.get("planners", [])}
@@ -346,6 +351,9 @@ def check_campaign(campaign: Campaign) -> None:
     from agrilogic.sim.render import check_resolution
 
     check_resolution(campaign.trial.width, campaign.trial.height)
+    from agrilogic.eval.trial_confidence import check_modes
+
+    check_modes(campaign.trial.confidence, (p.name for p in campaign.planners))
     for p in campaign.planners:
         if p.name not in ("rules", "asp", "llm"):
             raise InputError("--planner", f"unknown planner {p.name!r} (expected rules, asp or llm)")
@@ -359,8 +367,8 @@ def check_campaign(campaign: Campaign) -> None:
 
 
 def validate_record(record: Mapping[str, Any]) -> None:
-    """The record against the published schema (and, when it was executed or aborted, the
-    report's consistency rules): a runner bug must not reach the log."""
+    """The record against the published schema and the report's consistency rules: a runner bug
+    must not reach the log."""
     import fastjsonschema
 
     from agrilogic.eval.campaign_log import _validator, record_from_json
@@ -369,8 +377,7 @@ def validate_record(record: Mapping[str, Any]) -> None:
         _validator()(record)
     except fastjsonschema.JsonSchemaException as exc:
         raise AssertionError(f"{record.get('trial_id')}: the runner wrote a record off the schema: {exc}") from None
-    if not record["execution"].get("skipped"):
-        record_from_json(record, str(record.get("trial_id")))
+    record_from_json(record, str(record.get("trial_id")))
 
 
 def run_campaign(campaign: Campaign, out: str | Path, executor: Any = None, progress: bool = True,
@@ -522,6 +529,8 @@ def run_sweep(campaign: Campaign, preset: str, scales: Sequence[float], out: str
 
 
 def _fmt(rate: Mapping[str, Any]) -> str:
+    if rate.get("reason"):  # not measured (--no-execute)
+        return str(rate["reason"])
     if not rate["denominator"]:
         return "n/a (0/0)"
     return f"{rate['rate']:.2f} ({rate['numerator']}/{rate['denominator']})"

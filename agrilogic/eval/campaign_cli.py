@@ -5,7 +5,7 @@
     agrilogic campaign --trials N --planner rules|asp|llm [--planner ...] [--decoding MODE ...]
                        [--perception gt|noise:PRESET[@SCALE]|sgg:CHECKPOINT] [--mix paper|NAME=COUNT,...]
                        [--seed S] --out DIR [--jobs K] [--executor local|ray] [--width W --height H]
-                       [--arms robot|proxy] [--no-execute]
+                       [--arms robot|proxy] [--no-execute] [--confidence off|reobserve|conservative]
     agrilogic campaign sweep --preset PRESET --scales 0,0.5,1,1.5,2 --planner ... --out DIR
     agrilogic campaign replay RUN_DIR [--no-oracle] [--no-counterfactual] [--out DIR]
 
@@ -62,7 +62,7 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                    help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
     g.add_argument("--no-execute", action="store_true",
                    help="stop after feasibility screening: decisions and validity only (records say "
-                        "execution.skipped; the report needs executed trials)")
+                        "execution.skipped; the report shows execution metrics as 'not measured')")
     g = p.add_argument_group("FACTs and rules")
     g.add_argument("--tau-det", type=float, default=0.05, metavar="S",
                    help="admission gate: drop objects scored below S (default 0.05)")
@@ -74,6 +74,11 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                    help="extra or overriding .lp rules (repeatable)")
     g.add_argument("-c", "--const", action="append", default=[], metavar="NAME=VALUE",
                    help="override a #const of the rules (repeatable)")
+    g.add_argument("--confidence", choices=("off", "reobserve", "conservative"), default="off",
+                   help="confidence-aware FACTs (off by default: the paper's protocol): reobserve = a plan whose "
+                        "decision rests on an occluded relation scored below the band (-c confidence_band=500, "
+                        "permille) is not executed, the trial's outcome is re-observe; conservative = the asp "
+                        "planner first avoids such decisions (not with the rules planner)")
     g = p.add_argument_group("llm planner")
     g.add_argument("--decoding", action="append", default=None, choices=DECODINGS,
                    help="decoding mode(s) of the llm planner; repeat for several (each is its own planner "
@@ -172,7 +177,7 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
     trial = TrialConfig(perception=perception or args.perception, mix=args.mix, width=args.width,
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
                         tau_det=args.tau_det, k_rel=args.k_rel, constants=tuple(args.const),
-                        rules=tuple(args.rules))
+                        rules=tuple(args.rules), confidence=args.confidence)
     return Campaign(args.trials, _planners(args), trial, args.seed)
 
 
@@ -200,9 +205,9 @@ def cmd_campaign(args: argparse.Namespace) -> int:
           f"{result.total} in all ({', '.join(result.labels)}) in {result.seconds:.1f} s ({rate} records/min)")
     if result.repaired_bytes:
         print(f"  repaired a torn last line ({result.repaired_bytes} bytes dropped)")
-    if result.views:
-        for view in result.views:
-            print(f"  report for {view.parent.name}: agrilogic report {view.parent}")
+    if len(result.labels) > 1 or result.views:
+        print(f"  report: agrilogic report {result.out}  (one section per planner; one planner: "
+              f"--planner {result.labels[0]})")
     else:
         print(f"  report: agrilogic report {result.out}")
     return 0

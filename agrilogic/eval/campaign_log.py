@@ -59,6 +59,7 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
     ref, plan, ex, flags = raw["reference"], raw["plan"], raw["execution"], raw["flags"]
     baseline = raw.get("baseline")
     evidence = raw.get("occlusion_evidence") or _evidence_from_facts(raw)
+    confidence = raw.get("confidence")  # absent in records of runs without --confidence
     try:
         return TrialRecord(
             trial_id=str(raw["trial_id"]),
@@ -76,9 +77,19 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
             rule_target=None if baseline is None else _target(baseline["target_id"]),
             occluded_fact_gt=None if evidence is None else evidence["ground_truth"],
             occluded_fact_admitted=None if evidence is None else evidence["admitted"],
+            planner=planner_label(raw),
+            execution_skipped=bool(ex.get("skipped")),
+            reobserve=None if confidence is None else confidence.get("outcome") == "re-observe",
         )
     except TrialConsistencyError as exc:
         raise InputError(f"{where}:{exc.field}", exc.problem) from None
+
+
+def planner_label(raw: Mapping[str, Any]) -> str | None:
+    """The record's planner label (``config.label``, e.g. ``llm-free``; else ``config.planner``)."""
+    cfg = raw.get("config") or {}
+    label = cfg.get("label") or cfg.get("planner")
+    return None if label is None else str(label)
 
 
 def _evidence_from_facts(raw: Mapping[str, Any]) -> dict[str, bool] | None:

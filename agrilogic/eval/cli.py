@@ -2,7 +2,8 @@
 
 ``add_report_parser(subparsers)`` registers the command; its handler returns the exit
 code and raises :class:`~agrilogic.errors.InputError` for unusable input (the main CLI
-prints it as one line and exits 2).
+prints it as one line and exits 2). A run with several planners is reported per planner
+(:mod:`agrilogic.eval.multi_report`); ``--planner LABEL`` reports one planner's trials.
 """
 
 from __future__ import annotations
@@ -15,7 +16,10 @@ from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.campaign_log import load_campaign
+from agrilogic.eval.multi_report import file_label, multi_json, write_multi_report
+from agrilogic.eval.planner_split import PlannerGroup, parse_names, select, split
 from agrilogic.eval.report import to_json, write_report
+from agrilogic.eval.tables import Report
 from agrilogic.eval.trial import COLUMNS, load_table
 
 #: The campaign log's file name inside a run directory.
@@ -26,8 +30,9 @@ SUMMARY = (("PSR", "psr"), ("FnE", "fne"), ("CAS", "cas"), ("V_plan", "v_plan"),
            ("DA", "da"), ("CDA", "cda"), ("HR", "hr"), ("ASR", "asr"), ("successful+safe", "ss"),
            ("UEPR", "uepr"))
 
-EPILOG = ("Writes report.md, report.json, report.html (self-contained) and PNG plots into --out. "
-          "Exit codes: 0 written, 2 unusable input (one line on stderr).")
+EPILOG = ("Writes report.md, report.json, report.html (self-contained) and PNG plots into --out; a run with "
+          "several planners gets a side-by-side table and one section per planner. "
+          "Exit codes: 0 written, 2 unusable input or an unknown --planner (one line on stderr).")
 
 
 def add_report_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -49,6 +54,10 @@ def add_report_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR",
                    help="where to write the report (default: RUN_DIR/report, or TABLE_STEM-report beside the table)")
     p.add_argument("--json", action="store_true", help="print the report as JSON on stdout (files are still written)")
+    p.add_argument("--planner", action="append", default=None, metavar="LABEL",
+                   help="report only this planner's trials (a label of the run: rules, asp, llm-free ...; "
+                        "repeat or comma-separate for several; default: every planner, each in its own section); "
+                        "default --out RUN_DIR/report/LABEL")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots (faster; no matplotlib needed)")
     p.set_defaults(func=cmd_report)
     return p
@@ -75,24 +84,68 @@ def _inputs(args: argparse.Namespace) -> tuple[str, Any, Path]:
     raise InputError(str(run), f"not a run directory (no {LOG_NAME} or {TABLE_NAME} in it)")
 
 
+def _summary(report: Report, indent: str = "  ") -> list[str]:
+    v = report.values
+    lines = [indent + ", ".join(f"{name} {v[key]}" for name, key in SUMMARY)
+             + (f", re-observe {v['re_observe']}" if "re_observe" in v else ""),
+             f"{indent}VF-DA {v['vf_da_strict']} over V_strict, {v['vf_da_plan']} over V_plan; "
+             f"VEC {v['vec_strict']} / {v['vec_plan']}"]
+    if report.sgg is not None and report.sgg.scored:
+        k = report.sgg.ks[0]
+        lines.append(f"{indent}admitted relations vs ground truth: R@{k} {report.sgg.recall[k]:.2f}, "
+                     f"mR@{k} {report.sgg.mean_recall[k]:.2f} over {report.sgg.scenes} scenes")
+    return lines
+
+
+def _groups(args: argparse.Namespace, trials: Any, raw: Any, path: Path) -> tuple[PlannerGroup, ...]:
+    groups = split(trials, raw)
+    names = parse_names(args.planner)
+    return select(groups, names, str(path)) if names else groups
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     """Load the trials, write the report, print where it went (or the JSON). Returns 0."""
     kind, path, default_out = _inputs(args)
-    out = Path(args.out) if args.out else default_out
     if kind == "campaign":
         log = load_campaign(path)
         trials, raw, run_dir = log.records, log.raw, path.parent
     else:
         trials, raw, run_dir = load_table(path), None, None
-    files = write_report(trials, out, str(path), raw=raw, run_dir=run_dir, plots=not args.no_plots)
+    groups = _groups(args, trials, raw, path)
+    names = parse_names(args.planner)
+    if names:
+        default_out = default_out / "+".join(file_label(n) for n in names)
+    out = Path(args.out) if args.out else default_out
+    if len(groups) > 1:
+        return _multi(args, groups, out, path, run_dir)
+    (group,) = groups
+    source = f"{path} (planner {group.label})" if names else str(path)
+    files = write_report(group.trials, out, source, raw=group.raw, run_dir=run_dir, plots=not args.no_plots)
     report = files.report
     if args.json:
         print(json.dumps(to_json(report, files.tables), indent=2, ensure_ascii=False))
         return 0
-    print(f"{report.n} trials from {path}")
-    print("  " + ", ".join(f"{name} {report.values[key]}" for name, key in SUMMARY))
-    print(f"  VF-DA {report.values['vf_da_strict']} over V_strict, {report.values['vf_da_plan']} over V_plan; "
-          f"VEC {report.values['vec_strict']} / {report.values['vec_plan']}")
+    print(f"{report.n} trials from {source}")
+    print("\n".join(_summary(report)))
+    written = [files.markdown, files.json, files.html, *files.plots]
+    print("wrote " + ", ".join(str(p) for p in written))
+    if files.plots_skipped and not args.no_plots:
+        print(f"plots skipped: {files.plots_skipped}", file=sys.stderr)
+    return 0
+
+
+def _multi(args: argparse.Namespace, groups: tuple[PlannerGroup, ...], out: Path, path: Path,
+           run_dir: Path | None) -> int:
+    files = write_multi_report(groups, out, str(path), run_dir=run_dir, plots=not args.no_plots)
+    if args.json:
+        print(json.dumps(multi_json(files), indent=2, ensure_ascii=False))
+        return 0
+    n = sum(s.report.n for s in files.sections)
+    print(f"{n} trials from {path}, {len(files.sections)} planners, one section each "
+          f"(one planner alone: --planner {files.sections[0].label})")
+    for s in files.sections:
+        print(f"  {s.label} ({s.report.n} trials):")
+        print("\n".join(_summary(s.report, indent="    ")))
     written = [files.markdown, files.json, files.html, *files.plots]
     print("wrote " + ", ".join(str(p) for p in written))
     if files.plots_skipped and not args.no_plots:

@@ -22,7 +22,14 @@ PLOT_CAPTIONS: dict[str, str] = {
     "fig7.png": "End-to-end summary (paper Fig. 7); hollow diamonds: the paper's values.",
     "fig9.png": "Raw vs validity-gated outcomes (paper Fig. 9), over both denominators.",
     "trials.png": "Every trial's indicators.",
+    "sgg_recall.png": "Per-predicate recall of the admitted relations against the ground-truth FACTs "
+                      "(perception.recall).",
 }
+
+
+def caption(name: str) -> str:
+    """The caption of a plot file, also when a planner label is prefixed (``rules-fig7.png``)."""
+    return next((text for key, text in PLOT_CAPTIONS.items() if name == key or name.endswith("-" + key)), name)
 STYLE = """
 body{font-family:system-ui,sans-serif;margin:2em auto;max-width:1200px;color:#222;line-height:1.4}
 table{border-collapse:collapse;margin:.5em 0 1.5em;font-size:.9em}
@@ -112,11 +119,20 @@ def _trial_section(t: TrialRecord, raw: Mapping[str, Any], run_dir: Path | None)
                      for r in graph.get("relations", [])) or "–"
     plan = raw.get("plan")
     failure = raw.get("failure")
+    conf = raw.get("confidence") or {}
     ex = raw.get("execution", {})
     events = ", ".join(f"{e.get('kind')} at {e.get('t_s')} s" for e in ex.get("safety_events", [])) or "none"
-    decision = (f"plan: {escape(str(plan.get('task')))} target {escape(str(plan.get('target_id')))}, "
-                f"cooperation {plan.get('cooperation')}" if plan else
-                f"no plan ({escape(str((failure or {}).get('stage')))}: {escape(str((failure or {}).get('message')))})")
+    if plan:
+        decision = (f"plan: {escape(str(plan.get('task')))} target {escape(str(plan.get('target_id')))}, "
+                    f"cooperation {plan.get('cooperation')}")
+    elif conf.get("outcome") == "re-observe":
+        cand = conf.get("candidate_plan") or {}
+        decision = (f"re-observe (--confidence {escape(str(conf.get('mode')))}): the candidate "
+                    f"{escape(str(cand.get('task')))} target {escape(str(cand.get('target_id')))} rests on "
+                    f"uncertain FACTs {escape(', '.join(conf.get('uncertain_facts') or []))}")
+    else:
+        decision = (f"no plan ({escape(str((failure or {}).get('stage')))}: "
+                    f"{escape(str((failure or {}).get('message')))})")
     return (f'<details id="trial-{escape(t.trial_id)}"><summary>{escape(t.trial_id)} — '
             f"{escape(t.task_ref)} — {escape(outcome_of(t))}{' — DA' if t.decision_agrees else ''}</summary>"
             f"{image}<p>Reference: {escape(t.task_ref)} target {escape(str(t.target_ref))}, cooperation "
@@ -127,18 +143,39 @@ def _trial_section(t: TrialRecord, raw: Mapping[str, Any], run_dir: Path | None)
             f"CAS {t.cas}, HR {t.hallucination}.</p></details>")
 
 
+def plots_html(images: Mapping[str, bytes]) -> str:
+    """Every plot as an embedded figure with its caption."""
+    return "".join(f"<figure>{_img(png, name)}<figcaption class='note'>{escape(caption(name))}"
+                   "</figcaption></figure>" for name, png in images.items())
+
+
+def trials_html(trials: Sequence[TrialRecord], raw: Sequence[Mapping[str, Any]] | None = None,
+                run_dir: Path | None = None, heading: str = "Trials", anchor: str = "trials") -> str:
+    """The per-trial part: a section per campaign record, or one row of flags per table row."""
+    if raw is not None:
+        return f'<h2 id="{escape(anchor)}">{escape(heading)}</h2>' + "".join(
+            _trial_section(t, r, run_dir) for t, r in zip(trials, raw, strict=True))
+    return _flag_table(trials)
+
+
+def page(title: str, body: str) -> str:
+    """A complete self-contained page around ``body``."""
+    return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+            f"<title>agrilogic report: {escape(title)}</title><style>{STYLE}</style></head><body>"
+            f"<h1>Evaluation report: {escape(title)}</h1>{body}</body></html>\n")
+
+
+def intro(n: int, not_measured: str | None) -> str:
+    """The line under the title (and the not-measured warning of a decision-only run)."""
+    text = f"<p class='note'>{n} trials. Every rate is shown with its counts; definitions in docs/evaluation.md.</p>"
+    if not_measured:
+        text += (f"<p class='note'><b>Execution not measured ({escape(not_measured)})</b>: the trials stopped after "
+                 "the motion screening; execution metrics are shown as not measured.</p>")
+    return text
+
+
 def to_html(report: Report, tables: Sequence[Table], images: Mapping[str, bytes], trials: Sequence[TrialRecord],
             raw: Sequence[Mapping[str, Any]] | None = None, run_dir: Path | None = None) -> str:
     """The complete page (no external files: styles inline, images as data URIs)."""
-    plots = "".join(f"<figure>{_img(png, name)}<figcaption class='note'>{escape(PLOT_CAPTIONS.get(name, name))}"
-                    "</figcaption></figure>" for name, png in images.items())
-    if raw is not None:
-        per_trial = '<h2 id="trials">Trials</h2>' + "".join(
-            _trial_section(t, r, run_dir) for t, r in zip(trials, raw, strict=True))
-    else:
-        per_trial = _flag_table(trials)
-    return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
-            f"<title>agrilogic report: {escape(report.source)}</title><style>{STYLE}</style></head><body>"
-            f"<h1>Evaluation report: {escape(report.source)}</h1><p class='note'>{report.n} trials. Every rate is "
-            "shown with its counts; definitions in docs/evaluation.md.</p>"
-            f"{plots}{''.join(table_html(t) for t in tables)}{per_trial}</body></html>\n")
+    return page(report.source, intro(report.n, report.not_measured) + plots_html(images)
+                + "".join(table_html(t) for t in tables) + trials_html(trials, raw, run_dir))

@@ -9,6 +9,10 @@ The validity-aware metrics (Eqs. 36-38 and P(v and e)) take ``validity``:
 equations are written; ``"plan"`` uses v_i^plan (PSR, FnE, CAS), the denominator the
 paper's reported values (61.0, 65.9, 29.6, 54.0) actually come out over (41 trials).
 The report prints both, labelled; see docs/evaluation.md.
+
+:func:`compute_all` puts a :class:`~agrilogic.eval.measured.NotMeasured` in place of every
+execution metric when the trials were only screened (``--no-execute``), and adds the
+re-observe count when confidence-aware planning was on (``--confidence``).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
+from agrilogic.eval.measured import EXECUTION_KEYS, NotMeasured, execution_reason, not_measured
 from agrilogic.eval.trial import TrialRecord
 
 Validity = Literal["strict", "plan"]
@@ -164,6 +169,16 @@ def aborted(trials: Trials) -> Rate:
     return count(trials, lambda t: t.abort_reason is not None)
 
 
+def re_observe(trials: Trials) -> Rate:
+    """Re-observe decisions (``--confidence``): neither a success nor a failure nor an abort."""
+    return count(trials, lambda t: t.reobserve is True)
+
+
+def confidence_on(trials: Trials) -> bool:
+    """Whether any trial ran with confidence-aware planning (its re-observe flag was logged)."""
+    return any(t.reobserve is not None for t in trials)
+
+
 def uepr(trials: Trials) -> Rate:
     """Unsafe execution prevention rate (Eq. 33): invalid plans aborted before execution / invalid plans."""
     return count(trials, lambda t: not t.executed, within=lambda t: t.logically_invalid)
@@ -231,15 +246,28 @@ VALIDITY_LABEL: dict[Validity, str] = {"strict": "over V_strict (as Eqs. 36-38 a
                                        "plan": "over V_plan (as the paper's values come out)"}
 
 
-def compute_all(trials: Trials) -> dict[str, Rate | Mean]:
+Value = Rate | Mean | NotMeasured
+
+
+def compute_all(trials: Trials) -> dict[str, Value]:
     """Every single-number metric by key (``psr`` ... ``uepr``, ``vf_da_strict`` ... ``p_ve_plan``,
-    ``time_coop``, ``time_noncoop``)."""
-    out: dict[str, Rate | Mean] = {key: fn(trials) for key, _, fn in SIMPLE}
+    ``time_coop``, ``time_noncoop``; ``re_observe`` when confidence-aware planning was on).
+
+    The keys of :data:`~agrilogic.eval.measured.EXECUTION_KEYS` are
+    :class:`~agrilogic.eval.measured.NotMeasured` when a trial's execution was skipped.
+    """
+    out: dict[str, Value] = {key: fn(trials) for key, _, fn in SIMPLE}
     for stem, _, fn2 in VALIDITY_AWARE:
         for validity in VALIDITIES:
             out[f"{stem}_{validity}"] = fn2(trials, validity)
     out["time_coop"] = exec_time(trials, cooperative=True)
     out["time_noncoop"] = exec_time(trials, cooperative=False)
+    if confidence_on(trials):
+        out["re_observe"] = re_observe(trials)
+    reason = execution_reason(trials)
+    if reason is not None:
+        for key in EXECUTION_KEYS:
+            out[key] = not_measured(key, reason)
     return out
 
 
@@ -251,4 +279,5 @@ def labels() -> dict[str, str]:
             out[f"{stem}_{validity}"] = f"{label} {VALIDITY_LABEL[validity]}"
     out["time_coop"] = "Execution time, cooperative plans"
     out["time_noncoop"] = "Execution time, non-cooperative plans"
+    out["re_observe"] = "Re-observe (decision rests on an uncertain FACT, --confidence)"
     return out

@@ -73,7 +73,7 @@ def _trial_config(record: Mapping[str, Any]) -> TrialConfig:
                        arms=str(cfg.get("arms", "proxy")), robot=cfg.get("robot_path"),
                        tau_det=float(gates.get("tau_det", 0.05)), k_rel=int(gates.get("k_rel", 100)),
                        constants=tuple(f"{k}={v}" for k, v in (cfg.get("constants") or {}).items()),
-                       rules=tuple(cfg.get("rules") or ()))
+                       rules=tuple(cfg.get("rules") or ()), confidence=str(cfg.get("confidence", "off")))
 
 
 def _planner_spec(record: Mapping[str, Any]) -> PlannerSpec:
@@ -102,15 +102,24 @@ class Replanner:
         return build_facts(scene_from_json(dict(scene), str(scene.get("scene_id", "scene"))), gates)
 
     def plan(self, facts: Any, scene: Mapping[str, Any]) -> dict[str, Any] | None:
-        """The accepted plan (feasible by the campaign's screening), or None."""
+        """The accepted plan (feasible by the campaign's screening), or None (also when the
+        campaign's ``--confidence`` check withholds it: re-observe)."""
+        from agrilogic.eval.trial_confidence import assess, planner_group
+
         screening = Screening(self.gate, scene)
         modules = Modules()
+        mode = self.cfg.confidence
         if self.spec.name == "rules":
             d = plan_rules(facts, self.rules, self.verifier, screening, modules)
         elif self.spec.name == "asp":
-            d = plan_asp(facts, self.rules, self.verifier, screening, scene, modules)
+            d = plan_asp(facts, self.rules, self.verifier, screening, scene, modules, planner_group(mode, "asp"))
         else:
             d = plan_llm(facts, self.verifier, self.spec, self.seed, screening, scene, modules)
+        if d.plan is not None and mode != "off":
+            feasible = not any(v.is_error for v in screening.violations(d.plan))
+            conf = assess(mode, self.spec.name, self.rules, facts, d.plan, feasible)
+            if conf is not None and conf.withheld:
+                return None
         return d.plan
 
 

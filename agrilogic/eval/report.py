@@ -16,12 +16,15 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.eval.html import PLOT_CAPTIONS, to_html
+from agrilogic.eval.html import caption, to_html
 from agrilogic.eval.tables import Report, Table, build_report, build_tables
 from agrilogic.eval.trial import TrialRecord
 
-#: Version of report.json's layout.
-REPORT_VERSION = 1
+#: Version of report.json's layout (2: metrics a run did not measure are null with a ``reason``;
+#: ``not_measured``, ``sgg_recall``; a multi-planner run reports ``by_planner``).
+REPORT_VERSION = 2
+#: Why the plots are missing when matplotlib is not installed.
+NO_MATPLOTLIB = "matplotlib is not installed (pip install 'agrilogic[eval]')"
 
 
 @dataclass(frozen=True)
@@ -51,15 +54,27 @@ def table_markdown(t: Table) -> str:
     return "\n".join(lines) + "\n"
 
 
+def intro_markdown(report: Report) -> list[str]:
+    """The paragraph under the title (and the warning of a decision-only run)."""
+    parts = [f"{report.n} trials. Every rate is shown with its counts. Metric definitions and the "
+             "denominator note: docs/evaluation.md.", ""]
+    if report.not_measured:
+        parts += [f"**Execution not measured ({report.not_measured})**: the trials stopped after the motion "
+                  "screening, so every execution metric reads \"not measured\".", ""]
+    return parts
+
+
+def plots_markdown(plots: Sequence[str]) -> list[str]:
+    return [f"![{caption(name)}]({name})\n\n{caption(name)}\n" for name in plots]
+
+
 def to_markdown(report: Report, tables: Sequence[Table], plots: Sequence[str] = ()) -> str:
     """The whole report as Markdown; ``plots`` are PNG file names beside it."""
-    parts = [f"# Evaluation report: {report.source}", "",
-             f"{report.n} trials. Every rate is shown with its counts. Metric definitions and the "
-             "denominator note: docs/evaluation.md.", ""]
+    parts = [f"# Evaluation report: {report.source}", "", *intro_markdown(report)]
     parts += [table_markdown(t) for t in tables]
     if plots:
         parts.append("## Plots\n")
-        parts += [f"![{PLOT_CAPTIONS.get(name, name)}]({name})\n\n{PLOT_CAPTIONS.get(name, '')}\n" for name in plots]
+        parts += plots_markdown(plots)
     return "\n".join(parts)
 
 
@@ -70,6 +85,7 @@ def to_json(report: Report, tables: Sequence[Table]) -> dict[str, Any]:
         "report_version": REPORT_VERSION,
         "source": report.source,
         "n": report.n,
+        "not_measured": report.not_measured,
         "metrics": {k: v.to_json() for k, v in report.values.items()},
         "attribution": {
             "table": a.table, "observed": a.observed,
@@ -81,9 +97,13 @@ def to_json(report: Report, tables: Sequence[Table]) -> dict[str, Any]:
         },
         "paper": [{"key": r.published.key, "source": r.published.source, "paper": r.published.printed,
                    "ours": r.ours, "match": r.match} for r in report.comparison],
-        "tables": {t.key: {"title": t.title, "header": list(t.header), "rows": [list(r) for r in t.rows],
-                           "note": t.note} for t in tables},
+        "sgg_recall": None if report.sgg is None else report.sgg.to_json(),
+        "tables": {t.key: table_json(t) for t in tables},
     }
+
+
+def table_json(t: Table) -> dict[str, Any]:
+    return {"title": t.title, "header": list(t.header), "rows": [list(r) for r in t.rows], "note": t.note}
 
 
 def _finite(x: float) -> float | str:
@@ -103,6 +123,25 @@ def write_atomic(path: Path, data: bytes) -> None:
         raise
 
 
+def make_dir(out: Path) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(str(out), f"cannot create the report folder ({exc.strerror or exc})") from None
+
+
+def draw(report: Report, trials: Sequence[TrialRecord], plots: bool, prefix: str = "") -> tuple[dict[str, bytes],
+                                                                                                 str | None]:
+    """The report's PNGs by file name, and why there are none (or None)."""
+    if not plots:
+        return {}, "plots not requested"
+    try:
+        from agrilogic.eval.plots import all_plots
+    except ImportError:  # pragma: no cover - exercised only without the eval extra
+        return {}, NO_MATPLOTLIB
+    return all_plots(report, trials, prefix), None
+
+
 def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str,
                  raw: Sequence[Mapping[str, Any]] | None = None, run_dir: Path | None = None,
                  plots: bool = True) -> ReportFiles:
@@ -120,23 +159,10 @@ def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str
         InputError: ``out_dir`` cannot be created or written.
     """
     out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(str(out), f"cannot create the report folder ({exc.strerror or exc})") from None
-    report = build_report(trials, source)
+    make_dir(out)
+    report = build_report(trials, source, raw)
     tables = build_tables(report)
-    images: dict[str, bytes] = {}
-    skipped = None
-    if plots:
-        try:
-            from agrilogic.eval.plots import all_plots
-        except ImportError:  # pragma: no cover - exercised only without the eval extra
-            skipped = "matplotlib is not installed (pip install 'agrilogic[eval]')"
-        else:
-            images = all_plots(report, trials)
-    else:
-        skipped = "plots not requested"
+    images, skipped = draw(report, trials, plots)
     try:
         for name, png in images.items():
             write_atomic(out / name, png)

@@ -7,11 +7,15 @@ comparison with the published numbers.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from agrilogic.eval import breakdown, metrics
 from agrilogic.eval.attribution import CAUSES, KINDS, Attribution, attribute
-from agrilogic.eval.metrics import Mean, Rate, Trials
+from agrilogic.eval.measured import NotMeasured, execution_reason
+from agrilogic.eval.metrics import Rate, Trials, Value
+from agrilogic.eval.sgg_recall import SggRecall, score_records
 from agrilogic.eval.versus import ComparisonRow, compare, matched
 
 
@@ -28,30 +32,45 @@ class Table:
 
 @dataclass(frozen=True)
 class Report:
-    """Everything the report shows, computed once from the trials."""
+    """Everything the report shows, computed once from the trials.
+
+    ``not_measured``: why the execution metrics are missing (``--no-execute``), else None.
+    ``sgg``: the admitted relations' recall (campaign records only; None for a plain table).
+    """
 
     source: str
     n: int
-    values: dict[str, Rate | Mean]
+    values: dict[str, Value]
     strata: tuple[breakdown.StratumRow, ...]
     attribution: Attribution
-    outcomes: dict[str, Rate]
+    outcomes: dict[str, breakdown.Cell]
     rule: breakdown.RuleComparison
     comparison: tuple[ComparisonRow, ...]
+    not_measured: str | None = None
+    sgg: SggRecall | None = None
 
 
-def build_report(trials: Trials, source: str) -> Report:
-    """Compute every metric and table of the report."""
+def build_report(trials: Trials, source: str, raw: Sequence[Mapping[str, Any]] | None = None) -> Report:
+    """Compute every metric and table of the report (``raw``: the campaign's JSON records, for the
+    scene-graph recall)."""
     return Report(source, len(trials), metrics.compute_all(trials), breakdown.by_task(trials),
                   attribute(trials), breakdown.outcomes(trials), breakdown.rule_comparison(trials),
-                  compare(trials))
+                  compare(trials), execution_reason(trials), None if raw is None else score_records(raw))
+
+
+def value_of(r: Report, key: str) -> Rate | NotMeasured:
+    """The Rate behind a metric key, or its NotMeasured stand-in (the time keys are Means)."""
+    value = r.values[key]
+    if not isinstance(value, Rate | NotMeasured):
+        raise KeyError(f"{key} is not a rate")
+    return value
 
 
 def rate_of(r: Report, key: str) -> Rate:
-    """The Rate behind a metric key (the time keys are Means)."""
+    """The Rate behind a metric key (KeyError for the time keys and for what was not measured)."""
     value = r.values[key]
     if not isinstance(value, Rate):
-        raise KeyError(f"{key} is not a rate")
+        raise KeyError(f"{key} is not a rate" + (f" ({value})" if isinstance(value, NotMeasured) else ""))
     return value
 
 
@@ -60,9 +79,21 @@ def _table5(r: Report) -> Table:
     v = r.values
     rows = [(labels[k], str(v[k])) for k, _, _ in metrics.SIMPLE]
     rows.insert(11, ("Execution time, cooperative / non-cooperative plans",
-                     f"{v['time_coop']} / {v['time_noncoop']}"))
+                     f"{v['time_coop']} / {v['time_noncoop']}"
+                     if not isinstance(v["time_coop"], NotMeasured) else str(v["time_coop"])))
+    if "re_observe" in v:
+        after = next(k for k, row in enumerate(rows) if row[0] == labels["aborted"])
+        rows.insert(after + 1, (labels["re_observe"], str(v["re_observe"])))
+    note = "Times are means over executed trials, grouped by the executed plan's cooperation."
+    if r.not_measured:
+        note += (f" Execution was not measured ({r.not_measured}: the trials stopped after the motion screening), "
+                 "so every execution metric is shown as not measured; Aborted counts only the aborts before "
+                 "execution (validity gate, motion screening).")
+    if "re_observe" in v:
+        note += (" A re-observe decision releases no plan: it is neither a success nor a failure nor an abort "
+                 "(and, like a failed plan, agrees with no task or target).")
     return Table("table5", f"Field evaluation results (N = {r.n}; paper Table 5)", ("Metric", "Value"),
-                 tuple(rows), "Times are means over executed trials, grouped by the executed plan's cooperation.")
+                 tuple(rows), note)
 
 
 def _table7(r: Report) -> Table:
@@ -79,7 +110,7 @@ def _table13(r: Report) -> Table:
     for validity in metrics.VALIDITIES:
         rows.append((f"v = {'V_strict' if validity == 'strict' else 'V_plan'} "
                      f"({'Eqs. 36-38 as written' if validity == 'strict' else 'as the paper reports'})",
-                     *(rate_of(r, f"{stem}_{validity}").as_percent() for stem, _, _ in metrics.VALIDITY_AWARE)))
+                     *(value_of(r, f"{stem}_{validity}").as_percent() for stem, _, _ in metrics.VALIDITY_AWARE)))
     return Table("table13", "Validity-aware reinterpretation (paper Table 13)",
                  ("Denominator", "VF-DA (Eq. 36)", "VEC (Eq. 37)", "ARI (Eq. 38)", "P(v ∧ e)"), tuple(rows),
                  "Eqs. (36)-(37) are written over the strict indicator v_i (V_strict); the paper's printed values "
@@ -134,8 +165,15 @@ def _table10(r: Report) -> Table:
                  rows, f"Same action = same task on the same target as {base}.")
 
 
+def _count(cell: breakdown.Cell) -> str:
+    return str(cell.numerator) if isinstance(cell, Rate) else "–"
+
+
 def _table11(r: Report) -> Table:
-    rows = tuple((label, str(r.outcomes[k].numerator), r.outcomes[k].as_percent()) for k, label in breakdown.OUTCOMES)
+    shown = [(k, label) for k, label in breakdown.OUTCOMES if k not in breakdown.OPTIONAL_OUTCOMES
+             or (isinstance(c := r.outcomes[k], Rate) and c.numerator)
+             or (k == "re_observe" and "re_observe" in r.values)]
+    rows = tuple((label, _count(r.outcomes[k]), r.outcomes[k].as_percent()) for k, label in shown)
     return Table("table11", f"Execution outcome breakdown (N = {r.n}; paper Table 11)",
                  ("Outcome category", "Count", "Share"), rows)
 
@@ -143,13 +181,33 @@ def _table11(r: Report) -> Table:
 def _versus(r: Report) -> Table:
     m = matched(r.comparison)
     rows = tuple((row.published.label, row.published.source, row.published.printed, row.ours,
-                  "yes" if row.match else "no") for row in r.comparison)
+                  "–" if row.match is None else "yes" if row.match else "no") for row in r.comparison)
+    unmeasured = sum(1 for row in r.comparison if row.match is None)
     return Table("versus", "This run beside the paper's published numbers",
                  ("Quantity", "Paper source", "Paper", "This run", "Match"), rows,
                  f"Reproduced {m.numerator} of {m.denominator} published numbers (counts where the paper prints "
-                 "them, else the value at the printed precision).")
+                 "them, else the value at the printed precision)"
+                 + (f"; {unmeasured} not measured by this run." if unmeasured else "."))
+
+
+def _pct(x: float | None) -> str:
+    return "–" if x is None else f"{x:.2f}"
+
+
+def sgg_table(s: SggRecall) -> Table:
+    """The admitted relations' per-predicate recall (R@K), with the overall R@K and mR@K."""
+    head = ("Predicate", "GT triplets", "Scenes", *(f"R@{k}" for k in s.ks))
+    rows = [(p.predicate, str(p.gt_triplets), str(p.scenes), *(_pct(p.recall[k]) for k in s.ks))
+            for p in s.predicates]
+    if s.scored:
+        rows.append(("All predicates (R@K)", str(sum(p.gt_triplets for p in s.predicates)), str(s.scenes),
+                     *(_pct(s.recall[k]) for k in s.ks)))
+        rows.append(("Mean over predicates (mR@K)", "–", str(s.scenes), *(_pct(s.mean_recall[k]) for k in s.ks)))
+    return Table("sgg_recall", f"Scene-graph relation recall of the admitted FACTs ({s.perception})", head,
+                 tuple(rows), s.note)
 
 
 def build_tables(r: Report) -> tuple[Table, ...]:
     """Every table of the report, in reading order."""
-    return (_table5(r), _table7(r), _table13(r), _table8(r), *_table9(r), _table11(r), _table10(r), _versus(r))
+    sgg = (sgg_table(r.sgg),) if r.sgg is not None else ()
+    return (_table5(r), _table7(r), _table13(r), _table8(r), *_table9(r), _table11(r), _table10(r), *sgg, _versus(r))

@@ -38,8 +38,11 @@ COLUMNS: tuple[str, ...] = (
     "psr", "fne", "cas", "hallucination", "executed", "success", "safety_risk", "abort_reason",
     "exec_time_s",
 )
-#: Optional columns: the paired rule-based baseline's decision (Table 10).
-OPTIONAL_COLUMNS: tuple[str, ...] = ("rule_task", "rule_coop", "rule_target")
+#: Optional columns: the paired rule-based baseline's decision (Table 10), the planner label
+#: (to split a table of several planners), a skipped execution (decision-only trials) and the
+#: confidence-aware re-observe outcome (empty: confidence off).
+OPTIONAL_COLUMNS: tuple[str, ...] = ("rule_task", "rule_coop", "rule_target", "planner", "execution_skipped",
+                                     "reobserve")
 
 _TRUE = ("true", "1")
 _FALSE = ("false", "0")
@@ -76,6 +79,12 @@ class TrialRecord:
         occluded_fact_gt, occluded_fact_admitted: whether an ``occluded`` FACT with a flexible
             occluder on the decision's target is in the ground-truth / admitted FACT set
             (only campaign records carry these; None otherwise).
+        planner: the planner label (``rules``, ``asp``, ``llm-free`` ...); None when not logged.
+        execution_skipped: the plan passed screening but was not executed (``--no-execute``);
+            then nothing about the execution is known (see :mod:`agrilogic.eval.measured`).
+        reobserve: the decision was ``re-observe`` (``--confidence``: it rested on an uncertain
+            critical FACT, so no plan was released); False when confidence-aware planning was
+            on and the decision was a plan; None when it was off.
     """
 
     trial_id: str
@@ -99,6 +108,9 @@ class TrialRecord:
     rule_target: str | None = None
     occluded_fact_gt: bool | None = None
     occluded_fact_admitted: bool | None = None
+    planner: str | None = None
+    execution_skipped: bool = False
+    reobserve: bool | None = None
 
     def __post_init__(self) -> None:
         problem = consistency_problem(self)
@@ -186,14 +198,36 @@ def consistency_problem(r: TrialRecord) -> tuple[str, str] | None:
         return "abort_reason", f"{r.abort_reason!r} although success is true"
     if r.abort_reason == "invalid_plan" and r.executed:
         return "abort_reason", "'invalid_plan' although executed is true (the validity gate runs first)"
-    if not r.executed and r.abort_reason is None:
-        return "abort_reason", "empty although executed is false (say why: invalid_plan or infeasible)"
+    problem = _withheld_problem(r)
+    if problem is not None:
+        return problem
+    if not r.executed and r.abort_reason is None and not (r.execution_skipped or r.reobserve):
+        return "abort_reason", ("empty although executed is false (say why: invalid_plan or infeasible, "
+                                "or mark execution_skipped / reobserve)")
     if r.executed and not r.planned:
         return "executed", "true although task_pred is empty (nothing to execute)"
     if r.exec_time_s is not None and not (math.isfinite(r.exec_time_s) and r.exec_time_s >= 0):
         return "exec_time_s", f"must be a finite number >= 0, got {r.exec_time_s!r}"
     if r.abort_reason is not None and r.abort_reason not in ABORT_REASONS:
         return "abort_reason", f"must be empty, invalid_plan or infeasible, got {r.abort_reason!r}"
+    return None
+
+
+def _withheld_problem(r: TrialRecord) -> tuple[str, str] | None:
+    """Contradictions of a skipped execution (--no-execute) or a re-observe decision."""
+    for field, on in (("execution_skipped", r.execution_skipped), ("reobserve", r.reobserve is True)):
+        if not on:
+            continue
+        if r.executed:
+            return field, "true although executed is true"
+        if r.abort_reason is not None:
+            return field, f"true although the trial was aborted ({r.abort_reason})"
+    if r.execution_skipped and r.reobserve:
+        return "reobserve", "true although execution_skipped is true (a re-observe releases no plan)"
+    if r.execution_skipped and not r.planned:
+        return "execution_skipped", "true although task_pred is empty (no plan to execute)"
+    if r.reobserve and r.planned:
+        return "reobserve", "true although task_pred is given (a re-observe decision releases no plan)"
     return None
 
 
@@ -271,6 +305,9 @@ def _row(cells: Mapping[str, str], at: str, tasks: tuple[str, ...]) -> TrialReco
         rule_task=_task(cells.get("rule_task", ""), w("rule_task"), tasks, required=False),
         rule_coop=_opt_bool(cells.get("rule_coop", ""), w("rule_coop")),
         rule_target=text("rule_target"),
+        planner=text("planner"),
+        execution_skipped=_opt_bool(cells.get("execution_skipped", ""), w("execution_skipped")) is True,
+        reobserve=_opt_bool(cells.get("reobserve", ""), w("reobserve")),
     )
     try:
         return TrialRecord(**values)  # type: ignore[arg-type]

@@ -87,6 +87,7 @@ class TrialConfig:
     constants: tuple[str, ...] = ()
     rules: tuple[str, ...] = ()
     max_variants: int = 16
+    confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial_confidence)
 
     @property
     def gates(self) -> dict[str, Any]:
@@ -553,12 +554,15 @@ def plan_rules(facts: Any, rules: Any, verifier: Any, screening: Screening | Non
 
 
 def plan_asp(facts: Any, rules: Any, verifier: Any, screening: Screening | None, scene_json: Mapping[str, Any],
-             modules: Modules) -> Decision:
-    """The solver planner; each motion-gate rejection is a logged re-plan ("repair") attempt."""
+             modules: Modules, group: str = "planner") -> Decision:
+    """The solver planner; each motion-gate rejection is a logged re-plan ("repair") attempt.
+
+    ``group``: the rule group it plans with (``planner_conservative`` with ``--confidence conservative``).
+    """
     from agrilogic.planners.asp import AspPlanner
 
     callback = screening.callback if screening is not None else None
-    planner = AspPlanner(rules, verifier, feasibility=callback, scene_json=scene_json)
+    planner = AspPlanner(rules, verifier, feasibility=callback, scene_json=scene_json, group=group)
     before = screening.seconds if screening is not None else 0.0
     t0 = time.perf_counter()
     result = planner.plan(facts)
@@ -793,6 +797,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
     ``run_dir``: where the trial's image is written (``trials/<pair>/rgb.png``); None skips it.
     """
     os.environ.setdefault("MUJOCO_GL", "egl")
+    from agrilogic.eval.trial_confidence import assess, planner_group
     from agrilogic.facts import build_facts
     from agrilogic.gates import GateConfig
     from agrilogic.planners.rules import RulePlanner
@@ -847,7 +852,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             if pspec.name == "rules":
                 decision = plan_rules(admitted, rules, verifier, screening, modules)
             elif pspec.name == "asp":
-                decision = plan_asp(admitted, rules, verifier, screening, scene_json, modules)
+                decision = plan_asp(admitted, rules, verifier, screening, scene_json, modules,
+                                    planner_group(cfg.confidence, "asp"))
             elif pspec.name == "llm":
                 decision = plan_llm(admitted, verifier, pspec, spec.seed, screening, scene_json, modules)
             else:
@@ -867,6 +873,10 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 flags["fne"] = not any(v.is_error for v in screening.violations(candidate))
             if screening.calls:
                 modules.add("feasibility", screening.seconds, calls=screening.calls)
+            conf = None
+            if cfg.confidence != "off":
+                with modules.timed("confidence"):
+                    conf = assess(cfg.confidence, pspec.name, rules, admitted, plan, feasibility["feasible"] is True)
             execution: dict[str, Any]
             if plan is None:
                 stage = (decision.failure or {}).get("stage")
@@ -876,6 +886,11 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             elif not feasibility["feasible"]:
                 execution = {"executed": False, "success": False, "abort_reason": "infeasible",
                              "exec_time_s": None, "effect": None, "safety_events": []}
+            elif conf is not None and conf.withheld:  # re-observe: the plan is not released
+                execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
+                             "effect": "re-observe: the decision rests on uncertain FACTs "
+                                       + ", ".join(conf.uncertain_facts), "safety_events": []}
+                plan = None
             elif not cfg.execute:
                 execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
                              "effect": None, "safety_events": [], "skipped": True}
@@ -890,6 +905,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                       "arms": cfg.arms, "robot": arms.label if arms is not None else None,
                       "robot_path": cfg.robot, "rules": list(cfg.rules),
                       "width": cfg.width, "height": cfg.height, "execute": cfg.execute,
+                      "confidence": cfg.confidence,
                       "variant": int(gt_graph["sim"]["variant"])}
             record: dict[str, Any] = {
                 "schema_version": SCHEMA_VERSION,
@@ -909,6 +925,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 "baseline": baseline,
                 "planner_extra": decision.extra,
             }
+            if conf is not None:
+                record["confidence"] = conf.to_json()
             if evidence_target is not None:
                 record["occlusion_evidence"] = {
                     "ground_truth": occluded_by_flexible(gt_atoms, int(evidence_target)),

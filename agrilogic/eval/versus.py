@@ -1,4 +1,8 @@
-"""A run set beside the paper's published numbers (:mod:`agrilogic.eval.paper`)."""
+"""A run set beside the paper's published numbers (:mod:`agrilogic.eval.paper`).
+
+A number the run did not measure (an execution metric of a ``--no-execute`` run) is shown
+as not measured and neither matches nor fails: :attr:`ComparisonRow.match` is None.
+"""
 
 from __future__ import annotations
 
@@ -8,19 +12,21 @@ from typing import cast
 
 from agrilogic.eval import breakdown, metrics
 from agrilogic.eval.attribution import Attribution, Cause, attribute
+from agrilogic.eval.measured import NotMeasured
 from agrilogic.eval.metrics import Mean, Rate, Trials
 from agrilogic.eval.paper import PUBLISHED, Published
 
-Quantity = Rate | Mean | int | float
+Quantity = Rate | Mean | NotMeasured | int | float
 
 
 @dataclass(frozen=True)
 class ComparisonRow:
-    """One published number, this run's value for it, and whether they agree at the printed precision."""
+    """One published number, this run's value for it, and whether they agree at the printed precision
+    (None: the run did not measure it)."""
 
     published: Published
     ours: str
-    match: bool
+    match: bool | None
 
 
 def resolve(key: str, trials: Trials, attribution: Attribution | None = None) -> Quantity:
@@ -61,7 +67,8 @@ def resolve(key: str, trials: Trials, attribution: Attribution | None = None) ->
         return {"same": rc.same, "different": rc.different, "same_exec": rc.same_asr,
                 "different_valid": rc.different_valid_plan}[rest]
     if kind == "table11":
-        return breakdown.outcomes(trials)[rest].numerator
+        cell = breakdown.outcomes(trials)[rest]
+        return cell if isinstance(cell, NotMeasured) else cell.numerator
     raise KeyError(key)
 
 
@@ -76,14 +83,14 @@ def render(value: Quantity, unit: str) -> str:
     """A value in the style its published counterpart is printed in."""
     if isinstance(value, Rate):
         return value.as_percent() if unit == "percent" else str(value)
-    if isinstance(value, Mean):
+    if isinstance(value, Mean | NotMeasured):
         return str(value)
     if isinstance(value, float):
         return f"{value:.3f}"
     return str(value)
 
 
-def matches(pub: Published, value: Quantity) -> bool:
+def matches(pub: Published, value: Rate | Mean | int | float) -> bool:
     """Whether ``value`` reproduces ``pub``: equal counts where the paper prints them, else equal when
     rounded to the printed decimals."""
     if pub.numerator is not None and pub.denominator is not None:
@@ -104,10 +111,12 @@ def compare(trials: Trials) -> tuple[ComparisonRow, ...]:
     rows = []
     for pub in PUBLISHED:
         value = resolve(pub.key, trials, att)
-        rows.append(ComparisonRow(pub, render(value, pub.unit), matches(pub, value)))
+        match = None if isinstance(value, NotMeasured) else matches(pub, value)
+        rows.append(ComparisonRow(pub, render(value, pub.unit), match))
     return tuple(rows)
 
 
 def matched(rows: tuple[ComparisonRow, ...]) -> Rate:
-    """How many published numbers the run reproduces."""
-    return Rate(sum(1 for r in rows if r.match), len(rows))
+    """How many published numbers the run reproduces, of those it measured."""
+    measured = [r for r in rows if r.match is not None]
+    return Rate(sum(1 for r in measured if r.match), len(measured))

@@ -41,7 +41,7 @@ def test_outcomes_partition_the_trials() -> None:
     assert [k for k, _ in breakdown.OUTCOMES] == list(out)
     assert {k: v.numerator for k, v in out.items()} == {
         "successful_safe": 1, "successful_risk": 1, "executed_failed": 1, "aborted_invalid_plan": 1,
-        "aborted_infeasible": 1}
+        "aborted_infeasible": 1, "re_observe": 0, "not_executed": 0}
     assert sum(v.numerator for v in out.values()) == len(TRIALS)
 
 

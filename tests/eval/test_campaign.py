@@ -4,6 +4,7 @@ the sensitivity sweep, and the report on what a campaign wrote."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import signal
@@ -235,7 +236,7 @@ def test_help_texts(capsys: pytest.CaptureFixture[str]) -> None:
         cli("--help")
     out = capsys.readouterr().out
     for word in ("--trials", "--planner", "--decoding", "--perception", "--mix", "--jobs", "--executor",
-                 "--arms", "--no-execute", "--k-rel", "sweep", "replay", "Exit codes"):
+                 "--arms", "--no-execute", "--confidence", "--k-rel", "sweep", "replay", "Exit codes"):
         assert word in out
     with pytest.raises(SystemExit):
         cli("sweep", "--help")
@@ -269,6 +270,23 @@ def test_no_execute_stops_after_screening(tmp_path: Path) -> None:
     (r,) = TrialLog(tmp_path / LOG_NAME).records()
     assert r["execution"]["skipped"] is True and not r["execution"]["executed"]
     assert r["feasibility"]["checked"] and r["plan"] is not None
+    (t,) = load_campaign(tmp_path / LOG_NAME).records  # the report reads it: a decision-only trial
+    assert t.execution_skipped and not t.executed and t.abort_reason is None
+
+
+def test_a_run_started_before_an_option_existed_resumes(serial: Path, tmp_path: Path) -> None:
+    import shutil
+
+    old = tmp_path / "old"
+    shutil.copytree(serial, old)
+    config = json.loads((old / "campaign.json").read_text())
+    del config["trial"]["confidence"]  # campaign.json as written before --confidence
+    (old / "campaign.json").write_text(json.dumps(config))
+    result = run_campaign(small(), old, progress=False)
+    assert result.written == 0 and result.skipped == 6
+    with pytest.raises(InputError, match="trial.confidence: was 'off', now 'reobserve'"):
+        run_campaign(Campaign(3, PAIRED, dataclasses.replace(SMALL, confidence="reobserve"), seed=1), old,
+                     progress=False)
 
 
 # ---------------------------------------------------------------------------------------------

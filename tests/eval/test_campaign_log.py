@@ -95,3 +95,55 @@ def test_broken_logs_name_file_and_line(tmp_path: Path) -> None:
         load_campaign(_write(tmp_path, [""]))
     with pytest.raises(InputError, match="cannot read the campaign log"):
         load_campaign(tmp_path / "missing.jsonl")
+
+
+def _reobserved() -> dict[str, Any]:
+    """t1 as a --confidence reobserve run logs it when the check withholds the plan."""
+    raw = first_record()
+    candidate = raw["plan"]
+    raw["plan"], raw["failure"] = None, None
+    raw["execution"] = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
+                        "effect": "re-observe: the decision rests on uncertain FACTs rel(3,occluded,7)",
+                        "safety_events": []}
+    raw["config"]["confidence"] = "reobserve"
+    raw["confidence"] = {"mode": "reobserve", "planning": "standard", "outcome": "re-observe",
+                         "uncertain_facts": ["rel(3,occluded,7)"], "candidate_plan": candidate}
+    return raw
+
+
+def test_new_fields_are_in_the_schema_and_read() -> None:
+    validator = jsonschema.Draft7Validator(trial_schema())
+    raw = _reobserved()
+    assert not list(validator.iter_errors(raw))
+    t = record_from_json(raw)
+    assert t.reobserve is True and t.task_pred is None and not t.executed and t.abort_reason is None
+    raw["confidence"]["outcome"] = "plan"
+    raw["plan"], raw["execution"] = first_record()["plan"], first_record()["execution"]
+    assert record_from_json(raw).reobserve is False
+    raw["confidence"]["outcome"] = "maybe"
+    assert list(validator.iter_errors(raw))  # the outcome is a closed vocabulary
+
+
+def test_old_records_stay_readable() -> None:
+    t = record_from_json(first_record())  # no confidence, no label, no skipped: as logged before
+    assert t.reobserve is None and t.execution_skipped is False and t.planner == "llm"
+
+
+def test_a_skipped_execution_and_the_planner_label_are_read() -> None:
+    raw = first_record()
+    raw["config"]["label"] = "llm-grammar"
+    raw["execution"] = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
+                        "effect": None, "safety_events": [], "skipped": True}
+    assert not list(jsonschema.Draft7Validator(trial_schema()).iter_errors(raw))
+    t = record_from_json(raw)
+    assert t.execution_skipped and t.planner == "llm-grammar"
+    del raw["execution"]["skipped"]  # neither executed, nor aborted, nor skipped: refused
+    with pytest.raises(InputError, match="abort_reason: empty although executed is false"):
+        record_from_json(raw)
+
+
+def test_a_reobserve_with_a_released_plan_is_refused() -> None:
+    raw = _reobserved()
+    raw["plan"] = raw["confidence"]["candidate_plan"]
+    with pytest.raises(InputError, match="reobserve: true although task_pred is given"):
+        record_from_json(raw)

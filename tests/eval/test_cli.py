@@ -27,7 +27,7 @@ def test_help_documents_the_inputs(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit):
         run("--help")
     out = capsys.readouterr().out
-    for word in ("RUN_DIR", "--table", "--out", "--json", "trial_id,task_ref", "Exit codes"):
+    for word in ("RUN_DIR", "--table", "--out", "--json", "--planner", "trial_id,task_ref", "Exit codes"):
         assert word in out
 
 
@@ -76,3 +76,22 @@ def test_bad_input_raises_one_line_errors(argv: tuple[str, ...], says: str) -> N
 def test_a_folder_without_trials_is_refused(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="not a run directory"):
         run(tmp_path)
+
+
+def test_a_table_with_a_planner_column_is_split(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    lines = (FIXTURES / "good.csv").read_text(encoding="utf-8").splitlines()
+    labels = ["planner", "rules", "asp", "rules", "asp"]
+    table = tmp_path / "two.csv"
+    table.write_text("\n".join(f"{line},{lab}" for line, lab in zip(lines, labels, strict=True)) + "\n",
+                     encoding="utf-8")
+    assert run("--table", table, "--no-plots") == 0
+    out = capsys.readouterr().out
+    assert "2 planners" in out and "rules (2 trials)" in out and "asp (2 trials)" in out
+    assert run("--table", table, "--planner", "asp", "--no-plots") == 0
+    assert "2 trials from" in capsys.readouterr().out
+    assert (tmp_path / "two-report" / "asp" / "report.md").is_file()  # default --out for one planner
+
+
+def test_planner_on_a_table_without_labels_is_refused() -> None:
+    with pytest.raises(InputError, match="--planner: no planner 'rules' in .*good.csv .its trials name no planner"):
+        run("--table", FIXTURES / "good.csv", "--planner", "rules", "--no-plots")

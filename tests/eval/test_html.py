@@ -52,3 +52,22 @@ def test_cells_are_escaped_and_matches_coloured() -> None:
     out = table_html(Table("k", "<T>", ("a", "Match"), (("<b>", "no"),), "n & m"))
     assert "&lt;b&gt;" in out and "&lt;T&gt;" in out and "n &amp; m" in out
     assert '<td class="no">no</td>' in out
+
+
+def test_a_reobserve_trial_shows_the_withheld_plan_and_its_uncertain_facts() -> None:
+    import json
+
+    from agrilogic.eval.campaign_log import record_from_json
+
+    raw = json.loads((RUN / "trials.jsonl").read_text(encoding="utf-8").splitlines()[0])
+    candidate, raw["plan"] = raw["plan"], None
+    raw["execution"] = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
+                        "safety_events": []}
+    raw["confidence"] = {"mode": "reobserve", "outcome": "re-observe", "uncertain_facts": ["rel(3,occluded,7)"],
+                         "candidate_plan": candidate}
+    t = record_from_json(raw)
+    report = build_report([t], "run")
+    page = to_html(report, build_tables(report), {}, [t], [raw], RUN)
+    assert "re-observe (--confidence reobserve): the candidate harvest target 3 rests on uncertain FACTs " \
+           "rel(3,occluded,7)" in page
+    assert "re_observe" in page  # its outcome category

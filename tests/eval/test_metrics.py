@@ -53,7 +53,7 @@ def test_metric_by_hand(key: str) -> None:
 def test_every_key_is_checked_and_labelled() -> None:
     keys = set(m.compute_all(SIX))
     assert keys - set(EXPECTED) == {"time_coop", "time_noncoop"}
-    assert set(m.labels()) == keys
+    assert set(m.labels()) == keys | {"re_observe"}  # re_observe: only with --confidence
 
 
 def test_execution_times_group_by_the_executed_plans_cooperation() -> None:
@@ -82,3 +82,15 @@ def test_rate_renders_like_the_paper() -> None:
 def test_empty_pools_give_undefined_rates() -> None:
     valid = [t for t in SIX if t.valid_plan and not t.successful_and_safe]
     assert m.ari(valid, "plan") == Rate(0, 0)
+
+
+def test_re_observe_is_counted_only_with_confidence_on() -> None:
+    import dataclasses
+
+    assert "re_observe" not in m.compute_all(SIX)
+    on = [dataclasses.replace(t, reobserve=False) for t in SIX[:4]]
+    withheld = rec("7", task_pred=None, coop_pred=None, target_pred=None, reobserve=True, **NOT_RUN)
+    values = m.compute_all([*on, withheld])
+    assert values["re_observe"] == Rate(1, 5) and str(values["re_observe"]) == "0.20 (1/5)"
+    assert values["aborted"] == Rate(2, 5)  # a re-observe is not an abort
+    assert values["asr"] == Rate(2, 5)  # nor a success

@@ -126,7 +126,7 @@ def test_tables_10_and_11() -> None:
     assert all(f"{k / 38:.2f}" != "0.81" for k in range(39))
     assert {k: v.numerator for k, v in breakdown.outcomes(TRIALS).items()} == {
         "successful_safe": 28, "successful_risk": 2, "executed_failed": 0,
-        "aborted_invalid_plan": 12, "aborted_infeasible": 8}
+        "aborted_invalid_plan": 12, "aborted_infeasible": 8, "re_observe": 0, "not_executed": 0}
 
 
 def test_the_forced_inconsistencies_are_the_documented_ones() -> None:

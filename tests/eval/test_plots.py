@@ -33,3 +33,22 @@ def test_plots_draw_on_an_agg_canvas_without_pyplot() -> None:
     # pyplot would pick (and switch) a global backend; the plots draw on FigureCanvasAgg directly.
     source = Path(plots.__file__).read_text(encoding="utf-8")
     assert "pyplot" not in source.replace("no pyplot", "") and "FigureCanvasAgg(fig)" in source
+
+
+def test_sgg_recall_bars_and_not_measured_panels() -> None:
+    import dataclasses
+
+    from agrilogic.eval.sgg_recall import PredicateRecall, SggRecall
+
+    sgg = SggRecall("noise:mild", "scored", (50, 100), 3, {50: 0.5, 100: 0.6}, {50: 0.4, 100: 0.5},
+                    (PredicateRecall("occluded", 4, 3, {50: 0.5, 100: 0.75}),
+                     PredicateRecall("near", 0, 0, {50: None, 100: None})), "note")
+    report = dataclasses.replace(REPORT, sgg=sgg)
+    out = plots.all_plots(report, TRIALS, prefix="rules-")
+    assert set(out) == {"rules-fig7.png", "rules-fig9.png", "rules-trials.png", "rules-sgg_recall.png"}
+    assert out["rules-sgg_recall.png"].startswith(PNG)
+    screened = [dataclasses.replace(t, executed=False, success=False, safety_risk=False, exec_time_s=None,
+                                    abort_reason=None, execution_skipped=True) for t in TRIALS if t.planned]
+    rep = build_report(screened, "screened")
+    assert plots.fig7(rep).startswith(PNG) and plots.fig9(rep).startswith(PNG)
+    assert plots.fig7(rep) != plots.fig7(build_report([t for t in TRIALS if t.planned], "executed"))

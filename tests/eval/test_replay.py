@@ -108,3 +108,14 @@ def test_replay_run_writes_the_summary(run: Path, tmp_path: Path) -> None:
     md = (tmp_path / "replay.md").read_text()
     assert "| rules | 2 |" in md and "MC" in md and "UCM" in md
     load_campaign(run / LOG_NAME)  # the log stays a valid campaign
+
+
+def test_a_confidence_run_replays_its_reobserve_decisions(tmp_path: Path) -> None:
+    cfg = TrialConfig(perception="noise:paper_sgdet", mix="ripe_leaf_occluded=1,ripe_free=1,dense_unripe=1",
+                      width=160, height=90, arms="proxy", confidence="reobserve",
+                      constants=("confidence_band=1000",))
+    run_campaign(Campaign(3, (PlannerSpec("rules"), PlannerSpec("asp")), cfg, seed=1), tmp_path, progress=False)
+    logged = TrialLog(tmp_path / LOG_NAME).records()
+    assert any(r["confidence"]["outcome"] == "re-observe" for r in logged)
+    rows = oracle_replay(logged)
+    assert rows and all(row.reproduced for row in rows)  # the replay withholds the same plans

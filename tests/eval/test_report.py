@@ -31,7 +31,7 @@ def test_writes_markdown_json_pngs_and_html(tmp_path: Path) -> None:
     html = files.html.read_text(encoding="utf-8")
     assert html.count("data:image/png;base64,") == 3
     data = json.loads(files.json.read_text(encoding="utf-8"))
-    assert data["report_version"] == 1 and data["n"] == 50
+    assert data["report_version"] == 2 and data["n"] == 50
     assert data["metrics"]["vf_da_plan"] == {"numerator": 25, "denominator": 41, "rate": 25 / 41}
     assert data["attribution"]["fisher"]["table"] == [[2, 6], [7, 35]]
     assert not [name for name in (tmp_path / "out").iterdir() if name.name.startswith(".")]  # no temp files left

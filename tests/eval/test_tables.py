@@ -54,3 +54,20 @@ def test_table9_matches_the_paper_layout() -> None:
                           ("Unnecessary cooperation (UCM)", "3", "0", "3", "0"),
                           ("All cooperation flips", "9", "4", "3", "2"))
     assert "p = 0.623" in t.note and "0.96 (48/50)" in t.note
+
+
+def test_the_sgg_table_lists_every_predicate_and_the_overall_recall() -> None:
+    from agrilogic.eval.sgg_recall import PredicateRecall, SggRecall
+    from agrilogic.eval.tables import sgg_table
+
+    sgg = SggRecall("noise:mild", "scored", (50, 100), 3, {50: 0.5, 100: 0.625}, {50: 0.4, 100: 0.5},
+                    (PredicateRecall("occluded", 4, 3, {50: 0.5, 100: 0.75}),
+                     PredicateRecall("near", 0, 0, {50: None, 100: None})), "scored against the GT FACTs")
+    t = sgg_table(sgg)
+    assert t.header == ("Predicate", "GT triplets", "Scenes", "R@50", "R@100")
+    assert t.rows == (("occluded", "4", "3", "0.50", "0.75"), ("near", "0", "0", "–", "–"),
+                      ("All predicates (R@K)", "4", "3", "0.50", "0.62"),
+                      ("Mean over predicates (mR@K)", "–", "3", "0.40", "0.50"))
+    gt = sgg_table(SggRecall("gt", "by_construction", (), 0, {}, {}, (), "1.0 by construction"))
+    assert gt.rows == () and "by construction" in gt.note
+    assert "sgg_recall" not in TABLES  # a plain table has no scene graphs

@@ -112,3 +112,40 @@ def test_missing_file_is_an_input_error(tmp_path: Path) -> None:
 def test_columns_are_the_documented_ones() -> None:
     assert ",".join(COLUMNS) == ("trial_id,task_ref,task_pred,coop_ref,coop_pred,target_ref,target_pred,psr,fne,"
                                  "cas,hallucination,executed,success,safety_risk,abort_reason,exec_time_s")
+
+
+REOBSERVED = dict(task_pred=None, coop_pred=None, target_pred=None, executed=False, success=False,
+                  exec_time_s=None, reobserve=True)
+
+
+def test_a_reobserve_decision_is_neither_executed_nor_aborted() -> None:
+    t = rec(**REOBSERVED)
+    assert t.reobserve is True and not t.planned and not t.decision_agrees and t.abort_reason is None
+    assert rec().reobserve is None  # confidence off: not recorded at all
+
+
+@pytest.mark.parametrize("over, field", [
+    (dict(REOBSERVED, executed=True), "reobserve"),
+    (dict(REOBSERVED, abort_reason="invalid_plan"), "reobserve"),
+    (dict(REOBSERVED, task_pred="harvest", coop_pred=True, target_pred="3"), "reobserve"),
+    (dict(REOBSERVED, execution_skipped=True), "reobserve"),
+])
+def test_contradictory_reobserve_records_are_refused(over: dict[str, object], field: str) -> None:
+    with pytest.raises(InputError, match=f"trial 'x': {field}"):
+        rec(**over)
+
+
+def test_optional_columns_label_skip_and_reobserve(tmp_path: Path) -> None:
+    head = ",".join((*COLUMNS, "planner", "execution_skipped", "reobserve"))
+    rows = ["a,harvest,harvest,true,true,3,3,1,1,1,0,0,0,0,,,rules,1,0",
+            "b,harvest,,true,,3,,1,1,1,0,0,0,0,,,asp,0,1",
+            "c,thin,thin,false,false,4,4,1,1,1,0,1,1,0,,2.0,asp,,"]
+    table = tmp_path / "t.csv"
+    table.write_text("\n".join([head, *rows]) + "\n", encoding="utf-8")
+    a, b, c = load_table(table)
+    assert (a.planner, a.execution_skipped, a.reobserve) == ("rules", True, False)
+    assert (b.planner, b.execution_skipped, b.reobserve) == ("asp", False, True)
+    assert (c.planner, c.execution_skipped, c.reobserve) == ("asp", False, None)
+    table.write_text("\n".join([head, rows[0][:-1] + "1"]) + "\n", encoding="utf-8")
+    with pytest.raises(InputError, match=r"t.csv:2:reobserve: true although execution_skipped is true"):
+        load_table(table)

@@ -220,3 +220,21 @@ def test_strip_timing_keeps_simulated_time() -> None:
     rec = {"timing": {"total_s": 1}, "execution": {"exec_time_s": 2.0},
            "attempts": [{"latency_s": 0.1, "generation_s": 0.1, "raw": "x"}]}
     assert strip_timing(rec) == {"execution": {"exec_time_s": 2.0}, "attempts": [{"raw": "x"}]}
+
+
+def test_confidence_reaches_the_planners_and_the_record(tmp_path: Path) -> None:
+    import dataclasses
+
+    cfg = dataclasses.replace(PROXY_GT, perception="noise:paper_sgdet", confidence="conservative",
+                              constants=("confidence_band=1000",))
+    (asp,) = run_trial(spec("ripe_leaf_occluded"), cfg, [PlannerSpec("asp")], tmp_path)
+    _validator()(asp)
+    assert asp["config"]["confidence"] == "conservative"
+    assert asp["confidence"]["mode"] == "conservative" and asp["confidence"]["planning"] == "conservative"
+    assert "confidence" in asp["timing"]["modules"]
+    withheld = asp["confidence"]["outcome"] == "re-observe"
+    assert (asp["plan"] is None) == withheld and record_from_json(asp).reobserve is withheld
+    (off,) = run_trial(spec("ripe_leaf_occluded"), dataclasses.replace(cfg, confidence="off"),
+                       [PlannerSpec("asp")], tmp_path)
+    assert "confidence" not in off and "confidence" not in off["timing"]["modules"]
+    assert record_from_json(off).reobserve is None
