@@ -103,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--width", type=int, default=320)
     p.add_argument("--height", type=int, default=180)
     p.add_argument("--jobs", type=int, default=1)
-    p.add_argument("--decoding", default="free", choices=("free", "schema", "facts"))
+    p.add_argument("--decoding", default="free", choices=("free", "schema", "facts", "choices"))
     p.add_argument("--max-repairs", type=int, default=3)
     p.add_argument("--max-tokens", type=int, default=512)
     p.add_argument("--n-ctx", type=int, default=8192)

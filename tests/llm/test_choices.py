@@ -79,16 +79,18 @@ def test_repair_fix_adds_the_nearest_valid_plan_only_when_asked(fig4_facts: Any,
         assert ("nearest valid plan:" in repair_prompt) is repair_fix
 
 
-def test_stopping_at_the_one_choice_left_gives_the_fully_sampled_text(
+def test_menu_decoding_on_the_real_model_returns_a_menu_entry(
         embedded_backend: Any, fig4_facts: Any, verifier: Any) -> None:
-    """A real llama.cpp run, greedy, with and without the early stop: the same text, fewer tokens."""
+    """A real llama.cpp run with the token mask and the early stop: an entry, fewer tokens sampled."""
     menu = [s.plan for s in AspPlanner(verifier.rules, verifier).enumerate(fig4_facts, 4)]
     texts = tuple(choice_text(p) for p in menu)
     grammar = choices_grammar(menu).text
     prompt = "Pick one decision:\n" + "\n".join(texts) + "\nAnswer: "
+    for seed in (0, 1, 2):
+        gen = embedded_backend.generate(GenerationRequest(prompt, grammar, max_tokens=400, temperature=0.8,
+                                                          seed=seed, choices=texts))
+        assert gen.text in texts and gen.finish_reason == "stop"
+        n_tokens = len(embedded_backend.llm.tokenize(gen.text.encode(), add_bos=False, special=False))
+        assert gen.completed > 0 and gen.tokens_out < n_tokens
     full = embedded_backend.generate(GenerationRequest(prompt, grammar, max_tokens=400, temperature=0.0))
-    early = embedded_backend.generate(GenerationRequest(prompt, grammar, max_tokens=400, temperature=0.0,
-                                                        choices=texts))
-    assert full.text in texts and full.completed == 0
-    assert early.text == full.text
-    assert early.completed > 0 and early.tokens_out < full.tokens_out
+    assert full.text in texts and full.completed == 0  # the grammar path (no menu given) still works

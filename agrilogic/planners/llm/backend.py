@@ -51,9 +51,11 @@ class GenerationRequest:
         temperature, top_p: sampling settings (the paper: 0.2, 0.9).
         seed: sampling seed, fixed for reproducibility.
         choices: the grammar's whole language when it is a finite list of texts (``choices``
-            mode). A backend may then stop as soon as the text so far is a prefix of exactly
-            one of them and return that one: the grammar admits no other continuation, so
-            the text is the same as sampling it to the end (``Generation.completed``).
+            mode). The in-process backend then enforces it with a token mask instead of the
+            grammar (menu_mask.py), and stops as soon as the text so far is a prefix of
+            exactly one entry, returning that entry: nothing else can follow, so the text is
+            the one sampling to the end would give (``Generation.completed``). The HTTP
+            backend sends the grammar.
     """
 
     prompt: str
@@ -277,15 +279,23 @@ class LlamaCppBackend:
 
     def generate(self, request: GenerationRequest) -> Generation:
         """Generate with llama.cpp; see :class:`Backend`."""
-        grammar = self.grammar(request.grammar) if request.grammar else None
         start = time.perf_counter()
         tokens = self.prompt_tokens(request.prompt)
+        grammar = processors = None
+        if request.choices:  # a finite menu: a token mask enforces it (menu_mask.py)
+            from agrilogic.planners.llm.menu_mask import MenuMask  # numpy comes with llama_cpp
+
+            mask = MenuMask([self.llm.tokenize(c.encode("utf-8"), add_bos=False, special=False)
+                             for c in request.choices], len(tokens))
+            processors = self._lib.LogitsProcessorList([mask])
+        elif request.grammar:
+            grammar = self.grammar(request.grammar)
         stop = _Stop(self.llm, len(tokens), start + self.timeout_s, request.choices)
         try:
             out: Any = self.llm.create_completion(
                 tokens, max_tokens=request.max_tokens, temperature=request.temperature,
                 top_p=request.top_p, top_k=TOP_K, min_p=0.0, repeat_penalty=1.0,
-                seed=request.seed, grammar=grammar,
+                seed=request.seed, grammar=grammar, logits_processor=processors,
                 stopping_criteria=self._lib.StoppingCriteriaList([stop]),
             )
         except (ValueError, RuntimeError, OSError) as exc:
