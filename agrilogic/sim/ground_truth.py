@@ -27,6 +27,7 @@ import numpy as np
 
 from agrilogic.sim.mjcf import CompiledScene
 from agrilogic.sim.render import Observation, SceneRenderer
+from motion.camera import back_project
 
 PREDICATE_ORDER = ("attached_to", "occluded", "in_front_of", "near")
 
@@ -117,7 +118,7 @@ def build_scene_graph(
             "id": gt_id[pid], "class": part.kind, "bbox": [round(b, 1) for b in box],
             "score": 1.0, "attributes": [part.colour] if part.kind == "fruit" else [],
             "depth": round(depth, 4),
-            "center_3d": [round(float(x), 4) for x in k.back_project(uc, vc, depth)],
+            "center_3d": [round(float(x), 4) for x in back_project(uc, vc, depth, k)],
             "visible_fraction": round(vis_low / max(1, area[pid]), 4),
             "hidden_by": {str(gt_id[j]): round(c / max(1, area[pid]), 4)
                           for j, c in sorted(hidden_by[pid].items())},

@@ -16,36 +16,23 @@ import numpy as np
 
 from agrilogic.errors import InputError
 from agrilogic.sim.mjcf import D435I_FOVY_DEG, TOOL_GROUP, CompiledScene
+from motion.camera import Intrinsics
 
 HIDDEN_GROUP = 5
 
 
-@dataclass(frozen=True)
-class Intrinsics:
-    """Pinhole intrinsics [pixels] at a given resolution."""
+def d435i_intrinsics(width: int, height: int, fovy_deg: float = D435I_FOVY_DEG) -> Intrinsics:
+    """The rendering camera's intrinsics at ``width`` x ``height``: the motion layer's pinhole
+    model (one definition for both), square pixels, centre at the image centre."""
+    f = (height / 2.0) / math.tan(math.radians(fovy_deg) / 2.0)
+    return Intrinsics(width, height, f, f, (width - 1) / 2.0, (height - 1) / 2.0)
 
-    width: int
-    height: int
-    fx: float
-    fy: float
-    cx: float
-    cy: float
 
-    @classmethod
-    def d435i(cls, width: int, height: int, fovy_deg: float = D435I_FOVY_DEG) -> Intrinsics:
-        f = (height / 2.0) / math.tan(math.radians(fovy_deg) / 2.0)
-        return cls(width, height, f, f, (width - 1) / 2.0, (height - 1) / 2.0)
-
-    def back_project(self, u: float, v: float, depth_m: float) -> np.ndarray:
-        """Eq. (24): p^C = d K^-1 [u, v, 1]^T, metres in the optical frame."""
-        return np.array([(u - self.cx) / self.fx * depth_m, (v - self.cy) / self.fy * depth_m,
-                         depth_m])
-
-    def project(self, p_c: np.ndarray) -> np.ndarray:
-        """Optical-frame points (N, 3) to pixel coordinates (N, 2)."""
-        z = np.maximum(p_c[:, 2], 1e-3)
-        return np.column_stack([self.fx * p_c[:, 0] / z + self.cx,
-                                self.fy * p_c[:, 1] / z + self.cy])
+def project(intrinsics: Intrinsics, p_c: np.ndarray) -> np.ndarray:
+    """Optical-frame points (N, 3) [m] to pixel coordinates (N, 2), the inverse of Eq. (24)."""
+    z = np.maximum(p_c[:, 2], 1e-3)
+    return np.column_stack([intrinsics.fx * p_c[:, 0] / z + intrinsics.cx,
+                            intrinsics.fy * p_c[:, 1] / z + intrinsics.cy])
 
 
 @dataclass(frozen=True)
@@ -82,7 +69,7 @@ class SceneRenderer:
         self._small: object | None = None
         self._views: dict[tuple[int, int], object] = {}
         self.cam_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, "d435i")
-        self.intrinsics = Intrinsics.d435i(scene.width, scene.height)
+        self.intrinsics = d435i_intrinsics(scene.width, scene.height)
 
     def __enter__(self) -> SceneRenderer:
         return self
@@ -193,7 +180,7 @@ class SceneRenderer:
                 pts.extend(e + rad * np.array([sx, sy, sz]) for sx in (-1, 1) for sy in (-1, 1)
                            for sz in (-1, 1))
         p_c = (np.asarray(pts) - t[:3, 3]) @ t[:3, :3]
-        uv = Intrinsics.d435i(w, h).project(p_c)
+        uv = project(d435i_intrinsics(w, h), p_c)
         return (uv[:, 0].min() - 2, uv[:, 1].min() - 2, uv[:, 0].max() + 2, uv[:, 1].max() + 2)
 
 

@@ -11,14 +11,15 @@ import pytest
 from agrilogic.errors import InputError
 from agrilogic.sim.fixtures import HAND_FRUIT_B, hand_scene
 from agrilogic.sim.mjcf import compile_scene
-from agrilogic.sim.render import Intrinsics, SceneRenderer, check_resolution
+from agrilogic.sim.render import SceneRenderer, check_resolution, d435i_intrinsics, project
+from motion.camera import back_project
 
 
 def test_intrinsics_follow_the_vertical_field_of_view() -> None:
-    k = Intrinsics.d435i(1280, 720)
+    k = d435i_intrinsics(1280, 720)
     assert k.fx == k.fy and abs(k.fy - 360 / math.tan(math.radians(42.5) / 2)) < 1e-9
     assert 65 < math.degrees(2 * math.atan(640 / k.fx)) < 72  # ~69 deg horizontal
-    half = Intrinsics.d435i(640, 360)
+    half = d435i_intrinsics(640, 360)
     assert abs(half.fx - k.fx / 2) < 1e-9
 
 
@@ -32,7 +33,7 @@ def test_depth_is_metric_and_back_projection_lands_on_the_object() -> None:
     vs, us = np.nonzero(obs.instance == 3)
     assert len(us) > 50
     i = int(np.argmin(obs.depth_m[vs, us]))
-    p_c = obs.intrinsics.back_project(float(us[i]), float(vs[i]), float(obs.depth_m[vs[i], us[i]]))
+    p_c = back_project(float(us[i]), float(vs[i]), float(obs.depth_m[vs[i], us[i]]), obs.intrinsics)
     p_b = obs.T_base_camera[:3, :3] @ p_c + obs.T_base_camera[:3, 3]
     assert abs(np.linalg.norm(p_b - HAND_FRUIT_B) - 0.03) < 0.004
 
@@ -40,3 +41,9 @@ def test_depth_is_metric_and_back_projection_lands_on_the_object() -> None:
 def test_bad_resolution_is_an_input_error() -> None:
     with pytest.raises(InputError):
         check_resolution(8, 8)
+
+
+def test_project_inverts_back_projection() -> None:
+    k = d435i_intrinsics(320, 180)
+    pts = np.array([back_project(u, v, d, k) for u, v, d in ((10.0, 20.0, 0.5), (160.0, 90.0, 1.2), (300.5, 5.0, 2.0))])
+    assert np.allclose(project(k, pts), [[10.0, 20.0], [160.0, 90.0], [300.5, 5.0]])
