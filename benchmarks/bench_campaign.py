@@ -33,7 +33,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 from agrilogic.eval.campaign import LOG_NAME, Campaign, TrialLog, run_campaign  # noqa: E402
 from agrilogic.eval.executors import make_executor  # noqa: E402
-from agrilogic.eval.trial_run import PlannerSpec, TrialConfig  # noqa: E402
+from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig  # noqa: E402
 
 MODULES = ("render", "sgg", "facts", "baseline", "plan", "repair", "verify", "feasibility", "execute")
 

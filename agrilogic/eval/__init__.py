@@ -4,6 +4,8 @@
 ``metrics``, ``measured`` (what a ``--no-execute`` run did not measure), ``breakdown``,
 ``attribution`` and ``sgg_recall`` (the admitted relations' recall) count over them;
 ``planner_split`` groups them by planner; ``tables``, ``report``, ``multi_report``, ``plots``
-and ``html`` render; ``cli`` adds ``agrilogic report``. Campaigns: ``campaign``,
-``trial_run``, ``trial_confidence`` (``--confidence``), ``campaign_cli``. See docs/evaluation.md.
+and ``html`` render; ``cli`` adds ``agrilogic report``. Campaigns: ``campaign``; one trial is
+``trial_spec`` -> ``trial_observe`` -> ``trial_plan`` (+ ``screening``, ``trial_confidence``) ->
+``trial_run`` (with ``trial_resources``); ``executors`` runs trials; ``campaign_cli``. See
+docs/evaluation.md.
 """

@@ -33,7 +33,7 @@ from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.executors import SerialExecutor, Work
-from agrilogic.eval.trial_run import PlannerSpec, TrialConfig, TrialSpec, parse_perception, resolve_checkpoint
+from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig, TrialSpec, parse_perception, resolve_checkpoint
 
 LOG_NAME = "trials.jsonl"
 CONFIG_NAME = "campaign.json"

@@ -147,7 +147,7 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def _planners(args: argparse.Namespace) -> tuple[Any, ...]:
-    from agrilogic.eval.trial_run import PLANNER_NAMES, PlannerSpec
+    from agrilogic.eval.trial_spec import PLANNER_NAMES, PlannerSpec
 
     names: list[str] = []
     for item in args.planner or ["rules"]:
@@ -170,7 +170,7 @@ def _planners(args: argparse.Namespace) -> tuple[Any, ...]:
 
 def campaign_from_args(args: argparse.Namespace, perception: str | None = None) -> Any:
     from agrilogic.eval.campaign import Campaign
-    from agrilogic.eval.trial_run import TrialConfig
+    from agrilogic.eval.trial_spec import TrialConfig
 
     if args.out is None:
         raise InputError("--out", "give the run directory, e.g. --out runs/NAME")
@@ -223,7 +223,7 @@ def _scales(text: str) -> list[float]:
 def cmd_sweep(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     from agrilogic.eval.campaign import run_sweep, sweep_markdown
-    from agrilogic.eval.trial_run import parse_perception
+    from agrilogic.eval.trial_spec import parse_perception
 
     parse_perception(f"noise:{args.preset}")
     campaign = campaign_from_args(args, perception=f"noise:{args.preset}")

@@ -26,7 +26,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.eval.trial_run import PlannerSpec, TrialConfig, TrialSpec, run_trial
+from agrilogic.eval.trial_run import run_trial
+from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig, TrialSpec
 
 EXECUTORS = ("local", "ray")
 

@@ -35,18 +35,10 @@ from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.campaign_log import record_from_json
-from agrilogic.eval.trial_run import (
-    GT_K_REL,
-    Modules,
-    PlannerSpec,
-    Screening,
-    TrialConfig,
-    _arms,
-    _rules,
-    plan_asp,
-    plan_llm,
-    plan_rules,
-)
+from agrilogic.eval.screening import Screening
+from agrilogic.eval.trial_plan import plan_asp, plan_llm, plan_rules
+from agrilogic.eval.trial_resources import Modules, _arms, _rules
+from agrilogic.eval.trial_spec import GT_K_REL, PlannerSpec, TrialConfig
 
 REPLAY_VERSION = 1
 

@@ -35,7 +35,7 @@ from agrilogic.eval.campaign import (  # noqa: E402
 from agrilogic.eval.campaign_cli import add_campaign_parser  # noqa: E402
 from agrilogic.eval.campaign_log import load_campaign  # noqa: E402
 from agrilogic.eval.report import write_report  # noqa: E402
-from agrilogic.eval.trial_run import PlannerSpec, TrialConfig, strip_timing  # noqa: E402
+from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig, strip_timing  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = TrialConfig(perception="noise:mild", mix="ripe_leaf_occluded=1,ripe_free=1,dense_unripe=1",
@@ -147,7 +147,7 @@ KILL_SCRIPT = """
 import os, sys
 os.environ.setdefault("MUJOCO_GL", "egl")
 from agrilogic.eval.campaign import Campaign, run_campaign
-from agrilogic.eval.trial_run import PlannerSpec, TrialConfig
+from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig
 cfg = TrialConfig(perception="noise:mild", mix="ripe_leaf_occluded=1,ripe_free=1,dense_unripe=1",
                   width=160, height=90, arms="proxy")
 run_campaign(Campaign(3, (PlannerSpec("rules"), PlannerSpec("asp")), cfg, seed=1), sys.argv[1], progress=False)

@@ -16,7 +16,7 @@ pytest.importorskip("mujoco")
 from agrilogic.errors import InputError  # noqa: E402
 from agrilogic.eval.campaign import plan_trials  # noqa: E402
 from agrilogic.eval.executors import LocalExecutor, SerialExecutor, Work, make_executor  # noqa: E402
-from agrilogic.eval.trial_run import PlannerSpec, TrialConfig, strip_timing  # noqa: E402
+from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig, strip_timing  # noqa: E402
 
 CFG = TrialConfig(perception="noise:paper_sgdet", mix="ripe_leaf_occluded=1,heavy_foliage=1", width=160,
                   height=90, arms="proxy")

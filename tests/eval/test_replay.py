@@ -19,7 +19,7 @@ from agrilogic.eval import trial_run  # noqa: E402
 from agrilogic.eval.campaign import LOG_NAME, Campaign, TrialLog, run_campaign  # noqa: E402
 from agrilogic.eval.campaign_log import load_campaign  # noqa: E402
 from agrilogic.eval.replay import counterfactual_replay, edit_scene, oracle_replay, replay_run  # noqa: E402
-from agrilogic.eval.trial_run import PlannerSpec, TrialConfig  # noqa: E402
+from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig  # noqa: E402
 
 # one leaf-occluded ripe fruit (made a missed cooperation), one free ripe fruit (an unnecessary one)
 MIX = "ripe_leaf_occluded=1,ripe_free=1"

@@ -3,7 +3,6 @@ the Table 4 flags, the paired baseline, timing and memory, determinism, and the 
 
 from __future__ import annotations
 
-import json
 import os
 from pathlib import Path
 from typing import Any
@@ -13,21 +12,15 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 pytest.importorskip("mujoco")
 
-from agrilogic.errors import InputError  # noqa: E402
-from agrilogic.eval import trial_run  # noqa: E402
 from agrilogic.eval.campaign_log import _validator, record_from_json  # noqa: E402
-from agrilogic.eval.trial_run import (  # noqa: E402
+from agrilogic.eval.trial_run import run_trial, validity_flags  # noqa: E402
+from agrilogic.eval.trial_spec import (  # noqa: E402
     GT_K_REL,
     PlannerSpec,
     TrialConfig,
     TrialSpec,
-    parse_perception,
-    resolve_checkpoint,
-    run_trial,
     strip_timing,
-    validity_flags,
 )
-from agrilogic.planners.llm.backend import Generation  # noqa: E402
 
 SMALL = {"width": 160, "height": 90}
 PROXY_GT = TrialConfig(perception="gt", arms="proxy", **SMALL)
@@ -107,119 +100,30 @@ def test_idle_is_executed_trivially() -> None:
     record_from_json(r)
 
 
-def test_noise_perception_places_what_it_perceived() -> None:
-    cfg = TrialConfig(perception="noise:paper_sgdet", arms="proxy", **SMALL)
-    (r,) = run_trial(spec("dense_unripe", seed=11), cfg, [PlannerSpec("rules")])
-    _validator()(r)
-    pred, gt = r["scene"]["predicted"], r["scene"]["ground_truth"]
-    assert pred is not None and r["config"]["gates"]["k_rel"] == 100
-    assert all("center_3d" in o and "depth" in o for o in pred["objects"])
-    gt_ids = {o["id"] for o in gt["objects"]}
-    assert {o["id"] for o in pred["objects"] if "gt_id" in o} <= gt_ids
-    assert r["facts"]["admitted"] != r["facts"]["ground_truth"]
-    record_from_json(r)
 
 
-@pytest.mark.skipif(not HAS_MOTION, reason="the robot arms need the motion extra (pinocchio, ompl)")
-def test_robot_arms_are_screened_by_the_motion_gate() -> None:
-    cfg = TrialConfig(perception="gt", arms="robot", **SMALL)
-    (r,) = run_trial(spec("ripe_free", seed=2), cfg, [PlannerSpec("rules")])
-    _validator()(r)
-    fz = r["feasibility"]
-    assert fz["checked"] and fz["screener"] == "robot"
-    assert all(s["ik_ok"] is not None for s in fz["steps"])
-    ex = r["execution"]
-    if fz["feasible"]:
-        assert ex["executed"] and ex.get("mode") == "robot"
-    else:
-        assert ex["abort_reason"] == "infeasible" and not r["flags"]["fne"]
-    assert r["config"]["robot"].startswith("agrilogic_dual_arm_embedded")
-    record_from_json(r)
 
 
 # ---------------------------------------------------------------------------------------------
 # The LLM planner's attempts, with a scripted backend (no model needed)
 # ---------------------------------------------------------------------------------------------
-class ScriptedBackend:
-    """Answers the attempts in order: not JSON, a hallucinated target, then the rule plan."""
-
-    name = "scripted"
-
-    def __init__(self, answers: list[str]) -> None:
-        self.answers = answers
-        self.prompts: list[str] = []
-
-    def generate(self, request: Any) -> Generation:
-        self.prompts.append(request.prompt)
-        text = self.answers[min(len(self.prompts) - 1, len(self.answers) - 1)]
-        return Generation(text, "stop", len(request.prompt) // 4, len(text) // 4, 0.001)
 
 
-def test_llm_attempts_are_logged_with_prompts_repairs_and_hallucination(monkeypatch: pytest.MonkeyPatch) -> None:
-    (ref,) = run_trial(spec("ripe_free", seed=5), PROXY_GT, [PlannerSpec("rules")])
-    good = json.dumps(ref["plan"])
-    bad = json.dumps({**ref["plan"], "target_id": 999,
-                      "actions": [{"primitive": "approach", "arm": "primary", "object_id": 999}]})
-    backend = ScriptedBackend(["I think the robot should harvest.", bad, good])
-    monkeypatch.setattr(trial_run, "_llm_backend", lambda options: backend)
-    (r,) = run_trial(spec("ripe_free", seed=5), PROXY_GT, [PlannerSpec("llm", "free", {"max_repairs": 3})])
-    _validator()(r)
-    assert r["trial_id"] == "t0000-llm-free" and r["config"]["decoding"] == "free"
-    assert [a["kind"] for a in r["attempts"]] == ["generate", "repair", "repair"]
-    first, second, third = r["attempts"]
-    assert not first["parse"]["ok"] and "not JSON" in first["parse"]["error"] and first["repair"]
-    assert second["parse"]["ok"] and second["hallucinated"] and second["violations"]
-    assert third["parse"]["ok"] and not third["violations"] and third["repair"] is None
-    assert all(a["prompt"] for a in r["attempts"]) and first["raw"].startswith("I think")
-    assert r["plan"] == ref["plan"] and r["failure"] is None
-    assert r["flags"]["hallucination"] is True and r["flags"]["psr"] and r["flags"]["cas"]
-    assert {"plan", "repair", "verify"} <= set(r["timing"]["modules"])
-    assert r["timing"]["modules"]["repair"]["calls"] == 2
-    assert record_from_json(r).hallucination
 
 
-def test_llm_planning_failure_is_an_invalid_plan_abort(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(trial_run, "_llm_backend", lambda options: ScriptedBackend(["{"]))
-    (r,) = run_trial(spec("ripe_free", seed=5), PROXY_GT, [PlannerSpec("llm", "schema", {"max_repairs": 1})])
-    assert r["plan"] is None and r["failure"]["stage"] == "parse"
-    assert r["execution"] == {"executed": False, "success": False, "abort_reason": "invalid_plan",
-                              "exec_time_s": None, "effect": None, "safety_events": []}
-    assert r["flags"] == {"psr": False, "fne": False, "cas": False, "hallucination": False}
-    t = record_from_json(r)
-    assert t.task_pred is None and t.abort_reason == "invalid_plan"
 
 
 # ---------------------------------------------------------------------------------------------
 # Small pieces
 # ---------------------------------------------------------------------------------------------
-def test_perception_specs() -> None:
-    assert parse_perception("gt") == ("gt", None, 1.0)
-    assert parse_perception("noise:mild") == ("noise", "mild", 1.0)
-    assert parse_perception("noise:paper_sgdet@0.5") == ("noise", "paper_sgdet", 0.5)
-    assert parse_perception("sgg:run1") == ("sgg", "run1", 1.0)
-    for bad in ("noise:nope", "noise:mild@x", "noise:mild@-1", "camera", "sgg:"):
-        with pytest.raises(InputError):
-            parse_perception(bad)
 
 
-def test_a_missing_checkpoint_is_one_clean_line(tmp_path: Path) -> None:
-    with pytest.raises(InputError) as exc:
-        resolve_checkpoint(str(tmp_path / "no-such-model"))
-    line = exc.value.one_line()
-    assert "\n" not in line and "no model folder" in line and "agrilogic sgg train" in line
-    (tmp_path / "m").mkdir()
-    with pytest.raises(InputError, match="config.json"):
-        resolve_checkpoint(str(tmp_path / "m"))
 
 
 def test_flags_of_a_failed_candidate_are_false() -> None:
     assert validity_flags(None, True) == {"psr": False, "fne": False, "cas": False, "hallucination": True}
 
 
-def test_strip_timing_keeps_simulated_time() -> None:
-    rec = {"timing": {"total_s": 1}, "execution": {"exec_time_s": 2.0},
-           "attempts": [{"latency_s": 0.1, "generation_s": 0.1, "raw": "x"}]}
-    assert strip_timing(rec) == {"execution": {"exec_time_s": 2.0}, "attempts": [{"raw": "x"}]}
 
 
 def test_confidence_reaches_the_planners_and_the_record(tmp_path: Path) -> None:

@@ -1,0 +1,157 @@
+"""What a closed-loop trial is: the planner and trial configuration, the trial spec and id,
+the perception spec, and the record fields that are wall times (:data:`TIMING_KEYS`)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from agrilogic.errors import InputError
+
+SCHEMA_VERSION = 1
+#: Where each trial's observation is written, relative to the run directory.
+TRIALS_DIR = "trials"
+#: K_rel used for ground-truth graphs: they score every relation 1.0 and often carry more
+#: than 100 relations, so the paper's K_rel = 100 would cut true relations at random.
+GT_K_REL = 1_000_000
+#: Record keys that hold wall-clock time or memory (everything else is deterministic).
+TIMING_KEYS = frozenset({"timing", "latency_s", "generation_s", "verification_s", "screening_ms",
+                         "solve_s", "total_ms", "timings_ms", "wall_s"})
+PLANNER_NAMES = ("rules", "asp", "llm")
+
+
+# ---------------------------------------------------------------------------------------------
+# What a trial is
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PlannerSpec:
+    """One planner configuration of a campaign: ``label`` names it in trial ids and reports."""
+
+    name: str  # rules | asp | llm
+    decoding: str | None = None  # llm only
+    llm: Mapping[str, Any] = field(default_factory=dict)  # LLMOptions fields (llm only)
+
+    @property
+    def label(self) -> str:
+        return self.name if self.name != "llm" else f"llm-{self.decoding or 'free'}"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"planner": self.name, "label": self.label, "decoding": self.decoding,
+                "llm": dict(self.llm) if self.name == "llm" else None}
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """Everything about the trials that does not change from one trial to the next."""
+
+    perception: str = "gt"  # gt | noise:PRESET[@SCALE] | sgg:CHECKPOINT
+    mix: str | None = "paper"
+    width: int = 320
+    height: int = 180
+    arms: str = "robot"  # robot | proxy
+    robot: str | None = None
+    execute: bool = True
+    tau_det: float = 0.05
+    k_rel: int | None = None  # None: GT_K_REL for gt, 100 (Table 1) otherwise
+    constants: tuple[str, ...] = ()
+    rules: tuple[str, ...] = ()
+    max_variants: int = 16
+    confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial_confidence)
+
+    @property
+    def gates(self) -> dict[str, Any]:
+        return {"tau_det": self.tau_det, "k_rel": self.effective_k_rel}
+
+    @property
+    def effective_k_rel(self) -> int:
+        if self.k_rel is not None:
+            return self.k_rel
+        return GT_K_REL if self.perception == "gt" else 100
+
+    def to_json(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        out["constants"], out["rules"] = list(self.constants), list(self.rules)
+        out["gates"] = self.gates
+        return out
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial: its index in the campaign, pair id (shared by every planner), seed, scenario."""
+
+    index: int
+    pair_id: str
+    seed: int
+    scenario: str
+
+
+def trial_id(pair_id: str, label: str) -> str:
+    """The record's unique id: the trial's pair id and the planner label."""
+    return f"{pair_id}-{label}"
+
+
+def parse_perception(spec: str) -> tuple[str, str | None, float]:
+    """``gt`` | ``noise:PRESET[@SCALE]`` | ``sgg:CHECKPOINT`` -> (kind, argument, relation scale).
+
+    Raises:
+        InputError: an unknown kind, preset or a bad scale.
+    """
+    kind, _, arg = spec.partition(":")
+    if kind == "gt" and not arg:
+        return "gt", None, 1.0
+    if kind == "noise" and arg:
+        name, _, scale = arg.partition("@")
+        from perception.errors import PRESETS
+
+        if name not in PRESETS:
+            raise InputError("--perception", f"unknown noise preset {name!r} (expected one of: "
+                             f"{', '.join(PRESETS)})")
+        try:
+            q = float(scale) if scale else 1.0
+        except ValueError:
+            raise InputError("--perception", f"relation scale must be a number, got {scale!r}") from None
+        if not (math.isfinite(q) and q >= 0):
+            raise InputError("--perception", f"relation scale must be >= 0, got {scale!r}")
+        return "noise", name, q
+    if kind == "sgg" and arg:
+        return "sgg", arg, 1.0
+    raise InputError("--perception", f"expected gt, noise:PRESET[@SCALE] or sgg:CHECKPOINT, got {spec!r}")
+
+
+def resolve_checkpoint(spec: str) -> Path:
+    """The model folder of ``sgg:CHECKPOINT`` (a path, or a run name under the model cache).
+
+    Raises:
+        InputError: one line, when there is no such model folder or it has no checkpoint.
+    """
+    p = Path(spec).expanduser()
+    if not p.exists():
+        # perception.model.train.default_dir, without importing torch here
+        d = Path(os.environ.get("AGRILOGIC_CACHE", "~/.cache/agrilogic")).expanduser() / "models" / spec
+        if not d.exists():
+            raise InputError(f"sgg:{spec}", f"no model folder here nor at {d} (train one with "
+                             f"'agrilogic sgg train', or use --perception gt / noise:PRESET)")
+        p = d
+    folder = p if p.is_dir() else p.parent
+    if not (folder / "config.json").is_file():
+        raise InputError(f"sgg:{spec}", "not a model folder (no config.json); train one with "
+                         "'agrilogic sgg train'")
+    if p.is_dir() and not (folder / "checkpoint.pt").is_file():
+        raise InputError(f"sgg:{spec}", "the model folder has no checkpoint.pt (training not finished?)")
+    return p
+
+
+
+def strip_timing(value: Any) -> Any:
+    """``value`` without the wall-time and memory fields (:data:`TIMING_KEYS`): what must be
+    identical between two runs of the same trial."""
+    if isinstance(value, dict):
+        return {k: strip_timing(v) for k, v in value.items() if k not in TIMING_KEYS}
+    if isinstance(value, list):
+        return [strip_timing(v) for v in value]
+    return value
