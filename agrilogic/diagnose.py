@@ -123,7 +123,7 @@ class Diagnoser:
             if core is None:
                 return None
             atoms = g.ctl.symbolic_atoms
-            by_literal = {atoms[c.atom].literal: c for c in subset if atoms[c.atom] is not None}
+            by_literal = {sym.literal: c for c in subset if (sym := atoms[c.atom]) is not None}
             found = [by_literal[x] for x in core if x in by_literal]
             return found or subset
 

@@ -121,7 +121,7 @@ def _token(text: str) -> clingo.Symbol:
 def _validator(onto: Ontology) -> jsonschema.protocols.Validator:
     schema = plan_schema(onto)
     cls = jsonschema.validators.validator_for(schema)
-    return cls(schema)  # type: ignore[no-any-return]
+    return cls(schema)
 
 
 @lru_cache(maxsize=4)

@@ -130,7 +130,7 @@ def _attributes(raw: Any, cls: str, onto: Ontology, where: str) -> tuple[str, ..
         out.append(onto.require("attribute", token, at))
     colours = [t for t in out if onto.kind_of(t) == "colour"]
     stated = [t for t in out if onto.kind_of(t) == "ripeness"]
-    implied = {onto.ripeness(cls, c) for c in colours} - {None}
+    implied = {ripe for c in colours if (ripe := onto.ripeness(cls, c)) is not None}
     if len(set(colours)) > 1:
         raise SceneError(where, f"more than one colour: {sorted(set(colours))}")
     if stated and cls not in onto.ripeness_classes:

@@ -88,7 +88,7 @@ def why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyAn
             reasons.append({"kind": "planner", "code": key, "rules": locs,
                             "message": f"excluded by the planner: {s.arguments[0]}"})
     valid_forced = not errors and not any(s.name == "excluded" for s in forced_shown)
-    chosen = bool(planner_plan) and planner_plan["task"] == task and planner_plan["target_id"] == target
+    chosen = bool(planner_plan and planner_plan["task"] == task and planner_plan["target_id"] == target)
     if valid_forced and best is not None and not chosen:
         levels = sorted(prefs, reverse=True)
         same = space.grounded.models(assumptions=assume, optimal_only=True)

@@ -12,13 +12,13 @@ import json
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from agrilogic.errors import InputError
 from agrilogic.sim.canopy import Canopy, generate_canopy, get_scenario
-from agrilogic.sim.ground_truth import GTConfig, observe_scene
+from agrilogic.sim.ground_truth import GTConfig, graph_block, graph_records, observe_scene
 from agrilogic.sim.labels import RuleSheet, reference_labels
 from agrilogic.sim.mjcf import CompiledScene, compile_scene
 from agrilogic.sim.render import Observation, SceneRenderer, check_resolution
@@ -130,9 +130,10 @@ def generate_scene(seed: int, scenario: str, width: int = 1280, height: int = 72
 
 def _gt_id_image(obs: Observation, graph: dict[str, object]) -> np.ndarray:
     lut = np.zeros(int(obs.instance.max()) + 1, dtype=np.int32)
-    for o in graph["objects"]:  # type: ignore[union-attr]
-        lut[int(o["sim_part"])] = int(o["id"])  # type: ignore[index]
-    return lut[obs.instance]
+    for o in graph_records(graph, "objects"):
+        lut[int(o["sim_part"])] = int(o["id"])
+    ids: np.ndarray = lut[obs.instance]
+    return ids
 
 
 def _write_json(path: Path, obj: object) -> None:
@@ -175,8 +176,9 @@ class Bundle:
     seg: np.ndarray
 
     @property
-    def sim(self) -> dict[str, object]:
-        return dict(self.scene["sim"])  # type: ignore[arg-type]
+    def sim(self) -> dict[str, Any]:
+        """A copy of the scene's ``sim`` block (how to regenerate it)."""
+        return dict(graph_block(self.scene, "sim"))
 
 
 def read_bundle(path: str | os.PathLike[str]) -> Bundle:

@@ -26,7 +26,9 @@ def _headless() -> None:
     os.environ.setdefault("MUJOCO_GL", "egl")
 
 
-def add_sim_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:  # type: ignore[type-arg]
+def add_sim_parser(
+    subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
+) -> argparse.ArgumentParser:
     """Register ``sim scene|run|view`` on the main CLI's subparsers."""
     sim = subparsers.add_parser("sim", help="the simulated tomato greenhouse (MuJoCo)")
     sub = sim.add_subparsers(dest="sim_command", required=True)

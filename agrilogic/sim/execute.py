@@ -34,6 +34,7 @@ import numpy as np
 
 from agrilogic.errors import InputError
 from agrilogic.sim.bundle import SimScene
+from agrilogic.sim.ground_truth import graph_block, graph_records
 from agrilogic.sim.mjcf import TOOL_HOME_B
 from motion.primitives import displaced_point, push_direction
 
@@ -140,9 +141,9 @@ class Outcome:
 
 def _points_b(scene: dict[str, object]) -> dict[int, np.ndarray]:
     """Object centres in the base frame, Eq. (25): p^B = T_BC p^C."""
-    t = np.asarray(scene["camera"]["T_base_camera"], dtype=float)  # type: ignore[index]
+    t = np.asarray(graph_block(scene, "camera")["T_base_camera"], dtype=float)
     return {int(o["id"]): t[:3, :3] @ np.asarray(o["center_3d"], float) + t[:3, 3]
-            for o in scene["objects"]}  # type: ignore[union-attr, index]
+            for o in graph_records(scene, "objects")}
 
 
 class Executor:
@@ -261,7 +262,7 @@ def leaf_dofs(model: object) -> np.ndarray:
     import mujoco
 
     m: Any = model
-    out = []
+    out: list[int] = []
     for j in range(m.njnt):
         name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or ""
         if name.startswith("leafjoint"):
@@ -284,9 +285,9 @@ def wait_for_rest(step: Callable[[], None], data: object, dofs: np.ndarray,
 
 
 def _visible(graph: dict[str, object], part: int | None) -> float:
-    for o in graph["objects"]:  # type: ignore[union-attr]
-        if o["sim_part"] == part:  # type: ignore[index]
-            return float(o["visible_fraction"])  # type: ignore[index]
+    for o in graph_records(graph, "objects"):
+        if o["sim_part"] == part:
+            return float(o["visible_fraction"])
     return 0.0
 
 
@@ -313,16 +314,19 @@ def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = Ex
     ex = Executor(sim, config)
     if on_executor is not None:
         on_executor(ex)
-    objs = {int(o["id"]): o for o in scene["objects"]}  # type: ignore[union-attr, index]
+    objs = {int(o["id"]): o for o in graph_records(scene, "objects")}
     target = plan.get("target_id")
     target_part = objs[target]["sim_part"] if isinstance(target, int) and target in objs else None
-    ex._exempt = {int(target_part)} if target_part is not None else set()  # type: ignore[call-overload]
-    z_b = np.asarray(scene["camera"]["T_base_camera"])[:3, 2]  # type: ignore[index]
-    before = _visible(scene, target_part)  # type: ignore[arg-type]
+    ex._exempt = {int(target_part)} if target_part is not None else set()
+    z_b = np.asarray(graph_block(scene, "camera")["T_base_camera"])[:3, 2]
+    before = _visible(scene, target_part)
     after: float | None = None
     results = []
     pushed = False
-    for n, a in enumerate(plan["actions"]):  # type: ignore[attr-defined]
+    actions = plan["actions"]
+    if not isinstance(actions, list):  # unreachable: _validate rejects such plans
+        raise InputError("plan", "plan has no actions to execute")
+    for n, a in enumerate(actions):
         arm, oid = str(a["arm"]), int(a["object_id"])
         if a["primitive"] == "approach":
             goal = pts[oid] - config.approach_offset_m * z_b  # Eq. (26)
@@ -331,15 +335,17 @@ def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = Ex
             alpha = float(a.get("displacement", 0.08))
             if alpha <= 0:
                 raise InputError("plan", f"action {n}: displacement must be > 0, got {alpha}")
-            v = push_direction(pts[oid], pts[int(target)])  # Eq. (27)  # type: ignore[arg-type]
+            if not isinstance(target, int):  # unreachable: _validate rejects such plans
+                raise InputError("plan", f"action {n}: push needs a target_id")
+            v = push_direction(pts[oid], pts[int(target)])  # Eq. (27)
             goal = displaced_point(pts[oid], v, alpha)  # Eq. (28)
             ex.move(arm, pts[oid] - config.precontact_m * v, config.transit_speed_m_s, False)
             err = ex.move(arm, np.asarray(goal), config.contact_speed_m_s, foliage=True)
             wait_for_rest(ex._step, sim.data, leaf_dofs(sim.compiled.model), config)
             _, graph = sim.reobserve()
-            after, pushed = _visible(graph, target_part), True  # type: ignore[arg-type]
-        results.append(ActionResult(n, str(a["primitive"]), arm, oid,
-                                    tuple(float(x) for x in goal),  # type: ignore[arg-type]
+            after, pushed = _visible(graph, target_part), True
+        gx, gy, gz = (float(x) for x in goal)
+        results.append(ActionResult(n, str(a["primitive"]), arm, oid, (gx, gy, gz),
                                     err <= config.reach_tolerance_m, err,
                                     float(sim.data.time)))  # type: ignore[attr-defined]
     reached = all(r.reached for r in results)

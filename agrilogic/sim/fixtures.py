@@ -5,7 +5,16 @@ from __future__ import annotations
 import numpy as np
 
 from agrilogic.sim.canopy import Canopy, Lighting
-from agrilogic.sim.plants import FLOOR_Z_M, TOP_Z_M, Geom, Leaf, Part, _quat_from_axes, capsule
+from agrilogic.sim.plants import (
+    FLOOR_Z_M,
+    TOP_Z_M,
+    Geom,
+    Leaf,
+    Part,
+    Rgba,
+    _quat_from_axes,
+    capsule,
+)
 from agrilogic.sim.rig import CAMERA_AXIS_B, CAMERA_POS_B, CAMERA_UP_B
 
 # The fruit sits on the optical axis 0.60 m from the camera (its front surface at 0.57 m),
@@ -17,7 +26,7 @@ _HORIZONTAL_AXIS_B = np.array([CAMERA_AXIS_B[0], CAMERA_AXIS_B[1], 0.0]) / np.li
     CAMERA_AXIS_B[:2])
 
 
-def _vertical(point: np.ndarray, radius: float, rgba: tuple[float, ...]) -> Geom:
+def _vertical(point: np.ndarray, radius: float, rgba: Rgba) -> Geom:
     return capsule(np.array([point[0], point[1], FLOOR_Z_M]),
                    np.array([point[0], point[1], TOP_Z_M]), radius, rgba)
 
@@ -43,8 +52,7 @@ def hand_scene(plate: str = "leaf", fruit_colour: str = "red") -> Canopy:
         centre = fruit_c - 0.10 * CAMERA_AXIS_B + 0.035 * _LEFT_B + 0.025 * CAMERA_UP_B
         # the plate's local z (its normal) points at the camera, its x along image "left"
         normal = -CAMERA_AXIS_B
-        q = _quat_from_axes(_LEFT_B, np.cross(normal, _LEFT_B), normal)
-        quat = (q[0], q[1], q[2], q[3])
+        quat = _quat_from_axes(_LEFT_B, np.cross(normal, _LEFT_B), normal)
         parts.append(Part(4, "leaf", 1, 0, (Geom("ellipsoid", tuple(centre), (0.045, 0.04, 0.002),
                                                  quat, (0.2, 0.45, 0.15, 1)),),
                           leaf=Leaf(tuple(centre + np.array([0, 0, 0.095])), 0.04, 0.002)))

@@ -21,10 +21,13 @@ Relations, all subject-centric and geometric (thresholds in :class:`GTConfig`):
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
+from agrilogic.errors import SceneError
 from agrilogic.sim.mjcf import CompiledScene
 from agrilogic.sim.render import Observation, SceneRenderer
 from motion.camera import back_project
@@ -43,6 +46,28 @@ class GTConfig:
 
     def min_visible_px(self, width: int, height: int) -> int:
         return max(4, int(round(self.min_visible_px_per_megapixel * width * height / 1e6)))
+
+
+def graph_records(graph: Mapping[str, object], key: str) -> list[dict[str, Any]]:
+    """A scene graph's ``objects`` or ``relations`` (``key``): its list of JSON objects.
+
+    Raises KeyError when ``key`` is missing and SceneError when it is not a list.
+    """
+    records = graph[key]
+    if not isinstance(records, list):
+        raise SceneError(f"scene graph {key!r}", f"must be a list, got {type(records).__name__}")
+    return records
+
+
+def graph_block(graph: Mapping[str, object], key: str) -> dict[str, Any]:
+    """A scene graph's JSON-object block ``key`` (``camera``, ``sim``).
+
+    Raises KeyError when ``key`` is missing and SceneError when it is not an object.
+    """
+    block = graph[key]
+    if not isinstance(block, dict):
+        raise SceneError(f"scene graph {key!r}", f"must be an object, got {type(block).__name__}")
+    return block
 
 
 def _spheres(scene: CompiledScene, data: object, pid: int) -> np.ndarray:
@@ -132,7 +157,7 @@ def build_scene_graph(
     for pid in visible:
         parent = canopy.part(pid).parent_id
         if parent in gt_id:
-            rel(pid, "attached_to", parent)  # type: ignore[arg-type]
+            rel(pid, "attached_to", parent)
         for j, c in sorted(hidden_by[pid].items()):
             if c / max(1, area[pid]) >= config.occluded_min_fraction:
                 rel(pid, "occluded", j)

@@ -21,10 +21,12 @@ leaf, Eq. (17)); a rigid occluder alone never asks for the secondary arm.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
 from agrilogic.sim.canopy import Canopy
+from agrilogic.sim.ground_truth import graph_records
 
 RIGID = ("stem", "pedicel", "fruit")
 
@@ -40,14 +42,14 @@ class RuleSheet:
 
 
 def _occluders(graph: dict[str, object], oid: int) -> list[int]:
-    return [int(r["object"]) for r in graph["relations"]  # type: ignore[union-attr, index]
-            if r["subject"] == oid and r["predicate"] == "occluded"]  # type: ignore[index]
+    return [int(r["object"]) for r in graph_records(graph, "relations")
+            if r["subject"] == oid and r["predicate"] == "occluded"]
 
 
 def reference_labels(graph: dict[str, object], canopy: Canopy,
                      sheet: RuleSheet = RuleSheet()) -> dict[str, object]:
     """Task, cooperation flag and reference target for a ground-truth scene graph."""
-    objs = {int(o["id"]): o for o in graph["objects"]}  # type: ignore[union-attr, index]
+    objs = {int(o["id"]): o for o in graph_records(graph, "objects")}
     cls = {i: str(o["class"]) for i, o in objs.items()}
 
     def ok(i: int) -> bool:
@@ -106,12 +108,12 @@ def reference_labels(graph: dict[str, object], canopy: Canopy,
     }
 
 
-def _clusters(unripe: list[int], objs: dict[int, dict[str, object]], canopy: Canopy,
+def _clusters(unripe: list[int], objs: dict[int, dict[str, Any]], canopy: Canopy,
               sheet: RuleSheet) -> list[list[int]]:
     """Connected groups of unripe fruits with surface gaps <= cluster_gap_m (true geometry)."""
     geo = {}
     for i in unripe:
-        g = canopy.part(int(objs[i]["sim_part"])).geoms[0]  # type: ignore[arg-type]
+        g = canopy.part(int(objs[i]["sim_part"])).geoms[0]
         geo[i] = (np.asarray(g.pos), g.size[0])
     seen: set[int] = set()
     out = []

@@ -6,11 +6,12 @@ All positions are in the robot base frame (metres, see :mod:`agrilogic.sim.canop
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TypeAlias
 
 import numpy as np
 
 from agrilogic.errors import InputError
-from agrilogic.sim.rig import CAMERA_POS_B  # noqa: F401 - re-exported for the canopy modules
+from agrilogic.sim.rig import CAMERA_POS_B as CAMERA_POS_B  # re-exported for the canopy modules
 
 ROW_X_M = 0.70  # stem line, metres in front of the base origin
 # The canopy's working zone is CANOPY_Z0_M above the cart top (z = 0, the robot's base):
@@ -19,14 +20,16 @@ CANOPY_Z0_M = 0.72
 FLOOR_Z_M = -0.30  # the cart (a pipe-rail trolley) is 0.3 m high
 TOP_Z_M = 1.3 + CANOPY_Z0_M
 
-FRUIT_RGBA = {
+Rgba: TypeAlias = tuple[float, float, float, float]  # colour and alpha, each in [0, 1]
+
+FRUIT_RGBA: dict[str, Rgba] = {
     "red": (0.78, 0.08, 0.06, 1.0),
     "yellow": (0.90, 0.72, 0.16, 1.0),
     "green": (0.38, 0.62, 0.22, 1.0),
 }
-LEAF_RGBA = (0.17, 0.42, 0.13, 1.0)
-STEM_RGBA = (0.36, 0.50, 0.22, 1.0)
-PEDICEL_RGBA = (0.30, 0.52, 0.20, 1.0)
+LEAF_RGBA: Rgba = (0.17, 0.42, 0.13, 1.0)
+STEM_RGBA: Rgba = (0.36, 0.50, 0.22, 1.0)
+PEDICEL_RGBA: Rgba = (0.30, 0.52, 0.20, 1.0)
 
 
 @dataclass(frozen=True)
@@ -37,7 +40,7 @@ class Geom:
     pos: tuple[float, float, float]
     size: tuple[float, float, float]
     quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-    rgba: tuple[float, float, float, float] = (0.5, 0.5, 0.5, 1.0)
+    rgba: Rgba = (0.5, 0.5, 0.5, 1.0)
 
 
 @dataclass(frozen=True)
@@ -64,7 +67,8 @@ class Part:
     @property
     def centroid_b(self) -> np.ndarray:
         """Mean of the geom centres [m, base frame]."""
-        return np.mean([g.pos for g in self.geoms], axis=0)
+        centroid: np.ndarray = np.mean([g.pos for g in self.geoms], axis=0)
+        return centroid
 
 
 @dataclass(frozen=True)
@@ -108,10 +112,12 @@ class Densities:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v)
+    unit: np.ndarray = v / np.linalg.norm(v)
+    return unit
 
 
-def _quat_from_axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[float, ...]:
+def _quat_from_axes(x: np.ndarray, y: np.ndarray,
+                    z: np.ndarray) -> tuple[float, float, float, float]:
     """Unit quaternion (w, x, y, z) of the rotation whose columns are x, y, z."""
     r = np.column_stack([x, y, z])
     w = np.sqrt(max(0.0, 1.0 + r[0, 0] + r[1, 1] + r[2, 2])) / 2.0
@@ -125,11 +131,11 @@ def _quat_from_axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> tuple[float,
         q = [0.0, 0.0, 0.0, 0.0]
         q[0] = (r[k, j] - r[j, k]) / s
         q[1 + i], q[1 + j], q[1 + k] = s / 4, (r[j, i] + r[i, j]) / s, (r[k, i] + r[i, k]) / s
-    qa = np.asarray(q) / np.linalg.norm(q)
-    return tuple(float(v) for v in qa)
+    qw, qx, qy, qz = (float(v) for v in np.asarray(q) / np.linalg.norm(q))
+    return (qw, qx, qy, qz)
 
 
-def capsule(a: np.ndarray, b: np.ndarray, radius: float, rgba: tuple[float, ...]) -> Geom:
+def capsule(a: np.ndarray, b: np.ndarray, radius: float, rgba: Rgba) -> Geom:
     """A capsule between the points a and b (its local z axis along b - a)."""
     axis = _unit(b - a)
     ref = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -137,7 +143,7 @@ def capsule(a: np.ndarray, b: np.ndarray, radius: float, rgba: tuple[float, ...]
     y = np.cross(axis, x)
     half = float(np.linalg.norm(b - a) / 2)
     return Geom("capsule", tuple((a + b) / 2), (radius, half, 0.0), _quat_from_axes(x, y, axis),
-                rgba)  # type: ignore[arg-type]
+                rgba)
 
 
 class PlantBuilder:
@@ -165,11 +171,13 @@ class PlantBuilder:
     def stem_point(self, plant: int, z: float) -> np.ndarray:
         a, b, _ = self._stems[plant]
         t = (z - a[2]) / (b[2] - a[2])
-        return a + t * (b - a)
+        point: np.ndarray = a + t * (b - a)
+        return point
 
-    def _jitter(self, rgba: tuple[float, ...], amount: float = 0.06) -> tuple[float, ...]:
+    def _jitter(self, rgba: Rgba, amount: float = 0.06) -> Rgba:
         c = np.clip(np.asarray(rgba[:3]) + self.rng.uniform(-amount, amount, 3), 0, 1)
-        return (*(float(v) for v in c), 1.0)
+        r, g, b = (float(v) for v in c)
+        return (r, g, b, 1.0)
 
     def _fruit_colour(self) -> str:
         if self.rng.uniform() < self.dens.ripe_fraction:
@@ -197,7 +205,7 @@ class PlantBuilder:
                         [capsule(node, top, 0.0025, self._jitter(PEDICEL_RGBA, 0.03))])
         rgba = self._jitter(FRUIT_RGBA[colour], 0.05)
         return self._add("fruit", ped, plant, [Geom("sphere", tuple(centre), (radius, 0, 0),
-                                                     rgba=rgba)], colour)  # type: ignore[arg-type]
+                                                     rgba=rgba)], colour)
 
     def add_truss(self, plant: int, z: float, n: int, gap_m: tuple[float, float],
                   colours: list[str] | None = None) -> list[int]:
@@ -247,9 +255,9 @@ class PlantBuilder:
             a_len = rng.uniform(*leaflet_m)
             b_len = a_len * rng.uniform(0.45, 0.6)
             centre = anchor + t * length_m * direc + u * a_len * 0.9
-            geoms.append(Geom("ellipsoid", tuple(centre), (a_len, b_len, 0.0015),  # type: ignore[arg-type]
+            geoms.append(Geom("ellipsoid", tuple(centre), (a_len, b_len, 0.0015),
                               _quat_from_axes(u, np.cross(normal, u), normal), rgba))
-        leaf = Leaf(tuple(anchor), dens.leaf_stiffness_nm_per_rad * rng.uniform(0.8, 1.25),  # type: ignore[arg-type]
+        leaf = Leaf(tuple(anchor), dens.leaf_stiffness_nm_per_rad * rng.uniform(0.8, 1.25),
                     dens.leaf_damping_nms_per_rad)
         return self._add("leaf", plant + 1, plant, geoms, leaf=leaf)
 

@@ -7,13 +7,20 @@ has a thick white box. A side panel lists the labels and the occlusion facts.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+from agrilogic.sim.ground_truth import graph_records
+
+if TYPE_CHECKING:
+    from PIL.Image import Image as PILImage
 
 CLASS_RGB = {"fruit": (255, 90, 60), "leaf": (60, 220, 90), "stem": (80, 160, 255),
              "pedicel": (200, 120, 255)}
 
 
-def draw_preview(rgb: np.ndarray, graph: dict[str, object], labels: dict[str, object]) -> object:
+def draw_preview(rgb: np.ndarray, graph: dict[str, object], labels: dict[str, object]) -> PILImage:
     """A PIL image: the annotated frame plus a 260-px text panel on the right."""
     from PIL import Image, ImageDraw
 
@@ -22,26 +29,26 @@ def draw_preview(rgb: np.ndarray, graph: dict[str, object], labels: dict[str, ob
     img = Image.new("RGB", (w + panel, h), (24, 24, 24))
     img.paste(Image.fromarray(rgb), (0, 0))
     draw = ImageDraw.Draw(img)
-    objs = {int(o["id"]): o for o in graph["objects"]}  # type: ignore[union-attr, index]
+    objs = {int(o["id"]): o for o in graph_records(graph, "objects")}
 
     def centre(i: int) -> tuple[float, float]:
         b = objs[i]["bbox"]
         return ((b[0] + b[2]) / 2, (b[1] + b[3]) / 2)
 
     lines = 1 if w < 900 else 2
-    for r in graph["relations"]:  # type: ignore[union-attr]
-        s, p, o = int(r["subject"]), str(r["predicate"]), int(r["object"])  # type: ignore[index]
+    for r in graph_records(graph, "relations"):
+        s, p, o = int(r["subject"]), str(r["predicate"]), int(r["object"])
         if p == "attached_to":
             draw.line([centre(s), centre(o)], fill=(230, 210, 60), width=lines)
-    for i, o in objs.items():
-        b = o["bbox"]
-        colour = CLASS_RGB.get(str(o["class"]), (255, 255, 255))
+    for i, obj in objs.items():
+        b = obj["bbox"]
+        colour = CLASS_RGB.get(str(obj["class"]), (255, 255, 255))
         draw.rectangle(b, outline=colour, width=lines)
-        tag = f"{i}" + (f" {o['attributes'][0]}" if o["attributes"] else "")
+        tag = f"{i}" + (f" {obj['attributes'][0]}" if obj["attributes"] else "")
         draw.text((b[0] + 2, b[1] + 1), tag, fill=colour)
     occ = []
-    for r in graph["relations"]:  # type: ignore[union-attr]
-        s, p, o = int(r["subject"]), str(r["predicate"]), int(r["object"])  # type: ignore[index]
+    for r in graph_records(graph, "relations"):
+        s, p, o = int(r["subject"]), str(r["predicate"]), int(r["object"])
         if p == "occluded":
             (x0, y0), (x1, y1) = centre(o), centre(s)
             draw.line([(x0, y0), (x1, y1)], fill=(255, 40, 40), width=lines + 1)
@@ -51,12 +58,13 @@ def draw_preview(rgb: np.ndarray, graph: dict[str, object], labels: dict[str, ob
     if target is not None and int(target) in objs:  # type: ignore[call-overload]
         draw.rectangle(objs[int(target)]["bbox"], outline=(255, 255, 255),  # type: ignore[call-overload]
                        width=lines + 2)
+    n_relations = len(graph_records(graph, "relations"))
     text = [f"scene {graph['scene_id']}",
             f"task: {labels['task']}",
             f"cooperation: {labels['cooperation']}",
             f"target: {labels['target_id']}",
             str(labels.get("rule", ""))[:38],
-            f"objects: {len(objs)}  relations: {len(graph['relations'])}",  # type: ignore[arg-type]
+            f"objects: {len(objs)}  relations: {n_relations}",
             "", "occluded (red: occluder -> subject):"] + occ[:24]
     y = 6
     for line in text:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -54,6 +55,24 @@ def check_resolution(width: int, height: int) -> None:
                          f"resolution {width}x{height} outside 16x16..3840x2160")
 
 
+class _MjRenderer(Protocol):
+    """The part of ``mujoco.Renderer`` used here (mujoco ships no type stubs)."""
+
+    def update_scene(self, data: object, camera: str, scene_option: object) -> None: ...
+
+    def render(self) -> np.ndarray: ...
+
+    def enable_depth_rendering(self) -> None: ...
+
+    def disable_depth_rendering(self) -> None: ...
+
+    def enable_segmentation_rendering(self) -> None: ...
+
+    def disable_segmentation_rendering(self) -> None: ...
+
+    def close(self) -> None: ...
+
+
 class SceneRenderer:
     """Owns the offscreen contexts for one compiled scene; use as a context manager."""
 
@@ -65,9 +84,9 @@ class SceneRenderer:
         self.scene = scene
         self.model = scene.model
         self.mask_scale = max(1, int(mask_scale))
-        self._main = mujoco.Renderer(self.model, scene.height, scene.width)
-        self._small: object | None = None
-        self._views: dict[tuple[int, int], object] = {}
+        self._main: _MjRenderer = mujoco.Renderer(self.model, scene.height, scene.width)
+        self._small: _MjRenderer | None = None
+        self._views: dict[tuple[int, int], _MjRenderer] = {}
         self.cam_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, "d435i")
         self.intrinsics = d435i_intrinsics(scene.width, scene.height)
 
@@ -81,7 +100,7 @@ class SceneRenderer:
         self._main.close()
         for r in [self._small, *self._views.values()]:
             if r is not None:
-                r.close()  # type: ignore[attr-defined]
+                r.close()
 
     def _option(self, show_tools: bool) -> object:
         opt = self._mj.MjvOption()
@@ -113,11 +132,11 @@ class SceneRenderer:
             a.setflags(write=False)
         return Observation(rgb, depth, instance, self.intrinsics, self.T_base_camera(data))
 
-    def _segment(self, r: object, data: object, opt: object) -> np.ndarray:
-        r.enable_segmentation_rendering()  # type: ignore[attr-defined]
-        r.update_scene(data, camera="d435i", scene_option=opt)  # type: ignore[attr-defined]
-        seg = r.render()  # type: ignore[attr-defined]
-        r.disable_segmentation_rendering()  # type: ignore[attr-defined]
+    def _segment(self, r: _MjRenderer, data: object, opt: object) -> np.ndarray:
+        r.enable_segmentation_rendering()
+        r.update_scene(data, camera="d435i", scene_option=opt)
+        seg = r.render()
+        r.disable_segmentation_rendering()
         ids = np.where(seg[..., 1] == int(self._mj.mjtObj.mjOBJ_GEOM), seg[..., 0], -1)
         return self.scene.geom_part[ids].astype(np.int32)
 
@@ -167,7 +186,7 @@ class SceneRenderer:
     def _projected_box(self, data: object, pid: int, w: int, h: int) -> tuple[float, ...]:
         t = self.T_base_camera(data)
         gids = np.flatnonzero(self.scene.geom_part[:-1] == pid)
-        pts = []
+        pts: list[np.ndarray] = []
         for g in gids:
             c = np.asarray(data.geom_xpos[g])  # type: ignore[attr-defined]
             size = self.model.geom_size[g]  # type: ignore[attr-defined]

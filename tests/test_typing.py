@@ -1,0 +1,22 @@
+"""The package type-checks under ``mypy --strict`` (pyproject's [tool.mypy]), as the house style
+asks; a regression fails here with mypy's own report."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("mypy")
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_mypy_strict_is_clean(tmp_path: Path) -> None:
+    res = subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", "--cache-dir", str(tmp_path / "cache"),
+         "agrilogic", "motion", "perception"],
+        cwd=ROOT, capture_output=True, text=True, timeout=900, check=False,
+    )
+    assert res.returncode == 0, res.stdout[-4000:] + res.stderr[-2000:]
