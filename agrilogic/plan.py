@@ -149,8 +149,8 @@ def schema_violations(raw: Any, onto: Ontology | None = None) -> tuple[Violation
     out = []
     for err in errors:
         where = _json_path(err.path)
-        in_action = len(err.path) > 1 and err.path[0] == "actions" and isinstance(err.path[1], int)
-        step = err.path[1] + 1 if in_action else None
+        index = err.path[1] if len(err.path) > 1 and err.path[0] == "actions" else None
+        step = index + 1 if isinstance(index, int) else None
         pointer = "/".join(str(p) for p in err.schema_path)
         out.append(
             Violation(

@@ -1,4 +1,5 @@
-"""The package type-checks under ``mypy --strict`` (pyproject's [tool.mypy]), as the house style
+"""The package type-checks under ``mypy --strict`` (pyproject's [tool.mypy]; mypy and the stubs are
+pinned in the dev extra, so a new release cannot fail this unannounced), as the house style
 asks; a regression fails here with mypy's own report."""
 
 from __future__ import annotations
