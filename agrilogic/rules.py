@@ -47,6 +47,8 @@ GROUPS: Mapping[str, tuple[str, ...]] = {
     "planner_conservative": ("domain.lp", "verify/", "generate.lp", "agronomy.lp", "planner.lp", "confidence.lp"),
     # which uncertain FACTs a plan's decision rests on
     "confidence": ("domain.lp", "confidence.lp"),
+    # the derived scene notions alone (e.g. which objects must be pushed before an approach)
+    "domain": ("domain.lp",),
     # the nearest valid plan to a candidate
     "fix": ("domain.lp", "verify/", "generate.lp", "fix.lp"),
 }

@@ -66,7 +66,7 @@ chosen(I) :- stage3(I), I = #min { J : stage3(J) }.
 % -----------------------------------------------------------------------------
 % (at most max_actions - 1 pushes, lowest ids first, so the plan stays within
 % the CAS length bound; any further occluder is left in place and the verifier warns)
-flex_occluder(J) :- chosen(T), occluder(T, J), attr(J, flexible).
+flex_occluder(J) :- chosen(T), flexible_occluder(T, J).
 push_rank(J, R) :- flex_occluder(J), R = #count { J0 : flex_occluder(J0), J0 <= J }.
 plan_push(J) :- push_rank(J, R), R < max_actions.
 plan_evidence_attr(T, A) :- chosen(T), alg_task(K), task_target_attr(K, A).

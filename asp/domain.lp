@@ -45,5 +45,8 @@ primitive_arm(push, secondary).
 known(I) :- obj(I, _).
 % J occludes I: the subject-centric <I, occluded, J> (J is the occluder).
 occluder(I, J) :- rel(I, occluded, J).
+% J is a flexible occluder of I: the secondary arm can push it aside, and must
+% before the primary arm approaches I (Eq. 31: cooperation).
+flexible_occluder(I, J) :- occluder(I, J), attr(J, flexible).
 % Box area in square pixels.
 area(I, (X2 - X1) * (Y2 - Y1)) :- box(I, X1, Y1, X2, Y2).

@@ -11,7 +11,7 @@ keeps the raw records for the per-trial pages of the HTML report.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -22,6 +22,7 @@ import fastjsonschema
 
 from agrilogic.errors import InputError
 from agrilogic.eval.trial import TrialConsistencyError, TrialRecord
+from agrilogic.rules import RuleSet
 
 
 @lru_cache(maxsize=1)
@@ -103,15 +104,18 @@ def _evidence_from_facts(raw: Mapping[str, Any]) -> dict[str, bool] | None:
             "admitted": occluded_by_flexible(facts["admitted"], target)}
 
 
-def occluded_by_flexible(atoms: tuple[str, ...] | list[str], target: int) -> bool:
-    """Whether ``rel(target,occluded,J)`` and ``attr(J,flexible)`` are both among the FACT atoms.
+def occluded_by_flexible(atoms: Sequence[str], target: int, rules: RuleSet | None = None) -> bool:
+    """Whether the FACT atoms make some object a ``flexible_occluder(target, J)`` (asp/domain.lp):
+    the FACT on which a cooperation decision rests (Eq. 31). ``rules``: the run's rules
+    (default: the packaged ones)."""
+    text = "".join(f"{a}.\n" for a in atoms) + "#show flexible_occluder/2.\n"
+    shown = (rules or _packaged_rules()).solve("domain", (), text)
+    return any(s.arguments[0].number == target for s in shown if s.name == "flexible_occluder")
 
-    The cooperation rule (Eq. 31) asks for the secondary arm only for a flexible occluder.
-    """
-    flexible = {a[len("attr("):-len(",flexible)")] for a in atoms
-                if a.startswith("attr(") and a.endswith(",flexible)")}
-    prefix = f"rel({target},occluded,"
-    return any(a.startswith(prefix) and a[len(prefix):-1] in flexible for a in atoms)
+
+@lru_cache(maxsize=1)
+def _packaged_rules() -> RuleSet:
+    return RuleSet.load()
 
 
 def load_campaign(path: str | Path) -> CampaignLog:

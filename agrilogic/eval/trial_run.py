@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
+from agrilogic.eval.campaign_log import occluded_by_flexible
 from agrilogic.eval.screening import Screening
 from agrilogic.eval.trial_observe import observe, perceive
 from agrilogic.eval.trial_plan import _errors, _violation_json, plan_asp, plan_llm, plan_rules
@@ -59,12 +60,6 @@ def validity_flags(final: Any, hallucination: bool) -> dict[str, bool]:
             "fne": schema_ok and not _errors(final, "feasibility"),
             "cas": schema_ok and not _errors(final, "sequence"),
             "hallucination": bool(hallucination or final.hallucination)}
-
-
-def occluded_by_flexible(atoms: Sequence[str], target: int) -> bool:
-    from agrilogic.eval.campaign_log import occluded_by_flexible as f
-
-    return f(list(atoms), target)
 
 
 def _reset(sim: Any) -> None:
@@ -274,8 +269,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 record["confidence"] = conf.to_json()
             if evidence_target is not None:
                 record["occlusion_evidence"] = {
-                    "ground_truth": occluded_by_flexible(gt_atoms, int(evidence_target)),
-                    "admitted": occluded_by_flexible(admitted_atoms, int(evidence_target))}
+                    "ground_truth": occluded_by_flexible(gt_atoms, int(evidence_target), rules),
+                    "admitted": occluded_by_flexible(admitted_atoms, int(evidence_target), rules)}
             shared_s = sum(m["latency_s"] for m in shared.modules.values())
             record["timing"] = {"total_s": round(shared_s + time.perf_counter() - t_planner, 6),
                                 "modules": modules.modules, "wall_s": round(time.perf_counter() - t_start, 6)}

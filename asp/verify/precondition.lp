@@ -91,7 +91,7 @@ violation_kind(rigid_occluder, precondition, warning,
 
 % A flexible occluder of the target is left in place.
 violation(unpushed_flexible_occluder, 0, J, rel(T, occluded, J)) :-
-    cand_task(K), acting_task(K), cand_target(T), occluder(T, J), attr(J, flexible),
+    cand_task(K), acting_task(K), cand_target(T), flexible_occluder(T, J),
     not pushed_at(_, J).
 violation_kind(unpushed_flexible_occluder, precondition, warning,
     "the flexible occluder {object} ({detail}) is not pushed before the approach").
