@@ -104,13 +104,18 @@ def _evidence_from_facts(raw: Mapping[str, Any]) -> dict[str, bool] | None:
             "admitted": occluded_by_flexible(facts["admitted"], target)}
 
 
-def occluded_by_flexible(atoms: Sequence[str], target: int, rules: RuleSet | None = None) -> bool:
-    """Whether the FACT atoms make some object a ``flexible_occluder(target, J)`` (asp/domain.lp):
-    the FACT on which a cooperation decision rests (Eq. 31). ``rules``: the run's rules
-    (default: the packaged ones)."""
+def flexible_occluders(atoms: Sequence[str], rules: RuleSet | None = None) -> frozenset[tuple[int, int]]:
+    """Every ``flexible_occluder(I, J)`` (asp/domain.lp) the FACT atoms give: J hides I and must be
+    pushed before an approach on I (Eq. 31). ``rules``: the run's rules (default: the packaged ones)."""
     text = "".join(f"{a}.\n" for a in atoms) + "#show flexible_occluder/2.\n"
     shown = (rules or _packaged_rules()).solve("domain", (), text)
-    return any(s.arguments[0].number == target for s in shown if s.name == "flexible_occluder")
+    return frozenset((s.arguments[0].number, s.arguments[1].number) for s in shown if s.name == "flexible_occluder")
+
+
+def occluded_by_flexible(atoms: Sequence[str], target: int, rules: RuleSet | None = None) -> bool:
+    """Whether some object is a flexible occluder of ``target``: the FACT on which a cooperation
+    decision rests."""
+    return any(i == target for i, _ in flexible_occluders(atoms, rules))
 
 
 @lru_cache(maxsize=1)

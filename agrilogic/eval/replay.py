@@ -34,11 +34,12 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.eval.campaign_log import record_from_json
+from agrilogic.eval.campaign_log import flexible_occluders, record_from_json
 from agrilogic.eval.screening import Screening
 from agrilogic.eval.trial_plan import plan_asp, plan_llm, plan_rules
 from agrilogic.eval.trial_resources import Modules, _arms, _rules
 from agrilogic.eval.trial_spec import GT_K_REL, PlannerSpec, TrialConfig
+from agrilogic.rules import RuleSet
 
 REPLAY_VERSION = 1
 
@@ -170,34 +171,31 @@ def oracle_replay(records: Sequence[Mapping[str, Any]], check_reproduced: bool =
 # ---------------------------------------------------------------------------------------------
 # Counterfactual replay of the cooperation flips
 # ---------------------------------------------------------------------------------------------
-def _atom_sets(atoms: Sequence[str]) -> tuple[dict[int, str], set[int], set[tuple[int, int]]]:
-    """(class by object id, flexible ids, occluded (subject, object) pairs) of a FACT atom list."""
+def _atom_sets(atoms: Sequence[str]) -> tuple[dict[int, str], set[int]]:
+    """(class by object id, flexible ids) of a FACT atom list."""
     classes: dict[int, str] = {}
     flexible: set[int] = set()
-    occluded: set[tuple[int, int]] = set()
     for a in atoms:
         if a.startswith("obj("):
             i, cls = a[4:-1].split(",")
             classes[int(i)] = cls
         elif a.startswith("attr(") and a.endswith(",flexible)"):
             flexible.add(int(a[5:-len(",flexible)")]))
-        elif a.startswith("rel(") and ",occluded," in a:
-            i, _, j = a[4:-1].split(",")
-            occluded.add((int(i), int(j)))
-    return classes, flexible, occluded
+    return classes, flexible
 
 
 Edit = tuple[str, int, int]  # ("add_obj" | "relabel" | "add_rel" | "remove_rel", subject/object id, object id)
 
 
-def suspected_edits(record: Mapping[str, Any]) -> tuple[list[Edit], str, int | None]:
+def suspected_edits(record: Mapping[str, Any], rules: RuleSet | None = None) -> tuple[list[Edit], str, int | None]:
     """The FACT edits a cooperation flip points at: (edits, kind, target).
 
     Missed cooperation: every ground-truth ``rel(target,occluded,j)`` with a flexible ``j`` that
     was not admitted is added (with ``obj(j, ...)`` and the target's object FACT when they are
     missing or mislabelled). Unnecessary cooperation: every admitted ``rel(target,occluded,j)``
     with a flexible ``j`` that the ground truth lacks is removed. No edit: the flip does not rest
-    on an ``occluded`` FACT of the target (the planner's reasoning, not perception).
+    on an ``occluded`` FACT of the target (the planner's reasoning, not perception). "A flexible
+    occluder" is asp/domain.lp's ``flexible_occluder/2``, solved on each FACT set with ``rules``.
     """
     ref, plan = record["reference"], record.get("plan")
     planned_coop = bool(plan and plan["cooperation"])
@@ -205,12 +203,14 @@ def suspected_edits(record: Mapping[str, Any]) -> tuple[list[Edit], str, int | N
     target = plan["target_id"] if planned_coop and plan else ref["target_id"]
     if target is None:
         return [], kind, None
-    gt_cls, gt_flex, gt_occ = _atom_sets(record["facts"]["ground_truth"])
-    ad_cls, ad_flex, ad_occ = _atom_sets(record["facts"]["admitted"])
+    gt_cls, _ = _atom_sets(record["facts"]["ground_truth"])
+    ad_cls, ad_flex = _atom_sets(record["facts"]["admitted"])
+    gt_pairs = flexible_occluders(record["facts"]["ground_truth"], rules)
+    ad_pairs = flexible_occluders(record["facts"]["admitted"], rules)
     edits: list[Edit] = []
     if kind == "missed":
-        for i, j in sorted(gt_occ):
-            if i != target or j not in gt_flex or ((i, j) in ad_occ and j in ad_flex):
+        for i, j in sorted(gt_pairs):
+            if i != target or (i, j) in ad_pairs:
                 continue
             for oid in (i, j):
                 if oid not in ad_cls:
@@ -219,8 +219,8 @@ def suspected_edits(record: Mapping[str, Any]) -> tuple[list[Edit], str, int | N
                     edits.append(("relabel", oid, oid))
             edits.append(("add_rel", i, j))
     else:
-        for i, j in sorted(ad_occ):
-            if i == target and j in ad_flex and not ((i, j) in gt_occ and j in gt_flex):
+        for i, j in sorted(ad_pairs):
+            if i == target and (i, j) not in gt_pairs:
                 edits.append(("remove_rel", i, j))
     return list(dict.fromkeys(edits)), kind, target
 
