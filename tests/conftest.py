@@ -8,9 +8,11 @@ once per session.
 
 from __future__ import annotations
 
+import importlib.util
 import io
 import json
 import re
+import sys
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from types import SimpleNamespace
@@ -31,6 +33,21 @@ EXAMPLES = ROOT / "examples"
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
 GOLDEN = Path(__file__).resolve().parent / "golden"
 ASP = ROOT / "asp"
+
+
+def _register_solver_oracle() -> None:
+    """Make tests/solver_oracle.py importable as ``solver_oracle`` (``--import-mode=importlib``
+    cannot import a sibling file by name; this conftest is imported before every test module)."""
+    if "solver_oracle" in sys.modules:
+        return
+    spec = importlib.util.spec_from_file_location("solver_oracle", Path(__file__).with_name("solver_oracle.py"))
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["solver_oracle"] = module
+    spec.loader.exec_module(module)
+
+
+_register_solver_oracle()
 
 
 # ---------------------------------------------------------------------------

@@ -7,7 +7,7 @@ re-implemented in plain Python from the documentation of the rule files, so the
 tests can compare the solver's answers against a brute-force search.
 
 Under ``--import-mode=importlib`` test modules cannot ``import`` this file by
-name; each test module loads it from its path (``_load_oracle`` at the top of the tests).
+name; tests/conftest.py registers it as ``solver_oracle`` (``import solver_oracle as so``).
 
 The brute force (:func:`decisions`) enumerates the FULL candidate space of a
 small scene: task x target (or none) x cooperation x every action sequence

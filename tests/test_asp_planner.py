@@ -7,13 +7,12 @@ Python, no clingo); every plan the brute force calls valid is also checked with 
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import pytest
+import solver_oracle as so  # registered by tests/conftest.py
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -24,19 +23,6 @@ from agrilogic.rules import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
 
-
-def _load_oracle() -> Any:
-    name = "_agrilogic_tests_solver_oracle"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name("solver_oracle.py"))
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-so = _load_oracle()
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = sorted(p for p in (ROOT / "examples").glob("*.json") if not p.name.endswith(".plan.json"))
 

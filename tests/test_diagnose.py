@@ -8,12 +8,11 @@ measured with an independent distance function.
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
+import solver_oracle as so  # registered by tests/conftest.py
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -24,19 +23,6 @@ from agrilogic.plan import Plan
 from agrilogic.rules import RuleSet
 from agrilogic.verify import Verifier
 
-
-def _load_oracle() -> Any:
-    name = "_agrilogic_tests_solver_oracle"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name("solver_oracle.py"))
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-so = _load_oracle()
 ROOT = Path(__file__).resolve().parents[1]
 EX = ROOT / "examples"
 PLANS = sorted(EX.glob("*.plan.json"))

@@ -3,14 +3,13 @@ integrity constraint that removes exactly one decision from the plan space."""
 
 from __future__ import annotations
 
-import importlib.util
 import random
-import sys
 from pathlib import Path
 from typing import Any
 
 import clingo
 import pytest
+import solver_oracle as so  # registered by tests/conftest.py
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -20,19 +19,6 @@ from agrilogic.plan import Plan
 from agrilogic.planners.solved import decision_key, exclusion_constraint, plan_from_symbols
 from agrilogic.rules import RuleSet, vocabulary_program
 
-
-def _load_oracle() -> Any:
-    name = "_agrilogic_tests_solver_oracle"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name("solver_oracle.py"))
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-so = _load_oracle()
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_PUSH = clingo.Function("default_push_mm", [clingo.Number(80)])
 

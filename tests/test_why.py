@@ -3,14 +3,12 @@ examples and, against a brute-force search, on random small scenes."""
 
 from __future__ import annotations
 
-import importlib.util
 import re
-import sys
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any
 
 import pytest
+import solver_oracle as so  # registered by tests/conftest.py
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -21,19 +19,6 @@ from agrilogic.rules import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.why import WhyAnswer, why
 
-
-def _load_oracle() -> Any:
-    name = "_agrilogic_tests_solver_oracle"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name("solver_oracle.py"))
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-so = _load_oracle()
 ROOT = Path(__file__).resolve().parents[1]
 EX = ROOT / "examples"
 LOC = re.compile(r"^asp/[a-z_/]+\.lp:\d+$")
