@@ -20,7 +20,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import shutil
 import statistics
 import sys
@@ -31,21 +30,14 @@ from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from machine import cpu_name  # noqa: E402 -- benchmarks/machine.py
+
 from agrilogic.eval.campaign import LOG_NAME, Campaign, TrialLog, run_campaign  # noqa: E402
 from agrilogic.eval.executors import make_executor  # noqa: E402
 from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig  # noqa: E402
 
 MODULES = ("render", "sgg", "facts", "baseline", "plan", "repair", "verify", "feasibility", "execute")
 
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def planner_spec(name: str, args: argparse.Namespace) -> PlannerSpec:

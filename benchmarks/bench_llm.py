@@ -29,6 +29,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from machine import cpu_name  # noqa: E402 -- benchmarks/machine.py
+
 from agrilogic.facts import build_facts
 from agrilogic.planners.llm import LlamaCppBackend, LLMOptions, LLMPlanner
 from agrilogic.planners.llm.backend import TOP_K
@@ -36,15 +38,6 @@ from agrilogic.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 
-
-def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def raw_replay(backend: LlamaCppBackend, attempts: list[dict[str, Any]], grammar: Any,
