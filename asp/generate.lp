@@ -24,21 +24,21 @@ plan_obj(I) :- claimed_obj(I).
 % of verify/*.lp rejects in every plan, and each is keyed to that check's
 % severity: turn the check into a warning (or drop it) with --rules and the
 % bound is lifted with it, so the verifier stays the one definition of validity.
-bound(target_class) :- violation_kind(target_wrong_class, _, error, _).
-bound(push_occluder) :- violation_kind(push_not_occluder, _, error, _).
+search_bound(target_class) :- violation_kind(target_wrong_class, _, error, _).
+search_bound(push_occluder) :- violation_kind(push_not_occluder, _, error, _).
 % Targets are drawn from the classes some task acts on (task_target_class/2 of
 % domain.lp), plus whatever the candidate claims: any other target breaks
 % target_wrong_class.
-target_choice(I) :- obj(I, C), task_target_class(_, C), bound(target_class).
-target_choice(I) :- plan_obj(I), not bound(target_class).
+target_choice(I) :- obj(I, C), task_target_class(_, C), search_bound(target_class).
+target_choice(I) :- plan_obj(I), not search_bound(target_class).
 target_choice(I) :- claimed_obj(I).
 % Each primitive is drawn with the arm domain.lp assigns it (primitive_arm/2); an
 % approach over the possible targets; a push over the objects that occlude some
 % object (occluder/2 of domain.lp: a push on anything else breaks
 % push_not_occluder); plus whatever the candidate claims.
 action_choice(approach, A, I) :- primitive_arm(approach, A), target_choice(I).
-pushable(I) :- occluder(_, I), bound(push_occluder).
-pushable(I) :- plan_obj(I), not bound(push_occluder).
+pushable(I) :- occluder(_, I), search_bound(push_occluder).
+pushable(I) :- plan_obj(I), not search_bound(push_occluder).
 action_choice(push, A, I) :- primitive_arm(push, A), pushable(I).
 action_choice(P, A, I) :- primitive_arm(P, A), P != approach, P != push, plan_obj(I).
 action_choice(P, A, I) :- claimed_action(_, P, A, I).

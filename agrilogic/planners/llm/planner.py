@@ -160,9 +160,9 @@ class LLMPlanner:
         fact_text = facts.to_text() + _menu_text(menu)
         # A choices grammar has a finite language, which bounds the length by itself: let the
         # token bound admit the longest choice (a token is at least one character).
-        max_tokens = max([opts.max_tokens, *(len(choice_text(p)) for p in menu)])
-        context = prompt_context(self.ontology, fact_text, facts.object_ids, self.schema)
         choices = tuple(choice_text(p) for p in menu)
+        max_tokens = max([opts.max_tokens, *map(len, choices)])
+        context = prompt_context(self.ontology, fact_text, facts.object_ids, self.schema)
 
         def render(feedback: Feedback | None) -> str:
             return self.template.render(context, feedback)
