@@ -217,7 +217,7 @@ def plan_llm(facts: Any, verifier: Any, spec: PlannerSpec, seed: int, screening:
     if last is None:
         stage = "planner"
     elif last.parse_error is not None:
-        stage = "timeout" if "exceeded" in last.parse_error or "no answer within" in last.parse_error else "parse"
+        stage = "timeout" if "exceeded" in last.parse_error or "answer within" in last.parse_error else "parse"
     elif last.verification is not None and last.verification.errors and all(
             v.category == "feasibility" for v in last.verification.errors):
         stage = "feasibility"

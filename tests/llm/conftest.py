@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import threading
+import time
+from collections.abc import Iterator
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
@@ -48,3 +52,94 @@ def embedded_backend() -> Any:
     from agrilogic.planners.llm.backend import LlamaCppBackend
 
     return LlamaCppBackend(timeout_s=120)
+
+
+# ---------------------------------------------------------------------------
+# A hostile OpenAI-compatible server (real http.server on loopback, in a thread)
+# ---------------------------------------------------------------------------
+BROKEN_LLM = Path(__file__).resolve().parents[1] / "fixtures" / "broken" / "llm"
+
+
+def completion(content: Any) -> bytes:
+    """A chat-completion envelope around ``content`` (any JSON value; normally a string)."""
+    return json.dumps({"choices": [{"message": {"role": "assistant", "content": content},
+                                    "finish_reason": "stop"}],
+                       "usage": {"prompt_tokens": 10, "completion_tokens": 5}}).encode()
+
+
+class Hostile(BaseHTTPRequestHandler):
+    """``POST /MODE[/ARG]/v1/chat/completions``; MODE picks the misbehaviour:
+
+    ``content/NAME``: a well-formed envelope whose content is tests/fixtures/broken/llm/NAME;
+    ``trickle``: honest headers, then one body byte every 0.1 s; ``trickle-headers``: the status
+    line itself one byte every 0.1 s; ``midbody``: Content-Length 10000, 100 bytes, close;
+    ``huge``: a 400 MB Content-Length; ``endless``: no length, 64 KiB chunks until the client
+    goes; ``envelope/NAME``: the file itself as the whole response body.
+    """
+
+    protocol_version = "HTTP/1.1"
+
+    def log_message(self, *args: Any) -> None:
+        pass
+
+    def _head(self, length: int | None) -> None:
+        self.send_response(200)
+        self.send_header("Content-Type", "application/json")
+        if length is not None:
+            self.send_header("Content-Length", str(length))
+        else:
+            self.send_header("Connection", "close")
+        self.end_headers()
+
+    def do_POST(self) -> None:
+        self.rfile.read(int(self.headers["Content-Length"]))
+        mode, _, arg = self.path.strip("/").partition("/")
+        arg = arg.split("/v1")[0]
+        try:
+            if mode == "content":
+                body = completion((BROKEN_LLM / arg).read_text())
+                self._head(len(body))
+                self.wfile.write(body)
+            elif mode == "envelope":
+                body = (BROKEN_LLM / arg).read_bytes()
+                self._head(len(body))
+                self.wfile.write(body)
+            elif mode == "trickle":
+                body = completion('{"task": "idle"}')
+                self._head(len(body))
+                for k in range(len(body)):
+                    self.wfile.write(body[k:k + 1])
+                    self.wfile.flush()
+                    time.sleep(0.1)
+            elif mode == "trickle-headers":
+                for ch in b"HTTP/1.1 200 OK\r\nContent-Type: application/json\r\n":
+                    self.wfile.write(bytes([ch]))
+                    self.wfile.flush()
+                    time.sleep(0.1)
+            elif mode == "midbody":
+                self._head(10000)
+                self.wfile.write(completion("x")[:100])
+                self.wfile.flush()
+                self.close_connection = True
+            elif mode == "huge":
+                self._head(400 * 2**20)
+                self.wfile.write(b'{"choices": [')
+            elif mode == "endless":
+                self._head(None)
+                chunk = b" " * 65536
+                while True:
+                    self.wfile.write(chunk)
+        except (BrokenPipeError, ConnectionResetError):
+            pass  # the client gave up, as it should
+
+
+@pytest.fixture(scope="session")
+def hostile() -> Iterator[str]:
+    """Base URL of the hostile server: ``f"{hostile}/MODE/ARG/v1"`` is an --llm-url."""
+    server = ThreadingHTTPServer(("127.0.0.1", 0), Hostile)
+    server.daemon_threads = True
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+    server.server_close()

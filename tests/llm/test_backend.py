@@ -93,7 +93,7 @@ def test_http_faults_are_typed_one_liners(stub: str) -> None:
     assert "\n" not in err.value.one_line() and "model crashed badly" in str(err.value)
     with pytest.raises(BackendFault, match="malformed completion response"):
         HttpBackend(stub + "/garbage/v1").generate(GenerationRequest("hi"))
-    with pytest.raises(BackendTimeout, match="no answer within 0.2 s"):
+    with pytest.raises(BackendTimeout, match="within 0.2 s"):
         HttpBackend(stub + "/slow/v1", timeout_s=0.2).generate(GenerationRequest("hi"))
     with pytest.raises(BackendUnavailable, match="cannot connect"):
         HttpBackend(f"http://127.0.0.1:{free_port()}/v1").generate(GenerationRequest("hi"))

@@ -28,12 +28,12 @@ def test_every_option() -> None:
     ns = parse("--model", "m.gguf", "--llm-url", "http://127.0.0.1:8080/v1", "--decoding",
                "facts", "--max-repairs", "1", "--temperature", "0", "--top-p", "0.5",
                "--max-tokens", "64", "--seed", "7", "--log", "out.jsonl", "--choices", "5",
-               "--repair-fix")
+               "--repair-fix", "--llm-timeout", "5")
     assert llm_options_from_args(ns) == {
         "model_path": "m.gguf", "url": "http://127.0.0.1:8080/v1", "decoding": "facts",
         "choices": 5, "repair_fix": True,
         "max_repairs": 1, "temperature": 0.0, "top_p": 0.5, "max_tokens": 64, "seed": 7,
-        "log_path": "out.jsonl",
+        "timeout_s": 5.0, "log_path": "out.jsonl",
     }
 
 
@@ -44,7 +44,7 @@ def test_bad_decoding_is_rejected_by_argparse() -> None:
 
 @pytest.mark.parametrize("fields", [
     {"max_repairs": -1}, {"max_tokens": 0}, {"top_p": 0.0}, {"temperature": -0.1},
-    {"decoding": "json"},
+    {"decoding": "json"}, {"timeout_s": 0.0}, {"timeout_s": float("nan")},
 ])
 def test_bad_values_are_input_errors(fields: dict[str, object]) -> None:
     with pytest.raises(InputError):

@@ -13,31 +13,24 @@ from __future__ import annotations
 import json
 import os
 import time
-import urllib.error
-import urllib.request
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
-from agrilogic.errors import BackendError
+from agrilogic.planners.llm import strict_json
+from agrilogic.planners.llm.http_post import BackendFault as BackendFault
+from agrilogic.planners.llm.http_post import BackendTimeout as BackendTimeout
+from agrilogic.planners.llm.http_post import BackendUnavailable as BackendUnavailable
+from agrilogic.planners.llm.http_post import post
 
+#: Per-generation (llama.cpp) / whole-request (HTTP) wall-clock limit [s].
 DEFAULT_TIMEOUT_S = 120.0
+#: Largest HTTP response body read [bytes]: a 512-token completion is a few kB.
+MAX_RESPONSE_BYTES = 8 * 2**20
 #: Sampling beyond temperature/top-p, fixed for every backend: llama.cpp's default top-k (it
 #: also keeps top-p from sorting a 262k-token vocabulary), no min-p, no repetition penalty
 #: (JSON repeats its keys on purpose).
 TOP_K = 40
-
-
-class BackendUnavailable(BackendError):
-    """The backend cannot be used at all (library missing, model file missing, server down)."""
-
-
-class BackendTimeout(BackendError):
-    """A generation ran past its time limit."""
-
-
-class BackendFault(BackendError):
-    """The backend failed during a generation (exception, HTTP error status, bad response)."""
 
 
 @dataclass(frozen=True)
@@ -326,25 +319,36 @@ class HttpBackend:
     The grammar, when there is one, is sent in the llama.cpp ``grammar`` field; a server that
     ignores that field decodes freely (the verifier still checks every candidate).
 
+    Bounds (each breach is one failed attempt, never a crash): ``timeout_s`` is a deadline on
+    the whole request (connect, send, headers, body) — a watchdog shuts the socket down when
+    it passes, so a server trickling bytes cannot hold a decision longer; the response body
+    is read up to ``max_response_bytes``; the body must be strict JSON of bounded depth
+    (:mod:`.strict_json`). A server that closes mid-body, or sends anything else, is a
+    :class:`BackendFault`. Proxies (``http_proxy``) are not used.
+
     Args:
         url: the API base, e.g. ``http://127.0.0.1:8080/v1``.
         model: the ``model`` field of the request.
-        timeout_s: per-request limit [s].
+        timeout_s: whole-request deadline [s].
         api_key: sent as a Bearer token when given.
+        max_response_bytes: largest response body read [bytes].
     """
 
     name = "http"
 
     def __init__(
         self, url: str, *, model: str = "default", timeout_s: float = DEFAULT_TIMEOUT_S,
-        api_key: str | None = None,
+        api_key: str | None = None, max_response_bytes: int = MAX_RESPONSE_BYTES,
     ) -> None:
         if not url.startswith(("http://", "https://")):
             raise BackendUnavailable(f"{url}: --llm-url must start with http:// or https://")
+        if not timeout_s > 0:
+            raise BackendUnavailable(f"the LLM timeout must be > 0 s, got {timeout_s!r}")
         self.url = url.rstrip("/") + "/chat/completions"
         self.model = model
         self.timeout_s = timeout_s
         self.api_key = api_key
+        self.max_response_bytes = max_response_bytes
 
     def body(self, request: GenerationRequest) -> dict[str, Any]:
         """The JSON request body for ``request``."""
@@ -365,33 +369,30 @@ class HttpBackend:
         if self.api_key:
             headers["Authorization"] = f"Bearer {self.api_key}"
         data = json.dumps(self.body(request)).encode("utf-8")
-        req = urllib.request.Request(self.url, data=data, headers=headers, method="POST")
         start = time.perf_counter()
-        try:
-            with urllib.request.urlopen(req, timeout=self.timeout_s) as resp:
-                payload = resp.read()
-        except urllib.error.HTTPError as exc:
-            with exc:
-                detail = " ".join(exc.read(300).decode("utf-8", "replace").split())
-            raise BackendFault(f"{self.url}: HTTP {exc.code} {exc.reason}: {detail}") from exc
-        except TimeoutError as exc:
-            raise BackendTimeout(f"{self.url}: no answer within {self.timeout_s:g} s") from exc
-        except urllib.error.URLError as exc:
-            if isinstance(exc.reason, TimeoutError):
-                raise BackendTimeout(f"{self.url}: no answer within {self.timeout_s:g} s") from exc
-            raise BackendUnavailable(f"{self.url}: cannot connect ({exc.reason})") from exc
-        except (OSError, ValueError) as exc:
-            raise BackendFault(f"{self.url}: request failed ({exc})") from exc
+        payload = post(self.url, data, headers, self.timeout_s, self.max_response_bytes)
         elapsed = time.perf_counter() - start
         try:
-            reply = json.loads(payload)
+            reply = strict_json.loads(payload)
             choice = reply["choices"][0]
             text = choice["message"].get("content") or ""
+            if not isinstance(text, str):
+                raise TypeError(f"message content is a {type(text).__name__}, not a string")
             usage = reply.get("usage") or {}
             return Generation(
-                text=str(text), finish_reason=str(choice.get("finish_reason") or "stop"),
-                tokens_in=int(usage.get("prompt_tokens", 0)),
-                tokens_out=int(usage.get("completion_tokens", 0)), generation_s=elapsed,
+                text=text, finish_reason=str(choice.get("finish_reason") or "stop"),
+                tokens_in=_count(usage.get("prompt_tokens", 0)),
+                tokens_out=_count(usage.get("completion_tokens", 0)), generation_s=elapsed,
             )
         except (ValueError, KeyError, IndexError, TypeError, AttributeError) as exc:
-            raise BackendFault(f"{self.url}: malformed completion response ({exc!r})") from exc
+            raise BackendFault(f"{self.url}: malformed completion response ({_short(exc)})") from exc
+
+
+def _short(exc: BaseException) -> str:
+    text = " ".join(f"{type(exc).__name__}: {exc}".split())
+    return text if len(text) <= 200 else text[:200] + " ..."
+
+
+def _count(value: Any) -> int:
+    """A token count from a response: a non-negative integer, else 0 (informational only)."""
+    return value if isinstance(value, int) and not isinstance(value, bool) and 0 <= value < 2**31 else 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from agrilogic.planners.llm.backend import DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES
 from agrilogic.planners.llm.grammar import DECODINGS
 from agrilogic.planners.llm.loop import DEFAULT_MAX_REPAIRS
 
@@ -42,6 +43,11 @@ def add_llm_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup)
     group.add_argument("--max-tokens", metavar="N", type=int, default=512,
                        help="bound on generated tokens per attempt (512)")
     group.add_argument("--seed", type=int, default=0, help="sampling seed (0)")
+    group.add_argument("--llm-timeout", metavar="S", type=float, default=DEFAULT_TIMEOUT_S,
+                       help=f"wall-clock limit per attempt [s] ({DEFAULT_TIMEOUT_S:g}): with --llm-url a "
+                            "deadline on the whole HTTP request, whose response is also capped at "
+                            f"{MAX_RESPONSE_BYTES // 2**20} MiB; in-process, checked after every token. "
+                            "Going past it is a failed attempt")
     group.add_argument("--log", metavar="FILE", default=None,
                        help="append each decision with all its attempts as a JSON line")
 
@@ -59,5 +65,6 @@ def llm_options_from_args(ns: argparse.Namespace) -> dict[str, Any]:
         "top_p": ns.top_p,
         "max_tokens": ns.max_tokens,
         "seed": ns.seed,
+        "timeout_s": ns.llm_timeout,
         "log_path": ns.log,
     }

@@ -22,6 +22,7 @@ from typing import Any
 
 from agrilogic.errors import AgrilogicError, BackendError
 from agrilogic.planners.base import FeasibilityCallback
+from agrilogic.planners.llm import strict_json
 from agrilogic.planners.llm.backend import Generation
 from agrilogic.planners.llm.prompt import Feedback
 from agrilogic.verify import CheckResult
@@ -127,8 +128,9 @@ class LoopResult:
 def parse_candidate(raw: str) -> tuple[Any | None, str | None]:
     """The JSON value of a candidate, or (None, reason).
 
-    The whole output must be one JSON value (surrounding whitespace and one Markdown code fence
-    are allowed); any other text makes it a non-plan.
+    The whole output must be one strict JSON value (surrounding whitespace and one Markdown
+    code fence are allowed) within the bounds of :mod:`.strict_json` (no ``NaN``/``Infinity``,
+    no out-of-range number, bounded nesting); any other text makes it a non-plan.
     """
     text = raw.strip()
     if text.startswith("```"):
@@ -137,10 +139,12 @@ def parse_candidate(raw: str) -> tuple[Any | None, str | None]:
     if not text:
         return None, "empty output: no JSON plan was generated"
     try:
-        return json.loads(text), None
+        return strict_json.loads(text), None
     except json.JSONDecodeError as exc:
         what = "text after the JSON value" if exc.msg == "Extra data" else exc.msg
         return None, f"not JSON: {what} (line {exc.lineno}, column {exc.colno})"
+    except strict_json.JsonRejected as exc:
+        return None, f"not a usable JSON value: {exc}"
 
 
 def _quote(raw: str) -> str:

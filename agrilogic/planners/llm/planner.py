@@ -49,7 +49,8 @@ class LLMOptions:
         temperature, top_p: sampling (paper: 0.2, 0.9).
         max_tokens: bound on generated tokens per attempt (paper: 512).
         seed: sampling seed (fixed, for reproducible runs); attempt k uses ``seed + k``.
-        timeout_s: per-generation limit [s].
+        timeout_s: per-attempt limit [s] (``--llm-timeout``): the whole HTTP request, or the
+            in-process generation (checked after every token).
         n_ctx: context window of the in-process backend [tokens].
         n_threads: CPU threads of the in-process backend (None = half the cores).
         prompt_path: prompt template file; None = ``agrilogic/prompts/plan.txt``.
@@ -84,6 +85,8 @@ class LLMOptions:
             raise InputError("--max-repairs", f"must be >= 0, got {self.max_repairs}")
         if self.max_tokens < 1:
             raise InputError("--max-tokens", f"must be >= 1, got {self.max_tokens}")
+        if not 0.0 < self.timeout_s < float("inf"):
+            raise InputError("--llm-timeout", f"must be a number of seconds > 0, got {self.timeout_s}")
         if self.temperature < 0.0 or not 0.0 < self.top_p <= 1.0:
             raise InputError("--temperature/--top-p", "need temperature >= 0 and 0 < top_p <= 1")
 
