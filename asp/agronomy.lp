@@ -42,6 +42,9 @@ warranted(prune) :- n_leaf(L), L >= delta_leaf, L > 0.
 warranted(thin) :- dense(_).
 % An unripe fruit in a dense cluster.
 in_dense(I) :- cluster_of(I, R), dense(R).
+% The size of the largest dense cluster, and the size of each fruit's cluster.
+max_dense_size(M) :- dense(_), M = #max { N : cluster_size(R, N), dense(R) }.
+cluster_size_of(I, N) :- cluster_of(I, R), cluster_size(R, N).
 % How many fruits a leaf occludes.
 occludes_fruits(I, N) :- leaf(I), N = #count { F : obj(F, fruit), occluder(F, I) }.
 

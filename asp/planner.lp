@@ -33,6 +33,20 @@ preference(60, "task priority: harvest before prune before thin").
 preference(50, "a thinning target lies in a dense unripe cluster").
 #minimize { 1@50 : cand_task(thin), cand_target(I), not in_dense(I) }.
 
+% The reference rule sheet's decisions (Section 4.2, asp/reference.lp ranks them the
+% same way) come before effort and warnings, so the planner agrees with the sheet
+% whenever that decision is valid and feasible; an infeasible one is forbidden by the
+% re-plan loop (below) and the next one in this order is taken.
+% Thinning: the largest dense cluster first ...
+preference(48, "thin in the largest dense cluster (the rule sheet's thinning decision)").
+#minimize { M - N@48 : cand_task(thin), cand_target(I), cluster_size_of(I, N), max_dense_size(M) }.
+% ... and in it the smallest box.
+preference(47, "thin the smallest fruit box of its cluster (the rule sheet's thinning decision)").
+#minimize { A@47 : cand_task(thin), cand_target(I), in_dense(I), area(I, A) }.
+% Pruning: the leaf that occludes the most fruits.
+preference(46, "prune the leaf that occludes the most fruits (the rule sheet's pruning decision)").
+#minimize { -N@46 : cand_task(prune), cand_target(I), occludes_fruits(I, N) }.
+
 % Every verifier warning costs (rigid occluder on the approach line,
 % a flexible occluder left in place).
 preference(40, "no verifier warning (no rigid occluder on the approach line, no occluding leaf left in place)").
@@ -41,10 +55,6 @@ preference(40, "no verifier warning (no rigid occluder on the approach line, no 
 % Effort: fewest pushes.
 preference(30, "effort: fewest pushes").
 #minimize { 1@30, K : cand_action(K, push, _, _) }.
-
-% A pruning target occludes as many fruits as possible.
-preference(20, "prune the leaf that occludes the most fruits").
-#minimize { -N@20 : cand_task(prune), cand_target(I), occludes_fruits(I, N) }.
 
 % Detection confidence of the target (score in permille).
 preference(10, "higher detection confidence of the target").

@@ -30,7 +30,9 @@ from motion.planning import PlanningConfig
 from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M, camera_facing_rotation
 from motion.robot import RobotConfig, RobotModel, load_robot
 from motion.scene3d import SceneGeometry, reconstruct
-from motion.screening import ActionResult, Context, screen_approach, screen_push, violation
+from motion.clearing import PUSH_DIRECTIONS
+from motion.push import screen_push
+from motion.screening import ActionResult, Context, screen_approach, violation
 
 # What the planners call: (plan, scene) -> violations.
 Callback = Callable[[Mapping[str, Any], Mapping[str, Any]], tuple[Violation, ...]]
@@ -47,6 +49,14 @@ class GateConfig:
         safety_margin_m: inflation of every rigid plant shape [m].
         segment_step_m: sample spacing on a straight push segment [m].
         roll_rad: roll of the camera-facing TCP orientation about the optical axis.
+        mirror_roles: when the plan is infeasible with ``robot.primary_side`` as the
+            primary arm, screen it again with the roles swapped (the plan JSON is
+            unchanged; the report says which physical arm did what).
+        push_direction: ``clearing`` (default: out of the line of sight, motion/clearing.py)
+            or ``paper`` (the literal Eq. 27 direction, kept to reproduce the paper).
+        sweep_from_view_ray: clearing push only: when no direction started δ_pre behind the
+            occluder centre is feasible, try them swept from the target's view ray at the
+            occluder's depth (motion/clearing.py).
         intrinsics: camera intrinsics used when the scene's camera block omits them.
     """
 
@@ -56,10 +66,18 @@ class GateConfig:
     safety_margin_m: float = SAFETY_MARGIN_M
     segment_step_m: float = 0.01
     roll_rad: float = 0.0
+    push_direction: str = "clearing"
+    sweep_from_view_ray: bool = True
+    mirror_roles: bool = True
     intrinsics: Intrinsics = D435I_1280X720
     ik: IKConfig = field(default_factory=IKConfig)
     planning: PlanningConfig = field(default_factory=PlanningConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)
+
+    def __post_init__(self) -> None:
+        if self.push_direction not in PUSH_DIRECTIONS:
+            raise ValueError(f"push_direction must be one of {PUSH_DIRECTIONS}, "
+                             f"got {self.push_direction!r}")
 
 
 @dataclass(frozen=True)
@@ -74,6 +92,14 @@ class FeasibilityReport:
     actions: tuple[ActionResult, ...]
     violations: tuple[Violation, ...]
     total_ms: float
+    primary_side: str = "right"  # the physical arm (right/left) that played ``primary``
+    mirrored: bool = False  # the roles were swapped because the configured ones failed
+
+    @property
+    def sides(self) -> dict[str, str]:
+        """Plan arm -> physical side: {"primary": ..., "secondary": ...}."""
+        other = "left" if self.primary_side == "right" else "right"
+        return {"primary": self.primary_side, "secondary": other}
 
     @property
     def feasible(self) -> bool:
@@ -158,21 +184,39 @@ class FeasibilityGate:
         geometry = reconstruct(scene, camera, Path(scene_dir) if scene_dir else None)
         actions = plan.get("actions") or []
         q0 = np.asarray(q_start if q_start is not None else robot.q_home, dtype=np.float64)
-        ctx = self._context(geometry, q0)
-        results: list[ActionResult] = []
-        violations: list[Violation] = list(self._unplaced_warnings(geometry, actions))
+        warnings = self._unplaced_warnings(geometry, actions)
         target = plan.get("target_id")
-        for step, action in enumerate(actions, start=1):
-            ctx.timings = {}
-            t_step = time.perf_counter()
-            result = self._screen_action(ctx, step, action, target)
-            timings = {**ctx.timings, "total_ms": (time.perf_counter() - t_step) * 1e3}
-            results.append(replace(result, timings_ms=tuple(sorted(timings.items()))))
-            violations.extend(result.violations)
+        primary = cfg.robot.primary_side
+        results, violations = self._screen_all(geometry, q0, actions, target, primary)
+        mirrored = False
+        if cfg.mirror_roles and any(v.is_error for v in violations) and not any(
+                v.code == "bad_action" for v in violations):
+            other = "left" if primary == "right" else "right"
+            alt = self._screen_all(geometry, q0, actions, target, other)
+            if not any(v.is_error for v in alt[1]):
+                (results, violations), primary, mirrored = alt, other, True
         sid = scene.get("scene_id")
         return FeasibilityReport(
             str(sid) if sid is not None else None, robot.name, robot.source, self.seed,
-            camera.source, tuple(results), tuple(violations), (time.perf_counter() - t0) * 1e3)
+            camera.source, tuple(results), (*warnings, *violations),
+            (time.perf_counter() - t0) * 1e3, primary, mirrored)
+
+    def _screen_all(self, geometry: SceneGeometry, q0: FloatArray, actions: list[Any],
+                    target: Any, primary_side: str
+                    ) -> tuple[tuple[ActionResult, ...], tuple[Violation, ...]]:
+        """Screen every action in order with ``primary_side`` as the primary arm."""
+        ctx = self._context(geometry, q0)
+        roles = replace(self.config.robot, primary_side=primary_side)
+        results: list[ActionResult] = []
+        violations: list[Violation] = []
+        for step, action in enumerate(actions, start=1):
+            ctx.timings = {}
+            t_step = time.perf_counter()
+            result = self._screen_action(ctx, step, action, target, roles)
+            timings = {**ctx.timings, "total_ms": (time.perf_counter() - t_step) * 1e3}
+            results.append(replace(result, timings_ms=tuple(sorted(timings.items()))))
+            violations.extend(result.violations)
+        return tuple(results), tuple(violations)
 
     def _context(self, geometry: SceneGeometry, q0: FloatArray) -> Context:
         import pinocchio as pin
@@ -184,17 +228,17 @@ class FeasibilityGate:
         shoulders = {a.side: np.array(data.oMf[a.shoulder_frame].translation) for a in robot.arms}
         R_ee = camera_facing_rotation(geometry.camera.z_base, roll_rad=cfg.roll_rad)  # noqa: N806
         return Context(robot, geometry, world, R_ee, q0, self.seed, cfg.ik, cfg.planning,
-                       shoulders)
+                       shoulders, cfg.push_direction, cfg.sweep_from_view_ray)
 
     def _screen_action(self, ctx: Context, step: int, action: Any,
-                       target_id: int | None) -> ActionResult:
+                       target_id: int | None, roles: RobotConfig) -> ActionResult:
         cfg = self.config
         if not isinstance(action, Mapping):
             return ActionResult(step, "?", "?", "?", None, violations=(violation(
                 "bad_action", f"step {step} is not an object", step, (), "motion/feasibility.py"),))
         primitive, arm, oid = action.get("primitive"), action.get("arm"), action.get("object_id")
         try:
-            side = cfg.robot.side_of(str(arm))
+            side = roles.side_of(str(arm))
         except ValueError:
             side = "?"
         if primitive not in ("approach", "push") or side == "?" or not isinstance(oid, int):

@@ -38,6 +38,9 @@ def action_json(a: ActionResult) -> dict[str, Any]:
     if a.segment is not None:
         out["push_segment"] = {"waypoints_rad": _r(a.segment.waypoints),
                                "length_m": round(a.segment.length_m, 6)}
+    if a.primitive == "push" and a.push_candidate is not None:
+        out["push"] = {"direction": a.push_candidate, "candidates_tried": a.push_candidates_tried,
+                       "predicted_clearance": a.predicted_clearance}
     out["violations"] = [v.to_json() for v in a.violations]
     out["timings_ms"] = {k: round(v, 3) for k, v in a.timings_ms}
     return out
@@ -52,6 +55,7 @@ def report_json(report: FeasibilityReport) -> dict[str, Any]:
         "robot": {"name": report.robot_name, "source": report.robot_source},
         "seed": report.seed,
         "camera_source": report.camera_source,
+        "arms": {**report.sides, "mirrored": report.mirrored},
         "violations": [v.to_json() for v in report.violations],
         "actions": [action_json(a) for a in report.actions],
         "timings_ms": {"total": round(report.total_ms, 3)},
@@ -68,6 +72,9 @@ def report_text(report: FeasibilityReport) -> str:
     lines = [f"motion feasibility: {verdict}  (scene {report.scene_id or '-'}, robot "
              f"{report.robot_source}, seed {report.seed}, camera {report.camera_source}, "
              f"{report.total_ms:.1f} ms)"]
+    if report.mirrored:
+        lines.append(f"  arm roles mirrored: primary = {report.sides['primary']}, "
+                     f"secondary = {report.sides['secondary']}")
     if not report.actions:
         lines.append("  no actions to screen")
     for a in report.actions:
@@ -83,7 +90,7 @@ def report_text(report: FeasibilityReport) -> str:
                          f"{a.path.length_rad:.3f} rad, {a.path.dense_checks} dense checks")
         if a.segment is not None:
             lines.append(f"    push segment: {a.segment.length_m:.3f} m, "
-                         f"{len(a.segment.waypoints)} samples")
+                         f"{len(a.segment.waypoints)} samples, direction {a.push_candidate}")
     for v in report.violations:
         lines.append(f"  {v.severity} {v.code}: {v.message}  [{v.rule}]")
     return "\n".join(lines)

@@ -19,14 +19,8 @@ from motion.camera import FloatArray, frozen_array
 from motion.collision import Checker, CollisionWorld, Contact
 from motion.errors import IKFailure, PlanningFailure
 from motion.ik import IKConfig, build_ik, solve_ik
-from motion.planning import (
-    CartesianPath,
-    JointPath,
-    PlanningConfig,
-    cartesian_segment,
-    plan_joint_path,
-)
-from motion.primitives import Goal, approach_goal, push_goals, straight_segment
+from motion.planning import CartesianPath, JointPath, PlanningConfig, plan_joint_path
+from motion.primitives import Goal, approach_goal
 from motion.robot import RobotModel
 from motion.scene3d import ObjectGeometry, SceneGeometry
 
@@ -54,6 +48,9 @@ class ActionResult:
     segment: CartesianPath | None = None
     violations: tuple[Violation, ...] = ()
     timings_ms: tuple[tuple[str, float], ...] = ()
+    push_candidate: str | None = None  # push: the direction kept (motion/clearing.py)
+    push_candidates_tried: int = 0  # push: directions screened before one passed (or all)
+    predicted_clearance: float | None = None  # push: the kept direction's estimate (0..1)
 
     @property
     def feasible(self) -> bool:
@@ -73,6 +70,8 @@ class Context:
     ik: IKConfig
     planning: PlanningConfig
     shoulder_base: dict[str, FloatArray] = field(default_factory=dict)
+    push_direction: str = "clearing"  # clearing | paper (Eq. 27), motion/clearing.py
+    sweep_from_view_ray: bool = True  # clearing: start on the target's view ray (clearing.py)
     timings: dict[str, float] = field(default_factory=dict)
 
 
@@ -205,75 +204,3 @@ def screen_approach(ctx: Context, step: int, arm: str, side: str, object_id: int
         return base(goals=goals, violations=(path,))
     ctx.q = frozen_array(q)
     return base(goals=goals, path=path)
-
-
-def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
-                target_id: int | None, alpha_m: float, precontact_m: float,
-                segment_step_m: float) -> ActionResult:
-    """Push (Eqs. 27-28): reach the pre-contact pose by an OMPL path, then follow the
-    straight TCP segment to p_occ' (IK at every sample, checked for collisions)."""
-    head = who(step, "push", arm, side)
-    base = partial(ActionResult, step, "push", arm, side, object_id)
-    occ = locate(ctx, object_id, step, head, "occluder")
-    if isinstance(occ, Violation):
-        return base(violations=(occ,))
-    label = object_label(ctx, object_id)
-    if occ.rigid:
-        return base(violations=(violation(
-            "collision_rigid", f"{head}: {label} is rigid and may not be touched; only flexible "
-            f"objects (leaves) can be pushed", step, (object_id,),
-            "motion/screening.py:screen_push",
-            f"push {label}", obstacle_id=object_id),))
-    if target_id is None:
-        return base(violations=(violation(
-            "push_degenerate", f"{head}: the push direction (Eq. 27) needs the plan's target, "
-            "but target_id is null", step, (object_id,), "motion/primitives.py:push_direction"),))
-    tar = locate(ctx, target_id, step, head, "target")
-    if isinstance(tar, Violation):
-        return base(violations=(tar,))
-    try:
-        pre, end, _ = push_goals(occ.p_base, tar.p_base, ctx.R_ee_base, alpha_m, precontact_m)
-    except ValueError as exc:
-        return base(violations=(violation(
-            "push_degenerate", f"{head}: cannot push {label} away from the target: {exc}", step,
-            (object_id, target_id), "motion/primitives.py:push_goals"),))
-    objects = (object_id,)
-    checker = ctx.world.checker()
-    what = f"the pre-contact pose of {label}"
-    q_pre = reach(ctx, pre, side, checker, step, head, what, objects, ctx.seed * 1009 + step)
-    if isinstance(q_pre, Violation):
-        return base(goals=(GoalResult(pre.label, pre, None),),
-                            violations=(q_pre,))
-    sl = ctx.robot.arm(side).q_slice
-    goals = [GoalResult(pre.label, pre, frozen_array(q_pre[sl]))]
-    path = move(ctx, q_pre, side, checker, step, head, what, objects)
-    if isinstance(path, Violation):
-        return base(goals=(*goals, GoalResult(end.label, end, None)),
-                            violations=(path,))
-    t0 = time.perf_counter()
-    poses = straight_segment(pre.pose, end.pose, segment_step_m)
-    line = f"the straight push of {label} by {alpha_m:.2f} m (Eq. 28)"
-    result: CartesianPath | Violation
-    try:
-        result = cartesian_segment(ctx.robot, checker, side, q_pre, poses,
-                                   IKConfig(restarts=0), ctx.planning)
-    except IKFailure as exc:
-        result = violation("ik_unreachable" if exc.reason != "joint_limits" else "joint_limits",
-                           f"{head}: the {side} tool cannot follow {line} ({exc})", step, objects,
-                           "motion/planning.py:cartesian_segment")
-    except PlanningFailure as exc:
-        if exc.reason == "collision":
-            result = contact_violation(ctx, checker.contacts(np.asarray(exc.q_blocked)), step,
-                                       head, f"during {line}", objects,
-                                       "motion/planning.py:cartesian_segment")
-        else:
-            result = violation("no_path", f"{head}: {line} needs a joint jump larger than "
-                               f"{ctx.planning.max_jump_rad:.2f} rad", step, objects,
-                               "motion/planning.py:cartesian_segment", exc.reason)
-    ctx.timings["segment_ms"] = (time.perf_counter() - t0) * 1e3
-    if isinstance(result, Violation):
-        return base(goals=(*goals, GoalResult(end.label, end, None)), path=path,
-                            violations=(result,))
-    goals.append(GoalResult(end.label, end, frozen_array(result.waypoints[-1])))
-    ctx.q = full_q(ctx, side, result.waypoints[-1])
-    return base(goals=tuple(goals), path=path, segment=result)

@@ -60,6 +60,9 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                         "proxy: the kinematic fingertip proxy, screened by its reach check")
     g.add_argument("--robot", default=None, metavar="PATH",
                    help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
+    g.add_argument("--push-direction", choices=("clearing", "paper"), default="clearing",
+                   help="push geometry of the motion gate: clearing (default; the occluder is "
+                        "moved out of the line of sight, motion/clearing.py) or paper (Eq. 27)")
     g.add_argument("--no-execute", action="store_true",
                    help="stop after feasibility screening: decisions and validity only (records say "
                         "execution.skipped; the report shows execution metrics as 'not measured')")
@@ -176,6 +179,7 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
         raise InputError("--out", "give the run directory, e.g. --out runs/NAME")
     trial = TrialConfig(perception=perception or args.perception, mix=args.mix, width=args.width,
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
+                        push_direction=args.push_direction,
                         tau_det=args.tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence)
     return Campaign(args.trials, _planners(args), trial, args.seed)

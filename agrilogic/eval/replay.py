@@ -66,7 +66,9 @@ def _trial_config(record: Mapping[str, Any]) -> TrialConfig:
                        arms=str(cfg.get("arms", "proxy")), robot=cfg.get("robot_path"),
                        tau_det=float(gates.get("tau_det", 0.05)), k_rel=int(gates.get("k_rel", 100)),
                        constants=tuple(f"{k}={v}" for k, v in (cfg.get("constants") or {}).items()),
-                       rules=tuple(cfg.get("rules") or ()), confidence=str(cfg.get("confidence", "off")))
+                       rules=tuple(cfg.get("rules") or ()), confidence=str(cfg.get("confidence", "off")),
+                       # logs written before the clearing push used Eq. (27)
+                       push_direction=str(cfg.get("push_direction", "paper")))
 
 
 def _planner_spec(record: Mapping[str, Any]) -> PlannerSpec:

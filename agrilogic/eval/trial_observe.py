@@ -17,7 +17,9 @@ from agrilogic.eval.trial_spec import TrialConfig, TrialSpec, parse_perception
 # Observation and perception
 # ---------------------------------------------------------------------------------------------
 def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
-    """The trial's live scene: the first canopy variant whose labels match the scenario."""
+    """The trial's live scene: the first canopy variant whose labels match the scenario and
+    (with the robot) whose reference decision passes the motion gate; ``labels["redraws"]``
+    counts the variants drawn before it."""
     from agrilogic.sim.bundle import build_scene
     from agrilogic.sim.canopy import get_scenario
 
@@ -27,11 +29,14 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
         if scene is not None:
             scene.close()
         scene = build_scene(spec.seed, spec.scenario, cfg.width, cfg.height, variant,
-                            arms=cfg.arms, robot=arms.mjcf if arms is not None else None)
-        if (scene.labels["task"], scene.labels["cooperation"]) == intended:
+                            arms=cfg.arms, robot=arms.mjcf if arms is not None else None,
+                            gate=arms.gate if arms is not None else None)
+        if (scene.labels["task"], scene.labels["cooperation"]) == intended and \
+                scene.labels.get("reference_feasible") is not False:
             break
     assert scene is not None
     scene.labels["matches_scenario"] = (scene.labels["task"], scene.labels["cooperation"]) == intended
+    scene.labels["redraws"] = int(scene.canopy.variant)
     return scene
 
 

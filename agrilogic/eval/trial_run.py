@@ -97,8 +97,9 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
     out: dict[str, Any] = {"outcome": outcome.outcome, "mode": outcome.mode,
                            "visible_fraction_before": outcome.visible_fraction_before,
                            "visible_fraction_after": outcome.visible_fraction_after,
+                           "arm_sides": dict(outcome.arm_sides), "mirrored": outcome.mirrored,
                            "actions": [{"index": a.index, "primitive": a.primitive, "arm": a.arm,
-                                        "object_id": a.object_id, "reached": a.reached,
+                                        "side": a.side, "object_id": a.object_id, "reached": a.reached,
                                         "error_m": round(a.error_m, 4)} for a in outcome.actions]}
     if outcome.aborted:  # the validity gate passed, so this is the physical layer's refusal
         out.update(executed=False, success=False, abort_reason="infeasible", exec_time_s=None,
@@ -124,7 +125,12 @@ def _reference(labels: Mapping[str, Any]) -> dict[str, Any]:
     target = labels.get("target_id")
     return {"task": str(labels["task"]), "cooperation": bool(labels["cooperation"]),
             "target_id": None if target is None else int(target), "rule": str(labels.get("rule", "")),
-            "matches_scenario": bool(labels.get("matches_scenario", True))}
+            "matches_scenario": bool(labels.get("matches_scenario", True)),
+            # Section 4.2 feasibility (agrilogic/sim/labels.py): did the reference plan pass
+            # the motion gate, after how many ranked candidates and canopy re-draws
+            "feasible": labels.get("reference_feasible"),
+            "candidates_tried": int(labels.get("candidates_tried", 0)),
+            "redraws": int(labels.get("redraws", 0))}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -187,7 +193,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         for pspec in planners:
             t_planner = time.perf_counter()
             modules = shared.copy()
-            gate = dataclasses.replace(arms.gate, seed=spec.seed) if arms is not None else None
+            gate = (dataclasses.replace(arms.gate, seed=spec.seed, config=dataclasses.replace(
+                arms.gate.config, push_direction=cfg.push_direction)) if arms is not None else None)
             screening = Screening(gate, scene_json)
             if pspec.name == "rules":
                 decision = plan_rules(admitted, rules, verifier, screening, modules)
@@ -245,7 +252,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                       "arms": cfg.arms, "robot": arms.label if arms is not None else None,
                       "robot_path": cfg.robot, "rules": list(cfg.rules),
                       "width": cfg.width, "height": cfg.height, "execute": cfg.execute,
-                      "confidence": cfg.confidence,
+                      "confidence": cfg.confidence, "push_direction": cfg.push_direction,
                       "variant": int(gt_graph["sim"]["variant"])}
             record: dict[str, Any] = {
                 "schema_version": SCHEMA_VERSION,

@@ -62,6 +62,7 @@ class TrialConfig:
     rules: tuple[str, ...] = ()
     max_variants: int = 16
     confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial_confidence)
+    push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
 
     @property
     def gates(self) -> dict[str, Any]:

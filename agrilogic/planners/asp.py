@@ -91,6 +91,22 @@ def _infeasible_primitive(plan: dict[str, Any], v: Violation) -> tuple[str, str,
     return None
 
 
+def _decision(plan: Mapping[str, Any]) -> str:
+    pushes = [a["object_id"] for a in plan["actions"] if a["primitive"] == "push"]
+    return (f"{plan['task']} target {plan['target_id']}"
+            + (f" after pushing {', '.join(map(str, pushes))}" if pushes else " without a push"))
+
+
+def fallback_why(replans: list[dict[str, Any]], final: Mapping[str, Any]) -> str:
+    """Why the plan is not the most preferred decision: what the motion gate rejected."""
+    parts = []
+    for r in replans:
+        codes = sorted({v["code"] for v in r["violations"] if v.get("severity") == "error"})
+        parts.append(f"{_decision(r['plan'])} ({', '.join(codes) or 'rejected'})")
+    return ("the preferred decision was rejected by the motion gate: " + "; then ".join(parts)
+            + f"; fell back to the next feasible decision: {_decision(final)}")
+
+
 class AspPlanner:
     """The solver planner. ``alternatives``: how many next-best decisions to report."""
 
@@ -137,6 +153,8 @@ class AspPlanner:
             extra["solve_s"] = time.perf_counter() - t0
             return PlannerResult("asp", None, None, extra)
         extra["cost"] = list(solved.cost)
+        if replans:
+            extra["fallback"] = fallback_why(replans, solved.plan)
         extra["alternatives"] = [alt.to_json() for alt in self._alternatives(space, solved)]
         extra["solve_s"] = time.perf_counter() - t0
         check = self.verifier.check(facts, solved.plan)

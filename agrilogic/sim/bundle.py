@@ -72,10 +72,12 @@ class SimScene:
 def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
                       gt_config: GTConfig = DEFAULT_GT,
                       sheet: RuleSheet = DEFAULT_SHEET, arms: str = "proxy",
-                      robot: RobotMJCF | None = None) -> SimScene:
+                      robot: RobotMJCF | None = None, gate: Any | None = None) -> SimScene:
     """Compile, render and label any canopy (generated or hand-built).
 
     ``arms``: ``"proxy"`` (fingertip tools) or ``"robot"`` (``robot``'s arms, at home).
+    ``gate``: a motion gate; the reference target is then the first ranked candidate whose
+    reference plan it accepts (agrilogic/sim/labels.py).
     The arms are hidden from the observation, so they do not change images or labels.
     """
     import mujoco
@@ -88,7 +90,7 @@ def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
     mujoco.mj_forward(compiled.model, data)
     renderer = SceneRenderer(compiled, mask_scale_for(width))
     obs, graph = observe_scene(renderer, data, scene_id_for(canopy.seed), gt_config)
-    labels = reference_labels(graph, canopy, sheet)
+    labels = reference_labels(graph, canopy, sheet, gate)
     graph["sim"] = {"version": BUNDLE_VERSION, "seed": canopy.seed,
                     "scenario": canopy.scenario, "variant": canopy.variant, "width": width,
                     "height": height, "lighting": asdict(canopy.lighting)}
@@ -98,11 +100,11 @@ def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
 def build_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,
                 variant: int = 0, gt_config: GTConfig = DEFAULT_GT,
                 sheet: RuleSheet = DEFAULT_SHEET, arms: str = "proxy",
-                robot: RobotMJCF | None = None) -> SimScene:
+                robot: RobotMJCF | None = None, gate: Any | None = None) -> SimScene:
     """Generate, compile, render and label one canopy variant (no label search)."""
     check_resolution(width, height)
     canopy = generate_canopy(seed, scenario, variant=variant)
-    return scene_from_canopy(canopy, width, height, gt_config, sheet, arms, robot)
+    return scene_from_canopy(canopy, width, height, gt_config, sheet, arms, robot, gate)
 
 
 def generate_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,

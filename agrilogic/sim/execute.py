@@ -59,7 +59,8 @@ class ExecConfig:
     reach_tolerance_m: float = 0.02
     reach_radius_m: float = 0.95  # proxy only: reach sphere around each shoulder
     rigid_force_limit_n: float = 2.0
-    visible_fraction_min: float = 0.5
+    visible_fraction_min: float = 0.5  # the old success rule (visible_fraction) only
+    push_gain_min: float = 0.10  # access rule: a push raises the visible fraction this much
     frame_every_s: float = 0.0  # > 0: record overview frames for a GIF
 
 
@@ -91,6 +92,7 @@ class ActionResult:
     rotation_error_rad: float | None = None  # robot: TCP orientation error at the goal
     max_joint_error_rad: float | None = None  # robot: largest servo lag while tracking
     line_deviation_m: float | None = None  # robot push: TCP's largest distance off the line
+    side: str | None = None  # robot: the physical arm (right/left) that did it
 
 
 @dataclass(frozen=True)
@@ -114,6 +116,11 @@ class Outcome:
     robot: str | None = None  # robot: model name and where it came from
     feasibility: tuple[str, ...] = ()  # robot: the gate's violation codes (errors)
     screening_ms: float | None = None  # robot: the gate's wall time for the plan
+    arm_sides: tuple[tuple[str, str], ...] = ()  # robot: (plan arm, physical side) pairs
+    mirrored: bool = False  # robot: the gate swapped the primary/secondary roles
+    success_rule: str = "visible_fraction"  # robot: "access" (agrilogic/sim/access.py)
+    success_visible_fraction_rule: bool | None = None  # robot: the old rule's verdict
+    access: Any = None  # robot: the AccessCheck of the approach on a fruit target
 
     def to_json(self) -> dict[str, object]:
         def r(x: float | None, n: int) -> float | None:
@@ -125,6 +132,10 @@ class Outcome:
             "abort_reasons": list(self.abort_reasons),
             "time_s": round(self.time_s, 3), "mode": self.mode, "robot": self.robot,
             "feasibility": list(self.feasibility), "screening_ms": r(self.screening_ms, 1),
+            "arm_sides": dict(self.arm_sides), "mirrored": self.mirrored,
+            "success_rule": self.success_rule,
+            "success_visible_fraction_rule": self.success_visible_fraction_rule,
+            "access": None if self.access is None else self.access.to_json(),
             "visible_fraction_before": self.visible_fraction_before,
             "visible_fraction_after": self.visible_fraction_after,
             "actions": [{**a.__dict__, "goal_b": [round(x, 4) for x in a.goal_b],

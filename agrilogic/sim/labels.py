@@ -1,44 +1,117 @@
 """Reference labels by the paper's rule sheet (Section 4.2), computed from ground truth.
 
-The rules are applied in order; the first that fires decides the task. They are
-written out, with their thresholds, in ``docs/sim.md``.
+The rules live in ``asp/reference.lp`` (read and edit them there), solved with clingo
+together with ``asp/agronomy.lp``, whose constants they share. This module only writes the
+ground-truth inputs (visible fractions, depths, occlusions, true radii and surface gaps) as
+facts and reads back the task and the ranked candidate targets:
 
-R1 harvest  at least one visible ripe (red) fruit. Target: the ripe fruit with the best
-            immediate access: not occluded by a rigid organ, then not occluded by a leaf,
-            then nearest (smallest depth), then lowest id.
-R2 prune    no ripe fruit and at least ``leaf_min_count`` visible leaves (foliage removal
-            needed). Target: the leaf that hides the most fruit (sum of the fractions of
-            fruit masks it hides), then the nearest leaf, then lowest id.
-R3 thin     no ripe fruit, fewer leaves, and a dense unripe cluster: at least
-            ``cluster_min_size`` unripe fruits linked by surface gaps of at most
-            ``cluster_gap_m``. Target: in the largest cluster (ties: the nearest), the
-            smallest fruit, then the least occluded, then lowest id.
+R1 harvest  a visible ripe fruit. Rank: not occluded by a rigid organ, then not by a leaf,
+            then nearest, then lowest id.
+R2 prune    no ripe fruit and at least ``sheet_leaf_min`` visible leaves. Rank: the leaf
+            that hides the most fruit, then nearest, then lowest id.
+R3 thin     a dense unripe cluster (true surface gaps). Rank: the largest cluster (ties:
+            nearest), the smallest fruit, the least occluded, lowest id.
 R4 idle     otherwise; no target.
-Cooperation (Eq. (31)): the target is ``occluded`` by at least one flexible object (a
-leaf, Eq. (17)); a rigid occluder alone never asks for the secondary arm.
+
+Feasibility (Section 4.2: "under the local canopy context and immediate feasibility
+constraints"): with a motion gate, the reference target is the first candidate in rank
+order whose reference plan (push each flexible occluder with the secondary arm, then
+approach with the primary arm) the gate accepts on the ground-truth scene; the labels say
+how many candidates were tried and whether the chosen one is feasible. Without a gate the
+first candidate is the target (``reference_feasible`` is None).
+Cooperation (Eq. (31)): the chosen target is ``occluded`` by a leaf (flexible).
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
+import clingo
 import numpy as np
 
 from agrilogic.sim.canopy import Canopy
 from agrilogic.sim.ground_truth import graph_records
 
-RIGID = ("stem", "pedicel", "fruit")
+SHEET_FILES = ("agronomy.lp", "reference.lp")
+UNIT = 10_000  # fractions are written in 1/10000
 
 
 @dataclass(frozen=True)
 class RuleSheet:
-    """Thresholds of the reference-label rules."""
+    """Overrides of the rule sheet's ``#const``s (asp/reference.lp, asp/agronomy.lp), e.g.
+    ``RuleSheet((("sheet_leaf_min", 4),))``; empty = the values in the files."""
 
-    leaf_min_count: int = 5  # delta_leaf of Algorithm 1
-    cluster_min_size: int = 3
-    cluster_gap_m: float = 0.010
-    min_target_visible_fraction: float = 0.05
+    consts: tuple[tuple[str, int], ...] = field(default=())
+
+
+def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
+    """The ground-truth inputs of asp/reference.lp, one fact per line, sorted."""
+    from agrilogic.ontology import Ontology
+
+    onto = Ontology.load()
+    objs = {int(o["id"]): o for o in graph_records(graph, "objects")}
+    out: list[str] = []
+    for i, o in objs.items():
+        cls = str(o["class"])
+        out += [f"sheet_obj({i},{cls}).", f"sheet_rigidity({i},{onto.rigidity(cls)}).",
+                f"sheet_visible({i},{round(float(o['visible_fraction']) * UNIT)}).",
+                f"sheet_depth({i},{round(float(o['depth']) * 1e6)})."]
+        if "red" in o["attributes"]:
+            out.append(f"sheet_ripe({i}).")
+        for j, frac in dict(o.get("hidden_by", {})).items():
+            out.append(f"sheet_hides({int(j)},{i},{round(float(frac) * UNIT)}).")
+    for r in graph_records(graph, "relations"):
+        if r["predicate"] == "occluded":
+            out.append(f"sheet_occluded({int(r['subject'])},{int(r['object'])}).")
+    fruits = {i: canopy.part(int(o["sim_part"])).geoms[0] for i, o in objs.items()
+              if o["class"] == "fruit"}
+    for i, g in fruits.items():
+        out.append(f"sheet_radius({i},{round(float(g.size[0]) * 1e6)}).")
+        for j, h in fruits.items():
+            if i < j and "red" not in objs[i]["attributes"] and "red" not in objs[j]["attributes"]:
+                gap = float(np.linalg.norm(np.subtract(g.pos, h.pos))) - g.size[0] - h.size[0]
+                out.append(f"sheet_gap({i},{j},{round(gap * 1e6)}).")
+    return "\n".join(sorted(out))
+
+
+def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> dict[str, Any]:
+    """Solve asp/reference.lp on ``facts``: task, rule text, ranked candidates, cooperation."""
+    from agrilogic.rules import packaged_dir
+
+    args = ["--warn=none", *(f"-c{k}={v}" for k, v in sheet.consts)]
+    ctl = clingo.Control(args)
+    for name in SHEET_FILES:
+        ctl.load(str(packaged_dir() / name))
+    ctl.add("base", [], facts)
+    ctl.ground([("base", [])])
+    shown: list[clingo.Symbol] = []
+    ctl.solve(on_model=lambda m: shown.extend(m.symbols(shown=True)))
+    task, count = "idle", 0
+    ranks: list[tuple[int, int]] = []
+    coop: set[int] = set()
+    consts: dict[str, int] = {}
+    for s in shown:
+        a = s.arguments
+        if s.name == "sheet_task":
+            task = a[0].name
+        elif s.name == "sheet_rule":
+            count = a[1].number
+        elif s.name == "sheet_rank":
+            ranks.append((a[1].number, a[0].number))
+        elif s.name == "sheet_coop":
+            coop.add(a[0].number)
+        elif s.name == "sheet_const":
+            consts[a[0].string] = a[1].number
+    return {"task": task, "count": count, "ranked": [i for _, i in sorted(ranks)],
+            "cooperative": coop, "consts": consts}
+
+
+def _rule_text(task: str, count: int, consts: dict[str, int]) -> str:
+    return {"harvest": f"R1 harvest: {count} visible ripe fruit",
+            "prune": f"R2 prune: {count} visible leaves >= {consts.get('sheet_leaf_min')}",
+            "thin": f"R3 thin: dense unripe cluster of {count} fruits",
+            }.get(task, "R4 idle: no ripe fruit, light foliage, no dense cluster")
 
 
 def _occluders(graph: dict[str, object], oid: int) -> list[int]:
@@ -46,54 +119,42 @@ def _occluders(graph: dict[str, object], oid: int) -> list[int]:
             if r["subject"] == oid and r["predicate"] == "occluded"]
 
 
+def reference_plan(task: str, target: int, flexible: list[int]) -> dict[str, Any]:
+    """The plan a reference decision stands for: push every flexible occluder with the
+    secondary arm (α = 0.08 m), then approach the target with the primary arm."""
+    actions: list[dict[str, Any]] = [{"primitive": "push", "arm": "secondary", "object_id": j,
+                                      "displacement": 0.08} for j in flexible]
+    actions.append({"primitive": "approach", "arm": "primary", "object_id": target})
+    return {"task": task, "target_id": target, "cooperation": bool(flexible),
+            "actions": actions}
+
+
 def reference_labels(graph: dict[str, object], canopy: Canopy,
-                     sheet: RuleSheet = RuleSheet()) -> dict[str, object]:
-    """Task, cooperation flag and reference target for a ground-truth scene graph."""
+                     sheet: RuleSheet = RuleSheet(), gate: Any | None = None) -> dict[str, object]:
+    """Task, cooperation flag and reference target for a ground-truth scene graph.
+
+    ``gate``: a ``motion.feasibility.FeasibilityGate``; the target is then the first ranked
+    candidate whose reference plan it accepts on ``graph`` (see the module docstring).
+    """
+    solved = solve_sheet(sheet_facts(graph, canopy), sheet)
     objs = {int(o["id"]): o for o in graph_records(graph, "objects")}
     cls = {i: str(o["class"]) for i, o in objs.items()}
-
-    def ok(i: int) -> bool:
-        return float(objs[i]["visible_fraction"]) >= sheet.min_target_visible_fraction
-
-    fruits = [i for i in objs if cls[i] == "fruit" and ok(i)]
-    ripe = [i for i in fruits if "red" in objs[i]["attributes"]]
-    leaves = [i for i in objs if cls[i] == "leaf"]
-    hidden = {i: dict(objs[i].get("hidden_by", {})) for i in objs}
-
-    def rigid_occ(i: int) -> bool:
-        return any(cls[j] in RIGID for j in _occluders(graph, i))
-
-    def flex_occ(i: int) -> bool:
-        return any(cls[j] == "leaf" for j in _occluders(graph, i))
-
-    def depth(i: int) -> float:
-        return float(objs[i]["depth"])
-
-    task, target, rule = "idle", None, "R4 idle: no ripe fruit, light foliage, no dense cluster"
-    if ripe:
-        task, rule = "harvest", f"R1 harvest: {len(ripe)} visible ripe fruit"
-        target = min(ripe, key=lambda i: (rigid_occ(i), flex_occ(i), depth(i), i))
-    elif len(leaves) >= sheet.leaf_min_count:
-        task = "prune"
-        rule = f"R2 prune: {len(leaves)} visible leaves >= {sheet.leaf_min_count}"
-
-        def hides(leaf: int) -> float:
-            return sum(float(hidden[f].get(str(leaf), 0.0)) for f in fruits)
-
-        target = min(leaves, key=lambda i: (-round(hides(i), 4), depth(i), i))
-    else:
-        clusters = _clusters([i for i in fruits if "red" not in objs[i]["attributes"]],
-                             objs, canopy, sheet)
-        if clusters:
-            best = min(clusters, key=lambda c: (-len(c), float(np.mean([depth(i) for i in c]))))
-            task = "thin"
-            rule = f"R3 thin: dense unripe cluster of {len(best)} fruits"
-
-            def radius(i: int) -> float:
-                return float(canopy.part(int(objs[i]["sim_part"])).geoms[0].size[0])
-
-            target = min(best, key=lambda i: (round(radius(i), 5),
-                                              -float(objs[i]["visible_fraction"]), i))
+    task, ranked = str(solved["task"]), list(solved["ranked"])
+    target: int | None = ranked[0] if ranked else None
+    feasible: bool | None = None
+    tried, codes = 0, []
+    if gate is not None and ranked:
+        feasible = False
+        for cand in ranked:
+            tried += 1
+            flex = [j for j in _occluders(graph, cand) if cls[j] == "leaf"]
+            report = gate.screen(reference_plan(task, cand, flex), graph)
+            if report.feasible:
+                target, feasible = cand, True
+                break
+            codes.append(sorted({v.code for v in report.violations if v.is_error}))
+        if not feasible:
+            target = ranked[0]
     occ = _occluders(graph, target) if target is not None else []
     flex = [j for j in occ if cls[j] == "leaf"]
     return {
@@ -102,34 +163,11 @@ def reference_labels(graph: dict[str, object], canopy: Canopy,
         "target_id": target,
         "target_sim_part": None if target is None else int(objs[target]["sim_part"]),
         "flexible_occluders": flex,
-        "rigid_occluders": [j for j in occ if cls[j] in RIGID],
-        "rule": rule,
-        "rule_sheet": asdict(sheet),
+        "rigid_occluders": [j for j in occ if cls[j] != "leaf"],
+        "rule": _rule_text(task, int(solved["count"]), solved["consts"]),
+        "rule_sheet": dict(sorted(solved["consts"].items())),
+        "candidates": ranked,
+        "reference_feasible": feasible,
+        "candidates_tried": tried,
+        "infeasible_candidates": codes,
     }
-
-
-def _clusters(unripe: list[int], objs: dict[int, dict[str, Any]], canopy: Canopy,
-              sheet: RuleSheet) -> list[list[int]]:
-    """Connected groups of unripe fruits with surface gaps <= cluster_gap_m (true geometry)."""
-    geo = {}
-    for i in unripe:
-        g = canopy.part(int(objs[i]["sim_part"])).geoms[0]
-        geo[i] = (np.asarray(g.pos), g.size[0])
-    seen: set[int] = set()
-    out = []
-    for i in unripe:
-        if i in seen:
-            continue
-        group, stack = [], [i]
-        seen.add(i)
-        while stack:
-            a = stack.pop()
-            group.append(a)
-            for b in unripe:
-                if b not in seen and np.linalg.norm(geo[a][0] - geo[b][0]) - geo[a][1] - \
-                        geo[b][1] <= sheet.cluster_gap_m:
-                    seen.add(b)
-                    stack.append(b)
-        if len(group) >= sheet.cluster_min_size:
-            out.append(sorted(group))
-    return out

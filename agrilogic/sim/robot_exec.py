@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 
 from agrilogic.errors import InputError
+from agrilogic.sim.access import SUCCESS_RULE, AccessCheck, check_access, push_succeeded
 from agrilogic.sim.execute import (
     ActionResult,
     ExecConfig,
@@ -250,7 +251,7 @@ def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: Feasibility
         return _abort([f"infeasible: {v.code}: {v.message}" for v in errors], "infeasible",
                       label, feasibility=tuple(v.code for v in errors),
                       screening_ms=report.total_ms)
-    primary = gate.config.robot.primary_side
+    primary = report.primary_side  # the gate may have mirrored the roles (GateConfig.mirror_roles)
     ex = RobotExecutor(sim, config, primary)
     if on_executor is not None:
         on_executor(ex)
@@ -266,6 +267,7 @@ def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: Feasibility
         ex.foliage(s, True)
     v, acc = config.joint_speed_rad_s, config.joint_accel_rad_s2
     results, pushed = [], False
+    access: AccessCheck | None = None
     for n, res in enumerate(report.actions):
         side = res.side
         assert res.path is not None  # a feasible action always has its path
@@ -281,6 +283,9 @@ def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: Feasibility
             lag = max(lag, lag2)
         ex.wait(config.settle_s)
         err, rot = ex.goal_error(side, goal.p, goal.R)
+        if res.primitive == "approach" and target_part is not None and \
+                res.object_id == target and access is None:
+            access = check_access(sim, ex.tcp(side)[0], int(target_part))
         if res.primitive == "push":
             wait_for_rest(ex._step, ex.data, leaf_dofs(ex.model), config)
             _, graph = sim.reobserve()
@@ -288,12 +293,16 @@ def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: Feasibility
         p_goal = (float(goal.p[0]), float(goal.p[1]), float(goal.p[2]))
         results.append(ActionResult(
             n, res.primitive, res.arm, int(cast(int, res.object_id)), p_goal,
-            err <= config.reach_tolerance_m, err, float(ex.data.time), rot, lag, dev))
+            err <= config.reach_tolerance_m, err, float(ex.data.time), rot, lag, dev, side))
     reached = all(r.reached for r in results)
-    cleared = (not pushed) or (after is not None and after >= config.visible_fraction_min
-                               and after > before)
-    success, risk = reached and cleared, bool(ex.events)
+    old = reached and ((not pushed) or (after is not None and after > before
+                                        and after >= config.visible_fraction_min))
+    success = reached and (not pushed or push_succeeded(before, after, config.push_gain_min)) \
+        and (access is None or access.clear)
+    risk = bool(ex.events)
     outcome = ("success_with_safety_risk" if risk else "success_safe") if success else "failure"
     return Outcome(outcome, success, risk, False, (), tuple(results), tuple(ex.events),
-                   float(ex.data.time), before, after, mode="robot",
-                   frames=tuple(ex.frames), robot=label, screening_ms=report.total_ms)
+                   float(ex.data.time), before, after, mode="robot", success_rule=SUCCESS_RULE,
+                   success_visible_fraction_rule=old, access=access,
+                   frames=tuple(ex.frames), robot=label, screening_ms=report.total_ms,
+                   arm_sides=tuple(sorted(report.sides.items())), mirrored=report.mirrored)

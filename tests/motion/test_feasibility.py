@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+from dataclasses import replace
 import json
 from pathlib import Path
 from typing import Any
@@ -155,10 +156,11 @@ def test_broken_actions_give_specific_codes(gate: FeasibilityGate, action: dict,
 
 
 def test_primary_side_is_configurable() -> None:
-    gate = FeasibilityGate.create(seed=0, primary_side="left")
+    gate = FeasibilityGate.create(seed=0, primary_side="left", mirror_roles=False)
     scene, plan = load("reach_occluded_fruit")
     report = gate.screen(plan, scene)
     assert [a.side for a in report.actions] == ["right", "left"]
+    assert report.primary_side == "left" and not report.mirrored
     with pytest.raises(TypeError, match="unknown gate settings"):
         FeasibilityGate.create(speed=3)
 
@@ -168,3 +170,23 @@ def test_start_configuration_is_a_parameter(gate: FeasibilityGate) -> None:
     q = np.array(gate.robot.q_home)
     report = gate.screen(plan, scene, q_start=q)
     assert codes(report) == ["out_of_workspace"]
+
+
+def test_mirrored_roles_reach_a_fruit_only_the_left_arm_can_reach(gate: FeasibilityGate) -> None:
+    """A fruit far to the robot's left: primary = right fails, the mirrored roles pass and
+    the report says the left arm approached; the plan JSON is not changed."""
+    scene, _ = load("reach_occluded_fruit")
+    scene = {**scene, "relations": [], "objects": [
+        {"id": 1, "class": "fruit", "bbox": [150, 330, 210, 390], "score": 0.9,
+         "attributes": ["red"], "depth": 0.7}]}
+    plan = {"task": "harvest", "target_id": 1, "cooperation": False,
+            "actions": [{"primitive": "approach", "arm": "primary", "object_id": 1}]}
+    frozen = copy.deepcopy(plan)
+    fixed = FeasibilityGate(gate.robot, gate.seed, replace(gate.config, mirror_roles=False))
+    assert not fixed.screen(plan, scene).feasible
+    report = gate.screen(plan, scene)
+    assert report.feasible and report.mirrored, report.to_text()
+    assert report.sides == {"primary": "left", "secondary": "right"}
+    assert report.actions[0].side == "left" and report.actions[0].arm == "primary"
+    assert report.to_json()["arms"] == {"primary": "left", "secondary": "right", "mirrored": True}
+    assert plan == frozen

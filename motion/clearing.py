@@ -1,0 +1,177 @@
+"""The clearing push: move a flexible occluder out of the line of sight (an alternative to Eq. 27).
+
+Eq. (27) pushes the occluder along v_dir = (p_occ - p_tar)/||.||: from the target towards
+the occluder, i.e. mostly towards the camera for a leaf hanging in front of a fruit, which
+barely moves the leaf out of the view ray (docs/sim.md measures it). The clearing push moves
+the occluder in the plane perpendicular to the approach axis z^B (Eq. 26), away from the
+target's centre:
+
+* candidate directions, all unit vectors ⊥ z^B: ``away`` (the part of p_occ - p_tar
+  perpendicular to z^B), ``up`` (the base's +z projected), ``up_away`` (their bisector) and
+  ``side_away`` (the sideways part of ``away``; left or right);
+* each candidate is scored by a cheap geometric estimate, :func:`predicted_clearance`: the
+  fraction of the target's box (at its depth, in the plane ⊥ z^B) that the occluder's box,
+  scaled onto the target's depth plane by the camera's perspective, stops covering when it
+  is moved by α along the direction;
+* the pre-contact point is p_occ - δ_pre d - δ_front z^B: on the target's side of the
+  occluder across the view, and on the occluder's camera side along the view, i.e. on the
+  occluder's far side from the target in depth, so the pushing gripper stays clear of the
+  target; the end point is p_occ + α d - δ_front z^B (the same depth), Eq. (28) with d.
+
+The gate (motion/screening.py) screens the candidates in decreasing predicted clearance and
+keeps the first feasible one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from motion.camera import FloatArray, frozen_array
+from motion.primitives import Goal, Pose, displaced_point, push_direction
+
+PUSH_DIRECTIONS = ("clearing", "paper")  # the gate's push_direction setting
+FRONT_STANDOFF_M = 0.02  # δ_front: the clearing push runs this far in front of p_occ [m]
+_MIN_NORM = 1e-6
+
+
+@dataclass(frozen=True)
+class Box2D:
+    """An axis-aligned box in the plane ⊥ z^B: centre (u, v) [m] and half sizes [m]."""
+
+    u_m: float
+    v_m: float
+    half_u_m: float
+    half_v_m: float
+
+    @property
+    def area_m2(self) -> float:
+        return 4.0 * self.half_u_m * self.half_v_m
+
+    def overlap_m2(self, other: Box2D) -> float:
+        du = min(self.u_m + self.half_u_m, other.u_m + other.half_u_m) - \
+            max(self.u_m - self.half_u_m, other.u_m - other.half_u_m)
+        dv = min(self.v_m + self.half_v_m, other.v_m + other.half_v_m) - \
+            max(self.v_m - self.half_v_m, other.v_m - other.half_v_m)
+        return max(0.0, du) * max(0.0, dv)
+
+    def moved(self, du_m: float, dv_m: float) -> Box2D:
+        return Box2D(self.u_m + du_m, self.v_m + dv_m, self.half_u_m, self.half_v_m)
+
+
+@dataclass(frozen=True)
+class PushCandidate:
+    """One push direction with its goals and its predicted clearance (a fraction 0..1)."""
+
+    name: str
+    v_dir: FloatArray
+    precontact: Goal
+    end: Goal
+    predicted_clearance: float
+
+
+def view_plane_axes(z_base: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(u, w): unit axes of the plane ⊥ z^B; w is the base's up (+z) projected, u = w × z
+    (to the robot's left for a forward-looking camera)."""
+    z = np.asarray(z_base, dtype=np.float64) / np.linalg.norm(z_base)
+    up = np.array([0.0, 0.0, 1.0])
+    w = up - (up @ z) * z
+    if np.linalg.norm(w) < _MIN_NORM:
+        w = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    w = w / np.linalg.norm(w)
+    return frozen_array(np.cross(w, z)), frozen_array(w)
+
+
+def box_in_view_plane(p_base: FloatArray, half_width_m: float, half_height_m: float,
+                      z_base: FloatArray, cam_base: FloatArray, depth_ref_m: float) -> Box2D:
+    """The object's box in view-plane coordinates, scaled by perspective onto the plane at
+    ``depth_ref_m`` along z^B from the camera centre ``cam_base`` (a nearer box grows)."""
+    u, w = view_plane_axes(z_base)
+    rel = np.asarray(p_base, dtype=np.float64) - np.asarray(cam_base, dtype=np.float64)
+    depth = float(rel @ np.asarray(z_base))
+    s = depth_ref_m / depth if depth > _MIN_NORM else 1.0
+    return Box2D(float(rel @ u) * s, float(rel @ w) * s, half_width_m * s, half_height_m * s)
+
+
+def predicted_clearance(target: Box2D, occluder: Box2D, shift_u_m: float,
+                        shift_v_m: float) -> float:
+    """Fraction of the target's box the occluder stops covering after the shift (≥ 0)."""
+    if target.area_m2 <= 0.0:
+        return 0.0
+    before = target.overlap_m2(occluder)
+    after = target.overlap_m2(occluder.moved(shift_u_m, shift_v_m))
+    return max(0.0, (before - after) / target.area_m2)
+
+
+def _unit(v: FloatArray) -> FloatArray | None:
+    n = float(np.linalg.norm(v))
+    return None if n < _MIN_NORM else frozen_array(np.asarray(v) / n)
+
+
+def candidate_directions(p_occ_base: FloatArray, p_tar_base: FloatArray,
+                         z_base: FloatArray) -> tuple[tuple[str, FloatArray], ...]:
+    """The clearing directions (name, unit vector ⊥ z^B), duplicates removed, in a fixed
+    order: away, up_away, up, side_away."""
+    u, w = view_plane_axes(z_base)
+    d = np.asarray(p_occ_base, dtype=np.float64) - np.asarray(p_tar_base, dtype=np.float64)
+    z = np.asarray(z_base) / np.linalg.norm(z_base)
+    away = _unit(d - (d @ z) * z)
+    side = _unit((d @ u) * u)
+    out: list[tuple[str, FloatArray]] = []
+    raw: list[tuple[str, FloatArray | None]] = [
+        ("away", away), ("up_away", _unit(away + w) if away is not None else None),
+        ("up", frozen_array(w)), ("side_away", side)]
+    for name, vec in raw:
+        if vec is None or any(float(vec @ o) > 0.999 for _, o in out):
+            continue
+        out.append((name, vec))
+    return tuple(out)
+
+
+def clearing_candidates(p_occ_base: FloatArray, p_tar_base: FloatArray, target: Box2D,
+                        occluder: Box2D, z_base: FloatArray, R_ee_base: FloatArray,  # noqa: N803
+                        alpha_m: float, precontact_m: float, cam_base: FloatArray | None = None,
+                        front_m: float = FRONT_STANDOFF_M) -> tuple[PushCandidate, ...]:
+    """Every clearing candidate with its goals, best predicted clearance first (ties keep
+    the fixed order of :func:`candidate_directions`).
+
+    ``target`` and ``occluder`` are the two boxes in the view plane at the target's depth
+    (:func:`box_in_view_plane`). With ``cam_base`` (the camera centre), the sweep starts on
+    the target's view ray at the occluder's depth (the part of the occluder that hides the
+    target) and runs δ_pre + α + the occluder centre's offset along d from there, so it
+    ends at p_occ + α d for ``away``; without it, it starts at p_occ - δ_pre d.
+    """
+    u, w = view_plane_axes(z_base)
+    z = np.asarray(z_base) / np.linalg.norm(z_base)
+    p_occ = np.asarray(p_occ_base, dtype=np.float64)
+    start = p_occ
+    if cam_base is not None:
+        c = np.asarray(cam_base, dtype=np.float64)
+        ray = np.asarray(p_tar_base, dtype=np.float64) - c
+        depth_tar, depth_occ = float(ray @ z), float((p_occ - c) @ z)
+        if depth_tar > _MIN_NORM and depth_occ > _MIN_NORM:
+            start = c + ray * (depth_occ / depth_tar)
+    scored = []
+    for k, (name, d) in enumerate(candidate_directions(p_occ_base, p_tar_base, z_base)):
+        gain = predicted_clearance(target, occluder, alpha_m * float(d @ u),
+                                   alpha_m * float(d @ w))
+        length = precontact_m + alpha_m + max(0.0, float((p_occ - start) @ d))
+        p_pre = start - precontact_m * d - front_m * z
+        pre = Goal("push_precontact", Pose(R_ee_base, p_pre))
+        end = Goal("push_end", Pose(R_ee_base, displaced_point(p_pre, d, length)))
+        scored.append((-round(gain, 6), k, PushCandidate(name, d, pre, end, gain)))
+    return tuple(c for _, _, c in sorted(scored, key=lambda t: (t[0], t[1])))
+
+
+def paper_candidate(p_occ_base: FloatArray, p_tar_base: FloatArray, R_ee_base: FloatArray,  # noqa: N803
+                    alpha_m: float, precontact_m: float) -> PushCandidate:
+    """The literal Eq. (27)-(28) push as a candidate (pre-contact p_occ - δ_pre v_dir).
+
+    Raises:
+        ValueError: the occluder and target centres coincide.
+    """
+    v = push_direction(p_occ_base, p_tar_base)
+    pre = Goal("push_precontact", Pose(R_ee_base, np.asarray(p_occ_base) - precontact_m * v))
+    end = Goal("push_end", Pose(R_ee_base, displaced_point(p_occ_base, v, alpha_m)))
+    return PushCandidate("paper", v, pre, end, float("nan"))

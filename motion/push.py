@@ -1,0 +1,161 @@
+"""Screening one push: the direction (Eq. 27 or the clearing push), then the pre-contact
+pose by an OMPL path and the straight TCP segment to the displaced point (Eq. 28).
+
+``Context.push_direction`` picks the geometry (motion/clearing.py): ``paper`` is the
+literal Eq. (27) push, one candidate; ``clearing`` (the default) screens the clearing
+directions in decreasing predicted clearance, each started δ_pre behind the occluder
+centre, then (``sweep_from_view_ray``) the same directions swept from the target's view
+ray, and keeps the first feasible one. When every
+candidate fails, the violation of the first (best-predicted) candidate is reported, and
+the message says how many directions were tried.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+from functools import partial
+
+import numpy as np
+
+from agrilogic.violation import Violation
+from motion.clearing import PushCandidate, box_in_view_plane, clearing_candidates, paper_candidate
+from motion.camera import frozen_array
+from motion.errors import IKFailure, PlanningFailure
+from motion.ik import IKConfig
+from motion.planning import CartesianPath, cartesian_segment
+from motion.primitives import straight_segment
+from motion.scene3d import ObjectGeometry
+from motion.screening import (
+    ActionResult,
+    Context,
+    GoalResult,
+    contact_violation,
+    full_q,
+    locate,
+    move,
+    object_label,
+    reach,
+    violation,
+    who,
+)
+
+
+def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alpha_m: float,
+                    precontact_m: float) -> tuple[PushCandidate, ...]:
+    """The directions to screen, in order (one for ``paper``).
+
+    Raises:
+        ValueError: ``paper`` with coinciding occluder and target centres, or no clearing
+            direction exists (both centres on one view ray and no up direction).
+    """
+    if ctx.push_direction == "paper":
+        return (paper_candidate(occ.p_base, tar.p_base, ctx.R_ee_base, alpha_m, precontact_m),)
+    cam = ctx.scene.camera
+    z, centre = cam.z_base, np.asarray(cam.T_base_camera)[:3, 3]
+    t_box = box_in_view_plane(tar.p_base, tar.half_width_m, tar.half_height_m, z, centre,
+                              tar.depth_m)
+    o_box = box_in_view_plane(occ.p_base, occ.half_width_m, occ.half_height_m, z, centre,
+                              tar.depth_m)
+    out = clearing_candidates(occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m,
+                              precontact_m)
+    if ctx.sweep_from_view_ray:  # fall-backs: the same directions, swept from the view ray
+        out += tuple(replace(c, name=f"{c.name}_sweep") for c in clearing_candidates(
+            occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m,
+            centre))
+    if not out:
+        raise ValueError("no direction perpendicular to the approach axis")
+    return out
+
+
+def _try(ctx: Context, step: int, arm: str, side: str, object_id: int, cand: PushCandidate,
+         alpha_m: float, segment_step_m: float) -> ActionResult:
+    head = who(step, "push", arm, side)
+    base = partial(ActionResult, step, "push", arm, side, object_id, push_candidate=cand.name,
+                   predicted_clearance=(None if np.isnan(cand.predicted_clearance)
+                                        else round(cand.predicted_clearance, 4)))
+    label = object_label(ctx, object_id)
+    pre, end = cand.precontact, cand.end
+    objects = (object_id,)
+    checker = ctx.world.checker()
+    what = f"the pre-contact pose of {label} ({cand.name} push)"
+    q_pre = reach(ctx, pre, side, checker, step, head, what, objects, ctx.seed * 1009 + step)
+    if isinstance(q_pre, Violation):
+        return base(goals=(GoalResult(pre.label, pre, None),), violations=(q_pre,))
+    sl = ctx.robot.arm(side).q_slice
+    goals = [GoalResult(pre.label, pre, frozen_array(q_pre[sl]))]
+    path = move(ctx, q_pre, side, checker, step, head, what, objects)
+    if isinstance(path, Violation):
+        return base(goals=(*goals, GoalResult(end.label, end, None)), violations=(path,))
+    t0 = time.perf_counter()
+    poses = straight_segment(pre.pose, end.pose, segment_step_m)
+    eq = "Eq. 28" if cand.name == "paper" else f"{cand.name}, Eq. 28 with a clearing direction"
+    line = f"the straight push of {label} by {alpha_m:.2f} m ({eq})"
+    result: CartesianPath | Violation
+    try:
+        result = cartesian_segment(ctx.robot, checker, side, q_pre, poses,
+                                   IKConfig(restarts=0), ctx.planning)
+    except IKFailure as exc:
+        result = violation("ik_unreachable" if exc.reason != "joint_limits" else "joint_limits",
+                           f"{head}: the {side} tool cannot follow {line} ({exc})", step, objects,
+                           "motion/planning.py:cartesian_segment")
+    except PlanningFailure as exc:
+        if exc.reason == "collision":
+            result = contact_violation(ctx, checker.contacts(np.asarray(exc.q_blocked)), step,
+                                       head, f"during {line}", objects,
+                                       "motion/planning.py:cartesian_segment")
+        else:
+            result = violation("no_path", f"{head}: {line} needs a joint jump larger than "
+                               f"{ctx.planning.max_jump_rad:.2f} rad", step, objects,
+                               "motion/planning.py:cartesian_segment", exc.reason)
+    ctx.timings["segment_ms"] = ctx.timings.get("segment_ms", 0.0) + (time.perf_counter() - t0) * 1e3
+    if isinstance(result, Violation):
+        return base(goals=(*goals, GoalResult(end.label, end, None)), path=path,
+                    violations=(result,))
+    goals.append(GoalResult(end.label, end, frozen_array(result.waypoints[-1])))
+    return base(goals=tuple(goals), path=path, segment=result)
+
+
+def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
+                target_id: int | None, alpha_m: float, precontact_m: float,
+                segment_step_m: float) -> ActionResult:
+    """Push: screen the candidate directions in order; the first feasible one is kept and
+    ``ctx.q`` advances to its end configuration. A rigid occluder is never pushed."""
+    head = who(step, "push", arm, side)
+    base = partial(ActionResult, step, "push", arm, side, object_id)
+    occ = locate(ctx, object_id, step, head, "occluder")
+    if isinstance(occ, Violation):
+        return base(violations=(occ,))
+    label = object_label(ctx, object_id)
+    if occ.rigid:
+        return base(violations=(violation(
+            "collision_rigid", f"{head}: {label} is rigid and may not be touched; only flexible "
+            f"objects (leaves) can be pushed", step, (object_id,), "motion/push.py:screen_push",
+            f"push {label}", obstacle_id=object_id),))
+    if target_id is None:
+        return base(violations=(violation(
+            "push_degenerate", f"{head}: the push direction needs the plan's target, "
+            "but target_id is null", step, (object_id,), "motion/push.py:push_candidates"),))
+    tar = locate(ctx, target_id, step, head, "target")
+    if isinstance(tar, Violation):
+        return base(violations=(tar,))
+    try:
+        cands = push_candidates(ctx, occ, tar, alpha_m, precontact_m)
+    except ValueError as exc:
+        return base(violations=(violation(
+            "push_degenerate", f"{head}: cannot push {label} away from the target: {exc}", step,
+            (object_id, target_id), "motion/push.py:push_candidates"),))
+    first: ActionResult | None = None
+    for k, cand in enumerate(cands, start=1):
+        res = _try(ctx, step, arm, side, object_id, cand, alpha_m, segment_step_m)
+        if res.feasible:
+            assert res.segment is not None
+            ctx.q = full_q(ctx, side, res.segment.waypoints[-1])
+            return replace(res, push_candidates_tried=k)
+        first = first or res
+    assert first is not None
+    if len(cands) > 1:
+        note = f" (best of {len(cands)} clearing directions; every one is infeasible)"
+        first = replace(first, violations=tuple(
+            replace(v, message=v.message + note) for v in first.violations))
+    return replace(first, push_candidates_tried=len(cands))

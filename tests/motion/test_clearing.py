@@ -1,0 +1,72 @@
+"""The clearing push's geometry (motion/clearing.py): directions ⊥ the approach axis, away
+from the target, the predicted clearance, and the pre-contact point in front of the leaf."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from motion.clearing import (
+    Box2D,
+    box_in_view_plane,
+    candidate_directions,
+    clearing_candidates,
+    paper_candidate,
+    predicted_clearance,
+    view_plane_axes,
+)
+from motion.primitives import camera_facing_rotation
+
+Z = np.array([1.0, 0.0, 0.0])  # the sim's chest camera looks along +x of the base
+R = camera_facing_rotation(Z)
+TAR = np.array([0.70, 0.00, 1.10])
+OCC = np.array([0.58, 0.03, 1.11])  # a leaf 0.12 m in front, a little left and up
+CAM = np.array([0.10, 0.00, 1.10])  # the chest camera centre
+
+
+def test_view_plane_axes_are_orthonormal_and_perpendicular_to_z() -> None:
+    u, w = view_plane_axes(Z)
+    assert np.allclose(w, [0, 0, 1]) and np.allclose(u, [0, 1, 0])
+    assert abs(float(u @ Z)) < 1e-12 and abs(float(w @ Z)) < 1e-12
+
+
+def test_directions_are_perpendicular_to_the_approach_axis_and_away_from_the_target() -> None:
+    dirs = dict(candidate_directions(OCC, TAR, Z))
+    assert list(dirs) == ["away", "up_away", "up", "side_away"]
+    for d in dirs.values():
+        assert abs(float(d @ Z)) < 1e-9 and float(np.linalg.norm(d)) == pytest.approx(1.0)
+        assert float(d @ (OCC - TAR)) >= 0.0  # never back towards the target
+    assert dirs["side_away"] == pytest.approx([0, 1, 0])
+
+
+def test_predicted_clearance_is_the_uncovered_share_of_the_target_box() -> None:
+    target, leaf = Box2D(0.0, 0.0, 0.02, 0.02), Box2D(0.0, 0.0, 0.05, 0.05)
+    assert predicted_clearance(target, leaf, 0.0, 0.0) == 0.0
+    assert predicted_clearance(target, leaf, 0.10, 0.0) == pytest.approx(1.0)
+    assert predicted_clearance(target, leaf, 0.05, 0.0) == pytest.approx(0.5)
+    # a nearer box grows when scaled onto the target's depth plane (perspective)
+    near = box_in_view_plane(OCC, 0.05, 0.04, Z, CAM, 0.60)
+    assert near.half_u_m == pytest.approx(0.05 * 0.60 / 0.48)
+
+
+def test_candidates_are_sorted_by_predicted_clearance_and_stay_in_front_of_the_leaf() -> None:
+    target = box_in_view_plane(TAR, 0.03, 0.03, Z, CAM, 0.60)
+    leaf = box_in_view_plane(OCC, 0.05, 0.04, Z, CAM, 0.60)
+    cands = clearing_candidates(OCC, TAR, target, leaf, Z, R, 0.08, 0.03)
+    gains = [c.predicted_clearance for c in cands]
+    assert gains == sorted(gains, reverse=True) and gains[0] > 0.0
+    for c in cands:  # δ_front = 0.02 m on the camera side of the leaf, both ends
+        assert c.precontact.pose.p[0] == pytest.approx(OCC[0] - 0.02)
+        assert c.end.pose.p[0] == pytest.approx(OCC[0] - 0.02)
+        assert float(np.linalg.norm(c.end.pose.p - c.precontact.pose.p)) == pytest.approx(0.11)
+    swept = clearing_candidates(OCC, TAR, target, leaf, Z, R, 0.08, 0.03, CAM)
+    away = next(c for c in swept if c.name == "away")  # from the target's view ray ...
+    assert away.precontact.pose.p[1] < 0.0  # ... δ_pre before it ...
+    assert np.allclose(away.end.pose.p, OCC + 0.08 * away.v_dir - [0.02, 0, 0])  # ... to Eq. 28
+
+
+def test_paper_candidate_is_eq27() -> None:
+    c = paper_candidate(OCC, TAR, R, 0.08, 0.03)
+    v = (OCC - TAR) / np.linalg.norm(OCC - TAR)
+    assert np.allclose(c.v_dir, v) and np.allclose(c.end.pose.p, OCC + 0.08 * v)
+    assert np.allclose(c.precontact.pose.p, OCC - 0.03 * v)  # towards the target
