@@ -24,9 +24,10 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     from agrilogic.sim.canopy import get_scenario
 
     intended = get_scenario(spec.scenario).intended
-    scene = None
+    scene, infeasible = None, 0
     for variant in range(max(1, cfg.max_variants)):
         if scene is not None:
+            infeasible += scene.labels.get("reference_feasible") is False
             scene.close()
         scene = build_scene(spec.seed, spec.scenario, cfg.width, cfg.height, variant,
                             arms=cfg.arms, robot=arms.mjcf if arms is not None else None,
@@ -37,6 +38,7 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     assert scene is not None
     scene.labels["matches_scenario"] = (scene.labels["task"], scene.labels["cooperation"]) == intended
     scene.labels["redraws"] = int(scene.canopy.variant)
+    scene.labels["redraws_infeasible"] = int(infeasible)
     return scene
 
 

@@ -130,7 +130,8 @@ def _reference(labels: Mapping[str, Any]) -> dict[str, Any]:
             # the motion gate, after how many ranked candidates and canopy re-draws
             "feasible": labels.get("reference_feasible"),
             "candidates_tried": int(labels.get("candidates_tried", 0)),
-            "redraws": int(labels.get("redraws", 0))}
+            "redraws": int(labels.get("redraws", 0)),
+            "redraws_infeasible": int(labels.get("redraws_infeasible", 0))}
 
 
 # ---------------------------------------------------------------------------------------------

@@ -16,7 +16,8 @@ R4 idle     otherwise; no target.
 Feasibility (Section 4.2: "under the local canopy context and immediate feasibility
 constraints"): with a motion gate, the reference target is the first candidate in rank
 order whose reference plan (push each flexible occluder with the secondary arm, then
-approach with the primary arm) the gate accepts on the ground-truth scene; the labels say
+approach with the primary arm) the gate accepts on the ground-truth scene (at most
+``MAX_SCREENED`` candidates are screened); the labels say
 how many candidates were tried and whether the chosen one is feasible. Without a gate the
 first candidate is the target (``reference_feasible`` is None).
 Cooperation (Eq. (31)): the chosen target is ``occluded`` by a leaf (flexible).
@@ -34,6 +35,7 @@ from agrilogic.sim.canopy import Canopy
 from agrilogic.sim.ground_truth import graph_records
 
 SHEET_FILES = ("agronomy.lp", "reference.lp")
+MAX_SCREENED = 8  # candidates screened by the gate at most, in rank order
 UNIT = 10_000  # fractions are written in 1/10000
 
 
@@ -145,7 +147,7 @@ def reference_labels(graph: dict[str, object], canopy: Canopy,
     tried, codes = 0, []
     if gate is not None and ranked:
         feasible = False
-        for cand in ranked:
+        for cand in ranked[:MAX_SCREENED]:
             tried += 1
             flex = [j for j in _occluders(graph, cand) if cls[j] == "leaf"]
             report = gate.screen(reference_plan(task, cand, flex), graph)
