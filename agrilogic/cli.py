@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 from agrilogic import commands
 from agrilogic.errors import AgrilogicError
+from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
 
 EPILOG = ("Exit codes: 0 ok/valid, 1 invalid plan or planning failure, 2 unusable input, "
           "3 internal error, 4 re-observe (--confidence).")
@@ -28,11 +29,17 @@ def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
                    help="extra or overriding .lp rules (repeatable); a file named like a packaged "
                         "one (e.g. precondition.lp) replaces it, any other is added to the checks")
     p.add_argument("-c", "--const", action="append", default=[], metavar="NAME=VALUE",
-                   help="override a #const of the rules, e.g. -c delta_leaf=4 (repeatable)")
+                   help="override a #const of the rules, e.g. -c delta_leaf=4 (repeatable); the name "
+                        "must be a #const of the rules and the value of its default's kind (a 32-bit "
+                        "integer or a lower-case symbol), else exit 2")
     p.add_argument("--tau-det", type=float, default=0.05, metavar="S",
                    help="admission gate: drop objects with score below S (default 0.05)")
     p.add_argument("--k-rel", type=int, default=100, metavar="K",
                    help="admission gate: keep the top K relations by s_i*s_j*s_rel (default 100)")
+    p.add_argument("--solve-timeout", type=float, default=DEFAULT_SOLVE_TIMEOUT_S, metavar="S",
+                   help="wall-clock bound on each clingo grounding and each solve [s] (default "
+                        f"{DEFAULT_SOLVE_TIMEOUT_S:g}); past it the command stops with exit 2, naming the "
+                        "program part (rules, -c constants or a scene too large to ground)")
 
 
 def _motion_options(p: argparse.ArgumentParser, gate_only: bool = False) -> None:

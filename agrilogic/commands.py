@@ -19,6 +19,7 @@ from agrilogic.planners.base import PlannerResult
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.rules import RuleSet
 from agrilogic.scene import load_scene, read_json
+from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
 from agrilogic.verify import CheckResult, Verifier
 
 PLANNERS = ("rules", "asp", "llm")
@@ -34,7 +35,8 @@ def _facts(args: argparse.Namespace) -> FactSet:
 
 
 def _rules(args: argparse.Namespace) -> RuleSet:
-    return RuleSet.load(args.rules, getattr(args, "const", []) or [])
+    return RuleSet.load(args.rules, getattr(args, "const", []) or [],
+                        getattr(args, "solve_timeout", DEFAULT_SOLVE_TIMEOUT_S))
 
 
 def _read_plan(path: str) -> Any:

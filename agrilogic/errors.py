@@ -60,3 +60,20 @@ class RulesError(AgrilogicError):
 
 class BackendError(AgrilogicError):
     """A planner backend (language model, solver, motion stack) failed or is unavailable."""
+
+
+class SolveTimeout(RulesError):
+    """A grounding or a solve ran past ``--solve-timeout``; names the program part that ran.
+
+    Attributes:
+        what: the call that was stopped, e.g. "grounding the planner program (part base; ...)".
+        timeout_s: the bound [s].
+    """
+
+    def __init__(self, what: str, timeout_s: float) -> None:
+        self.what = what
+        self.timeout_s = timeout_s
+        super().__init__(
+            f"{what} ran past the {timeout_s:g} s bound (--solve-timeout); the rules, the -c constants "
+            "or the scene make the program too large: shrink them, or raise --solve-timeout"
+        )

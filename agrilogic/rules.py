@@ -26,9 +26,11 @@ from typing import Any
 import clingo
 from clingo import ast
 
+from agrilogic import consts as const_check
 from agrilogic.errors import RulesError
 from agrilogic.facts import parse_program
 from agrilogic.ontology import Ontology
+from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S, bounded
 from agrilogic.violation import CATEGORIES
 
 #: Which packaged files make up each program (a prefix ending in "/" names a folder).
@@ -170,11 +172,24 @@ class RuleSet:
     files: tuple[RuleFile, ...]
     groups: Mapping[str, tuple[str, ...]]  # group -> logical names
     consts: tuple[str, ...] = ()
+    #: bound on each grounding and each solve [s] (``--solve-timeout``); None = unbounded
+    solve_timeout_s: float | None = DEFAULT_SOLVE_TIMEOUT_S
     _cache: dict[tuple[str, str], Any] = field(default_factory=dict, compare=False, repr=False)
 
     @staticmethod
-    def load(extra: Sequence[str | Path] = (), consts: Sequence[str] = ()) -> RuleSet:
-        """Load the packaged rules, then apply the user's ``--rules`` paths in order."""
+    def load(
+        extra: Sequence[str | Path] = (), consts: Sequence[str] = (),
+        solve_timeout_s: float | None = DEFAULT_SOLVE_TIMEOUT_S,
+    ) -> RuleSet:
+        """Load the packaged rules, then apply the user's ``--rules`` paths in order.
+
+        ``consts`` (``-c NAME=VALUE``) are checked against the rules' ``#const`` statements
+        (:mod:`agrilogic.consts`); ``solve_timeout_s`` bounds each grounding and solve.
+
+        Raises:
+            RulesError: a rule file is missing or malformed, or a ``-c`` item names no ``#const``
+                or has a value of the wrong kind or range.
+        """
         root = packaged_dir()
         chosen: dict[str, tuple[Path, str]] = {
             name: (path, f"asp/{name}") for name, path in _discover(root).items()
@@ -199,8 +214,10 @@ class RuleSet:
             g: tuple(f.name for f in files if _in_group(f.name, g) or (g in USER_GROUPS and f.name in added))
             for g in GROUPS
         }
-        rules = RuleSet(files, groups, tuple(consts))
-        _const_args(consts)
+        if solve_timeout_s is not None and not 0 < solve_timeout_s < float("inf"):
+            raise RulesError(f"--solve-timeout must be a number of seconds > 0, got {solve_timeout_s}")
+        known = const_check.definitions((f.display, f.statements) for f in files)
+        rules = RuleSet(files, groups, const_check.check(consts, known), solve_timeout_s)
         rules.checks()  # fail early on a check without a violation_kind
         return rules
 
@@ -231,7 +248,7 @@ class RuleSet:
                     builder.add(stmt)
             if text:
                 ctl.add("base", [], text)
-        return Grounded(ctl, log, group)
+        return Grounded(ctl, log, group, self.solve_timeout_s, tuple(f.display for f in files))
 
     def locate(self, group: str, predicate: str, key: str) -> tuple[tuple[str, str], ...]:
         """(file:line, rule text) of every rule whose head is ``predicate(key...)`` or ``predicate(key(...))``."""
@@ -270,24 +287,33 @@ class Grounded:
     ctl: clingo.Control
     log: _Log
     group: str
+    timeout_s: float | None = None
+    files: tuple[str, ...] = ()
+
+    def _what(self, verb: str, parts: Sequence[tuple[str, Sequence[clingo.Symbol]]] = ()) -> str:
+        named = ", ".join(f"{n}({','.join(map(str, a))})" if a else n for n, a in parts)
+        where = f"part {named}; " if parts else ""
+        return f"{verb} the {self.group} program ({where}files {', '.join(self.files)})"
 
     def ground(self, parts: Sequence[tuple[str, Sequence[clingo.Symbol]]]) -> None:
         with self.log.guard(f"clingo failed to ground the {self.group} program"):
-            self.ctl.ground(parts)
+            bounded(lambda: self.ctl.ground(parts), self.timeout_s, self._what("grounding", parts))
 
     def models(
         self, limit: int = 0, assumptions: Sequence[tuple[clingo.Symbol, bool]] = (), optimal_only: bool = False
     ) -> list[tuple[list[clingo.Symbol], list[int]]]:
         """Solve; return (shown atoms, cost) per model in the order found (the last is optimal)."""
         out: list[tuple[list[clingo.Symbol], list[int]]] = []
-        with (
-            self.log.guard(f"clingo failed to solve the {self.group} program"),
-            self.ctl.solve(yield_=True, assumptions=list(assumptions)) as handle,
-        ):
-            for model in handle:
-                out.append((list(model.symbols(shown=True)), list(model.cost)))
-                if limit and len(out) >= limit and not optimal_only:
-                    break
+
+        def run() -> None:
+            with self.ctl.solve(yield_=True, assumptions=list(assumptions)) as handle:
+                for model in handle:
+                    out.append((list(model.symbols(shown=True)), list(model.cost)))
+                    if limit and len(out) >= limit and not optimal_only:
+                        break
+
+        with self.log.guard(f"clingo failed to solve the {self.group} program"):
+            bounded(run, self.timeout_s, self._what("solving"), self.ctl.interrupt)
         return out
 
     def core(self, assumptions: Sequence[tuple[clingo.Symbol, bool]]) -> list[int] | None:
@@ -299,7 +325,8 @@ class Grounded:
             found = list(core)
 
         with self.log.guard(f"clingo failed to solve the {self.group} program"):
-            result = self.ctl.solve(assumptions=list(assumptions), on_core=on_core)
+            result = bounded(lambda: self.ctl.solve(assumptions=list(assumptions), on_core=on_core),
+                             self.timeout_s, self._what("solving"), self.ctl.interrupt)
         return None if result.satisfiable else (found or [])
 
 

@@ -276,16 +276,17 @@ def test_missing_rules_path() -> None:
     assert "/nonexistent/rules.lp" in str(info.value)
 
 
-@pytest.mark.parametrize("const", ["delta_leaf", "delta_leaf=", "Delta=3", "x=1.5", "x=Abc", "=3", "x=3 4"])
+@pytest.mark.parametrize("const", ["delta_leaf", "delta_leaf=", "Delta=3", "x=1.5", "x=Abc", "=3", "x=3 4",
+                                   "mode=fast", "delta_leaf=abc", "delta_leaf=4294967299"])
 def test_bad_constant(const: str) -> None:
     with pytest.raises(RulesError) as info:
         RuleSet.load(consts=[const])
     assert repr(const.strip()) in str(info.value) or const in str(info.value)
 
 
-@pytest.mark.parametrize("const", ["delta_leaf=4", "cluster_min=-1", "mode=fast", " max_actions=3 "])
+@pytest.mark.parametrize("const", ["delta_leaf=4", "cluster_min=-1", " max_actions=3 "])
 def test_good_constant(const: str) -> None:
-    assert RuleSet.load(consts=[const]).consts == (const,)
+    assert RuleSet.load(consts=[const]).consts == (const.strip(),)
 
 
 def test_user_check_with_unknown_category_is_a_rules_error(two_leaves: Any) -> None:
