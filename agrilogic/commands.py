@@ -10,7 +10,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from agrilogic import confidence
+from agrilogic import confidence, jsonio
 from agrilogic.errors import BackendError, InputError
 from agrilogic.explain import explain
 from agrilogic.facts import FactSet, build_facts
@@ -41,11 +41,12 @@ def _rules(args: argparse.Namespace) -> RuleSet:
 
 def _read_plan(path: str) -> Any:
     if path == "-":
-        text = sys.stdin.read()
+        stream = getattr(sys.stdin, "buffer", None)
         try:
-            return json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InputError(f"<stdin>:{exc.lineno}:{exc.colno}", f"malformed JSON ({exc.msg})") from None
+            data: str | bytes = stream.read() if stream is not None else sys.stdin.read()
+        except UnicodeDecodeError as exc:
+            raise InputError("<stdin>", f"not UTF-8 text ({exc.reason})") from None
+        return jsonio.loads(data, "<stdin>")
     return read_json(path, "plan")
 
 
@@ -166,7 +167,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0 if result.accepted else 1
 
 
+#: The motion layer's seeds feed OMPL's unsigned 32-bit RNG seed.
+SEED_MAX = 2**32 - 1
+
+
 def _gate(args: argparse.Namespace) -> Any:
+    if not 0 <= args.motion_seed <= SEED_MAX:
+        raise InputError("--motion-seed", f"must be an integer in [0, {SEED_MAX}], got {args.motion_seed}")
     try:
         from motion.feasibility import FeasibilityGate
     except ImportError as exc:

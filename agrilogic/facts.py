@@ -20,7 +20,7 @@ from clingo import ast
 
 from agrilogic.gates import GateConfig, GateReport, admit
 from agrilogic.ontology import Ontology
-from agrilogic.scene import Scene
+from agrilogic.scene import Scene, check_scene_id
 
 
 def _permille(score: float) -> int:
@@ -53,6 +53,9 @@ class FactSet:
     relations: tuple[RelationFact, ...]  # sorted by (subject, predicate, object)
     gates: GateReport
 
+    def __post_init__(self) -> None:
+        check_scene_id(self.scene_id, "FACT set: scene_id")  # it is printed into to_asp()'s header comment
+
     @property
     def object_ids(self) -> tuple[int, ...]:
         return tuple(o.id for o in self.objects)
@@ -83,8 +86,11 @@ class FactSet:
 
     @cached_property
     def statements(self) -> tuple[Any, ...]:
-        """The FACT program parsed once into clingo AST statements (cheap to add to each solve)."""
-        return parse_program(self.to_asp())
+        """The FACT program parsed once into clingo AST statements (cheap to add to each solve).
+
+        Only the atoms are parsed: no text of the scene (its id, its extras) is part of the program.
+        """
+        return parse_program("".join(f"{a}.\n" for a in self.atoms()))
 
     def to_asp(self) -> str:
         """The FACT set as an ASP program, one atom per line."""

@@ -16,6 +16,8 @@ import clingo
 import fastjsonschema
 import jsonschema
 
+from agrilogic import jsonio
+from agrilogic.errors import InputError, PlanFormatError
 from agrilogic.ontology import Ontology
 from agrilogic.schemas import plan_schema
 from agrilogic.violation import Violation
@@ -113,7 +115,11 @@ _KEYWORDS = frozenset({"not"})
 
 
 def _token(text: str) -> clingo.Symbol:
-    """A plan token as an ASP term: a constant when it looks like one (and is no keyword), else a string."""
+    """A plan token as an ASP term: a constant when it looks like one (and is no keyword), else a
+    string, which clingo quotes and escapes when the atom is written out. A NUL would cut the
+    string short in clingo's C API, so it is refused (schema_violations reports it first)."""
+    if "\x00" in text:
+        raise PlanFormatError("plan", f"token {ascii(text[:40])} contains a NUL character")
     return clingo.Function(text) if _IDENT.fullmatch(text) and text not in _KEYWORDS else clingo.String(text)
 
 
@@ -137,18 +143,55 @@ def _json_path(path: Any) -> str:
     return out
 
 
+_STEP = re.compile(r"^plan\.actions\[(\d+)\]")
+#: Where the value checks below are defined (JSON Schema has no word for them).
+VALUE_RULE = "agrilogic/jsonio.py"
+
+
+def _value_violation(where: str, problem: str) -> Violation:
+    m = _STEP.match(where)
+    return Violation(category="schema", severity="error", code="wrong_type", message=f"{where}: {problem}",
+                     rule=VALUE_RULE, step=int(m.group(1)) + 1 if m else None)
+
+
+def value_violations(raw: Any) -> tuple[tuple[Violation, ...], bool]:
+    """What JSON Schema cannot see: NaN (it passes every range test), a string with a NUL, a
+    control character or a lone surrogate, and nesting deeper than :data:`agrilogic.jsonio.MAX_DEPTH`.
+
+    Returns:
+        (violations, too_deep): too_deep means the value must not reach a recursive validator.
+    """
+    out: list[Violation] = []
+    try:
+        for where, item in jsonio.walk(raw, "plan"):
+            if jsonio.non_finite(item) == "NaN":
+                out.append(_value_violation(where, "NaN is not a number"))
+            elif isinstance(item, str) and (problem := jsonio.bad_text(item)) is not None:
+                out.append(_value_violation(where, f"string {problem}"))
+    except InputError as exc:
+        return (_value_violation(exc.where, exc.problem),), True
+    return tuple(out), False
+
+
 def schema_violations(raw: Any, onto: Ontology | None = None) -> tuple[Violation, ...]:
-    """C_schema: every JSON-Schema error of the plan as a ``schema`` violation."""
+    """C_schema: every JSON-Schema error of the plan as a ``schema`` violation, and the
+    :func:`value_violations` (NaN, control characters, depth) that JSON Schema misses."""
     onto = onto or Ontology.load()
+    values, too_deep = value_violations(raw)
+    if too_deep:
+        return values  # the schema validators recurse: never hand them such a value
     try:
         _fast_check(onto)(raw)
-        return ()
+        return values
     except fastjsonschema.JsonSchemaException:
         pass
+    seen = {v.message.split(": ", 1)[0] for v in values}
     errors = sorted(_validator(onto).iter_errors(raw), key=lambda e: (list(map(str, e.path)), e.validator))
-    out = []
+    out = list(values)
     for err in errors:
         where = _json_path(err.path)
+        if where in seen:
+            continue  # already reported as NaN / a bad string
         index = err.path[1] if len(err.path) > 1 and err.path[0] == "actions" else None
         step = index + 1 if isinstance(index, int) else None
         pointer = "/".join(str(p) for p in err.schema_path)

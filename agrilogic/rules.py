@@ -30,6 +30,7 @@ from agrilogic import consts as const_check
 from agrilogic.errors import RulesError
 from agrilogic.facts import parse_program
 from agrilogic.ontology import Ontology
+from agrilogic.rules_text import check_rules_text
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S, bounded
 from agrilogic.violation import CATEGORIES
 
@@ -130,12 +131,17 @@ class _Log:
 
 
 def _parse(path: Path, display: str) -> tuple[ast.AST, ...]:
+    check_rules_text(path, display)
     stmts: list[ast.AST] = []
     log = _Log({str(path): display})
     try:
         ast.parse_files([str(path)], stmts.append, logger=log, message_limit=5)
     except RuntimeError:
         log.raise_first(f"{display}: cannot parse")
+    for stmt in stmts:
+        if stmt.ast_type == ast.ASTType.Script:
+            raise RulesError("#script blocks are not allowed in rules files (rules may not run code)",
+                             f"{display}:{stmt.location.begin.line}")
     return tuple(stmts)
 
 

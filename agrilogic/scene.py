@@ -9,14 +9,15 @@ untouched for later stages in ``extras``.
 
 from __future__ import annotations
 
-import json
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from agrilogic import jsonio
 from agrilogic.errors import InputError, SceneError
 from agrilogic.ontology import Ontology
 
@@ -27,6 +28,11 @@ MAX_COORD_PX = 32767
 _OBJECT_KEYS = frozenset({"id", "class", "bbox", "score", "attributes"})
 _RELATION_KEYS = frozenset({"subject", "predicate", "object", "score"})
 _SCENE_KEYS = frozenset({"scene_id", "objects", "relations"})
+#: The characters a scene_id may hold, and its length: it is printed into the FACT program's
+#: header comment and the prompt, so it must never hold a newline, a quote or a ``#``.
+SCENE_ID_CHARS = "A-Z a-z 0-9 _ . : + -"
+SCENE_ID_MAX = 128
+_SCENE_ID = re.compile(rf"[A-Za-z0-9_][A-Za-z0-9_.:+-]{{0,{SCENE_ID_MAX - 1}}}")
 
 
 def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
@@ -86,6 +92,29 @@ class Scene:
         return out
 
 
+def check_scene_id(scene_id: Any, where: str) -> str:
+    """``scene_id`` when it is 1-128 characters of :data:`SCENE_ID_CHARS`, not starting with . : + -.
+
+    Raises:
+        SceneError: otherwise (the value is shown ASCII-escaped and cut to 60 characters).
+    """
+    if isinstance(scene_id, str) and _SCENE_ID.fullmatch(scene_id):
+        return scene_id
+    if isinstance(scene_id, str):
+        shown = ascii(scene_id[:60]) + ("..." if len(scene_id) > 60 else "")
+    else:
+        shown = _short(scene_id)
+    raise SceneError(where, f"must be 1-{SCENE_ID_MAX} characters from {SCENE_ID_CHARS}, "
+                            f"starting with a letter, digit or _; got {shown}")
+
+
+def scene_id_from_name(name: str) -> str:
+    """A valid scene_id made from a file name (other characters become _), for scenes without one."""
+    cleaned = re.sub(r"[^A-Za-z0-9_.:+-]", "_", name)[:SCENE_ID_MAX]
+    cleaned = re.sub(r"^[.:+-]+", "", cleaned)
+    return cleaned or "scene"
+
+
 def _is_int(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
@@ -96,24 +125,29 @@ def _is_number(value: Any) -> bool:
 
 def _score(raw: Mapping[str, Any], where: str) -> float:
     value = raw.get("score", 1.0)
-    if not _is_number(value) or not math.isfinite(value) or not 0.0 <= value <= 1.0:
-        raise SceneError(where, f"score must be a number in [0, 1], got {value!r}")
+    if not _is_number(value) or not 0.0 <= value <= 1.0:  # NaN and huge integers fail the range test
+        raise SceneError(where, f"score must be a number in [0, 1], got {_short(value)}")
     return float(value)
 
 
 def _bbox(raw: Any, where: str) -> tuple[float, float, float, float]:
     if not isinstance(raw, list) or len(raw) != 4 or not all(_is_number(v) for v in raw):
         raise SceneError(where, f"bbox must be [x1, y1, x2, y2] numbers, got {raw!r}")
-    x1, y1, x2, y2 = (float(v) for v in raw)
-    if not all(math.isfinite(v) for v in (x1, y1, x2, y2)):
+    if not all(math.isfinite(v) for v in raw if isinstance(v, float)):
         raise SceneError(where, f"bbox has a non-finite value: {raw!r}")
-    if min(x1, y1, x2, y2) < 0:
-        raise SceneError(where, f"bbox has a negative coordinate: {raw!r}")
-    if max(x1, y1, x2, y2) > MAX_COORD_PX:
-        raise SceneError(where, f"bbox coordinate above {MAX_COORD_PX} px: {raw!r}")
+    if min(raw) < 0:
+        raise SceneError(where, f"bbox has a negative coordinate: {_short(raw)}")
+    if max(raw) > MAX_COORD_PX:  # compared before float(): a 400-digit integer would overflow it
+        raise SceneError(where, f"bbox coordinate above {MAX_COORD_PX} px: {_short(raw)}")
+    x1, y1, x2, y2 = (float(v) for v in raw)
     if x2 <= x1 or y2 <= y1:
         raise SceneError(where, f"bbox must have x2 > x1 and y2 > y1, got {raw!r}")
     return (x1, y1, x2, y2)
+
+
+def _short(value: Any, limit: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
 
 
 def _attributes(raw: Any, cls: str, onto: Ontology, where: str) -> tuple[str, ...]:
@@ -149,7 +183,7 @@ def _object(raw: Any, k: int, onto: Ontology, src: str) -> SceneObject:
         if key not in raw:
             raise SceneError(where, f"missing required key {key!r}")
     if not _is_int(raw["id"]) or not ID_MIN <= raw["id"] <= ID_MAX:
-        raise SceneError(where, f"id must be an integer in the 32-bit range, got {raw['id']!r}")
+        raise SceneError(where, f"id must be an integer in the 32-bit range, got {_short(raw['id'])}")
     cls = onto.require("class", raw["class"], f"{where}.class")
     extras = {key: val for key, val in raw.items() if key not in _OBJECT_KEYS}
     return SceneObject(
@@ -172,9 +206,9 @@ def _relation(raw: Any, k: int, ids: set[int], onto: Ontology, src: str) -> Rela
     pred = onto.require("relation", raw["predicate"], f"{where}.predicate")
     for end in ("subject", "object"):
         if not _is_int(raw[end]):
-            raise SceneError(where, f"{end} must be an integer id, got {raw[end]!r}")
+            raise SceneError(where, f"{end} must be an integer id, got {_short(raw[end])}")
         if raw[end] not in ids:
-            raise SceneError(where, f"{end} {raw[end]} is not an object id in this scene")
+            raise SceneError(where, f"{end} {_short(raw[end])} is not an object id in this scene")
     if raw["subject"] == raw["object"]:
         raise SceneError(where, f"relation from object {raw['subject']} to itself")
     return Relation(raw["subject"], pred, raw["object"], _score(raw, where))
@@ -183,10 +217,18 @@ def _relation(raw: Any, k: int, ids: set[int], onto: Ontology, src: str) -> Rela
 def scene_from_json(raw: Any, source: str = "<scene>", onto: Ontology | None = None) -> Scene:
     """Check a parsed JSON value and build a :class:`Scene`.
 
+    Every string and key is checked first (no NUL, control character or lone surrogate;
+    nesting at most :data:`agrilogic.jsonio.MAX_DEPTH`), then ``scene_id`` against
+    :func:`check_scene_id`; without one, the file name stands in (:func:`scene_id_from_name`).
+
     Raises:
         SceneError / UnknownTokenError: naming the offending key, id or token.
     """
     onto = onto or Ontology.load()
+    try:
+        jsonio.check_value(raw, f"{source}: scene")
+    except InputError as exc:
+        raise SceneError(exc.where, exc.problem) from None
     if not isinstance(raw, dict):
         raise SceneError(source, "a scene must be a JSON object")
     if "objects" not in raw or not isinstance(raw["objects"], list):
@@ -194,9 +236,10 @@ def scene_from_json(raw: Any, source: str = "<scene>", onto: Ontology | None = N
     relations_raw = raw.get("relations", [])
     if not isinstance(relations_raw, list):
         raise SceneError(source, "'relations' must be a list")
-    scene_id = raw.get("scene_id", Path(source).stem)
-    if not isinstance(scene_id, str) or not scene_id:
-        raise SceneError(source, f"scene_id must be a non-empty string, got {scene_id!r}")
+    if "scene_id" in raw:
+        scene_id = check_scene_id(raw["scene_id"], f"{source}: scene_id")
+    else:
+        scene_id = scene_id_from_name(Path(source).stem)
     objects = tuple(_object(o, k, onto, source) for k, o in enumerate(raw["objects"]))
     ids: set[int] = set()
     for k, obj in enumerate(objects):
@@ -209,18 +252,9 @@ def scene_from_json(raw: Any, source: str = "<scene>", onto: Ontology | None = N
 
 
 def read_json(path: str | Path, what: str = "file") -> Any:
-    """Read a JSON file; malformed JSON becomes a one-line InputError with line:column."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(str(p), f"{what} not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(str(p), f"cannot read {what} ({exc})") from None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{p}:{exc.lineno}:{exc.colno}", f"malformed JSON ({exc.msg})") from None
+    """Read a JSON file within :mod:`agrilogic.jsonio`'s bounds; malformed JSON becomes a
+    one-line InputError with line:column, too deep a nesting or too long a number one naming the file."""
+    return jsonio.read(path, what)
 
 
 def load_scene(path: str | Path, onto: Ontology | None = None) -> Scene:

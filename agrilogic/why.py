@@ -14,10 +14,12 @@ from typing import Any
 import clingo
 
 from agrilogic.diagnose import Diagnoser
+from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.planners.asp import PlanSpace, preferences
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.planners.solved import plan_from_symbols
+from agrilogic.scene import ID_MAX, ID_MIN
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,8 @@ def why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyAn
     """Why the planners do (not) choose (task, target): the rule it breaks, the planner
     exclusion (excluded/1 of planner.lp), or the first preference that ranks it lower."""
     self.onto.require("task", task, "--task")
+    if target is not None and not ID_MIN <= target <= ID_MAX:  # clingo integers are 32-bit
+        raise InputError("--target", f"object ids are 32-bit integers in [{ID_MIN}, {ID_MAX}], got {target}")
     fn, num = clingo.Function, clingo.Number
     assume = [(fn("cand_task", [fn(task)]), True)]
     assume.append((fn("cand_no_target"), True) if target is None else (fn("cand_target", [num(target)]), True))

@@ -11,7 +11,8 @@ from typing import Any
 import clingo
 import pytest
 
-from agrilogic.plan import SCHEMA_RULE, Action, Plan, schema_violations
+from agrilogic.errors import PlanFormatError
+from agrilogic.plan import SCHEMA_RULE, VALUE_RULE, Action, Plan, schema_violations
 from agrilogic.schemas import MAX_ACTIONS_SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -252,3 +253,53 @@ def test_displacement_rounds_to_millimetres(b: SimpleNamespace) -> None:
 def test_example_plans_are_schema_valid() -> None:
     for p in sorted((ROOT / "examples").glob("*.plan.json")):
         assert schema_violations(json.loads(p.read_text())) == (), p
+
+
+# ---------------------------------------------------------------------------
+# What JSON Schema cannot see (issue #16): NaN, control characters, depth
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize(("field", "value", "where"), [
+    ("displacement", float("nan"), "plan.actions[0].displacement: NaN is not a number"),
+    ("target_id", float("nan"), "plan.target_id: NaN is not a number"),
+    ("token", "ripe\x00", "plan.evidence.attributes[0][1]: string contains a NUL character"),
+    ("token", "ripe\x1b", "plan.evidence.attributes[0][1]: string contains a control character"),
+    ("token", "\ud800", "plan.evidence.attributes[0][1]: string contains a lone surrogate"),
+])
+def test_nan_and_control_characters_are_wrong_type(b: SimpleNamespace, field: str, value: Any, where: str) -> None:
+    raw = b.plan("harvest", 1, True, [b.push(2), b.approach(1)], attrs=[(1, "ripe")])
+    if field == "displacement":
+        raw["actions"][0]["displacement"] = value
+    elif field == "target_id":
+        raw["target_id"] = value
+    else:
+        raw["evidence"]["attributes"][0][1] = value
+    found = schema_violations(raw)
+    assert [(v.code, v.rule) for v in found] == [("wrong_type", VALUE_RULE)]
+    assert found[0].message.startswith(where)
+    assert found[0].step == (1 if field == "displacement" else None)
+
+
+def test_infinity_is_out_of_range(b: SimpleNamespace) -> None:
+    raw = b.plan("harvest", 1, True, [b.push(2, float("inf")), b.approach(1)])
+    assert [v.code for v in schema_violations(raw)] == ["out_of_range"]
+
+
+def test_a_plan_nested_past_the_bound_is_one_violation_without_recursing(b: SimpleNamespace) -> None:
+    deep: list[Any] = []
+    for _ in range(10_000):
+        deep = [deep]
+    found = schema_violations({**b.plan("idle", None, False, []), "actions": deep})
+    assert len(found) == 1 and found[0].code == "wrong_type" and "nested deeper than 32" in found[0].message
+
+
+def test_a_token_that_looks_like_asp_stays_one_escaped_string(b: SimpleNamespace) -> None:
+    raw = b.plan("harvest", 1, False, [b.approach(1)], attrs=[(1, 'ripe). obj(99,fruit). "%')])
+    atom = [a for a in Plan.from_json(raw).candidate_atoms() if a.name == "cand_evidence_attr"][0]
+    assert str(atom) == 'cand_evidence_attr(1,"ripe). obj(99,fruit). \\"%")'
+    assert clingo.parse_term(str(atom)) == atom
+
+
+def test_a_nul_token_never_reaches_clingo(b: SimpleNamespace) -> None:
+    plan = Plan("harvest", 1, False, (Action("approach", "primary", 1),), evidence_attributes=((1, "ripe\x00x"),))
+    with pytest.raises(PlanFormatError, match="NUL"):
+        plan.candidate_atoms()

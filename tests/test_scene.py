@@ -134,6 +134,25 @@ BAD = [
     ("ripeness_on_leaf.json", SceneError, ["'ripe'", "leaf"]),
     ("self_relation.json", SceneError, ["relations[0]", "itself"]),
     ("relation_extra_key.json", SceneError, ["relations[0]", "'confidence'"]),
+    # hostile input (issue #16): free text that would reach the ASP program, numbers out of range, depth
+    ("scene_id_newline_atoms.json", SceneError, ["scene_id: must be 1-128 characters", "'x\\nobj(99,fruit)."]),
+    ("scene_id_include.json", SceneError, ["scene_id", "#include"]),
+    ("scene_id_include_inline.json", SceneError, ["scene_id", "A-Z a-z 0-9 _ . : + -"]),
+    ("scene_id_script.json", SceneError, ["scene_id", "#script"]),
+    ("scene_id_nul.json", SceneError, ["scene.scene_id", "NUL character (U+0000)"]),
+    ("scene_id_too_long.json", SceneError, ["scene_id", "1-128 characters", "..."]),
+    ("scene_id_empty.json", SceneError, ["scene_id", "got ''"]),
+    ("scene_id_not_string.json", SceneError, ["scene_id", "got 17"]),
+    ("scene_id_dotdot.json", SceneError, ["scene_id", "starting with a letter, digit or _"]),
+    ("nul_in_extra.json", SceneError, ["scene.image", "NUL character"]),
+    ("control_in_key.json", SceneError, ["scene['note\\x07'] (key)", "control character (U+0007)"]),
+    ("lone_surrogate.json", SceneError, ["scene.image", "lone surrogate (U+D800)"]),
+    ("huge_id.json", InputError, ["more than 4,300 digits"]),
+    ("big_id.json", SceneError, ["objects[0]", "32-bit", "1180591620717411303424"]),
+    ("huge_bbox_int.json", SceneError, ["objects[0].bbox", "above 32767 px"]),
+    ("huge_score_int.json", SceneError, ["objects[0]", "score must be a number in [0, 1]"]),
+    ("deep_nesting.json", InputError, ["nested deeper than 32 levels"]),
+    ("deep_nesting_33.json", InputError, ["nested deeper than 32 levels"]),
 ]
 
 

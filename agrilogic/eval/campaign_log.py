@@ -18,8 +18,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import clingo
 import fastjsonschema
 
+from agrilogic import jsonio
 from agrilogic.errors import InputError
 from agrilogic.eval.trial import TrialConsistencyError, TrialRecord
 from agrilogic.rules import RuleSet
@@ -104,10 +106,26 @@ def _evidence_from_facts(raw: Mapping[str, Any]) -> dict[str, bool] | None:
             "admitted": occluded_by_flexible(facts["admitted"], target)}
 
 
+def fact_atom(text: str) -> clingo.Symbol:
+    """One FACT atom of a record, parsed as a single ASP term: a record's text never reaches the
+    program as text (``a(1). #include "f". b(1)`` matches the schema's pattern, but is no term).
+
+    Raises:
+        InputError: the text is not one atom.
+    """
+    try:
+        sym = clingo.parse_term(text, logger=lambda _code, _msg: None)
+    except RuntimeError:
+        sym = None
+    if sym is None or sym.type != clingo.SymbolType.Function or not sym.name:
+        raise InputError("campaign record", f"not a FACT atom: {text[:60]!r}")
+    return sym
+
+
 def flexible_occluders(atoms: Sequence[str], rules: RuleSet | None = None) -> frozenset[tuple[int, int]]:
     """Every ``flexible_occluder(I, J)`` (asp/domain.lp) the FACT atoms give: J hides I and must be
     pushed before an approach on I (Eq. 31). ``rules``: the run's rules (default: the packaged ones)."""
-    text = "".join(f"{a}.\n" for a in atoms) + "#show flexible_occluder/2.\n"
+    text = "".join(f"{fact_atom(a)}.\n" for a in atoms) + "#show flexible_occluder/2.\n"
     shown = (rules or _packaged_rules()).solve("domain", (), text)
     return frozenset((s.arguments[0].number, s.arguments[1].number) for s in shown if s.name == "flexible_occluder")
 
@@ -133,6 +151,8 @@ def load_campaign(path: str | Path) -> CampaignLog:
     p = Path(path)
     try:
         lines = p.read_text(encoding="utf-8").splitlines()
+    except UnicodeDecodeError as exc:
+        raise InputError(str(p), f"not UTF-8 text (byte {exc.start})") from None
     except OSError as exc:
         raise InputError(str(p), f"cannot read the campaign log ({exc.strerror or exc})") from None
     validate = _validator()
@@ -143,10 +163,14 @@ def load_campaign(path: str | Path) -> CampaignLog:
         if not line.strip():
             continue
         where = f"{p}:{n}"
+        if jsonio.text_depth(line) > jsonio.MAX_DEPTH:
+            raise InputError(where, f"not JSON (nested deeper than {jsonio.MAX_DEPTH} levels)")
         try:
             raw = json.loads(line)
         except json.JSONDecodeError as exc:
             raise InputError(where, f"not JSON ({exc.msg} at column {exc.colno})") from None
+        except ValueError:  # an integer beyond Python's 4,300-digit bound
+            raise InputError(where, "not JSON (an integer with more than 4,300 digits)") from None
         try:
             validate(raw)
         except fastjsonschema.JsonSchemaException as exc:

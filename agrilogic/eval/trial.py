@@ -18,8 +18,6 @@ Two sources give records:
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -27,6 +25,7 @@ from pathlib import Path
 from typing import Literal
 
 from agrilogic.errors import InputError, UnknownTokenError
+from agrilogic.eval.csv_text import read_rows
 from agrilogic.ontology import Ontology
 
 AbortReason = Literal["invalid_plan", "infeasible"]
@@ -43,6 +42,9 @@ COLUMNS: tuple[str, ...] = (
 #: confidence-aware re-observe outcome (empty: confidence off).
 OPTIONAL_COLUMNS: tuple[str, ...] = ("rule_task", "rule_coop", "rule_target", "planner", "execution_skipped",
                                      "reobserve")
+
+#: Object ids are clingo's 32-bit integers (agrilogic.scene.ID_MIN/ID_MAX).
+_ID_MIN, _ID_MAX = -(2**31), 2**31 - 1
 
 _TRUE = ("true", "1")
 _FALSE = ("false", "0")
@@ -271,6 +273,21 @@ def _time(cell: str, where: str) -> float | None:
     return value
 
 
+def _target(cell: str, where: str) -> str | None:
+    """An object id (a 32-bit integer), written back in canonical form; None when empty."""
+    token = cell.strip()
+    if not token:
+        return None
+    try:
+        value = int(token)
+    except ValueError:
+        value = None
+    if value is None or not _ID_MIN <= value <= _ID_MAX:
+        shown = token if len(token) <= 40 else token[:40] + "..."
+        raise InputError(where, f"expected an object id (a 32-bit integer) or empty, got {shown!r}")
+    return str(value)
+
+
 def _abort(cell: str, where: str) -> AbortReason | None:
     token = cell.strip()
     if not token:
@@ -296,15 +313,15 @@ def _row(cells: Mapping[str, str], at: str, tasks: tuple[str, ...]) -> TrialReco
         task_pred=_task(cells["task_pred"], w("task_pred"), tasks, required=False),
         coop_ref=_bool(cells["coop_ref"], w("coop_ref")),
         coop_pred=_opt_bool(cells["coop_pred"], w("coop_pred")),
-        target_ref=text("target_ref"),
-        target_pred=text("target_pred"),
+        target_ref=_target(cells["target_ref"], w("target_ref")),
+        target_pred=_target(cells["target_pred"], w("target_pred")),
         **{c: _bool(cells[c], w(c)) for c in
            ("psr", "fne", "cas", "hallucination", "executed", "success", "safety_risk")},
         abort_reason=_abort(cells["abort_reason"], w("abort_reason")),
         exec_time_s=_time(cells["exec_time_s"], w("exec_time_s")),
         rule_task=_task(cells.get("rule_task", ""), w("rule_task"), tasks, required=False),
         rule_coop=_opt_bool(cells.get("rule_coop", ""), w("rule_coop")),
-        rule_target=text("rule_target"),
+        rule_target=_target(cells.get("rule_target", ""), w("rule_target")),
         planner=text("planner"),
         execution_skipped=_opt_bool(cells.get("execution_skipped", ""), w("execution_skipped")) is True,
         reobserve=_opt_bool(cells.get("reobserve", ""), w("reobserve")),
@@ -322,18 +339,18 @@ def load_table(path: str | Path) -> tuple[TrialRecord, ...]:
     or ``infeasible``; ``task_pred``/``target_pred`` are empty when planning failed;
     ``exec_time_s`` is seconds or empty. Unknown extra columns are ignored.
 
+    Target ids are 32-bit integers; the file must be UTF-8 CSV text with no NUL or control
+    character and no cell over 1,024 characters (:func:`agrilogic.eval.csv_text.read_rows`).
+
     Raises:
         InputError: ``file:line:column: problem`` for the first bad cell, missing column,
-            short row, duplicate id or contradictory row (e.g. success without execution).
+            short row, duplicate id or contradictory row (e.g. success without execution),
+            and ``file:line: problem`` for bytes that are not UTF-8 text or malformed CSV.
     """
     p = Path(path)
     tasks = Ontology.load().tasks
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError(str(p), f"cannot read the table ({exc.strerror or exc})") from None
-    reader = csv.reader(io.StringIO(text, newline=""))
-    header = next(reader, None)
+    rows = read_rows(p)
+    header = next(rows, (1, None))[1]
     if header is None:
         raise InputError(f"{p}:1", "empty file (expected a header row: " + ",".join(COLUMNS) + ")")
     header = [h.strip() for h in header]
@@ -345,8 +362,7 @@ def load_table(path: str | Path) -> tuple[TrialRecord, ...]:
         raise InputError(f"{p}:1", f"duplicate column(s) {', '.join(dupes)}")
     records: list[TrialRecord] = []
     seen: dict[str, int] = {}
-    for cells in reader:
-        line = reader.line_num
+    for line, cells in rows:
         if not any(c.strip() for c in cells):
             continue
         if len(cells) != len(header):

@@ -10,7 +10,14 @@ import jsonschema
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.eval.campaign_log import load_campaign, occluded_by_flexible, record_from_json, trial_schema
+from agrilogic.eval.campaign_log import (
+    fact_atom,
+    flexible_occluders,
+    load_campaign,
+    occluded_by_flexible,
+    record_from_json,
+    trial_schema,
+)
 from agrilogic.ontology import Ontology
 
 RUN = Path(__file__).resolve().parent / "fixtures" / "run"
@@ -147,3 +154,38 @@ def test_a_reobserve_with_a_released_plan_is_refused() -> None:
     raw["plan"] = raw["confidence"]["candidate_plan"]
     with pytest.raises(InputError, match="reobserve: true although task_pred is given"):
         record_from_json(raw)
+
+
+# ---------------------------------------------------------------------------
+# Hostile logs (issue #16): a record's atoms never reach the program as text; bounded JSON lines
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("text", ['obj(1,fruit). #include "/dev/zero". attr(1,red)', "obj(1,fruit). x(",
+                                  '"string"', "42", "a("])
+def test_a_record_atom_must_be_one_term(text: str) -> None:
+    with pytest.raises(InputError, match="not a FACT atom"):
+        fact_atom(text)
+    with pytest.raises(InputError, match="not a FACT atom"):
+        flexible_occluders(["obj(2,leaf)", "attr(2,flexible)", text])
+
+
+def test_record_atoms_are_reparsed_in_canonical_form() -> None:
+    assert str(fact_atom("rel( 1 , occluded , 2 )")) == "rel(1,occluded,2)"
+    assert flexible_occluders(["obj(1,fruit)", "obj(2,leaf)", "attr(2,flexible)", "rel(1,occluded,2)"]) == {(1, 2)}
+
+
+@pytest.mark.parametrize(("line", "says"), [
+    ("[" * 10_000 + "]" * 10_000, ":1: not JSON (nested deeper than 32 levels)"),
+    ('{"trial_id": ' + "9" * 5000 + "}", ":1: not JSON (an integer with more than 4,300 digits)"),
+])
+def test_hostile_lines_are_one_input_error(tmp_path: Path, line: str, says: str) -> None:
+    path = _write(tmp_path, [line])
+    with pytest.raises(InputError) as info:
+        load_campaign(path)
+    assert info.value.one_line() == f"{path}{says}"
+
+
+def test_a_log_that_is_not_utf8_is_an_input_error(tmp_path: Path) -> None:
+    path = tmp_path / "trials.jsonl"
+    path.write_bytes(b'{"trial_id": "\xff"}\n')
+    with pytest.raises(InputError, match="not UTF-8 text"):
+        load_campaign(path)
