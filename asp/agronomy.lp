@@ -9,6 +9,11 @@
 % -----------------------------------------------------------------------------
 % delta_leaf: prune when at least this many leaves are seen (Alg. 1 line 6).
 #const delta_leaf = 3.
+% sheet_leaf_min: the rule sheet (Section 4.2, asp/reference.lp) labels pruning only
+% under heavy foliage, at least this many leaves; the paper gives neither number. The
+% solver planner ranks pruning before thinning only then (planner.lp); Algorithm 1
+% (baseline.lp) uses delta_leaf alone.
+#const sheet_leaf_min = 5.
 % cluster_min: a dense unripe cluster has at least this many unripe fruits
 % connected through near (either direction) (Alg. 1 line 8).
 #const cluster_min = 3.
@@ -42,6 +47,8 @@ warranted(prune) :- n_leaf(L), L >= delta_leaf, L > 0.
 warranted(thin) :- dense(_).
 % An unripe fruit in a dense cluster.
 in_dense(I) :- cluster_of(I, R), dense(R).
+% Heavy foliage in the rule sheet's sense.
+heavy_foliage :- n_leaf(L), L >= sheet_leaf_min.
 % The size of the largest dense cluster, and the size of each fruit's cluster.
 max_dense_size(M) :- dense(_), M = #max { N : cluster_size(R, N), dense(R) }.
 cluster_size_of(I, N) :- cluster_of(I, R), cluster_size(R, N).

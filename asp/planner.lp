@@ -21,12 +21,16 @@ excluded(idle_while_warranted(T)) :- cand_task(idle), warranted(T).
 % -----------------------------------------------------------------------------
 % Preferences, most important first
 % -----------------------------------------------------------------------------
-% Task priority: harvest before prune before thin.
+% Task priority: harvest before prune before thin; as in the rule sheet (Section 4.2,
+% asp/reference.lp), pruning comes before thinning only under heavy foliage
+% (agronomy.lp: sheet_leaf_min leaves), else thinning comes first.
 task_rank(harvest, 0).
-task_rank(prune, 1).
-task_rank(thin, 2).
+task_rank(prune, 1) :- heavy_foliage.
+task_rank(thin, 2) :- heavy_foliage.
+task_rank(thin, 1) :- not heavy_foliage.
+task_rank(prune, 2) :- not heavy_foliage.
 task_rank(idle, 3).
-preference(60, "task priority: harvest before prune before thin").
+preference(60, "task priority: harvest before prune before thin (thin before prune without heavy foliage)").
 #minimize { R@60 : cand_task(T), task_rank(T, R) }.
 
 % A thinning target lies in a dense unripe cluster.
@@ -38,14 +42,17 @@ preference(50, "a thinning target lies in a dense unripe cluster").
 % whenever that decision is valid and feasible; an infeasible one is forbidden by the
 % re-plan loop (below) and the next one in this order is taken.
 % Thinning: the largest dense cluster first ...
-preference(48, "thin in the largest dense cluster (the rule sheet's thinning decision)").
-#minimize { M - N@48 : cand_task(thin), cand_target(I), cluster_size_of(I, N), max_dense_size(M) }.
+preference(44, "thin in the largest dense cluster (the rule sheet's thinning decision)").
+#minimize { M - N@44 : cand_task(thin), cand_target(I), cluster_size_of(I, N), max_dense_size(M) }.
 % ... and in it the smallest box.
-preference(47, "thin the smallest fruit box of its cluster (the rule sheet's thinning decision)").
-#minimize { A@47 : cand_task(thin), cand_target(I), in_dense(I), area(I, A) }.
+preference(43, "thin the smallest fruit box of its cluster (the rule sheet's thinning decision)").
+#minimize { A@43 : cand_task(thin), cand_target(I), in_dense(I), area(I, A) }.
 % Pruning: the leaf that occludes the most fruits.
-preference(46, "prune the leaf that occludes the most fruits (the rule sheet's pruning decision)").
-#minimize { -N@46 : cand_task(prune), cand_target(I), occludes_fruits(I, N) }.
+preference(42, "prune the leaf that occludes the most fruits (the rule sheet's pruning decision)").
+#minimize { -N@42 : cand_task(prune), cand_target(I), occludes_fruits(I, N) }.
+% ... then the largest leaf box.
+preference(41, "prune the largest leaf box (the rule sheet's tie-break)").
+#minimize { -A@41 : cand_task(prune), cand_target(I), area(I, A) }.
 
 % Every verifier warning costs (rigid occluder on the approach line,
 % a flexible occluder left in place).

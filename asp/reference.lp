@@ -16,6 +16,7 @@
 %   sheet_occluded(I, J)       <I occluded J>: J hides >= 10 % of I
 %   sheet_hides(J, F, P)       J hides this share of fruit F's mask, in 1/10000
 %   sheet_radius(I, Um)        a fruit's true radius, micrometres
+%   sheet_area(I, A)           the box area in square pixels (as box/5 gives it)
 %   sheet_gap(I, J, Um)        true surface gap between two unripe fruits, micrometres
 % Output: sheet_task/1, sheet_rule/2, sheet_rank(I, R) (1 = best), sheet_coop/1.
 % =============================================================================
@@ -30,8 +31,8 @@
 % relation (agronomy.lp); the sheet uses the true surface gap (sheet_gap_um).
 % The cluster size, cluster_min, is one constant (agronomy.lp).
 % -----------------------------------------------------------------------------
-% Prune when at least this many leaves are visible (Section 4.2 heavy foliage).
-#const sheet_leaf_min = 5.
+% (sheet_leaf_min, the heavy-foliage threshold, is defined in agronomy.lp next to
+% delta_leaf: the solver planner ranks pruning by it too.)
 % Unripe fruits form a cluster when their surfaces are this close, micrometres.
 #const sheet_gap_um = 10000.
 % A candidate target must show at least this share of its mask, in 1/10000.
@@ -82,13 +83,16 @@ sheet_rule(idle, 0) :- sheet_task(idle).
 % -----------------------------------------------------------------------------
 % R1: not occluded by a rigid organ, then not by a leaf, then nearest, then lowest id.
 key(I, (B, F, D, I)) :- sheet_task(harvest), s_ripe(I), b(I, B), f(I, F), sheet_depth(I, D).
-% R2: the leaf hiding the most fruit (sum of hidden shares), then nearest, then lowest id.
+% R2: the leaf occluding the most visible fruits, then the one hiding most of them (sum
+% of hidden shares), then the largest box, then nearest, then lowest id.
 hides(L, S) :- s_leaf(L), S = #sum { P, F : sheet_hides(L, F, P), s_fruit(F) }.
-key(I, (-S, D, I)) :- sheet_task(prune), hides(I, S), sheet_depth(I, D).
-% R3: the largest dense cluster (ties: the nearest), in it the smallest fruit, then the
-% least occluded, then lowest id; the fruits of the other dense clusters follow.
-key(I, (-N, M, R, U, -V, I)) :- sheet_task(thin), s_cluster(I, R), s_dense(R), s_size(R, N),
-    s_mean_depth(R, M), sheet_radius(I, U), sheet_visible(I, V).
+n_hidden(L, N) :- s_leaf(L), N = #count { F : sheet_occluded(F, L), s_fruit(F) }.
+key(I, (-N, -S, -A, D, I)) :- sheet_task(prune), n_hidden(I, N), hides(I, S),
+    sheet_area(I, A), sheet_depth(I, D).
+% R3: the largest dense cluster (ties: the nearest), in it the smallest fruit box, then
+% the smallest true radius, then lowest id; the fruits of the other dense clusters follow.
+key(I, (-N, M, R, A, U, I)) :- sheet_task(thin), s_cluster(I, R), s_dense(R), s_size(R, N),
+    s_mean_depth(R, M), sheet_area(I, A), sheet_radius(I, U).
 
 % -----------------------------------------------------------------------------
 % Display: the rank of each candidate and whether it calls for cooperation (Eq. 31)

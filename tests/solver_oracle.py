@@ -44,6 +44,7 @@ MIN_PUSH_MM = 10
 MAX_PUSH_MM = 200
 DEFAULT_PUSH_M = 0.08
 DELTA_LEAF = 3
+SHEET_LEAF_MIN = 5  # agronomy.lp: heavy foliage (the rule sheet's pruning threshold)
 CLUSTER_MIN = 3
 W_TASK, W_TARGET, W_COOP, W_ACTION, W_MINOR = 16, 8, 4, 2, 1
 
@@ -54,7 +55,7 @@ TARGET_ATTR = {"harvest": "ripe", "thin": "unripe"}
 ARM_OF = {"approach": "primary", "push": "secondary"}
 TASK_RANK = {"harvest": 0, "prune": 1, "thin": 2, "idle": 3}
 #: planner.lp's priorities, highest first (the order of the cost vector)
-LEVELS = (60, 50, 40, 30, 20, 10, 0)
+LEVELS = (60, 50, 44, 43, 42, 41, 40, 30, 10, 0)
 
 SETTINGS = settings(
     deadline=None, max_examples=60, derandomize=True, database=None,
@@ -77,6 +78,7 @@ class World:
     attrs: frozenset[tuple[int, str]]
     rels: frozenset[tuple[int, str, int]]
     scores: tuple[tuple[int, int], ...]
+    areas: tuple[tuple[int, int], ...] = ()  # box area [px^2] per id
 
     @staticmethod
     def of(facts: FactSet) -> World:
@@ -85,7 +87,12 @@ class World:
             attrs=frozenset((o.id, a) for o in facts.objects for a in o.attributes),
             rels=frozenset((r.subject, r.predicate, r.object) for r in facts.relations),
             scores=tuple((o.id, o.score_permille) for o in facts.objects),
+            areas=tuple((o.id, (o.box_px[2] - o.box_px[0]) * (o.box_px[3] - o.box_px[1]))
+                        for o in facts.objects),
         )
+
+    def area(self, i: int) -> int:
+        return dict(self.areas)[i]
 
     @property
     def ids(self) -> tuple[int, ...]:
@@ -114,6 +121,28 @@ RELATION_TOKENS = frozenset(_ONTO.relations)
 # ---------------------------------------------------------------------------
 def _unripe(w: World) -> set[int]:
     return {i for i, c in w.cls if c == "fruit" and w.has(i, "unripe")}
+
+
+def cluster_sizes(w: World) -> dict[int, int]:
+    """Each unripe fruit's component size under near (either direction)."""
+    unripe = _unripe(w)
+    adj: dict[int, set[int]] = {i: set() for i in unripe}
+    for i, r, j in w.rels:
+        if r == "near" and i in unripe and j in unripe:
+            adj[i].add(j)
+            adj[j].add(i)
+    out: dict[int, int] = {}
+    for start in sorted(unripe):
+        if start in out:
+            continue
+        comp, todo = set(), [start]
+        while todo:
+            x = todo.pop()
+            if x not in comp:
+                comp.add(x)
+                todo.extend(adj[x] - comp)
+        out.update({x: len(comp) for x in comp})
+    return out
 
 
 def in_dense(w: World) -> set[int]:
@@ -351,14 +380,24 @@ def occludes_fruits(w: World, i: int) -> int:
 
 
 def planner_cost(w: World, plan: dict[str, Any]) -> tuple[int, ...]:
-    """planner.lp's cost vector, highest priority first (60, 50, 40, 30, 20, 10, 0)."""
+    """planner.lp's cost vector, highest priority first (60, 50, 44, 43, 42, 41, 40, 30, 10, 0)."""
     task, t = plan["task"], plan["target_id"]
     pushes = [(k, a["object_id"]) for k, a in enumerate(plan["actions"], 1) if a["primitive"] == "push"]
     thin_loose = int(task == "thin" and t is not None and t not in in_dense(w))
-    prune_gain = -occludes_fruits(w, t) if task == "prune" and t is not None and w.klass(t) == "leaf" else 0
+    sizes, dense = cluster_sizes(w), in_dense(w)
+    biggest = max((sizes[i] for i in dense), default=None)
+    thin_small_cluster = (biggest - sizes[t] if task == "thin" and t in sizes and biggest is not None
+                          else 0)
+    thin_area = w.area(t) if task == "thin" and t in dense else 0
+    is_leaf = task == "prune" and t is not None and w.klass(t) == "leaf"
+    prune_gain = -occludes_fruits(w, t) if is_leaf else 0
+    prune_area = -w.area(t) if task == "prune" and t is not None else 0
     conf = 1000 - w.score(t) if t is not None else 0
     tie = (t if t is not None else 0) + sum(-k * j for k, j in pushes)
-    return (TASK_RANK[task], thin_loose, len(warnings(w, plan)), len(pushes), prune_gain, conf, tie)
+    heavy = sum(1 for _, c in w.cls if c == "leaf") >= SHEET_LEAF_MIN
+    rank = dict(TASK_RANK, **({} if heavy else {"prune": 2, "thin": 1}))
+    return (rank[task], thin_loose, thin_small_cluster, thin_area, prune_gain, prune_area,
+            len(warnings(w, plan)), len(pushes), conf, tie)
 
 
 # ---------------------------------------------------------------------------

@@ -111,7 +111,10 @@ def test_asp_plan_on_every_example_is_valid_and_optimal(asp: AspPlanner, verifie
 
 def test_asp_plans_of_known_scenes(asp: AspPlanner) -> None:
     expect = {"harvest_rigid_stem": ("harvest", 3), "idle_nothing": ("idle", None),
-              "prune_foliage": ("prune", 2), "thin_cluster": ("thin", 1), "fig4_leaf_occlusion": ("harvest", 1)}
+              "prune_foliage": ("prune", 2), "fig4_leaf_occlusion": ("harvest", 1),
+              # the smallest box of the largest dense cluster, as Algorithm 1 and the rule
+              # sheet choose (planner.lp @43; before issue #14 the planner took fruit 1)
+              "thin_cluster": ("thin", 3)}
     for stem, (task, target) in expect.items():
         plan = asp.plan(_facts(ROOT / "examples" / f"{stem}.json")).plan
         assert plan is not None and (plan["task"], plan["target_id"]) == (task, target), stem

@@ -57,7 +57,7 @@ def test_plan_asp_alternatives(cli: Cli) -> None:
     text = cli("plan", RIGID, "--planner", "asp", "--alternatives", "2")
     assert text.rc == 0
     assert "alternative 1: harvest target 1" in text.out and "alternative 2: harvest target 3" in text.out
-    assert "optimisation cost (priority 60 > 50 > 40 > 30 > 20 > 10 > 0)" in text.out
+    assert "optimisation cost (priority 60 > 50 > 44 > 43 > 42 > 41 > 40 > 30 > 10 > 0)" in text.out
 
 
 def test_plan_asp_text(cli: Cli) -> None:

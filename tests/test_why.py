@@ -114,7 +114,7 @@ def test_idle_while_something_is_warranted_names_the_exclusion(diag: Diagnoser, 
 
 @pytest.mark.parametrize(("stem", "task", "target"), [
     ("harvest_rigid_stem", "harvest", 3), ("idle_nothing", "idle", None), ("prune_foliage", "prune", 2),
-    ("thin_cluster", "thin", 1)])
+    ("thin_cluster", "thin", 3)])
 def test_the_chosen_decision_says_so(diag: Diagnoser, stem: str, task: str, target: int | None) -> None:
     answer = _why(diag, _facts(stem), task, target)
     assert answer.chosen

@@ -98,6 +98,10 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
                            "visible_fraction_before": outcome.visible_fraction_before,
                            "visible_fraction_after": outcome.visible_fraction_after,
                            "arm_sides": dict(outcome.arm_sides), "mirrored": outcome.mirrored,
+                           # agrilogic/sim/access.py; records without it used "visible_fraction"
+                           "success_rule": outcome.success_rule,
+                           "success_visible_fraction_rule": outcome.success_visible_fraction_rule,
+                           "access": None if outcome.access is None else outcome.access.to_json(),
                            "actions": [{"index": a.index, "primitive": a.primitive, "arm": a.arm,
                                         "side": a.side, "object_id": a.object_id, "reached": a.reached,
                                         "error_m": round(a.error_m, 4)} for a in outcome.actions]}

@@ -8,9 +8,10 @@ facts and reads back the task and the ranked candidate targets:
 R1 harvest  a visible ripe fruit. Rank: not occluded by a rigid organ, then not by a leaf,
             then nearest, then lowest id.
 R2 prune    no ripe fruit and at least ``sheet_leaf_min`` visible leaves. Rank: the leaf
-            that hides the most fruit, then nearest, then lowest id.
+            occluding the most fruits, then the one hiding most of them (sum of hidden
+            fractions), then the largest box, then nearest, then lowest id.
 R3 thin     a dense unripe cluster (true surface gaps). Rank: the largest cluster (ties:
-            nearest), the smallest fruit, the least occluded, lowest id.
+            nearest), the smallest fruit box, the smallest true radius, lowest id.
 R4 idle     otherwise; no target.
 
 Feasibility (Section 4.2: "under the local canopy context and immediate feasibility
@@ -47,6 +48,12 @@ class RuleSheet:
     consts: tuple[tuple[str, int], ...] = field(default=())
 
 
+def _area(bbox: Any) -> int:
+    """The box area in square pixels, rounded like box/5 of the FACTs (agrilogic/facts.py)."""
+    x1, y1, x2, y2 = (int(round(float(v))) for v in bbox)
+    return (x2 - x1) * (y2 - y1)
+
+
 def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
     """The ground-truth inputs of asp/reference.lp, one fact per line, sorted."""
     from agrilogic.ontology import Ontology
@@ -58,7 +65,8 @@ def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
         cls = str(o["class"])
         out += [f"sheet_obj({i},{cls}).", f"sheet_rigidity({i},{onto.rigidity(cls)}).",
                 f"sheet_visible({i},{round(float(o['visible_fraction']) * UNIT)}).",
-                f"sheet_depth({i},{round(float(o['depth']) * 1e6)})."]
+                f"sheet_depth({i},{round(float(o['depth']) * 1e6)}).",
+                "sheet_area({},{}).".format(i, _area(o["bbox"]))]
         if "red" in o["attributes"]:
             out.append(f"sheet_ripe({i}).")
         for j, frac in dict(o.get("hidden_by", {})).items():

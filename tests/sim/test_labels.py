@@ -82,7 +82,8 @@ def test_rule_sheet_is_the_lp_file_and_shares_cluster_min_with_algorithm_1() -> 
 
     sheet = (packaged_dir() / "reference.lp").read_text()
     agronomy = (packaged_dir() / "agronomy.lp").read_text()
-    assert "#const sheet_leaf_min = 5." in sheet and "#const delta_leaf = 3." in agronomy
+    assert "#const sheet_leaf_min = 5." in agronomy and "#const delta_leaf = 3." in agronomy
+    assert "#const" not in sheet.split("Display")[0].split("Define")[1]  # no copies
     assert "#const cluster_min" not in sheet and "#const cluster_min = 3." in agronomy
     sim = generate_scene(4, "heavy_foliage", 320, 180)
     try:

@@ -1,0 +1,60 @@
+"""Issue #14's closed-loop numbers from a campaign folder (reads trials.jsonl and the report).
+
+Per planner: the paper's metrics from ``agrilogic report --json`` (FnE, DA, TPA, CDA, TSA,
+ASR, successful-and-safe; their definitions are docs/evaluation.md's), plus what the
+report does not count: how often the reference decision passed the motion gate (Section
+4.2 feasibility, agrilogic/sim/labels.py), how many trials were re-drawn (any reason / for
+an infeasible reference), reference-cooperative trials executed with a push, mirrored arm
+roles, the push directions kept, and the asp planner's fall-backs after a gate rejection.
+
+Usage: python benchmarks/bench_coop.py RUN_DIR
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+
+def main() -> None:
+    run = Path(sys.argv[1])
+    recs = [json.loads(line) for line in (run / "trials.jsonl").open(encoding="utf-8")]
+    rep = json.loads(subprocess.run([sys.executable, "-m", "agrilogic", "report", str(run),
+                                     "--json", "--no-plots"], check=True, capture_output=True,
+                                    text=True).stdout)
+    print("| planner | N | ref. gate-feasible | re-drawn (any / infeasible ref.) | FnE | DA | "
+          "TPA | CDA | TSA | coop. ref. executed with a push | ASR | SS | mirrored | fall-backs |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for planner, m in ((p, rep["by_planner"][p]["metrics"]) for p in rep["planners"]):
+        rs = [r for r in recs if r["config"]["label"] == planner]
+        n = len(rs)
+        feas = sum(r["reference"].get("feasible") is True for r in rs)
+        redrawn = sum(r["reference"].get("redraws", 0) > 0 for r in rs)
+        red_inf = sum(r["reference"].get("redraws_infeasible", 0) > 0 for r in rs)
+        coop = [r for r in rs if r["reference"]["cooperation"]]
+        pushed = sum(bool(r["execution"].get("executed")) and any(
+            a["primitive"] == "push" for a in r["execution"].get("actions", [])) for r in coop)
+        mirrored = sum(bool(r["execution"].get("mirrored")) for r in rs)
+        falls = sum(bool((r.get("planner_extra") or {}).get("fallback")) for r in rs)
+
+        def rate(key: str) -> str:
+            x = m[key]
+            return f"{x['rate']:.2f} ({x['numerator']}/{x['denominator']})"
+
+        print(f"| {planner} | {n} | {feas}/{n} | {redrawn} / {red_inf} | {rate('fne')} | "
+              f"{rate('da')} | {rate('tpa')} | {rate('cda')} | {rate('tsa')} | {pushed}/{len(coop)} | "
+              f"{rate('asr')} | {rate('ss')} | {mirrored} | {falls} |")
+    outcomes = collections.Counter((r["config"]["label"], r["execution"].get("outcome")
+                                    or r["execution"].get("abort_reason")) for r in recs)
+    print("\noutcomes:", dict(sorted(outcomes.items(), key=str)))
+    codes = collections.Counter((r["config"]["label"], v["code"]) for r in recs
+                                for v in r["feasibility"].get("violations", [])
+                                if v.get("severity") == "error")
+    print("gate errors of the final plans:", dict(sorted(codes.items())))
+
+
+if __name__ == "__main__":
+    main()
