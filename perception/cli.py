@@ -19,12 +19,14 @@ from typing import Any
 from agrilogic.errors import AgrilogicError, InputError
 
 PROFILES = ("cpu", "paper", "tiny")
+BACKBONES = ("efficientnet_lite0", "resnet50", "mobilenet_v3")
 FORMATS = ("coco", "vg", "sggbench", "laboro")
 
 
 def _add_model_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--checkpoint", required=True, metavar="DIR_OR_NAME",
-                   help="a training run folder, or a run NAME under ~/.cache/agrilogic/models/")
+    p.add_argument("--checkpoint", default=None, metavar="DIR_OR_NAME",
+                   help="a training run folder, a shipped model's name (sim-motifs, the default: trained on "
+                        "the project's simulated canopies) or a run NAME under ~/.cache/agrilogic/models/")
     p.add_argument("--weights", metavar="FILE", help="user weights (.pt state dict) loaded over the checkpoint")
     p.add_argument("--threads", type=int, default=None, help="torch CPU threads (default: torch's choice)")
     p.add_argument("--device", default="cpu", help="cpu (default), cuda, cuda:N or auto")
@@ -52,16 +54,17 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--name", default="sgg", help="run name (default folder ~/.cache/agrilogic/models/NAME)")
     p.add_argument("--out", help="run folder (overrides the default location)")
     p.add_argument("--profile", choices=PROFILES, default="cpu",
-                   help="cpu: MobileNetV3-FPN at 320/640 (default); paper: ResNet-50-FPN at 600/1000, "
+                   help="cpu: ImageNet-pretrained EfficientNet-Lite0-FPN at 360/640 (default); paper: ResNet-50-FPN at 600/1000, "
                         "Table 1's schedule; tiny: a smoke-test model")
-    p.add_argument("--backbone", choices=("resnet50", "mobilenet_v3"), help="override the profile's backbone")
+    p.add_argument("--backbone", choices=BACKBONES, help="override the profile's backbone (cpu: efficientnet_lite0)")
     p.add_argument("--min-size", type=int, help="network input shorter side [px]")
     p.add_argument("--max-size", type=int, help="network input longer side [px]")
     p.add_argument("--steps", type=int, help="training iterations")
     p.add_argument("--batch-size", type=int, help="images per step")
     p.add_argument("--lr", type=float, help="learning rate (default 0.015 x batch / 16, Table 1)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--checkpoint-every", type=int, default=500, metavar="N")
+    p.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
+                   help="save a resumable checkpoint every N steps (cpu profile: 100, others: 500)")
     p.add_argument("--detector-only", action="store_true",
                    help="no relation head (data without relations, e.g. the laboro-fruit model)")
     p.add_argument("--all-splits", action="store_true", help="train on every sample (no held-out split)")
@@ -154,16 +157,10 @@ def _threads(n: int | None) -> None:
         torch.set_num_threads(n)
 
 
-def _run_dir(spec: str) -> Path:
-    p = Path(spec).expanduser()
-    if p.exists():
-        return p
-    from perception.model.train import default_dir
+def _run_dir(spec: str | None) -> Path:
+    from perception.shipped import resolve_model
 
-    d = default_dir(spec)
-    if not d.exists():
-        raise InputError(spec, f"no model folder here nor at {d} (train one with 'agrilogic sgg train')")
-    return d
+    return resolve_model(spec)
 
 
 def _scenes_in(folder: str) -> list[Any]:

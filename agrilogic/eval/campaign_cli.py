@@ -3,7 +3,7 @@
 ``add_campaign_parser(subparsers)`` registers::
 
     agrilogic campaign --trials N --planner rules|asp|llm [--planner ...] [--decoding MODE ...]
-                       [--perception gt|noise:PRESET[@SCALE]|sgg:CHECKPOINT] [--mix paper|NAME=COUNT,...]
+                       [--perception gt|noise:PRESET[@SCALE]|sgg[:CHECKPOINT]] [--mix paper|NAME=COUNT,...]
                        [--seed S] --out DIR [--jobs K] [--executor local|ray] [--width W --height H]
                        [--arms robot|proxy] [--no-execute] [--confidence off|reobserve|conservative]
     agrilogic campaign sweep --preset PRESET --scales 0,0.5,1,1.5,2 --planner ... --out DIR
@@ -50,7 +50,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
         g.add_argument("--perception", default="gt", metavar="SPEC",
                        help="gt: the ground-truth scene graph; noise:PRESET[@SCALE]: the perception error "
                             "model (perfect, mild, paper_predcls, paper_sgcls, paper_sgdet; SCALE multiplies "
-                            "its relation errors); sgg:CHECKPOINT: a trained scene-graph model (default gt)")
+                            "its relation errors); sgg: the shipped simulated-canopy model (sim-motifs, SGDet from "
+                            "the rendered image); sgg:CHECKPOINT: any trained model folder or name (default gt)")
     g.add_argument("--out", default=None, metavar="DIR", help="run directory (required)")
     g = p.add_argument_group("simulation")
     g.add_argument("--width", type=int, default=320, help="camera image width [px] (default 320)")

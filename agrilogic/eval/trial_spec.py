@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -121,30 +120,26 @@ def parse_perception(spec: str) -> tuple[str, str | None, float]:
         return "noise", name, q
     if kind == "sgg" and arg:
         return "sgg", arg, 1.0
-    raise InputError("--perception", f"expected gt, noise:PRESET[@SCALE] or sgg:CHECKPOINT, got {spec!r}")
+    if spec == "sgg":  # the shipped simulated-canopy model
+        from perception.shipped import DEFAULT_MODEL
+
+        return "sgg", DEFAULT_MODEL, 1.0
+    raise InputError("--perception", f"expected gt, noise:PRESET[@SCALE], sgg or sgg:CHECKPOINT, got {spec!r}")
 
 
 def resolve_checkpoint(spec: str) -> Path:
-    """The model folder of ``sgg:CHECKPOINT`` (a path, or a run name under the model cache).
+    """The model folder of ``sgg:CHECKPOINT`` (a path, a shipped model's name such as
+    ``sim-motifs``, or a run name under the model cache); ``perception.shipped.resolve_model``.
 
     Raises:
         InputError: one line, when there is no such model folder or it has no checkpoint.
     """
-    p = Path(spec).expanduser()
-    if not p.exists():
-        # perception.model.train.default_dir, without importing torch here
-        d = Path(os.environ.get("AGRILOGIC_CACHE", "~/.cache/agrilogic")).expanduser() / "models" / spec
-        if not d.exists():
-            raise InputError(f"sgg:{spec}", f"no model folder here nor at {d} (train one with "
-                             f"'agrilogic sgg train', or use --perception gt / noise:PRESET)")
-        p = d
-    folder = p if p.is_dir() else p.parent
-    if not (folder / "config.json").is_file():
-        raise InputError(f"sgg:{spec}", "not a model folder (no config.json); train one with "
-                         "'agrilogic sgg train'")
-    if p.is_dir() and not (folder / "checkpoint.pt").is_file():
-        raise InputError(f"sgg:{spec}", "the model folder has no checkpoint.pt (training not finished?)")
-    return p
+    from perception.shipped import resolve_model
+
+    try:
+        return resolve_model(spec)
+    except InputError as exc:
+        raise InputError(f"sgg:{spec}", exc.problem) from None
 
 
 

@@ -1,11 +1,14 @@
 """The two-stage detector of Section 3.2.2 (Eqs. 8-10): torchvision Faster R-CNN with an FPN.
 
-Two backbones, chosen by :class:`DetectorConfig`:
+Three backbones, chosen by :class:`DetectorConfig`:
 
+* ``efficientnet_lite0``: EfficientNet-Lite0 with ImageNet weights from PyPI
+  (``perception.model.efficientnet``), FPN on the stride-8/16/32 stages, at 360 / 640, frozen
+  BatchNorm and frozen early blocks: the ``cpu`` profile's default;
 * ``resnet50``: ResNet-50-FPN at shorter side 600 / longer side at most 1000 (Table 1);
-* ``mobilenet_v3``: MobileNetV3-Large-FPN at 320 / 640, for 2-core CPUs.
+* ``mobilenet_v3``: MobileNetV3-Large-FPN at 320 / 640.
 
-Weights start from scratch (``weights=None``, ``weights_backbone=None``: nothing is
+``resnet50`` and ``mobilenet_v3`` start from scratch (``weights=None``: nothing is
 downloaded); trained or user weights come in through a checkpoint. Anchors add the
 aspect ratios 1:4 and 4:1 for thin stems and pedicels; class-wise NMS is 0.5 and the score
 threshold is tau_det = 0.05 (Table 1). Labels inside torchvision are 1-based (0 = background).
@@ -26,7 +29,7 @@ from torchvision.models.detection.faster_rcnn import FastRCNNPredictor, TwoMLPHe
 
 from agrilogic.errors import InputError
 
-BACKBONES = ("resnet50", "mobilenet_v3")
+BACKBONES = ("efficientnet_lite0", "resnet50", "mobilenet_v3")
 NORMS = ("group", "batch")
 ASPECT_RATIOS = (0.25, 0.5, 1.0, 2.0, 4.0)  # h / w
 
@@ -46,6 +49,9 @@ class DetectorConfig:
             (BatchNorm, torchvision's choice when no pretrained weights are loaded).
         representation: width d of the box head's f_i (torchvision: 1024).
         box_batch / rpn_batch: sampled RoIs / anchors per image in training (512 / 256).
+        pretrained: ``efficientnet_lite0`` only: start from the ImageNet weights.
+        frozen_blocks: ``efficientnet_lite0`` only: MBConv blocks (of 16) that take no gradient.
+        fpn_channels: ``efficientnet_lite0`` only: the FPN width.
     """
 
     backbone: str = "mobilenet_v3"
@@ -59,6 +65,9 @@ class DetectorConfig:
     representation: int = 1024
     box_batch: int = 512
     rpn_batch: int = 256
+    pretrained: bool = True
+    frozen_blocks: int = 11
+    fpn_channels: int = 128
 
     def __post_init__(self) -> None:
         if self.backbone not in BACKBONES:
@@ -69,7 +78,7 @@ class DetectorConfig:
 
     @property
     def sizes(self) -> tuple[int, int]:
-        default = (600, 1000) if self.backbone == "resnet50" else (320, 640)
+        default = {"resnet50": (600, 1000), "efficientnet_lite0": (360, 640)}.get(self.backbone, (320, 640))
         return (self.min_size or default[0], self.max_size or default[1])
 
     def to_json(self) -> dict[str, Any]:
@@ -90,6 +99,14 @@ def build_detector(config: DetectorConfig) -> FasterRCNN:
                                    trainable_layers=5)
         anchors = AnchorGenerator(((32,), (64,), (128,), (256,), (512,)), (ASPECT_RATIOS,) * 5)
         extra: dict[str, Any] = {}
+    elif config.backbone == "efficientnet_lite0":
+        from perception.model.efficientnet import IMAGE_MEAN, IMAGE_STD, EfficientNetFPN
+
+        body = EfficientNetFPN(config.fpn_channels, config.pretrained, config.frozen_blocks)
+        # four levels (strides 8, 16, 32 and the pooled 64), two sizes each; 8:1 for the tall thin stems
+        anchors = AnchorGenerator(((16, 24), (32, 48), (64, 96), (128, 256)), ((*ASPECT_RATIOS, 8.0),) * 4)
+        extra = {"image_mean": list(IMAGE_MEAN), "image_std": list(IMAGE_STD),
+                 "rpn_pre_nms_top_n_test": 500, "rpn_post_nms_top_n_test": 300}
     else:
         body = mobilenet_backbone(backbone_name="mobilenet_v3_large", weights=None, fpn=True,
                                   norm_layer=_norm(config.norm, 8), trainable_layers=6)

@@ -26,8 +26,12 @@ def profile_config(profile: str, name: str, data: str) -> TrainConfig:
         model = ModelConfig(detector=DetectorConfig(backbone="resnet50"),
                             motifs=MotifsConfig(hidden=512, embed=200, pos=128, pair=4096))
         return TrainConfig(name=name, data=data, steps=40000, batch_size=16, lr=0.015, warmup=500, model=model)
-    cpu = ModelConfig(motifs=MotifsConfig(rect_channels=32), rel_candidates=256)
-    return TrainConfig(name=name, data=data, steps=20000, batch_size=2, lr=0.015 * 2 / 16, model=cpu)
+    # ImageNet-pretrained EfficientNet-Lite0 with its first 11 blocks frozen and cached (docs/perception.md):
+    # the neck, the heads and Motifs train jointly in 1200 steps of 4 images (~50 min on 2 cores, --threads 1)
+    cpu = ModelConfig(detector=DetectorConfig(backbone="efficientnet_lite0", representation=512, box_batch=256),
+                      motifs=MotifsConfig(rect_channels=32), max_pairs=128, rel_candidates=256)
+    return TrainConfig(name=name, data=data, steps=1200, batch_size=4, lr=0.01, warmup=100, checkpoint_every=100,
+                       model=cpu)
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
@@ -39,7 +43,7 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
         det = replace(det, min_size=None, max_size=None)  # the new backbone's default input size
     changes = {
         "data_format": args.format, "images_dir": args.images, "relationships_dir": args.relationships,
-        "seed": args.seed, "checkpoint_every": args.checkpoint_every, "out_dir": args.out, "device": args.device,
+        "seed": args.seed, "checkpoint_every": args.checkpoint_every or cfg.checkpoint_every, "out_dir": args.out, "device": args.device,
         "train_split": None if args.all_splits else "train",
         "model": replace(cfg.model, detector=det),
     }

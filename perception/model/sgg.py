@@ -94,6 +94,19 @@ class SceneGraphModel(nn.Module):
         tv = [{"boxes": t["boxes"], "labels": t["labels"]} for t in targets]
         images_t, targets_t, features = self._backbone(images, tv)
         assert targets_t is not None
+        return self.losses_from(images_t, targets_t, features, targets, generator, train_detector)
+
+    def losses_cached(self, cached: dict[str, torch.Tensor], images_t: Any, targets_t: list[dict[str, torch.Tensor]],
+                      targets: list[dict[str, torch.Tensor]], generator: torch.Generator | None = None,
+                      train_detector: bool = True) -> dict[str, torch.Tensor]:
+        """:meth:`losses` from the frozen trunk's cached output (``perception.model.cache``)."""
+        features = self.detector.backbone.from_cached(cached)
+        return self.losses_from(images_t, targets_t, features, targets, generator, train_detector)
+
+    def losses_from(self, images_t: Any, targets_t: list[dict[str, torch.Tensor]], features: dict[str, torch.Tensor],
+                    targets: list[dict[str, torch.Tensor]], generator: torch.Generator | None = None,
+                    train_detector: bool = True) -> dict[str, torch.Tensor]:
+        """The losses of Eq. (10) and the heads, once the images went through the backbone."""
         out: dict[str, torch.Tensor] = {}
         if train_detector:
             proposals, rpn = self.detector.rpn(images_t, features, targets_t)

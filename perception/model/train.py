@@ -23,6 +23,7 @@ import torch
 
 from agrilogic.errors import InputError
 from perception.data.scenes import load_samples
+from perception.model.cache import build_cache, collate
 from perception.graph import default_vocab
 from perception.model.detector import DetectorConfig
 from perception.model.freq_bias import frequency_bias
@@ -63,6 +64,7 @@ class TrainConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     out_dir: str | None = None
     device: str = "auto"  # auto: CUDA when available, else CPU
+    cache_features: bool = True  # efficientnet_lite0: cache the frozen trunk per image and its mirror
 
     @property
     def directory(self) -> Path:
@@ -169,6 +171,10 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
     _write_json(out / CONFIG, meta)
     model.to(device)
     model.train()
+    cache = None
+    if cfg.cache_features and hasattr(model.detector.backbone, "from_cached"):
+        cache = build_cache(model, [(im.to(device), t) for im, t, _ in data], progress=progress)
+    pool = len(cache) if cache is not None else len(data)
     losses: list[float] = []
     order: list[int] = []
     bar = tqdm(range(start, cfg.steps), initial=start, total=cfg.steps, disable=not progress,
@@ -176,11 +182,16 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
     with (out / LOG).open("a", encoding="utf-8") as log:
         for step in bar:
             if len(order) < cfg.batch_size:
-                order += torch.randperm(len(data), generator=generator).tolist()
+                order += torch.randperm(pool, generator=generator).tolist()
             batch, order = order[: cfg.batch_size], order[cfg.batch_size:]
-            images = [data[i][0].to(device) for i in batch]
-            targets = [{k: v.to(device) for k, v in data[i][1].items()} for i in batch]
-            parts = model.losses(images, targets, generator, train_detector=cfg.train_detector)
+            if cache is not None:
+                cached, images_t, targets_t, targets = collate([cache[i] for i in batch], device)
+                parts = model.losses_cached(cached, images_t, targets_t, targets, generator,
+                                            train_detector=cfg.train_detector)
+            else:
+                images = [data[i][0].to(device) for i in batch]
+                targets = [{k: v.to(device) for k, v in data[i][1].items()} for i in batch]
+                parts = model.losses(images, targets, generator, train_detector=cfg.train_detector)
             loss = torch.stack(list(parts.values())).sum()
             if not torch.isfinite(loss):
                 raise InputError(cfg.name, f"the loss diverged at step {step} ({float(loss.detach())}); lower --lr")

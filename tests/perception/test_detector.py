@@ -19,6 +19,7 @@ from perception.model.detector import (  # noqa: E402
 def test_sizes_and_checks():
     assert DetectorConfig(backbone="resnet50").sizes == (600, 1000)  # Table 1
     assert DetectorConfig().sizes == (320, 640)
+    assert DetectorConfig(backbone="efficientnet_lite0").sizes == (360, 640)
     assert DetectorConfig(min_size=128, max_size=160).sizes == (128, 160)
     with pytest.raises(InputError, match="unknown backbone"):
         DetectorConfig(backbone="vgg16")

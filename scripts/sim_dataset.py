@@ -1,0 +1,65 @@
+"""Render the simulated-canopy training set of the shipped ``sim-motifs`` model.
+
+Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/sim_dataset.py --out runs/sim [--scenes 240]``
+
+Scene k (0-based) uses seed ``first_seed + k`` (default 900000, far from the campaign's trial
+seeds ``seed * 100000 + index`` for campaign seeds 0-8), cycles through every scenario, and is
+rendered the way a campaign renders it: two in three with the robot's arms in the scene
+(``--arms robot`` with the embedded model), at 640x360, every third at 320x180 with the proxy
+arms. Existing bundles are skipped, so an interrupted run resumes where it stopped. Only the
+project's own simulator is used: no data from elsewhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+
+def main(argv: list[str] | None = None) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", required=True, help="folder of scene bundles to write")
+    ap.add_argument("--scenes", type=int, default=240)
+    ap.add_argument("--first-seed", type=int, default=900000)
+    args = ap.parse_args(argv)
+
+    from agrilogic.sim.bundle import build_scene, write_bundle
+    from agrilogic.sim.canopy import SCENARIOS, get_scenario
+    from agrilogic.sim.robot_exec import load_arms
+
+    arms = load_arms(None, 0)
+    names = sorted(SCENARIOS)
+    out = Path(args.out)
+    start = time.time()
+    for k in range(args.scenes):
+        seed, scenario = args.first_seed + k, names[k % len(names)]
+        target = out / f"s{seed}"
+        if (target / "scene.json").is_file() and (target / "rgb.png").is_file():
+            continue
+        small = k % 3 == 2
+        width, height = (320, 180) if small else (640, 360)
+        intended = get_scenario(scenario).intended
+        scene = None
+        for variant in range(16):  # the first variant whose labels match the scenario, as campaigns do
+            if scene is not None:
+                scene.close()
+            scene = build_scene(seed, scenario, width, height, variant, arms="proxy" if small else "robot",
+                                robot=None if small else arms.mjcf)
+            if (scene.labels["task"], scene.labels["cooperation"]) == intended:
+                break
+        assert scene is not None
+        try:
+            write_bundle(scene, target)
+        finally:
+            scene.close()
+        print(f"[{k + 1}/{args.scenes}] {target} {scenario} {width}x{height} ({time.time() - start:.0f} s)",
+              flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
