@@ -14,8 +14,10 @@ FACT-closed planner:
 
 When a campaign logged both FACT sets, :func:`observed_cause` reads the cause off
 them instead, so the two can be set side by side. The association between flips and
-the hallucination flag is tested with a two-sided Fisher exact test computed from
-exact hypergeometric sums (integers, no floating-point tie tolerance).
+the hallucination flag is tested with a two-sided Fisher exact test
+(``scipy.stats.fisher_exact``: the hypergeometric tail in floating point, linear in N; the
+exact-fraction sums it replaced grew faster than linearly and took minutes at 100,000 trials;
+they agree to 1e-9, tests/eval/test_attribution.py).
 """
 
 from __future__ import annotations
@@ -23,7 +25,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import Literal
 
 from agrilogic.eval.breakdown import tasks_present
@@ -113,8 +114,8 @@ class FisherResult:
 def fisher_exact(table: Sequence[Sequence[int]]) -> FisherResult:
     """Two-sided Fisher exact test: the sum of every hypergeometric table at most as likely as the observed.
 
-    With the margins fixed, P(x) = C(r1, x) C(r2, c1 - x) / C(n, c1); the weights are
-    compared as exact integers and summed as a fraction.
+    With the margins fixed, P(x) = C(r1, x) C(r2, c1 - x) / C(n, c1); ``scipy.stats.fisher_exact``
+    sums the tail (its tie tolerance is a relative 1e-7 on P(x)).
 
     Raises:
         ValueError: not a 2x2 table of non-negative integers.
@@ -130,13 +131,10 @@ def fisher_exact(table: Sequence[Sequence[int]]) -> FisherResult:
     n = r1 + r2
     if 0 in (r1, r2, c1, n - c1):
         return FisherResult(fixed, odds, 1.0)
+    from scipy import stats  # here, not at the top: every agrilogic command imports this module
 
-    def weight(x: int) -> int:
-        return math.comb(r1, x) * math.comb(r2, c1 - x)
-
-    observed = weight(a)
-    tail = sum(w for x in range(max(0, c1 - r2), min(r1, c1) + 1) if (w := weight(x)) <= observed)
-    return FisherResult(fixed, odds, float(min(Fraction(tail, math.comb(n, c1)), Fraction(1))))
+    p_value = float(stats.fisher_exact(fixed, alternative="two-sided").pvalue)
+    return FisherResult(fixed, odds, min(p_value, 1.0))
 
 
 # -- Table 9 -------------------------------------------------------------------------

@@ -150,17 +150,28 @@ def _withheld(t: TrialRecord) -> bool:
     return t.execution_skipped or t.reobserve is True
 
 
+#: Up to this many trials the strip labels each column with its trial id; beyond, the figure keeps
+#: a fixed width and draws the columns unlabelled (a labelled strip of 100,000 trials would be a
+#: 16,000-inch figure with 100,000 tick labels: minutes to draw).
+STRIP_LABELLED = 200
+
+
 def trial_strip(trials: Trials) -> bytes:
     """One column per trial (in table order), one row per indicator: green holds, red fails, grey n/a."""
     order: list[TrialRecord] = list(trials)
     grid = [[{True: 2, False: 0, None: 1}[fn(t)] for t in order] for _, fn in STRIP_ROWS]
-    fig = _figure(max(6.0, 0.16 * len(order) + 1.5), 0.28 * len(STRIP_ROWS) + 1.3)
+    labelled = len(order) <= STRIP_LABELLED
+    width = 0.16 * len(order) + 1.5 if labelled else 0.16 * STRIP_LABELLED + 1.5
+    fig = _figure(max(6.0, width), 0.28 * len(STRIP_ROWS) + 1.3)
     ax = fig.subplots()
     ax.imshow(grid, cmap=ListedColormap([FAIL, NONE, PASS]), vmin=0, vmax=2, aspect="auto",
               interpolation="nearest")
     ax.set_yticks(range(len(STRIP_ROWS)), [label for label, _ in STRIP_ROWS], fontsize=7)
-    ax.set_xticks(range(len(order)), [t.trial_id for t in order], fontsize=5, rotation=90)
-    ax.set_xticks([x - 0.5 for x in range(1, len(order))], minor=True)
+    if labelled:
+        ax.set_xticks(range(len(order)), [t.trial_id for t in order], fontsize=5, rotation=90)
+        ax.set_xticks([x - 0.5 for x in range(1, len(order))], minor=True)
+    else:
+        ax.set_xlabel(f"{len(order)} trials in table order (too many to label each)", fontsize=7)
     ax.set_yticks([y - 0.5 for y in range(1, len(STRIP_ROWS))], minor=True)
     ax.grid(which="minor", color="white", linewidth=0.6)
     ax.tick_params(which="minor", length=0)

@@ -53,9 +53,12 @@ class Report:
 def build_report(trials: Trials, source: str, raw: Sequence[Mapping[str, Any]] | None = None) -> Report:
     """Compute every metric and table of the report (``raw``: the campaign's JSON records, for the
     scene-graph recall)."""
-    return Report(source, len(trials), metrics.compute_all(trials), breakdown.by_task(trials),
-                  attribute(trials), breakdown.outcomes(trials), breakdown.rule_comparison(trials),
-                  compare(trials), execution_reason(trials), None if raw is None else score_records(raw))
+    memo: dict[str, Any] = {"all": metrics.compute_all(trials), "by_task": breakdown.by_task(trials),
+                            "attribution": attribute(trials), "outcomes": breakdown.outcomes(trials),
+                            "rule": breakdown.rule_comparison(trials)}  # each computed once, shared
+    return Report(source, len(trials), memo["all"], memo["by_task"], memo["attribution"], memo["outcomes"],
+                  memo["rule"], compare(trials, memo), execution_reason(trials),
+                  None if raw is None else score_records(raw))
 
 
 def value_of(r: Report, key: str) -> Rate | NotMeasured:

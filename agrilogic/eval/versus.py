@@ -7,8 +7,9 @@ as not measured and neither matches nor fails: :attr:`ComparisonRow.match` is No
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import cast
+from typing import Any, TypeVar, cast
 
 from agrilogic.eval import breakdown, metrics
 from agrilogic.eval.attribution import Attribution, Cause, attribute
@@ -17,6 +18,7 @@ from agrilogic.eval.metrics import Mean, Rate, Trials
 from agrilogic.eval.paper import PUBLISHED, Published
 
 Quantity = Rate | Mean | NotMeasured | int | float
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -29,21 +31,34 @@ class ComparisonRow:
     match: bool | None
 
 
-def resolve(key: str, trials: Trials, attribution: Attribution | None = None) -> Quantity:
+def _once(memo: dict[str, Any] | None, name: str, make: Callable[[], T]) -> T:
+    """``make()``, computed once per ``memo`` (each is a pass over every trial)."""
+    if memo is None:
+        return make()
+    if name not in memo:
+        memo[name] = make()
+    return memo[name]  # type: ignore[no-any-return]
+
+
+def resolve(key: str, trials: Trials, attribution: Attribution | None = None,
+            memo: dict[str, Any] | None = None) -> Quantity:
     """This run's value for a :class:`Published` key.
+
+    ``memo``: a dict shared by the calls on the same trials, so that each table is computed once
+    (without it every key recomputes its table: quadratic in practice, 81 keys).
 
     Raises:
         KeyError: an unknown key.
     """
-    att = attribution or attribute(trials)
+    att = attribution or _once(memo, "attribution", lambda: attribute(trials))
     kind, _, rest = key.partition(":")
     if not rest:
-        return metrics.compute_all(trials)[key]
+        return _once(memo, "all", lambda: metrics.compute_all(trials))[key]
     if kind == "mix":
         return sum(1 for t in trials if (t.coop_ref if rest == "coop" else t.task_ref == rest))
     if kind == "table8":
         task, col = rest.split(":")
-        row = next((r for r in breakdown.by_task(trials) if r.task == task), None)
+        row = next((r for r in _once(memo, "by_task", lambda: breakdown.by_task(trials)) if r.task == task), None)
         if row is None:
             return Rate(0, 0) if col != "n" else 0
         return row.n if col == "n" else row.rates[col]
@@ -63,11 +78,11 @@ def resolve(key: str, trials: Trials, attribution: Attribution | None = None) ->
     if kind == "fisher" and rest == "p":
         return att.fisher.p_value
     if kind == "table10":
-        rc = breakdown.rule_comparison(trials)
+        rc = _once(memo, "rule", lambda: breakdown.rule_comparison(trials))
         return {"same": rc.same, "different": rc.different, "same_exec": rc.same_asr,
                 "different_valid": rc.different_valid_plan}[rest]
     if kind == "table11":
-        cell = breakdown.outcomes(trials)[rest]
+        cell = _once(memo, "outcomes", lambda: breakdown.outcomes(trials))[rest]
         return cell if isinstance(cell, NotMeasured) else cell.numerator
     raise KeyError(key)
 
@@ -105,12 +120,16 @@ def matches(pub: Published, value: Rate | Mean | int | float) -> bool:
     return x == x and f"{x:.{decimals}f}" == f"{number:.{decimals}f}"  # x == x: not NaN
 
 
-def compare(trials: Trials) -> tuple[ComparisonRow, ...]:
-    """Every published number beside this run's, in the paper's order."""
-    att = attribute(trials)
+def compare(trials: Trials, memo: dict[str, Any] | None = None) -> tuple[ComparisonRow, ...]:
+    """Every published number beside this run's, in the paper's order.
+
+    ``memo``: tables already computed on these trials (keys ``all``, ``by_task``, ``rule``,
+    ``outcomes``, ``attribution``), reused instead of recomputed.
+    """
+    memo = {} if memo is None else memo
     rows = []
     for pub in PUBLISHED:
-        value = resolve(pub.key, trials, att)
+        value = resolve(pub.key, trials, memo=memo)
         match = None if isinstance(value, NotMeasured) else matches(pub, value)
         rows.append(ComparisonRow(pub, render(value, pub.unit), match))
     return tuple(rows)

@@ -22,7 +22,7 @@ def test_fisher_reference_value_from_the_paper() -> None:
     # is 0.178, 0.377, 0.302, 0.117, ... for x = 0, 1, 2, 3, ...; only x = 1 is more likely than the
     # observed x = 2, so the two-sided p sums x = 0 and x = 2..8.
     exact = Fraction(sum(math.comb(8, x) * math.comb(42, 9 - x) for x in (0, *range(2, 9))), math.comb(50, 9))
-    assert result.p_value == float(exact)
+    assert result.p_value == pytest.approx(float(exact), rel=1e-9, abs=1e-15)
     assert result.odds_ratio == pytest.approx(2 * 35 / (6 * 7))
 
 
@@ -47,6 +47,32 @@ def test_fisher_agrees_with_scipy() -> None:
         (a, b), (c, d) = table
         if b * c and 0 not in (a + b, c + d, a + c, b + d):
             assert ours.odds_ratio == pytest.approx(float(theirs.statistic)), table
+
+
+def exact_fisher(table: tuple[tuple[int, int], tuple[int, int]]) -> Fraction:
+    """The two-sided p as an exact fraction (integer weights, no tie tolerance): the reference."""
+    (a, b), (c, d) = table
+    r1, r2, c1 = a + b, c + d, a + c
+    if 0 in (r1, r2, c1, r1 + r2 - c1):
+        return Fraction(1)
+    observed = math.comb(r1, a) * math.comb(r2, c1 - a)
+    tail = sum(w for x in range(max(0, c1 - r2), min(r1, c1) + 1)
+               if (w := math.comb(r1, x) * math.comb(r2, c1 - x)) <= observed)
+    return min(Fraction(tail, math.comb(r1 + r2, c1)), Fraction(1))
+
+
+def test_fisher_agrees_with_the_exact_fractions() -> None:
+    rng = random.Random(16)
+    tables = _tables(7) + [((rng.randrange(300), rng.randrange(300)), (rng.randrange(300), rng.randrange(300)))
+                           for _ in range(40)] + [((2, 6), (7, 35)), ((200, 600), (700, 3500))]
+    for table in tables:
+        assert fisher_exact(table).p_value == pytest.approx(float(exact_fisher(table)), rel=1e-9, abs=1e-15), table
+
+
+def test_fisher_at_100000_trials_is_a_probability() -> None:
+    # 2,000 copies of the paper's table (the exact sums took minutes at this size).
+    result = fisher_exact(((4000, 12000), (14000, 70000)))
+    assert 0.0 <= result.p_value <= 1.0 and result.odds_ratio == pytest.approx(4000 * 70000 / (12000 * 14000))
 
 
 def test_fisher_edge_cases() -> None:

@@ -52,3 +52,20 @@ def test_sgg_recall_bars_and_not_measured_panels() -> None:
     rep = build_report(screened, "screened")
     assert plots.fig7(rep).startswith(PNG) and plots.fig9(rep).startswith(PNG)
     assert plots.fig7(rep) != plots.fig7(build_report([t for t in TRIALS if t.planned], "executed"))
+
+
+def _png_size(data: bytes) -> tuple[int, int]:
+    import struct
+
+    width, height = struct.unpack(">II", data[16:24])  # the IHDR chunk
+    return width, height
+
+
+def test_a_long_strip_keeps_a_bounded_width() -> None:
+    import dataclasses
+
+    many = [dataclasses.replace(t, trial_id=f"{t.trial_id}-{k}") for k in range(40) for t in TRIALS]
+    assert len(many) == 2000 > plots.STRIP_LABELLED
+    # Past STRIP_LABELLED trials the width stops growing (0.16 in per labelled trial: 2,000 would be 320 in).
+    assert _png_size(plots.trial_strip(many[:1000]))[0] == _png_size(plots.trial_strip(many))[0]
+    assert _png_size(plots.trial_strip(TRIALS))[0] < _png_size(plots.trial_strip(many))[0]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from agrilogic.eval.metrics import Mean, Rate
 from agrilogic.eval.paper import Published
 from agrilogic.eval.versus import matches, render
@@ -32,3 +34,20 @@ def test_render_follows_the_published_style() -> None:
     assert render(Rate(9, 11), "rate") == "0.82 (9/11)"
     assert render(0.6231225, "p") == "0.623"
     assert render(Mean(19.6, 2), "s") == "9.8 s (n=2)"
+
+
+def test_compare_computes_each_table_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    from pathlib import Path
+
+    from agrilogic.eval import metrics, versus
+    from agrilogic.eval.trial import load_table
+
+    trials = load_table(Path(__file__).resolve().parents[2] / "examples" / "trials_paper.csv")
+    expected = versus.compare(trials)
+    calls: list[int] = []
+    real = metrics.compute_all
+    monkeypatch.setattr(metrics, "compute_all", lambda ts: calls.append(1) or real(ts))
+    assert versus.compare(trials) == expected
+    assert len(calls) == 1  # was once per published key of Tables 5, 7 and 13 (27 times)
+    calls.clear()
+    assert versus.compare(trials, {"all": real(trials)}) == expected and not calls
