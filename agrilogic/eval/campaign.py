@@ -10,6 +10,9 @@ fsync, so a killed campaign leaves at most one torn last line; on start that lin
 and every ``(pair id, planner)`` already in the log is skipped. ``campaign.json`` holds the
 options that define the trials; resuming with different ones is refused (planners may be
 added, and the trial count raised, on a later run).
+A log that repeats a trial (the same ``(pair id, planner)`` or trial id twice, e.g. two logs
+concatenated) is resolved on resume: the first record of each trial is kept, identical
+repeats are dropped and differing ones moved to ``trials.duplicates.jsonl``; the run says so.
 
 When the campaign ends the log is rewritten sorted by trial and planner (atomically: a
 temporary file, fsync, rename), so serial and parallel runs give the same file apart from
@@ -32,10 +35,13 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
+from agrilogic.eval.campaign_log import Duplicates, split_duplicates
 from agrilogic.eval.executors import SerialExecutor, Work
 from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig, TrialSpec, parse_perception, resolve_checkpoint
 
 LOG_NAME = "trials.jsonl"
+#: Where a resume moves repeated records that differ from the kept one (nothing is deleted).
+DUPLICATES_NAME = "trials.duplicates.jsonl"
 CONFIG_NAME = "campaign.json"
 PLANNERS_DIR = "planners"
 CAMPAIGN_VERSION = 1
@@ -335,6 +341,7 @@ class CampaignResult:
     seconds: float
     repaired_bytes: int = 0
     views: tuple[Path, ...] = ()
+    duplicates: str = ""  # how a resume resolved repeated records ("" when there were none)
 
     @property
     def trials_per_min(self) -> float:
@@ -397,7 +404,7 @@ def run_campaign(campaign: Campaign, out: str | Path, executor: Any = None, prog
     _write_json(root / CONFIG_NAME, merged)
     log = TrialLog(root / LOG_NAME)
     repaired = log.repair()
-    existing = log.records()
+    existing, duplicates = resolve_duplicates(log, root)
     done = {record_key(r) for r in existing}
     specs = plan_trials(campaign.trials, campaign.trial.mix, campaign.seed)
     work: list[Work] = []
@@ -426,7 +433,23 @@ def run_campaign(campaign: Campaign, out: str | Path, executor: Any = None, prog
         executor.close()
     views = finish_log(root, merged)
     return CampaignResult(root, log.path, written, skipped, total, tuple(p.label for p in campaign.planners),
-                          time.perf_counter() - t0, repaired, views)
+                          time.perf_counter() - t0, repaired, views,
+                          duplicates.summary(str(root / DUPLICATES_NAME)) if duplicates.count else "")
+
+
+def resolve_duplicates(log: TrialLog, root: Path) -> tuple[list[dict[str, Any]], Duplicates]:
+    """Drop repeated records from the log before a resume (they would survive the final sort, and
+    the report refuses a log with a repeated trial): the first record of each trial stays; a
+    repeat that differs from it is first appended to ``DUPLICATES_NAME``, then the log is
+    rewritten atomically, so a crash in between loses nothing."""
+    records = log.records()
+    kept, duplicates = split_duplicates(records, record_key)
+    if duplicates.count:
+        aside = TrialLog(root / DUPLICATES_NAME)
+        for r in duplicates.conflicting:
+            aside.append(r)
+        log.rewrite(kept)
+    return [dict(r) for r in kept], duplicates
 
 
 def finish_log(root: Path, merged: Mapping[str, Any]) -> tuple[Path, ...]:

@@ -210,6 +210,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
           f"{result.total} in all ({', '.join(result.labels)}) in {result.seconds:.1f} s ({rate} records/min)")
     if result.repaired_bytes:
         print(f"  repaired a torn last line ({result.repaired_bytes} bytes dropped)")
+    if result.duplicates:
+        print(f"  resume: {result.duplicates}")
     if len(result.labels) > 1 or result.views:
         print(f"  report: agrilogic report {result.out}  (one section per planner; one planner: "
               f"--planner {result.labels[0]})")

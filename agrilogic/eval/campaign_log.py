@@ -11,7 +11,7 @@ keeps the raw records for the per-trial pages of the HTML report.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -24,6 +24,7 @@ import fastjsonschema
 from agrilogic import jsonio
 from agrilogic.errors import InputError
 from agrilogic.eval.trial import TrialConsistencyError, TrialRecord
+from agrilogic.eval.trial_spec import strip_timing
 from agrilogic.rules import RuleSet
 
 
@@ -185,3 +186,60 @@ def load_campaign(path: str | Path) -> CampaignLog:
     if not records:
         raise InputError(str(p), "no trial records")
     return CampaignLog(p, tuple(records), tuple(raws))
+
+
+# -- Duplicates on resume ------------------------------------------------------------
+@dataclass(frozen=True)
+class Duplicates:
+    """The records of a log that repeat an earlier record's trial (same ``(pair, planner)`` or
+    trial id), as :func:`split_duplicates` resolved them: the first record of each trial is kept.
+
+    Attributes:
+        identical: repeats equal to the kept record apart from the timing fields.
+        conflicting: repeats that differ from the kept record (moved aside, never merged).
+        trials: the trial ids concerned, in log order.
+    """
+
+    identical: tuple[Mapping[str, Any], ...] = ()
+    conflicting: tuple[Mapping[str, Any], ...] = ()
+    trials: tuple[str, ...] = ()
+
+    @property
+    def count(self) -> int:
+        return len(self.identical) + len(self.conflicting)
+
+    def summary(self, aside: str) -> str:
+        """One line saying what was found and how it was resolved."""
+        shown = ", ".join(self.trials[:5]) + (f" and {len(self.trials) - 5} more" if len(self.trials) > 5 else "")
+        return (f"{self.count} duplicate record(s) of {len(self.trials)} trial(s) ({shown}): kept the first "
+                f"record of each; {len(self.identical)} identical repeat(s) dropped, "
+                f"{len(self.conflicting)} differing repeat(s) moved to {aside}")
+
+
+def split_duplicates(records: Sequence[Mapping[str, Any]],
+                     key: Callable[[Mapping[str, Any]], Any]) -> tuple[list[Mapping[str, Any]], Duplicates]:
+    """The records with every repeated trial removed (first one kept, log order), and the repeats.
+
+    ``key``: a record's trial key (a campaign's ``record_key``: ``(pair, planner label)``, what a
+    resume skips by). A record repeats an earlier one when its key or its ``trial_id`` was seen
+    before (the report refuses a log with either repeated).
+    """
+    key_of = key
+    kept: list[Mapping[str, Any]] = []
+    first: dict[Any, Mapping[str, Any]] = {}
+    identical: list[Mapping[str, Any]] = []
+    conflicting: list[Mapping[str, Any]] = []
+    trials: list[str] = []
+    for r in records:
+        keys = (("key", key_of(r)), ("id", str(r.get("trial_id"))))
+        earlier = next((first[k] for k in keys if k in first), None)
+        if earlier is None:
+            kept.append(r)
+            first.update((k, r) for k in keys)
+            continue
+        same = strip_timing(dict(r)) == strip_timing(dict(earlier))
+        (identical if same else conflicting).append(r)
+        tid = str(earlier.get("trial_id"))
+        if tid not in trials:
+            trials.append(tid)
+    return kept, Duplicates(tuple(identical), tuple(conflicting), tuple(trials))

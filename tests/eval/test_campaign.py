@@ -179,6 +179,29 @@ def test_killed_campaign_resumes_without_losing_or_repeating(serial: Path, tmp_p
     assert stripped(log) == stripped(serial / LOG_NAME)
 
 
+def test_resume_resolves_duplicated_records(serial: Path, tmp_path: Path) -> None:
+    import shutil
+
+    out = tmp_path / "dup"
+    shutil.copytree(serial, out)
+    records = TrialLog(out / LOG_NAME).records()
+    twin = json.loads(json.dumps(records[1]))
+    twin["timing"] = {"total_ms": 0.0}
+    rival = json.loads(json.dumps(records[2]))
+    rival["flags"]["hallucination"] = not rival["flags"]["hallucination"]
+    log = TrialLog(out / LOG_NAME)
+    log.append(twin)
+    log.append(rival)
+    result = run_campaign(small(), out, progress=False)
+    assert result.written == 0 and result.skipped == 6
+    assert result.duplicates.startswith("2 duplicate record(s) of 2 trial(s)")
+    assert "1 identical repeat(s) dropped, 1 differing repeat(s) moved to" in result.duplicates
+    assert stripped(out / LOG_NAME) == stripped(serial / LOG_NAME)  # the first record of each trial
+    assert TrialLog(out / "trials.duplicates.jsonl").records() == [rival]
+    assert len(load_campaign(out / LOG_NAME).records) == 6  # the report reads the log again
+    assert run_campaign(small(), out, progress=False).duplicates == ""
+
+
 def test_jobs_give_the_same_records_as_serial(serial: Path, tmp_path: Path) -> None:
     from agrilogic.eval.executors import LocalExecutor
 

@@ -189,3 +189,25 @@ def test_a_log_that_is_not_utf8_is_an_input_error(tmp_path: Path) -> None:
     path.write_bytes(b'{"trial_id": "\xff"}\n')
     with pytest.raises(InputError, match="not UTF-8 text"):
         load_campaign(path)
+
+
+def _key(r: dict[str, Any]) -> tuple[str, str]:
+    cfg = r.get("config") or {}
+    return str(cfg.get("pair", r.get("trial_id"))), str(cfg.get("label", cfg.get("planner")))
+
+
+def test_split_duplicates_keeps_the_first_and_sorts_the_repeats() -> None:
+    from agrilogic.eval.campaign_log import split_duplicates
+
+    records = [json.loads(line) for line in LOG.read_text().splitlines()]
+    retimed = json.loads(json.dumps(records[0]))
+    retimed["timing"] = {"total_ms": 1.0}  # only a timing field differs: identical
+    changed = json.loads(json.dumps(records[1]))
+    changed["flags"]["psr"] = not changed["flags"]["psr"]  # a different outcome: conflicting
+    kept, dup = split_duplicates([records[0], records[1], retimed, records[2], changed], _key)
+    assert kept == records and dup.count == 2
+    assert dup.identical == (retimed,) and dup.conflicting == (changed,) and dup.trials == ("t1", "t2")
+    line = dup.summary("aside.jsonl")
+    assert line.startswith("2 duplicate record(s) of 2 trial(s) (t1, t2): kept the first record of each")
+    assert "1 identical repeat(s) dropped, 1 differing repeat(s) moved to aside.jsonl" in line
+    assert split_duplicates(records, _key)[1].count == 0
