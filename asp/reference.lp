@@ -17,6 +17,7 @@
 %   sheet_hides(J, F, P)       J hides this share of fruit F's mask, in 1/10000
 %   sheet_radius(I, Um)        a fruit's true radius, micrometres
 %   sheet_area(I, A)           the box area in square pixels (as box/5 gives it)
+%   sheet_near(I, J)           <I near J>: surfaces within 0.04 m (both ways)
 %   sheet_gap(I, J, Um)        true surface gap between two unripe fruits, micrometres
 % Output: sheet_task/1, sheet_rule/2, sheet_rank(I, R) (1 = best), sheet_coop/1.
 % =============================================================================
@@ -83,16 +84,28 @@ sheet_rule(idle, 0) :- sheet_task(idle).
 % -----------------------------------------------------------------------------
 % R1: not occluded by a rigid organ, then not by a leaf, then nearest, then lowest id.
 key(I, (B, F, D, I)) :- sheet_task(harvest), s_ripe(I), b(I, B), f(I, F), sheet_depth(I, D).
-% R2: the leaf occluding the most visible fruits, then the one hiding most of them (sum
-% of hidden shares), then the largest box, then nearest, then lowest id.
-hides(L, S) :- s_leaf(L), S = #sum { P, F : sheet_hides(L, F, P), s_fruit(F) }.
-n_hidden(L, N) :- s_leaf(L), N = #count { F : sheet_occluded(F, L), s_fruit(F) }.
-key(I, (-N, -S, -A, D, I)) :- sheet_task(prune), n_hidden(I, N), hides(I, S),
-    sheet_area(I, A), sheet_depth(I, D).
-% R3: the largest dense cluster (ties: the nearest), in it the smallest fruit box, then
-% the smallest true radius, then lowest id; the fruits of the other dense clusters follow.
-key(I, (-N, M, R, A, U, I)) :- sheet_task(thin), s_cluster(I, R), s_dense(R), s_size(R, N),
-    s_mean_depth(R, M), sheet_area(I, A), sheet_radius(I, U).
+% R2: the leaf occluding the most fruits, then the largest box, then nearest, then
+% lowest id (the keys of Algorithm 1's tie-break, baseline.lp).
+n_hidden(L, N) :- s_leaf(L), N = #count { F : sheet_occluded(F, L), sheet_obj(F, fruit) }.
+key(I, (-N, -A, D, I)) :- sheet_task(prune), n_hidden(I, N), sheet_area(I, A),
+    sheet_depth(I, D).
+% R3: the task fires on a true-gap dense cluster (above); the target is chosen in the
+% locally dense context the robot sees: the unripe fruits grouped by the near relation,
+% the largest such group of at least cluster_min fruits first, in it the smallest box,
+% then the smallest true radius, then lowest id (Algorithm 1's SELECT THIN TARGETS and
+% tie-break, baseline.lp).
+n_link(I, J) :- sheet_near(I, J), s_unripe(I), s_unripe(J).
+n_link(J, I) :- n_link(I, J).
+n_reach(I, I) :- s_unripe(I).
+n_reach(I, K) :- n_reach(I, J), n_link(J, K).
+n_group(I, R) :- s_unripe(I), R = #min { J : n_reach(I, J) }.
+n_size(R, N) :- n_group(_, R), N = #count { I : n_group(I, R) }.
+key(I, (-N, A, U, I)) :- sheet_task(thin), n_group(I, R), n_size(R, N), N >= cluster_min,
+    sheet_area(I, A), sheet_radius(I, U).
+% (no near group is dense: the true-gap clusters' fruits, largest and nearest first)
+near_dense :- n_size(_, N), N >= cluster_min.
+key(I, (-N, M, R, A, I)) :- sheet_task(thin), not near_dense, s_cluster(I, R), s_dense(R),
+    s_size(R, N), s_mean_depth(R, M), sheet_area(I, A).
 
 % -----------------------------------------------------------------------------
 % Display: the rank of each candidate and whether it calls for cooperation (Eq. 31)

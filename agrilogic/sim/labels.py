@@ -8,10 +8,10 @@ facts and reads back the task and the ranked candidate targets:
 R1 harvest  a visible ripe fruit. Rank: not occluded by a rigid organ, then not by a leaf,
             then nearest, then lowest id.
 R2 prune    no ripe fruit and at least ``sheet_leaf_min`` visible leaves. Rank: the leaf
-            occluding the most fruits, then the one hiding most of them (sum of hidden
-            fractions), then the largest box, then nearest, then lowest id.
-R3 thin     a dense unripe cluster (true surface gaps). Rank: the largest cluster (ties:
-            nearest), the smallest fruit box, the smallest true radius, lowest id.
+            occluding the most fruits, then the largest box, then nearest, then lowest id.
+R3 thin     a dense unripe cluster (true surface gaps). Rank: the largest group of unripe
+            fruits linked by ``near`` (≥ cluster_min), the smallest box, the smallest true
+            radius, lowest id.
 R4 idle     otherwise; no target.
 
 Feasibility (Section 4.2: "under the local canopy context and immediate feasibility
@@ -72,8 +72,8 @@ def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
         for j, frac in dict(o.get("hidden_by", {})).items():
             out.append(f"sheet_hides({int(j)},{i},{round(float(frac) * UNIT)}).")
     for r in graph_records(graph, "relations"):
-        if r["predicate"] == "occluded":
-            out.append(f"sheet_occluded({int(r['subject'])},{int(r['object'])}).")
+        if r["predicate"] in ("occluded", "near"):
+            out.append(f"sheet_{r['predicate']}({int(r['subject'])},{int(r['object'])}).")
     fruits = {i: canopy.part(int(o["sim_part"])).geoms[0] for i, o in objs.items()
               if o["class"] == "fruit"}
     for i, g in fruits.items():
