@@ -54,8 +54,8 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--name", default="sgg", help="run name (default folder ~/.cache/agrilogic/models/NAME)")
     p.add_argument("--out", help="run folder (overrides the default location)")
     p.add_argument("--profile", choices=PROFILES, default="cpu",
-                   help="cpu: ImageNet-pretrained EfficientNet-Lite0-FPN at 360/640 (default); paper: ResNet-50-FPN at 600/1000, "
-                        "Table 1's schedule; tiny: a smoke-test model")
+                   help="cpu: ImageNet-pretrained EfficientNet-Lite0-FPN at 360/640 (default); "
+                        "paper: ResNet-50-FPN at 600/1000, Table 1's schedule; tiny: a smoke-test model")
     p.add_argument("--backbone", choices=BACKBONES, help="override the profile's backbone (cpu: efficientnet_lite0)")
     p.add_argument("--min-size", type=int, help="network input shorter side [px]")
     p.add_argument("--max-size", type=int, help="network input longer side [px]")
@@ -222,7 +222,12 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
         result = evaluate_run(_run_dir(args.checkpoint), args, modes, cfg)
         out = result.to_json()
-        text = table6(result.reports, baseline=result.baseline) + "\n\n" + recall_table(result.reports)
+        rows = list(result.reports)
+        if result.ceiling is not None:  # the same K on the ground truth scored against itself
+            from dataclasses import replace
+
+            rows.append(replace(result.ceiling, mode="ceiling (GT vs itself)"))
+        text = table6(result.reports, baseline=result.baseline) + "\n\n" + recall_table(rows)
     print(json.dumps(out, indent=1) if args.json else text)
     return 0
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job, end to end on the paper's Fig. 4 case (a ripe fruit occluded by a
 # leaf): scene graph -> FACTs -> plans from each planner -> verification ->
-# explanation -> motion feasibility. Run scripts/setup.sh first.
+# explanation -> motion feasibility -> the simulated loop, from the ground truth and from
+# pixels (the shipped scene-graph model). Run scripts/setup.sh first.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 A=.venv/bin/agrilogic
@@ -30,5 +31,14 @@ if $A --help | grep -q " sim "; then
         | .venv/bin/python -c 'import json, sys; json.dump(json.load(sys.stdin)["plan"], sys.stdout)' > "$OUT/plan.json"
     step $A sim run "$OUT/bundle" "$OUT/plan.json"
     step $A sim view "$OUT/bundle" --out "$OUT/trial.gif"
+    if .venv/bin/python -c "import torch, efficientnet_lite_pytorch" 2>/dev/null; then
+        # The same loop from pixels: the shipped scene-graph model (sim-motifs) reads the image.
+        step $A sgg predict "$OUT/bundle/rgb.png" --out "$OUT/predicted.json"
+        step $A plan "$OUT/predicted.json" --planner asp
+        $A plan "$OUT/predicted.json" --planner asp --json \
+            | .venv/bin/python -c 'import json, sys; json.dump(json.load(sys.stdin)["plan"], sys.stdout)' \
+            > "$OUT/plan_predicted.json"
+        step $A sim run "$OUT/bundle" "$OUT/plan_predicted.json" --scene "$OUT/predicted.json"
+    fi
 fi
 exit 0

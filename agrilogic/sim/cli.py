@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 from agrilogic.errors import InputError
 
 if TYPE_CHECKING:
+    from agrilogic.sim.bundle import Bundle
     from agrilogic.sim.execute import Outcome
 
 TRIAL_DIR = "trial"
@@ -58,6 +59,11 @@ def add_sim_parser(
                    help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the feasibility gate's planner (default 0)")
+    p.add_argument("--scene", default=None, metavar="SCENE",
+                   help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
+                        "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "
+                        "the bundle's depth image and matched to the simulated part it shows "
+                        "(IoU >= 0.5)")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("view", help="write a GIF of the bundle (and its last trial)")
     p.add_argument("bundle", metavar="SCENE_BUNDLE")
@@ -108,7 +114,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     bundle = read_bundle(args.bundle)
     plan = _read_plan(args.plan)
-    rejected = _verify(bundle.scene, plan)
+    scene = dict(bundle.scene) if args.scene is None else _perceived(args.scene, bundle)
+    rejected = _verify(scene, plan)
     if rejected is not None:
         return _report(args, rejected)
     arms = None
@@ -117,7 +124,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
         arms = load_arms(args.robot, args.seed)
     sim = rebuild_scene(bundle, args.arms, arms.mjcf if arms else None)
-    sim.graph = dict(bundle.scene)  # the plan's ids refer to the bundle as written
+    sim.graph = scene  # the plan's ids refer to the bundle as written, or to the perceived scene
     try:
         if not args.no_record and not args.frame_every > 0:
             raise InputError("--frame-every", f"must be > 0 s, got {args.frame_every}")
@@ -132,6 +139,16 @@ def cmd_run(args: argparse.Namespace) -> int:
     elif (trial / "frames.npz").exists():
         (trial / "frames.npz").unlink()
     return _report(args, outcome, bundle.path)
+
+
+def _perceived(path: str, bundle: Bundle) -> dict[str, object]:
+    """A perceived scene of the bundle's image, checked and grounded in the bundle's simulation."""
+    from agrilogic.scene import load_scene
+    from agrilogic.sim.perceived import ground_perceived
+
+    checked = load_scene(path)  # one-line errors for a malformed scene
+    raw = checked.to_json()
+    return ground_perceived(raw, bundle.scene, bundle.depth_m)
 
 
 def _verify(scene: dict[str, object], plan: dict[str, object]) -> Outcome | None:

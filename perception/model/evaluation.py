@@ -32,10 +32,33 @@ from perception.objects_eval import average_precision, match_objects
 class ModelEvaluation:
     reports: tuple[EvalReport, ...]
     baseline: tuple[EvalReport, ...]
+    ceiling: EvalReport | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"model": {r.mode: r.to_json() for r in self.reports},
-                "frequency_baseline": {r.mode: r.to_json() for r in self.baseline}}
+        out = {"model": {r.mode: r.to_json() for r in self.reports},
+               "frequency_baseline": {r.mode: r.to_json() for r in self.baseline}}
+        if self.ceiling is not None:
+            out["ceiling"] = self.ceiling.to_json()
+        return out
+
+
+def ground_truth_as_prediction(gt: GroundTruth, num_predicates: int, num_colours: int) -> Prediction:
+    """The ground truth scored as if a model had predicted it: every object at score 1, every
+    related pair with probability 1 on each of its predicates. Scored against itself it gives
+    the ceiling of R@K on dense graphs (a pair with two predicates keeps one under the graph
+    constraint, and an image with more than K relations cannot reach 100 at K)."""
+    rel = np.asarray(gt.relations, dtype=np.int64).reshape(-1, 3)
+    pairs = sorted({(int(s), int(o)) for s, o, _ in rel})
+    index = {p: k for k, p in enumerate(pairs)}
+    scores = np.zeros((len(pairs), num_predicates))
+    for s, o, r in rel:
+        scores[index[(int(s), int(o))], int(r)] = 1.0
+    colours = np.zeros((len(gt.labels), num_colours))
+    for k, c in enumerate(gt.colours):
+        if c >= 0:
+            colours[k, int(c)] = 1.0
+    return Prediction(gt.image_id, np.asarray(gt.boxes), np.asarray(gt.labels), np.ones(len(gt.labels)),
+                      np.asarray(pairs, dtype=np.int64).reshape(-1, 2), scores, colours)
 
 
 def evaluate_model(predictor: Predictor, samples: Sequence[Sample],
@@ -59,7 +82,8 @@ def evaluate_model(predictor: Predictor, samples: Sequence[Sample],
                                                      scores))
     reports = tuple(evaluate(gts, preds[m], m, config) for m in modes)
     baseline = tuple(evaluate(gts, base[m], m, config) for m in modes) if bias is not None else ()
-    return ModelEvaluation(reports, baseline)
+    perfect = [ground_truth_as_prediction(g, len(vocab.predicates), len(vocab.colours)) for g in gts]
+    return ModelEvaluation(reports, baseline, evaluate(gts, perfect, "sgdet", config))
 
 
 @dataclass(frozen=True)
@@ -74,7 +98,8 @@ class CocoEvaluation:
     colour_confusion: dict[str, dict[str, int]]
 
     def to_json(self) -> dict[str, Any]:
-        return {"num_images": self.num_images, "num_fruits": self.num_fruits, "fruit_map50": self.map50,
+        return {"mAP50": self.map50, "num_images": self.num_images, "num_fruits": self.num_fruits,
+                "fruit_map50": self.map50,
                 "colour_accuracy": self.colour_accuracy, "matched_fruits": self.matched_fruits,
                 "colour_confusion": self.colour_confusion}
 

@@ -12,7 +12,7 @@ rigidity is never written (Eq. 17 is applied downstream).
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -69,8 +69,11 @@ def load_model(checkpoint: str | Path, weights: str | Path | None = None,
     if not cfg_path.exists():
         raise InputError(str(folder), f"not a model folder (no {CONFIG}); train one with 'agrilogic sgg train'")
     meta = json.loads(cfg_path.read_text(encoding="utf-8"))
-    model = SceneGraphModel(ModelConfig.from_json(meta["train"]["model"]))
+    config = ModelConfig.from_json(meta["train"]["model"])
     ckpt = p if p.is_file() else folder / CHECKPOINT
+    if ckpt.exists():  # the checkpoint holds every weight: no need to read the ImageNet ones first
+        config = replace(config, detector=replace(config.detector, pretrained=False))
+    model = SceneGraphModel(config)
     if ckpt.exists():
         state = torch.load(ckpt, map_location="cpu", weights_only=False)
         model.load_state_dict(state.get("model", state))

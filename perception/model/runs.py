@@ -43,7 +43,8 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
         det = replace(det, min_size=None, max_size=None)  # the new backbone's default input size
     changes = {
         "data_format": args.format, "images_dir": args.images, "relationships_dir": args.relationships,
-        "seed": args.seed, "checkpoint_every": args.checkpoint_every or cfg.checkpoint_every, "out_dir": args.out, "device": args.device,
+        "seed": args.seed, "checkpoint_every": args.checkpoint_every or cfg.checkpoint_every,
+        "out_dir": args.out, "device": args.device,
         "train_split": None if args.all_splits else "train",
         "model": replace(cfg.model, detector=det),
     }

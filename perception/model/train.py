@@ -23,8 +23,8 @@ import torch
 
 from agrilogic.errors import InputError
 from perception.data.scenes import load_samples
-from perception.model.cache import build_cache, collate
 from perception.graph import default_vocab
+from perception.model.cache import build_cache, collate
 from perception.model.detector import DetectorConfig
 from perception.model.freq_bias import frequency_bias
 from perception.model.motifs import MotifsConfig
