@@ -4,7 +4,8 @@ The table is ``examples/trials_paper.csv`` (50 trials consistent with the paper'
 repeated with fresh trial ids to the requested size, so every metric, the cooperation-flip
 attribution and its Fisher test see N/50 copies of the paper's trials. Each size runs the
 real command (``python -m agrilogic report --table T --out D --no-plots``) in a subprocess,
-so the time includes interpreter start, reading, metrics, tables and writing the report.
+so the time includes interpreter start, reading, metrics, tables and writing the report; the
+CPU time (user + sys of the child) is the figure to compare on a loaded machine.
 Run:  .venv/bin/python benchmarks/bench_report.py [--rows 5000 20000 100000] [--plots]
 """
 
@@ -14,6 +15,7 @@ import argparse
 import csv
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -49,8 +51,8 @@ def main() -> int:
     args = ap.parse_args()
     print(f"# report --table (wall s, one run each), {cpu_name()}, {platform.machine()} "
           f"python {platform.python_version()}, load {os.getloadavg()[0]:.2f}")
-    print("| rows | wall s | s per 1k rows |")
-    print("|---:|---:|---:|")
+    print("| rows | wall s | CPU s (user+sys) | CPU s per 1k rows |")
+    print("|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as tmp:
         for n in args.rows:
             table = Path(tmp) / f"trials_{n}.csv"
@@ -59,13 +61,16 @@ def main() -> int:
             cmd = [sys.executable, "-m", "agrilogic", "report", "--table", str(table), "--out", str(out)]
             if not args.plots:
                 cmd.append("--no-plots")
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
             res = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=False)
             wall = time.perf_counter() - t0
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
             if res.returncode != 0:
                 print(f"rows {n}: exit {res.returncode}: {res.stderr.strip()[-300:]}", file=sys.stderr)
                 return 1
-            print(f"| {n} | {wall:.2f} | {wall / n * 1000:.3f} |", flush=True)
+            print(f"| {n} | {wall:.2f} | {cpu:.2f} | {cpu / n * 1000:.3f} |", flush=True)
     return 0
 
 

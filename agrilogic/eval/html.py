@@ -62,12 +62,17 @@ def _flag_table(trials: Sequence[TrialRecord]) -> str:
     cols = list(COLUMNS)
     head = "".join(f"<th>{escape(c)}</th>" for c in cols) + "<th>outcome</th>"
     rows = []
+    seen: dict[tuple[type, object], str] = {}  # the cells repeat (true/false/ids): escape each value once
+
+    def cell(v: object) -> str:
+        key = (type(v), v)
+        text = seen.get(key)
+        if text is None:
+            text = seen[key] = f"<td>{'' if v is None else escape(str(v).lower() if isinstance(v, bool) else str(v))}</td>"
+        return text
+
     for t in trials:
-        cells = []
-        for c in cols:
-            v = getattr(t, c)
-            cells.append(f"<td>{'' if v is None else escape(str(v).lower() if isinstance(v, bool) else str(v))}</td>")
-        rows.append(f"<tr>{''.join(cells)}<td>{escape(outcome_of(t))}</td></tr>")
+        rows.append(f"<tr>{''.join(cell(getattr(t, c)) for c in cols)}{cell(outcome_of(t))}</tr>")
     return f'<h2 id="trials">Trials</h2><table><tr>{head}</tr>{"".join(rows)}</table>'
 
 
