@@ -68,7 +68,8 @@ def _flag_table(trials: Sequence[TrialRecord]) -> str:
         key = (type(v), v)
         text = seen.get(key)
         if text is None:
-            text = seen[key] = f"<td>{'' if v is None else escape(str(v).lower() if isinstance(v, bool) else str(v))}</td>"
+            shown = "" if v is None else escape(str(v).lower() if isinstance(v, bool) else str(v))
+            text = seen[key] = f"<td>{shown}</td>"
         return text
 
     for t in trials:
