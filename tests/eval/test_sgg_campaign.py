@@ -47,3 +47,18 @@ def test_a_campaign_on_a_trained_model_logs_its_graph_and_reports_its_recall(tmp
     assert rep.returncode == 0, rep.stderr[-2000:]
     report = json.loads(rep.stdout)
     assert report["sgg_recall"] is not None  # scored against the ground truth, not skipped as for gt
+
+
+def test_a_campaign_on_the_shipped_model_logs_the_predicted_graph(tmp_path: Path) -> None:
+    pytest.importorskip("efficientnet_lite_pytorch")
+    run = tmp_path / "run"
+    camp = _agrilogic("campaign", "--trials", "2", "--planner", "rules", "--mix", "ripe_leaf_occluded=1,ripe_free=1",
+                      "--perception", "sgg", "--arms", "proxy", "--out", run, "--no-progress")
+    assert camp.returncode == 0, camp.stderr[-2000:]
+    records = [json.loads(line) for line in (run / "trials.jsonl").read_text().splitlines()]
+    assert len(records) == 2 and all(r["config"]["perception"] == "sgg" for r in records)
+    for r in records:
+        predicted = r["scene"]["predicted"]
+        assert predicted["perception"]["model"] == "sim-motifs" and predicted["objects"]
+        assert any("gt_id" in o for o in predicted["objects"])  # detections matched to the simulated parts
+        assert r["scene"]["ground_truth"]["objects"]  # logged beside the ground truth

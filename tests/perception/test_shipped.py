@@ -1,0 +1,85 @@
+"""The shipped simulated-canopy model: its digest, its size, names, and what it sees in a new scene."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from agrilogic.errors import InputError
+from perception.shipped import CHECKPOINT, CONFIG, DEFAULT_MODEL, EVAL, SHIPPED_DIR, check_shipped, resolve_model
+
+SHIPPED = SHIPPED_DIR / DEFAULT_MODEL
+
+
+def test_the_shipped_model_is_one_small_file_with_its_digest_config_and_evaluation() -> None:
+    assert resolve_model(None) == resolve_model(DEFAULT_MODEL) == SHIPPED
+    check_shipped(SHIPPED)  # raises when the sha256 differs
+    assert (SHIPPED / CHECKPOINT).stat().st_size <= 25 * 1024 * 1024
+    meta = json.loads((SHIPPED / CONFIG).read_text())
+    assert meta["dtype"] == "float16" and meta["train"]["model"]["detector"]["backbone"] == "efficientnet_lite0"
+    assert meta["train"]["data"].startswith("runs/sim")  # the project's own simulated canopies only
+    evaluation = json.loads((SHIPPED / EVAL).read_text())
+    assert {"model", "frequency_baseline", "ceiling"} <= set(evaluation)
+    assert sorted(p.name for p in SHIPPED.iterdir()) == [CHECKPOINT, CONFIG, EVAL]
+
+
+def test_a_damaged_file_or_an_unknown_name_is_one_line(tmp_path: Path) -> None:
+    copy = tmp_path / "m"
+    shutil.copytree(SHIPPED, copy)
+    with (copy / CHECKPOINT).open("r+b") as f:
+        f.seek(1000)
+        byte = f.read(1)
+        f.seek(1000)
+        f.write(bytes([byte[0] ^ 0xFF]))
+    with pytest.raises(InputError, match="sha256 differs"):
+        check_shipped(copy)
+    with pytest.raises(InputError, match=f"shipped: {DEFAULT_MODEL}") as exc:
+        resolve_model("no-such-model-anywhere")
+    assert "\n" not in exc.value.one_line()
+
+
+def _iou(a: list[float], b: list[float]) -> float:
+    ix = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
+    iy = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
+    inter = ix * iy
+    return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
+
+
+# seeds outside the training set (scripts/sim_dataset.py renders 900000-900239)
+SCENES = [(123001, "ripe_free", 640, 360), (123002, "ripe_leaf_occluded", 640, 360),
+          (123003, "ripe_stem_occluded", 640, 360), (123004, "ripe_leaf_occluded", 320, 180)]
+
+
+@pytest.mark.parametrize(("seed", "scenario", "width", "height"), SCENES)
+def test_sgg_predict_finds_the_reference_target_in_a_new_scene(seed: int, scenario: str, width: int, height: int,
+                                                               tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                                               ) -> None:
+    pytest.importorskip("torchvision")
+    pytest.importorskip("efficientnet_lite_pytorch")
+    pytest.importorskip("mujoco")
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from agrilogic.sim.bundle import generate_scene, write_bundle
+
+    scene = generate_scene(seed, scenario, width, height)
+    try:
+        bundle = write_bundle(scene, tmp_path / "b")
+    finally:
+        scene.close()
+    gt = json.loads((bundle / "gt.json").read_text())
+    truth = {o["id"]: o for o in json.loads((bundle / "scene.json").read_text())["objects"]}
+    target = truth[gt["target_id"]]
+    # in its own process: torchvision must not be imported after a MuJoCo EGL render in this one
+    run = subprocess.run([sys.executable, "-m", "agrilogic", "sgg", "predict", str(bundle / "rgb.png"), "--threads",
+                          "1", "--out", str(tmp_path / "p.json")], capture_output=True, text=True, timeout=600,
+                         check=False)
+    assert run.returncode == 0, run.stderr[-2000:]
+    predicted = json.loads((tmp_path / "p.json").read_text())["objects"]
+    hits = [o for o in predicted if o["class"] == "fruit" and _iou(o["bbox"], target["bbox"]) >= 0.5]
+    assert hits, f"no predicted fruit on the reference target {target['bbox']}"
+    assert set(target["attributes"]) <= set(hits[0]["attributes"])  # the colour: red
