@@ -99,7 +99,9 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                    help="llama.cpp threads per worker (default: half the cores / jobs, at least 1; ggml's "
                         "threads spin-wait, so more threads than free cores is much slower)")
     g.add_argument("--llm-timeout", type=float, default=120.0, metavar="S",
-                   help="per-generation limit [s] (120); a timeout makes a run non-reproducible")
+                   help="limit per attempt [s] (120): with --llm-url a deadline on the whole HTTP request, "
+                        "whose response is capped at 8 MiB; a timeout is a failed attempt and makes a run "
+                        "non-reproducible")
     g = p.add_argument_group("running")
     g.add_argument("--jobs", type=int, default=1, metavar="K", help="trials in parallel (default 1)")
     g.add_argument("--executor", choices=("local", "ray"), default="local",
