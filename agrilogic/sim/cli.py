@@ -59,6 +59,8 @@ def add_sim_parser(
                    help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the feasibility gate's planner (default 0)")
+    p.add_argument("--push-direction", choices=("clearing", "paper"), default="clearing",
+                   help="push geometry: clearing (default, motion/clearing.py) or paper (Eq. 27)")
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "
@@ -129,7 +131,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         if not args.no_record and not args.frame_every > 0:
             raise InputError("--frame-every", f"must be > 0 s, got {args.frame_every}")
         cfg = ExecConfig(frame_every_s=0.0 if args.no_record else args.frame_every)
-        outcome = execute_plan(sim, plan, cfg, gate=arms.gate if arms else None)
+        gate = None
+        if arms is not None:
+            import dataclasses
+
+            gate = dataclasses.replace(arms.gate, config=dataclasses.replace(
+                arms.gate.config, push_direction=args.push_direction))
+        outcome = execute_plan(sim, plan, cfg, gate=gate)
     finally:
         sim.close()
     trial = bundle.path / TRIAL_DIR
