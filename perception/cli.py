@@ -67,6 +67,15 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
                    help="save a resumable checkpoint every N steps (cpu profile: 100, others: 500)")
     p.add_argument("--detector-only", action="store_true",
                    help="no relation head (data without relations, e.g. the laboro-fruit model)")
+    p.add_argument("--freeze-detector", action="store_true",
+                   help="a second stage: keep the detector of --weights as it is and train Motifs, the relation "
+                        "and the colour heads on its features")
+    p.add_argument("--relation-balance", type=float, default=None, metavar="ALPHA",
+                   help="weight predicate r's loss by (n_max / n_r) ** ALPHA over the training split's counts "
+                        "(0: unweighted, the default; 1: inverse frequency)")
+    p.add_argument("--pair-label", choices=("random", "rarest"), default=None,
+                   help="the training label of a pair with several predicates: one at random (default) or its "
+                        "rarest in the training split")
     p.add_argument("--all-splits", action="store_true", help="train on every sample (no held-out split)")
     p.add_argument("--no-resume", action="store_true", help="start over even if a checkpoint exists")
     p.add_argument("--weights", metavar="FILE", help="initial weights (.pt) for a fresh run")

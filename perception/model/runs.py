@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import math
 from dataclasses import replace
 from pathlib import Path
 
+from agrilogic.errors import InputError
 from perception.data.scenes import Sample, load_samples
 from perception.evaluate import EvalConfig
 from perception.graph import default_vocab, ground_truth
@@ -50,6 +52,14 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
     }
     if args.detector_only:
         changes["relations"] = False
+    if getattr(args, "freeze_detector", False):
+        changes["freeze_detector"] = True
+    if getattr(args, "relation_balance", None) is not None:
+        if not (math.isfinite(args.relation_balance) and 0 <= args.relation_balance <= 4):
+            raise InputError("--relation-balance", f"must be in [0, 4], got {args.relation_balance}")
+        changes["relation_balance"] = args.relation_balance
+    if getattr(args, "pair_label", None) is not None:
+        changes["pair_label"] = args.pair_label
     for flag, key in (("steps", "steps"), ("batch_size", "batch_size"), ("lr", "lr")):
         if getattr(args, flag) is not None:
             changes[key] = getattr(args, flag)

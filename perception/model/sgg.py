@@ -72,6 +72,11 @@ class SceneGraphModel(nn.Module):
         self.relation = RelationHead(ctx, pool_channels(self.detector), 7, config.detector.num_classes,
                                      config.num_predicates, freq_bias, config.motifs)
         self.colour = ColourHead(d + ctx, config.num_colours)
+        # class weights of the predicate cross-entropy over [background, R...] (1 = unweighted);
+        # set by the trainer from its config (relation_weights) at every start: not saved
+        self.register_buffer("relation_loss_weights", torch.ones(config.num_predicates + 1), persistent=False)
+        # training-split predicate counts for labelling multi-predicate pairs (zeros: at random); not saved
+        self.register_buffer("pair_label_counts", torch.zeros(config.num_predicates), persistent=False)
 
     # -- shared pieces ---------------------------------------------------------------------
     def _backbone(self, images: list[torch.Tensor], targets: list[dict[str, torch.Tensor]] | None = None
@@ -133,7 +138,7 @@ class SceneGraphModel(nn.Module):
                 pairs, target = pairs.to(feats.device), target.to(feats.device)
                 per_image = {name: v[k:k + 1] for name, v in features.items()}
                 logits = self._pairs_logits(d, boxes[k], used, pairs, per_image, size)
-                rel.append(F.cross_entropy(logits, target))
+                rel.append(F.cross_entropy(logits, target, weight=self.relation_loss_weights))
         out["loss_object_context"] = torch.stack(dec).sum() / max(len(dec) - 1, 1)
         out["loss_colour"] = torch.stack(col).sum() / max(len(col) - 1, 1)
         out["loss_relation"] = torch.stack(rel).sum() / max(len(rel) - 1, 1)
@@ -141,11 +146,22 @@ class SceneGraphModel(nn.Module):
 
     def _sample_pairs(self, relations: torch.Tensor, n: int, generator: torch.Generator | None
                       ) -> tuple[torch.Tensor, torch.Tensor]:
-        """Related pairs (one predicate each, drawn at random when a pair has several) + unrelated ones."""
+        """Related pairs (one predicate each) + unrelated ones.
+
+        A pair with several predicates (on simulated canopies almost every ``occluded`` or
+        ``attached_to`` pair is also ``near``) is labelled with one drawn at random, or, once
+        :attr:`pair_label_counts` is set (training ``pair_label="rarest"``), with its rarest
+        predicate in the training split: the one-predicate-per-pair gate then keeps what the
+        planner reads instead of the ubiquitous ``near``.
+        """
         label = torch.zeros((n, n), dtype=torch.long)
         if len(relations):
             perm = torch.randperm(len(relations), generator=generator)
-            for s, o, p in relations[perm].tolist():
+            ordered = relations[perm]
+            if float(self.pair_label_counts.sum()) > 0:  # most frequent first: the rarest is written last
+                freq = self.pair_label_counts.cpu()[ordered[:, 2]]
+                ordered = ordered[torch.argsort(freq, descending=True, stable=True)]
+            for s, o, p in ordered.tolist():
                 label[s, o] = p + 1
         fg = torch.nonzero(label > 0)
         fg = fg[torch.randperm(len(fg), generator=generator)[: self.config.max_fg_pairs]]
@@ -235,6 +251,19 @@ class SceneGraphModel(nn.Module):
         prior = scores[pairs[:, 0]] * scores[pairs[:, 1]] * F.softmax(beta, dim=1)[:, 1:].max(dim=1).values
         keep = torch.argsort(prior, descending=True, stable=True)[:limit]
         return pairs[torch.sort(keep).values]
+
+
+def relation_weights(counts: np.ndarray, balance: float) -> torch.Tensor:
+    """Cross-entropy weights [background, R...] from the training split's predicate counts.
+
+    ``balance`` = alpha: predicate r gets ``(max_r' n_r' / n_r) ** alpha`` (0: all 1; 1: inverse
+    frequency, the "reweight" baseline of SGG benchmarks), background keeps 1. On the simulated
+    canopies ``near`` is 65-78 % of the relations; unweighted, the head learns to call every pair
+    ``near`` and the planner never sees ``occluded`` or ``attached_to``.
+    """
+    n = np.maximum(np.asarray(counts, dtype=np.float64), 1.0)
+    w = (n.max() / n) ** float(balance)
+    return torch.as_tensor(np.concatenate([[1.0], w]), dtype=torch.float32)
 
 
 def _scale(resized: tuple[int, int], original: tuple[int, int]) -> torch.Tensor:

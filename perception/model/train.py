@@ -28,7 +28,7 @@ from perception.model.cache import build_cache, collate
 from perception.model.detector import DetectorConfig
 from perception.model.freq_bias import frequency_bias
 from perception.model.motifs import MotifsConfig
-from perception.model.sgg import ModelConfig, SceneGraphModel
+from perception.model.sgg import ModelConfig, SceneGraphModel, relation_weights
 from perception.model.tensors import sample_tensors
 
 CHECKPOINT, CONFIG, LOG = "checkpoint.pt", "config.json", "log.jsonl"
@@ -65,6 +65,9 @@ class TrainConfig:
     out_dir: str | None = None
     device: str = "auto"  # auto: CUDA when available, else CPU
     cache_features: bool = True  # efficientnet_lite0: cache the frozen trunk per image and its mirror
+    freeze_detector: bool = False  # train only Motifs, the relation and colour heads (a second stage)
+    relation_balance: float = 0.0  # alpha of the predicate loss weights (perception.model.sgg.relation_weights)
+    pair_label: str = "random"  # a pair with several predicates: "random" one, or its "rarest" in the split
 
     @property
     def directory(self) -> Path:
@@ -147,6 +150,9 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
     model_cfg = replace(cfg.model, relations=has_rel if cfg.relations is None else cfg.relations)
     bias = frequency_bias(gts, len(vocab.classes), len(vocab.predicates))
     model = SceneGraphModel(model_cfg, bias)
+    if cfg.freeze_detector:  # the detector (trunk, FPN, RPN, box head) as trained in the first stage
+        for p in model.detector.parameters():
+            p.requires_grad_(False)
     device = pick_device(cfg.device)
     params = [p for p in model.parameters() if p.requires_grad]
     opt = torch.optim.SGD(params, lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
@@ -166,6 +172,14 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
         from perception.model.predict import load_weights
 
         load_weights(model, weights)
+    rel = np.concatenate([np.asarray(g.relations).reshape(-1, 3)[:, 2] for g in gts] or [np.zeros(0)])
+    counts = np.bincount(rel.astype(np.int64), minlength=len(vocab.predicates))
+    if cfg.relation_balance:
+        model.relation_loss_weights.copy_(relation_weights(counts, cfg.relation_balance))
+    if cfg.pair_label == "rarest":
+        model.pair_label_counts.copy_(torch.as_tensor(counts, dtype=torch.float32))
+    elif cfg.pair_label != "random":
+        raise InputError("pair_label", f"expected random or rarest, got {cfg.pair_label!r}")
     meta = {"train": cfg.to_json() | {"model": model_cfg.to_json()}, "num_train_images": len(data),
             "vocab": {"classes": vocab.classes, "predicates": vocab.predicates, "colours": vocab.colours}}
     _write_json(out / CONFIG, meta)
@@ -187,11 +201,12 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
             if cache is not None:
                 cached, images_t, targets_t, targets = collate([cache[i] for i in batch], device)
                 parts = model.losses_cached(cached, images_t, targets_t, targets, generator,
-                                            train_detector=cfg.train_detector)
+                                            train_detector=cfg.train_detector and not cfg.freeze_detector)
             else:
                 images = [data[i][0].to(device) for i in batch]
                 targets = [{k: v.to(device) for k, v in data[i][1].items()} for i in batch]
-                parts = model.losses(images, targets, generator, train_detector=cfg.train_detector)
+                parts = model.losses(images, targets, generator,
+                                     train_detector=cfg.train_detector and not cfg.freeze_detector)
             loss = torch.stack(list(parts.values())).sum()
             if not torch.isfinite(loss):
                 raise InputError(cfg.name, f"the loss diverged at step {step} ({float(loss.detach())}); lower --lr")
