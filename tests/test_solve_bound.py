@@ -111,3 +111,18 @@ def test_help_states_the_bound() -> None:
     text = " ".join(res.stdout.split())
     assert f"--solve-timeout S wall-clock bound on each clingo grounding and each solve [s] (default " \
            f"{DEFAULT_SOLVE_TIMEOUT_S:g})" in text
+
+
+def test_a_huge_scene_with_every_relation_admitted_is_stopped(tmp_path: Path) -> None:
+    # 10,000 objects, every relation kept (--k-rel 1000000): without a bound the asp planner ran
+    # until memory ran out; with one it stops at the bound, in grounding or in solving.
+    objects = [{"id": i, "class": "fruit" if i % 2 else "leaf", "bbox": [i % 1000, i // 1000, i % 1000 + 9,
+                i // 1000 + 9], **({"attributes": ["red" if i % 4 == 1 else "green"]} if i % 2 else {})}
+               for i in range(1, 10_001)]
+    relations = [{"subject": i, "predicate": "occluded", "object": i + 1} for i in range(1, 10_000, 2)]
+    relations += [{"subject": i, "predicate": "near", "object": i + 2} for i in range(1, 9_998, 2)]
+    scene = tmp_path / "huge.json"
+    scene.write_text(json.dumps({"scene_id": "huge", "objects": objects, "relations": relations}))
+    rc, err, _ = run_cli("plan", str(scene), "--planner", "asp", "--k-rel", "1000000", "--solve-timeout", "1",
+                         timeout=120)
+    assert rc == 2 and "the planner program" in err and "ran past the 1 s bound (--solve-timeout)" in err, err
