@@ -14,8 +14,7 @@ import json
 import math
 from typing import Any
 
-#: Deepest nesting accepted [levels]; a plan needs 4, a chat-completion envelope about 5.
-MAX_DEPTH = 32
+from agrilogic.jsonio import MAX_DEPTH  # one depth bound for every input (32; a plan needs 4)
 
 
 class JsonRejected(ValueError):
