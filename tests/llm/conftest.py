@@ -91,7 +91,14 @@ class Hostile(BaseHTTPRequestHandler):
             self.send_header("Connection", "close")
         self.end_headers()
 
+    def handle(self) -> None:
+        try:
+            super().handle()
+        except (BrokenPipeError, ConnectionResetError):
+            pass  # the client hung up first, as it should (without this, socketserver prints a traceback)
+
     def do_POST(self) -> None:
+        self.close_connection = True  # one request per connection: no keep-alive read after a hang-up
         self.rfile.read(int(self.headers["Content-Length"]))
         mode, _, arg = self.path.strip("/").partition("/")
         arg = arg.split("/v1")[0]
