@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import json
 import threading
@@ -92,10 +93,9 @@ class Hostile(BaseHTTPRequestHandler):
         self.end_headers()
 
     def handle(self) -> None:
-        try:
+        # The client hangs up first, as it should; without this socketserver prints a traceback.
+        with contextlib.suppress(BrokenPipeError, ConnectionResetError):
             super().handle()
-        except (BrokenPipeError, ConnectionResetError):
-            pass  # the client hung up first, as it should (without this, socketserver prints a traceback)
 
     def do_POST(self) -> None:
         self.close_connection = True  # one request per connection: no keep-alive read after a hang-up
