@@ -5,7 +5,8 @@ ASR, successful-and-safe; their definitions are docs/evaluation.md's), plus what
 report does not count: how often the reference decision passed the motion gate (Section
 4.2 feasibility, agrilogic/sim/labels.py), how many trials were re-drawn (any reason / for
 an infeasible reference), reference-cooperative trials executed with a push, mirrored arm
-roles, the push directions kept, and the asp planner's fall-backs after a gate rejection.
+roles, and fall-backs (trials whose plan came after a gate rejection and a re-plan; the
+rules baseline does not re-plan, an llm repair counts too).
 
 Usage: python benchmarks/bench_coop.py RUN_DIR
 """
@@ -38,7 +39,8 @@ def main() -> None:
         pushed = sum(bool(r["execution"].get("executed")) and any(
             a["primitive"] == "push" for a in r["execution"].get("actions", [])) for r in coop)
         mirrored = sum(bool(r["execution"].get("mirrored")) for r in rs)
-        falls = sum(bool((r.get("planner_extra") or {}).get("fallback")) for r in rs)
+        # a fall-back: the planner's first decision was rejected by the gate and it re-planned
+        falls = sum(len(r.get("attempts") or []) > 1 and r["plan"] is not None for r in rs)
 
         def rate(key: str) -> str:
             x = m[key]

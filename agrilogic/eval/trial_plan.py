@@ -102,6 +102,8 @@ def plan_asp(facts: Any, rules: Any, verifier: Any, screening: Screening | None,
         attempts.append(_attempt(k, "generate" if k == 0 else "repair", None, None, r["plan"], None, check,
                                  repair="re-plan with the infeasible primitives forbidden"))
     extra = {"cost": result.extra.get("cost"), "preferences": result.extra.get("preferences")}
+    if result.extra.get("fallback"):  # why the plan is not the most preferred decision
+        extra["fallback"] = result.extra["fallback"]
     if result.plan is None:
         reason = str((result.extra.get("failure") or {}).get("reason", "no plan"))
         stage = "feasibility" if replans else "planner"
