@@ -42,7 +42,7 @@ def main() -> None:
         # a fall-back: the planner's first decision was rejected by the gate and it re-planned
         falls = sum(len(r.get("attempts") or []) > 1 and r["plan"] is not None for r in rs)
 
-        def rate(key: str) -> str:
+        def rate(key: str, m: dict = m) -> str:
             x = m[key]
             return f"{x['rate']:.2f} ({x['numerator']}/{x['denominator']})"
 

@@ -54,8 +54,7 @@ def main() -> None:
     ap.add_argument("--jsonl", default=None)
     args = ap.parse_args()
 
-    from agrilogic.sim.bundle import generate_scene, rebuild_scene  # noqa: F401
-    from agrilogic.sim.bundle import build_scene
+    from agrilogic.sim.bundle import build_scene, generate_scene
     from agrilogic.sim.execute import execute_plan
     from agrilogic.sim.robot_exec import load_arms
 

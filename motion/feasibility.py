@@ -24,14 +24,14 @@ import numpy as np
 from agrilogic.errors import InputError
 from agrilogic.violation import Violation
 from motion.camera import D435I_1280X720, FloatArray, Intrinsics, camera_from_scene
+from motion.clearing import PUSH_DIRECTIONS
 from motion.collision import SAFETY_MARGIN_M, CollisionWorld, obstacles_from_scene
 from motion.ik import IKConfig
 from motion.planning import PlanningConfig
 from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M, camera_facing_rotation
+from motion.push import screen_push
 from motion.robot import RobotConfig, RobotModel, load_robot
 from motion.scene3d import SceneGeometry, reconstruct
-from motion.clearing import PUSH_DIRECTIONS
-from motion.push import screen_push
 from motion.screening import ActionResult, Context, screen_approach, violation
 
 # What the planners call: (plan, scene) -> violations.

@@ -19,8 +19,8 @@ from functools import partial
 import numpy as np
 
 from agrilogic.violation import Violation
-from motion.clearing import PushCandidate, box_in_view_plane, clearing_candidates, paper_candidate
 from motion.camera import frozen_array
+from motion.clearing import PushCandidate, box_in_view_plane, clearing_candidates, paper_candidate
 from motion.errors import IKFailure, PlanningFailure
 from motion.ik import IKConfig
 from motion.planning import CartesianPath, cartesian_segment
