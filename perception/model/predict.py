@@ -24,6 +24,7 @@ from agrilogic.gates import GateConfig, admit
 from agrilogic.ontology import Ontology
 from agrilogic.scene import scene_from_json
 from perception.graph import Prediction, default_vocab, scene_json
+from perception.model.packing import is_packed, unpack_state
 from perception.model.sgg import ModelConfig, SceneGraphModel
 from perception.model.tensors import load_image, target
 
@@ -76,6 +77,8 @@ def load_model(checkpoint: str | Path, weights: str | Path | None = None,
     model = SceneGraphModel(config)
     if ckpt.exists():
         state = torch.load(ckpt, map_location="cpu", weights_only=False)
+        if is_packed(state):  # a shipped model (perception/model/packing.py)
+            state = {"model": unpack_state(state)}
         model.load_state_dict(state.get("model", state))
     elif weights is None:
         raise InputError(str(folder), f"no {CHECKPOINT} here and no --weights given")

@@ -61,6 +61,9 @@ class ModelConfig:
 class SceneGraphModel(nn.Module):
     """Faster R-CNN-FPN + Motifs + colour head; labels inside are 1-based (0 = background)."""
 
+    relation_loss_weights: torch.Tensor
+    pair_label_counts: torch.Tensor
+
     def __init__(self, config: ModelConfig, freq_bias: np.ndarray | None = None) -> None:
         super().__init__()
         self.config = config

@@ -67,4 +67,4 @@ def test_real_photo_path_trains_and_evaluates(tmp_path, capsys):
                  "--annotations", str(LABORO / "annotations" / "valid.json"), "--limit", "3", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["num_images"] == 3 and res["num_fruits"] > 0
-    assert 0.0 <= res["fruit_map50"] <= 1.0 and 0.0 <= res["colour_accuracy"] <= 1.0
+    assert 0.0 <= res["mAP50"] == res["fruit_map50"] <= 1.0 and 0.0 <= res["colour_accuracy"] <= 1.0

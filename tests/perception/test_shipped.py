@@ -22,7 +22,7 @@ def test_the_shipped_model_is_one_small_file_with_its_digest_config_and_evaluati
     check_shipped(SHIPPED)  # raises when the sha256 differs
     assert (SHIPPED / CHECKPOINT).stat().st_size <= 25 * 1024 * 1024
     meta = json.loads((SHIPPED / CONFIG).read_text())
-    assert meta["dtype"] == "float16" and meta["train"]["model"]["detector"]["backbone"] == "efficientnet_lite0"
+    assert meta["dtype"] == "int8 rows + float16" and meta["train"]["model"]["detector"]["backbone"] == "efficientnet_lite0"
     assert meta["train"]["data"].startswith("runs/sim")  # the project's own simulated canopies only
     evaluation = json.loads((SHIPPED / EVAL).read_text())
     assert {"model", "frequency_baseline", "ceiling"} <= set(evaluation)
