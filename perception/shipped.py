@@ -1,7 +1,7 @@
 """The scene-graph models that ship inside the package, and where a model name points.
 
 One model ships: ``sim-motifs``, trained only on the project's own simulated canopies
-(``scripts/sim_dataset.py``), in ``perception/shipped/sim-motifs/``: ``checkpoint.pt`` (fp16
+(``scripts/sim_dataset.py``), in ``perception/shipped/sim-motifs/``: ``checkpoint.pt`` (packed:
 weights, the one binary the repository holds), ``config.json`` (the training run's config plus
 the sha256 of ``checkpoint.pt``) and ``eval.json`` (the evaluation behind its BENCHMARKS.md
 numbers). ``scripts/ship_model.py`` writes that folder from a training run.
