@@ -29,7 +29,11 @@ def main() -> None:
     print("| planner | N | ref. gate-feasible | re-drawn (any / infeasible ref.) | FnE | DA | "
           "TPA | CDA | TSA | coop. ref. executed with a push | ASR | SS | mirrored | fall-backs |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for planner, m in ((p, rep["by_planner"][p]["metrics"]) for p in rep["planners"]):
+    if "planners" in rep:
+        per = [(p, rep["by_planner"][p]["metrics"]) for p in rep["planners"]]
+    else:  # a one-planner run: the report is that planner's
+        per = [(recs[0]["config"]["label"], rep["metrics"])]
+    for planner, m in per:
         rs = [r for r in recs if r["config"]["label"] == planner]
         n = len(rs)
         feas = sum(r["reference"].get("feasible") is True for r in rs)
