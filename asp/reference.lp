@@ -19,7 +19,8 @@
 %   sheet_area(I, A)           the box area in square pixels (as box/5 gives it)
 %   sheet_near(I, J)           <I near J>: surfaces within 0.04 m (both ways)
 %   sheet_gap(I, J, Um)        true surface gap between two unripe fruits, micrometres
-% Output: sheet_task/1, sheet_rule/2, sheet_rank(I, R) (1 = best), sheet_coop/1.
+% Output: sheet_task/1, sheet_rule/2, sheet_rank(I, R) (1 = best), sheet_coop/1,
+%   sheet_occluder(I, J, R) (candidate I is occluded by J of rigidity R).
 % =============================================================================
 
 % -----------------------------------------------------------------------------
@@ -112,6 +113,8 @@ key(I, (-N, M, R, A, I)) :- sheet_task(thin), not near_dense, s_cluster(I, R), s
 % -----------------------------------------------------------------------------
 sheet_rank(I, R + 1) :- key(I, K), R = #count { J : key(J, L), L < K }.
 sheet_coop(I) :- key(I, _), flex_occ(I).
+% Each candidate's occluders with their rigidity: the reference plan pushes the flexible ones.
+sheet_occluder(I, J, R) :- key(I, _), sheet_occluded(I, J), sheet_rigidity(J, R).
 
 % The thresholds in force (for the label record).
 sheet_const("sheet_leaf_min", sheet_leaf_min).
@@ -124,3 +127,4 @@ sheet_const("sheet_min_visible", sheet_min_visible).
 #show sheet_rule/2.
 #show sheet_rank/2.
 #show sheet_coop/1.
+#show sheet_occluder/3.

@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from agrilogic.ontology import Ontology
+
 SUCCESS_RULE = "access"
 OLD_SUCCESS_RULE = "visible_fraction"
 RAY_CONE_RAD = 0.9  # surface points up to this angle from the TCP-facing pole [rad]
@@ -110,11 +112,12 @@ def check_access(sim: Any, p_tcp_m: np.ndarray, target_part: int) -> AccessCheck
     part = sim.canopy.part(target_part)
     if part.kind != "fruit":
         return None
-    kinds = {p.part_id: p.kind for p in sim.canopy.parts}
+    onto = Ontology.load()
+    rigidity = {p.part_id: onto.rigidity(p.kind) for p in sim.canopy.parts}  # Eq. (17)
     geom_part = sim.compiled.geom_part[:-1]
     target = {g for g, p in enumerate(geom_part) if int(p) == target_part}
-    leaves = {g for g, p in enumerate(geom_part) if int(p) > 0 and kinds[int(p)] == "leaf"}
-    rigid = {g for g, p in enumerate(geom_part) if int(p) > 0 and kinds[int(p)] != "leaf"}
+    leaves = {g for g, p in enumerate(geom_part) if int(p) > 0 and rigidity[int(p)] == "flexible"}
+    rigid = {g for g, p in enumerate(geom_part) if int(p) > 0 and rigidity[int(p)] == "rigid"}
     sphere = part.geoms[0]
     return access_rays(sim.compiled.model, sim.data, p_tcp_m, target, leaves, rigid,
                        np.asarray(sphere.pos, dtype=np.float64), float(sphere.size[0]),

@@ -67,7 +67,7 @@ def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
                 f"sheet_visible({i},{round(float(o['visible_fraction']) * UNIT)}).",
                 f"sheet_depth({i},{round(float(o['depth']) * 1e6)}).",
                 "sheet_area({},{}).".format(i, _area(o["bbox"]))]
-        if "red" in o["attributes"]:
+        if any(onto.ripeness(cls, str(c)) == "ripe" for c in o["attributes"]):  # Eq. (16)
             out.append(f"sheet_ripe({i}).")
         for j, frac in dict(o.get("hidden_by", {})).items():
             out.append(f"sheet_hides({int(j)},{i},{round(float(frac) * UNIT)}).")
@@ -100,6 +100,7 @@ def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> dict[str, Any]:
     task, count = "idle", 0
     ranks: list[tuple[int, int]] = []
     coop: set[int] = set()
+    occluders: dict[int, list[tuple[int, str]]] = {}
     consts: dict[str, int] = {}
     for s in shown:
         a = s.arguments
@@ -111,10 +112,13 @@ def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> dict[str, Any]:
             ranks.append((a[1].number, a[0].number))
         elif s.name == "sheet_coop":
             coop.add(a[0].number)
+        elif s.name == "sheet_occluder":
+            occluders.setdefault(a[0].number, []).append((a[1].number, a[2].name))
         elif s.name == "sheet_const":
             consts[a[0].string] = a[1].number
     return {"task": task, "count": count, "ranked": [i for _, i in sorted(ranks)],
-            "cooperative": coop, "consts": consts}
+            "cooperative": coop, "consts": consts,
+            "occluders": {i: sorted(v) for i, v in occluders.items()}}
 
 
 def _rule_text(task: str, count: int, consts: dict[str, int]) -> str:
@@ -122,11 +126,6 @@ def _rule_text(task: str, count: int, consts: dict[str, int]) -> str:
             "prune": f"R2 prune: {count} visible leaves >= {consts.get('sheet_leaf_min')}",
             "thin": f"R3 thin: dense unripe cluster of {count} fruits",
             }.get(task, "R4 idle: no ripe fruit, light foliage, no dense cluster")
-
-
-def _occluders(graph: dict[str, object], oid: int) -> list[int]:
-    return [int(r["object"]) for r in graph_records(graph, "relations")
-            if r["subject"] == oid and r["predicate"] == "occluded"]
 
 
 def reference_plan(task: str, target: int, flexible: list[int]) -> dict[str, Any]:
@@ -148,7 +147,11 @@ def reference_labels(graph: dict[str, object], canopy: Canopy,
     """
     solved = solve_sheet(sheet_facts(graph, canopy), sheet)
     objs = {int(o["id"]): o for o in graph_records(graph, "objects")}
-    cls = {i: str(o["class"]) for i, o in objs.items()}
+    occluders: dict[int, list[tuple[int, str]]] = solved["occluders"]
+
+    def occluding(cand: int, rigidity: str) -> list[int]:  # as asp/reference.lp shows them
+        return [j for j, r in occluders.get(cand, []) if r == rigidity]
+
     task, ranked = str(solved["task"]), list(solved["ranked"])
     target: int | None = ranked[0] if ranked else None
     feasible: bool | None = None
@@ -157,23 +160,21 @@ def reference_labels(graph: dict[str, object], canopy: Canopy,
         feasible = False
         for cand in ranked[:MAX_SCREENED]:
             tried += 1
-            flex = [j for j in _occluders(graph, cand) if cls[j] == "leaf"]
-            report = gate.screen(reference_plan(task, cand, flex), graph)
+            report = gate.screen(reference_plan(task, cand, occluding(cand, "flexible")), graph)
             if report.feasible:
                 target, feasible = cand, True
                 break
             codes.append(sorted({v.code for v in report.violations if v.is_error}))
         if not feasible:
             target = ranked[0]
-    occ = _occluders(graph, target) if target is not None else []
-    flex = [j for j in occ if cls[j] == "leaf"]
+    flex = occluding(target, "flexible") if target is not None else []
     return {
         "task": task,
         "cooperation": bool(flex),
         "target_id": target,
         "target_sim_part": None if target is None else int(objs[target]["sim_part"]),
         "flexible_occluders": flex,
-        "rigid_occluders": [j for j in occ if cls[j] != "leaf"],
+        "rigid_occluders": occluding(target, "rigid") if target is not None else [],
         "rule": _rule_text(task, int(solved["count"]), solved["consts"]),
         "rule_sheet": dict(sorted(solved["consts"].items())),
         "candidates": ranked,
