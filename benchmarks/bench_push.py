@@ -26,11 +26,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def _plan(labels: dict) -> dict:
-    return {"task": "harvest", "target_id": labels["target_id"], "cooperation": True,
-            "actions": [{"primitive": "push", "arm": "secondary",
-                         "object_id": labels["flexible_occluders"][0], "displacement": 0.08},
-                        {"primitive": "approach", "arm": "primary",
-                         "object_id": labels["target_id"]}]}
+    """The reference cooperative plan on the first flexible occluder (agrilogic.sim.labels)."""
+    from agrilogic.sim.labels import reference_plan
+
+    return reference_plan("harvest", labels["target_id"], labels["flexible_occluders"][:1])
 
 
 def _q(xs: list[float]) -> str:
