@@ -22,18 +22,19 @@ def test_defaults_are_the_paper_configuration() -> None:
     assert (options.temperature, options.top_p, options.max_tokens) == (0.2, 0.9, 512)
     assert options.max_repairs == 3 and options.decoding == "free" and options.seed == 0
     assert options.model_path is None and options.url is None and options.log_path is None
+    assert options.verbose is False  # llama.cpp's own log lines hidden
 
 
 def test_every_option() -> None:
     ns = parse("--model", "m.gguf", "--llm-url", "http://127.0.0.1:8080/v1", "--decoding",
                "facts", "--max-repairs", "1", "--temperature", "0", "--top-p", "0.5",
                "--max-tokens", "64", "--seed", "7", "--log", "out.jsonl", "--choices", "5",
-               "--repair-fix", "--llm-timeout", "5")
+               "--repair-fix", "--llm-timeout", "5", "--verbose")
     assert llm_options_from_args(ns) == {
         "model_path": "m.gguf", "url": "http://127.0.0.1:8080/v1", "decoding": "facts",
         "choices": 5, "repair_fix": True,
         "max_repairs": 1, "temperature": 0.0, "top_p": 0.5, "max_tokens": 64, "seed": 7,
-        "timeout_s": 5.0, "log_path": "out.jsonl",
+        "timeout_s": 5.0, "log_path": "out.jsonl", "verbose": True,
     }
 
 

@@ -22,6 +22,7 @@ from agrilogic.planners.llm.http_post import BackendFault as BackendFault
 from agrilogic.planners.llm.http_post import BackendTimeout as BackendTimeout
 from agrilogic.planners.llm.http_post import BackendUnavailable as BackendUnavailable
 from agrilogic.planners.llm.http_post import post
+from agrilogic.planners.llm.native_log import quiet_native_stderr
 
 #: Per-generation (llama.cpp) / whole-request (HTTP) wall-clock limit [s].
 DEFAULT_TIMEOUT_S = 120.0
@@ -196,6 +197,9 @@ class LlamaCppBackend:
         timeout_s: per-generation wall-clock limit [s], checked after every token.
         flash_attn: llama.cpp's fused attention kernel (on by default: 19 % faster on a
             1,300-token prompt on one core, same greedy output; see BENCHMARKS.md).
+        verbose: let llama.cpp's own log lines through to stderr (``--verbose``); by default
+            they are captured while the model loads (:mod:`.native_log`) and kept in
+            ``native_log``.
     """
 
     name = "llama.cpp"
@@ -208,6 +212,7 @@ class LlamaCppBackend:
         n_threads: int | None = None,
         timeout_s: float = DEFAULT_TIMEOUT_S,
         flash_attn: bool = True,
+        verbose: bool = False,
     ) -> None:
         try:
             import llama_cpp
@@ -219,13 +224,20 @@ class LlamaCppBackend:
         if not path.is_file():
             raise BackendUnavailable(f"{path}: model file not found")
         threads = n_threads or max((os.cpu_count() or 2) // 2, 1)
-        try:
-            self.llm = llama_cpp.Llama(
-                model_path=str(path), n_ctx=n_ctx, n_threads=threads, n_threads_batch=threads,
-                flash_attn=flash_attn, verbose=False,
-            )
-        except (ValueError, RuntimeError, OSError) as exc:
-            raise BackendUnavailable(f"{path}: cannot load model ({exc})") from exc
+        with quiet_native_stderr(not verbose) as native:
+            try:
+                self.llm = llama_cpp.Llama(
+                    model_path=str(path), n_ctx=n_ctx, n_threads=threads, n_threads_batch=threads,
+                    flash_attn=flash_attn, verbose=verbose,
+                )
+            except (ValueError, RuntimeError, OSError) as exc:
+                failure: BaseException | None = exc
+            else:
+                failure = None
+        self.native_log = native.text
+        if failure is not None:
+            said = f"; llama.cpp: {native.last()}" if native.last() else ""
+            raise BackendUnavailable(f"{path}: cannot load model ({failure}{said})") from failure
         self._lib = llama_cpp
         self.model_path = path
         self.timeout_s = timeout_s

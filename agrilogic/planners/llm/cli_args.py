@@ -50,6 +50,9 @@ def add_llm_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup)
                             "Going past it is a failed attempt")
     group.add_argument("--log", metavar="FILE", default=None,
                        help="append each decision with all its attempts as a JSON line")
+    group.add_argument("--verbose", action="store_true",
+                       help="show llama.cpp's own log lines (model loading, KV cache) on stderr; "
+                            "hidden by default")
 
 
 def llm_options_from_args(ns: argparse.Namespace) -> dict[str, Any]:
@@ -67,4 +70,5 @@ def llm_options_from_args(ns: argparse.Namespace) -> dict[str, Any]:
         "seed": ns.seed,
         "timeout_s": ns.llm_timeout,
         "log_path": ns.log,
+        "verbose": bool(getattr(ns, "verbose", False)),
     }

@@ -55,6 +55,7 @@ class LLMOptions:
         n_threads: CPU threads of the in-process backend (None = half the cores).
         prompt_path: prompt template file; None = ``agrilogic/prompts/plan.txt``.
         log_path: append every decision as one JSON line to this file.
+        verbose: show llama.cpp's own log lines on stderr (``--verbose``; hidden by default).
     """
 
     model_path: str | None = None
@@ -73,6 +74,7 @@ class LLMOptions:
     n_threads: int | None = None
     prompt_path: str | None = None
     log_path: str | None = None
+    verbose: bool = False
 
     def __post_init__(self) -> None:
         if self.decoding not in DECODINGS:
@@ -97,7 +99,7 @@ def make_backend(options: LLMOptions) -> Backend:
         return HttpBackend(options.url, model=options.http_model, timeout_s=options.timeout_s)
     return LlamaCppBackend(
         options.model_path, n_ctx=options.n_ctx, n_threads=options.n_threads,
-        timeout_s=options.timeout_s,
+        timeout_s=options.timeout_s, verbose=options.verbose,
     )
 
 
