@@ -19,17 +19,12 @@ from agrilogic.eval.campaign_log import load_campaign
 from agrilogic.eval.multi_report import file_label, multi_json, write_multi_report
 from agrilogic.eval.planner_split import PlannerGroup, parse_names, select, split
 from agrilogic.eval.report import to_json, write_report
-from agrilogic.eval.tables import Report
+from agrilogic.eval.terminal import summary
 from agrilogic.eval.trial import COLUMNS, load_table
 
 #: The campaign log's file name inside a run directory.
 LOG_NAME = "trials.jsonl"
 TABLE_NAME = "trials.csv"
-#: Shown on one line after a report is written.
-SUMMARY = (("PSR", "psr"), ("FnE", "fne"), ("CAS", "cas"), ("V_plan", "v_plan"), ("V_strict", "v_strict"),
-           ("DA", "da"), ("CDA", "cda"), ("HR", "hr"), ("ASR", "asr"), ("successful+safe", "ss"),
-           ("UEPR", "uepr"))
-
 EPILOG = ("Writes report.md, report.json, report.html (self-contained) and PNG plots into --out; a run with "
           "several planners gets a side-by-side table and one section per planner. "
           "Exit codes: 0 written, 2 unusable input or an unknown --planner (one line on stderr).")
@@ -84,19 +79,6 @@ def _inputs(args: argparse.Namespace) -> tuple[str, Any, Path]:
     raise InputError(str(run), f"not a run directory (no {LOG_NAME} or {TABLE_NAME} in it)")
 
 
-def _summary(report: Report, indent: str = "  ") -> list[str]:
-    v = report.values
-    lines = [indent + ", ".join(f"{name} {v[key]}" for name, key in SUMMARY)
-             + (f", re-observe {v['re_observe']}" if "re_observe" in v else ""),
-             f"{indent}VF-DA {v['vf_da_strict']} over V_strict, {v['vf_da_plan']} over V_plan; "
-             f"VEC {v['vec_strict']} / {v['vec_plan']}"]
-    if report.sgg is not None and report.sgg.scored:
-        k = report.sgg.ks[0]
-        lines.append(f"{indent}admitted relations vs ground truth: R@{k} {report.sgg.recall[k]:.2f}, "
-                     f"mR@{k} {report.sgg.mean_recall[k]:.2f} over {report.sgg.scenes} scenes")
-    return lines
-
-
 def _groups(args: argparse.Namespace, trials: Any, raw: Any, path: Path) -> tuple[PlannerGroup, ...]:
     groups = split(trials, raw)
     names = parse_names(args.planner)
@@ -126,7 +108,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         print(json.dumps(to_json(report, files.tables), indent=2, ensure_ascii=False))
         return 0
     print(f"{report.n} trials from {source}")
-    print("\n".join(_summary(report)))
+    print("\n".join(summary(report)))
     written = [files.markdown, files.json, files.html, *files.plots]
     print("wrote " + ", ".join(str(p) for p in written))
     if files.plots_skipped and not args.no_plots:
@@ -145,7 +127,7 @@ def _multi(args: argparse.Namespace, groups: tuple[PlannerGroup, ...], out: Path
           f"(one planner alone: --planner {files.sections[0].label})")
     for s in files.sections:
         print(f"  {s.label} ({s.report.n} trials):")
-        print("\n".join(_summary(s.report, indent="    ")))
+        print("\n".join(summary(s.report, indent="    ")))
     written = [files.markdown, files.json, files.html, *files.plots]
     print("wrote " + ", ".join(str(p) for p in written))
     if files.plots_skipped and not args.no_plots:

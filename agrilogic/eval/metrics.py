@@ -10,6 +10,12 @@ equations are written; ``"plan"`` uses v_i^plan (PSR, FnE, CAS), the denominator
 paper's reported values (61.0, 65.9, 29.6, 54.0) actually come out over (41 trials).
 The report prints both, labelled; see docs/evaluation.md.
 
+They also take ``execution``, the reading of e_i: ``"safe"`` (successful and safe, as
+Section 4.2 defines VEC; the default and the unsuffixed keys) or ``"success"`` (the
+"execution-success indicator" of Eq. (37)'s text; keys ``vec_success_plan`` ...).
+:func:`uepr_paper` is the paper's reading of Eq. (33) (invalid plans = the aborts for an
+invalid logical plan, 12/12), printed beside ours.
+
 :func:`compute_all` puts a :class:`~agrilogic.eval.measured.NotMeasured` in place of every
 execution metric when the trials were only screened (``--no-execute``), and adds the
 re-observe count when confidence-aware planning was on (``--confidence``).
@@ -27,6 +33,9 @@ from agrilogic.eval.trial import TrialRecord
 
 Validity = Literal["strict", "plan"]
 VALIDITIES: tuple[Validity, ...] = ("strict", "plan")
+#: The reading of e_i: successful and safe (Section 4.2), or successful (Eq. 37's text).
+Execution = Literal["safe", "success"]
+EXECUTIONS: tuple[Execution, ...] = ("safe", "success")
 Trials = Sequence[TrialRecord]
 
 
@@ -99,6 +108,14 @@ def _v(validity: Validity) -> Callable[[TrialRecord], bool]:
     if validity == "plan":
         return lambda t: t.valid_plan
     raise ValueError(f"validity must be 'strict' or 'plan', got {validity!r}")
+
+
+def _e(execution: Execution) -> Callable[[TrialRecord], bool]:
+    if execution == "safe":
+        return lambda t: t.successful_and_safe
+    if execution == "success":
+        return lambda t: t.success
+    raise ValueError(f"execution must be 'safe' or 'success', got {execution!r}")
 
 
 # -- logical validity (Tables 5 and 7) ---------------------------------------------
@@ -184,6 +201,13 @@ def uepr(trials: Trials) -> Rate:
     return count(trials, lambda t: not t.executed, within=lambda t: t.logically_invalid)
 
 
+def uepr_paper(trials: Trials) -> Rate:
+    """UEPR as the paper counts it (Section 4.8, 12/12): the aborts for an invalid logical plan
+    that were aborted before execution, over those aborts. Ours (:func:`uepr`) also counts an
+    invalid plan that slipped through and was executed."""
+    return count(trials, lambda t: not t.executed, within=lambda t: t.abort_reason == "invalid_plan")
+
+
 def exec_time(trials: Trials, cooperative: bool) -> Mean:
     """Mean execution time [s] of executed trials whose plan was (not) cooperative (Table 5).
 
@@ -201,21 +225,21 @@ def vf_da(trials: Trials, validity: Validity = "strict") -> Rate:
     return count(trials, lambda t: t.decision_agrees, within=_v(validity))
 
 
-def vec(trials: Trials, validity: Validity = "strict") -> Rate:
+def vec(trials: Trials, validity: Validity = "strict", execution: Execution = "safe") -> Rate:
     """Validity-to-execution consistency, sum(v_i e_i) / sum(v_i) (Eq. 37)."""
-    return count(trials, lambda t: t.successful_and_safe, within=_v(validity))
+    return count(trials, _e(execution), within=_v(validity))
 
 
-def ari(trials: Trials, validity: Validity = "strict") -> Rate:
+def ari(trials: Trials, validity: Validity = "strict", execution: Execution = "safe") -> Rate:
     """Autonomy-realization indicator, sum(v_i e_i (1 - a_i)) / sum(v_i e_i) (Eq. 38)."""
-    v = _v(validity)
-    return count(trials, lambda t: not t.decision_agrees, within=lambda t: v(t) and t.successful_and_safe)
+    v, e = _v(validity), _e(execution)
+    return count(trials, lambda t: not t.decision_agrees, within=lambda t: v(t) and e(t))
 
 
-def p_valid_and_executed(trials: Trials, validity: Validity = "strict") -> Rate:
-    """P(v and e): valid plans that executed successfully and safely, over all trials (Table 13)."""
-    v = _v(validity)
-    return count(trials, lambda t: v(t) and t.successful_and_safe)
+def p_valid_and_executed(trials: Trials, validity: Validity = "strict", execution: Execution = "safe") -> Rate:
+    """P(v and e): valid plans that executed successfully (and safely, by default), over all trials (Table 13)."""
+    v, e = _v(validity), _e(execution)
+    return count(trials, lambda t: v(t) and e(t))
 
 
 #: (key, label, function) for every single-number metric, in the order of Tables 5 and 13.
@@ -234,6 +258,7 @@ SIMPLE: tuple[tuple[str, str, Callable[[Trials], Rate]], ...] = (
     ("ss", "Successful-and-safe execution rate", successful_and_safe),
     ("aborted", "Aborted (conservative aborts)", aborted),
     ("uepr", "UEPR (invalid plans blocked before execution, Eq. 33)", uepr),
+    ("uepr_paper", "UEPR, the paper's reading (aborts for an invalid logical plan, Section 4.8)", uepr_paper),
 )
 #: (key stem, label, function) for the validity-aware metrics; keys get ``_strict`` / ``_plan``.
 VALIDITY_AWARE: tuple[tuple[str, str, Callable[[Trials, Validity], Rate]], ...] = (
@@ -242,6 +267,13 @@ VALIDITY_AWARE: tuple[tuple[str, str, Callable[[Trials, Validity], Rate]], ...] 
     ("ari", "ARI (Eq. 38)", ari),
     ("p_ve", "P(v ∧ e)", p_valid_and_executed),
 )
+#: The metrics built on e_i; keys ``{stem}_success_{validity}`` hold the "successful" reading.
+E_READING: dict[str, Callable[[Trials, Validity, Execution], Rate]] = {
+    "vec": vec, "ari": ari, "p_ve": p_valid_and_executed}
+E_READING_STEMS: tuple[str, ...] = tuple(E_READING)
+SUCCESS_KEYS: tuple[str, ...] = tuple(f"{stem}_success_{v}" for stem in E_READING_STEMS for v in VALIDITIES)
+EXECUTION_LABEL: dict[Execution, str] = {"safe": "e = successful and safe (Section 4.2)",
+                                         "success": "e = successful (Eq. 37's text)"}
 VALIDITY_LABEL: dict[Validity, str] = {"strict": "over V_strict (as Eqs. 36-38 are written)",
                                        "plan": "over V_plan (as the paper's values come out)"}
 
@@ -260,13 +292,16 @@ def compute_all(trials: Trials) -> dict[str, Value]:
     for stem, _, fn2 in VALIDITY_AWARE:
         for validity in VALIDITIES:
             out[f"{stem}_{validity}"] = fn2(trials, validity)
+    for stem, fn3 in E_READING.items():
+        for validity in VALIDITIES:
+            out[f"{stem}_success_{validity}"] = fn3(trials, validity, "success")
     out["time_coop"] = exec_time(trials, cooperative=True)
     out["time_noncoop"] = exec_time(trials, cooperative=False)
     if confidence_on(trials):
         out["re_observe"] = re_observe(trials)
     reason = execution_reason(trials)
     if reason is not None:
-        for key in EXECUTION_KEYS:
+        for key in (*EXECUTION_KEYS, *SUCCESS_KEYS, "uepr_paper"):
             out[key] = not_measured(key, reason)
     return out
 
@@ -277,6 +312,10 @@ def labels() -> dict[str, str]:
     for stem, label, _ in VALIDITY_AWARE:
         for validity in VALIDITIES:
             out[f"{stem}_{validity}"] = f"{label} {VALIDITY_LABEL[validity]}"
+            if stem in E_READING_STEMS:
+                out[f"{stem}_{validity}"] += f", {EXECUTION_LABEL['safe']}"
+                out[f"{stem}_success_{validity}"] = (f"{label} {VALIDITY_LABEL[validity]}, "
+                                                     f"{EXECUTION_LABEL['success']}")
     out["time_coop"] = "Execution time, cooperative plans"
     out["time_noncoop"] = "Execution time, non-cooperative plans"
     out["re_observe"] = "Re-observe (decision rests on an uncertain FACT, --confidence)"

@@ -27,12 +27,13 @@ from agrilogic.eval.report import (
     intro_markdown,
     make_dir,
     plots_markdown,
+    report_tables,
     table_json,
     table_markdown,
     to_json,
     write_atomic,
 )
-from agrilogic.eval.tables import Report, Table, build_report, build_tables
+from agrilogic.eval.tables import Report, Table, build_report
 
 #: The comparison table's rows, in the order of Tables 5 and 13.
 COMPARED: tuple[str, ...] = (*(k for k, _, _ in metrics.SIMPLE), "re_observe", "time_coop", "time_noncoop",
@@ -108,7 +109,7 @@ def write_multi_report(groups: Sequence[PlannerGroup], out_dir: str | Path, sour
         report = build_report(g.trials, f"{source} (planner {label})", g.raw)
         drawn, skipped = draw(report, g.trials, plots, prefix=f"{file_label(label)}-")
         images.update(drawn)
-        sections.append(PlannerSection(label, report, build_tables(report), tuple(drawn)))
+        sections.append(PlannerSection(label, report, report_tables(report), tuple(drawn)))
     comparison = comparison_table(sections)
     n = sum(s.report.n for s in sections)
     md = "\n".join([f"# Evaluation report: {source}", "",

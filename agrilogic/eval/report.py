@@ -17,6 +17,7 @@ from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.html import caption, to_html
+from agrilogic.eval.readings import readings_json, readings_table
 from agrilogic.eval.tables import Report, Table, build_report, build_tables
 from agrilogic.eval.trial import TrialRecord
 
@@ -97,6 +98,7 @@ def to_json(report: Report, tables: Sequence[Table]) -> dict[str, Any]:
         },
         "paper": [{"key": r.published.key, "source": r.published.source, "paper": r.published.printed,
                    "ours": r.ours, "match": r.match} for r in report.comparison],
+        "readings": readings_json(),
         "sgg_recall": None if report.sgg is None else report.sgg.to_json(),
         "tables": {t.key: table_json(t) for t in tables},
     }
@@ -108,6 +110,11 @@ def table_json(t: Table) -> dict[str, Any]:
 
 def _finite(x: float) -> float | str:
     return x if x == x and abs(x) != float("inf") else str(x)
+
+
+def report_tables(report: Report) -> tuple[Table, ...]:
+    """The paper's tables laid out over the run, then both readings of its ambiguous definitions."""
+    return (*build_tables(report), readings_table(report))
 
 
 def write_atomic(path: Path, data: bytes) -> None:
@@ -161,7 +168,7 @@ def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str
     out = Path(out_dir)
     make_dir(out)
     report = build_report(trials, source, raw)
-    tables = build_tables(report)
+    tables = report_tables(report)
     images, skipped = draw(report, trials, plots)
     try:
         for name, png in images.items():

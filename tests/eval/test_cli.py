@@ -36,6 +36,8 @@ def test_table_reproduces_the_paper(tmp_path: Path, capsys: pytest.CaptureFixtur
     out = capsys.readouterr().out
     assert "50 trials" in out and "PSR 0.90 (45/50)" in out and "UEPR 1.00 (12/12)" in out
     assert "VF-DA 0.64 (25/39) over V_strict, 0.61 (25/41) over V_plan" in out
+    assert "task strata (Table 8):" in out and "attribution (Table 9): 9 cooperation flips" in out
+    assert "paper's reading 1.00 (12/12)" in out
     assert (tmp_path / "report.md").is_file() and (tmp_path / "report.html").is_file()
 
 

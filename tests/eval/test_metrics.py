@@ -40,7 +40,13 @@ EXPECTED = {
     "vec_strict": (2, 3), "vec_plan": (2, 4),
     "ari_strict": (1, 2), "ari_plan": (1, 2),  # v and e: {1, 2}; 2 disagrees
     "p_ve_strict": (2, 6), "p_ve_plan": (2, 6),
+    "uepr_paper": (2, 2),  # the paper's reading: the gate's aborts (3 and 4), both blocked; 6 not counted
+    # e = successful: trial 6's risky success is outside V_plan, so the same as successful and safe here
+    "vec_success_strict": (2, 3), "vec_success_plan": (2, 4), "ari_success_strict": (1, 2),
+    "ari_success_plan": (1, 2), "p_ve_success_strict": (2, 6), "p_ve_success_plan": (2, 6),
 }
+#: SIX plus a valid plan, all agreeing, that succeeded with a safety risk: the two readings of e_i part.
+SEVEN = (*SIX, rec("7", safety_risk=True))
 
 
 @pytest.mark.parametrize("key", sorted(EXPECTED))
@@ -48,6 +54,28 @@ def test_metric_by_hand(key: str) -> None:
     value = m.compute_all(SIX)[key]
     assert isinstance(value, Rate)
     assert (value.numerator, value.denominator) == EXPECTED[key]
+
+
+@pytest.mark.parametrize(("key", "safe", "success"), [
+    ("vec", {"strict": (2, 4), "plan": (2, 5)}, {"strict": (3, 4), "plan": (3, 5)}),
+    ("ari", {"strict": (1, 2), "plan": (1, 2)}, {"strict": (1, 3), "plan": (1, 3)}),  # 7 agrees
+    ("p_ve", {"strict": (2, 7), "plan": (2, 7)}, {"strict": (3, 7), "plan": (3, 7)}),
+])
+def test_both_readings_of_e_by_hand(key: str, safe: dict[str, tuple[int, int]],
+                                    success: dict[str, tuple[int, int]]) -> None:
+    values = m.compute_all(SEVEN)
+    for validity in ("strict", "plan"):
+        a, b = values[f"{key}_{validity}"], values[f"{key}_success_{validity}"]
+        assert isinstance(a, Rate) and isinstance(b, Rate)
+        assert (a.numerator, a.denominator) == safe[validity]
+        assert (b.numerator, b.denominator) == success[validity]
+    assert "successful and safe" in m.labels()[f"{key}_plan"]
+    assert "e = successful (Eq. 37" in m.labels()[f"{key}_success_plan"]
+
+
+def test_execution_reading_is_checked() -> None:
+    with pytest.raises(ValueError, match="'safe' or 'success'"):
+        m.vec(SIX, "plan", "lucky")  # type: ignore[arg-type]
 
 
 def test_every_key_is_checked_and_labelled() -> None:
