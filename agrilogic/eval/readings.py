@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from itertools import product
 
-from agrilogic.eval.metrics import EXECUTION_LABEL, VALIDITIES, Execution, Validity, Value
+from agrilogic.eval.metrics import EXECUTION_LABEL, EXECUTIONS, VALIDITIES, Execution, Validity, Value
 from agrilogic.eval.tables import Report, Table
 
 #: (stem, label, the paper's printed percent) of the metrics built on e_i (Table 13).
@@ -79,7 +79,7 @@ def paper_verdicts(p: PaperAggregates = PaperAggregates()) -> tuple[Verdict, ...
     V_plan ∧ HR and ¬V_plan trials, and keep the placements that print Table 13's numbers."""
     hr_valid, invalid = p.v_plan - p.v_strict, p.n - p.v_plan
     out = []
-    for execution, validity in product(("safe", "success"), VALIDITIES):
+    for execution, validity in product(EXECUTIONS, VALIDITIES):
         best: int | None = None
         coincide = False
         for ss_s, ss_h, rk_s, rk_h in product(range(p.successful_safe + 1), range(hr_valid + 1),
@@ -129,7 +129,7 @@ def reading_rows(values: Mapping[str, Value]) -> tuple[tuple[str, ...], ...]:
     """Rows (metric, e reading, denominator, ours, paper) for the report's readings table."""
     rows: list[tuple[str, ...]] = []
     for stem, label, printed in E_METRICS:
-        for execution in ("safe", "success"):
+        for execution in EXECUTIONS:
             for validity in VALIDITIES:
                 value = values[key_of(stem, execution, validity)]
                 ours = value.as_percent() if hasattr(value, "as_percent") else str(value)
