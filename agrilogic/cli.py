@@ -134,6 +134,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=commands.cmd_schema)
 
     commands.add_extension_parsers(sub)
+    from agrilogic.eval.results_cli import add_results_parser
+
+    add_results_parser(sub)
     return parser
 
 
