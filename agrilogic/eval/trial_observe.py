@@ -17,27 +17,50 @@ from agrilogic.sim.perceived import ground_perceived
 # ---------------------------------------------------------------------------------------------
 def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     """The trial's live scene: the first canopy variant whose labels match the scenario and
-    (with the robot) whose reference decision passes the motion gate; ``labels["redraws"]``
-    counts the variants drawn before it."""
+    (with the robot) whose reference decision passes the motion gate, at the default cart
+    stop or, when the reference fails the gate there, at one of the cart stops of
+    agrilogic/sim/placement.py; ``labels["redraws"]`` counts the variants drawn before it,
+    ``labels["placements_tried"]`` the cart stops tried over all variants."""
     from agrilogic.sim.bundle import build_scene
     from agrilogic.sim.canopy import get_scenario
+    from agrilogic.sim.placement import park_cart
 
     intended = get_scenario(spec.scenario).intended
-    scene, infeasible = None, 0
+
+    def build(variant: int, placement_m: tuple[float, float] = (0.0, 0.0)) -> Any:
+        return build_scene(spec.seed, spec.scenario, cfg.width, cfg.height, variant,
+                           arms=cfg.arms, robot=arms.mjcf if arms is not None else None,
+                           gate=arms.gate if arms is not None else None, placement_m=placement_m)
+
+    def matches(s: Any) -> bool:
+        return (s.labels["task"], s.labels["cooperation"]) == intended
+
+    scene, infeasible, placements = None, 0, 0
     for variant in range(max(1, cfg.max_variants)):
         if scene is not None:
             infeasible += scene.labels.get("reference_feasible") is False
             scene.close()
-        scene = build_scene(spec.seed, spec.scenario, cfg.width, cfg.height, variant,
-                            arms=cfg.arms, robot=arms.mjcf if arms is not None else None,
-                            gate=arms.gate if arms is not None else None)
-        if (scene.labels["task"], scene.labels["cooperation"]) == intended and \
-                scene.labels.get("reference_feasible") is not False:
+        scene = build(variant)
+        if matches(scene) and scene.labels.get("reference_feasible") is not False:
             break
+        if matches(scene) and arms is not None:  # park the cart before re-drawing the canopy
+            def at_stop(p: tuple[float, float], v: int = variant) -> Any:
+                return build(v, p)
+
+            def feasible(s: Any) -> bool:
+                return matches(s) and s.labels.get("reference_feasible") is True
+
+            placed, tried = park_cart(scene, at_stop, feasible, arms.gate)
+            placements += tried
+            if placed is not None:
+                scene.close()
+                scene = placed
+                break
     assert scene is not None
-    scene.labels["matches_scenario"] = (scene.labels["task"], scene.labels["cooperation"]) == intended
+    scene.labels["matches_scenario"] = matches(scene)
     scene.labels["redraws"] = int(scene.canopy.variant)
     scene.labels["redraws_infeasible"] = int(infeasible)
+    scene.labels["placements_tried"] = int(placements)
     return scene
 
 

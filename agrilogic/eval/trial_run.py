@@ -135,7 +135,11 @@ def _reference(labels: Mapping[str, Any]) -> dict[str, Any]:
             "feasible": labels.get("reference_feasible"),
             "candidates_tried": int(labels.get("candidates_tried", 0)),
             "redraws": int(labels.get("redraws", 0)),
-            "redraws_infeasible": int(labels.get("redraws_infeasible", 0))}
+            "redraws_infeasible": int(labels.get("redraws_infeasible", 0)),
+            # cart placement (agrilogic/sim/placement.py): the kept stop (null = the default)
+            # and how many stops were tried over all variants
+            "placement": labels.get("placement"),
+            "placements_tried": int(labels.get("placements_tried", 0))}
 
 
 # ---------------------------------------------------------------------------------------------

@@ -93,17 +93,25 @@ def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
     labels = reference_labels(graph, canopy, sheet, gate)
     graph["sim"] = {"version": BUNDLE_VERSION, "seed": canopy.seed,
                     "scenario": canopy.scenario, "variant": canopy.variant, "width": width,
-                    "height": height, "lighting": asdict(canopy.lighting)}
+                    "height": height, "lighting": asdict(canopy.lighting),
+                    # the cart stop (agrilogic/sim/placement.py): the row's shift in B [m]
+                    "placement_m": list(canopy.placement_m)}
     return SimScene(canopy, compiled, data, renderer, obs, graph, labels, gt_config, sheet)
 
 
 def build_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,
                 variant: int = 0, gt_config: GTConfig = DEFAULT_GT,
                 sheet: RuleSheet = DEFAULT_SHEET, arms: str = "proxy",
-                robot: RobotMJCF | None = None, gate: Any | None = None) -> SimScene:
-    """Generate, compile, render and label one canopy variant (no label search)."""
+                robot: RobotMJCF | None = None, gate: Any | None = None,
+                placement_m: tuple[float, float] = (0.0, 0.0)) -> SimScene:
+    """Generate, compile, render and label one canopy variant (no label search), seen
+    from the cart stop ``placement_m`` (the row's shift in B [m], agrilogic/sim/placement.py)."""
+    from agrilogic.sim.placement import place_canopy
+
     check_resolution(width, height)
     canopy = generate_canopy(seed, scenario, variant=variant)
+    if any(placement_m):
+        canopy = place_canopy(canopy, float(placement_m[0]), float(placement_m[1]))
     return scene_from_canopy(canopy, width, height, gt_config, sheet, arms, robot, gate)
 
 
@@ -213,5 +221,7 @@ def rebuild_scene(bundle: Bundle, arms: str = "proxy",
     """Regenerate the live scene a bundle was written from (deterministic per seed),
     with ``arms`` (``proxy`` or ``robot``) to act in it."""
     sim = bundle.sim
+    dx, dy = (float(v) for v in sim.get("placement_m", (0.0, 0.0)))  # older bundles: none
     return build_scene(int(sim["seed"]), str(sim["scenario"]), int(sim["width"]),
-                       int(sim["height"]), int(sim["variant"]), arms=arms, robot=robot)
+                       int(sim["height"]), int(sim["variant"]), arms=arms, robot=robot,
+                       placement_m=(dx, dy))

@@ -129,6 +129,10 @@ class Canopy:
     lighting: Lighting
     planted_target: int | None = None
     variant: int = 0
+    # Where the cart is parked relative to the generated row (agrilogic/sim/placement.py):
+    # the row's shift (dx towards/away from the robot, dy along the row) in B [m]; the
+    # parts above already carry it. (0, 0) = the default stop.
+    placement_m: tuple[float, float] = (0.0, 0.0)
 
     def part(self, part_id: int) -> Part:
         """The part with this id; raises InputError if there is none."""

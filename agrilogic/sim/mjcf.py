@@ -101,7 +101,9 @@ def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720, arms: str =
                   pos="0 0 3", dir="1 0 -0.3", diffuse="0.2 0.2 0.2")
     ET.SubElement(world, "geom", name="floor", type="plane", pos=_f([0, 0, FLOOR_Z_M]),
                   size="30 30 0.1", material="soil")
-    ET.SubElement(world, "geom", name="film", type="box", pos="2.6 0 0.5", size="0.01 6 3",
+    dx, dy = canopy.placement_m  # the greenhouse film moves with the row (cart placement)
+    ET.SubElement(world, "geom", name="film", type="box", pos=_f([2.6 + dx, dy, 0.5]),
+                  size="0.01 6 3",
                   rgba="0.86 0.88 0.86 1")
     ET.SubElement(world, "geom", name="cart", type="box", pos=_f([-0.1, 0, FLOOR_Z_M / 2]),
                   size=_f([0.35, 0.35, abs(FLOOR_Z_M) / 2 - 0.005]), rgba="0.55 0.55 0.58 1")

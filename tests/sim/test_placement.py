@@ -1,0 +1,79 @@
+"""Cart placement (agrilogic/sim/placement.py): offsets, the canopy shift, and a reference
+target out of reach at the default stop that the parked cart brings into the workspace."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from agrilogic.sim.canopy import generate_canopy
+from agrilogic.sim.fixtures import HAND_FRUIT_B, hand_scene
+from agrilogic.sim.placement import (
+    DEPTH_MAX_M,
+    LATERAL_MAX_M,
+    cart_offsets,
+    park_cart,
+    place_canopy,
+)
+
+CENTRES = {"right": np.array([0.52, -0.27, 1.17]), "left": np.array([0.52, 0.27, 1.17])}
+
+
+def test_place_canopy_shifts_every_organ_and_the_leaf_hinges_and_composes() -> None:
+    c = generate_canopy(3, "ripe_leaf_occluded")
+    p = place_canopy(place_canopy(c, 0.02, -0.1), 0.01, 0.05)
+    assert p.placement_m == pytest.approx((0.03, -0.05))
+    for a, b in zip(c.parts, p.parts, strict=True):
+        for ga, gb in zip(a.geoms, b.geoms, strict=True):
+            assert np.subtract(gb.pos, ga.pos) == pytest.approx((0.03, -0.05, 0.0))
+            assert gb.size == ga.size and gb.quat == ga.quat
+        if a.leaf is not None:
+            assert np.subtract(b.leaf.anchor, a.leaf.anchor) == pytest.approx((0.03, -0.05, 0))
+    assert generate_canopy(3, "ripe_leaf_occluded") == c  # the default stop is unchanged
+
+
+def test_cart_offsets_aim_at_the_acting_arm_and_stay_within_the_cart_bounds() -> None:
+    target = np.array([0.90, 0.0, 1.15])  # approach pose at x = 0.80: too far
+    single = cart_offsets(target, False, CENTRES, 0.10)
+    assert [o.anchor for o in single] == ["primary", "secondary", "midline"]
+    assert single[0].dy_m == pytest.approx(-0.27) and single[0].dx_m == -DEPTH_MAX_M
+    coop = cart_offsets(target, True, CENTRES, 0.10)
+    assert coop[0].anchor == "midline" and coop[0].dy_m == pytest.approx(0.0)
+    far = cart_offsets(np.array([0.62, 0.9, 1.15]), False, CENTRES, 0.10)
+    assert all(abs(o.dy_m) <= LATERAL_MAX_M and abs(o.dx_m) <= DEPTH_MAX_M for o in far)
+    # a stop within MIN_STEP_M of the default (or of an earlier one) is not proposed again
+    assert cart_offsets(np.array([0.62, -0.27, 1.17]), False, CENTRES, 0.10)[0].anchor == \
+        "secondary"
+
+
+def test_a_target_out_of_reach_at_the_default_stop_is_reachable_from_the_parked_cart() -> None:
+    pytest.importorskip("pinocchio")
+    from agrilogic.sim.bundle import scene_from_canopy
+    from agrilogic.sim.robot_exec import load_arms
+
+    arms = load_arms(None)  # the embedded dual-arm model
+    shift = 0.88 - float(HAND_FRUIT_B[0])  # the fruit 0.88 m ahead: its approach pose too far
+    far = place_canopy(hand_scene("none"), shift, 0.0)
+
+    def build(p: tuple[float, float]):  # noqa: ANN202
+        return scene_from_canopy(place_canopy(far, *p), 320, 180, arms="robot",
+                                 robot=arms.mjcf, gate=arms.gate)
+
+    scene = build((0.0, 0.0))
+    try:
+        assert scene.labels["task"] == "harvest" and scene.labels["reference_feasible"] is False
+        placed, tried = park_cart(scene, build,
+                                  lambda s: s.labels.get("reference_feasible") is True, arms.gate)
+    finally:
+        scene.close()
+    assert placed is not None and tried >= 1
+    try:
+        off = placed.labels["placement"]
+        assert off["dx_m"] < 0  # the cart moved closer to the row
+        assert placed.graph["sim"]["placement_m"] == pytest.approx(
+            [shift + off["dx_m"], off["dy_m"]], abs=1e-3)
+        # the ground truth saw the moved row: the fruit's camera-frame position changed
+        fruit = next(o for o in placed.graph["objects"] if o["class"] == "fruit")
+        assert fruit["center_3d"][2] < shift + 0.6 - 0.02
+    finally:
+        placed.close()
