@@ -7,7 +7,8 @@ each ``push_direction``. Reports, per direction: gate acceptance, success under 
 rule and under the old visible-fraction rule, safety risks, Δ visible fraction after the
 push (median and quartiles of executed trials), whether a push pre-contact pose touched
 the target (a ``collision_rigid`` on the target at ``push_precontact``), mirrored roles,
-and the clearing direction kept. ``clearing_centre`` is the clearing push started δ_pre
+the clearing direction kept, and which robot links collide in ``self_collision``
+rejections. ``clearing_centre`` is the clearing push started δ_pre
 behind the occluder centre instead of on the target's view ray. ``--jsonl`` writes one line per (seed, direction).
 
 Usage: MUJOCO_GL=egl python benchmarks/bench_push.py [--seeds 40] [--robot PATH]
@@ -17,6 +18,7 @@ Usage: MUJOCO_GL=egl python benchmarks/bench_push.py [--seeds 40] [--robot PATH]
 from __future__ import annotations
 
 import argparse
+import collections
 import dataclasses
 import json
 import os
@@ -88,7 +90,10 @@ def main() -> None:
                    "access": None if out.access is None else out.access.to_json(),
                    "mirrored": report.mirrored, "kept": push.push_candidate,
                    "tried": push.push_candidates_tried, "precontact_touches_target": touched,
-                   "codes": sorted({v.code for v in report.violations if v.is_error})}
+                   "codes": sorted({v.code for v in report.violations if v.is_error}),
+                   # which robot links collide (the gate's detail "link x other")
+                   "self_collision_links": sorted({v.detail for v in report.violations
+                                                   if v.code == "self_collision" and v.detail})}
             rows.append(row)
             print(json.dumps(row), flush=True)
     if args.jsonl:
@@ -107,6 +112,13 @@ def main() -> None:
               f"{sum(r['safety_risk'] for r in rs)} | {_q(dv)} | "
               f"{sum(r['precontact_touches_target'] for r in rs)} | "
               f"{sum(r['mirrored'] for r in rs)} |")
+    for d in directions:
+        pairs = collections.Counter(p for r in rows if r["direction"] == d
+                                    for p in r["self_collision_links"])
+        codes = collections.Counter(c for r in rows if r["direction"] == d for c in r["codes"])
+        kept = collections.Counter(r["kept"] for r in rows if r["direction"] == d and r["accepted"])
+        print(f"\n{d}: rejections {dict(codes)}; kept {dict(kept)}; "
+              f"self-collision link pairs {dict(pairs)}")
 
 
 if __name__ == "__main__":

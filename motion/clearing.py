@@ -13,10 +13,15 @@ target's centre:
   fraction of the target's box (at its depth, in the plane ⊥ z^B) that the occluder's box,
   scaled onto the target's depth plane by the camera's perspective, stops covering when it
   is moved by α along the direction;
-* the pre-contact point is p_occ - δ_pre d - δ_front z^B: on the target's side of the
+* the pre-contact point is p_occ - s d - δ_front z^B: on the target's side of the
   occluder across the view, and on the occluder's camera side along the view, i.e. on the
   occluder's far side from the target in depth, so the pushing gripper stays clear of the
   target; the end point is p_occ + α d - δ_front z^B (the same depth), Eq. (28) with d.
+  The start distance s = max(δ_pre, e_d + GRIPPER_CLEARANCE_M), with e_d the occluder box's
+  half extent along d (at its own depth): the gripper starts beside the leaf's edge, not
+  inside the blade, so the straight segment meets the leaf with its side and carries it
+  by α (with s = δ_pre = 0.03 m the gripper started inside the blade, and the leaf often
+  ended on its trailing side and swung back: docs/sim.md, issue #14).
 
 The gate (motion/screening.py) screens the candidates in decreasing predicted clearance and
 keeps the first feasible one.
@@ -33,6 +38,9 @@ from motion.primitives import Goal, Pose, displaced_point, push_direction
 
 PUSH_DIRECTIONS = ("clearing", "paper")  # the gate's push_direction setting
 FRONT_STANDOFF_M = 0.02  # δ_front: the clearing push runs this far in front of p_occ [m]
+# The pushing gripper's radius plus 5 mm (the embedded gripper capsule is 0.04 m): how far
+# beyond the occluder box's edge the clearing push starts [m].
+GRIPPER_CLEARANCE_M = 0.045
 _MIN_NORM = 1e-6
 
 
@@ -132,7 +140,9 @@ def candidate_directions(p_occ_base: FloatArray, p_tar_base: FloatArray,
 def clearing_candidates(p_occ_base: FloatArray, p_tar_base: FloatArray, target: Box2D,
                         occluder: Box2D, z_base: FloatArray, R_ee_base: FloatArray,  # noqa: N803
                         alpha_m: float, precontact_m: float, cam_base: FloatArray | None = None,
-                        front_m: float = FRONT_STANDOFF_M) -> tuple[PushCandidate, ...]:
+                        front_m: float = FRONT_STANDOFF_M,
+                        occ_half_m: tuple[float, float] | None = None,
+                        clearance_m: float = GRIPPER_CLEARANCE_M) -> tuple[PushCandidate, ...]:
     """Every clearing candidate with its goals, best predicted clearance first (ties keep
     the fixed order of :func:`candidate_directions`).
 
@@ -140,7 +150,10 @@ def clearing_candidates(p_occ_base: FloatArray, p_tar_base: FloatArray, target: 
     (:func:`box_in_view_plane`). With ``cam_base`` (the camera centre), the sweep starts on
     the target's view ray at the occluder's depth (the part of the occluder that hides the
     target) and runs δ_pre + α + the occluder centre's offset along d from there, so it
-    ends at p_occ + α d for ``away``; without it, it starts at p_occ - δ_pre d.
+    ends at p_occ + α d for ``away``; without it, it starts at p_occ - s d.
+    ``occ_half_m``: the occluder box's half width and height at its own depth [m]; with it
+    the start distance is s = max(δ_pre, e_d + ``clearance_m``), e_d = |d·u| hw + |d·w| hh
+    (module docstring); without it s = δ_pre.
     """
     u, w = view_plane_axes(z_base)
     z = np.asarray(z_base) / np.linalg.norm(z_base)
@@ -156,8 +169,12 @@ def clearing_candidates(p_occ_base: FloatArray, p_tar_base: FloatArray, target: 
     for k, (name, d) in enumerate(candidate_directions(p_occ_base, p_tar_base, z_base)):
         gain = predicted_clearance(target, occluder, alpha_m * float(d @ u),
                                    alpha_m * float(d @ w))
-        length = precontact_m + alpha_m + max(0.0, float((p_occ - start) @ d))
-        p_pre = start - precontact_m * d - front_m * z
+        s_m = precontact_m
+        if occ_half_m is not None:
+            extent = abs(float(d @ u)) * occ_half_m[0] + abs(float(d @ w)) * occ_half_m[1]
+            s_m = max(precontact_m, extent + clearance_m)
+        length = s_m + alpha_m + max(0.0, float((p_occ - start) @ d))
+        p_pre = start - s_m * d - front_m * z
         pre = Goal("push_precontact", Pose(R_ee_base, p_pre))
         end = Goal("push_end", Pose(R_ee_base, displaced_point(p_pre, d, length)))
         scored.append((-round(gain, 6), k, PushCandidate(name, d, pre, end, gain)))

@@ -38,6 +38,11 @@ from motion.screening import ActionResult, Context, screen_approach, violation
 Callback = Callable[[Mapping[str, Any], Mapping[str, Any]], tuple[Violation, ...]]
 
 
+# How often a plan is re-screened with a feasible push's next direction after a later step
+# failed (FeasibilityGate._screen_all).
+PUSH_BACKTRACKS = 3
+
+
 @dataclass(frozen=True)
 class GateConfig:
     """Every setting of the gate, with its unit; defaults follow the paper and the RB-Y1.
@@ -204,8 +209,33 @@ class FeasibilityGate:
     def _screen_all(self, geometry: SceneGeometry, q0: FloatArray, actions: list[Any],
                     target: Any, primary_side: str
                     ) -> tuple[tuple[ActionResult, ...], tuple[Violation, ...]]:
-        """Screen every action in order with ``primary_side`` as the primary arm."""
+        """Screen every action in order with ``primary_side`` as the primary arm.
+
+        When a step fails after a feasible push, the push's next feasible direction is
+        tried (up to :data:`PUSH_BACKTRACKS` times; the holding arm may block the other
+        arm's approach in one direction and not in another); without success the first
+        screening is reported."""
+        first = self._screen_once(geometry, q0, actions, target, primary_side, {})
+        start: dict[int, int] = {}
+        current = first
+        for _ in range(PUSH_BACKTRACKS):
+            results = current[0]
+            bad = next((r for r in results if not r.feasible), None)
+            pushes = [r for r in results if bad is not None and r.primitive == "push"
+                      and r.feasible and r.step < bad.step]
+            if bad is None or not pushes:
+                break
+            start = {**start, pushes[-1].step: pushes[-1].push_candidates_tried}
+            current = self._screen_once(geometry, q0, actions, target, primary_side, start)
+        if not any(v.is_error for v in current[1]):
+            return current
+        return first
+
+    def _screen_once(self, geometry: SceneGeometry, q0: FloatArray, actions: list[Any],
+                     target: Any, primary_side: str, push_start: dict[int, int]
+                     ) -> tuple[tuple[ActionResult, ...], tuple[Violation, ...]]:
         ctx = self._context(geometry, q0)
+        ctx.push_start = dict(push_start)
         roles = replace(self.config.robot, primary_side=primary_side)
         results: list[ActionResult] = []
         violations: list[Violation] = []

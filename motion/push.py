@@ -57,8 +57,13 @@ def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alph
                               tar.depth_m)
     o_box = box_in_view_plane(occ.p_base, occ.half_width_m, occ.half_height_m, z, centre,
                               tar.depth_m)
+    half = (occ.half_width_m, occ.half_height_m)  # start beside the blade's edge (clearing.py)
     out = clearing_candidates(occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m,
-                              precontact_m)
+                              precontact_m, occ_half_m=half)
+    # fall-backs: the same directions started δ_pre behind the occluder centre, inside the
+    # blade (the clearing push before issue #14's second half)
+    out += tuple(replace(c, name=f"{c.name}_blade") for c in clearing_candidates(
+        occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m))
     if ctx.sweep_from_view_ray:  # fall-backs: the same directions, swept from the view ray
         out += tuple(replace(c, name=f"{c.name}_sweep") for c in clearing_candidates(
             occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m,
@@ -145,8 +150,14 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
         return base(violations=(violation(
             "push_degenerate", f"{head}: cannot push {label} away from the target: {exc}", step,
             (object_id, target_id), "motion/push.py:push_candidates"),))
+    start = ctx.push_start.get(step, 0)  # > 0: the gate backtracks past earlier directions
+    if start >= len(cands):
+        return base(violations=(violation(
+            "push_degenerate", f"{head}: no push direction of {label} is left to try after "
+            f"the {len(cands)} screened", step, (object_id, target_id),
+            "motion/push.py:screen_push"),), push_candidates_tried=len(cands))
     first: ActionResult | None = None
-    for k, cand in enumerate(cands, start=1):
+    for k, cand in enumerate(cands[start:], start=start + 1):
         res = _try(ctx, step, arm, side, object_id, cand, alpha_m, segment_step_m)
         if res.feasible:
             assert res.segment is not None

@@ -73,6 +73,9 @@ class Context:
     push_direction: str = "clearing"  # clearing | paper (Eq. 27), motion/clearing.py
     sweep_from_view_ray: bool = True  # clearing: start on the target's view ray (clearing.py)
     timings: dict[str, float] = field(default_factory=dict)
+    # push step -> index of the first direction to screen (0-based); the gate sets it when a
+    # later step failed after a push, to try that push's next feasible direction
+    push_start: dict[int, int] = field(default_factory=dict)
 
 
 def violation(code: str, message: str, step: int | None, objects: tuple[int, ...], rule: str,

@@ -70,3 +70,25 @@ def test_paper_candidate_is_eq27() -> None:
     v = (OCC - TAR) / np.linalg.norm(OCC - TAR)
     assert np.allclose(c.v_dir, v) and np.allclose(c.end.pose.p, OCC + 0.08 * v)
     assert np.allclose(c.precontact.pose.p, OCC - 0.03 * v)  # towards the target
+
+
+def test_with_the_leaf_box_the_push_starts_beside_its_edge_and_still_ends_at_eq28() -> None:
+    """The gripper starts e_d + GRIPPER_CLEARANCE_M from the leaf centre (e_d: the box's half
+    extent along d), outside the blade, and ends at p_occ + α d (Eq. 28) as before."""
+    from motion.clearing import GRIPPER_CLEARANCE_M
+
+    target = box_in_view_plane(TAR, 0.03, 0.03, Z, CAM, 0.60)
+    leaf = box_in_view_plane(OCC, 0.05, 0.04, Z, CAM, 0.60)
+    plain = {c.name: c for c in clearing_candidates(OCC, TAR, target, leaf, Z, R, 0.08, 0.03)}
+    edge = {c.name: c for c in clearing_candidates(OCC, TAR, target, leaf, Z, R, 0.08, 0.03,
+                                                   occ_half_m=(0.05, 0.04))}
+    assert plain.keys() == edge.keys()
+    u, w = view_plane_axes(Z)
+    for name, c in edge.items():
+        e_d = abs(float(c.v_dir @ u)) * 0.05 + abs(float(c.v_dir @ w)) * 0.04
+        start = max(0.03, e_d + GRIPPER_CLEARANCE_M)
+        front = OCC - [0.02, 0, 0]
+        assert np.allclose(c.precontact.pose.p, front - start * c.v_dir)
+        assert np.allclose(c.end.pose.p, plain[name].end.pose.p)  # the same end point
+        assert c.predicted_clearance == plain[name].predicted_clearance
+    assert edge["up"].precontact.pose.p[2] == pytest.approx(OCC[2] - 0.04 - GRIPPER_CLEARANCE_M)

@@ -54,7 +54,11 @@ def test_fig4_push_then_approach_is_feasible(gate: FeasibilityGate) -> None:
     push, approach = report.actions
     assert (push.side, approach.side) == ("left", "right")
     assert [g.label for g in push.goals] == ["push_precontact", "push_end"]
-    assert push.segment is not None and push.segment.length_m == pytest.approx(0.11)
+    # the clearing push starts beside the leaf box's edge (>= δ_pre = 0.03 m from its centre)
+    # and ends α = 0.08 m beyond the centre: the segment is at least 0.11 m long
+    pre, end = (np.asarray(g.goal.pose.p) for g in push.goals)
+    assert push.segment is not None and push.segment.length_m >= 0.11 - 1e-9
+    assert push.segment.length_m == pytest.approx(float(np.linalg.norm(end - pre)))
     assert approach.path is not None and approach.goals[0].q_arm_rad is not None
 
 

@@ -64,3 +64,28 @@ def test_unknown_push_direction_is_refused() -> None:
 
     with pytest.raises(ValueError, match="push_direction"):
         GateConfig(push_direction="sideways")
+
+
+def test_push_start_skips_directions_and_reports_when_none_is_left(gate: FeasibilityGate) -> None:
+    """The gate's backtracking (motion/feasibility.py): screening resumes after the kept
+    direction; past the last one the push is push_degenerate."""
+    from motion.camera import camera_from_scene
+    from motion.feasibility import FeasibilityGate as Gate
+    from motion.scene3d import reconstruct
+
+    scene, plan = _case()
+    clearing = dataclasses.replace(gate, config=dataclasses.replace(gate.config,
+                                                                    mirror_roles=False))
+    first = clearing.screen(plan, scene)
+    kept = first.actions[0].push_candidates_tried
+    camera = camera_from_scene(scene, clearing.robot.T_base_head_camera,
+                               clearing.config.intrinsics)
+    geometry = reconstruct(scene, camera)
+    q0 = clearing.robot.q_home
+    again, _ = Gate._screen_once(clearing, geometry, q0, plan["actions"], plan["target_id"],
+                                 "right", {1: kept})
+    assert again[0].push_candidates_tried > kept or not again[0].feasible
+    none, _ = Gate._screen_once(clearing, geometry, q0, plan["actions"], plan["target_id"],
+                                "right", {1: 99})
+    assert [v.code for v in none[0].violations] == ["push_degenerate"]
+    assert "no push direction" in none[0].violations[0].message
