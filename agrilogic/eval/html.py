@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.eval.breakdown import outcome_of
+from agrilogic.eval.html_filters import data_attrs, filter_bar, script
 from agrilogic.eval.tables import Report, Table
 from agrilogic.eval.trial import COLUMNS, TrialRecord
 
@@ -38,6 +39,7 @@ th{background:#f2f2f2} td.no{color:#b03a2e;font-weight:600} td.yes{color:#2e7d32
 .note{color:#555;font-size:.9em;max-width:70em} img{max-width:100%} pre{white-space:pre-wrap;background:#f7f7f7;
 padding:.5em;font-size:.8em;max-height:20em;overflow:auto} details{margin:.4em 0;border:1px solid #ddd;padding:.4em}
 summary{cursor:pointer;font-weight:600} .missing{color:#b03a2e} .false{color:#a66d00} .ok{color:#2e7d32}
+.filters{background:#f7f7f7;padding:.5em;border:1px solid #ddd} .filters label{margin-right:1em}
 """
 
 
@@ -73,8 +75,9 @@ def _flag_table(trials: Sequence[TrialRecord]) -> str:
         return text
 
     for t in trials:
-        rows.append(f"<tr>{''.join(cell(getattr(t, c)) for c in cols)}{cell(outcome_of(t))}</tr>")
-    return f'<h2 id="trials">Trials</h2><table><tr>{head}</tr>{"".join(rows)}</table>'
+        rows.append(f"<tr{data_attrs(t)}>{''.join(cell(getattr(t, c)) for c in cols)}{cell(outcome_of(t))}</tr>")
+    return (f'<h2 id="trials">Trials</h2><div id="trials-list">{filter_bar(trials)}<table><tr>{head}</tr>'
+            f'{"".join(rows)}</table></div>{script("trials-list")}')
 
 
 def _atoms(raw: Mapping[str, Any]) -> str:
@@ -139,7 +142,7 @@ def _trial_section(t: TrialRecord, raw: Mapping[str, Any], run_dir: Path | None)
     else:
         decision = (f"no plan ({escape(str((failure or {}).get('stage')))}: "
                     f"{escape(str((failure or {}).get('message')))})")
-    return (f'<details id="trial-{escape(t.trial_id)}"><summary>{escape(t.trial_id)} — '
+    return (f'<details id="trial-{escape(t.trial_id)}"{data_attrs(t)}><summary>{escape(t.trial_id)} — '
             f"{escape(t.task_ref)} — {escape(outcome_of(t))}{' — DA' if t.decision_agrees else ''}</summary>"
             f"{image}<p>Reference: {escape(t.task_ref)} target {escape(str(t.target_ref))}, cooperation "
             f"{t.coop_ref}. {decision}.</p><p><b>Scene graph relations</b>: {escape(rels)}</p>{_atoms(raw)}"
@@ -159,8 +162,10 @@ def trials_html(trials: Sequence[TrialRecord], raw: Sequence[Mapping[str, Any]] 
                 run_dir: Path | None = None, heading: str = "Trials", anchor: str = "trials") -> str:
     """The per-trial part: a section per campaign record, or one row of flags per table row."""
     if raw is not None:
-        return f'<h2 id="{escape(anchor)}">{escape(heading)}</h2>' + "".join(
-            _trial_section(t, r, run_dir) for t, r in zip(trials, raw, strict=True))
+        box = f"{anchor}-list"
+        return (f'<h2 id="{escape(anchor)}">{escape(heading)}</h2><div id="{escape(box)}">{filter_bar(trials)}'
+                + "".join(_trial_section(t, r, run_dir) for t, r in zip(trials, raw, strict=True))
+                + f"</div>{script(box)}")
     return _flag_table(trials)
 
 

@@ -26,7 +26,8 @@ def test_the_page_references_nothing_outside_itself() -> None:
     assert page.startswith("<!DOCTYPE html>")
     for src in re.findall(r'src="([^"]+)"', page):
         assert src.startswith("data:image/png;base64,"), src
-    assert "<link" not in page and "<script" not in page
+    assert "<link" not in page and "<script src" not in page  # the filters' script is inline
+    assert re.findall(r"<script[^>]*>", page) == ["<script>"]
 
 
 def test_campaign_trials_get_image_facts_attempts_and_outcome() -> None:
