@@ -32,25 +32,37 @@ HEADLINE: tuple[tuple[str, str, bool], ...] = (
     ("psr", "PSR", True), ("fne", "FnE", True), ("cas", "CAS", True), ("v_plan", "V_plan", True),
     ("v_strict", "V_strict", True), ("da", "DA", True), ("cda", "CDA", True), ("tsa", "TSA", True),
     ("hr", "HR", False), ("asr", "ASR", True), ("ss", "successful-and-safe", True))
-#: Hand-written reasons, printed only where the numbers show the direction: (metric, ahead?) -> text.
-REASONS: dict[tuple[str, bool], str] = {
-    ("hr", True): "HR: the rules and asp planners read nothing but the FACT set, so they cannot cite an absent "
-                  "entity; with `--decoding choices` the language model picks from a menu of verified decisions.",
-    ("hr", False): "HR: the embedded Gemma 3 270M is a base model with a 270M parameters, against the paper's "
-                   "Llama-3.1-8B-Instruct; free decoding lets it cite ids and tokens outside the FACTs.",
-    ("da", True): "DA/CDA/TSA: the reference decision comes from the same rule sheet (asp/reference.lp) the rule "
-                  "planner implements, so on ground-truth FACTs agreement is high by construction.",
-    ("da", False): "DA/CDA/TSA: perception errors (missing or false `occluded` FACTs, missed detections) change "
-                   "the decision; the attribution table and the replays say which.",
-    ("asr", True): "ASR: execution is simulated (MuJoCo, docs/sim.md): no actuation noise, slipping or "
-                   "deformable fruit, and a plan is only executed after the motion gate accepted it.",
-    ("asr", False): "ASR: the motion gate and the simulated push/approach primitives abort plans the embedded "
-                    "arm cannot reach or clear (the aborts are in Table 11).",
-    ("fne", True): "FnE: every plan is screened by the feasibility gate before execution, and the planners "
-                   "re-plan around an infeasible step.",
-    ("fne", False): "FnE: the gate rejects plans whose IK or collision check fails on this arm; the RB-Y1 row "
-                    "shows how much of it is the robot model.",
+#: Hand-written reasons, printed only where the numbers show the direction:
+#: (metric, ahead?, planner kind or "*") -> text; a kind's own reason wins over "*".
+REASONS: dict[tuple[str, bool, str], str] = {
+    ("hr", True, "*"): "HR: the rules and asp planners read nothing but the FACT set, so they cannot cite an absent "
+                       "entity; with `--decoding choices` the language model picks from a menu of verified decisions.",
+    ("hr", False, "*"): "HR: the embedded Gemma 3 270M is a 270M-parameter base model, against the paper's "
+                        "Llama-3.1-8B-Instruct; free decoding lets it cite ids and tokens outside the FACTs.",
+    ("da", True, "*"): "DA/CDA/TSA: the reference decision comes from the same rule sheet (asp/reference.lp) the "
+                       "rule planner implements, so on ground-truth FACTs agreement is high by construction.",
+    ("da", False, "*"): "DA/CDA/TSA: perception errors (missing or false `occluded` FACTs, missed detections) change "
+                        "the decision; the attribution, the oracle replay's headroom and, under sgg, the gt_id rows "
+                        "say how much.",
+    ("asr", True, "*"): "ASR: execution is simulated (MuJoCo, docs/sim.md): no actuation noise, slipping or "
+                        "deformable fruit, and a plan is only executed after the motion gate accepted it.",
+    ("asr", False, "*"): "ASR: plans the motion gate rejects are aborted (Table 11), and a target on a false "
+                         "detection can execute but never succeeds.",
+    ("fne", True, "*"): "FnE: the planner re-plans around a primitive the motion gate rejects (asp: one repair per "
+                        "rejection; llm: the rejection is a repair message), so its accepted plans are feasible.",
+    ("fne", False, "rules"): "FnE (rules): Algorithm 1's decision is fixed; when the motion gate rejects it the trial "
+                             "aborts as infeasible, where the asp planner re-plans around it.",
+    ("fne", False, "*"): "FnE: the gate rejects plans whose IK or collision check fails on this arm; the RB-Y1 rows "
+                         "show how much of it is the robot model.",
 }
+#: Which reason explains a headline metric.
+REASON_OF = {"cda": "da", "tsa": "da", "v_plan": "fne", "v_strict": "fne", "ss": "asr"}
+
+
+MAPPED_NOTE = ("Under `--perception sgg` the detections carry ids of their own: the logged TSA and DA compare the "
+               "plan's target id (perceived ids) with the reference's (ground-truth ids), so they undercount. The "
+               "rows 'read through its detection's ground-truth id' map the planned target through the record's "
+               "`gt_id` (IoU >= 0.5 match) first; a target on a false detection never agrees.")
 
 
 def _pct(x: float) -> str:
@@ -119,6 +131,10 @@ def _extra_rows(results: Sequence[RowResult]) -> list[str]:
                 (a, n), (b, _) = rp[f"logged_{key}"], rp[f"oracle_{key}"]
                 line.append(f"{a}/{n} → {b}/{n} ({b - a:+d})")
         rows.append(line)
+    if any(r.mapped is not None for r in done):
+        for i, label in enumerate(("TSA", "DA (full tuple)")):
+            rows.append([f"{label} with the planned target read through its detection's ground-truth id (gt_id)",
+                         "–", *("same as logged" if r.mapped is None else str(r.mapped[i]) for r in done)])
     line = ["Counterfactual replay: flips resolved by editing the suspected occluded FACT", "–"]
     for r in done:
         rp = r.replay
@@ -126,13 +142,15 @@ def _extra_rows(results: Sequence[RowResult]) -> list[str]:
                                                  f"({rp['flips_editable']} editable)")
     rows.append(line)
     return ["### Both readings of the paper's ambiguous definitions, and the replays", "",
-            *_table(("metric", "paper", *(r.row.key for r in done)), rows), verdict_text(), ""]
+            *_table(("metric", "paper", *(r.row.key for r in done)), rows), verdict_text(), "",
+            *([MAPPED_NOTE, ""] if any(r.mapped is not None for r in done) else [])]
 
 
 def paragraph(results: Sequence[RowResult]) -> list[str]:
     """Where each row is ahead of the paper and where behind (from the numbers), then the reasons that apply."""
     paper = {p.key: p for p in PUBLISHED if p.unit == "rate" and p.denominator}
-    lines, used = [], set()
+    lines: list[str] = []
+    used: set[tuple[str, bool, str]] = set()
     for r in results:
         if r.report is None:
             continue
@@ -147,9 +165,11 @@ def paragraph(results: Sequence[RowResult]) -> list[str]:
                 continue
             better = (ours > theirs) == higher
             (ahead if better else behind).append(f"{name} {_pct(ours)} vs {_pct(theirs)}")
-            reason_key = "da" if key in ("cda", "tsa") else key
-            if (reason_key, better) in REASONS:
-                used.add((reason_key, better))
+            reason = REASON_OF.get(key, key)
+            for kind in (r.row.kind, "*"):
+                if (reason, better, kind) in REASONS:
+                    used.add((reason, better, kind))
+                    break
         lines.append(f"* **{r.row.key}** (N = {r.report.n}): ahead on {', '.join(ahead) or 'nothing'}; "
                      f"behind on {', '.join(behind) or 'nothing'}.")
     if used:
@@ -164,7 +184,10 @@ def perception_table(eval_json: Path) -> list[str]:
         ev: dict[str, Any] = json.loads(eval_json.read_text(encoding="utf-8"))
     except (OSError, json.JSONDecodeError) as exc:
         return [f"Perception table not available ({eval_json.name}: {exc}).", ""]
-    from perception.evaluate import PAPER_TABLE6
+    try:
+        from perception.evaluate import PAPER_TABLE6
+    except ImportError:  # the perception package is optional; the paper's rows are then left out
+        PAPER_TABLE6 = {}
 
     def fmt(row: Sequence[float | None]) -> list[str]:
         return ["GT" if v is None else f"{v:.1f}" for v in row]

@@ -24,7 +24,14 @@ def test_reasons_follow_the_direction() -> None:
     trials = [t for t in load_table(ROOT / "examples" / "trials_paper.csv") if not t.hallucination]
     text = "\n".join(paragraph([RowResult(ROW, "done", build_report(trials, "no HR"))]))
     assert "HR 0.0 vs 16.0" in text.split("behind on")[0]  # ahead: lower is better for HR
-    assert REASONS["hr", True] in text and REASONS["hr", False] not in text
+    assert REASONS["hr", True, "*"] in text and REASONS["hr", False, "*"] not in text
+
+
+def test_a_planners_own_reason_wins() -> None:
+    trials = load_table(ROOT / "examples" / "trials_paper.csv")
+    worse = [t for t in trials if t.fne] [:30] + [t for t in trials if not t.fne]  # FnE 30/39 < 0.82
+    text = "\n".join(paragraph([RowResult(ROW, "done", build_report(worse, "low FnE"))]))
+    assert REASONS["fne", False, "rules"] in text and REASONS["fne", False, "*"] not in text
 
 
 def test_unrun_rows_are_labelled_and_say_nothing_else() -> None:
