@@ -54,6 +54,8 @@ PUBLISHED: tuple[Published, ...] = (
     Published("ss", "Successful-and-safe", "0.56 (28/50)", "rate", "Table 5, row 'Successful-and-safe execution rate'",
               28, 50),
     Published("uepr", "UEPR", "1.00 (12/12)", "rate", "Table 5, row 'UEPR'; Section 4.8", 12, 12),
+    Published("uepr_paper", "UEPR, the paper's reading (aborts for an invalid logical plan)", "1.00 (12/12)", "rate",
+              "Table 5, row 'UEPR'; Section 4.8 (its own count: the 12 aborts of Table 11, row 3)", 12, 12),
     # -- Table 8 (percent per reference task) ---------------------------------------------
     *(Published(f"table8:{task}:{col}", f"{name} {label}", printed, "percent", f"Table 8, row '{name}'")
       for task, name, values in (

@@ -4,7 +4,7 @@ The paper publishes aggregates only. examples/trials_paper.csv is one per-trial 
 (11 H / 14 P / 25 T, 14 cooperative) that reproduces them; this file checks each number
 with the metric functions and documents what no table can reproduce.
 
-Reproduced exactly (80 of the 81 numbers in agrilogic/eval/paper.py):
+Reproduced exactly (81 of the 82 numbers in agrilogic/eval/paper.py):
   Section 4.3 mix; Table 5 and Table 7 (every rate with its counts, both execution times,
   UEPR 12/12); Table 8 (every cell, per task and overall); Table 9 (every cell); Section 4.7
   (2/8 vs 7/42, Fisher p = 0.62, 7/9 perception-attributable, the 0.96 bound, 5/25, 2/11 and
@@ -143,7 +143,7 @@ def test_the_forced_inconsistencies_are_the_documented_ones() -> None:
 
 def test_every_published_number_but_the_documented_ones_is_reproduced() -> None:
     rows = compare(TRIALS)
-    assert len(rows) == len(PUBLISHED) == 81
+    assert len(rows) == len(PUBLISHED) == 82
     assert {r.published.key for r in rows if not r.match} == NOT_REPRODUCIBLE
 
 

@@ -25,7 +25,7 @@ def test_writes_markdown_json_pngs_and_html(tmp_path: Path) -> None:
     md = files.markdown.read_text(encoding="utf-8")
     assert "| PSR (precondition satisfaction rate) | 0.90 (45/50) |" in md
     assert "![" in md and "(fig7.png)" in md
-    assert "Reproduced 80 of 81 published numbers" in md
+    assert "Reproduced 81 of 82 published numbers" in md
     for png in files.plots:
         assert png.read_bytes().startswith(b"\x89PNG")
     html = files.html.read_text(encoding="utf-8")
