@@ -17,9 +17,11 @@ from agrilogic.sim.perceived import ground_perceived
 # ---------------------------------------------------------------------------------------------
 def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     """The trial's live scene: the first canopy variant whose labels match the scenario and
-    (with the robot) whose reference decision passes the motion gate, at the default cart
-    stop or, when the reference fails the gate there, at one of the cart stops of
-    agrilogic/sim/placement.py; ``labels["redraws"]`` counts the variants drawn before it,
+    (with the robot) whose reference decision passes the motion gate. When the sheet's first
+    candidate fails the gate at the default cart stop, the cart stops of
+    agrilogic/sim/placement.py are tried first (kept: the first stop where that candidate
+    passes); else the default stop is kept if a later candidate passes, and the canopy is
+    re-drawn if none does. ``labels["redraws"]`` counts the variants drawn before it,
     ``labels["placements_tried"]`` the cart stops tried over all variants."""
     from agrilogic.sim.bundle import build_scene
     from agrilogic.sim.canopy import get_scenario
@@ -41,21 +43,26 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
             infeasible += scene.labels.get("reference_feasible") is False
             scene.close()
         scene = build(variant)
-        if matches(scene) and scene.labels.get("reference_feasible") is not False:
-            break
-        if matches(scene) and arms is not None:  # park the cart before re-drawing the canopy
+        kept = matches(scene) and scene.labels.get("reference_feasible") is not False
+        if matches(scene) and arms is not None and (
+                scene.labels.get("reference_feasible") is False
+                or int(scene.labels.get("candidates_tried", 1)) > 1):
+            # the sheet's first candidate fails the gate here: park the cart for it
+
             def at_stop(p: tuple[float, float], v: int = variant) -> Any:
                 return build(v, p)
 
-            def feasible(s: Any) -> bool:
-                return matches(s) and s.labels.get("reference_feasible") is True
+            def first_feasible(s: Any) -> bool:
+                return matches(s) and s.labels.get("reference_feasible") is True and \
+                    int(s.labels.get("candidates_tried", 0)) == 1
 
-            placed, tried = park_cart(scene, at_stop, feasible, arms.gate)
+            placed, tried = park_cart(scene, at_stop, first_feasible, arms.gate)
             placements += tried
             if placed is not None:
                 scene.close()
-                scene = placed
-                break
+                scene, kept = placed, True
+        if kept:
+            break
     assert scene is not None
     scene.labels["matches_scenario"] = matches(scene)
     scene.labels["redraws"] = int(scene.canopy.variant)
