@@ -2,10 +2,12 @@
 
 Issue #14 / Section 4.2 (the reference target under "immediate feasibility constraints"):
 an operator does not re-grow a canopy whose target the arm cannot reach, they move the
-cart. When a generated canopy's reference decision fails the motion gate at the default
-stop, :func:`cart_offsets` proposes a small, documented set of cart stops, and the caller
-re-observes and re-labels the scene at each (the same motion gate confirms) before it falls
-back to re-drawing the canopy.
+cart. When the rule sheet's first candidate fails the motion gate at the default stop,
+:func:`cart_offsets` proposes a small, documented set of cart stops, and the caller
+(agrilogic/eval/trial_observe.py) re-observes and re-labels the scene at each (the same
+motion gate confirms) and keeps the first stop where the first candidate passes; otherwise
+it keeps the default stop when a later candidate passes there, and re-draws the canopy when
+none does.
 
 A cart stop is a shift of the row relative to the robot's base frame B: ``dy_m`` along the
 row (the cart rolls along its pipe rail; at most :data:`LATERAL_MAX_M`) and ``dx_m``
