@@ -15,9 +15,10 @@ from typing import Any
 from agrilogic.errors import InputError
 from agrilogic.eval.report import write_atomic
 from agrilogic.eval.results_md import render
-from agrilogic.eval.results_page import collect
+from agrilogic.eval.results_page import RowResult, collect
 from agrilogic.eval.results_rows import (
     ROOT,
+    Row,
     Settings,
     all_rows,
     robot_missing,
@@ -72,6 +73,23 @@ def _paths(args: argparse.Namespace) -> tuple[Path, Path]:
     return out.resolve(), page.resolve()
 
 
+def _write_page(args: argparse.Namespace, rows: tuple[Row, ...], out: Path, page: Path,
+                settings: Settings) -> tuple[RowResult, ...]:
+    """Collect every row from ``out`` (reports, cached replays) and write the page atomically."""
+    try:
+        page.parent.mkdir(parents=True, exist_ok=True)
+        results = collect(rows, out, page, page.parent / "results", replay=not args.no_replay)
+    except OSError as exc:
+        raise InputError(str(page.parent), f"cannot write the results ({exc.strerror or exc})") from None
+    mode = ("quick: 10 trials per row" if args.quick and args.trials is None
+            else f"{args.trials} trials per row" if args.trials else "full")
+    text = render(results, settings, mode, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                  "agrilogic results" + (" --quick" if args.quick else ""), EVAL_JSON)
+    write_atomic(page, text.encode("utf-8"))
+    print(f"wrote {page} ({sum(1 for r in results if r.measured)} of {len(results)} rows measured)", flush=True)
+    return results
+
+
 def cmd_results(args: argparse.Namespace) -> int:
     """Run the selected rows, then write the page. Returns 0, or 1 when a campaign failed."""
     if args.trials is not None and args.trials < 1:
@@ -92,8 +110,8 @@ def cmd_results(args: argparse.Namespace) -> int:
             print(f"{r.key:22} N={r.trials:<4} {shown_command(campaign_argv(r, chosen, out, settings), out)}")
         return 0
     failed = 0
+    done: set[str] = set()
     if not args.no_run:
-        done: set[str] = set()
         for r in chosen:
             why = robot_missing(r)
             if why is not None:
@@ -106,18 +124,9 @@ def cmd_results(args: argparse.Namespace) -> int:
             entry = run_campaign_of(r, chosen, out, settings)
             print(f"{r.key}: exit {entry['exit']} after {entry['wall_s']} s", flush=True)
             failed += entry["exit"] != 0
-    try:
-        page.parent.mkdir(parents=True, exist_ok=True)
-        results = collect(rows, out, page, page.parent / "results", replay=not args.no_replay)
-    except OSError as exc:
-        raise InputError(str(page.parent), f"cannot write the results ({exc.strerror or exc})") from None
-    command = "agrilogic results" + (" --quick" if args.quick else "")
-    text = render(results, settings, "quick: 10 trials per row" if args.quick and args.trials is None
-                  else f"{args.trials} trials per row" if args.trials else "full",
-                  time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), command, EVAL_JSON)
-    write_atomic(page, text.encode("utf-8"))
-    measured = sum(1 for r in results if r.measured)
-    print(f"wrote {page} ({measured} of {len(results)} rows measured)")
+            _write_page(args, rows, out, page, settings)  # after every campaign: an interrupted run still has a page
+    if not done:  # --no-run, or nothing to run: the page from what --out holds
+        _write_page(args, rows, out, page, settings)
     if failed:
         print(f"{failed} campaign(s) failed; see the page's status column", file=sys.stderr)
     return 1 if failed else 0
