@@ -16,6 +16,7 @@ from agrilogic.errors import InputError
 from agrilogic.eval.report import write_atomic
 from agrilogic.eval.results_md import render
 from agrilogic.eval.results_page import RowResult, collect
+from agrilogic.eval.results_plot import summary_svg
 from agrilogic.eval.results_rows import (
     ROOT,
     Row,
@@ -85,6 +86,10 @@ def _write_page(args: argparse.Namespace, rows: tuple[Row, ...], out: Path, page
             else f"{args.trials} trials per row" if args.trials else "full")
     text = render(results, settings, mode, time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
                   "agrilogic results" + (" --quick" if args.quick else ""), EVAL_JSON)
+    svg = summary_svg(results)
+    if svg is not None:
+        (page.parent / "results").mkdir(parents=True, exist_ok=True)
+        write_atomic(page.parent / "results" / "summary.svg", svg)
     write_atomic(page, text.encode("utf-8"))
     print(f"wrote {page} ({sum(1 for r in results if r.measured)} of {len(results)} rows measured)", flush=True)
     return results

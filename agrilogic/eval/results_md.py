@@ -223,6 +223,9 @@ def render(results: Sequence[RowResult], settings: Settings, mode: str, generate
              "Every rate has its counts; the paper's value is in the second column. The paper's N is 50, so a "
              "count matches only at N = 50: compare rates. Definitions: docs/evaluation.md.", "",
              "## Runs", "", *runs_table(results),
+             *(["![Headline rates of every measured row; diamonds: the paper (N = 50)](results/summary.svg)", "",
+                "Headline rates of every measured row; diamonds: the paper's values (N = 50).", ""]
+               if any(r.measured for r in results) else []),
              "## Every published number beside ours", "", *_published_rows(results), *_extra_rows(results),
              "## Ahead of the paper, and behind", "", *paragraph(results)]
     links = [f"[{r.row.key}/{Path(a).name}]({a})" for r in results for a in r.artefacts]
