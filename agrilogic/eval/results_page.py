@@ -23,7 +23,8 @@ from agrilogic.eval.report import write_report
 from agrilogic.eval.results_rows import Row, invocations, robot_missing
 from agrilogic.eval.tables import Report
 
-#: Artefacts copied next to RESULTS.md per row (small text and PNG only; report.html embeds every image).
+#: Artefacts copied next to RESULTS.md per row, then every other PNG report.md links (small text and PNG
+#: only, each at most MAX_ARTEFACT_BYTES; report.html embeds every trial's image and stays behind).
 ARTEFACTS: tuple[str, ...] = ("report.md", "fig7.png", "fig9.png")
 #: Largest artefact copied [bytes].
 MAX_ARTEFACT_BYTES = 400_000
@@ -120,7 +121,8 @@ def mapped_agreement(group: PlannerGroup) -> tuple[Rate, Rate] | None:
 def _copy(src_dir: Path, dest_dir: Path, page_dir: Path) -> tuple[str, ...]:
     dest_dir.mkdir(parents=True, exist_ok=True)
     out = []
-    for name in (*ARTEFACTS, "replay.md"):
+    pngs = sorted(p.name for p in src_dir.glob("*.png") if p.name not in ARTEFACTS)  # what report.md links
+    for name in (*ARTEFACTS, *pngs, "replay.md"):
         src = src_dir / name
         if src.is_file() and src.stat().st_size <= MAX_ARTEFACT_BYTES:
             shutil.copyfile(src, dest_dir / name)
