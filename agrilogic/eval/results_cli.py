@@ -7,6 +7,7 @@ raises :class:`~agrilogic.errors.InputError` for unusable input (one line, exit 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from pathlib import Path
@@ -114,6 +115,19 @@ def cmd_results(args: argparse.Namespace) -> int:
         for r in chosen:
             print(f"{r.key:22} N={r.trials:<4} {shown_command(campaign_argv(r, chosen, out, settings), out)}")
         return 0
+    previous = signal.signal(signal.SIGTERM, _interrupt)  # a background run is stopped with SIGTERM
+    try:
+        return _run(args, rows, chosen, out, page, settings)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def _run(args: argparse.Namespace, rows: tuple[Row, ...], chosen: tuple[Row, ...], out: Path, page: Path,
+         settings: Settings) -> int:
     failed = 0
     done: set[str] = set()
     if not args.no_run:

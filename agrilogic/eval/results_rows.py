@@ -178,13 +178,21 @@ def run_campaign_of(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> di
     folder = out / row.campaign
     folder.mkdir(parents=True, exist_ok=True)
     start = time.time()
-    proc = subprocess.run([sys.executable, "-m", "agrilogic", *argv], cwd=ROOT, check=False,
-                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen([sys.executable, "-m", "agrilogic", *argv], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    interrupted = False
+    try:
+        text, _ = proc.communicate()
+    except KeyboardInterrupt:  # the campaign got the same SIGINT: let it finish its last record, then log
+        interrupted = True
+        text, _ = proc.communicate()
     entry = {"command": shown_command(argv, out), "wall_s": round(time.time() - start, 1), "exit": proc.returncode,
              "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(start)), "machine": machine(),
-             "commit": git_commit(), "tail": proc.stdout.strip().splitlines()[-3:]}
+             "commit": git_commit(), "tail": (text or "").strip().splitlines()[-3:]}
     with open(folder / RUNS_NAME, "a", encoding="utf-8") as fh:
         fh.write(json.dumps(entry) + "\n")
+    if interrupted:
+        raise KeyboardInterrupt
     return entry
 
 

@@ -97,3 +97,28 @@ def test_the_script_is_a_thin_wrapper() -> None:
     out = subprocess.run([str(root / "scripts" / "results.sh"), "--list", "--only", "asp-sgg"], capture_output=True,
                          text=True, timeout=120, check=True).stdout
     assert out.startswith("asp-sgg") and "--planner asp --perception sgg" in out
+
+
+def test_a_stopped_run_logs_the_invocation_and_resumes(tmp_path: Path) -> None:
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    sixty = [*TINY, "--trials", "60", "--no-replay", "--out", str(tmp_path)]  # the last --trials wins
+    argv = [sys.executable, "-m", "agrilogic", *sixty]
+    proc = subprocess.Popen(argv, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    log = tmp_path / "rules-asp_gt" / "trials.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (log.is_file() and log.read_text().count("\n") >= 2):
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGTERM)  # how a background (nohup) run is stopped
+    proc.wait(timeout=60)
+    entry = json.loads((tmp_path / "rules-asp_gt" / RUNS_NAME).read_text().splitlines()[-1])
+    assert entry["exit"] != 0 and entry["command"].startswith("agrilogic campaign --trials 60")
+    kept = load_campaign(log).records
+    assert 2 <= len(kept) < 60
+    assert main([*sixty, "--no-run"]) == 0
+    line = _line((tmp_path / "RESULTS.md").read_text(), "| rules-gt |")
+    assert f"partial ({len(kept)} of 60) (last campaign exit {entry['exit']})" in line
