@@ -33,7 +33,8 @@ HEADLINE: tuple[tuple[str, str, bool], ...] = (
     ("v_strict", "V_strict", True), ("da", "DA", True), ("cda", "CDA", True), ("tsa", "TSA", True),
     ("hr", "HR", False), ("asr", "ASR", True), ("ss", "successful-and-safe", True))
 #: Hand-written reasons, printed only where the numbers show the direction:
-#: (metric, ahead?, planner kind or "*") -> text; a kind's own reason wins over "*".
+#: (metric, ahead?, planner kind | perception spec | "*") -> text; the planner's own reason wins, then the
+#: perception's, then the general one.
 REASONS: dict[tuple[str, bool, str], str] = {
     ("hr", True, "*"): "HR: the rules and asp planners read nothing but the FACT set, so they cannot cite an absent "
                        "entity; with `--decoding choices` the language model picks from a menu of verified decisions.",
@@ -41,6 +42,10 @@ REASONS: dict[tuple[str, bool, str], str] = {
                         "Llama-3.1-8B-Instruct; free decoding lets it cite ids and tokens outside the FACTs.",
     ("da", True, "*"): "DA/CDA/TSA: the reference decision comes from the same rule sheet (asp/reference.lp) the "
                        "rule planner implements, so on ground-truth FACTs agreement is high by construction.",
+    ("da", False, "gt"): "DA/CDA/TSA on ground-truth FACTs: the reference takes the rule sheet's first candidate the "
+                         "motion gate accepts; the rules planner keeps Algorithm 1's first choice even when the gate "
+                         "then rejects it, and the llm picks among verified decisions, not always the reference's "
+                         "(ARI counts the valid ones that executed).",
     ("da", False, "*"): "DA/CDA/TSA: perception errors (missing or false `occluded` FACTs, missed detections) change "
                         "the decision; the attribution, the oracle replay's headroom and, under sgg, the gt_id rows "
                         "say how much.",
@@ -167,7 +172,7 @@ def paragraph(results: Sequence[RowResult]) -> list[str]:
             better = (ours > theirs) == higher
             (ahead if better else behind).append(f"{name} {_pct(ours)} vs {_pct(theirs)}")
             reason = REASON_OF.get(key, key)
-            for kind in (r.row.kind, "*"):
+            for kind in (r.row.kind, r.row.perception, "*"):
                 if (reason, better, kind) in REASONS:
                     used.add((reason, better, kind))
                     break

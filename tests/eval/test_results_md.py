@@ -46,3 +46,10 @@ def test_table_6_reads_the_eval_file_and_says_when_it_cannot(tmp_path: Path) -> 
     broken = tmp_path / "eval.json"
     broken.write_text("{not json")
     assert perception_table(broken)[0].startswith("Perception table not available")
+
+
+def test_a_perceptions_reason_comes_before_the_general_one() -> None:
+    trials = load_table(ROOT / "examples" / "trials_paper.csv")
+    worse = [t for t in trials if not t.decision_agrees] + [t for t in trials if t.decision_agrees][:5]
+    text = "\n".join(paragraph([RowResult(ROW, "done", build_report(worse, "low DA"))]))  # ROW is on gt
+    assert REASONS["da", False, "gt"] in text and REASONS["da", False, "*"] not in text
