@@ -130,7 +130,7 @@ class Canopy:
     planted_target: int | None = None
     variant: int = 0
     # Where the cart is parked relative to the generated row (agrilogic/sim/placement.py):
-    # the row's shift (dx towards/away from the robot, dy along the row) in B [m]; the
+    # the row's shift in B [m] (dx < 0: the row comes closer; dy along the row); the
     # parts above already carry it. (0, 0) = the default stop.
     placement_m: tuple[float, float] = (0.0, 0.0)
 

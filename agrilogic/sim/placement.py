@@ -10,9 +10,9 @@ it keeps the default stop when a later candidate passes there, and re-draws the 
 none does.
 
 A cart stop is a shift of the row relative to the robot's base frame B: ``dy_m`` along the
-row (the cart rolls along its pipe rail; at most :data:`LATERAL_MAX_M`) and ``dx_m``
-towards (+) or away from (-) the row (the rail fixes the distance within
-:data:`DEPTH_MAX_M`); heights never change. The shift is applied to the canopy itself
+row (the cart rolls along its pipe rail; at most :data:`LATERAL_MAX_M`) and ``dx_m`` along
+x (negative: the row comes closer, i.e. the cart stops nearer to it; the rail fixes the
+distance within :data:`DEPTH_MAX_M`); heights never change. The shift is applied to the canopy itself
 (:func:`place_canopy`: every organ, the leaves' hinges and the greenhouse film), so the
 MJCF, the rendered images, the ground truth, the FACTs, the gate and the execution all see
 the same placement; ``Canopy.placement_m`` and the scene's ``sim`` block record it.
