@@ -42,7 +42,9 @@ class DetectorConfig:
         backbone: ``resnet50`` or ``mobilenet_v3``.
         min_size / max_size: the resize of the shorter / longer image side (None: backbone default).
         num_classes: foreground classes (the ontology's |Omega|).
-        score_thresh: tau_det, detections below it are dropped (Table 1: 0.05).
+        score_thresh: the detector's floor: detections below it are dropped. The FACTs' own
+            threshold is the admission gate's tau_det (Table 1: 0.05, ``agrilogic.gates``); the
+            ``cpu`` profile detects down to 0.01 so that AP@0.5 sees the low-score tail.
         nms_thresh: class-wise NMS IoU (Table 1: 0.5).
         detections_per_img: the most detections kept per image.
         norm: ``group`` (GroupNorm; trains from scratch at batch sizes 1-2) or ``batch``

@@ -30,8 +30,11 @@ def profile_config(profile: str, name: str, data: str) -> TrainConfig:
         return TrainConfig(name=name, data=data, steps=40000, batch_size=16, lr=0.015, warmup=500, model=model)
     # ImageNet-pretrained EfficientNet-Lite0 with its first 11 blocks frozen and cached (docs/perception.md):
     # the neck, the heads and Motifs train jointly in 1200 steps of 4 images (~50 min on 2 cores, --threads 1)
-    cpu = ModelConfig(detector=DetectorConfig(backbone="efficientnet_lite0", representation=512, box_batch=256),
-                      motifs=MotifsConfig(rect_channels=32), max_pairs=128, rel_candidates=256)
+    # inference: detections down to score 0.01 (the FACTs' threshold is the gate's tau_det), the best 40 of them
+    # the objects, every ordered pair of them scored (no rel_candidates cap: see perception/model/sgg.py)
+    cpu = ModelConfig(detector=DetectorConfig(backbone="efficientnet_lite0", representation=512, box_batch=256,
+                                              score_thresh=0.01, detections_per_img=100),
+                      motifs=MotifsConfig(rect_channels=32), max_pairs=128)
     return TrainConfig(name=name, data=data, steps=1200, batch_size=4, lr=0.01, warmup=100, checkpoint_every=100,
                        model=cpu)
 

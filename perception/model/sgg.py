@@ -8,9 +8,12 @@ Inference (:meth:`SceneGraphModel.predict`) follows the three protocols of Secti
 ``predcls`` (GT boxes and labels), ``sgcls`` (GT boxes, labels decoded by Eq. 11) and
 ``sgdet`` (the full cascade). In SGDet the object labels and scores s_i are the detector's
 (Eq. 9, ``sgdet_labels="detector"``) or the Motifs decoder's (``"context"``).
-``rel_candidates`` (None: every ordered pair, as SGG-Benchmark) caps the pairs that reach the
-relation head at inference, ranked by s_i * s_j * max_r softmax(beta)_r: the cost per pair
-(union RoIAlign, the rect convolutions, the union MLP) dominates SGDet on a CPU.
+In SGDet the ``max_objects`` best-scored detections are the objects, and every ordered pair of
+them reaches the relation head unless ``rel_candidates`` (None, the default, as SGG-Benchmark)
+caps the pairs, ranked by s_i * s_j * max_r softmax(beta)_r. That prior knows the two classes,
+not where the boxes are: a cap keeps an arbitrary subset of the pairs of a common class pair
+(it cut 117 of 119 attached fruit-pedicel pairs from six test scenes, docs/perception.md), so
+no profile sets it.
 """
 
 from __future__ import annotations

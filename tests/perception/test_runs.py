@@ -24,8 +24,9 @@ def test_profiles():
     assert (paper.steps, paper.batch_size, paper.lr, paper.lr_steps) == (40000, 16, 0.015, (0.5, 0.75))  # Table 1
     assert paper.model.rel_candidates is None and paper.model.motifs.pair == 4096
     cpu = profile_config("cpu", "n", "d")
-    assert cpu.model.detector.backbone == "efficientnet_lite0" and cpu.model.rel_candidates == 256
+    assert cpu.model.detector.backbone == "efficientnet_lite0" and cpu.model.rel_candidates is None
     assert cpu.model.detector.sizes == (360, 640) and cpu.model.detector.pretrained
+    assert (cpu.model.detector.score_thresh, cpu.model.detector.detections_per_img, cpu.model.max_objects) == (0.01, 100, 40)
     assert (cpu.steps, cpu.batch_size, cpu.checkpoint_every) == (1200, 4, 100) and cpu.cache_features
 
 

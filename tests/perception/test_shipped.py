@@ -83,3 +83,16 @@ def test_sgg_predict_finds_the_reference_target_in_a_new_scene(seed: int, scenar
     hits = [o for o in predicted if o["class"] == "fruit" and _iou(o["bbox"], target["bbox"]) >= 0.5]
     assert hits, f"no predicted fruit on the reference target {target['bbox']}"
     assert set(target["attributes"]) <= set(hits[0]["attributes"])  # the colour: red
+    # what hangs from what: every ordered pair of detections reaches the relation head, so the admitted
+    # graph holds most of the ground truth's attached_to (a class-only cap on the pairs once admitted 2 of 119)
+    match = {}
+    for o in predicted:
+        best = max(((_iou(o["bbox"], t["bbox"]), t["id"]) for t in truth.values() if t["class"] == o["class"]),
+                   default=(0.0, -1))
+        if best[0] >= 0.5:
+            match[o["id"]] = best[1]
+    found = {(match.get(r["subject"]), r["predicate"], match.get(r["object"]))
+             for r in json.loads((tmp_path / "p.json").read_text())["relations"]}
+    attached = [(r["subject"], r["predicate"], r["object"])
+                for r in json.loads((bundle / "scene.json").read_text())["relations"] if r["predicate"] == "attached_to"]
+    assert attached and sum(a in found for a in attached) >= len(attached) / 3, (len(attached), found)
