@@ -25,6 +25,17 @@ target's centre:
 
 The gate (motion/screening.py) screens the candidates in decreasing predicted clearance and
 keeps the first feasible one.
+
+**The hold pose.** After the push the pushing arm holds the leaf at the end point while the
+other arm approaches the target along its approach axis (the line through p_tar along z^B,
+Eq. 26). Both tools face along z^B, so their wrists run parallel behind the two TCPs, and
+the wrists collide when the holding TCP ends closer to that axis than the two wrist radii
+(the RB-Y1's wrist capsules are 0.075 m: an α = 0.08 m push leaves the holding TCP ≈ 0.10 m
+from the axis, issue #14). :func:`hold_clear` estimates this cheaply, the holding TCP's
+distance from the approach axis (:func:`axis_distance_m`), and where it is below the
+clearance it carries the push further along the same direction, just far enough
+(:func:`hold_extension_m`, at most to :data:`HOLD_ALPHA_MAX_M` in all), so the held leaf and
+the wrist end outside the approaching arm's corridor (the ``*_long`` candidates).
 """
 
 from __future__ import annotations
@@ -42,6 +53,12 @@ FRONT_STANDOFF_M = 0.02  # δ_front: the clearing push runs this far in front of
 # beyond the occluder box's edge the clearing push starts [m].
 GRIPPER_CLEARANCE_M = 0.045
 _MIN_NORM = 1e-6
+# Added to the two wrist radii: the least distance [m] of the holding TCP from the other
+# arm's approach axis (motion/push.py:hold_clearance_m).
+HOLD_MARGIN_M = 0.02
+# The longest push a ``*_long`` candidate may make to clear the approach axis [m] (α + the
+# extension; 0.20 m keeps the leaf on its petiole's swing, a 0.10-0.16 m blade).
+HOLD_ALPHA_MAX_M = 0.20
 
 
 @dataclass(frozen=True)
@@ -77,6 +94,7 @@ class PushCandidate:
     precontact: Goal
     end: Goal
     predicted_clearance: float
+    avoid_leaf: bool = False  # the path to the pre-contact pose goes around the pushed leaf
 
 
 def view_plane_axes(z_base: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -192,3 +210,50 @@ def paper_candidate(p_occ_base: FloatArray, p_tar_base: FloatArray, R_ee_base: F
     pre = Goal("push_precontact", Pose(R_ee_base, np.asarray(p_occ_base) - precontact_m * v))
     end = Goal("push_end", Pose(R_ee_base, displaced_point(p_occ_base, v, alpha_m)))
     return PushCandidate("paper", v, pre, end, float("nan"))
+
+
+def axis_distance_m(p_base: FloatArray, p_tar_base: FloatArray, z_base: FloatArray) -> float:
+    """Distance [m] of ``p_base`` from the approach axis: the line through the target
+    ``p_tar_base`` along z^B (Eq. 26 puts the approach pose on it)."""
+    z = np.asarray(z_base, dtype=np.float64) / np.linalg.norm(z_base)
+    v = np.asarray(p_base, dtype=np.float64) - np.asarray(p_tar_base, dtype=np.float64)
+    return float(np.linalg.norm(v - (v @ z) * z))
+
+
+def hold_extension_m(p_end_base: FloatArray, p_tar_base: FloatArray, d: FloatArray,
+                     z_base: FloatArray, clearance_m: float) -> float:
+    """The least extra push length t ≥ 0 [m] along the unit direction d (⊥ z^B) that puts
+    the end point at ``clearance_m`` or more from the approach axis: the root of
+    |v + t d| = c, v the end point's offset from the axis (0 when it is already there)."""
+    z = np.asarray(z_base, dtype=np.float64) / np.linalg.norm(z_base)
+    v = np.asarray(p_end_base, dtype=np.float64) - np.asarray(p_tar_base, dtype=np.float64)
+    v = v - (v @ z) * z
+    dd = np.asarray(d, dtype=np.float64)
+    dd = dd - (dd @ z) * z
+    n = float(np.linalg.norm(dd))
+    if float(np.linalg.norm(v)) >= clearance_m or n < _MIN_NORM:
+        return 0.0
+    dd = dd / n
+    b = float(v @ dd)
+    return (-b + float(np.sqrt(b * b - float(v @ v) + clearance_m**2))) / n
+
+
+def hold_clear(cand: PushCandidate, p_tar_base: FloatArray, z_base: FloatArray,
+               clearance_m: float, alpha_m: float, target: Box2D, occluder: Box2D,
+               max_alpha_m: float = HOLD_ALPHA_MAX_M) -> PushCandidate | None:
+    """``cand`` when its hold pose (the end point) is ``clearance_m`` or more from the
+    approach axis; else the same push carried further along its direction until it is
+    (named ``<name>_long``, its predicted clearance re-estimated for the longer shift);
+    None when that needs a push longer than ``max_alpha_m`` in all."""
+    t = hold_extension_m(cand.end.pose.p, p_tar_base, cand.v_dir, z_base, clearance_m)
+    if t <= 0.0:
+        return cand
+    if alpha_m + t > max_alpha_m:
+        return None
+    u, w = view_plane_axes(z_base)
+    d = np.asarray(cand.v_dir)
+    shift = alpha_m + t
+    gain = predicted_clearance(target, occluder, shift * float(d @ u), shift * float(d @ w))
+    end = Goal("push_end", Pose(cand.end.pose.R, displaced_point(cand.end.pose.p, d, t)))
+    return PushCandidate(f"{cand.name}_long", cand.v_dir, cand.precontact, end, gain,
+                         cand.avoid_leaf)

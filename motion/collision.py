@@ -4,8 +4,10 @@ Rigid plant structures are reconstructed from their boxes and depths (Section 3.
 a fruit is a sphere (radius = mean half box side at its depth), a stem or pedicel a
 capsule along the box's long mid-line (radius = half the short side). Every rigid
 shape is inflated by the safety margin. Leaves are flexible and pushable: they are not
-obstacles. Self-collision uses the robot's shapes minus the derived disabled pairs
-(:mod:`motion.selfcollision`).
+obstacles, except that a push's transit to a pre-contact pose beside the leaf may ask to
+go around the leaf it is about to push (:func:`leaf_obstacles`, ``Checker(blocking=...)``),
+so the arm does not drag that leaf on its way in. Self-collision uses the robot's shapes
+minus the derived disabled pairs (:mod:`motion.selfcollision`).
 """
 
 from __future__ import annotations
@@ -29,9 +31,13 @@ class Obstacle:
 
     Attributes:
         object_id, cls: the scene object it models.
-        kind: ``sphere`` (fruit) or ``capsule`` (stem, pedicel).
-        segment_base: (2, 3) capsule axis end points [m]; for a sphere both are the centre.
-        radius_m: radius including the safety margin [m].
+        kind: ``sphere`` (fruit), ``capsule`` (stem, pedicel) or ``box`` (a leaf).
+        segment_base: (2, 3) capsule axis end points [m]; for a sphere or box both are the
+            centre.
+        radius_m: radius including the safety margin [m] (a box: its half thickness).
+        half_extents_m: a box's half sizes along the columns of ``R_base`` [m].
+        R_base: a box's orientation in B (columns: its axes).
+        flexible: a leaf: checked only by a checker that names it in ``blocking``.
     """
 
     object_id: int
@@ -39,6 +45,9 @@ class Obstacle:
     kind: str
     segment_base: FloatArray
     radius_m: float
+    half_extents_m: tuple[float, float, float] | None = None
+    R_base: FloatArray | None = None  # noqa: N815
+    flexible: bool = False
 
     @property
     def label(self) -> str:
@@ -74,6 +83,31 @@ def obstacles_from_scene(geometry: SceneGeometry, margin_m: float = SAFETY_MARGI
     return tuple(out)
 
 
+LEAF_HALF_THICKNESS_M = 0.01  # a leaf box's half thickness along the view axis [m]
+
+
+def leaf_obstacles(geometry: SceneGeometry) -> tuple[Obstacle, ...]:
+    """Every placed leaf as a flexible box: its box at its depth (half width along u, half
+    height along w, :data:`LEAF_HALF_THICKNESS_M` along z^B, camera view-plane axes), no
+    safety margin. Only checkers that name a leaf in ``blocking`` see it."""
+    z = np.asarray(geometry.camera.z_base, dtype=np.float64)
+    z = z / np.linalg.norm(z)
+    up = np.array([0.0, 0.0, 1.0])
+    w = up - (up @ z) * z
+    if np.linalg.norm(w) < 1e-6:
+        w = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    w = w / np.linalg.norm(w)
+    R = np.column_stack([np.cross(w, z), w, z])  # noqa: N806
+    out = []
+    for o in sorted(geometry.objects, key=lambda o: o.object_id):
+        if o.rigid or o.cls != "leaf":
+            continue
+        out.append(Obstacle(o.object_id, o.cls, "box", np.array([o.p_base, o.p_base]),
+                            LEAF_HALF_THICKNESS_M,
+                            (o.half_width_m, o.half_height_m, LEAF_HALF_THICKNESS_M), R, True))
+    return tuple(out)
+
+
 def arm_of_shape(name: str) -> str | None:
     """``right``/``left`` for a shape on that arm (``link_right_arm_3/0``), else None."""
     for side in ("right", "left"):
@@ -104,6 +138,10 @@ class CollisionWorld:
             a, b = np.asarray(ob.segment_base[0]), np.asarray(ob.segment_base[1])
             if ob.kind == "sphere":
                 shape, placement = coal.Sphere(ob.radius_m), pin.SE3(np.eye(3), a)
+            elif ob.kind == "box":
+                hx, hy, hz = ob.half_extents_m or (ob.radius_m,) * 3
+                rot_b = np.asarray(ob.R_base if ob.R_base is not None else np.eye(3))
+                shape, placement = coal.Box(2 * hx, 2 * hy, 2 * hz), pin.SE3(rot_b, a)
             else:
                 axis = b - a
                 length = float(np.linalg.norm(axis))
@@ -116,16 +154,20 @@ class CollisionWorld:
                 gm.addCollisionPair(pin.CollisionPair(i, gid))
                 self._pairs.append((names[i], ob.label, ob.object_id))
         self.geom_model = gm
+        self.flexible_ids = frozenset(ob.object_id for ob in self.obstacles if ob.flexible)
 
-    def checker(self, allowed: Iterable[tuple[str, int]] = ()) -> Checker:
-        """A validity checker; ``allowed`` lists (arm side, object id) contacts to ignore."""
-        return Checker(self, frozenset(allowed))
+    def checker(self, allowed: Iterable[tuple[str, int]] = (),
+                blocking: Iterable[int] = ()) -> Checker:
+        """A validity checker; ``allowed`` lists (arm side, object id) contacts to ignore,
+        ``blocking`` the flexible obstacles (leaves) to treat as obstacles this time."""
+        return Checker(self, frozenset(allowed), frozenset(blocking))
 
 
 class Checker:
     """Answers "is configuration q collision-free?" for one motion (holds coal state)."""
 
-    def __init__(self, world: CollisionWorld, allowed: frozenset[tuple[str, int]]) -> None:
+    def __init__(self, world: CollisionWorld, allowed: frozenset[tuple[str, int]],
+                 blocking: frozenset[int] = frozenset()) -> None:
         import pinocchio as pin
 
         self._pin = pin
@@ -136,7 +178,8 @@ class Checker:
         self._gdata = pin.GeometryData(world.geom_model)
         self._active = []
         for k, (shape, _, oid) in enumerate(world._pairs):
-            if oid is not None and (arm_of_shape(shape), oid) in allowed:
+            if oid is not None and ((arm_of_shape(shape), oid) in allowed or (
+                    oid in world.flexible_ids and oid not in blocking)):
                 self._gdata.deactivateCollisionPair(k)
             else:
                 self._active.append(k)

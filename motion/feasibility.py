@@ -25,7 +25,7 @@ from agrilogic.errors import InputError
 from agrilogic.violation import Violation
 from motion.camera import D435I_1280X720, FloatArray, Intrinsics, camera_from_scene
 from motion.clearing import PUSH_DIRECTIONS
-from motion.collision import SAFETY_MARGIN_M, CollisionWorld, obstacles_from_scene
+from motion.collision import SAFETY_MARGIN_M, CollisionWorld, leaf_obstacles, obstacles_from_scene
 from motion.ik import IKConfig
 from motion.planning import PlanningConfig
 from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M, camera_facing_rotation
@@ -62,6 +62,9 @@ class GateConfig:
         sweep_from_view_ray: clearing push only: when no direction started δ_pre behind the
             occluder centre is feasible, try them swept from the target's view ray at the
             occluder's depth (motion/clearing.py).
+        avoid_pushed_leaf: clearing push only: the pushing arm's path to an edge start
+            (beside the leaf) goes around the leaf it pushes instead of through it, so the
+            leaf is not dragged on the way in (motion/push.py).
         intrinsics: camera intrinsics used when the scene's camera block omits them.
     """
 
@@ -74,6 +77,7 @@ class GateConfig:
     push_direction: str = "clearing"
     sweep_from_view_ray: bool = True
     mirror_roles: bool = True
+    avoid_pushed_leaf: bool = True
     intrinsics: Intrinsics = D435I_1280X720
     ik: IKConfig = field(default_factory=IKConfig)
     planning: PlanningConfig = field(default_factory=PlanningConfig)
@@ -252,13 +256,16 @@ class FeasibilityGate:
         import pinocchio as pin
 
         robot, cfg = self.robot, self.config
-        world = CollisionWorld(robot, obstacles_from_scene(geometry, cfg.safety_margin_m))
+        rigid = obstacles_from_scene(geometry, cfg.safety_margin_m)
+        world = CollisionWorld(robot, (*rigid, *(leaf_obstacles(geometry)
+                                                 if cfg.avoid_pushed_leaf else ())))
         data = robot.model.createData()
         pin.framesForwardKinematics(robot.model, data, np.asarray(robot.q_home))
         shoulders = {a.side: np.array(data.oMf[a.shoulder_frame].translation) for a in robot.arms}
         R_ee = camera_facing_rotation(geometry.camera.z_base, roll_rad=cfg.roll_rad)  # noqa: N806
         return Context(robot, geometry, world, R_ee, q0, self.seed, cfg.ik, cfg.planning,
-                       shoulders, cfg.push_direction, cfg.sweep_from_view_ray)
+                       shoulders, cfg.push_direction, cfg.sweep_from_view_ray,
+                       cfg.avoid_pushed_leaf)
 
     def _screen_action(self, ctx: Context, step: int, action: Any,
                        target_id: int | None, roles: RobotConfig) -> ActionResult:

@@ -5,7 +5,10 @@ pose by an OMPL path and the straight TCP segment to the displaced point (Eq. 28
 literal Eq. (27) push, one candidate; ``clearing`` (the default) screens the clearing
 directions in decreasing predicted clearance, each started δ_pre behind the occluder
 centre, then (``sweep_from_view_ray``) the same directions swept from the target's view
-ray, and keeps the first feasible one. When every
+ray, and keeps the first feasible one. Before all of them come the candidates whose hold
+pose keeps the holding wrist out of the other arm's approach corridor (``hold_clear``,
+motion/clearing.py: the same edge and blade starts, carried further where needed,
+``*_long``), so the approaching arm does not meet the arm that holds the leaf. When every
 candidate fails, the violation of the first (best-predicted) candidate is reported, and
 the message says how many directions were tried.
 """
@@ -19,12 +22,22 @@ from functools import partial
 import numpy as np
 
 from agrilogic.violation import Violation
-from motion.camera import frozen_array
-from motion.clearing import PushCandidate, box_in_view_plane, clearing_candidates, paper_candidate
+from motion.camera import FloatArray, frozen_array
+from motion.clearing import (
+    GRIPPER_CLEARANCE_M,
+    HOLD_MARGIN_M,
+    PushCandidate,
+    axis_distance_m,
+    box_in_view_plane,
+    clearing_candidates,
+    hold_clear,
+    paper_candidate,
+)
 from motion.errors import IKFailure, PlanningFailure
 from motion.ik import IKConfig
 from motion.planning import CartesianPath, cartesian_segment
 from motion.primitives import straight_segment
+from motion.robot import RobotModel
 from motion.scene3d import ObjectGeometry
 from motion.screening import (
     ActionResult,
@@ -39,11 +52,34 @@ from motion.screening import (
     violation,
     who,
 )
+from motion.wrist import DEFAULT_TOOL_RADIUS_M, tool_radius_m, wrist_radius_m
+
+
+def hold_clearance_m(robot: RobotModel, side: str) -> float:
+    """The least distance [m] of ``side``'s holding TCP from the other arm's approach axis:
+    the two wrist radii plus :data:`~motion.clearing.HOLD_MARGIN_M` (0.17 m for the RB-Y1,
+    0.11 m for the embedded arm)."""
+    other = "left" if side == "right" else "right"
+    return wrist_radius_m(robot, side) + wrist_radius_m(robot, other) + HOLD_MARGIN_M
+
+
+def edge_clearance_m(robot: RobotModel, side: str) -> float:
+    """How far [m] beyond the leaf box's edge ``side``'s edge start begins: its tool radius
+    (motion/wrist.py) plus 5 mm (0.045 m for the embedded arm, as GRIPPER_CLEARANCE_M;
+    0.08 m for the RB-Y1, whose 0.075-m wrist capsule reaches past the TCP)."""
+    return tool_radius_m(robot, side) + (GRIPPER_CLEARANCE_M - DEFAULT_TOOL_RADIUS_M)
 
 
 def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alpha_m: float,
-                    precontact_m: float) -> tuple[PushCandidate, ...]:
+                    precontact_m: float, hold_clearance: float | None = None,
+                    edge_clearance: float = GRIPPER_CLEARANCE_M) -> tuple[PushCandidate, ...]:
     """The directions to screen, in order (one for ``paper``).
+
+    ``hold_clearance`` [m] (clearing only): screen first the edge and blade starts whose
+    hold pose is at least this far from the target's approach axis, carried further where
+    needed (``*_long``, :func:`~motion.clearing.hold_clear`), each group in its usual order;
+    then the rest as before. None: the order as before. ``edge_clearance`` [m]: how far
+    beyond the leaf box's edge the edge starts begin (:func:`edge_clearance_m`).
 
     Raises:
         ValueError: ``paper`` with coinciding occluder and target centres, or no clearing
@@ -59,11 +95,18 @@ def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alph
                               tar.depth_m)
     half = (occ.half_width_m, occ.half_height_m)  # start beside the blade's edge (clearing.py)
     out = clearing_candidates(occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m,
-                              precontact_m, occ_half_m=half)
+                              precontact_m, occ_half_m=half, clearance_m=edge_clearance)
     # fall-backs: the same directions started δ_pre behind the occluder centre, inside the
     # blade (the clearing push before issue #14's second half)
     out += tuple(replace(c, name=f"{c.name}_blade") for c in clearing_candidates(
         occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m))
+    if hold_clearance is not None:  # first: hold poses out of the approach corridor
+        held = [hold_clear(c, tar.p_base, z, hold_clearance, alpha_m, t_box, o_box) for c in out]
+        first = tuple(h for h in held if h is not None)
+        out = first + tuple(c for c in out if c not in first)
+        if ctx.avoid_pushed_leaf:  # edge starts of the first group: go around the leaf
+            out = tuple(replace(c, avoid_leaf=True) if c in first and "_blade" not in c.name
+                        else c for c in out)
     if ctx.sweep_from_view_ray:  # fall-backs: the same directions, swept from the view ray
         out += tuple(replace(c, name=f"{c.name}_sweep") for c in clearing_candidates(
             occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m,
@@ -74,15 +117,23 @@ def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alph
 
 
 def _try(ctx: Context, step: int, arm: str, side: str, object_id: int, cand: PushCandidate,
-         alpha_m: float, segment_step_m: float) -> ActionResult:
+         alpha_m: float, segment_step_m: float, p_tar: FloatArray | None = None
+         ) -> ActionResult:
     head = who(step, "push", arm, side)
     base = partial(ActionResult, step, "push", arm, side, object_id, push_candidate=cand.name,
                    predicted_clearance=(None if np.isnan(cand.predicted_clearance)
-                                        else round(cand.predicted_clearance, 4)))
+                                        else round(cand.predicted_clearance, 4)),
+                   push_length_m=round(float(np.linalg.norm(cand.end.pose.p
+                                                            - cand.precontact.pose.p)), 4),
+                   hold_axis_m=(round(axis_distance_m(cand.end.pose.p, p_tar, ctx.scene.camera
+                                                      .z_base), 4)
+                                if p_tar is not None else None))
     label = object_label(ctx, object_id)
     pre, end = cand.precontact, cand.end
     objects = (object_id,)
-    checker = ctx.world.checker()
+    # around the leaf to an edge start (collision.py); the straight push may touch it
+    checker = ctx.world.checker(blocking=(object_id,) if cand.avoid_leaf else ())
+    pushing = ctx.world.checker() if cand.avoid_leaf else checker
     what = f"the pre-contact pose of {label} ({cand.name} push)"
     q_pre = reach(ctx, pre, side, checker, step, head, what, objects, ctx.seed * 1009 + step)
     if isinstance(q_pre, Violation):
@@ -98,7 +149,7 @@ def _try(ctx: Context, step: int, arm: str, side: str, object_id: int, cand: Pus
     line = f"the straight push of {label} by {alpha_m:.2f} m ({eq})"
     result: CartesianPath | Violation
     try:
-        result = cartesian_segment(ctx.robot, checker, side, q_pre, poses,
+        result = cartesian_segment(ctx.robot, pushing, side, q_pre, poses,
                                    IKConfig(restarts=0), ctx.planning)
     except IKFailure as exc:
         result = violation("ik_unreachable" if exc.reason != "joint_limits" else "joint_limits",
@@ -106,7 +157,7 @@ def _try(ctx: Context, step: int, arm: str, side: str, object_id: int, cand: Pus
                            "motion/planning.py:cartesian_segment")
     except PlanningFailure as exc:
         if exc.reason == "collision":
-            result = contact_violation(ctx, checker.contacts(np.asarray(exc.q_blocked)), step,
+            result = contact_violation(ctx, pushing.contacts(np.asarray(exc.q_blocked)), step,
                                        head, f"during {line}", objects,
                                        "motion/planning.py:cartesian_segment")
         else:
@@ -145,7 +196,9 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
     if isinstance(tar, Violation):
         return base(violations=(tar,))
     try:
-        cands = push_candidates(ctx, occ, tar, alpha_m, precontact_m)
+        cands = push_candidates(ctx, occ, tar, alpha_m, precontact_m,
+                                hold_clearance_m(ctx.robot, side),
+                                edge_clearance_m(ctx.robot, side))
     except ValueError as exc:
         return base(violations=(violation(
             "push_degenerate", f"{head}: cannot push {label} away from the target: {exc}", step,
@@ -158,7 +211,7 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
             "motion/push.py:screen_push"),), push_candidates_tried=len(cands))
     first: ActionResult | None = None
     for k, cand in enumerate(cands[start:], start=start + 1):
-        res = _try(ctx, step, arm, side, object_id, cand, alpha_m, segment_step_m)
+        res = _try(ctx, step, arm, side, object_id, cand, alpha_m, segment_step_m, tar.p_base)
         if res.feasible:
             assert res.segment is not None
             ctx.q = full_q(ctx, side, res.segment.waypoints[-1])

@@ -40,7 +40,8 @@ def action_json(a: ActionResult) -> dict[str, Any]:
                                "length_m": round(a.segment.length_m, 6)}
     if a.primitive == "push" and a.push_candidate is not None:
         out["push"] = {"direction": a.push_candidate, "candidates_tried": a.push_candidates_tried,
-                       "predicted_clearance": a.predicted_clearance}
+                       "predicted_clearance": a.predicted_clearance,
+                       "length_m": a.push_length_m, "hold_axis_m": a.hold_axis_m}
     out["violations"] = [v.to_json() for v in a.violations]
     out["timings_ms"] = {k: round(v, 3) for k, v in a.timings_ms}
     return out

@@ -51,6 +51,8 @@ class ActionResult:
     push_candidate: str | None = None  # push: the direction kept (motion/clearing.py)
     push_candidates_tried: int = 0  # push: directions screened before one passed (or all)
     predicted_clearance: float | None = None  # push: the kept direction's estimate (0..1)
+    push_length_m: float | None = None  # push: the straight segment's length [m]
+    hold_axis_m: float | None = None  # push: hold TCP's distance from the approach axis [m]
 
     @property
     def feasible(self) -> bool:
@@ -72,6 +74,7 @@ class Context:
     shoulder_base: dict[str, FloatArray] = field(default_factory=dict)
     push_direction: str = "clearing"  # clearing | paper (Eq. 27), motion/clearing.py
     sweep_from_view_ray: bool = True  # clearing: start on the target's view ray (clearing.py)
+    avoid_pushed_leaf: bool = True  # clearing: go around the pushed leaf to an edge start
     timings: dict[str, float] = field(default_factory=dict)
     # push step -> index of the first direction to screen (0-based); the gate sets it when a
     # later step failed after a push, to try that push's next feasible direction
@@ -115,6 +118,11 @@ def contact_violation(ctx: Context, contacts: tuple[Contact, ...], step: int, he
         return violation("no_path", f"{head}: {where} is blocked", step, objects, rule)
     c = contacts[0]
     link = c.robot_shape.split("/")[0]
+    if c.object_id is not None and c.object_id in ctx.world.flexible_ids:
+        return violation(
+            "no_path", f"{head}: {where}, {link} would go through {c.other}, the leaf it is "
+            f"about to push (the path to a start beside the leaf goes around it)", step,
+            tuple(dict.fromkeys((*objects, c.object_id))), rule, f"{link} x {c.other}")
     if c.object_id is not None:
         return violation(
             "collision_rigid", f"{head}: {where}, {link} would touch {c.other}, which is rigid "
