@@ -1,5 +1,6 @@
 """The clearing push's geometry (motion/clearing.py): directions ⊥ the approach axis, away
-from the target, the predicted clearance, and the pre-contact point in front of the leaf."""
+from the target, the predicted clearance, the pre-contact point in front of the leaf, and the
+hold pose carried out of the other arm's approach corridor."""
 
 from __future__ import annotations
 
@@ -8,14 +9,18 @@ import pytest
 
 from motion.clearing import (
     Box2D,
+    PushCandidate,
+    axis_distance_m,
     box_in_view_plane,
     candidate_directions,
     clearing_candidates,
+    hold_clear,
+    hold_extension_m,
     paper_candidate,
     predicted_clearance,
     view_plane_axes,
 )
-from motion.primitives import camera_facing_rotation
+from motion.primitives import Goal, Pose, camera_facing_rotation
 
 Z = np.array([1.0, 0.0, 0.0])  # the sim's chest camera looks along +x of the base
 R = camera_facing_rotation(Z)
@@ -92,3 +97,37 @@ def test_with_the_leaf_box_the_push_starts_beside_its_edge_and_still_ends_at_eq2
         assert np.allclose(c.end.pose.p, plain[name].end.pose.p)  # the same end point
         assert c.predicted_clearance == plain[name].predicted_clearance
     assert edge["up"].precontact.pose.p[2] == pytest.approx(OCC[2] - 0.04 - GRIPPER_CLEARANCE_M)
+
+
+def _cand(end: np.ndarray, d: np.ndarray) -> PushCandidate:
+    pre = Goal("push_precontact", Pose(R, end - 0.1 * d))
+    return PushCandidate("up", d, pre, Goal("push_end", Pose(R, end)), 0.5)
+
+
+def test_axis_distance_is_perpendicular_to_the_approach_axis() -> None:
+    # depth (x) does not count, only the offset in the view plane
+    assert axis_distance_m(TAR + np.array([-0.3, 0.06, 0.08]), TAR, Z) == pytest.approx(0.10)
+
+
+def test_hold_extension_reaches_the_clearance_along_the_push_direction() -> None:
+    up = np.array([0.0, 0.0, 1.0])
+    end = TAR + np.array([-0.12, 0.06, 0.08])  # the hold TCP 0.10 m from the axis
+    t = hold_extension_m(end, TAR, up, Z, 0.17)
+    assert axis_distance_m(end + t * up, TAR, Z) == pytest.approx(0.17)
+    assert t > 0.0
+    assert hold_extension_m(end, TAR, up, Z, 0.09) == 0.0  # already clear
+
+
+def test_hold_clear_keeps_far_holds_carries_near_ones_further_and_caps_the_push() -> None:
+    up = np.array([0.0, 0.0, 1.0])
+    t_box, o_box = Box2D(0.0, 0.0, 0.03, 0.03), Box2D(0.03, 0.02, 0.05, 0.08)
+    far = _cand(TAR + np.array([-0.12, 0.0, 0.20]), up)
+    assert hold_clear(far, TAR, Z, 0.17, 0.08, t_box, o_box) is far
+    near = _cand(TAR + np.array([-0.12, 0.06, 0.08]), up)
+    held = hold_clear(near, TAR, Z, 0.17, 0.08, t_box, o_box)
+    assert held is not None and held.name == "up_long"
+    assert axis_distance_m(held.end.pose.p, TAR, Z) == pytest.approx(0.17)
+    assert np.allclose(held.precontact.pose.p, near.precontact.pose.p)  # same start
+    assert held.predicted_clearance >= predicted_clearance(t_box, o_box, 0.0, 0.08)
+    # the extension (≈0.078 m) on top of α = 0.08 m exceeds a 0.15-m cap: no candidate
+    assert hold_clear(near, TAR, Z, 0.17, 0.08, t_box, o_box, max_alpha_m=0.15) is None

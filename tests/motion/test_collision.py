@@ -79,3 +79,16 @@ def test_margin_inflates_only_rigid_objects() -> None:
     assert fruit.kind == "sphere" and fruit.radius_m == pytest.approx(
         40 * 0.5 / 915.0 + 0.02)
     assert obstacles[1].kind == "capsule"
+
+
+def test_a_leaf_box_blocks_only_a_checker_that_names_it(robot) -> None:  # noqa: ANN001
+    p = tcp(robot, "right")
+    leaf = Obstacle(7, "leaf", "box", np.array([p, p]), 0.01, (0.05, 0.08, 0.01),
+                    np.eye(3), True)
+    world = CollisionWorld(robot, [leaf])
+    assert world.flexible_ids == {7}
+    q = np.asarray(robot.q_home)
+    assert world.checker().is_free(q)  # leaves are pushable: not obstacles by default
+    blocking = world.checker(blocking=(7,))
+    assert not blocking.is_free(q)
+    assert blocking.contacts(q)[0].object_id == 7

@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 pytest.importorskip("pinocchio")
@@ -89,3 +90,58 @@ def test_push_start_skips_directions_and_reports_when_none_is_left(gate: Feasibi
                                 "right", {1: 99})
     assert [v.code for v in none[0].violations] == ["push_degenerate"]
     assert "no push direction" in none[0].violations[0].message
+
+
+# ripe_leaf_occluded seed 0 at 320x180 (agrilogic.sim), the vision-derived scene JSON
+HOLD_FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "push_hold_blocks_approach.json"
+RBY1 = Path(__file__).resolve().parents[3] / "shared" / "robots" / "rby1a" / "model.urdf"
+
+
+@pytest.mark.skipif(not RBY1.is_file(), reason="../shared RB-Y1 URDF absent")
+def test_rby1_old_hold_pose_blocks_the_approach_and_the_hold_out_of_the_corridor_does_not(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import motion.push as push
+
+    doc = json.loads(HOLD_FIXTURE.read_text())
+    target, leaf = doc["labels"]["target_id"], doc["labels"]["flexible_occluders"][0]
+    plan = {"task": "harvest", "target_id": target, "cooperation": True,
+            "actions": [{"primitive": "push", "arm": "secondary", "object_id": leaf,
+                         "displacement": 0.08},
+                        {"primitive": "approach", "arm": "primary", "object_id": target}]}
+    gate = FeasibilityGate.create(robot=RBY1, seed=0, mirror_roles=False)
+    with monkeypatch.context() as m:  # the push of before: no hold clearance, 0.045-m edge
+        m.setattr(push, "hold_clearance_m", lambda robot, side: None)
+        m.setattr(push, "edge_clearance_m", lambda robot, side: 0.045)
+        old = dataclasses.replace(gate, config=dataclasses.replace(
+            gate.config, avoid_pushed_leaf=False)).screen(plan, doc["scene"])
+    assert old.actions[0].feasible and not old.feasible
+    v = old.actions[1].violations[0]
+    assert v.code == "self_collision" and "link_right_arm" in (v.detail or "")
+    assert "link_left_arm" in (v.detail or "")  # the approaching arm meets the holding one
+    assert old.actions[0].hold_axis_m is not None and old.actions[0].hold_axis_m < 0.12
+    rep = gate.screen(plan, doc["scene"])
+    assert rep.feasible, rep.to_text()
+    held = rep.actions[0]
+    assert held.hold_axis_m is not None and held.hold_axis_m >= push.hold_clearance_m(
+        gate.robot, "left") - 1e-3
+    assert held.push_candidate is not None and held.push_candidate.endswith("_long")
+    assert held.push_length_m is not None and rep.to_json()["actions"][0]["push"]["length_m"] \
+        == held.push_length_m
+
+
+def test_leaf_obstacles_are_the_leaves_boxes_at_their_depth() -> None:
+    from motion.camera import camera_from_scene
+    from motion.collision import LEAF_HALF_THICKNESS_M, leaf_obstacles
+    from motion.robot import RobotConfig
+    from motion.scene3d import reconstruct
+
+    doc = json.loads(HOLD_FIXTURE.read_text())
+    leaf = doc["labels"]["flexible_occluders"][0]
+    geo = reconstruct(doc["scene"], camera_from_scene(doc["scene"], np.eye(4)), None)
+    boxes = {o.object_id: o for o in leaf_obstacles(geo)}
+    g = geo.get(leaf)
+    assert g is not None and leaf in boxes and all(o.flexible for o in boxes.values())
+    assert boxes[leaf].half_extents_m == (g.half_width_m, g.half_height_m,
+                                          LEAF_HALF_THICKNESS_M)
+    assert np.allclose(boxes[leaf].segment_base[0], g.p_base)
+    assert RobotConfig().primary_side == "right"
