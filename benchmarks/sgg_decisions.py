@@ -44,6 +44,7 @@ def _decision(rec: dict[str, Any]) -> tuple[str, int | None, bool] | None:
 def main(argv: list[str]) -> int:
     sgg, gt = _records(Path(argv[0])), _records(Path(argv[1]))
     agree: dict[str, list[int]] = defaultdict(lambda: [0, 0])
+    parts: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])  # task, target, cooperation agree
     misses: dict[str, list[str]] = defaultdict(list)
     success: dict[tuple[str, str], list[int]] = defaultdict(lambda: [0, 0])
     for key, rec in sgg.items():
@@ -57,16 +58,21 @@ def main(argv: list[str]) -> int:
             continue
         a, b = _decision(rec), _decision(gt[key])
         agree[label][1] += 1
+        if a is not None and b is not None:
+            for k in range(3):
+                parts[label][k] += int(a[k] == b[k])
         if a == b and a is not None:
             agree[label][0] += 1
         else:
             misses[label].append(f"seed {key[0]} ({rec['scene']['scene_id']}): sgg {a} vs gt {b}")
-    print("| planner | decision agreement | ASR sgg | ASR gt |\n|---|---:|---:|---:|")
+    print("| planner | decision agreement | task | target | cooperation | ASR sgg | ASR gt |\n"
+          "|---|---:|---:|---:|---:|---:|---:|")
     for label, (n_ok, n) in sorted(agree.items()):
         s_ok, s_n = success[("sgg", label)]
         g_ok, g_n = success[("gt", label)]
-        print(f"| {label} | {n_ok / n:.2f} ({n_ok}/{n}) | {s_ok / s_n:.2f} ({s_ok}/{s_n}) | "
-              f"{g_ok / g_n:.2f} ({g_ok}/{g_n}) |")
+        task, target, coop = parts[label]
+        print(f"| {label} | {n_ok / n:.2f} ({n_ok}/{n}) | {task}/{n} | {target}/{n} | {coop}/{n} | "
+              f"{s_ok / s_n:.2f} ({s_ok}/{s_n}) | {g_ok / g_n:.2f} ({g_ok}/{g_n}) |")
     for label, lines in sorted(misses.items()):
         print(f"\n{label}: {len(lines)} disagreements")
         for line in lines:
