@@ -76,6 +76,10 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--pair-label", choices=("random", "rarest"), default=None,
                    help="the training label of a pair with several predicates: one at random (default) or its "
                         "rarest in the training split")
+    p.add_argument("--relation-stage", type=int, default=None, metavar="STEPS",
+                   help="then STEPS of a second stage in the same command: the detector frozen, the relations "
+                        "trained with --pair-label rarest and --relation-balance 0.5 (cpu profile: 400; 0: none). "
+                        "Stage 1 is kept in RUN/detector/, the final model in RUN/")
     p.add_argument("--all-splits", action="store_true", help="train on every sample (no held-out split)")
     p.add_argument("--no-resume", action="store_true", help="start over even if a checkpoint exists")
     p.add_argument("--weights", metavar="FILE", help="initial weights (.pt) for a fresh run")
@@ -195,12 +199,15 @@ def _write_scenes(scenes: Sequence[Any], out: str) -> int:
 def cmd_train(args: argparse.Namespace) -> int:
     _threads(args.threads)
     from perception.model.runs import config_from_args
-    from perception.model.train import train
+    from perception.model.stages import stage_configs, train_stages
 
     cfg = config_from_args(args)
-    res = train(cfg, resume=not args.no_resume, progress=not args.quiet, weights=args.weights)
+    res = train_stages(cfg, resume=not args.no_resume, progress=not args.quiet, weights=args.weights)
+    first, second = stage_configs(cfg)
+    done = f"stage 1 {first.steps} steps, relation stage {res.step}/{second.steps}" if second else \
+        f"step {res.step}/{first.steps}"
     last = f", last loss {res.losses[-1]:.4f}" if res.losses else " (already complete)"
-    print(f"{cfg.name}: step {res.step}/{cfg.steps}{last}; checkpoint in {res.directory}")
+    print(f"{cfg.name}: {done}{last}; checkpoint in {res.directory}")
     return 0
 
 

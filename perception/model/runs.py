@@ -35,8 +35,9 @@ def profile_config(profile: str, name: str, data: str) -> TrainConfig:
     cpu = ModelConfig(detector=DetectorConfig(backbone="efficientnet_lite0", representation=512, box_batch=256,
                                               score_thresh=0.01, detections_per_img=100),
                       motifs=MotifsConfig(rect_channels=32), max_pairs=128)
+    # then 400 steps of the relation stage (perception/model/stages.py), in the same command
     return TrainConfig(name=name, data=data, steps=1200, batch_size=4, lr=0.01, warmup=100, checkpoint_every=100,
-                       model=cpu)
+                       model=cpu, relation_stage=400)
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
@@ -63,6 +64,10 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
         changes["relation_balance"] = args.relation_balance
     if getattr(args, "pair_label", None) is not None:
         changes["pair_label"] = args.pair_label
+    if getattr(args, "relation_stage", None) is not None:
+        if args.relation_stage < 0:
+            raise InputError("--relation-stage", f"must be >= 0 steps, got {args.relation_stage}")
+        changes["relation_stage"] = args.relation_stage
     for flag, key in (("steps", "steps"), ("batch_size", "batch_size"), ("lr", "lr")):
         if getattr(args, flag) is not None:
             changes[key] = getattr(args, flag)

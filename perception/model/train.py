@@ -68,6 +68,7 @@ class TrainConfig:
     freeze_detector: bool = False  # train only Motifs, the relation and colour heads (a second stage)
     relation_balance: float = 0.0  # alpha of the predicate loss weights (perception.model.sgg.relation_weights)
     pair_label: str = "random"  # a pair with several predicates: "random" one, or its "rarest" in the split
+    relation_stage: int = 0  # steps of a second stage on the frozen detector (perception.model.stages); 0: none
 
     @property
     def directory(self) -> Path:

@@ -26,7 +26,8 @@ def test_profiles():
     cpu = profile_config("cpu", "n", "d")
     assert cpu.model.detector.backbone == "efficientnet_lite0" and cpu.model.rel_candidates is None
     assert cpu.model.detector.sizes == (360, 640) and cpu.model.detector.pretrained
-    assert (cpu.model.detector.score_thresh, cpu.model.detector.detections_per_img, cpu.model.max_objects) == (0.01, 100, 40)
+    det = cpu.model.detector
+    assert (det.score_thresh, det.detections_per_img, cpu.model.max_objects) == (0.01, 100, 40)
     assert (cpu.steps, cpu.batch_size, cpu.checkpoint_every) == (1200, 4, 100) and cpu.cache_features
 
 
@@ -39,3 +40,13 @@ def test_flags_override_the_profile():
     assert cfg.directory.name == "laboro-fruit" and cfg.directory.parent.name == "models"
     cfg = config_from_args(parse("--min-size", "200", "--max-size", "300", "--steps", "7", "--out", "/tmp/x"))
     assert cfg.model.detector.sizes == (200, 300) and cfg.steps == 7 and str(cfg.directory) == "/tmp/x"
+
+
+def test_the_relation_stage_flag():
+    from agrilogic.errors import InputError
+
+    assert config_from_args(parse()).relation_stage == 400  # the cpu profile's second stage
+    assert config_from_args(parse("--relation-stage", "0")).relation_stage == 0
+    assert config_from_args(parse("--profile", "tiny")).relation_stage == 0
+    with pytest.raises(InputError, match="relation-stage"):
+        config_from_args(parse("--relation-stage", "-1"))

@@ -22,7 +22,8 @@ def test_the_shipped_model_is_one_small_file_with_its_digest_config_and_evaluati
     check_shipped(SHIPPED)  # raises when the sha256 differs
     assert (SHIPPED / CHECKPOINT).stat().st_size <= 25 * 1024 * 1024
     meta = json.loads((SHIPPED / CONFIG).read_text())
-    assert meta["dtype"] == "int8 rows + float16" and meta["train"]["model"]["detector"]["backbone"] == "efficientnet_lite0"
+    assert meta["dtype"] == "int8 rows + float16"
+    assert meta["train"]["model"]["detector"]["backbone"] == "efficientnet_lite0"
     assert meta["train"]["data"].startswith("runs/sim")  # the project's own simulated canopies only
     evaluation = json.loads((SHIPPED / EVAL).read_text())
     assert {"model", "frequency_baseline", "ceiling"} <= set(evaluation)
@@ -93,6 +94,6 @@ def test_sgg_predict_finds_the_reference_target_in_a_new_scene(seed: int, scenar
             match[o["id"]] = best[1]
     found = {(match.get(r["subject"]), r["predicate"], match.get(r["object"]))
              for r in json.loads((tmp_path / "p.json").read_text())["relations"]}
-    attached = [(r["subject"], r["predicate"], r["object"])
-                for r in json.loads((bundle / "scene.json").read_text())["relations"] if r["predicate"] == "attached_to"]
+    truth_relations = json.loads((bundle / "scene.json").read_text())["relations"]
+    attached = [(r["subject"], r["predicate"], r["object"]) for r in truth_relations if r["predicate"] == "attached_to"]
     assert attached and sum(a in found for a in attached) >= len(attached) / 3, (len(attached), found)
