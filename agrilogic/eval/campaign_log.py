@@ -50,8 +50,21 @@ class CampaignLog:
     raw: tuple[Mapping[str, Any], ...]
 
 
-def _target(value: Any) -> str | None:
-    return None if value is None else str(value)
+def _target(value: Any, truth: Mapping[str, str] | None = None) -> str | None:
+    """A target id as the ground truth names it: a perceived object's id is mapped through its
+    ``gt_id`` (a false detection becomes ``false:ID``, which no reference target equals)."""
+    if value is None:
+        return None
+    return str(value) if truth is None else truth.get(str(value), f"false:{value}")
+
+
+def truth_ids(raw: Mapping[str, Any]) -> dict[str, str] | None:
+    """Perceived id -> ground-truth id, from the record's perceived graph (None: planned on the truth)."""
+    predicted = (raw.get("scene") or {}).get("predicted")
+    if not predicted:
+        return None
+    return {str(o["id"]): f"false:{o['id']}" if o.get("gt_id") is None else str(o["gt_id"])
+            for o in predicted.get("objects", [])}
 
 
 def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRecord:
@@ -64,6 +77,7 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
     baseline = raw.get("baseline")
     evidence = raw.get("occlusion_evidence") or _evidence_from_facts(raw)
     confidence = raw.get("confidence")  # absent in records of runs without --confidence
+    truth = truth_ids(raw)  # the planners saw perceived ids; the reference names ground-truth ones
     try:
         return TrialRecord(
             trial_id=str(raw["trial_id"]),
@@ -72,13 +86,13 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
             coop_ref=bool(ref["cooperation"]),
             coop_pred=None if plan is None else bool(plan["cooperation"]),
             target_ref=_target(ref["target_id"]),
-            target_pred=None if plan is None else _target(plan["target_id"]),
+            target_pred=None if plan is None else _target(plan["target_id"], truth),
             psr=flags["psr"], fne=flags["fne"], cas=flags["cas"], hallucination=flags["hallucination"],
             executed=ex["executed"], success=ex["success"], safety_risk=bool(ex["safety_events"]),
             abort_reason=ex["abort_reason"], exec_time_s=ex["exec_time_s"],
             rule_task=None if baseline is None else baseline["task"],
             rule_coop=None if baseline is None else baseline["cooperation"],
-            rule_target=None if baseline is None else _target(baseline["target_id"]),
+            rule_target=None if baseline is None else _target(baseline["target_id"], truth),
             occluded_fact_gt=None if evidence is None else evidence["ground_truth"],
             occluded_fact_admitted=None if evidence is None else evidence["admitted"],
             planner=planner_label(raw),

@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.eval.campaign_log import flexible_occluders, record_from_json
+from agrilogic.eval.campaign_log import flexible_occluders, record_from_json, truth_ids
 from agrilogic.eval.screening import Screening
 from agrilogic.eval.trial_plan import plan_asp, plan_llm, plan_rules
 from agrilogic.eval.trial_resources import Modules, _arms, _rules
@@ -50,8 +50,14 @@ def _decision(plan: Mapping[str, Any] | None) -> tuple[str | None, bool, int | N
     return str(plan["task"]), bool(plan["cooperation"]), plan["target_id"]
 
 
-def _agrees(decision: tuple[str | None, bool, int | None], ref: Mapping[str, Any]) -> dict[str, bool]:
-    task, coop, target = decision
+def _agrees(decision: tuple[str | None, bool, int | None], ref: Mapping[str, Any],
+            truth: Mapping[str, str] | None = None) -> dict[str, bool]:
+    """Agreement with the reference; ``truth`` maps a perceived target id to its ground-truth id."""
+    task, coop, raw_target = decision
+    target: Any = raw_target
+    if truth is not None and raw_target is not None:
+        mapped = truth.get(str(raw_target))
+        target = int(mapped) if mapped is not None and mapped.isdigit() else f"false:{raw_target}"  # no GT object
     return {"task": task == ref["task"], "cooperation": coop == bool(ref["cooperation"]),
             "target": task is not None and target == ref["target_id"],
             "decision": task == ref["task"] and coop == bool(ref["cooperation"]) and task is not None
@@ -166,7 +172,7 @@ def oracle_replay(records: Sequence[Mapping[str, Any]], check_reproduced: bool =
             again = logged
         rows.append(OracleRow(str(record["trial_id"]), rp.spec.name if rp.spec.name != "llm" else
                               f"llm-{rp.spec.decoding or 'free'}", logged, again, oracle,
-                              _agrees(logged, ref), _agrees(oracle, ref)))
+                              _agrees(logged, ref, truth_ids(record)), _agrees(oracle, ref)))
     return rows
 
 

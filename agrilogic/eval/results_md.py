@@ -64,11 +64,11 @@ REASONS: dict[tuple[str, bool, str], str] = {
 REASON_OF = {"cda": "da", "tsa": "da", "v_plan": "fne", "v_strict": "fne", "ss": "asr"}
 
 
-MAPPED_NOTE = ("Under `--perception sgg` the detections carry ids of their own: the logged TSA and DA compare the "
-               "plan's target id (perceived ids) with the reference's (ground-truth ids), so they undercount. The "
-               "rows 'read through its detection's ground-truth id' map the planned target through the record's "
-               "`gt_id` (IoU >= 0.5 match) first; a target on a false detection never agrees. The oracle replay's "
-               "'logged' DA is the undercounted one, so under sgg its headroom is overstated by the same amount.")
+MAPPED_NOTE = ("Under `--perception sgg` the detections carry ids of their own. The logged TSA and DA, and the "
+               "oracle replay's logged DA, read the planned target through the record's `gt_id` (the IoU >= 0.5 "
+               "match the simulator records on every perceived object; `agrilogic/eval/campaign_log.py`); a target "
+               "on a false detection never agrees. The rows 'read through its detection's ground-truth id' compute "
+               "the same from the raw records, as an independent check.")
 
 
 def _pct(x: float) -> str:

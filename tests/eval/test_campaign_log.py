@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 from pathlib import Path
 from typing import Any
@@ -211,3 +212,18 @@ def test_split_duplicates_keeps_the_first_and_sorts_the_repeats() -> None:
     assert line.startswith("2 duplicate record(s) of 2 trial(s) (t1, t2): kept the first record of each")
     assert "1 identical repeat(s) dropped, 1 differing repeat(s) moved to aside.jsonl" in line
     assert split_duplicates(records, _key)[1].count == 0
+
+
+def test_a_target_planned_on_a_perceived_graph_is_compared_by_its_ground_truth_id() -> None:
+    raw = copy.deepcopy(first_record())
+    ref_target = raw["reference"]["target_id"]
+    assert ref_target is not None and raw["plan"] is not None
+    perceived = 900 + int(ref_target)  # the perception stage numbers its detections its own way
+    raw["plan"]["target_id"] = perceived
+    raw["scene"]["predicted"] = {"objects": [{"id": perceived, "gt_id": ref_target}, {"id": 7, "gt_id": None}]}
+    t = record_from_json(raw)
+    assert t.target_pred == t.target_ref == str(ref_target)
+    raw["plan"]["target_id"] = 7  # a false detection names no ground-truth object
+    assert record_from_json(raw).target_pred == "false:7"
+    del raw["scene"]["predicted"]  # planned on the ground truth: ids as logged
+    assert record_from_json(raw).target_pred == "7"

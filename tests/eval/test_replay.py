@@ -119,3 +119,12 @@ def test_a_confidence_run_replays_its_reobserve_decisions(tmp_path: Path) -> Non
     assert any(r["confidence"]["outcome"] == "re-observe" for r in logged)
     rows = oracle_replay(logged)
     assert rows and all(row.reproduced for row in rows)  # the replay withholds the same plans
+
+
+def test_a_logged_target_on_a_perceived_graph_agrees_by_its_ground_truth_id():
+    from agrilogic.eval.replay import _agrees
+
+    ref = {"task": "harvest", "cooperation": True, "target_id": 4}
+    assert not _agrees(("harvest", True, 904), ref)["decision"]  # perceived id, read as is
+    assert _agrees(("harvest", True, 904), ref, {"904": "4"})["decision"]
+    assert not _agrees(("harvest", True, 7), ref, {"7": "false:7"})["target"]  # a false detection
