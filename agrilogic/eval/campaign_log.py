@@ -50,7 +50,7 @@ class CampaignLog:
     raw: tuple[Mapping[str, Any], ...]
 
 
-def _target(value: Any, truth: Mapping[str, str] | None = None) -> str | None:
+def truth_target(value: Any, truth: Mapping[str, str] | None = None) -> str | None:
     """A target id as the ground truth names it: a perceived object's id is mapped through its
     ``gt_id`` (a false detection becomes ``false:ID``, which no reference target equals)."""
     if value is None:
@@ -85,14 +85,14 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
             task_pred=None if plan is None else plan["task"],
             coop_ref=bool(ref["cooperation"]),
             coop_pred=None if plan is None else bool(plan["cooperation"]),
-            target_ref=_target(ref["target_id"]),
-            target_pred=None if plan is None else _target(plan["target_id"], truth),
+            target_ref=truth_target(ref["target_id"]),
+            target_pred=None if plan is None else truth_target(plan["target_id"], truth),
             psr=flags["psr"], fne=flags["fne"], cas=flags["cas"], hallucination=flags["hallucination"],
             executed=ex["executed"], success=ex["success"], safety_risk=bool(ex["safety_events"]),
             abort_reason=ex["abort_reason"], exec_time_s=ex["exec_time_s"],
             rule_task=None if baseline is None else baseline["task"],
             rule_coop=None if baseline is None else baseline["cooperation"],
-            rule_target=None if baseline is None else _target(baseline["target_id"], truth),
+            rule_target=None if baseline is None else truth_target(baseline["target_id"], truth),
             occluded_fact_gt=None if evidence is None else evidence["ground_truth"],
             occluded_fact_admitted=None if evidence is None else evidence["admitted"],
             planner=planner_label(raw),

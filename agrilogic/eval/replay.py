@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.eval.campaign_log import flexible_occluders, record_from_json, truth_ids
+from agrilogic.eval.campaign_log import flexible_occluders, record_from_json, truth_ids, truth_target
 from agrilogic.eval.screening import Screening
 from agrilogic.eval.trial_plan import plan_asp, plan_llm, plan_rules
 from agrilogic.eval.trial_resources import Modules, _arms, _rules
@@ -54,14 +54,11 @@ def _agrees(decision: tuple[str | None, bool, int | None], ref: Mapping[str, Any
             truth: Mapping[str, str] | None = None) -> dict[str, bool]:
     """Agreement with the reference; ``truth`` maps a perceived target id to its ground-truth id."""
     task, coop, raw_target = decision
-    target: Any = raw_target
-    if truth is not None and raw_target is not None:
-        mapped = truth.get(str(raw_target))
-        target = int(mapped) if mapped is not None and mapped.isdigit() else f"false:{raw_target}"  # no GT object
+    target, ref_target = truth_target(raw_target, truth), truth_target(ref["target_id"])
     return {"task": task == ref["task"], "cooperation": coop == bool(ref["cooperation"]),
-            "target": task is not None and target == ref["target_id"],
+            "target": task is not None and target == ref_target,
             "decision": task == ref["task"] and coop == bool(ref["cooperation"]) and task is not None
-            and target == ref["target_id"]}
+            and target == ref_target}
 
 
 def _trial_config(record: Mapping[str, Any]) -> TrialConfig:

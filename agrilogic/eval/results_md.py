@@ -47,8 +47,7 @@ REASONS: dict[tuple[str, bool, str], str] = {
                          "then rejects it, and the llm picks among verified decisions, not always the reference's "
                          "(ARI counts the valid ones that executed).",
     ("da", False, "*"): "DA/CDA/TSA: perception errors (missing or false `occluded` FACTs, missed detections) change "
-                        "the decision; the attribution, the oracle replay's headroom and, under sgg, the gt_id rows "
-                        "say how much.",
+                        "the decision; the attribution and the oracle replay's headroom say how much.",
     ("asr", True, "*"): "ASR: execution is simulated (MuJoCo, docs/sim.md): no actuation noise, slipping or "
                         "deformable fruit, and a plan is only executed after the motion gate accepted it.",
     ("asr", False, "*"): "ASR: plans the motion gate rejects are aborted (Table 11), and a target on a false "
@@ -67,8 +66,7 @@ REASON_OF = {"cda": "da", "tsa": "da", "v_plan": "fne", "v_strict": "fne", "ss":
 MAPPED_NOTE = ("Under `--perception sgg` the detections carry ids of their own. The logged TSA and DA, and the "
                "oracle replay's logged DA, read the planned target through the record's `gt_id` (the IoU >= 0.5 "
                "match the simulator records on every perceived object; `agrilogic/eval/campaign_log.py`); a target "
-               "on a false detection never agrees. The rows 'read through its detection's ground-truth id' compute "
-               "the same from the raw records, as an independent check.")
+               "on a false detection never agrees.")
 
 
 def _pct(x: float) -> str:
@@ -137,10 +135,6 @@ def _extra_rows(results: Sequence[RowResult]) -> list[str]:
                 (a, n), (b, _) = rp[f"logged_{key}"], rp[f"oracle_{key}"]
                 line.append(f"{a}/{n} → {b}/{n} ({b - a:+d})")
         rows.append(line)
-    if any(r.mapped is not None for r in done):
-        for i, label in enumerate(("TSA", "DA (full tuple)")):
-            rows.append([f"{label} with the planned target read through its detection's ground-truth id (gt_id)",
-                         "–", *("same as logged" if r.mapped is None else str(r.mapped[i]) for r in done)])
     line = ["Counterfactual replay: flips resolved by editing the suspected occluded FACT", "–"]
     for r in done:
         rp = r.replay
@@ -149,7 +143,7 @@ def _extra_rows(results: Sequence[RowResult]) -> list[str]:
     rows.append(line)
     return ["### Both readings of the paper's ambiguous definitions, and the replays", "",
             *_table(("metric", "paper", *(r.row.key for r in done)), rows), verdict_text(), "",
-            *([MAPPED_NOTE, ""] if any(r.mapped is not None for r in done) else [])]
+            *([MAPPED_NOTE, ""] if any(r.row.perception.startswith("sgg") for r in done) else [])]
 
 
 def paragraph(results: Sequence[RowResult]) -> list[str]:

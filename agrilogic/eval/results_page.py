@@ -16,7 +16,6 @@ from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.campaign_log import load_campaign
-from agrilogic.eval.metrics import Rate
 from agrilogic.eval.planner_split import PlannerGroup, split
 from agrilogic.eval.replay import replay_run
 from agrilogic.eval.report import write_report
@@ -42,8 +41,6 @@ class RowResult:
         runs: the campaign's logged invocations (command, wall, machine, commit).
         trials_wall_s: the sum of the row's per-trial wall times [s].
         artefacts: files copied next to the page, relative to it.
-        mapped: (TSA, DA) with the planned target mapped to the ground-truth part its detection
-            shows (``gt_id``), when perception gave the objects ids of its own (sgg); else None.
     """
 
     row: Row
@@ -53,7 +50,6 @@ class RowResult:
     runs: tuple[dict[str, Any], ...] = ()
     trials_wall_s: float = 0.0
     artefacts: tuple[str, ...] = ()
-    mapped: tuple[Rate, Rate] | None = None
 
     @property
     def measured(self) -> bool:
@@ -92,32 +88,6 @@ def _replay(folder: Path, row: Row, n: int) -> dict[str, Any] | None:
     return dict(part)
 
 
-def mapped_agreement(group: PlannerGroup) -> tuple[Rate, Rate] | None:
-    """TSA and DA with each planned target read through its detection's ``gt_id``.
-
-    The records compare the plan's target id (in the perceived scene's ids) with the reference's
-    (ground-truth ids); with ``--perception sgg`` the two id spaces differ, so the logged TSA and
-    DA undercount. Returns None when every perceived id already is its ground-truth id.
-    """
-    if group.raw is None:
-        return None
-    tsa = da = 0
-    differs = False
-    for t, r in zip(group.trials, group.raw, strict=True):
-        objects = ((r.get("scene") or {}).get("predicted") or {}).get("objects") or []
-        gt = {o.get("id"): o.get("gt_id") for o in objects}
-        differs = differs or any(v is not None and k != v for k, v in gt.items())
-        plan = r.get("plan")
-        if plan is None:
-            continue
-        target = gt.get(plan.get("target_id")) if objects else plan.get("target_id")
-        hit = target is not None and str(target) == str(t.target_ref)
-        tsa += hit
-        da += hit and t.task_agrees and t.coop_agrees
-    n = len(group.trials)
-    return (Rate(tsa, n), Rate(da, n)) if differs else None
-
-
 def _copy(src_dir: Path, dest_dir: Path, page_dir: Path) -> tuple[str, ...]:
     dest_dir.mkdir(parents=True, exist_ok=True)
     out = []
@@ -152,7 +122,7 @@ def collect_row(row: Row, out: Path, page_dir: Path, artefact_dir: Path, replay:
         shutil.copyfile(folder / f"replay-{row.label}" / "replay.md", rep_dir / "replay.md")
     wall = sum(float((r.get("timing") or {}).get("wall_s") or 0.0) for r in group.raw or ())
     artefacts = _copy(rep_dir, artefact_dir / row.key, page_dir)
-    return RowResult(row, status, files.report, summary, runs, wall, artefacts, mapped_agreement(group))
+    return RowResult(row, status, files.report, summary, runs, wall, artefacts)
 
 
 def collect(rows: Sequence[Row], out: Path, page: Path, artefact_dir: Path,

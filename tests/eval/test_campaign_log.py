@@ -227,3 +227,22 @@ def test_a_target_planned_on_a_perceived_graph_is_compared_by_its_ground_truth_i
     assert record_from_json(raw).target_pred == "false:7"
     del raw["scene"]["predicted"]  # planned on the ground truth: ids as logged
     assert record_from_json(raw).target_pred == "7"
+
+
+def test_targets_are_read_through_their_detections_ground_truth_id_trial_by_trial() -> None:
+    base = copy.deepcopy(first_record())
+    ref = base["reference"]
+    ref.update(target_id=7, task="harvest", cooperation=False)
+    objs = [{"id": 0, "gt_id": 7}, {"id": 1, "gt_id": 3}, {"id": 2}]  # 2: a false detection
+    got = []
+    for target, task in ((0, "harvest"), (1, "harvest"), (2, "harvest"), (0, "thin")):
+        raw = copy.deepcopy(base)
+        raw["plan"].update(target_id=target, task=task, cooperation=False)
+        raw["scene"]["predicted"] = {"objects": objs}
+        got.append(record_from_json(raw))
+    assert [t.target_agrees for t in got] == [True, False, False, True]  # a and d hit 7
+    assert [t.target_agrees and t.task_agrees and t.coop_agrees for t in got] == [True, False, False, False]
+    same = copy.deepcopy(base)  # ids that already are ground-truth ids read as logged
+    same["plan"].update(target_id=7, task="harvest", cooperation=False)
+    same["scene"]["predicted"] = {"objects": [{"id": 7, "gt_id": 7}, {"id": 9}]}
+    assert record_from_json(same).target_agrees
