@@ -18,6 +18,8 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+from agrilogic.eval.campaign_log import truth_ids, truth_target
+
 
 def _records(run: Path) -> dict[tuple[str, str], dict[str, Any]]:
     out = {}
@@ -29,16 +31,13 @@ def _records(run: Path) -> dict[tuple[str, str], dict[str, Any]]:
     return out
 
 
-def _decision(rec: dict[str, Any]) -> tuple[str, int | None, bool] | None:
+def _decision(rec: dict[str, Any]) -> tuple[str, str | None, bool] | None:
     plan = rec.get("plan")
     if plan is None:
         return None
-    target = plan.get("target_id")
-    predicted = (rec.get("scene") or {}).get("predicted")
-    if predicted is not None and target is not None:
-        by_id = {int(o["id"]): o for o in predicted["objects"]}
-        target = by_id.get(int(target), {}).get("gt_id")  # None: a false detection
-    return str(plan["task"]), None if target is None else int(target), bool(plan["cooperation"])
+    # the target as the ground truth names it (a false detection: "false:ID"), as the campaign log reads it
+    target = truth_target(plan.get("target_id"), truth_ids(rec))
+    return str(plan["task"]), target, bool(plan["cooperation"])
 
 
 def main(argv: list[str]) -> int:
