@@ -17,7 +17,7 @@ from agrilogic.gates import GateConfig
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.scene import Scene, load_scene, scene_from_json
 from agrilogic.verify import CheckResult, Verifier
 from agrilogic.violation import Violation

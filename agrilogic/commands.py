@@ -17,7 +17,7 @@ from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
 from agrilogic.planners.base import PlannerResult
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene, read_json
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
 from agrilogic.verify import CheckResult, Verifier
@@ -68,7 +68,7 @@ def cmd_facts(args: argparse.Namespace) -> int:
 
 def add_planner_arguments(p: argparse.ArgumentParser) -> None:
     """Options of the non-baseline planners (each group only matters for its planner)."""
-    p.add_argument("--confidence", choices=("off", "conservative", "reobserve"), default="off",
+    p.add_argument("--confidence", choices=confidence.MODES, default="off",
                    help="confidence-aware FACTs (off by default): reobserve = a decision resting on an "
                         "occluded relation scored below the band (-c confidence_band=500, permille) "
                         "returns re-observe (exit 4); conservative = the asp planner avoids such "

@@ -14,7 +14,7 @@ from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.plan import Plan
 from agrilogic.planners.base import PlannerResult
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 
 MODES = ("off", "conservative", "reobserve")
 

@@ -17,7 +17,7 @@ from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
 from agrilogic.planners.solved import plan_from_symbols
-from agrilogic.rules import Grounded, RuleSet, vocabulary_program
+from agrilogic.ruleset import Grounded, RuleSet, vocabulary_program
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
 

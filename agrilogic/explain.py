@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from agrilogic.facts import FactSet
-from agrilogic.rules import CheckInfo
+from agrilogic.ruleset import CheckInfo
 from agrilogic.verify import CheckResult, Verifier
 from agrilogic.violation import CATEGORIES, Violation
 

@@ -19,7 +19,7 @@ import clingo
 from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
-from agrilogic.rules import CheckInfo, RuleSet, vocabulary_program
+from agrilogic.ruleset import CheckInfo, RuleSet, vocabulary_program
 from agrilogic.violation import Violation
 
 _INT = re.compile(r"-?\d+")

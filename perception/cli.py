@@ -293,7 +293,7 @@ def cmd_eval_coco(args: argparse.Namespace) -> int:
 
 
 def cmd_perturb(args: argparse.Namespace) -> int:
-    from perception.errors import perturb_scene, preset, scale_relations
+    from perception.noise import perturb_scene, preset, scale_relations
 
     model = scale_relations(preset(args.preset), args.relation_quality)
     scenes = [perturb_scene(s, model, args.seed + k) for k, s in enumerate(_scenes_in(args.scenes))]

@@ -24,7 +24,7 @@ from agrilogic.cli import main
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.scene import scene_from_json
 from agrilogic.verify import CheckResult, Verifier
 

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 from agrilogic.facts import FactSet
 from agrilogic.planners.asp import AspPlanner, PlanSpace, SolvedPlan
 from agrilogic.planners.solved import decision_key
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
 

@@ -13,7 +13,7 @@ import pytest
 from agrilogic.errors import SceneError
 from agrilogic.facts import build_facts
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]

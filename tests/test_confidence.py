@@ -18,7 +18,7 @@ from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
 from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene, scene_from_json
 from agrilogic.verify import Verifier
 

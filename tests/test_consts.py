@@ -10,7 +10,7 @@ import pytest
 
 from agrilogic.consts import INT_MAX, check, definitions
 from agrilogic.errors import RulesError
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 
 PRUNE = Path(__file__).resolve().parents[1] / "examples" / "prune_foliage.json"
 

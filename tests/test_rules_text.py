@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from agrilogic.errors import RulesError
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.rules_text import check_rules_text
 
 BROKEN = Path(__file__).resolve().parent / "fixtures" / "broken"

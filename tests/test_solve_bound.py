@@ -17,7 +17,7 @@ import pytest
 
 from agrilogic.errors import SolveTimeout
 from agrilogic.facts import FactSet
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S, bounded, watchdog
 from agrilogic.verify import Verifier
 

@@ -17,7 +17,7 @@ from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
 from agrilogic.planners.solved import decision_key, exclusion_constraint, plan_from_symbols
-from agrilogic.rules import RuleSet, vocabulary_program
+from agrilogic.ruleset import RuleSet, vocabulary_program
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_PUSH = clingo.Function("default_push_mm", [clingo.Number(80)])

@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 
 from agrilogic.facts import FactSet, build_facts
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene, read_json
 from agrilogic.verify import CheckResult, Verifier
 

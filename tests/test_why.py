@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from agrilogic.diagnose import Diagnoser
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.why import WhyAnswer, why
 

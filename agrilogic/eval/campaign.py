@@ -562,7 +562,7 @@ def _fmt(rate: Mapping[str, Any]) -> str:
 def sweep_markdown(result: Mapping[str, Any]) -> str:
     head = ["scale", "planner", "occluded recall", "occluded precision", *[name for _, name in SWEEP_METRICS]]
     lines = [f"# Sensitivity sweep: relation errors of `{result['preset']}` scaled", "",
-             "Scale 0 = no relation errors, 1 = the preset, 2 = doubled (`perception.errors.scale_relations`). "
+             "Scale 0 = no relation errors, 1 = the preset, 2 = doubled (`perception.noise.scale_relations`). "
              "Recall/precision: admitted `occluded` FACTs against the ground truth.", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in result["rows"]:

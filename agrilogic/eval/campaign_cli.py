@@ -21,6 +21,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from agrilogic.confidence import MODES as CONFIDENCE_MODES
 from agrilogic.errors import InputError
 
 EPILOG = ("Writes OUT/trials.jsonl (one record per trial and planner, schema "
@@ -78,7 +79,7 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                    help="extra or overriding .lp rules (repeatable)")
     g.add_argument("-c", "--const", action="append", default=[], metavar="NAME=VALUE",
                    help="override a #const of the rules (repeatable)")
-    g.add_argument("--confidence", choices=("off", "reobserve", "conservative"), default="off",
+    g.add_argument("--confidence", choices=CONFIDENCE_MODES, default="off",
                    help="confidence-aware FACTs (off by default: the paper's protocol): reobserve = a plan whose "
                         "decision rests on an occluded relation scored below the band (-c confidence_band=500, "
                         "permille) is not executed, the trial's outcome is re-observe; conservative = the asp "

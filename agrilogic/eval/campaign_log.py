@@ -25,7 +25,7 @@ from agrilogic import jsonio
 from agrilogic.errors import InputError
 from agrilogic.eval.trial import TrialConsistencyError, TrialRecord
 from agrilogic.eval.trial_spec import strip_timing
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 
 
 @lru_cache(maxsize=1)

@@ -39,7 +39,7 @@ from agrilogic.eval.screening import Screening
 from agrilogic.eval.trial_plan import plan_asp, plan_llm, plan_rules
 from agrilogic.eval.trial_resources import Modules, _arms, _rules
 from agrilogic.eval.trial_spec import GT_K_REL, PlannerSpec, TrialConfig
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 
 REPLAY_VERSION = 1
 

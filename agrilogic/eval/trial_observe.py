@@ -82,7 +82,7 @@ def perceive(cfg: TrialConfig, spec: TrialSpec, sim: Any, image_path: Path | Non
         return None
     gt = sim.graph
     if kind == "noise":
-        from perception.errors import perturb_scene, preset, scale_relations
+        from perception.noise import perturb_scene, preset, scale_relations
 
         model = preset(str(arg))
         if scale != 1.0:

@@ -37,7 +37,7 @@ def _arms(robot: str | None) -> Any:
 
 
 def _rules(cfg: TrialConfig) -> Any:
-    from agrilogic.rules import RuleSet
+    from agrilogic.ruleset import RuleSet
     from agrilogic.verify import Verifier
 
     def make() -> Any:

@@ -106,7 +106,7 @@ def parse_perception(spec: str) -> tuple[str, str | None, float]:
         return "gt", None, 1.0
     if kind == "noise" and arg:
         name, _, scale = arg.partition("@")
-        from perception.errors import PRESETS
+        from perception.noise import PRESETS
 
         if name not in PRESETS:
             raise InputError("--perception", f"unknown noise preset {name!r} (expected one of: "

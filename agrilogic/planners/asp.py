@@ -23,7 +23,7 @@ from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.planners.base import FeasibilityCallback, PlannerResult
 from agrilogic.planners.solved import decision_key, exclusion_constraint, plan_from_symbols
-from agrilogic.rules import Grounded, RuleSet, vocabulary_program
+from agrilogic.ruleset import Grounded, RuleSet, vocabulary_program
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
 

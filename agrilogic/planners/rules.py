@@ -16,7 +16,7 @@ import clingo
 from agrilogic.errors import RulesError
 from agrilogic.facts import FactSet
 from agrilogic.planners.base import PlannerResult
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 

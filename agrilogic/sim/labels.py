@@ -87,7 +87,7 @@ def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
 
 def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> dict[str, Any]:
     """Solve asp/reference.lp on ``facts``: task, rule text, ranked candidates, cooperation."""
-    from agrilogic.rules import packaged_dir
+    from agrilogic.ruleset import packaged_dir
 
     args = ["--warn=none", *(f"-c{k}={v}" for k, v in sheet.consts)]
     ctl = clingo.Control(args)

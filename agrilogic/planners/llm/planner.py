@@ -28,7 +28,7 @@ from agrilogic.planners.llm.backend import (
 from agrilogic.planners.llm.grammar import DECODINGS, build_grammar, choice_text, ontology_vocabulary
 from agrilogic.planners.llm.loop import DEFAULT_MAX_REPAIRS, LoopResult, run_loop
 from agrilogic.planners.llm.prompt import Feedback, PromptTemplate, prompt_context
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.schemas import plan_schema
 from agrilogic.verify import Verifier
 

@@ -9,8 +9,8 @@ import pytest
 from agrilogic.errors import InputError
 from agrilogic.scene import scene_from_json
 from perception.data.synthetic import draw_canopy
-from perception.errors import ErrorModel, perturb_scene
-from perception.errors_fit import fit_error_model
+from perception.noise import ErrorModel, perturb_scene
+from perception.noise_fit import fit_error_model
 
 
 def test_planted_rates_are_recovered():

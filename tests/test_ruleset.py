@@ -12,7 +12,7 @@ from typing import Any
 import pytest
 
 from agrilogic.errors import AgrilogicError, RulesError
-from agrilogic.rules import RuleSet
+from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,10 +1,10 @@
-"""Fit an :class:`~perception.errors.ErrorModel` to a model's measured errors.
+"""Fit an :class:`~perception.noise.ErrorModel` to a model's measured errors.
 
 Given ground-truth scenes and the scenes a model predicted for them (both in the core
 format, the predictions after the gates), every rate of the error model is measured:
 objects are matched one-to-one, class-agnostically (IoU >= 0.5, score order); misses,
 confusions, box offsets and false objects are counted on that matching; relations are
-compared pair by pair through it. Feeding the fitted model to :func:`perception.errors.perturb`
+compared pair by pair through it. Feeding the fitted model to :func:`perception.noise.perturb`
 reproduces the trained network's error profile on any ground truth.
 """
 
@@ -17,7 +17,7 @@ import numpy as np
 
 from agrilogic.errors import InputError
 from agrilogic.scene import Scene
-from perception.errors import ErrorModel, _ro
+from perception.noise import ErrorModel, _ro
 from perception.graph import ground_truth, prediction_from_scene
 from perception.objects_eval import match_objects
 
