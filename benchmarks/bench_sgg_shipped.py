@@ -35,10 +35,10 @@ def main() -> None:
     model, _ = load_model(path)
     predictor = Predictor(model, GateConfig(), name=path.name)
     os.environ.setdefault("MUJOCO_GL", "egl")
+    from machine import cpu_name
+
     from agrilogic.sim.bundle import generate_scene, write_bundle
     from agrilogic.sim.canopy import SCENARIOS
-
-    from machine import cpu_name
 
     names = sorted(SCENARIOS)
     rows = []

@@ -17,8 +17,8 @@ import numpy as np
 
 from agrilogic.errors import InputError
 from agrilogic.scene import Scene
-from perception.noise import ErrorModel, _ro
 from perception.graph import ground_truth, prediction_from_scene
+from perception.noise import ErrorModel, _ro
 from perception.objects_eval import match_objects
 
 

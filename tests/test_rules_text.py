@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from agrilogic.errors import RulesError
-from agrilogic.ruleset import RuleSet
 from agrilogic.rules_text import check_rules_text
+from agrilogic.ruleset import RuleSet
 
 BROKEN = Path(__file__).resolve().parent / "fixtures" / "broken"
 

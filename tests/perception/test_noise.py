@@ -9,9 +9,9 @@ import pytest
 from agrilogic.errors import InputError
 from agrilogic.scene import Scene, scene_from_json
 from perception.data.synthetic import draw_canopy
-from perception.noise import PRESETS, ErrorModel, perturb, perturb_scene, preset, scale_relations
 from perception.evaluate import evaluate
 from perception.graph import ground_truth, prediction_from_scene
+from perception.noise import PRESETS, ErrorModel, perturb, perturb_scene, preset, scale_relations
 
 
 def scene(seed: int = 1) -> Scene:
