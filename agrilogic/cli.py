@@ -8,17 +8,12 @@ planning failed, 2 unusable input (one line on stderr, never a traceback),
 from __future__ import annotations
 
 import argparse
-import os
-import sys
-import traceback
 from collections.abc import Sequence
 
 from agrilogic import commands
-from agrilogic.errors import AgrilogicError
+from agrilogic.eval.results.cli import add_results_parser
+from agrilogic.exit_codes import EPILOG, run_parser
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
-
-EPILOG = ("Exit codes: 0 ok/valid, 1 invalid plan or planning failure, 2 unusable input, "
-          "3 internal error, 4 re-observe (--confidence).")
 
 
 def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
@@ -134,32 +129,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=commands.cmd_schema)
 
     commands.add_extension_parsers(sub)
-    from agrilogic.eval.results_cli import add_results_parser
-
     add_results_parser(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one command; returns the exit code (never raises for bad input)."""
-    parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse already printed its usage line
-        return int(exc.code or 0)
-    try:
-        return int(args.func(args))
-    except AgrilogicError as exc:
-        print(f"agrilogic: error: {exc.one_line()}", file=sys.stderr)
-        return exc.exit_code
-    except KeyboardInterrupt:
-        print("agrilogic: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:
-        return 0
-    except Exception as exc:  # a bug, not bad input: say so in one line
-        if os.environ.get("AGRILOGIC_DEBUG"):
-            traceback.print_exc()
-        print(f"agrilogic: internal error: {type(exc).__name__}: {exc} "
-              "(set AGRILOGIC_DEBUG=1 for the traceback)", file=sys.stderr)
-        return 3
+    """Run one command; returns the exit code (never raises for bad input).
+
+    The error-to-exit-code mapping is :func:`agrilogic.exit_codes.run_command`, shared with
+    ``perception.cli``.
+    """
+    return run_parser(build_parser(), argv)

@@ -5,22 +5,32 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from agrilogic import confidence, jsonio
-from agrilogic.errors import BackendError, InputError
+from agrilogic.diagnose import Diagnoser
+from agrilogic.errors import InputError
+from agrilogic.eval.campaign.cli import add_campaign_parser
+from agrilogic.eval.report.cli import add_report_parser
 from agrilogic.explain import explain
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
-from agrilogic.planners.base import PlannerResult
+from agrilogic.plan_text import core_text, fix_text, plan_text, verdict_line
+from agrilogic.planners.asp import AspPlanner
+from agrilogic.planners.base import OUTCOME_REOBSERVE, FeasibilityCallback, Planner
+from agrilogic.planners.llm import LLMPlanner
+from agrilogic.planners.llm.cli_args import add_llm_arguments, llm_options_from_args
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene, read_json
+from agrilogic.sim.cli import add_sim_parser
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
-from agrilogic.verify import CheckResult, Verifier
+from agrilogic.verify import Verifier
+from agrilogic.why import why
+from motion.feasibility import FeasibilityGate
+from perception.cli import add_sgg_parser
 
 PLANNERS = ("rules", "asp", "llm")
 
@@ -76,77 +86,22 @@ def add_planner_arguments(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("asp planner")
     g.add_argument("--alternatives", type=int, default=0, metavar="N",
                    help="also report the N next-best valid plans the solver rejected")
-    try:
-        from agrilogic.planners.llm.cli_args import add_llm_arguments
-    except ImportError:
-        return
     add_llm_arguments(p.add_argument_group("llm planner"))
 
 
-def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> Any:
+def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> Planner:
+    """The planner ``--planner`` names; with ``--feasibility`` it runs the motion gate itself
+    (the rule planner on its one plan, the others inside their re-plan / repair loops)."""
     feasibility = _feasibility_callback(args) if args.feasibility else None
     if args.planner == "rules":
         if args.confidence == "conservative":
             raise InputError("--confidence", "conservative planning needs --planner asp "
                              "(Algorithm 1 is fixed); use reobserve with the rule planner")
-        return RulePlanner(rules, verifier)
+        return RulePlanner(rules, verifier, feasibility=feasibility)
     if args.planner == "asp":
-        try:
-            from agrilogic.planners.asp import AspPlanner
-        except ImportError as exc:
-            raise BackendError(f"the asp planner is not available ({exc})") from None
         group = "planner_conservative" if args.confidence == "conservative" else "planner"
         return AspPlanner(rules, verifier, alternatives=args.alternatives, group=group, feasibility=feasibility)
-    try:
-        from agrilogic.planners.llm import LLMPlanner
-        from agrilogic.planners.llm.cli_args import llm_options_from_args
-    except ImportError as exc:
-        raise BackendError(
-            f"the llm planner needs the 'llm' extra (pip install 'agrilogic[llm]'): {exc}"
-        ) from None
     return LLMPlanner(verifier=verifier, feasibility=feasibility, **llm_options_from_args(args))
-
-
-def _plan_text(result: PlannerResult) -> str:
-    lines = [f"planner: {result.planner}"]
-    plan = result.plan
-    if plan is None and result.extra.get("outcome") == "re-observe":
-        lines.append("outcome: RE-OBSERVE: the decision rests on uncertain FACTs: "
-                     + ", ".join(result.extra["uncertain_facts"]))
-    elif plan is None:
-        failure = result.extra.get("failure") or {}
-        lines.append(f"no plan: {failure.get('reason', 'planning failed')}")
-    else:
-        target = plan["target_id"]
-        lines.append(f"decision: {plan['task']} target {target if target is not None else '-'}, "
-                     f"cooperation {'yes' if plan['cooperation'] else 'no'}")
-        for k, a in enumerate(plan["actions"], start=1):
-            disp = f"  ({a['displacement']:.3f} m)" if "displacement" in a else ""
-            lines.append(f"  {k}. {a['primitive']:<9}{a['arm']:<10} object {a['object_id']}{disp}")
-    if result.verification is not None:
-        lines.append(_verdict_line(result.verification))
-        lines.extend(f"  [{v.severity}] {v.code}: {v.message}" for v in result.verification.violations)
-    if result.extra.get("cost") is not None:
-        lines.append(f"optimisation cost (priority {' > '.join(result.extra['preferences'])}): {result.extra['cost']}")
-    for k, alt in enumerate(result.extra.get("alternatives", []), start=1):
-        p = alt["plan"]
-        acts = ", ".join(f"{a['primitive']} {a['object_id']}" for a in p["actions"]) or "no actions"
-        lines.append(f"  alternative {k}: {p['task']} target {p['target_id']} ({acts}), cost {alt['cost']}")
-    for r in result.extra.get("replans", []):
-        lines.append(f"  re-planned after: {'; '.join(v['message'] for v in r['violations'])}")
-    trace = result.extra.get("trace")
-    if trace:
-        lines.append(f"trace (Algorithm 1): task {trace['task']}, V* = {trace['targets']}, "
-                     f"V_rig = {trace['rigid_occluders']}, V_flex = {trace['flexible_occluders']}, "
-                     f"c = {int(trace['cooperation'])}")
-    return "\n".join(lines) + "\n"
-
-
-def _verdict_line(check: CheckResult) -> str:
-    n_err = len(check.errors)
-    return (f"verification: {'valid' if check.valid else 'INVALID'} "
-            f"({n_err} errors, {len(check.violations) - n_err} warnings)"
-            + (", hallucination" if check.hallucination else ""))
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
@@ -154,15 +109,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     verifier = Verifier(rules)
     facts = _facts(args)
     result = _planner(args, rules, verifier).plan(facts)
-    if args.feasibility and args.planner == "rules" and result.accepted and result.plan is not None:
-        found = _feasibility_callback(args)(result.plan, facts.scene.to_json())
-        result = replace(result, verification=verifier.check(facts, result.plan, extra=found))
     result = confidence.apply(confidence.ConfidenceConfig(args.confidence), rules, facts, result)
     if args.json:
         _print_json(result.to_json())
     else:
-        sys.stdout.write(_plan_text(result))
-    if result.extra.get("outcome") == "re-observe":
+        sys.stdout.write(plan_text(result))
+    if result.outcome == OUTCOME_REOBSERVE:
         return 4
     return 0 if result.accepted else 1
 
@@ -171,19 +123,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
 SEED_MAX = 2**32 - 1
 
 
-def _gate(args: argparse.Namespace) -> Any:
+def _gate(args: argparse.Namespace) -> FeasibilityGate:
     if not 0 <= args.motion_seed <= SEED_MAX:
         raise InputError("--motion-seed", f"must be an integer in [0, {SEED_MAX}], got {args.motion_seed}")
-    try:
-        from motion.feasibility import FeasibilityGate
-    except ImportError as exc:
-        raise BackendError(
-            f"feasibility screening needs the 'motion' extra (pip install 'agrilogic[motion]'): {exc}"
-        ) from None
     return FeasibilityGate.create(robot=args.robot, seed=args.motion_seed)
 
 
-def _feasibility_callback(args: argparse.Namespace) -> Any:
+def _feasibility_callback(args: argparse.Namespace) -> FeasibilityCallback:
     """The motion gate as a (plan, scene) -> violations callback, depth images resolved beside the scene."""
     return _gate(args).as_callback(scene_dir=Path(args.scene).resolve().parent)
 
@@ -193,13 +139,12 @@ def cmd_check(args: argparse.Namespace) -> int:
     facts = _facts(args)
     plan = _read_plan(args.plan_file)
     result = verifier.check(facts, plan)
-    if args.feasibility and result.valid:
-        found = _feasibility_callback(args)(plan, facts.scene.to_json())
-        result = verifier.check(facts, plan, extra=found)
+    if args.feasibility and result.valid and result.plan is not None:
+        result = verifier.merged(result, _feasibility_callback(args)(result.plan, facts.scene))
     if args.json:
         _print_json(result.to_json())
     else:
-        lines = [_verdict_line(result)]
+        lines = [verdict_line(result)]
         for v in result.violations:
             lines.append(f"  [{v.severity}] {v.category}/{v.code}: {v.message}  ({v.rule})")
         sys.stdout.write("\n".join(lines) + "\n")
@@ -216,23 +161,21 @@ def cmd_explain(args: argparse.Namespace) -> int:
     out: dict[str, Any] = explanation.to_json() if args.json and not deep else {}
     text = [explanation.to_text()]
     if args.minimal or args.fix:
-        from agrilogic.diagnose import Diagnoser
-
         diag = Diagnoser(rules)
-        typed = explanation.result.plan is not None
+        typed = explanation.result.plan
         if args.minimal:
-            core = diag.minimal_core(facts, plan) if typed else None
+            core = diag.minimal_core(facts, typed) if typed is not None else None
             part = core.to_json() if core else {"core": [], "atoms": [], "violations": []}
             out.update(part if not args.fix else {"minimal": part})
-            text.append(_core_text(core, not typed))
+            text.append(core_text(core, typed is None))
         if args.fix:
-            fix = diag.nearest_fix(facts, plan) if typed else None
+            fix = diag.nearest_fix(facts, typed) if typed is not None else None
             if fix is None:
                 fix_json: dict[str, Any] = {"fix": None, "cost": None, "diff": []}
             else:
                 fix_json = fix
             out.update(fix_json)
-            text.append(_fix_text(fix))
+            text.append(fix_text(fix))
     if args.json:
         _print_json(out)
     else:
@@ -240,33 +183,7 @@ def cmd_explain(args: argparse.Namespace) -> int:
     return 0 if explanation.result.valid else 1
 
 
-def _core_text(core: Any, schema_invalid: bool) -> str:
-    if schema_invalid:
-        return "minimal core: the plan fails its JSON Schema; fix the schema violations first\n"
-    if core is None:
-        return "minimal core: none (the plan's claims hold together)\n"
-    lines = ["minimal core: these claims cannot hold together with the FACTs and rules:"]
-    lines += [f"  - {c.label}" for c in core.claims]
-    lines.append("  ruled out by:")
-    lines += [f"    {v.code}: {v.message} ({v.rule})" for v in core.violations]
-    return "\n".join(lines) + "\n"
-
-
-def _fix_text(fix: Any) -> str:
-    if fix is None:
-        return "nearest valid plan: the plan fails its JSON Schema; fix that first\n"
-    if not fix["diff"]:
-        return "nearest valid plan: the plan itself (edit cost 0)\n"
-    lines = [f"nearest valid plan (edit cost {fix['cost']}):"]
-    for d in fix["diff"]:
-        lines.append(f"  {d['field']}: {json.dumps(d['from'])} -> {json.dumps(d['to'])}")
-    return "\n".join(lines) + "\n"
-
-
 def cmd_why(args: argparse.Namespace) -> int:
-    from agrilogic.diagnose import Diagnoser
-    from agrilogic.why import why
-
     answer = why(Diagnoser(_rules(args)), _facts(args), args.task, args.target)
     if args.json:
         _print_json(answer.to_json())
@@ -282,12 +199,12 @@ def cmd_motion(args: argparse.Namespace) -> int:
     check = verifier.check(facts, plan)
     if check.plan is None:
         raise InputError(args.plan_file, "the plan fails its JSON Schema; run 'agrilogic check' for the details")
-    report = _gate(args).screen(plan, facts.scene.to_json(), scene_dir=Path(args.scene).resolve().parent)
+    report = _gate(args).screen_plan(check.plan, facts.scene, scene_dir=Path(args.scene).resolve().parent)
     if args.json:
         _print_json({**report.to_json(), "verification": check.to_json()})
     else:
         text = report.to_text()
-        sys.stdout.write(_verdict_line(check) + "\n" + text + ("" if text.endswith("\n") else "\n"))
+        sys.stdout.write(verdict_line(check) + "\n" + text + ("" if text.endswith("\n") else "\n"))
     return 0 if report.feasible and check.valid else 1
 
 
@@ -310,22 +227,9 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 
 def add_extension_parsers(sub: Any) -> None:
-    """Commands contributed by later stages (evaluation report; the simulation, when installed)."""
-    from agrilogic.eval.cli import add_report_parser
-
+    """Commands contributed by later stages: the evaluation report and campaign, scene-graph
+    generation and the simulation (their optional extras, torch and mujoco, load when used)."""
     add_report_parser(sub)
-    from agrilogic.eval.campaign_cli import add_campaign_parser
-
     add_campaign_parser(sub)
-    try:
-        from perception.cli import add_sgg_parser
-    except ImportError:
-        pass
-    else:
-        add_sgg_parser(sub)
-    try:
-        from agrilogic.sim.cli import add_sim_parser
-    except ImportError:
-        pass
-    else:
-        add_sim_parser(sub)
+    add_sgg_parser(sub)
+    add_sim_parser(sub)

@@ -8,12 +8,11 @@ this module runs it on a planner's result and turns the answer into the
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.plan import Plan
-from agrilogic.planners.base import PlannerResult
+from agrilogic.planners.base import OUTCOME_PLAN, OUTCOME_REOBSERVE, PlannerResult
 from agrilogic.ruleset import RuleSet
 
 MODES = ("off", "conservative", "reobserve")
@@ -31,10 +30,9 @@ class ConfidenceConfig:
             raise InputError("--confidence", f"unknown mode {self.mode!r} (expected one of: {', '.join(MODES)})")
 
 
-def uncertain_facts(rules: RuleSet, facts: FactSet, plan: dict[str, Any]) -> tuple[str, ...]:
+def uncertain_facts(rules: RuleSet, facts: FactSet, plan: Plan) -> tuple[str, ...]:
     """The uncertain critical FACTs the plan's decision rests on (reobserve/1 of confidence.lp)."""
-    typed = Plan.from_json(plan)
-    text = "".join(f"{a}.\n" for a in typed.candidate_atoms())
+    text = "".join(f"{a}.\n" for a in plan.candidate_atoms())
     shown = rules.solve("confidence", facts.statements, text)
     return tuple(sorted(str(s.arguments[0]) for s in shown if s.name == "reobserve"))
 
@@ -45,8 +43,6 @@ def apply(config: ConfidenceConfig, rules: RuleSet, facts: FactSet, result: Plan
         return result
     found = uncertain_facts(rules, facts, result.plan)
     if not found:
-        return replace(result, extra={**result.extra, "outcome": "plan"})
-    extra = {**result.extra, "outcome": "re-observe", "uncertain_facts": list(found),
-             "candidate_plan": result.plan,
-             "failure": None}
-    return replace(result, plan=None, verification=None, extra=extra)
+        return replace(result, outcome=OUTCOME_PLAN)
+    return replace(result, plan=None, verification=None, outcome=OUTCOME_REOBSERVE, uncertain_facts=found,
+                   candidate_plan=result.plan, candidate_written=result.written, written=None, failure=None)

@@ -14,12 +14,15 @@ import clingo
 
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
+from agrilogic.grounding import Grounded
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
 from agrilogic.planners.solved import plan_from_symbols
-from agrilogic.ruleset import Grounded, RuleSet, vocabulary_program
+from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
+from agrilogic.vocabulary import vocabulary_program
+from agrilogic.why import WhyAnswer, why
 
 
 @dataclass(frozen=True)
@@ -80,7 +83,9 @@ def _claimed(plan: Plan) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _typed(plan_json: Any) -> Plan:
+def _typed(plan_json: Plan | Any) -> Plan:
+    if isinstance(plan_json, Plan):
+        return plan_json
     bad = schema_violations(plan_json)
     if bad:
         raise InputError("plan", f"the plan fails its JSON Schema ({bad[0].message}); fix that first")
@@ -110,8 +115,9 @@ class Diagnoser:
     def _statements(self, facts: FactSet) -> tuple[Any, ...]:
         return facts.statements + vocabulary_program(self.onto)
 
-    def minimal_core(self, facts: FactSet, plan_json: Any) -> MinimalCore | None:
-        """None when the plan is valid; else a subset-minimal core (deletion-based shrinking)."""
+    def minimal_core(self, facts: FactSet, plan_json: Plan | Any) -> MinimalCore | None:
+        """None when the plan (typed, or parsed JSON) is valid; else a subset-minimal core
+        (deletion-based shrinking)."""
         plan = _typed(plan_json)
         g = self.rules.control("relaxed", self._statements(facts), _claimed(plan))
         g.ground([("base", [])])
@@ -152,11 +158,11 @@ class Diagnoser:
         if not models:
             return ()
         shown, _ = models[-1]
-        found = plan_from_symbols(shown)
-        return self.verifier.check(facts, found).errors
+        return self.verifier.check_plan(facts, plan_from_symbols(shown)).errors
 
-    def nearest_fix(self, facts: FactSet, plan_json: Any) -> dict[str, Any]:
-        """The valid plan with the smallest weighted edit from the candidate (fix.lp)."""
+    def nearest_fix(self, facts: FactSet, plan_json: Plan | Any) -> dict[str, Any]:
+        """The valid plan with the smallest weighted edit from the candidate (typed, or parsed
+        JSON) (fix.lp), as JSON: ``fix`` (the plan), ``cost`` and the ``diff`` to show."""
         plan = _typed(plan_json)
         g = self.rules.control("fix", self._statements(facts), _claimed(plan) + _orig(plan))
         g.ground([("base", [])])
@@ -164,17 +170,15 @@ class Diagnoser:
         if not models:
             raise InputError("plan", "no valid plan exists for these FACTs and rules")
         shown, cost = models[-1]
-        fix = plan_from_symbols(shown)
+        fix = plan_from_symbols(shown).to_json()
         for old, new in zip(plan.actions, fix["actions"], strict=False):
             same = (old.primitive, old.arm, old.object_id) == (new["primitive"], new["arm"], new["object_id"])
             if same and old.displacement_m is None:
                 new.pop("displacement", None)  # keep the candidate's own omission of the default
         return {"fix": fix, "cost": cost[0] if cost else 0, "diff": diff(plan.to_json(), fix)}
 
-    def why(self, facts: FactSet, task: str, target: int | None) -> Any:
+    def why(self, facts: FactSet, task: str, target: int | None) -> WhyAnswer:
         """See :func:`agrilogic.why.why`."""
-        from agrilogic.why import why
-
         return why(self, facts, task, target)
 
 

@@ -1,7 +1,8 @@
 """Typed exceptions: one root, one subclass per stage, each carrying its diagnostics.
 
-The CLI turns every :class:`AgrilogicError` into one line on stderr and exit code 2;
-nothing here is ever shown as a traceback.
+Every command line turns an :class:`AgrilogicError` into one line on stderr and its
+``exit_code`` (2) through :func:`agrilogic.exit_codes.run_command`; nothing here is ever shown
+as a traceback.
 """
 
 from __future__ import annotations

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import TypeVar
 
 from agrilogic.errors import SolveTimeout
+from agrilogic.exit_codes import error_line
 
 T = TypeVar("T")
 #: The default bound on one grounding or one solve [s]: well above the 1,000-object scenes of
@@ -55,7 +56,7 @@ def _end_process(error: SolveTimeout) -> None:
     """The default reaction to a grounding past its bound: one line on stderr, exit 2."""
     with contextlib.suppress(OSError, ValueError):  # a closed or broken stdout: the error still goes out
         sys.stdout.flush()
-    os.write(2, f"agrilogic: error: {error.one_line()}\n".encode("utf-8", "replace"))
+    os.write(2, f"{error_line(error)}\n".encode("utf-8", "replace"))
     os._exit(EXIT_CODE)
 
 

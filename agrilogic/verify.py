@@ -16,11 +16,13 @@ from typing import Any
 
 import clingo
 
+from agrilogic.check_docs import CheckInfo
 from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
-from agrilogic.ruleset import CheckInfo, RuleSet, vocabulary_program
+from agrilogic.ruleset import RuleSet
 from agrilogic.violation import Violation
+from agrilogic.vocabulary import vocabulary_program
 
 _INT = re.compile(r"-?\d+")
 
@@ -89,17 +91,32 @@ class Verifier:
 
         Args:
             facts: the closed FACT set F of the scene.
-            plan: the candidate plan as parsed JSON.
+            plan: the candidate plan as parsed JSON (a typed :class:`Plan` goes to :meth:`check_plan`).
             extra: violations from outside the rules (e.g. the feasibility gate) to merge in.
         """
+        if isinstance(plan, Plan):
+            return self.check_plan(facts, plan, extra)
         schema = schema_violations(plan, self.onto)
         if schema:
             return self._result(schema + tuple(extra), (), None)
-        typed = Plan.from_json(plan)
-        return self.check_plan(facts, typed, extra)
+        return self._check_rules(facts, Plan.from_json(plan), extra)
 
     def check_plan(self, facts: FactSet, plan: Plan, extra: Sequence[Violation] = ()) -> CheckResult:
-        """Verify an already schema-valid, typed plan."""
+        """Verify a typed plan: its schema bounds first (a planner's plan can still break one, e.g. a
+        displacement over 1 m set with ``-c``), then the clingo checks."""
+        schema = schema_violations(plan.to_json(), self.onto)
+        if schema:
+            return self._result(schema + tuple(extra), (), None)
+        return self._check_rules(facts, plan, extra)
+
+    def merged(self, check: CheckResult, extra: Sequence[Violation]) -> CheckResult:
+        """``check`` with violations from outside the rules (the feasibility gate) merged in, as
+        :meth:`check` with ``extra`` would give, without solving the checks again."""
+        if not extra:
+            return check
+        return self._result(check.violations + tuple(extra), check.support, check.plan)
+
+    def _check_rules(self, facts: FactSet, plan: Plan, extra: Sequence[Violation]) -> CheckResult:
         candidates = "".join(f"{a}.\n" for a in plan.candidate_atoms())
         shown = self.rules.solve("verify", facts.statements + self._vocab, candidates)
         violations: list[Violation] = []

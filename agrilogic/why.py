@@ -9,17 +9,35 @@ level by level, say which preference (planner.lp) ranks it below the chosen plan
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import clingo
 
-from agrilogic.diagnose import Diagnoser
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
+from agrilogic.ontology import Ontology
+from agrilogic.plan import Plan
 from agrilogic.planners.asp import PlanSpace, preferences
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.planners.solved import plan_from_symbols
+from agrilogic.ruleset import RuleSet
 from agrilogic.scene import ID_MAX, ID_MIN
+from agrilogic.verify import Verifier
+from agrilogic.vocabulary import vocabulary_program
+
+
+class Solvers(Protocol):
+    """What the answer is computed with: the rules, the vocabulary and the verifier
+    (a :class:`agrilogic.diagnose.Diagnoser` is one; ``Diagnoser.why`` calls :func:`why`)."""
+
+    @property
+    def rules(self) -> RuleSet: ...
+
+    @property
+    def onto(self) -> Ontology: ...
+
+    @property
+    def verifier(self) -> Verifier: ...
 
 
 @dataclass(frozen=True)
@@ -29,13 +47,14 @@ class WhyAnswer:
     decision: dict[str, Any]
     chosen: bool  # the solver planner's optimum makes this decision
     reasons: tuple[dict[str, Any], ...]  # each: kind, message, rule(s)
-    best_plan: dict[str, Any] | None  # the best plan that makes this decision, if any is valid
-    planner_plan: dict[str, Any] | None  # what the solver planner chooses
+    best_plan: Plan | None  # the best plan that makes this decision, if any is valid
+    planner_plan: Plan | None  # what the solver planner chooses
     baseline_decision: dict[str, Any]  # what Algorithm 1 chooses
 
     def to_json(self) -> dict[str, Any]:
         return {"decision": self.decision, "chosen_by_asp_planner": self.chosen, "reasons": list(self.reasons),
-                "best_plan_with_decision": self.best_plan, "asp_planner_plan": self.planner_plan,
+                "best_plan_with_decision": None if self.best_plan is None else self.best_plan.to_json(),
+                "asp_planner_plan": None if self.planner_plan is None else self.planner_plan.to_json(),
                 "baseline_decision": self.baseline_decision}
 
     def to_text(self) -> str:
@@ -43,9 +62,9 @@ class WhyAnswer:
         lines = [f"decision: task {d['task']}, target {d['target_id']}"]
         b = self.baseline_decision
         lines.append(f"rule baseline (Algorithm 1) chooses: task {b['task']}, target {b['target_id']}")
-        if self.planner_plan:
+        if self.planner_plan is not None:
             p = self.planner_plan
-            lines.append(f"asp planner chooses: task {p['task']}, target {p['target_id']}")
+            lines.append(f"asp planner chooses: task {p.task}, target {p.target_id}")
         if self.chosen:
             lines.append("the asp planner chooses this decision.")
         for r in self.reasons:
@@ -55,7 +74,7 @@ class WhyAnswer:
         return "\n".join(lines) + "\n"
 
 
-def why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyAnswer:
+def why(self: Solvers, facts: FactSet, task: str, target: int | None) -> WhyAnswer:
     """Why the planners do (not) choose (task, target): the rule it breaks, the planner
     exclusion (excluded/1 of planner.lp), or the first preference that ranks it lower."""
     self.onto.require("task", task, "--task")
@@ -66,13 +85,13 @@ def why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyAn
     assume.append((fn("cand_no_target"), True) if target is None else (fn("cand_target", [num(target)]), True))
     text = f"claimed_obj({target}).\n" if target is not None else ""
     trace, base_plan = RulePlanner(self.rules, self.verifier).decide(facts)
-    baseline = {"task": trace.task, "target_id": base_plan["target_id"]}
+    baseline = {"task": trace.task, "target_id": base_plan.target_id}
     space = PlanSpace(self.rules, facts, "planner", onto=self.onto)
     best, shown = space.best()
     prefs = preferences(shown)
     planner_plan = best.plan if best else None
     decision = {"task": task, "target_id": target}
-    g = self.rules.control("why", self._statements(facts), text)
+    g = self.rules.control("why", facts.statements + vocabulary_program(self.onto), text)
     g.ground([("base", [])])
     g.ctl.assign_external(fn("relaxed"), True)
     models = g.models(assumptions=assume, optimal_only=True)
@@ -82,7 +101,7 @@ def why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyAn
         return WhyAnswer(decision, False, tuple(reasons), None, planner_plan, baseline)
     forced_shown, _ = models[-1]
     forced = plan_from_symbols(forced_shown)
-    errors = self.verifier.check(facts, forced).errors
+    errors = self.verifier.check_plan(facts, forced).errors
     for v in errors:
         reasons.append({"kind": f"rule:{v.category}", "message": v.message, "code": v.code, "rules": [v.rule]})
     for s in forced_shown:
@@ -92,7 +111,7 @@ def why(self: Diagnoser, facts: FactSet, task: str, target: int | None) -> WhyAn
             reasons.append({"kind": "planner", "code": key, "rules": locs,
                             "message": f"excluded by the planner: {s.arguments[0]}"})
     valid_forced = not errors and not any(s.name == "excluded" for s in forced_shown)
-    chosen = bool(planner_plan and planner_plan["task"] == task and planner_plan["target_id"] == target)
+    chosen = planner_plan is not None and (planner_plan.task, planner_plan.target_id) == (task, target)
     if valid_forced and best is not None and not chosen:
         levels = sorted(prefs, reverse=True)
         same = space.grounded.models(assumptions=assume, optimal_only=True)

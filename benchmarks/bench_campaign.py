@@ -32,9 +32,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 from machine import cpu_name  # noqa: E402 -- benchmarks/machine.py
 
-from agrilogic.eval.campaign import LOG_NAME, Campaign, TrialLog, run_campaign  # noqa: E402
-from agrilogic.eval.executors import make_executor  # noqa: E402
-from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig  # noqa: E402
+from agrilogic.eval.campaign.definition import Campaign  # noqa: E402
+from agrilogic.eval.campaign.executors import make_executor  # noqa: E402
+from agrilogic.eval.campaign.runner import run_campaign  # noqa: E402
+from agrilogic.eval.records.log_writer import LOG_NAME, TrialLog  # noqa: E402
+from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig  # noqa: E402
 
 MODULES = ("render", "sgg", "facts", "baseline", "plan", "repair", "verify", "feasibility", "execute")
 

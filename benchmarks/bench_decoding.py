@@ -18,7 +18,7 @@ from pathlib import Path
 
 from agrilogic import RulePlanner, RuleSet, Verifier, build_facts, load_scene
 from agrilogic.planners.asp import AspPlanner
-from agrilogic.planners.llm.backend import LlamaCppBackend
+from agrilogic.planners.llm.llama_backend import LlamaCppBackend
 from agrilogic.planners.llm.planner import LLMOptions, LLMPlanner
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -43,19 +43,19 @@ def main() -> int:
     rows: dict[str, list[tuple]] = {}
     for name in args.scenes.split(","):
         facts = build_facts(load_scene(EXAMPLES / f"{name}.json"))
-        ref_rules = _decision(RulePlanner(rules, verifier).plan(facts).plan)
-        ref_asp = _decision(AspPlanner(rules, verifier).plan(facts).plan)
+        ref_rules = _decision(RulePlanner(rules, verifier).plan(facts).plan_json)
+        ref_asp = _decision(AspPlanner(rules, verifier).plan(facts).plan_json)
         for mode in args.modes.split(","):
             options = LLMOptions(decoding=mode, max_repairs=args.max_repairs, max_tokens=args.max_tokens)
             planner = LLMPlanner(options, backend=backend, verifier=verifier)
             t0 = time.perf_counter()
             result = planner.plan(facts)
             elapsed = time.perf_counter() - t0
-            got = _decision(result.plan)
+            got = _decision(result.plan_json)
             rows.setdefault(mode, []).append(
-                (result.accepted, bool(result.extra["hallucination"]), got == ref_rules, got == ref_asp,
-                 elapsed, len(result.extra["attempts"])))
-            print(f"# {name:<22} {mode:<8} accepted={result.accepted!s:<5} halluc={result.extra['hallucination']!s:<5} "
+                (result.accepted, bool(result.hallucination), got == ref_rules, got == ref_asp,
+                 elapsed, len(result.attempts or ())))
+            print(f"# {name:<22} {mode:<8} accepted={result.accepted!s:<5} halluc={result.hallucination!s:<5} "
                   f"decision={got} rules={ref_rules} {elapsed:.1f}s", file=sys.stderr, flush=True)
     n = len(args.scenes.split(","))
     print(f"# decoding modes, {platform.machine()}, model {backend.model_path}, {n} scenes, "

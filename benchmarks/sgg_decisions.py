@@ -18,7 +18,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-from agrilogic.eval.campaign_log import truth_ids, truth_target
+from agrilogic.eval.records.log import truth_ids, truth_target
 
 
 def _records(run: Path) -> dict[tuple[str, str], dict[str, Any]]:

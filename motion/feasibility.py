@@ -7,7 +7,8 @@ A primitive that fails is rejected with ``feasibility`` violations, which the LL
 loop and the ASP re-planner consume. Usage::
 
     gate = FeasibilityGate.create(robot=None, seed=0)
-    report = gate.screen(plan, scene)          # raw JSON dicts
+    report = gate.screen_plan(plan, scene)     # a typed Plan and admitted Scene
+    report = gate.screen(plan_json, scene_json)  # or the raw JSON documents (checked here)
     report.feasible, report.violations, report.to_json(), report.to_text()
 """
 
@@ -22,108 +23,31 @@ from typing import Any
 import numpy as np
 
 from agrilogic.errors import InputError
+from agrilogic.ontology import Ontology
+from agrilogic.plan import Action, Plan
+from agrilogic.scene import Scene
 from agrilogic.violation import Violation
-from motion.camera import D435I_1280X720, FloatArray, Intrinsics, camera_from_scene
-from motion.clearing import PUSH_DIRECTIONS
-from motion.collision import SAFETY_MARGIN_M, CollisionWorld, leaf_obstacles, obstacles_from_scene
-from motion.ik import IKConfig
-from motion.planning import PlanningConfig
-from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M, camera_facing_rotation
+from motion.camera import FloatArray, camera_from_scene
+from motion.collision import CollisionWorld, leaf_obstacles, obstacles_from_scene
+from motion.gate_config import GateConfig
+from motion.primitives import camera_facing_rotation
 from motion.push import screen_push
+from motion.report import FeasibilityReport
 from motion.robot import RobotConfig, RobotModel, load_robot
-from motion.scene3d import SceneGeometry, reconstruct
+from motion.scene3d import SceneGeometry, reconstruct, reconstruct_scene
 from motion.screening import ActionResult, Context, screen_approach, violation
 
-# What the planners call: (plan, scene) -> violations.
-Callback = Callable[[Mapping[str, Any], Mapping[str, Any]], tuple[Violation, ...]]
+__all__ = ["SCREENED_PRIMITIVES", "Callback", "FeasibilityGate", "FeasibilityReport", "GateConfig"]
+
+# What the planners call: (plan, admitted scene) -> violations (agrilogic.planners.base.FeasibilityCallback).
+Callback = Callable[[Plan, Scene], tuple[Violation, ...]]
+#: The primitives the gate can screen (each moves one arm); the ontology's must all be here.
+SCREENED_PRIMITIVES = ("approach", "push")
 
 
 # How often a plan is re-screened with a feasible push's next direction after a later step
 # failed (FeasibilityGate._screen_all).
 PUSH_BACKTRACKS = 3
-
-
-@dataclass(frozen=True)
-class GateConfig:
-    """Every setting of the gate, with its unit; defaults follow the paper and the RB-Y1.
-
-    Attributes:
-        delta_app_m: Δ_app of Eq. (26) [m].
-        default_displacement_m: α of Eq. (28) when a push gives no ``displacement`` [m].
-        precontact_m: pre-contact stand-off behind the occluder centre [m].
-        safety_margin_m: inflation of every rigid plant shape [m].
-        segment_step_m: sample spacing on a straight push segment [m].
-        roll_rad: roll of the camera-facing TCP orientation about the optical axis.
-        mirror_roles: when the plan is infeasible with ``robot.primary_side`` as the
-            primary arm, screen it again with the roles swapped (the plan JSON is
-            unchanged; the report says which physical arm did what).
-        push_direction: ``clearing`` (default: out of the line of sight, motion/clearing.py)
-            or ``paper`` (the literal Eq. 27 direction, kept to reproduce the paper).
-        sweep_from_view_ray: clearing push only: when no direction started δ_pre behind the
-            occluder centre is feasible, try them swept from the target's view ray at the
-            occluder's depth (motion/clearing.py).
-        avoid_pushed_leaf: clearing push only: the pushing arm's path to an edge start
-            (beside the leaf) goes around the leaf it pushes instead of through it, so the
-            leaf is not dragged on the way in (motion/push.py).
-        intrinsics: camera intrinsics used when the scene's camera block omits them.
-    """
-
-    delta_app_m: float = DELTA_APP_M
-    default_displacement_m: float = ALPHA_M
-    precontact_m: float = PRECONTACT_M
-    safety_margin_m: float = SAFETY_MARGIN_M
-    segment_step_m: float = 0.01
-    roll_rad: float = 0.0
-    push_direction: str = "clearing"
-    sweep_from_view_ray: bool = True
-    mirror_roles: bool = True
-    avoid_pushed_leaf: bool = True
-    intrinsics: Intrinsics = D435I_1280X720
-    ik: IKConfig = field(default_factory=IKConfig)
-    planning: PlanningConfig = field(default_factory=PlanningConfig)
-    robot: RobotConfig = field(default_factory=RobotConfig)
-
-    def __post_init__(self) -> None:
-        if self.push_direction not in PUSH_DIRECTIONS:
-            raise ValueError(f"push_direction must be one of {PUSH_DIRECTIONS}, "
-                             f"got {self.push_direction!r}")
-
-
-@dataclass(frozen=True)
-class FeasibilityReport:
-    """The gate's verdict on one plan: per-action results and all violations."""
-
-    scene_id: str | None
-    robot_name: str
-    robot_source: str
-    seed: int
-    camera_source: str
-    actions: tuple[ActionResult, ...]
-    violations: tuple[Violation, ...]
-    total_ms: float
-    primary_side: str = "right"  # the physical arm (right/left) that played ``primary``
-    mirrored: bool = False  # the roles were swapped because the configured ones failed
-
-    @property
-    def sides(self) -> dict[str, str]:
-        """Plan arm -> physical side: {"primary": ..., "secondary": ...}."""
-        other = "left" if self.primary_side == "right" else "right"
-        return {"primary": self.primary_side, "secondary": other}
-
-    @property
-    def feasible(self) -> bool:
-        """True when no violation of severity ``error`` was found."""
-        return not any(v.is_error for v in self.violations)
-
-    def to_json(self) -> dict[str, Any]:
-        from motion.report import report_json
-
-        return report_json(self)
-
-    def to_text(self) -> str:
-        from motion.report import report_text
-
-        return report_text(self)
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,6 +57,8 @@ class FeasibilityGate:
     robot: RobotModel
     seed: int = 0
     config: GateConfig = field(default_factory=GateConfig)
+    #: The decision vocabulary (primitives and arms a step may name), from the ontology.
+    onto: Ontology = field(default_factory=Ontology.load)
 
     @classmethod
     def create(cls, robot: str | Path | None = None, seed: int = 0,
@@ -156,16 +82,16 @@ class FeasibilityGate:
         return cls(load_robot(robot, cfg.robot), seed, cfg)
 
     def as_callback(self, scene_dir: str | Path | None = None) -> Callback:
-        """``(plan, scene) -> violations`` for the planners' repair and re-plan loops.
+        """``(plan, scene) -> violations`` (typed values) for the planners' repair and re-plan loops.
 
         Input errors (a malformed camera or depth image) come back as one ``bad_camera`` /
         ``bad_depth`` violation instead of an exception, so the loop can keep going.
         ``scene_dir``: where a relative ``depth_image`` path is resolved (see :meth:`screen`).
         """
 
-        def check(plan: Mapping[str, Any], scene: Mapping[str, Any]) -> tuple[Violation, ...]:
+        def check(plan: Plan, scene: Scene) -> tuple[Violation, ...]:
             try:
-                return self.screen(plan, scene, scene_dir=scene_dir).violations
+                return self.screen_plan(plan, scene, scene_dir=scene_dir).violations
             except InputError as exc:
                 code = "bad_depth" if "depth" in type(exc).__name__.lower() else "bad_camera"
                 return (violation(code, f"the scene cannot be screened: {exc.one_line()}",
@@ -188,13 +114,29 @@ class FeasibilityGate:
                 is malformed (one-line messages).
         """
         t0 = time.perf_counter()
-        cfg, robot = self.config, self.robot
-        camera = camera_from_scene(scene, robot.T_base_head_camera, cfg.intrinsics)
+        camera = camera_from_scene(scene, self.robot.T_base_head_camera, self.config.intrinsics)
         geometry = reconstruct(scene, camera, Path(scene_dir) if scene_dir else None)
-        actions = plan.get("actions") or []
+        sid = scene.get("scene_id")
+        return self._screen(geometry, list(plan.get("actions") or []), plan.get("target_id"),
+                            str(sid) if sid is not None else None, q_start, t0)
+
+    def screen_plan(self, plan: Plan, scene: Scene, scene_dir: str | Path | None = None,
+                    q_start: FloatArray | None = None) -> FeasibilityReport:
+        """:meth:`screen` for a typed plan and an admitted scene (no JSON in between).
+
+        Raises:
+            CameraError, DepthError: the scene's camera block or a depth source is malformed.
+        """
+        t0 = time.perf_counter()
+        camera = camera_from_scene(scene.extras, self.robot.T_base_head_camera, self.config.intrinsics)
+        geometry = reconstruct_scene(scene, camera, Path(scene_dir) if scene_dir else None)
+        return self._screen(geometry, list(plan.actions), plan.target_id, scene.scene_id, q_start, t0)
+
+    def _screen(self, geometry: SceneGeometry, actions: list[Any], target: Any, scene_id: str | None,
+                q_start: FloatArray | None, t0: float) -> FeasibilityReport:
+        cfg, robot = self.config, self.robot
         q0 = np.asarray(q_start if q_start is not None else robot.q_home, dtype=np.float64)
         warnings = self._unplaced_warnings(geometry, actions)
-        target = plan.get("target_id")
         primary = cfg.robot.primary_side
         results, violations = self._screen_all(geometry, q0, actions, target, primary)
         mirrored = False
@@ -204,10 +146,9 @@ class FeasibilityGate:
             alt = self._screen_all(geometry, q0, actions, target, other)
             if not any(v.is_error for v in alt[1]):
                 (results, violations), primary, mirrored = alt, other, True
-        sid = scene.get("scene_id")
         return FeasibilityReport(
-            str(sid) if sid is not None else None, robot.name, robot.source, self.seed,
-            camera.source, tuple(results), (*warnings, *violations),
+            scene_id, robot.name, robot.source, self.seed,
+            geometry.camera.source, tuple(results), (*warnings, *violations),
             (time.perf_counter() - t0) * 1e3, primary, mirrored)
 
     def _screen_all(self, geometry: SceneGeometry, q0: FloatArray, actions: list[Any],
@@ -270,22 +211,24 @@ class FeasibilityGate:
     def _screen_action(self, ctx: Context, step: int, action: Any,
                        target_id: int | None, roles: RobotConfig) -> ActionResult:
         cfg = self.config
-        if not isinstance(action, Mapping):
+        if not isinstance(action, Mapping | Action):
             return ActionResult(step, "?", "?", "?", None, violations=(violation(
                 "bad_action", f"step {step} is not an object", step, (), "motion/feasibility.py"),))
-        primitive, arm, oid = action.get("primitive"), action.get("arm"), action.get("object_id")
+        primitive, arm, oid, alpha = _fields(action, cfg.default_displacement_m)
         try:
             side = roles.side_of(str(arm))
         except ValueError:
             side = "?"
-        if primitive not in ("approach", "push") or side == "?" or not isinstance(oid, int):
+        vocabulary = tuple(p for p in self.onto.primitives if p in SCREENED_PRIMITIVES)
+        if primitive not in vocabulary or arm not in self.onto.arms or side == "?" or not isinstance(oid, int):
+            got = dict(action) if isinstance(action, Mapping) else {"primitive": primitive, "arm": arm,
+                                                                    "object_id": oid}
             return ActionResult(step, str(primitive), str(arm), side, None, violations=(violation(
-                "bad_action", f"step {step}: expected primitive approach|push, arm "
-                f"primary|secondary and an integer object_id, got {dict(action)}", step, (),
+                "bad_action", f"step {step}: expected primitive {'|'.join(vocabulary)}, arm "
+                f"{'|'.join(self.onto.arms)} and an integer object_id, got {got}", step, (),
                 "motion/feasibility.py:screen"),))
         if primitive == "approach":
             return screen_approach(ctx, step, str(arm), side, oid, cfg.delta_app_m)
-        alpha = action.get("displacement", cfg.default_displacement_m)
         if isinstance(alpha, bool) or not isinstance(alpha, int | float) or not alpha > 0:
             return ActionResult(step, "push", str(arm), side, oid, violations=(violation(
                 "bad_action", f"step {step}: push displacement must be a positive number of "
@@ -296,7 +239,7 @@ class FeasibilityGate:
     @staticmethod
     def _unplaced_warnings(geometry: SceneGeometry, actions: list[Any]) -> list[Violation]:
         """Rigid objects no step names but that cannot be placed: warn, they are unchecked."""
-        named = {a.get("object_id") for a in actions if isinstance(a, Mapping)}
+        named = {_fields(a, None)[2] for a in actions if isinstance(a, Mapping | Action)}
         out = []
         for p in geometry.problems:
             if p.object_id in named or p.cls == "leaf":
@@ -306,3 +249,13 @@ class FeasibilityGate:
                 f"collision checking because {p.reason}", (p.object_id,),
                 "motion/scene3d.py:reconstruct"))
         return out
+
+
+def _fields(action: Mapping[str, Any] | Action, default_alpha_m: float | None) -> tuple[Any, Any, Any, Any]:
+    """(primitive, arm, object_id, push displacement [m]) of a raw or typed step; a step that
+    gives no displacement pushes by ``default_alpha_m`` (alpha of Eq. 28)."""
+    if isinstance(action, Action):
+        alpha = action.displacement_m if action.displacement_m is not None else default_alpha_m
+        return action.primitive, action.arm, action.object_id, alpha
+    return (action.get("primitive"), action.get("arm"), action.get("object_id"),
+            action.get("displacement", default_alpha_m))

@@ -1,4 +1,4 @@
-"""Rendering a :class:`~motion.feasibility.FeasibilityReport` as JSON and as text.
+"""The feasibility gate's verdict, :class:`FeasibilityReport`, and its JSON and text forms.
 
 The JSON is versioned (``format``) and deterministic for a fixed seed except for the
 ``timings_ms`` blocks. Floats are rounded to 6 decimals (µm, µrad).
@@ -6,16 +6,48 @@ The JSON is versioned (``format``) and deterministic for a fixed seed except for
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from agrilogic.violation import Violation
 from motion.screening import ActionResult
 
-if TYPE_CHECKING:
-    from motion.feasibility import FeasibilityReport
-
 FORMAT = "agrilogic.motion.report/1"
+
+
+@dataclass(frozen=True)
+class FeasibilityReport:
+    """The gate's verdict on one plan: per-action results and all violations."""
+
+    scene_id: str | None
+    robot_name: str
+    robot_source: str
+    seed: int
+    camera_source: str
+    actions: tuple[ActionResult, ...]
+    violations: tuple[Violation, ...]
+    total_ms: float
+    primary_side: str = "right"  # the physical arm (right/left) that played ``primary``
+    mirrored: bool = False  # the roles were swapped because the configured ones failed
+
+    @property
+    def sides(self) -> dict[str, str]:
+        """Plan arm -> physical side: {"primary": ..., "secondary": ...}."""
+        other = "left" if self.primary_side == "right" else "right"
+        return {"primary": self.primary_side, "secondary": other}
+
+    @property
+    def feasible(self) -> bool:
+        """True when no violation of severity ``error`` was found."""
+        return not any(v.is_error for v in self.violations)
+
+    def to_json(self) -> dict[str, Any]:
+        return report_json(self)
+
+    def to_text(self) -> str:
+        return report_text(self)
 
 
 def _r(values: Any) -> Any:

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from agrilogic.errors import SceneError
+from agrilogic.scene import Scene
 from motion.camera import Camera, FloatArray, back_project, frozen_array
 from motion.depth import box_median_depth, load_depth_image
 from motion.errors import DepthError
@@ -112,28 +113,45 @@ def reconstruct(
     objects = scene.get("objects", [])
     if not isinstance(objects, list):
         raise SceneError("scene.objects", "must be a list")
-    image = None
-    if scene.get("depth_image") is not None:
-        path = Path(str(scene["depth_image"]))
-        image = load_depth_image(path if path.is_absolute() else (scene_dir or Path()) / path)
-        size = (camera.intrinsics.height, camera.intrinsics.width)
-        if image.shape != size:
-            raise DepthError(f"depth image is {image.shape[1]}x{image.shape[0]}, camera is "
-                             f"{size[1]}x{size[0]}", "scene.depth_image")
-    placed: list[ObjectGeometry] = []
-    problems: list[ObjectProblem] = []
-    for index, obj in enumerate(objects):
-        result = _place(obj, index, camera, image)
-        if isinstance(result, ObjectGeometry):
-            placed.append(result)
-        else:
-            problems.append(result)
-    return SceneGeometry(camera, tuple(placed), tuple(problems))
+    image = _depth_image(scene, camera, scene_dir)
+    return _geometry(camera, [_place(*_box(obj, index), obj, index, camera, image)
+                              for index, obj in enumerate(objects)])
 
 
-def _place(
-    obj: Any, index: int, camera: Camera, image: FloatArray | None
-) -> ObjectGeometry | ObjectProblem:
+def reconstruct_scene(scene: Scene, camera: Camera, scene_dir: Path | None = None) -> SceneGeometry:
+    """:func:`reconstruct` for an admitted :class:`~agrilogic.scene.Scene`: its ids, classes and
+    boxes were checked when it was built, so only the depth keys (``center_3d``, ``depth``,
+    the scene's ``depth_image``) are read from the extras.
+
+    Raises:
+        DepthError: a depth value is not a number, or the depth image cannot be read.
+    """
+    image = _depth_image(scene.extras, camera, scene_dir)
+    return _geometry(camera, [_place(o.id, o.cls, o.bbox_px, o.extras, index, camera, image)
+                              for index, o in enumerate(scene.objects)])
+
+
+def _geometry(camera: Camera, results: list[ObjectGeometry | ObjectProblem]) -> SceneGeometry:
+    placed = tuple(r for r in results if isinstance(r, ObjectGeometry))
+    problems = tuple(r for r in results if isinstance(r, ObjectProblem))
+    return SceneGeometry(camera, placed, problems)
+
+
+def _depth_image(scene: Mapping[str, Any], camera: Camera, scene_dir: Path | None) -> FloatArray | None:
+    """The scene's ``depth_image`` (a path relative to ``scene_dir``), checked against the camera size."""
+    if scene.get("depth_image") is None:
+        return None
+    path = Path(str(scene["depth_image"]))
+    image = load_depth_image(path if path.is_absolute() else (scene_dir or Path()) / path)
+    size = (camera.intrinsics.height, camera.intrinsics.width)
+    if image.shape != size:
+        raise DepthError(f"depth image is {image.shape[1]}x{image.shape[0]}, camera is "
+                         f"{size[1]}x{size[0]}", "scene.depth_image")
+    return image
+
+
+def _box(obj: Any, index: int) -> tuple[int, str, tuple[float, float, float, float]]:
+    """The id, class and box of a raw scene object (the JSON edge: checked here)."""
     where = f"scene.objects[{index}]"
     if not isinstance(obj, Mapping):
         raise SceneError(where, "must be an object")
@@ -148,6 +166,16 @@ def _place(
     x1, y1, x2, y2 = (float(v) for v in bbox)
     if not (x2 > x1 and y2 > y1):
         raise SceneError(where, f"bbox must have x2 > x1 and y2 > y1, got {list(bbox)}")
+    return oid, cls, (x1, y1, x2, y2)
+
+
+def _place(
+    oid: int, cls: str, bbox: tuple[float, float, float, float], obj: Mapping[str, Any], index: int,
+    camera: Camera, image: FloatArray | None,
+) -> ObjectGeometry | ObjectProblem:
+    """Place one checked box at its depth (``obj``: where its depth keys are read)."""
+    where = f"scene.objects[{index}]"
+    x1, y1, x2, y2 = bbox
     u, v = 0.5 * (x1 + x2), 0.5 * (y1 + y2)
     intr = camera.intrinsics
     if not intr.contains(u, v):

@@ -1,22 +1,27 @@
 """``agrilogic sgg ...``: train, evaluate, predict, import, export, eval-coco, perturb.
 
-``add_sgg_parser(subparsers)`` registers the ``sgg`` command; each handler takes the parsed
-arguments and returns an exit code (0 ok). Bad input raises
-:class:`agrilogic.errors.InputError`, which the main CLI prints as one line (exit 2).
-:func:`main` runs the same commands standalone (``python -m perception.cli sgg ...``).
+``add_sgg_parser(subparsers)`` registers the ``sgg`` command and routes each sub-command to its
+handler in :mod:`perception.commands`. :func:`main` runs the same commands standalone
+(``python -m perception.cli sgg ...``) with the main CLI's error mapping
+(:func:`agrilogic.exit_codes.run_command`: bad input is one line on stderr, exit 2).
 The torch-based commands import torch only when they run.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from collections.abc import Sequence
-from pathlib import Path
-from typing import Any
 
-from agrilogic.errors import AgrilogicError, InputError
+from agrilogic.exit_codes import run_parser
+from perception.commands import (
+    cmd_eval,
+    cmd_eval_coco,
+    cmd_export,
+    cmd_import,
+    cmd_perturb,
+    cmd_predict,
+    cmd_train,
+)
 
 PROFILES = ("cpu", "paper", "tiny")
 BACKBONES = ("efficientnet_lite0", "resnet50", "mobilenet_v3")
@@ -162,157 +167,11 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     return sgg
 
 
-# -- helpers ---------------------------------------------------------------------------------
-def _threads(n: int | None) -> None:
-    if n:
-        import torch
-
-        torch.set_num_threads(n)
-
-
-def _run_dir(spec: str | None) -> Path:
-    from perception.shipped import resolve_model
-
-    return resolve_model(spec)
-
-
-def _scenes_in(folder: str) -> list[Any]:
-    from agrilogic.scene import load_scene
-
-    p = Path(folder)
-    if not p.is_dir():
-        raise InputError(folder, "not a folder of scene JSONs")
-    return [load_scene(f) for f in sorted(p.glob("*.json"))]
-
-
-def _write_scenes(scenes: Sequence[Any], out: str) -> int:
-    d = Path(out)
-    d.mkdir(parents=True, exist_ok=True)
-    for s in scenes:
-        raw = s.to_json() if hasattr(s, "to_json") else s
-        (d / f"{raw['scene_id']}.json").write_text(json.dumps(raw, indent=1) + "\n", encoding="utf-8")
-    print(f"wrote {len(scenes)} scenes to {d}")
-    return 0
-
-
-# -- handlers --------------------------------------------------------------------------------
-def cmd_train(args: argparse.Namespace) -> int:
-    _threads(args.threads)
-    from perception.model.runs import config_from_args
-    from perception.model.stages import stage_configs, train_stages
-
-    cfg = config_from_args(args)
-    res = train_stages(cfg, resume=not args.no_resume, progress=not args.quiet, weights=args.weights)
-    first, second = stage_configs(cfg)
-    done = f"stage 1 {first.steps} steps, relation stage {res.step}/{second.steps}" if second else \
-        f"step {res.step}/{first.steps}"
-    last = f", last loss {res.losses[-1]:.4f}" if res.losses else " (already complete)"
-    print(f"{cfg.name}: {done}{last}; checkpoint in {res.directory}")
-    return 0
-
-
-def cmd_eval(args: argparse.Namespace) -> int:
-    from perception.evaluate import EvalConfig, evaluate, recall_table, table6
-
-    cfg = EvalConfig(plus_one=args.plus_one, absent_as_zero=args.absent_as_zero)
-    modes = [m.strip() for m in args.mode.split(",") if m.strip()]
-    if args.pred_scenes or args.gt_scenes:
-        if not (args.pred_scenes and args.gt_scenes):
-            raise InputError("eval", "--pred-scenes and --gt-scenes go together")
-        from perception.graph import ground_truth, prediction_from_scene
-
-        preds = {s.scene_id: s for s in _scenes_in(args.pred_scenes)}
-        gts = _scenes_in(args.gt_scenes)
-        missing = [g.scene_id for g in gts if g.scene_id not in preds]
-        if missing:
-            raise InputError(args.pred_scenes, f"no prediction for scene {missing[0]!r}")
-        reports = [evaluate([ground_truth(g) for g in gts], [prediction_from_scene(preds[g.scene_id]) for g in gts],
-                            m, cfg) for m in modes]
-        out: dict[str, Any] = {r.mode: r.to_json() for r in reports}
-        text = table6(reports, label="scenes") + "\n\n" + recall_table(reports)
-    else:
-        if not (args.checkpoint and args.data):
-            raise InputError("eval", "give --checkpoint and --data (or --pred-scenes and --gt-scenes)")
-        _threads(args.threads)
-        from perception.model.runs import evaluate_run
-
-        result = evaluate_run(_run_dir(args.checkpoint), args, modes, cfg)
-        out = result.to_json()
-        rows = list(result.reports)
-        if result.ceiling is not None:  # the same K on the ground truth scored against itself
-            from dataclasses import replace
-
-            rows.append(replace(result.ceiling, mode="ceiling (GT vs itself)"))
-        text = table6(result.reports, baseline=result.baseline) + "\n\n" + recall_table(rows)
-    print(json.dumps(out, indent=1) if args.json else text)
-    return 0
-
-
-def cmd_predict(args: argparse.Namespace) -> int:
-    _threads(args.threads)
-    from agrilogic.gates import GateConfig
-    from perception.model.predict import Predictor, load_model
-
-    run = _run_dir(args.checkpoint)
-    model, _ = load_model(run, args.weights, args.device)
-    scene = Predictor(model, GateConfig(args.tau_det, args.k_rel), name=run.name).scene(args.image)
-    text = json.dumps(scene, indent=1) + "\n"
-    if args.out:
-        Path(args.out).write_text(text, encoding="utf-8")
-        print(f"wrote {args.out}: {len(scene['objects'])} objects, {len(scene['relations'])} relations")
-    else:
-        sys.stdout.write(text)
-    return 0
-
-
-def cmd_import(args: argparse.Namespace) -> int:
-    from perception.data.convert import import_scenes
-
-    return _write_scenes(import_scenes(args), args.out)
-
-
-def cmd_export(args: argparse.Namespace) -> int:
-    from perception.data.convert import export_scenes
-
-    where = export_scenes(args.target, _scenes_in(args.scenes), args.out, args.relationships)
-    print(f"wrote {where}")
-    return 0
-
-
-def cmd_eval_coco(args: argparse.Namespace) -> int:
-    _threads(args.threads)
-    from perception.model.runs import eval_coco_run
-
-    res = eval_coco_run(_run_dir(args.checkpoint), args)
-    if args.json:
-        print(json.dumps(res.to_json(), indent=1))
-    else:
-        print(f"{res.num_images} images, {res.num_fruits} fruits: fruit mAP@0.5 {res.map50:.3f}, "
-              f"colour accuracy {res.colour_accuracy:.3f} on {res.matched_fruits} matched fruits")
-    return 0
-
-
-def cmd_perturb(args: argparse.Namespace) -> int:
-    from perception.noise import perturb_scene, preset, scale_relations
-
-    model = scale_relations(preset(args.preset), args.relation_quality)
-    scenes = [perturb_scene(s, model, args.seed + k) for k, s in enumerate(_scenes_in(args.scenes))]
-    return _write_scenes(scenes, args.out)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Standalone entry point with the main CLI's error handling (exit 2 for bad input)."""
     parser = argparse.ArgumentParser(prog="agrilogic")
     add_sgg_parser(parser.add_subparsers(dest="command", required=True))
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return int(exc.code or 0)
-    try:
-        return int(args.func(args))
-    except AgrilogicError as exc:
-        print(f"agrilogic: error: {exc.one_line()}", file=sys.stderr)
-        return exc.exit_code
+    return run_parser(parser, argv)
 
 
 if __name__ == "__main__":

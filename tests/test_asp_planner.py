@@ -7,7 +7,6 @@ Python, no clingo); every plan the brute force calls valid is also checked with 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -17,9 +16,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from agrilogic.facts import FactSet
-from agrilogic.planners.asp import AspPlanner, PlanSpace, SolvedPlan
+from agrilogic.plan import Plan
+from agrilogic.planners.asp import AspPlanner, PlanSpace
+from agrilogic.planners.base import SolvedPlan
 from agrilogic.planners.solved import decision_key
 from agrilogic.ruleset import RuleSet
+from agrilogic.scene import Scene
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
 
@@ -41,19 +43,19 @@ def _assert_optimal_valid_plan(verifier: Verifier, facts: FactSet, result: Any) 
     w = so.World.of(facts)
     space = so.planner_space(w)
     assert space, "the brute force finds a valid plan for a warranted task (or idle)"
-    assert result.plan is not None, f"the asp planner found no plan: {result.extra.get('failure')}"
-    check = verifier.check(facts, result.plan)
+    assert result.plan_json is not None, f"the asp planner found no plan: {result.to_json().get('failure')}"
+    check = verifier.check(facts, result.plan_json)
     assert check.valid, [v.code for v in check.errors]
     assert result.verification is not None and result.verification.valid
     assert result.accepted
-    assert so.valid(w, result.plan)
-    assert so.key(result.plan) in {so.key(p) for p in space}
-    task = result.plan["task"]
+    assert so.valid(w, result.plan_json)
+    assert so.key(result.plan_json) in {so.key(p) for p in space}
+    task = result.plan_json["task"]
     assert (task in so.warranted(w)) if task != "idle" else not so.warranted(w)
     # the plan cites exactly the FACTs its decision rests on
-    assert result.plan["evidence"] == so.with_support(w, result.plan)["evidence"]
+    assert result.plan_json["evidence"] == so.with_support(w, result.plan_json)["evidence"]
     best = min(so.planner_cost(w, p) for p in space)
-    assert tuple(result.extra["cost"]) == so.planner_cost(w, result.plan) == best
+    assert tuple(result.to_json()["cost"]) == so.planner_cost(w, result.plan_json) == best
 
 
 # ---------------------------------------------------------------------------
@@ -116,9 +118,9 @@ def test_asp_plans_of_known_scenes(asp: AspPlanner) -> None:
               # sheet choose (planner.lp @43; before issue #14 the planner took fruit 1)
               "thin_cluster": ("thin", 3)}
     for stem, (task, target) in expect.items():
-        plan = asp.plan(_facts(ROOT / "examples" / f"{stem}.json")).plan
+        plan = asp.plan(_facts(ROOT / "examples" / f"{stem}.json")).plan_json
         assert plan is not None and (plan["task"], plan["target_id"]) == (task, target), stem
-    plan = asp.plan(_facts(ROOT / "examples" / "harvest_rigid_stem.json")).plan
+    plan = asp.plan(_facts(ROOT / "examples" / "harvest_rigid_stem.json")).plan_json
     assert plan is not None
     assert plan["cooperation"] is True
     assert [(a["primitive"], a["arm"], a["object_id"]) for a in plan["actions"]] == [
@@ -140,17 +142,17 @@ def test_asp_planner_is_complete_sound_and_optimal_on_random_scenes(
 def test_no_valid_plan_is_a_failure_with_its_reason(verifier: Verifier) -> None:
     rules = RuleSet.load(consts=["max_actions=0"])  # no action fits: harvest is impossible, idle excluded
     result = AspPlanner(rules, Verifier(rules)).plan(_facts(ROOT / "examples" / "harvest_rigid_stem.json"))
-    assert result.plan is None and result.verification is None and not result.accepted
-    assert "no valid plan" in result.extra["failure"]["reason"]
-    assert result.extra["replans"] == [] and result.extra["alternatives"] == []
+    assert result.plan_json is None and result.verification is None and not result.accepted
+    assert "no valid plan" in result.to_json()["failure"]["reason"]
+    assert result.to_json()["replans"] == [] and result.to_json()["alternatives"] == []
     assert result.to_json()["plan"] is None
 
 
 def test_preferences_name_every_cost_level(asp: AspPlanner) -> None:
     result = asp.plan(_facts(ROOT / "examples" / "harvest_rigid_stem.json"))
-    prefs = result.extra["preferences"]
+    prefs = result.to_json()["preferences"]
     assert [int(k) for k in prefs] == list(so.LEVELS)
-    assert len(result.extra["cost"]) == len(prefs)
+    assert len(result.to_json()["cost"]) == len(prefs)
     assert "harvest before prune before thin" in prefs["60"]
     assert all(isinstance(v, str) and v for v in prefs.values())
 
@@ -161,11 +163,11 @@ def test_preferences_name_every_cost_level(asp: AspPlanner) -> None:
 def _check_alternatives(verifier: Verifier, facts: FactSet, result: Any, n: int) -> None:
     w = so.World.of(facts)
     space = so.planner_space(w)
-    alts = result.extra["alternatives"]
+    alts = result.to_json()["alternatives"]
     assert len(alts) == min(n, len(space) - 1)
-    plans = [result.plan] + [a["plan"] for a in alts]
-    costs = [tuple(result.extra["cost"])] + [tuple(a["cost"]) for a in alts]
-    assert len({decision_key(p) for p in plans}) == len(plans), "decisions are distinct"
+    plans = [result.plan_json] + [a["plan"] for a in alts]
+    costs = [tuple(result.to_json()["cost"])] + [tuple(a["cost"]) for a in alts]
+    assert len({decision_key(Plan.from_json(p)) for p in plans}) == len(plans), "decisions are distinct"
     for p, c in zip(plans, costs, strict=True):
         assert verifier.check(facts, p).valid
         assert so.key(p) in {so.key(q) for q in space}
@@ -178,16 +180,16 @@ def test_alternatives_on_harvest_rigid_stem(rules: RuleSet, verifier: Verifier) 
     facts = _facts(ROOT / "examples" / "harvest_rigid_stem.json")
     result = AspPlanner(rules, verifier, alternatives=2).plan(facts)
     _check_alternatives(verifier, facts, result, 2)
-    assert [(a["plan"]["task"], a["plan"]["target_id"]) for a in result.extra["alternatives"]] == [
+    assert [(a["plan"]["task"], a["plan"]["target_id"]) for a in result.to_json()["alternatives"]] == [
         ("harvest", 1), ("harvest", 3)]
-    assert all(set(a) == {"plan", "cost"} for a in result.extra["alternatives"])
+    assert all(set(a) == {"plan", "cost"} for a in result.to_json()["alternatives"])
 
 
 def test_alternatives_stop_when_the_space_is_exhausted(rules: RuleSet, verifier: Verifier) -> None:
     facts = _facts(ROOT / "examples" / "idle_nothing.json")
     result = AspPlanner(rules, verifier, alternatives=5).plan(facts)
-    assert result.plan is not None and result.plan["task"] == "idle"
-    assert result.extra["alternatives"] == []
+    assert result.plan_json is not None and result.plan_json["task"] == "idle"
+    assert result.to_json()["alternatives"] == []
 
 
 @so.SETTINGS
@@ -200,7 +202,7 @@ def test_alternatives_on_random_scenes(rules: RuleSet, verifier: Verifier, raw: 
 
 def test_alternatives_zero_reports_none(asp: AspPlanner) -> None:
     result = asp.plan(_facts(ROOT / "examples" / "harvest_rigid_stem.json"))
-    assert result.extra["alternatives"] == []
+    assert result.to_json()["alternatives"] == []
 
 
 # ---------------------------------------------------------------------------
@@ -219,7 +221,7 @@ def test_enumerate_gives_the_n_best_distinct_valid_decisions(asp: AspPlanner, ve
     assert all(verifier.check(facts, s.plan).valid for s in got)
     costs = [s.cost for s in got]
     assert costs == sorted(costs) == sorted(so.planner_cost(w, p) for p in space)[: len(got)]
-    assert got[0].to_json() == {"plan": got[0].plan, "cost": list(got[0].cost)}
+    assert got[0].to_json() == {"plan": got[0].plan.to_json(), "cost": list(got[0].cost)}
 
 
 def test_enumerate_with_no_valid_plan_is_empty() -> None:
@@ -239,7 +241,7 @@ def test_plan_space_excluding_every_decision_leaves_nothing(rules: RuleSet) -> N
         best, _ = space.best()
         if best is None:
             break
-        seen.append(so.key(best.plan))
+        seen.append(so.key(best.plan.to_json()))
         space.exclude(best.plan)
         assert len(seen) <= 20
     w = so.World.of(facts)
@@ -255,15 +257,15 @@ def _infeasible(step: int | None, obj: int, code: str = "unreachable") -> Violat
 
 
 class Gate:
-    """A feasibility callback that records its calls."""
+    """A feasibility callback that records its calls (each plan as its JSON, and the scene)."""
 
     def __init__(self, judge: Any) -> None:
         self.judge = judge
-        self.calls: list[tuple[dict[str, Any], Mapping[str, Any]]] = []
+        self.calls: list[tuple[dict[str, Any], Scene]] = []
 
-    def __call__(self, plan: dict[str, Any], scene: Mapping[str, Any]) -> tuple[Violation, ...]:
-        self.calls.append((plan, scene))
-        return tuple(self.judge(plan))
+    def __call__(self, plan: Plan, scene: Scene) -> tuple[Violation, ...]:
+        self.calls.append((plan.to_json(), scene))
+        return tuple(self.judge(plan.to_json()))
 
 
 def _reject_approach_on(x: int) -> Gate:
@@ -276,26 +278,26 @@ def test_rejected_approach_replans_to_another_target(rules: RuleSet, verifier: V
     facts = _facts(path)
     gate = _reject_approach_on(3)
     result = AspPlanner(rules, verifier, feasibility=gate).plan(facts)
-    assert result.plan is not None and result.accepted
-    assert result.plan["target_id"] == 1
-    assert all(a["object_id"] != 3 for a in result.plan["actions"])
-    assert verifier.check(facts, result.plan).valid
-    replans = result.extra["replans"]
+    assert result.plan_json is not None and result.accepted
+    assert result.plan_json["target_id"] == 1
+    assert all(a["object_id"] != 3 for a in result.plan_json["actions"])
+    assert verifier.check(facts, result.plan_json).valid
+    replans = result.to_json()["replans"]
     assert len(replans) == 1
     assert replans[0]["plan"]["target_id"] == 3
     assert replans[0]["violations"][0]["code"] == "unreachable"
     assert replans[0]["violations"][0]["category"] == "feasibility"
-    # the gate saw each plan with the raw scene; the accepted plan was screened too
+    # the gate saw each plan with the admitted scene; the accepted plan was screened too
     assert [c[0]["target_id"] for c in gate.calls] == [3, 1]
-    assert {o["id"] for o in gate.calls[0][1]["objects"]} == {1, 2, 3, 4}
+    assert {o.id for o in gate.calls[0][1].objects} == {1, 2, 3, 4}
 
 
-def test_the_scene_json_given_to_the_planner_reaches_the_gate(rules: RuleSet, verifier: Verifier) -> None:
+def test_the_admitted_scene_of_the_facts_reaches_the_gate(rules: RuleSet, verifier: Verifier) -> None:
     path = ROOT / "examples" / "harvest_rigid_stem.json"
-    raw = so.load_json(path)
+    facts = _facts(path)
     gate = Gate(lambda plan: [])
-    AspPlanner(rules, verifier, feasibility=gate, scene_json=raw).plan(_facts(path))
-    assert gate.calls and gate.calls[0][1] is raw
+    AspPlanner(rules, verifier, feasibility=gate).plan(facts)
+    assert gate.calls and gate.calls[0][1] is facts.scene
 
 
 def test_rejected_push_replans_the_same_target_without_it(rules: RuleSet, verifier: Verifier) -> None:
@@ -303,19 +305,20 @@ def test_rejected_push_replans_the_same_target_without_it(rules: RuleSet, verifi
     gate = Gate(lambda plan: [_infeasible(k, a["object_id"]) for k, a in enumerate(plan["actions"], 1)
                               if a["primitive"] == "push"])
     result = AspPlanner(rules, verifier, feasibility=gate).plan(facts)
-    assert result.plan is not None and result.accepted
-    assert (result.plan["task"], result.plan["target_id"], result.plan["cooperation"]) == ("harvest", 1, False)
-    assert [a["primitive"] for a in result.plan["actions"]] == ["approach"]
-    assert [r["plan"]["actions"][0]["object_id"] for r in result.extra["replans"]] == [2]
+    assert result.plan_json is not None and result.accepted
+    plan = result.plan_json
+    assert (plan["task"], plan["target_id"], plan["cooperation"]) == ("harvest", 1, False)
+    assert [a["primitive"] for a in result.plan_json["actions"]] == ["approach"]
+    assert [r["plan"]["actions"][0]["object_id"] for r in result.to_json()["replans"]] == [2]
 
 
 def test_rejecting_everything_proves_no_feasible_plan(rules: RuleSet, verifier: Verifier) -> None:
     facts = _facts(ROOT / "examples" / "harvest_rigid_stem.json")
     gate = Gate(lambda plan: [_infeasible(None, plan["target_id"] or 0, "collision")])
     result = AspPlanner(rules, verifier, feasibility=gate).plan(facts)
-    assert result.plan is None and result.verification is None and not result.accepted
-    assert "feasib" in result.extra["failure"]["reason"]
-    replans = result.extra["replans"]
+    assert result.plan_json is None and result.verification is None and not result.accepted
+    assert "feasib" in result.to_json()["failure"]["reason"]
+    replans = result.to_json()["replans"]
     # every target the planner may choose was tried once, and each rejected plan is listed
     w = so.World.of(facts)
     assert sorted(r["plan"]["target_id"] for r in replans) == sorted(
@@ -325,15 +328,15 @@ def test_rejecting_everything_proves_no_feasible_plan(rules: RuleSet, verifier: 
         assert r["plan"] == seen
         assert verifier.check(facts, r["plan"]).valid
         assert [v["code"] for v in r["violations"]] == ["collision"]
-    assert len({decision_key(r["plan"]) for r in replans}) == len(replans)
+    assert len({decision_key(Plan.from_json(r["plan"])) for r in replans}) == len(replans)
 
 
 def test_max_replans_bounds_the_loop(rules: RuleSet, verifier: Verifier) -> None:
     facts = _facts(ROOT / "examples" / "harvest_rigid_stem.json")
     gate = Gate(lambda plan: [_infeasible(None, 0)])
     result = AspPlanner(rules, verifier, feasibility=gate, max_replans=0).plan(facts)
-    assert result.plan is None
-    assert len(result.extra["replans"]) == 1
+    assert result.plan_json is None
+    assert len(result.to_json()["replans"]) == 1
 
 
 def test_feasible_first_plan_is_kept(asp: AspPlanner, rules: RuleSet, verifier: Verifier) -> None:
@@ -341,7 +344,7 @@ def test_feasible_first_plan_is_kept(asp: AspPlanner, rules: RuleSet, verifier: 
     gate = Gate(lambda plan: [])
     result = AspPlanner(rules, verifier, feasibility=gate).plan(facts)
     assert result.plan == asp.plan(facts).plan
-    assert result.extra["replans"] == [] and len(gate.calls) == 1
+    assert result.to_json()["replans"] == [] and len(gate.calls) == 1
 
 
 # ---------------------------------------------------------------------------

@@ -33,7 +33,7 @@ def _run(
     facts = b.facts_of(b.scene(objects, relations))
     result = _planner(*consts).plan(facts)
     assert result.plan is not None
-    return result.extra["trace"], result.plan, result.verification
+    return result.to_json()["trace"], result.plan_json, result.verification
 
 
 def _box(x: int, size: int) -> list[int]:
@@ -374,8 +374,9 @@ def test_push_displacement_constant(b: SimpleNamespace) -> None:
 def test_examples(planner: RulePlanner, example: str, task: str, target: int | None, pushes: list[int]) -> None:
     result = planner.plan(build_facts(load_scene(ROOT / "examples" / f"{example}.json")))
     assert result.accepted
-    assert result.plan["task"] == task and result.plan["target_id"] == target
-    assert [a["object_id"] for a in result.plan["actions"] if a["primitive"] == "push"] == pushes
+    plan = result.plan_json
+    assert plan["task"] == task and plan["target_id"] == target
+    assert [a["object_id"] for a in plan["actions"] if a["primitive"] == "push"] == pushes
     assert result.to_json()["trace"]["task"] == task
 
 
@@ -410,4 +411,4 @@ def test_prune_largest_box_with_huge_coordinates(b: SimpleNamespace, planner: Ru
         facts = b.facts_of(raw)
     except SceneError:
         return  # refusing such a box at the boundary is fine too
-    assert planner.decide(facts)[1]["target_id"] == 1
+    assert planner.decide(facts)[1].target_id == 1

@@ -16,6 +16,7 @@ from agrilogic.confidence import ConfidenceConfig, uncertain_facts
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
+from agrilogic.plan import Plan
 from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.ruleset import RuleSet
@@ -49,14 +50,15 @@ def _harvest(target: int, occluder: int) -> dict[str, Any]:
 # ---------------------------------------------------------------------------
 def test_the_uncertain_occlusion_of_the_target_is_found(rules: RuleSet) -> None:
     facts = _facts(UNCERTAIN)  # rel(1,occluded,2) scored 0.31, rel(3,occluded,4) 0.86
-    assert uncertain_facts(rules, facts, _harvest(1, 2)) == ("rel(1,occluded,2)",)
-    assert uncertain_facts(rules, facts, _harvest(3, 4)) == ()  # another target's occlusion does not matter
+    assert uncertain_facts(rules, facts, Plan.from_json(_harvest(1, 2))) == ("rel(1,occluded,2)",)
+    # another target's occlusion does not matter
+    assert uncertain_facts(rules, facts, Plan.from_json(_harvest(3, 4))) == ()
 
 
 @pytest.mark.parametrize(("band", "uncertain"), [(310, False), (311, True), (200, False), (1000, True)])
 def test_the_band_is_strict(band: int, uncertain: bool) -> None:
     rules = RuleSet.load(consts=[f"confidence_band={band}"])
-    found = uncertain_facts(rules, _facts(UNCERTAIN), _harvest(1, 2))
+    found = uncertain_facts(rules, _facts(UNCERTAIN), Plan.from_json(_harvest(1, 2)))
     assert found == (("rel(1,occluded,2)",) if uncertain else ())
 
 
@@ -67,7 +69,7 @@ def test_only_critical_relations_count(rules: RuleSet) -> None:
         "relations": [{"subject": 1, "predicate": "near", "object": 2, "score": 0.1}]}
     plan = {"task": "harvest", "target_id": 1, "cooperation": False,
             "actions": [{"primitive": "approach", "arm": "primary", "object_id": 1}]}
-    assert uncertain_facts(rules, _facts_raw(raw), plan) == ()
+    assert uncertain_facts(rules, _facts_raw(raw), Plan.from_json(plan)) == ()
 
 
 def test_an_unknown_mode_is_an_input_error() -> None:
@@ -84,12 +86,12 @@ def test_reobserve_turns_an_uncertain_plan_into_re_observe(rules: RuleSet, verif
     facts = _facts(UNCERTAIN)
     planner = RulePlanner(rules, verifier) if which == "rules" else AspPlanner(rules, verifier)
     before = planner.plan(facts)
-    assert before.accepted and before.plan is not None and before.plan["target_id"] == 1
+    assert before.accepted and before.plan is not None and before.plan.target_id == 1
     after = confidence.apply(ConfidenceConfig("reobserve"), rules, facts, before)
     assert after.plan is None and after.verification is None and not after.accepted
-    assert after.extra["outcome"] == "re-observe"
-    assert after.extra["uncertain_facts"] == ["rel(1,occluded,2)"]
-    assert after.extra["candidate_plan"] == before.plan
+    assert after.to_json()["outcome"] == "re-observe"
+    assert after.to_json()["uncertain_facts"] == ["rel(1,occluded,2)"]
+    assert after.to_json()["candidate_plan"] == before.plan_json
     out = after.to_json()
     assert out["plan"] is None and out["outcome"] == "re-observe"
 
@@ -100,14 +102,14 @@ def test_the_band_lets_the_same_plan_through(verifier: Verifier) -> None:
     before = RulePlanner(rules, Verifier(rules)).plan(facts)
     after = confidence.apply(ConfidenceConfig("reobserve"), rules, facts, before)
     assert after.accepted and after.plan == before.plan
-    assert after.extra["outcome"] == "plan"
+    assert after.to_json()["outcome"] == "plan"
 
 
 def test_reobserve_leaves_a_certain_plan_alone(rules: RuleSet, verifier: Verifier) -> None:
     facts = _facts(EX / "fig4_leaf_occlusion.json")  # its occlusion is scored 0.71
     before = RulePlanner(rules, verifier).plan(facts)
     after = confidence.apply(ConfidenceConfig("reobserve"), rules, facts, before)
-    assert after.plan == before.plan and after.accepted and after.extra["outcome"] == "plan"
+    assert after.plan == before.plan and after.accepted and after.to_json()["outcome"] == "plan"
 
 
 def test_reobserve_leaves_a_failed_result_alone(rules: RuleSet, verifier: Verifier) -> None:
@@ -125,12 +127,12 @@ def test_conservative_asp_picks_the_target_with_certain_occlusion(rules: RuleSet
     facts = _facts(UNCERTAIN)
     result = AspPlanner(rules, verifier, group="planner_conservative").plan(facts)
     assert result.accepted and result.plan is not None
-    assert result.plan["target_id"] == 3
+    assert result.plan.target_id == 3
     assert verifier.check(facts, result.plan).valid
-    assert "45" in result.extra["preferences"] and "conservative" in result.extra["preferences"]["45"]
-    assert len(result.extra["cost"]) == len(result.extra["preferences"])
+    assert "45" in result.to_json()["preferences"] and "conservative" in result.to_json()["preferences"]["45"]
+    assert len(result.to_json()["cost"]) == len(result.to_json()["preferences"])
     after = confidence.apply(ConfidenceConfig("conservative"), rules, facts, result)
-    assert after.plan == result.plan and after.extra["outcome"] == "plan"
+    assert after.plan == result.plan and after.to_json()["outcome"] == "plan"
 
 
 def test_conservative_re_observes_when_every_decision_is_uncertain(rules: RuleSet, verifier: Verifier) -> None:
@@ -140,8 +142,8 @@ def test_conservative_re_observes_when_every_decision_is_uncertain(rules: RuleSe
     result = AspPlanner(rules, verifier, group="planner_conservative").plan(facts)
     assert result.plan is not None
     after = confidence.apply(ConfidenceConfig("conservative"), rules, facts, result)
-    assert after.extra["outcome"] == "re-observe"
-    assert len(after.extra["uncertain_facts"]) == 1
+    assert after.to_json()["outcome"] == "re-observe"
+    assert len(after.to_json()["uncertain_facts"]) == 1
 
 
 # ---------------------------------------------------------------------------

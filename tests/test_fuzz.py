@@ -199,8 +199,8 @@ def test_fuzz_scenes(pipeline: SimpleNamespace, doc: Any, via_text: bool) -> Non
     assert len(facts.statements) == 1 + len(facts.atoms())  # '#program base.' + one statement per atom
     result = pipeline.planner.plan(facts)
     if result.accepted:
-        event(f"planned {result.plan['task']}")
-        assert cited(result.plan) <= set(facts.object_ids)
+        event(f"planned {result.plan_json['task']}")
+        assert cited(result.plan_json) <= set(facts.object_ids)
 
 
 @SETTINGS

@@ -522,7 +522,7 @@ def test_edited_planner_plans_against_the_oracle(
 ) -> None:
     """Small edits of a valid plan: the near-miss plans a language model produces."""
     ids = sorted(o["id"] for o in raw["objects"])
-    _trace, base = planner.decide(build_facts(scene_from_json(raw)))
+    base = planner.decide(build_facts(scene_from_json(raw)))[1].to_json()
     plan = data.draw(plans(ids, base))
     _compare(verifier, raw, plan)
 
@@ -545,8 +545,8 @@ def _planner_matches_oracle(planner: RulePlanner, raw: dict[str, Any]) -> None:
     f = OFacts(raw)
     trace, chosen = oracle_algorithm1(f)
     event(f"task {trace['task']}, cooperation {trace['cooperation']}")
-    assert result.extra["trace"] == trace
-    plan = result.plan
+    assert result.to_json()["trace"] == trace
+    plan = result.plan_json
     assert plan["task"] == trace["task"]
     assert plan["target_id"] == chosen
     if chosen is not None:

@@ -1,30 +1,25 @@
-"""The rule files: locations derived from the parsed program, documentation of every check,
-``--rules`` overrides and additions, and rule-file errors with file:line."""
+"""agrilogic.ruleset: the programs built from the rule files, ``--rules`` overrides and additions,
+``-c`` constants and a missing rules path. (What each check means: test_check_docs.py; parsing
+errors: test_rule_parse.py; grounding: test_grounding.py.)"""
 
 from __future__ import annotations
 
-import re
-from collections import Counter
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
 import pytest
 
-from agrilogic.errors import AgrilogicError, RulesError
+from agrilogic.errors import RulesError
+from agrilogic.planners.rules import RulePlanner
 from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
-ROOT = Path(__file__).resolve().parents[1]
-VERIFY_DIR = ROOT / "asp" / "verify"
 FIX = Path(__file__).resolve().parent / "fixtures"
 BROKEN = FIX / "broken"
 OVERRIDE = FIX / "rules" / "override" / "precondition.lp"
 OVERRIDE_DIR = FIX / "rules" / "override_dir"
 EXTRA = FIX / "rules" / "extra" / "one_push_only.lp"
-
-_VIOLATION = re.compile(r"^violation\(\s*([a-z_][A-Za-z0-9_]*)\s*,")
-_KIND = re.compile(r"^violation_kind\(\s*([a-z_][A-Za-z0-9_]*)\s*,\s*(\w+)\s*,\s*(\w+)\s*,", re.M)
 
 
 def _push(j: int) -> dict[str, Any]:
@@ -57,106 +52,6 @@ ONE_PUSH = _plan("harvest", 1, True, [_push(2), _app(1)])
 # ---------------------------------------------------------------------------
 # The packaged rules
 # ---------------------------------------------------------------------------
-def test_every_location_holds_its_rule(rules: RuleSet) -> None:
-    checks = rules.checks()
-    assert checks
-    for code, info in checks.items():
-        assert info.locations
-        for loc, text in zip(info.locations, info.rule_texts, strict=True):
-            file, line = loc.rsplit(":", 1)
-            assert file.startswith("asp/verify/")
-            src = (ROOT / file).read_text(encoding="utf-8").splitlines()
-            assert src[int(line) - 1].replace(" ", "").startswith(f"violation({code},"), loc
-            assert text.splitlines()[0] == src[int(line) - 1]
-        assert info.category in {"schema", "fact", "precondition", "sequence", "feasibility"}
-        assert info.severity in {"error", "warning"}
-        assert info.template
-
-
-def _verify_files() -> list[Path]:
-    return sorted(VERIFY_DIR.glob("*.lp"))
-
-
-def _undocumented(lines: list[str]) -> list[str]:
-    """The ``violation(`` rules without a ``%`` comment directly above them or above their group:
-    the contiguous block of the code's own rules and the helper rules written for it (never
-    another code's rules or violation_kind, never across a blank line)."""
-    out = []
-    for i, line in enumerate(lines):
-        m = _VIOLATION.match(line)
-        if not m:
-            continue
-        code = m.group(1)
-        j = i - 1
-        while j >= 0:
-            prev = lines[j]
-            if not prev.strip() or prev.startswith("%"):
-                break
-            other = _VIOLATION.match(prev)
-            if (other and other.group(1) != code) or prev.startswith("violation_kind("):
-                break
-            j -= 1
-        if j < 0 or not lines[j].startswith("%"):
-            out.append(f"{i + 1}: {code}")
-    return out
-
-
-def test_every_violation_rule_is_documented_by_a_comment() -> None:
-    for path in _verify_files():
-        assert _undocumented(path.read_text(encoding="utf-8").splitlines()) == [], path.name
-
-
-@pytest.mark.parametrize(
-    ("lines", "expected"),
-    [
-        (["% a", "violation(a, 0, none, none) :- x.", "violation(a, 0, none, none) :- y."], []),
-        (["% a", "ok(K) :- x(K).", "violation(a, K, none, none) :- y(K), not ok(K)."], []),
-        (["% a", "violation(a, 0, none, none) :-", "    x.", "violation(a, 1, none, none) :- y."], []),
-        (["violation(a, 0, none, none) :- x."], ["1: a"]),
-        (
-            [
-                "% a",
-                "violation(a, 0, none, none) :- x.",
-                "violation_kind(a, fact, error,",
-                '    "m").',
-                "violation(b, 0, none, none) :- y.",
-            ],
-            ["5: b"],
-        ),
-        (["% a", "violation(a, 0, none, none) :- x.", "violation(b, 0, none, none) :- y."], ["3: b"]),
-        (["% a", "violation(a, 0, none, none) :- x.", "", "violation(a, 0, none, none) :- z."], ["4: a"]),
-    ],
-)
-def test_comment_check_itself(lines: list[str], expected: list[str]) -> None:
-    assert _undocumented(lines) == expected
-
-
-def test_every_code_has_exactly_one_violation_kind() -> None:
-    codes: set[str] = set()
-    kinds: Counter[str] = Counter()
-    for path in _verify_files():
-        text = path.read_text(encoding="utf-8")
-        for line in text.splitlines():
-            m = _VIOLATION.match(line)
-            if m:
-                codes.add(m.group(1))
-        for m in _KIND.finditer(text):
-            kinds[m.group(1)] += 1
-            assert m.group(2) in {"schema", "fact", "precondition", "sequence", "feasibility"}, m.group(0)
-            assert m.group(3) in {"error", "warning"}, m.group(0)
-    assert codes
-    for code in codes:
-        assert kinds[code] == 1, f"{code}: {kinds[code]} violation_kind facts"
-    assert set(kinds) == codes  # no documentation without a check
-
-
-def test_categories_are_in_their_files(rules: RuleSet) -> None:
-    """One concern per file: fact.lp holds the fact checks, precondition.lp ... ."""
-    for code, info in rules.checks().items():
-        for loc in info.locations:
-            assert Path(loc.rsplit(":", 1)[0]).stem == info.category, (code, loc)
-
-
 def test_program_groups(rules: RuleSet) -> None:
     verify = {f.name for f in rules.program("verify")}
     assert "domain.lp" in verify
@@ -230,8 +125,6 @@ def test_override_and_extra_together(two_leaves: Any) -> None:
 
 
 def test_override_of_baseline_by_name(tmp_path: Path, b: SimpleNamespace) -> None:
-    from agrilogic.planners.rules import RulePlanner
-
     (tmp_path / "baseline.lp").write_text(
         "% always idle (a user replacement of the baseline)\n"
         "alg_task(idle).\n"
@@ -241,35 +134,12 @@ def test_override_of_baseline_by_name(tmp_path: Path, b: SimpleNamespace) -> Non
     rules = RuleSet.load([tmp_path])
     facts = b.facts_of(b.scene([b.fruit(1, "red")]))
     trace, plan = RulePlanner(rules).decide(facts)
-    assert trace.task == "idle" and plan["target_id"] is None
+    assert trace.task == "idle" and plan.target_id is None
 
 
 # ---------------------------------------------------------------------------
 # Errors: file:line, typed, one line
 # ---------------------------------------------------------------------------
-def test_syntax_error_reports_file_and_line() -> None:
-    with pytest.raises(RulesError) as info:
-        RuleSet.load([BROKEN / "syntax_error.lp"])
-    assert info.value.location == f"{BROKEN / 'syntax_error.lp'}:3"
-    assert str(info.value).startswith(f"{BROKEN / 'syntax_error.lp'}:3: ")
-    assert "syntax error" in str(info.value)
-    assert "\n" not in info.value.one_line()
-
-
-def test_check_without_violation_kind() -> None:
-    with pytest.raises(RulesError) as info:
-        RuleSet.load([BROKEN / "missing_kind.lp"])
-    assert info.value.location == f"{BROKEN / 'missing_kind.lp'}:2"
-    assert "undocumented_check" in str(info.value)
-
-
-def test_grounding_error_reports_file_and_line(two_leaves: Any) -> None:
-    with pytest.raises(RulesError) as info:
-        Verifier(RuleSet.load([BROKEN / "unsafe.lp"])).check(two_leaves, ONE_PUSH)
-    assert info.value.location == f"{BROKEN / 'unsafe.lp'}:2"
-    assert "unsafe" in str(info.value)
-
-
 def test_missing_rules_path() -> None:
     with pytest.raises(RulesError) as info:
         RuleSet.load(["/nonexistent/rules.lp"])
@@ -287,17 +157,3 @@ def test_bad_constant(const: str) -> None:
 @pytest.mark.parametrize("const", ["delta_leaf=4", "cluster_min=-1", " max_actions=3 "])
 def test_good_constant(const: str) -> None:
     assert RuleSet.load(consts=[const]).consts == (const.strip(),)
-
-
-def test_user_check_with_unknown_category_is_a_rules_error(two_leaves: Any) -> None:
-    with pytest.raises(RulesError) as info:
-        Verifier(RuleSet.load([BROKEN / "bad_category.lp"])).check(two_leaves, ONE_PUSH)
-    assert str(BROKEN / "bad_category.lp") in str(info.value)
-
-
-def test_user_template_with_unknown_placeholder(two_leaves: Any) -> None:
-    try:
-        r = Verifier(RuleSet.load([BROKEN / "bad_template.lp"])).check(two_leaves, ONE_PUSH)
-    except AgrilogicError:
-        return
-    assert "template_check" in {v.code for v in r.violations}

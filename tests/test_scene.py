@@ -288,4 +288,4 @@ def test_ids_beyond_32_bit_are_rejected_or_kept(b: SimpleNamespace, planner: obj
     from agrilogic.facts import build_facts
 
     result = planner.plan(build_facts(s))  # type: ignore[attr-defined]
-    assert result.plan["target_id"] == big
+    assert result.plan.target_id == big

@@ -13,9 +13,11 @@ from typing import Any
 import pytest
 
 from agrilogic.facts import FactSet, build_facts
+from agrilogic.plan import Action, Plan
 from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene, read_json
 from agrilogic.verify import CheckResult, Verifier
+from agrilogic.violation import Violation
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -737,3 +739,37 @@ def test_keyword_token_in_evidence_is_a_fact_violation(
 def test_huge_target_id_is_a_violation(verifier: Verifier, facts: dict[str, FactSet]) -> None:
     r = _check(verifier, facts, "S", _with(HARVEST, target_id=2**40))
     assert not r.valid
+
+
+# ---------------------------------------------------------------------------
+# Typed plans (the planners' path) and merging the gate's violations
+# ---------------------------------------------------------------------------
+def _fig4() -> FactSet:
+    return build_facts(load_scene(ROOT / "examples" / "fig4_leaf_occlusion.json"))
+
+
+def test_a_typed_plan_gets_the_verdict_of_its_json(verifier: Verifier) -> None:
+    facts = _fig4()
+    raw = read_json(ROOT / "examples" / "fig4_no_cooperation.plan.json")
+    typed = Plan.from_json(raw)
+    assert verifier.check_plan(facts, typed) == verifier.check(facts, raw) == verifier.check(facts, typed)
+
+
+def test_a_typed_plan_still_meets_the_schema_bounds(verifier: Verifier) -> None:
+    """A planner's plan can break a bound (here a -c displacement over 1 m): a schema violation."""
+    facts = _fig4()
+    far = Plan("harvest", 1, True, (Action("push", "secondary", 2, 2.0), Action("approach", "primary", 1)))
+    result = verifier.check_plan(facts, far)
+    assert not result.valid and result.plan is None
+    assert result == verifier.check(facts, far.to_json())
+    assert [v.code for v in result.violations] == ["out_of_range"]
+
+
+def test_merged_equals_checking_again_with_the_extra_violations(verifier: Verifier) -> None:
+    facts = _fig4()
+    raw = read_json(ROOT / "examples" / "fig4_leaf_occlusion.plan.json")
+    gate = (Violation("feasibility", "error", "no_path", "no path", (1,), "test", 2),
+            Violation("feasibility", "warning", "bad_depth", "unplaced", (9,), "test"))
+    once = verifier.check(facts, raw)
+    assert verifier.merged(once, gate) == verifier.check(facts, raw, extra=gate)
+    assert verifier.merged(once, ()) is once

@@ -71,8 +71,8 @@ def test_valid_but_not_preferred_names_the_preference(diag: Diagnoser, b: Simple
     assert "no verifier warning" in reason["message"]
     assert "this decision costs 1, the chosen plan 0" in reason["message"]
     _assert_rule_reasons_point_at_their_rules(b, answer)
-    assert answer.best_plan is not None and answer.best_plan["target_id"] == 1
-    assert answer.planner_plan is not None and answer.planner_plan["target_id"] == 3
+    assert answer.best_plan is not None and answer.best_plan.target_id == 1
+    assert answer.planner_plan is not None and answer.planner_plan.target_id == 3
     assert answer.baseline_decision == {"task": "harvest", "target_id": 3}
     text = answer.to_text()
     assert "[preference] preference 40" in text and "rule at asp/planner.lp:" in text
@@ -120,7 +120,7 @@ def test_the_chosen_decision_says_so(diag: Diagnoser, stem: str, task: str, targ
     assert answer.chosen
     assert answer.reasons == ()
     assert answer.planner_plan is not None
-    assert (answer.planner_plan["task"], answer.planner_plan["target_id"]) == (task, target)
+    assert (answer.planner_plan.task, answer.planner_plan.target_id) == (task, target)
     assert answer.best_plan == answer.planner_plan
     assert "the asp planner chooses this decision." in answer.to_text()
 
@@ -179,9 +179,9 @@ def test_why_agrees_with_the_bruteforce(
         mine = min(so.planner_cost(w, p) for p in space if (p["task"], p["target_id"]) == (task, target))
         assert answer.best_plan is not None
         assert verifier.check(facts, answer.best_plan).valid
-        assert (answer.best_plan["task"], answer.best_plan["target_id"]) == (task, target)
-        assert so.planner_cost(w, answer.best_plan) == mine
-        planner = answer.planner_plan
+        assert (answer.best_plan.task, answer.best_plan.target_id) == (task, target)
+        assert so.planner_cost(w, answer.best_plan.to_json()) == mine
+        planner = answer.to_json()["asp_planner_plan"]
         assert planner is not None and so.planner_cost(w, planner) == best
         if (planner["task"], planner["target_id"]) == (task, target):
             assert answer.chosen and answer.reasons == ()

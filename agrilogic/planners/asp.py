@@ -12,31 +12,21 @@ a feasible plan or proof that none exists.
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any
+from types import MappingProxyType
 
 import clingo
 
 from agrilogic.errors import RulesError
 from agrilogic.facts import FactSet
+from agrilogic.grounding import Grounded
 from agrilogic.ontology import Ontology
-from agrilogic.planners.base import FeasibilityCallback, PlannerResult
+from agrilogic.plan import Plan
+from agrilogic.planners.base import FeasibilityCallback, PlannerResult, Replan, SolvedPlan
 from agrilogic.planners.solved import decision_key, exclusion_constraint, plan_from_symbols
-from agrilogic.ruleset import Grounded, RuleSet, vocabulary_program
+from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
-
-
-@dataclass(frozen=True)
-class SolvedPlan:
-    """One optimal answer: the plan and its cost vector (highest priority first)."""
-
-    plan: dict[str, Any]
-    cost: tuple[int, ...]
-
-    def to_json(self) -> dict[str, Any]:
-        return {"plan": self.plan, "cost": list(self.cost)}
+from agrilogic.vocabulary import vocabulary_program
 
 
 def preferences(shown: list[clingo.Symbol]) -> dict[int, str]:
@@ -65,7 +55,7 @@ class PlanSpace:
             raise RulesError(f"planner cost has {len(cost)} levels but {len(levels)} preference/2 facts")
         return SolvedPlan(plan_from_symbols(shown), tuple(cost)), shown
 
-    def exclude(self, plan: dict[str, Any]) -> None:
+    def exclude(self, plan: Plan) -> None:
         self._add(exclusion_constraint(plan))
 
     def forbid(self, primitive: str, arm: str, object_id: int, target_id: int) -> None:
@@ -80,29 +70,29 @@ class PlanSpace:
         self.grounded.ground([(name, [])])
 
 
-def _infeasible_primitive(plan: dict[str, Any], v: Violation) -> tuple[str, str, int] | None:
-    actions = plan["actions"]
+def _infeasible_primitive(plan: Plan, v: Violation) -> tuple[str, str, int] | None:
+    actions = plan.actions
     if v.step is not None and 1 <= v.step <= len(actions):
         a = actions[v.step - 1]
-        return a["primitive"], a["arm"], a["object_id"]
+        return a.primitive, a.arm, a.object_id
     for a in actions:  # a plan-level report is taken to be about the approach
-        if a["primitive"] == "approach":
-            return a["primitive"], a["arm"], a["object_id"]
+        if a.primitive == "approach":
+            return a.primitive, a.arm, a.object_id
     return None
 
 
-def _decision(plan: Mapping[str, Any]) -> str:
-    pushes = [a["object_id"] for a in plan["actions"] if a["primitive"] == "push"]
-    return (f"{plan['task']} target {plan['target_id']}"
+def _decision(plan: Plan) -> str:
+    pushes = [a.object_id for a in plan.actions if a.primitive == "push"]
+    return (f"{plan.task} target {plan.target_id}"
             + (f" after pushing {', '.join(map(str, pushes))}" if pushes else " without a push"))
 
 
-def fallback_why(replans: list[dict[str, Any]], final: Mapping[str, Any]) -> str:
+def fallback_why(replans: list[Replan], final: Plan) -> str:
     """Why the plan is not the most preferred decision: what the motion gate rejected."""
     parts = []
     for r in replans:
-        codes = sorted({v["code"] for v in r["violations"] if v.get("severity") == "error"})
-        parts.append(f"{_decision(r['plan'])} ({', '.join(codes) or 'rejected'})")
+        codes = sorted({v.code for v in r.violations if v.is_error})
+        parts.append(f"{_decision(r.plan)} ({', '.join(codes) or 'rejected'})")
     return ("the preferred decision was rejected by the motion gate: " + "; then ".join(parts)
             + f"; fell back to the next feasible decision: {_decision(final)}")
 
@@ -114,51 +104,45 @@ class AspPlanner:
 
     def __init__(
         self, rules: RuleSet | None = None, verifier: Verifier | None = None, alternatives: int = 0,
-        feasibility: FeasibilityCallback | None = None, scene_json: Mapping[str, Any] | None = None,
-        max_replans: int = 20, group: str = "planner",
+        feasibility: FeasibilityCallback | None = None, max_replans: int = 20, group: str = "planner",
     ) -> None:
         self.group = group
         self.rules = rules or RuleSet.load()
         self.verifier = verifier or Verifier(self.rules)
         self.alternatives = alternatives
         self.feasibility = feasibility
-        self.scene_json = scene_json
         self.max_replans = max_replans
 
     def plan(self, facts: FactSet) -> PlannerResult:
         t0 = time.perf_counter()
         space = PlanSpace(self.rules, facts, self.group)
-        replans: list[dict[str, Any]] = []
+        replans: list[Replan] = []
         solved, shown = space.best()
         prefs = preferences(shown)
         while solved is not None and self.feasibility is not None:
-            found = self.feasibility(solved.plan, self.scene_json or facts.scene.to_json())
+            found = self.feasibility(solved.plan, facts.scene)
             if not found:
                 break
-            replans.append({"plan": solved.plan, "violations": [v.to_json() for v in found]})
+            replans.append(Replan(solved.plan, tuple(found)))
             forbidden = {p for v in found if (p := _infeasible_primitive(solved.plan, v))}
-            if not forbidden or solved.plan["target_id"] is None or len(replans) > self.max_replans:
+            if not forbidden or solved.plan.target_id is None or len(replans) > self.max_replans:
                 solved = None
                 break
             for prim, arm, obj in sorted(forbidden):
-                space.forbid(prim, arm, obj, solved.plan["target_id"])
+                space.forbid(prim, arm, obj, solved.plan.target_id)
             solved, _ = space.best()
-        ranked = {str(k): v for k, v in sorted(prefs.items(), reverse=True)}
-        extra: dict[str, Any] = {"cost": None, "preferences": ranked,
-                                 "alternatives": [], "replans": replans}
+        ranked = MappingProxyType({str(k): v for k, v in sorted(prefs.items(), reverse=True)})
         if solved is None:
             reason = ("no feasible plan: every valid decision was rejected by the feasibility gate"
                       if replans else "no valid plan exists for these FACTs and rules")
-            extra["failure"] = {"reason": reason}
-            extra["solve_s"] = time.perf_counter() - t0
-            return PlannerResult("asp", None, None, extra)
-        extra["cost"] = list(solved.cost)
-        if replans:
-            extra["fallback"] = fallback_why(replans, solved.plan)
-        extra["alternatives"] = [alt.to_json() for alt in self._alternatives(space, solved)]
-        extra["solve_s"] = time.perf_counter() - t0
-        check = self.verifier.check(facts, solved.plan)
-        return PlannerResult("asp", solved.plan, check, extra)
+            return PlannerResult("asp", None, None, failure=reason, preferences=ranked, replans=tuple(replans),
+                                 solve_s=time.perf_counter() - t0)
+        fallback = fallback_why(replans, solved.plan) if replans else None
+        alternatives = tuple(self._alternatives(space, solved))
+        solve_s = time.perf_counter() - t0
+        check = self.verifier.check_plan(facts, solved.plan)
+        return PlannerResult("asp", solved.plan, check, cost=solved.cost, preferences=ranked,
+                             alternatives=alternatives, replans=tuple(replans), fallback=fallback, solve_s=solve_s)
 
     def _alternatives(self, space: PlanSpace, best: SolvedPlan) -> list[SolvedPlan]:
         out: list[SolvedPlan] = []

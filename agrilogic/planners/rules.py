@@ -8,36 +8,14 @@ the verifier check it like any other plan.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
-
 import clingo
 
 from agrilogic.errors import RulesError
 from agrilogic.facts import FactSet
-from agrilogic.planners.base import PlannerResult
+from agrilogic.plan import Action, Plan
+from agrilogic.planners.base import BaselineTrace, FeasibilityCallback, PlannerResult
 from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
-
-
-@dataclass(frozen=True)
-class BaselineTrace:
-    """Algorithm 1 over the whole target set V*, exactly as the paper writes it (Eqs. 30-31)."""
-
-    task: str
-    targets: tuple[int, ...]
-    rigid_occluders: tuple[int, ...]
-    flexible_occluders: tuple[int, ...]
-    cooperation: bool
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "task": self.task,
-            "targets": list(self.targets),
-            "rigid_occluders": list(self.rigid_occluders),
-            "flexible_occluders": list(self.flexible_occluders),
-            "cooperation": self.cooperation,
-        }
 
 
 def _ints(shown: list[clingo.Symbol], name: str) -> tuple[int, ...]:
@@ -49,12 +27,14 @@ class RulePlanner:
 
     name = "rules"
 
-    def __init__(self, rules: RuleSet | None = None, verifier: Verifier | None = None) -> None:
+    def __init__(self, rules: RuleSet | None = None, verifier: Verifier | None = None,
+                 feasibility: FeasibilityCallback | None = None) -> None:
         self.rules = rules or RuleSet.load()
         self.verifier = verifier or Verifier(self.rules)
+        self.feasibility = feasibility
 
-    def decide(self, facts: FactSet) -> tuple[BaselineTrace, dict[str, Any]]:
-        """Run asp/baseline.lp; return the trace and the plan JSON."""
+    def decide(self, facts: FactSet) -> tuple[BaselineTrace, Plan]:
+        """Run asp/baseline.lp; return the trace and the plan."""
         shown = self.rules.solve("baseline", facts.statements)
         tasks = [str(s.arguments[0]) for s in shown if s.name == "alg_task"]
         if len(tasks) != 1:
@@ -72,12 +52,9 @@ class RulePlanner:
             raise RulesError(f"baseline.lp must choose one target for {task}, chose {list(chosen)}")
         pushes = _ints(shown, "plan_push")
         displacement_m = _push_displacement_m(shown, self.rules)
-        actions: list[dict[str, Any]] = [
-            {"primitive": "push", "arm": "secondary", "object_id": j, "displacement": displacement_m}
-            for j in pushes
-        ]
+        actions = [Action("push", "secondary", j, displacement_m) for j in pushes]
         if task != "idle":
-            actions.append({"primitive": "approach", "arm": "primary", "object_id": chosen[0]})
+            actions.append(Action("approach", "primary", chosen[0]))
         attrs = sorted(
             (s.arguments[0].number, str(s.arguments[1])) for s in shown if s.name == "plan_evidence_attr"
         )
@@ -85,19 +62,18 @@ class RulePlanner:
             (s.arguments[0].number, str(s.arguments[1]), s.arguments[2].number)
             for s in shown if s.name == "plan_evidence_rel"
         )
-        plan = {
-            "task": task,
-            "target_id": chosen[0] if task != "idle" else None,
-            "cooperation": bool(pushes),
-            "actions": actions,
-            "evidence": {"attributes": [list(a) for a in attrs], "relations": [list(r) for r in rels]},
-        }
+        plan = Plan(task, chosen[0] if task != "idle" else None, bool(pushes), tuple(actions),
+                    tuple(attrs), tuple(rels))
         return trace, plan
 
     def plan(self, facts: FactSet) -> PlannerResult:
+        """Decide, verify once; with a feasibility callback, a valid plan is also screened and the
+        gate's violations join the same verdict (Algorithm 1 is fixed: it cannot re-plan)."""
         trace, plan = self.decide(facts)
-        check = self.verifier.check(facts, plan)
-        return PlannerResult("rules", plan, check, {"trace": trace.to_json()})
+        check = self.verifier.check_plan(facts, plan)
+        if self.feasibility is not None and check.valid:
+            check = self.verifier.merged(check, self.feasibility(plan, facts.scene))
+        return PlannerResult("rules", plan, check, trace=trace)
 
 
 def _push_displacement_m(shown: list[clingo.Symbol], rules: RuleSet) -> float:

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from agrilogic.ontology import Ontology
+from agrilogic.sim.collision_bits import TOOL_GROUP
 
 SUCCESS_RULE = "access"
 OLD_SUCCESS_RULE = "visible_fraction"
@@ -107,8 +108,6 @@ def push_succeeded(before: float | None, after: float | None, gain_min: float) -
 def check_access(sim: Any, p_tcp_m: np.ndarray, target_part: int) -> AccessCheck | None:
     """:func:`access_rays` from the TCP to the target part of a live ``SimScene``; None when
     the target is not a fruit (a leaf is reached, not looked at)."""
-    from agrilogic.sim.mjcf import TOOL_GROUP
-
     part = sim.canopy.part(target_part)
     if part.kind != "fruit":
         return None

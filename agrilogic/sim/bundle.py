@@ -8,23 +8,24 @@ A bundle directory holds ``rgb.png``, ``depth.npy`` (float32 metres, 0 = no retu
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
+from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
-from agrilogic.sim.canopy import Canopy, generate_canopy, get_scenario
+from agrilogic.sim.canopy import Canopy, generate_canopy, get_scenario, place_canopy
 from agrilogic.sim.ground_truth import GTConfig, graph_block, graph_records, observe_scene
 from agrilogic.sim.labels import RuleSheet, reference_labels
 from agrilogic.sim.mjcf import CompiledScene, compile_scene
+from agrilogic.sim.preview import draw_preview
 from agrilogic.sim.render import Observation, SceneRenderer, check_resolution
-
-if TYPE_CHECKING:
-    from agrilogic.sim.robot_mjcf import RobotMJCF
+from agrilogic.sim.robot_mjcf import RobotMJCF
 
 BUNDLE_VERSION = 1
 DEFAULT_GT, DEFAULT_SHEET = GTConfig(), RuleSheet()  # frozen, so safe as defaults
@@ -106,8 +107,6 @@ def build_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,
                 placement_m: tuple[float, float] = (0.0, 0.0)) -> SimScene:
     """Generate, compile, render and label one canopy variant (no label search), seen
     from the cart stop ``placement_m`` (the row's shift in B [m], agrilogic/sim/placement.py)."""
-    from agrilogic.sim.placement import place_canopy
-
     check_resolution(width, height)
     canopy = generate_canopy(seed, scenario, variant=variant)
     if any(placement_m):
@@ -146,17 +145,9 @@ def _gt_id_image(obs: Observation, graph: dict[str, object]) -> np.ndarray:
     return ids
 
 
-def _write_json(path: Path, obj: object) -> None:
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(obj, indent=2, sort_keys=False) + "\n")
-    os.replace(tmp, path)
-
-
 def write_bundle(scene: SimScene, out_dir: str | os.PathLike[str]) -> Path:
     """Write the bundle files for ``scene`` into ``out_dir`` (created if missing)."""
-    from PIL import Image
-
-    from agrilogic.sim.preview import draw_preview
+    from PIL import Image  # optional extra (sim): only the image files need it
 
     out = Path(out_dir)
     try:
@@ -164,14 +155,27 @@ def write_bundle(scene: SimScene, out_dir: str | os.PathLike[str]) -> Path:
     except OSError as exc:
         raise InputError(str(out), f"cannot create bundle directory ({exc.strerror})") from None
     seg = _gt_id_image(scene.obs, scene.graph)
-    Image.fromarray(scene.obs.rgb).save(out / "rgb.png")
-    np.save(out / "depth.npy", scene.obs.depth_m.astype(np.float32))
-    np.save(out / "seg.npy", seg)
-    Image.fromarray(seg.astype(np.uint16)).save(out / "seg.png")
-    _write_json(out / "scene.json", scene.graph)
-    _write_json(out / "gt.json", scene.labels)
-    draw_preview(scene.obs.rgb, scene.graph, scene.labels).save(out / "preview.png")
+    write_atomic(out / "rgb.png", _png(Image.fromarray(scene.obs.rgb)))
+    write_atomic(out / "depth.npy", _npy(scene.obs.depth_m.astype(np.float32)))
+    write_atomic(out / "seg.npy", _npy(seg))
+    write_atomic(out / "seg.png", _png(Image.fromarray(seg.astype(np.uint16))))
+    write_atomic(out / "scene.json", json.dumps(scene.graph, indent=2, sort_keys=False) + "\n")
+    write_atomic(out / "gt.json", json.dumps(scene.labels, indent=2, sort_keys=False) + "\n")
+    write_atomic(out / "preview.png", _png(draw_preview(scene.obs.rgb, scene.graph, scene.labels)))
     return out
+
+
+def _png(image: Any) -> bytes:
+    """A PIL image as PNG bytes (serialised in memory, then written atomically)."""
+    buf = io.BytesIO()
+    image.save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def _npy(array: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, array)
+    return buf.getvalue()
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ plants the situation the paper's rule sheet (Section 4.2) distinguishes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -22,6 +22,7 @@ from agrilogic.sim.plants import (
     Part,
     PlantBuilder,
 )
+from agrilogic.sim.situations import plant_situation
 
 __all__ = [
     "Canopy",
@@ -33,6 +34,7 @@ __all__ = [
     "SCENARIOS",
     "Scenario",
     "generate_canopy",
+    "place_canopy",
     "scenario_mix",
 ]
 
@@ -145,6 +147,25 @@ class Canopy:
         return tuple(p for p in self.parts if p.parent_id == part_id)
 
 
+def _shift(p: tuple[float, float, float], dx: float, dy: float) -> tuple[float, float, float]:
+    return (float(p[0]) + dx, float(p[1]) + dy, float(p[2]))
+
+
+def place_canopy(canopy: Canopy, dx_m: float, dy_m: float) -> Canopy:
+    """``canopy`` as seen from a cart parked ``(dx_m, dy_m)`` further along: every organ, the
+    leaves' hinges and (through ``placement_m``) the greenhouse film shift in B, heights never
+    change (agrilogic/sim/placement.py chooses the stops); composes with an earlier placement."""
+    parts = []
+    for p in canopy.parts:
+        geoms = tuple(replace(g, pos=_shift(g.pos, dx_m, dy_m)) for g in p.geoms)
+        leaf: Leaf | None = None if p.leaf is None else replace(
+            p.leaf, anchor=_shift(p.leaf.anchor, dx_m, dy_m))
+        parts.append(Part(p.part_id, p.kind, p.parent_id, p.plant, geoms, p.colour, leaf))
+    ox, oy = canopy.placement_m
+    return replace(canopy, parts=tuple(parts),
+                   placement_m=(round(ox + dx_m, 6), round(oy + dy_m, 6)))
+
+
 def get_scenario(name: str) -> Scenario:
     """The preset called ``name``; unknown names raise InputError listing the presets."""
     try:
@@ -175,7 +196,7 @@ def generate_canopy(
     light = (lighting or LightingRange()).sample(rng)
     builder = PlantBuilder(rng, dens)
     builder.build_row()
-    target = builder.plant_situation(preset.plant)
+    target = plant_situation(builder, preset.plant)
     return Canopy(seed=int(seed), scenario=scenario, parts=builder.parts(), lighting=light,
                   planted_target=target, variant=int(variant))
 

@@ -9,16 +9,26 @@ parsed arguments and returns an exit code. Bad input raises
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import io
 import json
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+import numpy as np
+
+from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
-
-if TYPE_CHECKING:
-    from agrilogic.sim.bundle import Bundle
-    from agrilogic.sim.execute import Outcome
+from agrilogic.facts import build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.scene import load_scene, scene_from_json
+from agrilogic.sim.bundle import Bundle, generate_scene, read_bundle, rebuild_scene, write_bundle
+from agrilogic.sim.canopy import get_scenario
+from agrilogic.sim.execute import execute_plan
+from agrilogic.sim.outcome import ExecConfig, Outcome
+from agrilogic.sim.perceived import ground_perceived
+from agrilogic.sim.robot_exec import load_arms
+from agrilogic.verify import Verifier
 
 TRIAL_DIR = "trial"
 
@@ -76,9 +86,6 @@ def add_sim_parser(
 
 def cmd_scene(args: argparse.Namespace) -> int:
     _headless()
-    from agrilogic.sim.bundle import generate_scene, write_bundle
-    from agrilogic.sim.canopy import get_scenario
-
     get_scenario(args.scenario)
     scene = generate_scene(args.seed, args.scenario, args.width, args.height)
     try:
@@ -109,11 +116,6 @@ def _read_plan(path: str) -> dict[str, object]:
 
 def cmd_run(args: argparse.Namespace) -> int:
     _headless()
-    import numpy as np
-
-    from agrilogic.sim.bundle import read_bundle, rebuild_scene
-    from agrilogic.sim.execute import ExecConfig, execute_plan
-
     bundle = read_bundle(args.bundle)
     plan = _read_plan(args.plan)
     scene = dict(bundle.scene) if args.scene is None else _perceived(args.scene, bundle)
@@ -122,8 +124,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         return _report(args, rejected)
     arms = None
     if args.arms == "robot":
-        from agrilogic.sim.robot_exec import load_arms
-
         arms = load_arms(args.robot, args.seed)
     sim = rebuild_scene(bundle, args.arms, arms.mjcf if arms else None)
     sim.graph = scene  # the plan's ids refer to the bundle as written, or to the perceived scene
@@ -133,8 +133,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         cfg = ExecConfig(frame_every_s=0.0 if args.no_record else args.frame_every)
         gate = None
         if arms is not None:
-            import dataclasses
-
             gate = dataclasses.replace(arms.gate, config=dataclasses.replace(
                 arms.gate.config, push_direction=args.push_direction))
         outcome = execute_plan(sim, plan, cfg, gate=gate)
@@ -143,7 +141,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     trial = bundle.path / TRIAL_DIR
     trial.mkdir(exist_ok=True)
     if outcome.frames:
-        np.savez_compressed(trial / "frames.npz", frames=np.stack(outcome.frames))
+        buf = io.BytesIO()  # serialised in memory, then written atomically
+        np.savez_compressed(buf, frames=np.stack(outcome.frames))
+        write_atomic(trial / "frames.npz", buf.getvalue())
     elif (trial / "frames.npz").exists():
         (trial / "frames.npz").unlink()
     return _report(args, outcome, bundle.path)
@@ -151,9 +151,6 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def _perceived(path: str, bundle: Bundle) -> dict[str, object]:
     """A perceived scene of the bundle's image, checked and grounded in the bundle's simulation."""
-    from agrilogic.scene import load_scene
-    from agrilogic.sim.perceived import ground_perceived
-
     checked = load_scene(path)  # one-line errors for a malformed scene
     raw = checked.to_json()
     return ground_perceived(raw, bundle.scene, bundle.depth_m)
@@ -162,12 +159,6 @@ def _perceived(path: str, bundle: Bundle) -> dict[str, object]:
 def _verify(scene: dict[str, object], plan: dict[str, object]) -> Outcome | None:
     """The verifier's verdict first (asp/verify/*.lp, the one definition of validity): an
     invalid plan is never executed; returns the abort outcome, or None when the plan is valid."""
-    from agrilogic.facts import build_facts
-    from agrilogic.gates import GateConfig
-    from agrilogic.scene import scene_from_json
-    from agrilogic.sim.execute import Outcome
-    from agrilogic.verify import Verifier
-
     # ground-truth graphs score every relation 1.0: keep them all (K_rel as large as the graph)
     relations = scene.get("relations") or []
     facts = build_facts(scene_from_json(dict(scene), "scene.json"),
@@ -184,7 +175,7 @@ def _report(args: argparse.Namespace, outcome: Outcome, bundle_path: Path | None
     """Write trial/outcome.json and print the outcome; exit 0 only on success."""
     trial = (bundle_path or Path(args.bundle)) / TRIAL_DIR
     trial.mkdir(exist_ok=True)
-    (trial / "outcome.json").write_text(json.dumps(outcome.to_json(), indent=2) + "\n")
+    write_atomic(trial / "outcome.json", json.dumps(outcome.to_json(), indent=2) + "\n")
     if args.json:
         print(json.dumps(outcome.to_json(), indent=2))
     else:
@@ -201,10 +192,7 @@ def _report(args: argparse.Namespace, outcome: Outcome, bundle_path: Path | None
 
 
 def cmd_view(args: argparse.Namespace) -> int:
-    import numpy as np
-    from PIL import Image
-
-    from agrilogic.sim.bundle import read_bundle
+    from PIL import Image  # optional extra (sim): only the GIF needs it
 
     bundle = read_bundle(args.bundle)
     out = Path(args.out) if args.out else bundle.path / "view.gif"

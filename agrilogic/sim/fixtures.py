@@ -12,8 +12,8 @@ from agrilogic.sim.plants import (
     Leaf,
     Part,
     Rgba,
-    _quat_from_axes,
     capsule,
+    quat_from_axes,
 )
 from agrilogic.sim.rig import CAMERA_AXIS_B, CAMERA_POS_B, CAMERA_UP_B
 
@@ -52,7 +52,7 @@ def hand_scene(plate: str = "leaf", fruit_colour: str = "red") -> Canopy:
         centre = fruit_c - 0.10 * CAMERA_AXIS_B + 0.035 * _LEFT_B + 0.025 * CAMERA_UP_B
         # the plate's local z (its normal) points at the camera, its x along image "left"
         normal = -CAMERA_AXIS_B
-        quat = _quat_from_axes(_LEFT_B, np.cross(normal, _LEFT_B), normal)
+        quat = quat_from_axes(_LEFT_B, np.cross(normal, _LEFT_B), normal)
         parts.append(Part(4, "leaf", 1, 0, (Geom("ellipsoid", tuple(centre), (0.045, 0.04, 0.002),
                                                  quat, (0.2, 0.45, 0.15, 1)),),
                           leaf=Leaf(tuple(centre + np.array([0, 0, 0.095])), 0.04, 0.002)))

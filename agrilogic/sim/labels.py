@@ -32,7 +32,10 @@ from typing import Any
 import clingo
 import numpy as np
 
+from agrilogic.ontology import Ontology
+from agrilogic.ruleset import packaged_dir
 from agrilogic.sim.canopy import Canopy
+from agrilogic.sim.executable import default_push_m
 from agrilogic.sim.ground_truth import graph_records
 
 SHEET_FILES = ("agronomy.lp", "reference.lp")
@@ -56,8 +59,6 @@ def _area(bbox: Any) -> int:
 
 def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
     """The ground-truth inputs of asp/reference.lp, one fact per line, sorted."""
-    from agrilogic.ontology import Ontology
-
     onto = Ontology.load()
     objs = {int(o["id"]): o for o in graph_records(graph, "objects")}
     out: list[str] = []
@@ -87,8 +88,6 @@ def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
 
 def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> dict[str, Any]:
     """Solve asp/reference.lp on ``facts``: task, rule text, ranked candidates, cooperation."""
-    from agrilogic.ruleset import packaged_dir
-
     args = ["--warn=none", *(f"-c{k}={v}" for k, v in sheet.consts)]
     ctl = clingo.Control(args)
     for name in SHEET_FILES:
@@ -130,9 +129,11 @@ def _rule_text(task: str, count: int, consts: dict[str, int]) -> str:
 
 def reference_plan(task: str, target: int, flexible: list[int]) -> dict[str, Any]:
     """The plan a reference decision stands for: push every flexible occluder with the
-    secondary arm (α = 0.08 m), then approach the target with the primary arm."""
+    secondary arm (α of Eq. (28): asp/domain.lp's default push, 0.08 m), then approach the
+    target with the primary arm."""
+    alpha_m = default_push_m()
     actions: list[dict[str, Any]] = [{"primitive": "push", "arm": "secondary", "object_id": j,
-                                      "displacement": 0.08} for j in flexible]
+                                      "displacement": alpha_m} for j in flexible]
     actions.append({"primitive": "approach", "arm": "primary", "object_id": target})
     return {"task": task, "target_id": target, "cooperation": bool(flexible),
             "actions": actions}

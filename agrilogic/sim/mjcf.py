@@ -5,11 +5,7 @@ Build (``build_mjcf`` returns the XML text) is kept apart from compiling
 ``"proxy"`` (two fingertip tools on slide joints, the kinematic proxy) or ``"robot"``
 (the motion layer's URDF via :mod:`agrilogic.sim.robot_mjcf`, base at B's origin).
 
-Collision bits: rigid organs contype 1, leaves contype 4; proxy tools and the robot's
-right arm contype 2, the robot's left arm contype 8; each arm's conaffinity is
-rigid | leaf | the other arm. Organs never collide with one another, so the canopy
-rests exactly as generated. Tools and robot geoms sit in geom group 3, which
-observation renders hide (the arms are not part of the scene graph).
+Collision bits and the hidden geom group of the arms: :mod:`agrilogic.sim.collision_bits`.
 """
 
 from __future__ import annotations
@@ -17,26 +13,21 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from agrilogic.errors import InputError
 from agrilogic.sim.canopy import Canopy
+from agrilogic.sim.collision_bits import LEAF_BITS, RIGID_BITS, TOOL_BITS, TOOL_GROUP
 from agrilogic.sim.plants import FLOOR_Z_M
 from agrilogic.sim.rig import CAMERA_POS_B, T_BASE_CAMERA
-
-if TYPE_CHECKING:
-    from agrilogic.sim.robot_mjcf import RobotMJCF
+from agrilogic.sim.robot_mjcf import RobotMJCF, add_robot
 
 D435I_FOVY_DEG = 42.5  # vertical field of view of the D435i colour stream (~69.4 deg horizontal)
 TOOL_HOME_B = {"primary": (0.20, -0.24, 0.95), "secondary": (0.20, 0.24, 0.95)}
 TOOL_RADIUS_M = 0.010  # fingertip of the kinematic arm proxy
 TOOL_LENGTH_M = 0.04
 SHAFT_LENGTH_M = 0.25  # drawn only (no collision): the proxy has no arm links
-TOOL_GROUP = 3
-RIGID_BITS, TOOL_BITS, LEAF_BITS = 1, 2, 4
-LEFT_ARM_BITS = 8  # the robot's left arm (its right arm uses TOOL_BITS)
 
 
 @dataclass(frozen=True)
@@ -140,8 +131,6 @@ def build_mjcf(canopy: Canopy, width: int = 1280, height: int = 720, arms: str =
                           rgba=_f(g.rgba), contype=str(LEAF_BITS), mass="0.002")
     actuators = ET.SubElement(root, "actuator")
     if arms == "robot":
-        from agrilogic.sim.robot_mjcf import add_robot
-
         add_robot(world, actuators, robot)  # type: ignore[arg-type]
     else:
         _add_proxy_tools(world, actuators)

@@ -7,7 +7,7 @@ the motion layer and execute in the simulator, each perceived object gets its de
 to the ground-truth object it shows (by id for the error model, which keeps the ids of
 surviving objects; else greedily one-to-one by IoU >= 0.5), whose ``sim_part`` and
 ``visible_fraction`` the executor reads. A false detection has no simulated part behind it.
-The campaign (``agrilogic.eval.trial_observe``) and ``agrilogic sim run --scene`` use it.
+The campaign (``agrilogic.eval.trial.observe``) and ``agrilogic sim run --scene`` use it.
 """
 
 from __future__ import annotations
@@ -15,6 +15,10 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
+
+import numpy as np
+
+from motion.depth import box_median_depth
 
 
 def ground_perceived(raw: dict[str, Any], gt: Mapping[str, Any], depth_m: Any, by_id: bool = False
@@ -27,8 +31,6 @@ def ground_perceived(raw: dict[str, Any], gt: Mapping[str, Any], depth_m: Any, b
         depth_m: the rendered depth image [m] (H, W).
         by_id: match objects by id (the error model) instead of by IoU (a trained model).
     """
-    import numpy as np
-
     depth = np.asarray(depth_m, dtype=np.float64)
     valid = depth[depth > 0]
     fallback = float(np.median(valid)) if valid.size else 0.5
@@ -53,8 +55,6 @@ def ground_perceived(raw: dict[str, Any], gt: Mapping[str, Any], depth_m: Any, b
 
 def _camera_point(obj: dict[str, Any], camera: Mapping[str, Any], depth_m: Any, fallback_m: float) -> None:
     """Give a perceived object the depth and ``center_3d`` the motion layer reads (Eq. 24)."""
-    from motion.depth import box_median_depth
-
     x1, y1, x2, y2 = (float(v) for v in obj["bbox"])
     z = box_median_depth(depth_m, (x1, y1, x2, y2))
     if not math.isfinite(z) or z <= 0:

@@ -4,7 +4,7 @@ Issue #14 / Section 4.2 (the reference target under "immediate feasibility const
 an operator does not re-grow a canopy whose target the arm cannot reach, they move the
 cart. When the rule sheet's first candidate fails the motion gate at the default stop,
 :func:`cart_offsets` proposes a small, documented set of cart stops, and the caller
-(agrilogic/eval/trial_observe.py) re-observes and re-labels the scene at each (the same
+(agrilogic/eval/trial/observe.py) re-observes and re-labels the scene at each (the same
 motion gate confirms) and keeps the first stop where the first candidate passes; otherwise
 it keeps the default stop when a later candidate passes there, and re-draws the canopy when
 none does.
@@ -13,7 +13,7 @@ A cart stop is a shift of the row relative to the robot's base frame B: ``dy_m``
 row (the cart rolls along its pipe rail; at most :data:`LATERAL_MAX_M`) and ``dx_m`` along
 x (negative: the row comes closer, i.e. the cart stops nearer to it; the rail fixes the
 distance within :data:`DEPTH_MAX_M`); heights never change. The shift is applied to the canopy itself
-(:func:`place_canopy`: every organ, the leaves' hinges and the greenhouse film), so the
+(:func:`agrilogic.sim.canopy.place_canopy`: every organ, the leaves' hinges and the greenhouse film), so the
 MJCF, the rendered images, the ground truth, the FACTs, the gate and the execution all see
 the same placement; ``Canopy.placement_m`` and the scene's ``sim`` block record it.
 
@@ -33,16 +33,18 @@ earlier one is skipped. Deterministic: no random draw.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, cast
+from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
+from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.canopy import Canopy
-from agrilogic.sim.plants import Geom, Leaf, Part
-
-if TYPE_CHECKING:
-    from agrilogic.sim.bundle import SimScene
+from agrilogic.sim.ground_truth import graph_records
+from agrilogic.sim.plants import Geom
+from agrilogic.sim.rig import T_BASE_CAMERA
+from motion.primitives import camera_facing_rotation
+from motion.workspace import workspace_centre
 
 LATERAL_MAX_M = 0.30  # |dy|: the cart stops anywhere along the rail, within the 3-plant section
 DEPTH_MAX_M = 0.05  # |dx|: the rail fixes the distance to the row within a few centimetres
@@ -59,24 +61,6 @@ class CartOffset:
 
     def to_json(self) -> dict[str, object]:
         return {"anchor": self.anchor, "dx_m": round(self.dx_m, 4), "dy_m": round(self.dy_m, 4)}
-
-
-def _shift(p: tuple[float, float, float], dx: float, dy: float) -> tuple[float, float, float]:
-    return (float(p[0]) + dx, float(p[1]) + dy, float(p[2]))
-
-
-def place_canopy(canopy: Canopy, dx_m: float, dy_m: float) -> Canopy:
-    """``canopy`` as seen from a cart parked ``(dx_m, dy_m)`` further along (see the module
-    docstring); composes with an earlier placement."""
-    parts = []
-    for p in canopy.parts:
-        geoms = tuple(replace(g, pos=_shift(g.pos, dx_m, dy_m)) for g in p.geoms)
-        leaf: Leaf | None = None if p.leaf is None else replace(
-            p.leaf, anchor=_shift(p.leaf.anchor, dx_m, dy_m))
-        parts.append(Part(p.part_id, p.kind, p.parent_id, p.plant, geoms, p.colour, leaf))
-    ox, oy = canopy.placement_m
-    return replace(canopy, parts=tuple(parts),
-                   placement_m=(round(ox + dx_m, 6), round(oy + dy_m, 6)))
 
 
 def _clamp(v: float, bound: float) -> float:
@@ -134,10 +118,6 @@ _CENTRES: dict[tuple[str, str, float], dict[str, np.ndarray]] = {}
 def arm_centres(gate: Any) -> dict[str, np.ndarray]:
     """Both arms' workspace centres for ``gate``'s robot and the sim camera's approach axis
     (motion/workspace.py; computed once per robot and process, about 10 s)."""
-    from agrilogic.sim.rig import T_BASE_CAMERA
-    from motion.primitives import camera_facing_rotation
-    from motion.workspace import workspace_centre
-
     key = (str(gate.robot.name), str(gate.robot.source), float(gate.config.roll_rad))
     if key not in _CENTRES:
         rot = camera_facing_rotation(T_BASE_CAMERA[:3, 2], roll_rad=gate.config.roll_rad)
@@ -148,9 +128,6 @@ def arm_centres(gate: Any) -> dict[str, np.ndarray]:
 
 def offsets_for(scene: SimScene, gate: Any) -> tuple[CartOffset, ...]:
     """The cart stops for ``scene``'s first reference candidate (none without a candidate)."""
-    from agrilogic.sim.ground_truth import graph_records
-    from agrilogic.sim.rig import T_BASE_CAMERA
-
     ranked: list[Any] = list(cast(list[Any], scene.labels.get("candidates") or []))
     if not ranked:
         return ()

@@ -116,7 +116,7 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return unit
 
 
-def _quat_from_axes(x: np.ndarray, y: np.ndarray,
+def quat_from_axes(x: np.ndarray, y: np.ndarray,
                     z: np.ndarray) -> tuple[float, float, float, float]:
     """Unit quaternion (w, x, y, z) of the rotation whose columns are x, y, z."""
     r = np.column_stack([x, y, z])
@@ -142,7 +142,7 @@ def capsule(a: np.ndarray, b: np.ndarray, radius: float, rgba: Rgba) -> Geom:
     x = _unit(np.cross(ref, axis))
     y = np.cross(axis, x)
     half = float(np.linalg.norm(b - a) / 2)
-    return Geom("capsule", tuple((a + b) / 2), (radius, half, 0.0), _quat_from_axes(x, y, axis),
+    return Geom("capsule", tuple((a + b) / 2), (radius, half, 0.0), quat_from_axes(x, y, axis),
                 rgba)
 
 
@@ -256,7 +256,7 @@ class PlantBuilder:
             b_len = a_len * rng.uniform(0.45, 0.6)
             centre = anchor + t * length_m * direc + u * a_len * 0.9
             geoms.append(Geom("ellipsoid", tuple(centre), (a_len, b_len, 0.0015),
-                              _quat_from_axes(u, np.cross(normal, u), normal), rgba))
+                              quat_from_axes(u, np.cross(normal, u), normal), rgba))
         leaf = Leaf(tuple(anchor), dens.leaf_stiffness_nm_per_rad * rng.uniform(0.8, 1.25),
                     dens.leaf_damping_nms_per_rad)
         return self._add("leaf", plant + 1, plant, geoms, leaf=leaf)
@@ -291,9 +291,3 @@ class PlantBuilder:
             for _ in range(int(rng.integers(dens.leaves_per_plant[0],
                                             dens.leaves_per_plant[1] + 1))):
                 self.random_leaf(i)
-
-    def plant_situation(self, kind: str) -> int | None:
-        """Plant the preset's situation; returns the part id meant as the target (if any)."""
-        from agrilogic.sim.situations import plant_situation
-
-        return plant_situation(self, kind)

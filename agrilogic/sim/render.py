@@ -16,7 +16,8 @@ from typing import Protocol
 import numpy as np
 
 from agrilogic.errors import InputError
-from agrilogic.sim.mjcf import D435I_FOVY_DEG, TOOL_GROUP, CompiledScene
+from agrilogic.sim.collision_bits import TOOL_GROUP
+from agrilogic.sim.mjcf import D435I_FOVY_DEG, CompiledScene
 from motion.camera import Intrinsics
 
 HIDDEN_GROUP = 5

@@ -31,7 +31,9 @@ from pathlib import Path
 import numpy as np
 
 from agrilogic.errors import InputError
-from agrilogic.sim.mjcf import LEAF_BITS, LEFT_ARM_BITS, RIGID_BITS, TOOL_BITS, TOOL_GROUP
+from agrilogic.sim.collision_bits import LEAF_BITS, LEFT_ARM_BITS, RIGID_BITS, TOOL_BITS, TOOL_GROUP
+from agrilogic.sim.plants import quat_from_axes
+from motion.embedded import embedded_urdf
 from motion.robot import SIDES, RobotConfig
 from motion.urdf import ShapeSpec, patch_urdf
 
@@ -78,8 +80,6 @@ class RobotMJCF:
 def urdf_text_for(source: str) -> str:
     """The URDF text behind a ``RobotModel.source`` (``embedded`` or ``<label> <path>``)."""
     if source == "embedded":
-        from motion.embedded import embedded_urdf
-
         return embedded_urdf()
     path = Path(source.split(" ", 1)[1] if " " in source else source)
     try:
@@ -110,9 +110,7 @@ def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
 
 
 def _quat(m: np.ndarray) -> tuple[float, ...]:
-    from agrilogic.sim.plants import _quat_from_axes
-
-    return _quat_from_axes(m[:, 0], m[:, 1], m[:, 2])
+    return quat_from_axes(m[:, 0], m[:, 1], m[:, 2])
 
 
 def _triple(text: str | None) -> tuple[float, float, float]:

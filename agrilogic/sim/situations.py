@@ -8,15 +8,11 @@ unripe cluster, optionally behind a leaf; a leaf hidden behind another leaf.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from agrilogic.errors import InputError
-from agrilogic.sim.plants import CAMERA_POS_B, CANOPY_Z0_M, FRUIT_RGBA, Geom
-
-if TYPE_CHECKING:
-    from agrilogic.sim.plants import PlantBuilder
+from agrilogic.sim.plants import CAMERA_POS_B, CANOPY_Z0_M, FRUIT_RGBA, Geom, PlantBuilder
 
 
 def _recolour(b: PlantBuilder, pid: int, colour: str) -> None:

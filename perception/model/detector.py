@@ -28,6 +28,7 @@ from torchvision.models.detection.backbone_utils import mobilenet_backbone, resn
 from torchvision.models.detection.faster_rcnn import FastRCNNPredictor, TwoMLPHead
 
 from agrilogic.errors import InputError
+from perception.model.efficientnet import IMAGE_MEAN, IMAGE_STD, EfficientNetFPN
 
 BACKBONES = ("efficientnet_lite0", "resnet50", "mobilenet_v3")
 NORMS = ("group", "batch")
@@ -102,8 +103,6 @@ def build_detector(config: DetectorConfig) -> FasterRCNN:
         anchors = AnchorGenerator(((32,), (64,), (128,), (256,), (512,)), (ASPECT_RATIOS,) * 5)
         extra: dict[str, Any] = {}
     elif config.backbone == "efficientnet_lite0":
-        from perception.model.efficientnet import IMAGE_MEAN, IMAGE_STD, EfficientNetFPN
-
         body = EfficientNetFPN(config.fpn_channels, config.pretrained, config.frozen_blocks)
         # four levels (strides 8, 16, 32 and the pooled 64), two sizes each; 8:1 for the tall thin stems
         anchors = AnchorGenerator(((16, 24), (32, 48), (64, 96), (128, 256)), ((*ASPECT_RATIOS, 8.0),) * 4)

@@ -27,34 +27,9 @@ from perception.graph import Prediction, default_vocab, scene_json
 from perception.model.packing import is_packed, unpack_state
 from perception.model.sgg import ModelConfig, SceneGraphModel
 from perception.model.tensors import load_image, target
+from perception.model.weights import load_weights, pick_device
 
 CHECKPOINT, CONFIG = "checkpoint.pt", "config.json"
-
-
-def load_weights(model: SceneGraphModel, path: str | Path) -> int:
-    """Load user weights into ``model``; returns how many tensors were loaded.
-
-    Raises:
-        InputError: unreadable file, or no tensor in it fits this model.
-    """
-    p = Path(path)
-    try:
-        state = torch.load(p, map_location="cpu", weights_only=False)
-    except FileNotFoundError:
-        raise InputError(str(p), "weights file not found") from None
-    except Exception as exc:  # torch raises many kinds for a bad file
-        raise InputError(str(p), f"cannot read weights ({type(exc).__name__}: {exc})") from None
-    if isinstance(state, dict) and "model" in state and isinstance(state["model"], dict):
-        state = state["model"]
-    if not isinstance(state, dict):
-        raise InputError(str(p), "not a state dict")
-    for target_module in (model, model.detector):
-        own = target_module.state_dict()
-        fit = {k: v for k, v in state.items() if k in own and getattr(v, "shape", None) == own[k].shape}
-        if len(fit) >= max(1, len(state) // 2):
-            target_module.load_state_dict(fit, strict=False)
-            return len(fit)
-    raise InputError(str(p), "no tensor in this file fits the model (backbone or class count differ?)")
 
 
 def load_model(checkpoint: str | Path, weights: str | Path | None = None,
@@ -84,8 +59,6 @@ def load_model(checkpoint: str | Path, weights: str | Path | None = None,
         raise InputError(str(folder), f"no {CHECKPOINT} here and no --weights given")
     if weights is not None:
         load_weights(model, weights)
-    from perception.model.train import pick_device
-
     model.to(pick_device(device))
     model.eval()
     return model, meta
@@ -130,4 +103,4 @@ class Predictor:
         return as_prediction(self.raw(image, mode, gt_target if mode != "sgdet" else None), image_id)
 
 
-__all__ = ["Predictor", "as_prediction", "load_model", "load_weights", "target"]
+__all__ = ["Predictor", "as_prediction", "load_model", "target"]

@@ -8,6 +8,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from agrilogic.errors import InputError
+from perception.data.coco import read_coco
+from perception.data.laboro import CLASS_MAP, PLACEHOLDERS
 from perception.data.scenes import Sample, load_samples
 from perception.evaluate import EvalConfig
 from perception.graph import default_vocab, ground_truth
@@ -94,9 +96,6 @@ def evaluate_run(run: Path, args: argparse.Namespace, modes: list[str], config: 
 
 def eval_coco_run(run: Path, args: argparse.Namespace) -> CocoEvaluation:
     """Fruit mAP@0.5 and colour accuracy on a COCO fruit set (Laboro class names by default)."""
-    from perception.data.coco import read_coco
-    from perception.data.laboro import CLASS_MAP, PLACEHOLDERS
-
     model, _ = load_model(run, args.weights, args.device)
     scenes = read_coco(args.annotations, category_map=CLASS_MAP, ignore_categories=PLACEHOLDERS)
     if args.limit:

@@ -11,6 +11,7 @@ weight decay 1e-4, the learning rate divided by 10 at 50 % and 75 % of the steps
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import random
@@ -21,6 +22,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from perception.data.scenes import load_samples
 from perception.graph import default_vocab
@@ -30,6 +32,7 @@ from perception.model.freq_bias import frequency_bias
 from perception.model.motifs import MotifsConfig
 from perception.model.sgg import ModelConfig, SceneGraphModel, relation_weights
 from perception.model.tensors import sample_tensors
+from perception.model.weights import load_weights, pick_device
 
 CHECKPOINT, CONFIG, LOG = "checkpoint.pt", "config.json", "log.jsonl"
 
@@ -87,16 +90,6 @@ class TrainConfig:
         return TrainConfig(model=ModelConfig.from_json(raw.get("model", {})), **rest)
 
 
-def pick_device(name: str = "auto") -> torch.device:
-    """``auto``: the first CUDA device when there is one, else the CPU."""
-    if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    try:
-        return torch.device(name)
-    except RuntimeError:
-        raise InputError("device", f"unknown device {name!r} (auto, cpu, cuda, cuda:1 ...)") from None
-
-
 def seed_everything(seed: int) -> torch.Generator:
     random.seed(seed)
     np.random.seed(seed % 2**32)
@@ -104,16 +97,11 @@ def seed_everything(seed: int) -> torch.Generator:
     return torch.Generator().manual_seed(seed)
 
 
-def _atomic_save(obj: Any, path: Path) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
-
-
-def _write_json(path: Path, raw: Any) -> None:
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(raw, indent=1) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+def _checkpoint_bytes(state: dict[str, Any]) -> bytes:
+    """``torch.save`` into memory, so the checkpoint goes to disk through the one atomic write."""
+    buf = io.BytesIO()
+    torch.save(state, buf)
+    return buf.getvalue()
 
 
 @dataclass(frozen=True)
@@ -170,8 +158,6 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
         generator.set_state(state["generator"])
         torch.set_rng_state(state["torch_rng"])
     elif weights:
-        from perception.model.predict import load_weights
-
         load_weights(model, weights)
     rel = np.concatenate([np.asarray(g.relations).reshape(-1, 3)[:, 2] for g in gts] or [np.zeros(0)])
     counts = np.bincount(rel.astype(np.int64), minlength=len(vocab.predicates))
@@ -183,7 +169,7 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
         raise InputError("pair_label", f"expected random or rarest, got {cfg.pair_label!r}")
     meta = {"train": cfg.to_json() | {"model": model_cfg.to_json()}, "num_train_images": len(data),
             "vocab": {"classes": vocab.classes, "predicates": vocab.predicates, "colours": vocab.colours}}
-    _write_json(out / CONFIG, meta)
+    write_atomic(out / CONFIG, json.dumps(meta, indent=1) + "\n")
     model.to(device)
     model.train()
     cache = None
@@ -222,9 +208,10 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
             log.write(json.dumps({"step": step + 1, "loss": value,
                                   **{k: round(float(v.detach()), 5) for k, v in parts.items()}}) + "\n")
             if (step + 1) % cfg.checkpoint_every == 0 or step + 1 == cfg.steps:
-                _atomic_save({"model": model.state_dict(), "optimizer": opt.state_dict(),
-                              "scheduler": sched.state_dict(), "step": step + 1, "generator": generator.get_state(),
-                              "torch_rng": torch.get_rng_state(), "config": meta}, ckpt)
+                write_atomic(ckpt, _checkpoint_bytes({
+                    "model": model.state_dict(), "optimizer": opt.state_dict(), "scheduler": sched.state_dict(),
+                    "step": step + 1, "generator": generator.get_state(), "torch_rng": torch.get_rng_state(),
+                    "config": meta}))
     bar.close()
     return TrainResult(out, max(start, cfg.steps) if losses else start, losses)
 

@@ -50,7 +50,7 @@ def embedded_backend() -> Any:
     """The real embedded Gemma 3 270M, loaded once for the whole session."""
     if not HAVE_LLAMA:
         pytest.skip(SKIP_REASON)
-    from agrilogic.planners.llm.backend import LlamaCppBackend
+    from agrilogic.planners.llm.llama_backend import LlamaCppBackend
 
     return LlamaCppBackend(timeout_s=120)
 

@@ -34,7 +34,7 @@ def _language(grammar_text: str) -> set[str]:
 
 
 def test_choices_grammar_admits_exactly_the_menu(fig4_facts: Any, verifier: Any) -> None:
-    menu = [s.plan for s in AspPlanner(verifier.rules, verifier).enumerate(fig4_facts, 4)]
+    menu = [s.plan.to_json() for s in AspPlanner(verifier.rules, verifier).enumerate(fig4_facts, 4)]
     assert menu, "the solver offers at least one valid decision"
     grammar = choices_grammar(menu)
     assert _language(grammar.text) == {choice_text(p) for p in menu}
@@ -50,11 +50,11 @@ def test_empty_menu_is_a_grammar_error() -> None:
 
 
 def test_planner_offers_the_solver_menu_in_grammar_and_prompt(fig4_facts: Any, verifier: Any) -> None:
-    menu = [s.plan for s in AspPlanner(verifier.rules, verifier).enumerate(fig4_facts, 3)]
+    menu = [s.plan.to_json() for s in AspPlanner(verifier.rules, verifier).enumerate(fig4_facts, 3)]
     backend = ScriptedBackend(choice_text(menu[-1]))
     planner = LLMPlanner(LLMOptions(decoding="choices", choices=3), backend=backend, verifier=verifier)
     result = planner.plan(fig4_facts)
-    assert result.accepted and result.plan == menu[-1]
+    assert result.accepted and result.plan_json == menu[-1]
     request = backend.requests[0]
     assert request.grammar is not None and _language(request.grammar) == {choice_text(p) for p in menu}
     assert set(request.choices) == {choice_text(p) for p in menu}  # the language, for an early stop
@@ -82,7 +82,7 @@ def test_repair_fix_adds_the_nearest_valid_plan_only_when_asked(fig4_facts: Any,
 def test_menu_decoding_on_the_real_model_returns_a_menu_entry(
         embedded_backend: Any, fig4_facts: Any, verifier: Any) -> None:
     """A real llama.cpp run with the token mask and the early stop: an entry, fewer tokens sampled."""
-    menu = [s.plan for s in AspPlanner(verifier.rules, verifier).enumerate(fig4_facts, 4)]
+    menu = [s.plan.to_json() for s in AspPlanner(verifier.rules, verifier).enumerate(fig4_facts, 4)]
     texts = tuple(choice_text(p) for p in menu)
     grammar = choices_grammar(menu).text
     prompt = "Pick one decision:\n" + "\n".join(texts) + "\nAnswer: "

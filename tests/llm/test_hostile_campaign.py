@@ -12,9 +12,11 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 pytest.importorskip("mujoco")
 
-from agrilogic.eval.campaign import LOG_NAME, Campaign, run_campaign  # noqa: E402
-from agrilogic.eval.campaign_log import load_campaign  # noqa: E402
-from agrilogic.eval.trial_spec import PlannerSpec, TrialConfig  # noqa: E402
+from agrilogic.eval.campaign.definition import Campaign  # noqa: E402
+from agrilogic.eval.campaign.runner import run_campaign  # noqa: E402
+from agrilogic.eval.records.log import load_campaign  # noqa: E402
+from agrilogic.eval.records.log_writer import LOG_NAME  # noqa: E402
+from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig  # noqa: E402
 
 SMALL = TrialConfig(perception="gt", mix="ripe_leaf_occluded=1,ripe_free=1", width=160, height=90,
                     arms="proxy", execute=False)

@@ -7,7 +7,8 @@ import time
 
 import pytest
 
-from agrilogic.planners.llm.backend import GenerationRequest, HttpBackend
+from agrilogic.planners.llm.backend import GenerationRequest
+from agrilogic.planners.llm.http_backend import HttpBackend
 from agrilogic.planners.llm.http_post import BackendFault, BackendTimeout, post
 
 HEADERS = {"Content-Type": "application/json"}

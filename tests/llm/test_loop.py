@@ -9,9 +9,11 @@ from typing import Any
 import pytest
 
 from agrilogic.errors import BackendError
+from agrilogic.plan import Plan
 from agrilogic.planners.llm.backend import BackendFault, BackendTimeout, Generation
 from agrilogic.planners.llm.loop import parse_candidate, run_loop
 from agrilogic.planners.llm.prompt import Feedback
+from agrilogic.scene import scene_from_json
 from agrilogic.violation import Violation
 
 
@@ -145,19 +147,21 @@ def test_schema_violation_from_the_verifier_is_repaired(check: Any, outputs: dic
 def test_feasibility_gate_rejects_then_accepts(check: Any, outputs: dict[str, str]) -> None:
     seen: list[Any] = []
 
-    def gate(plan: dict[str, Any], scene: Any) -> tuple[Violation, ...]:
+    def gate(plan: Plan, scene: Any) -> tuple[Violation, ...]:
+        assert isinstance(plan, Plan)
         seen.append(scene)
         if len(seen) == 1:
             return (Violation("feasibility", "error", "ik_failed", "step 2: no IK solution"),)
         return ()
 
     gen = Scripted(outputs["valid"], outputs["valid"])
-    result = run_loop(gen, render, check, feasibility=gate, scene_json={"scene_id": "s"})
+    scene = scene_from_json({"scene_id": "s", "objects": []})
+    result = run_loop(gen, render, check, feasibility=gate, scene=scene)
     assert result.plan is not None and result.repairs == 1
     first = result.attempts[0]
     assert not first.accepted and [v.code for v in first.violations] == ["ik_failed"]
     assert "no IK solution" in gen.calls[1][0]
-    assert seen == [{"scene_id": "s"}] * 2
+    assert seen == [scene] * 2
 
 
 def test_gate_not_run_on_invalid_plans_and_gate_errors_reject(check: Any,
@@ -169,7 +173,7 @@ def test_gate_not_run_on_invalid_plans_and_gate_errors_reject(check: Any,
         raise BackendError("motion stack crashed")
 
     result = run_loop(Scripted(outputs["wrong_order"], outputs["valid"]), render, check,
-                      max_repairs=1, feasibility=gate)
+                      max_repairs=1, feasibility=gate, scene=scene_from_json({"scene_id": "s", "objects": []}))
     assert result.plan is None and calls == [1]
     assert [v.code for v in result.attempts[1].violations] == ["feasibility_gate_failed"]
 

@@ -12,9 +12,12 @@ import numpy as np
 import pytest
 
 from agrilogic.errors import InputError
+from agrilogic.ontology import Ontology
+from agrilogic.plan import Plan
+from agrilogic.scene import scene_from_json
 from agrilogic.violation import Violation
 from motion.errors import CameraError
-from motion.feasibility import FeasibilityGate, FeasibilityReport
+from motion.feasibility import SCREENED_PRIMITIVES, FeasibilityGate, FeasibilityReport
 
 pytest.importorskip("pinocchio")
 pytest.importorskip("ompl")
@@ -133,14 +136,37 @@ def test_malformed_camera_raises_and_the_callback_reports_it(gate: FeasibilityGa
     with pytest.raises(CameraError) as info:
         gate.screen(plan, scene)
     assert isinstance(info.value, InputError) and "\n" not in info.value.one_line()
-    violations = gate.as_callback()(plan, scene)
+    violations = gate.as_callback()(Plan.from_json(plan), scene_from_json(scene))
     assert [v.code for v in violations] == ["bad_camera"]
     assert all(isinstance(v, Violation) for v in violations)
 
 
 def test_callback_returns_the_violations(gate: FeasibilityGate) -> None:
     scene, plan = load("reach_stem_blocked")
-    assert [v.code for v in gate.as_callback()(plan, scene)] == ["collision_rigid"]
+    assert [v.code for v in gate.as_callback()(Plan.from_json(plan), scene_from_json(scene))] == ["collision_rigid"]
+
+
+def _without_timings(report: FeasibilityReport) -> dict[str, Any]:
+    out = report.to_json()
+    out.pop("timings_ms")
+    for a in out["actions"]:
+        a.pop("timings_ms")
+    return out
+
+
+@pytest.mark.parametrize("name", ["reach_occluded_fruit", "reach_stem_blocked", "reach_unreachable"])
+def test_the_typed_plan_and_scene_give_the_json_report(gate: FeasibilityGate, name: str) -> None:
+    """screen_plan (a Plan and an admitted Scene, no JSON in between) = screen on the documents."""
+    scene, plan = load(name)
+    typed = gate.screen_plan(Plan.from_json(plan), scene_from_json(scene))
+    assert _without_timings(typed) == _without_timings(gate.screen(plan, scene))
+
+
+def test_the_screened_vocabulary_is_the_ontologys(gate: FeasibilityGate) -> None:
+    """Every primitive of the decision schema moves an arm, and the gate screens each of them."""
+    onto = Ontology.load()
+    assert set(onto.primitives) == set(SCREENED_PRIMITIVES)
+    assert gate.onto == onto
 
 
 @pytest.mark.parametrize(

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from agrilogic.errors import SceneError
+from agrilogic.scene import scene_from_json
 from motion.camera import D435I_1280X720, Camera
 from motion.errors import DepthError
-from motion.scene3d import FLEXIBLE_CLASSES, RIGID_CLASSES, reconstruct
+from motion.scene3d import FLEXIBLE_CLASSES, RIGID_CLASSES, reconstruct, reconstruct_scene
 
 T = np.eye(4)
 CAM = Camera(D435I_1280X720, T)
@@ -102,3 +103,21 @@ def test_rigidity_mirrors_the_ontology() -> None:
     assert {c for c, r in mapping.items() if r == "flexible"} == set(FLEXIBLE_CLASSES)
     placed = reconstruct(scene({"id": 1, "class": "leaf", "bbox": [0, 0, 9, 9], "depth": 1}), CAM)
     assert placed.objects[0].rigid is False
+
+
+def test_an_admitted_scene_is_placed_like_its_json(tmp_path: Path) -> None:
+    """reconstruct_scene reads the typed Scene (ids, classes, boxes checked when it was built)
+    and its depth extras; it places every object exactly as reconstruct does on the JSON."""
+    np.save(tmp_path / "depth.npy", np.full((720, 1280), 0.8))
+    raw = scene({"id": 1, "class": "fruit", "bbox": [600, 320, 680, 400], "depth": 0.5},
+                {"id": 2, "class": "leaf", "bbox": [500, 300, 560, 380], "center_3d": [0.1, 0.0, 0.6]},
+                {"id": 3, "class": "stem", "bbox": [640, 100, 650, 300]},
+                {"id": 4, "class": "fruit", "bbox": [0, 0, 10, 10], "depth": 0.0},
+                scene_id="s", depth_image="depth.npy")
+    typed = reconstruct_scene(scene_from_json(raw), CAM, tmp_path)
+    plain = reconstruct(raw, CAM, tmp_path)
+    assert typed.problems == plain.problems and [p.object_id for p in typed.problems] == [4]
+    assert [o.object_id for o in typed.objects] == [o.object_id for o in plain.objects] == [1, 2, 3]
+    for a, b in zip(typed.objects, plain.objects, strict=True):
+        assert (a.cls, a.depth_source, a.bbox_px) == (b.cls, b.depth_source, b.bbox_px)
+        assert np.array_equal(a.p_base, b.p_base) and np.array_equal(a.segment_base, b.segment_base)

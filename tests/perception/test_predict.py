@@ -17,8 +17,9 @@ from perception.data.scenes import load_samples  # noqa: E402
 from perception.data.synthetic import CanopySpec, write_canopies  # noqa: E402
 from perception.evaluate import evaluate  # noqa: E402
 from perception.model.evaluation import evaluate_model  # noqa: E402
-from perception.model.predict import Predictor, load_model, load_weights  # noqa: E402
+from perception.model.predict import Predictor, load_model  # noqa: E402
 from perception.model.train import small_config, train  # noqa: E402
+from perception.model.weights import load_weights  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -1,13 +1,14 @@
-"""Canopy generation: determinism, presets, bad input, the paper's scenario mix."""
+"""Canopy generation: determinism, presets, bad input, the paper's scenario mix, the cart shift."""
 
 from __future__ import annotations
 
 from collections import Counter
 
+import numpy as np
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.sim.canopy import SCENARIOS, Densities, generate_canopy, scenario_mix
+from agrilogic.sim.canopy import SCENARIOS, Densities, generate_canopy, place_canopy, scenario_mix
 
 
 def test_same_seed_same_canopy_and_different_seed_differs() -> None:
@@ -56,3 +57,16 @@ def test_custom_mix_strings_and_bad_mixes() -> None:
         scenario_mix("ripe_free:two")
     with pytest.raises(InputError):
         scenario_mix("orchard:3")
+
+
+def test_place_canopy_shifts_every_organ_and_the_leaf_hinges_and_composes() -> None:
+    c = generate_canopy(3, "ripe_leaf_occluded")
+    p = place_canopy(place_canopy(c, 0.02, -0.1), 0.01, 0.05)
+    assert p.placement_m == pytest.approx((0.03, -0.05))
+    for a, b in zip(c.parts, p.parts, strict=True):
+        for ga, gb in zip(a.geoms, b.geoms, strict=True):
+            assert np.subtract(gb.pos, ga.pos) == pytest.approx((0.03, -0.05, 0.0))
+            assert gb.size == ga.size and gb.quat == ga.quat
+        if a.leaf is not None:
+            assert np.subtract(b.leaf.anchor, a.leaf.anchor) == pytest.approx((0.03, -0.05, 0))
+    assert generate_canopy(3, "ripe_leaf_occluded") == c  # the default stop is unchanged

@@ -6,7 +6,8 @@ import mujoco
 import numpy as np
 
 from agrilogic.sim.bundle import scene_from_canopy
-from agrilogic.sim.execute import Executor, _points_b, execute_plan
+from agrilogic.sim.executable import points_b
+from agrilogic.sim.execute import Executor, execute_plan
 from agrilogic.sim.fixtures import hand_scene
 from motion.primitives import displaced_point, push_direction
 
@@ -26,7 +27,7 @@ def test_push_displaces_the_leaf_and_it_swings_back() -> None:
     sim = scene_from_canopy(hand_scene("leaf"), 160, 90)
     try:
         ex = Executor(sim)
-        pts = _points_b(sim.graph)
+        pts = points_b(sim.graph)
         v = push_direction(pts[4], pts[3])  # Eq. (27); ids equal part ids in this scene
         ex.move("secondary", pts[4] - 0.03 * v, 0.3, foliage=False)
         ex.move("secondary", np.asarray(displaced_point(pts[4], v, 0.08)), 0.1, foliage=True)

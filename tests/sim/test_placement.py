@@ -1,4 +1,4 @@
-"""Cart placement (agrilogic/sim/placement.py): offsets, the canopy shift, and a reference
+"""Cart placement (agrilogic/sim/placement.py): offsets and a reference
 target out of reach at the default stop that the parked cart brings into the workspace."""
 
 from __future__ import annotations
@@ -6,30 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from agrilogic.sim.canopy import generate_canopy
+from agrilogic.sim.canopy import place_canopy
 from agrilogic.sim.fixtures import HAND_FRUIT_B, hand_scene
-from agrilogic.sim.placement import (
-    DEPTH_MAX_M,
-    LATERAL_MAX_M,
-    cart_offsets,
-    park_cart,
-    place_canopy,
-)
+from agrilogic.sim.placement import DEPTH_MAX_M, LATERAL_MAX_M, cart_offsets, park_cart
 
 CENTRES = {"right": np.array([0.52, -0.27, 1.17]), "left": np.array([0.52, 0.27, 1.17])}
-
-
-def test_place_canopy_shifts_every_organ_and_the_leaf_hinges_and_composes() -> None:
-    c = generate_canopy(3, "ripe_leaf_occluded")
-    p = place_canopy(place_canopy(c, 0.02, -0.1), 0.01, 0.05)
-    assert p.placement_m == pytest.approx((0.03, -0.05))
-    for a, b in zip(c.parts, p.parts, strict=True):
-        for ga, gb in zip(a.geoms, b.geoms, strict=True):
-            assert np.subtract(gb.pos, ga.pos) == pytest.approx((0.03, -0.05, 0.0))
-            assert gb.size == ga.size and gb.quat == ga.quat
-        if a.leaf is not None:
-            assert np.subtract(b.leaf.anchor, a.leaf.anchor) == pytest.approx((0.03, -0.05, 0))
-    assert generate_canopy(3, "ripe_leaf_occluded") == c  # the default stop is unchanged
 
 
 def test_cart_offsets_aim_at_the_acting_arm_and_stay_within_the_cart_bounds() -> None:

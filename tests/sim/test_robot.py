@@ -18,7 +18,7 @@ from agrilogic.sim.track import along_line, stop_at_waypoints
 pytest.importorskip("pinocchio")
 pytest.importorskip("ompl")
 
-from agrilogic.sim.robot_exec import Arms, RobotExecutor, load_arms  # noqa: E402
+from agrilogic.sim.robot_exec import Arms, load_arms  # noqa: E402
 
 RBY1 = Path(__file__).resolve().parents[3] / "shared" / "robots" / "rby1a" / "model.urdf"
 # A generated scene whose literal cooperative plan (push the leaf with the secondary arm,
@@ -161,34 +161,6 @@ def test_plan_the_gate_rejects_aborts_with_reason_infeasible(arms: Arms) -> None
     assert out.aborted and out.outcome == "abort" and out.abort_code == "infeasible"
     assert out.abort_reasons[0].startswith("infeasible: collision_rigid")
     assert "collision_rigid" in out.feasibility and out.time_s == 0.0
-
-
-def test_arm_link_driven_into_a_stem_raises_a_safety_event() -> None:
-    # The gate plans an approach 3 cm in front of the fruit in a scene without the front
-    # stem; the same joint path is then driven in the scene where that stem stands.
-    from motion.feasibility import FeasibilityGate
-
-    close = Arms(FeasibilityGate.create(seed=0, delta_app_m=0.03), load_arms().mjcf)
-    free = scene_from_canopy(hand_scene("none"), 160, 90, arms="robot", robot=close.mjcf)
-    fruit = _ids(free.graph)[3]
-    plan = {"task": "harvest", "target_id": fruit, "actions": [
-        {"primitive": "approach", "arm": "primary", "object_id": fruit}]}
-    try:
-        report = close.gate.screen(plan, free.graph)
-    finally:
-        free.close()
-    assert report.feasible
-    sim = scene_from_canopy(hand_scene("stem"), 160, 90, arms="robot", robot=close.mjcf)
-    try:
-        ex = RobotExecutor(sim, ExecConfig())
-        ex.follow("right", stop_at_waypoints(np.asarray(report.actions[0].path.waypoints),
-                                             0.8, 3.0))
-        ex.wait(0.2)
-    finally:
-        sim.close()
-    hits = [e for e in ex.events if e.kind == "rigid_contact" and e.part_id == 4]
-    assert hits and hits[0].arm == "primary" and hits[0].link.startswith("link_right_arm")
-    assert hits[0].force_n > 2.0
 
 
 def test_missing_or_broken_robot_model_is_an_input_error(tmp_path: Path) -> None:

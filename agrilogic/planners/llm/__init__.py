@@ -18,13 +18,12 @@ from agrilogic.planners.llm.backend import (
     BackendUnavailable,
     Generation,
     GenerationRequest,
-    HttpBackend,
-    LlamaCppBackend,
-    embedded_model_path,
 )
 from agrilogic.planners.llm.cli_args import add_llm_arguments, llm_options_from_args
 from agrilogic.planners.llm.gbnf import Grammar, GrammarError, schema_to_gbnf
 from agrilogic.planners.llm.grammar import DECODINGS, build_grammar, facts_schema
+from agrilogic.planners.llm.http_backend import HttpBackend
+from agrilogic.planners.llm.llama_backend import LlamaCppBackend, embedded_model_path
 from agrilogic.planners.llm.loop import (
     DEFAULT_MAX_REPAIRS,
     Attempt,

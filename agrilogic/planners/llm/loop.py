@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,6 +25,7 @@ from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.planners.llm import strict_json
 from agrilogic.planners.llm.backend import Generation
 from agrilogic.planners.llm.prompt import Feedback
+from agrilogic.scene import Scene
 from agrilogic.verify import CheckResult
 from agrilogic.violation import Violation
 
@@ -39,7 +40,7 @@ Generate = Callable[[str, int], Generation]
 RenderPrompt = Callable[[Feedback | None], str]
 #: (parsed plan JSON) -> the verifier's verdict.
 Check = Callable[[Any], CheckResult]
-#: (plan, raw scene JSON) -> feasibility violations (category "feasibility").
+#: (plan, admitted scene) -> feasibility violations (category "feasibility").
 FeasibilityGate = FeasibilityCallback
 
 
@@ -107,7 +108,8 @@ class LoopResult:
     """The outcome of one decision.
 
     Attributes:
-        plan: the accepted plan, or None (then ``failure`` says why).
+        plan: the accepted plan as the model wrote it (parsed JSON), or None (then ``failure``
+            says why); its typed form is ``verification.plan``.
         verification: the accepted plan's verdict; on failure the last verdict, if any.
         attempts: every attempt, in order.
         hallucination: the trial-level flag (any attempt cited a non-FACT).
@@ -152,11 +154,11 @@ def _quote(raw: str) -> str:
     return text if len(text) <= MAX_QUOTED_CHARS else text[:MAX_QUOTED_CHARS] + " ..."
 
 
-def _gate(
-    check: CheckResult, plan: Any, scene_json: Mapping[str, Any], gate: FeasibilityGate
-) -> CheckResult:
+def _gate(check: CheckResult, scene: Scene, gate: FeasibilityGate) -> CheckResult:
+    if check.plan is None:
+        return check
     try:
-        found = tuple(gate(plan, scene_json))
+        found = tuple(gate(check.plan, scene))
     except AgrilogicError as exc:
         found = (Violation("feasibility", "error", "feasibility_gate_failed",
                            f"the feasibility gate failed: {exc.one_line()}"),)
@@ -175,7 +177,7 @@ def run_loop(
     *,
     max_repairs: int = DEFAULT_MAX_REPAIRS,
     feasibility: FeasibilityGate | None = None,
-    scene_json: Mapping[str, Any] | None = None,
+    scene: Scene | None = None,
     hint: Callable[[Any], str | None] | None = None,
 ) -> LoopResult:
     """Algorithm 2, steps 1–7: generate, verify, repair up to ``max_repairs`` times.
@@ -187,7 +189,7 @@ def run_loop(
         check: the verifier bound to this FACT set.
         max_repairs: repairs after the first candidate (the paper: 3).
         feasibility: optional gate run on verifier-valid plans; its errors reject the plan.
-        scene_json: the raw scene, passed to the gate.
+        scene: the admitted scene, passed to the gate with the typed plan (needed with ``feasibility``).
         hint: optional extra repair line for a rejected, parsed candidate (e.g. the nearest
             valid plan); off by default so the paper's repair protocol stays as published.
 
@@ -201,7 +203,7 @@ def run_loop(
     feedback: Feedback | None = None
     for index in range(max_repairs + 1):
         prompt = render(feedback)
-        attempt = _attempt(index, prompt, generate, check, feasibility, scene_json or {})
+        attempt = _attempt(index, prompt, generate, check, feasibility, scene)
         attempts.append(attempt)
         flagged = any(a.hallucination for a in attempts)
         if attempt.accepted:
@@ -225,7 +227,7 @@ def _attempt(
     generate: Generate,
     check: Check,
     feasibility: FeasibilityGate | None,
-    scene_json: Mapping[str, Any],
+    scene: Scene | None,
 ) -> Attempt:
     started = time.perf_counter()
     try:
@@ -242,8 +244,10 @@ def _attempt(
                        gen.tokens_out, gen.generation_s)
     started = time.perf_counter()
     verdict = check(plan)
-    if verdict.valid and feasibility is not None and isinstance(plan, dict):
-        verdict = _gate(verdict, plan, scene_json, feasibility)
+    if verdict.valid and feasibility is not None:
+        if scene is None:
+            raise ValueError("run_loop needs the scene to run the feasibility gate")
+        verdict = _gate(verdict, scene, feasibility)
     verification_s = time.perf_counter() - started
     return Attempt(index, prompt, gen.text, plan, None, verdict, gen.tokens_in, gen.tokens_out,
                    gen.generation_s, verification_s)

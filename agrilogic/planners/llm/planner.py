@@ -8,24 +8,20 @@ judges a plan.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from agrilogic.errors import InputError
+from agrilogic.diagnose import Diagnoser
+from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
+from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.base import FeasibilityCallback, PlannerResult
-from agrilogic.planners.llm.backend import (
-    DEFAULT_TIMEOUT_S,
-    Backend,
-    Generation,
-    GenerationRequest,
-    HttpBackend,
-    LlamaCppBackend,
-)
+from agrilogic.planners.llm.backend import DEFAULT_TIMEOUT_S, Backend, Generation, GenerationRequest
 from agrilogic.planners.llm.grammar import DECODINGS, build_grammar, choice_text, ontology_vocabulary
+from agrilogic.planners.llm.http_backend import HttpBackend
+from agrilogic.planners.llm.llama_backend import LlamaCppBackend
 from agrilogic.planners.llm.loop import DEFAULT_MAX_REPAIRS, LoopResult, run_loop
 from agrilogic.planners.llm.prompt import Feedback, PromptTemplate, prompt_context
 from agrilogic.ruleset import RuleSet
@@ -113,7 +109,7 @@ class LLMPlanner:
         verifier: the verifier (default: one over ``rules`` and ``ontology``).
         rules: the rule set of the default verifier (default: the packaged ``asp/``).
         ontology: the vocabulary (default: the packaged ontology).
-        feasibility: optional gate ``(plan, scene_json) -> violations`` run on valid plans.
+        feasibility: optional gate ``(plan, scene) -> violations`` run on valid plans.
     """
 
     name = "llm"
@@ -146,8 +142,9 @@ class LLMPlanner:
             self._backend = make_backend(self.options)
         return self._backend
 
-    def decide(self, facts: FactSet, scene_json: Mapping[str, Any] | None = None) -> LoopResult:
-        """Run Algorithm 2 on one FACT set and return the full loop record.
+    def decide(self, facts: FactSet) -> LoopResult:
+        """Run Algorithm 2 on one FACT set and return the full loop record (the feasibility gate,
+        if any, screens valid candidates in the admitted scene ``facts.scene``).
 
         Raises:
             BackendError: the backend cannot be created, or the grammar cannot be built
@@ -181,26 +178,20 @@ class LLMPlanner:
                 seed=opts.seed + index, choices=choices,
             ))
 
-        if scene_json is None and self.feasibility is not None:
-            scene_json = facts.scene.to_json()
         return run_loop(
             generate, render, lambda plan: self.verifier.check(facts, plan),
-            max_repairs=opts.max_repairs, feasibility=self.feasibility, scene_json=scene_json,
+            max_repairs=opts.max_repairs, feasibility=self.feasibility, scene=facts.scene,
             hint=self._fix_hint(facts) if opts.repair_fix else None,
         )
 
     def _menu(self, facts: FactSet) -> tuple[dict[str, Any], ...]:
-        """The solver's best valid decisions for this scene (``choices`` mode)."""
-        from agrilogic.planners.asp import AspPlanner
-
+        """The solver's best valid decisions for this scene (``choices`` mode), as the JSON the
+        model is shown and copies."""
         solved = AspPlanner(self.verifier.rules, self.verifier).enumerate(facts, self.options.choices)
-        return tuple(s.plan for s in solved)
+        return tuple(s.plan.to_json() for s in solved)
 
     def _fix_hint(self, facts: FactSet) -> Any:
         """A repair line with the nearest valid plan (asp/fix.lp), for ``repair_fix``."""
-        from agrilogic.diagnose import Diagnoser
-        from agrilogic.errors import AgrilogicError
-
         diag = Diagnoser(self.verifier.rules, self.ontology)
 
         def hint(plan: Any) -> str | None:
@@ -212,36 +203,32 @@ class LLMPlanner:
 
         return hint
 
-    def plan(self, facts: FactSet, scene_json: Mapping[str, Any] | None = None) -> PlannerResult:
+    def plan(self, facts: FactSet) -> PlannerResult:
         """One decision as a :class:`PlannerResult` (``plan`` is None on a planning failure).
 
         The result's JSON carries ``hallucination``, ``failure`` and ``attempts`` next to
         ``plan``/``verification``; with ``log_path`` set it is also appended as a JSON line.
         """
-        outcome = self.decide(facts, scene_json)
+        outcome = self.decide(facts)
+        accepted = outcome.verification.plan if outcome.plan is not None and outcome.verification else None
         result = PlannerResult(
-            planner=self.name, plan=outcome.plan, verification=outcome.verification,
-            extra=self.extra(outcome),
+            planner=self.name, plan=accepted, verification=outcome.verification, failure=outcome.failure,
+            hallucination=outcome.hallucination, repairs=outcome.repairs, attempts=outcome.attempts,
+            llm=self.config(), written=outcome.plan if accepted is not None else None,
         )
         if self.options.log_path:
             self._log(facts, result)
         return result
 
-    def extra(self, outcome: LoopResult) -> dict[str, Any]:
-        """The LLM-specific keys of the planner's JSON output."""
+    def config(self) -> dict[str, Any]:
+        """The settings of this planner as recorded in its JSON output (``llm``)."""
         config = asdict(self.options)
         config.pop("log_path")
         config["backend"] = getattr(self.backend, "name", type(self.backend).__name__)
         model = getattr(self.backend, "model_path", None)
         config["model"] = str(model) if model else config.pop("model_path")
         config.pop("model_path", None)
-        return {
-            "hallucination": outcome.hallucination,
-            "failure": None if outcome.failure is None else {"reason": outcome.failure},
-            "repairs": outcome.repairs,
-            "attempts": [a.to_json() for a in outcome.attempts],
-            "llm": config,
-        }
+        return config
 
     def _log(self, facts: FactSet, result: PlannerResult) -> None:
         path = Path(str(self.options.log_path))

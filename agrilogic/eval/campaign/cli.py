@@ -1,0 +1,249 @@
+"""``agrilogic campaign``: closed-loop evaluation campaigns, sensitivity sweeps, replays.
+
+``add_campaign_parser(subparsers)`` registers::
+
+    agrilogic campaign --trials N --planner rules|asp|llm [--planner ...] [--decoding MODE ...]
+                       [--perception gt|noise:PRESET[@SCALE]|sgg[:CHECKPOINT]] [--mix paper|NAME=COUNT,...]
+                       [--seed S] --out DIR [--jobs K] [--executor local|ray] [--width W --height H]
+                       [--arms robot|proxy] [--no-execute] [--confidence off|reobserve|conservative]
+    agrilogic campaign sweep --preset PRESET --scales 0,0.5,1,1.5,2 --planner ... --out DIR
+    agrilogic campaign replay RUN_DIR [--no-oracle] [--no-counterfactual] [--out DIR]
+
+Handlers return the exit code and raise :class:`~agrilogic.errors.InputError` for unusable
+input (the main CLI prints it as one line and exits 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from agrilogic.confidence import MODES as CONFIDENCE_MODES
+from agrilogic.errors import InputError
+from agrilogic.eval.campaign.definition import Campaign
+from agrilogic.eval.campaign.executors import make_executor
+from agrilogic.eval.campaign.runner import run_campaign
+from agrilogic.eval.campaign.sweep import run_sweep, sweep_markdown
+from agrilogic.eval.replay.summary import replay_run, to_markdown
+from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, parse_perception
+
+EPILOG = ("Writes OUT/trials.jsonl (one record per trial and planner, schema "
+          "agrilogic/schemas/trial.schema.json), OUT/campaign.json and OUT/trials/<id>/rgb.png. "
+          "Resumable: run the same command again after an interruption. Then: agrilogic report OUT. "
+          "Exit codes: 0 done, 2 unusable input, 130 interrupted (what was written is kept).")
+DECODINGS = ("free", "schema", "facts", "choices")
+
+
+def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
+    g = p.add_argument_group("trials")
+    g.add_argument("--trials", type=int, default=None, metavar="N",
+                   help="number of trials (default: one pass over the mix, 50 for 'paper'); a larger N "
+                        "repeats the mix, reshuffled")
+    g.add_argument("--planner", action="append", default=None, metavar="NAME",
+                   help="rules | asp | llm; repeat (or comma-separate) to run several planners on the same "
+                        "trials, paired (default: rules)")
+    g.add_argument("--mix", default="paper", metavar="MIX",
+                   help="ground-truth mix: 'paper' (11 harvest / 14 prune / 25 thin of 50, 14 cooperative) "
+                        "or NAME=COUNT,... over the sim's scenarios (ripe_free, ripe_leaf_occluded, "
+                        "ripe_stem_occluded, dense_unripe, dense_unripe_occluded, heavy_foliage, "
+                        "heavy_foliage_occluded, nothing_to_do)")
+    g.add_argument("--seed", type=int, default=0, metavar="S",
+                   help="campaign seed: trial k has seed S*100000+k (canopy, perception noise, sampling, "
+                        "motion restarts); default 0")
+    if not sweep:
+        g.add_argument("--perception", default="gt", metavar="SPEC",
+                       help="gt: the ground-truth scene graph; noise:PRESET[@SCALE]: the perception error "
+                            "model (perfect, mild, paper_predcls, paper_sgcls, paper_sgdet; SCALE multiplies "
+                            "its relation errors); sgg: the shipped simulated-canopy model (sim-motifs, SGDet from "
+                            "the rendered image); sgg:CHECKPOINT: any trained model folder or name (default gt)")
+    g.add_argument("--out", default=None, metavar="DIR", help="run directory (required)")
+    g = p.add_argument_group("simulation")
+    g.add_argument("--width", type=int, default=320, help="camera image width [px] (default 320)")
+    g.add_argument("--height", type=int, default=180, help="camera image height [px] (default 180)")
+    g.add_argument("--arms", choices=("robot", "proxy"), default="robot",
+                   help="robot: the motion layer's robot, plans screened by its feasibility gate (default); "
+                        "proxy: the kinematic fingertip proxy, screened by its reach check")
+    g.add_argument("--robot", default=None, metavar="PATH",
+                   help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
+    g.add_argument("--push-direction", choices=("clearing", "paper"), default="clearing",
+                   help="push geometry of the motion gate: clearing (default; the occluder is "
+                        "moved out of the line of sight, motion/clearing.py) or paper (Eq. 27)")
+    g.add_argument("--no-execute", action="store_true",
+                   help="stop after feasibility screening: decisions and validity only (records say "
+                        "execution.skipped; the report shows execution metrics as 'not measured')")
+    g = p.add_argument_group("FACTs and rules")
+    g.add_argument("--tau-det", type=float, default=0.05, metavar="S",
+                   help="admission gate: drop objects scored below S (default 0.05)")
+    g.add_argument("--k-rel", type=int, default=None, metavar="K",
+                   help="admission gate: keep the top K relations (default: 100, the paper's; with "
+                        "--perception gt every relation is kept: ground-truth graphs score every relation "
+                        "1.0 and carry more than 100)")
+    g.add_argument("--rules", action="append", default=[], metavar="DIR_OR_FILE",
+                   help="extra or overriding .lp rules (repeatable)")
+    g.add_argument("-c", "--const", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a #const of the rules (repeatable)")
+    g.add_argument("--confidence", choices=CONFIDENCE_MODES, default="off",
+                   help="confidence-aware FACTs (off by default: the paper's protocol): reobserve = a plan whose "
+                        "decision rests on an occluded relation scored below the band (-c confidence_band=500, "
+                        "permille) is not executed, the trial's outcome is re-observe; conservative = the asp "
+                        "planner first avoids such decisions (not with the rules planner)")
+    g = p.add_argument_group("llm planner")
+    g.add_argument("--decoding", action="append", default=None, choices=DECODINGS,
+                   help="decoding mode(s) of the llm planner; repeat for several (each is its own planner "
+                        "label, llm-MODE); default free")
+    g.add_argument("--model", default=None, metavar="PATH", help="GGUF model (default: embedded Gemma 3 270M)")
+    g.add_argument("--llm-url", default=None, metavar="URL", help="OpenAI-compatible API base instead of llama.cpp")
+    g.add_argument("--max-repairs", type=int, default=3, metavar="N", help="repairs after the first candidate (3)")
+    g.add_argument("--temperature", type=float, default=0.2, help="sampling temperature (0.2)")
+    g.add_argument("--top-p", type=float, default=0.9, help="nucleus sampling top-p (0.9)")
+    g.add_argument("--max-tokens", type=int, default=512, metavar="N", help="tokens per attempt (512)")
+    g.add_argument("--n-ctx", type=int, default=8192, metavar="N",
+                   help="context window [tokens] (8192: a ground-truth FACT set alone is ~2000 tokens)")
+    g.add_argument("--llm-threads", type=int, default=None, metavar="N",
+                   help="llama.cpp threads per worker (default: half the cores / jobs, at least 1; ggml's "
+                        "threads spin-wait, so more threads than free cores is much slower)")
+    g.add_argument("--llm-timeout", type=float, default=120.0, metavar="S",
+                   help="limit per attempt [s] (120): with --llm-url a deadline on the whole HTTP request, "
+                        "whose response is capped at 8 MiB; a timeout is a failed attempt and makes a run "
+                        "non-reproducible")
+    g = p.add_argument_group("running")
+    g.add_argument("--jobs", type=int, default=1, metavar="K", help="trials in parallel (default 1)")
+    g.add_argument("--executor", choices=("local", "ray"), default="local",
+                   help="local: worker processes on this machine (default); ray: Ray tasks (pip install ray)")
+    g.add_argument("--ray-address", default=None, metavar="ADDR",
+                   help="join this Ray cluster (default: start a local Ray instance with --jobs CPUs)")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Register ``campaign`` (and its ``sweep`` and ``replay`` subcommands)."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        "campaign", help="run closed-loop evaluation trials in the simulated greenhouse",
+        description="The paper's Section 4 protocol: N closed-loop trials (observe -> perception -> FACTs -> "
+                    "plan -> verify/repair -> feasibility -> execute or abort), every planner on the same "
+                    "trials, one JSON record per trial and planner.",
+        epilog=EPILOG)
+    _add_run_options(p)
+    p.set_defaults(func=cmd_campaign)
+    sub = p.add_subparsers(dest="campaign_command", metavar="{sweep,replay}")
+    s = sub.add_parser(
+        "sweep", help="sensitivity sweep: metrics as the perception error model's relation quality degrades",
+        description="One campaign per relation-error scale of a perception preset (0 = no relation errors, "
+                    "1 = the preset, 2 = doubled); writes OUT/sweep.json, sweep.md and sweep.png, and each "
+                    "scale's campaign into OUT/q<SCALE>/ (resumable).",
+        epilog="Exit codes: 0 done, 2 unusable input.")
+    _add_run_options(s, sweep=True)
+    s.add_argument("--preset", default="paper_sgdet",
+                   help="perception error preset whose relation errors are scaled (default paper_sgdet)")
+    s.add_argument("--scales", default="0,0.5,1,1.5,2", metavar="Q,Q,...",
+                   help="relation-error scales (default 0,0.5,1,1.5,2)")
+    s.add_argument("--no-plots", action="store_true", help="skip sweep.png")
+    s.set_defaults(func=cmd_sweep)
+    r = sub.add_parser(
+        "replay", help="interventional replay: re-plan on ground-truth FACTs, and on each flip's edited FACT",
+        description="Oracle replay (every trial re-planned on the ground-truth FACTs, same planner and seed: "
+                    "the decision headroom) and counterfactual replay (each cooperation flip re-planned with "
+                    "the suspected occluded FACT added or removed: how many flips the edit resolves).",
+        epilog="Writes OUT/replay.json and replay.md (default OUT = RUN_DIR/replay). Exit codes: 0 done, 2 "
+               "unusable input.")
+    r.add_argument("run_dir", metavar="RUN_DIR", help="a campaign folder (or its trials.jsonl)")
+    r.add_argument("--out", default=None, metavar="DIR", help="where to write (default RUN_DIR/replay)")
+    r.add_argument("--planner", action="append", default=[], metavar="LABEL",
+                   help="replay only these planner labels (rules, asp, llm-free ...)")
+    r.add_argument("--no-oracle", action="store_true", help="skip the oracle replay")
+    r.add_argument("--no-counterfactual", action="store_true", help="skip the counterfactual replay")
+    r.set_defaults(func=cmd_replay)
+    return p
+
+
+def _planners(args: argparse.Namespace) -> tuple[PlannerSpec, ...]:
+    names: list[str] = []
+    for item in args.planner or ["rules"]:
+        names.extend(n.strip() for n in item.split(",") if n.strip())
+    jobs = max(1, args.jobs)
+    threads = args.llm_threads or max(1, (os.cpu_count() or 2) // 2 // jobs)
+    llm = {"model_path": args.model, "url": args.llm_url, "max_repairs": args.max_repairs,
+           "temperature": args.temperature, "top_p": args.top_p, "max_tokens": args.max_tokens,
+           "n_ctx": args.n_ctx, "n_threads": threads, "timeout_s": args.llm_timeout}
+    out: list[PlannerSpec] = []
+    for name in dict.fromkeys(names):
+        if name not in PLANNER_NAMES:
+            raise InputError("--planner", f"unknown planner {name!r} (expected one of: {', '.join(PLANNER_NAMES)})")
+        if name == "llm":
+            out.extend(PlannerSpec("llm", d, llm) for d in dict.fromkeys(args.decoding or ["free"]))
+        else:
+            out.append(PlannerSpec(name))
+    return tuple(out)
+
+
+def campaign_from_args(args: argparse.Namespace, perception: str | None = None) -> Campaign:
+    if args.out is None:
+        raise InputError("--out", "give the run directory, e.g. --out runs/NAME")
+    trial = TrialConfig(perception=perception or args.perception, mix=args.mix, width=args.width,
+                        height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
+                        push_direction=args.push_direction,
+                        tau_det=args.tau_det, k_rel=args.k_rel, constants=tuple(args.const),
+                        rules=tuple(args.rules), confidence=args.confidence)
+    return Campaign(args.trials, _planners(args), trial, args.seed)
+
+
+def _executor(args: argparse.Namespace) -> Any:
+    return make_executor(args.executor, args.jobs, args.ray_address)
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """Run or continue the campaign; prints where the records went."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    campaign = campaign_from_args(args)
+    executor = _executor(args)
+    try:
+        result = run_campaign(campaign, args.out, executor, progress=not args.no_progress)
+    except KeyboardInterrupt:
+        print(f"agrilogic: campaign interrupted; the records written so far are in {Path(args.out) / 'trials.jsonl'}; "
+              "run the same command again to continue", file=sys.stderr)
+        return 130
+    rate = f"{result.trials_per_min:.1f}" if result.written else "-"
+    print(f"{result.log}: {result.written} new record(s), {result.skipped} already there, "
+          f"{result.total} in all ({', '.join(result.labels)}) in {result.seconds:.1f} s ({rate} records/min)")
+    if result.repaired_bytes:
+        print(f"  repaired a torn last line ({result.repaired_bytes} bytes dropped)")
+    if result.duplicates:
+        print(f"  resume: {result.duplicates}")
+    if len(result.labels) > 1 or result.views:
+        print(f"  report: agrilogic report {result.out}  (one section per planner; one planner: "
+              f"--planner {result.labels[0]})")
+    else:
+        print(f"  report: agrilogic report {result.out}")
+    return 0
+
+
+def _scales(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError("--scales", f"expected numbers separated by commas, got {text!r}") from None
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    parse_perception(f"noise:{args.preset}")
+    campaign = campaign_from_args(args, perception=f"noise:{args.preset}")
+    result = run_sweep(campaign, args.preset, _scales(args.scales), args.out,
+                       executor_factory=lambda: _executor(args), progress=not args.no_progress,
+                       plots=not args.no_plots)
+    sys.stdout.write(sweep_markdown(result))
+    out = Path(args.out)
+    print(f"wrote {out / 'sweep.json'}, {out / 'sweep.md'}" + (f", {result['plot']}" if result.get("plot") else ""))
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    summary = replay_run(args.run_dir, args.out, oracle=not args.no_oracle,
+                         counterfactual=not args.no_counterfactual, planners=args.planner)
+    sys.stdout.write(to_markdown(summary))
+    print("wrote " + ", ".join(summary["written"]))
+    return 0

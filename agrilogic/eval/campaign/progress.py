@@ -1,0 +1,75 @@
+"""A campaign's progress: tqdm when installed, else one plain line per finished trial, with the
+running DA, CDA, V_plan and ASR of every planner."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+from agrilogic.eval.records.log_writer import record_key
+
+
+class RunningMetrics:
+    """Per planner: decisions agreeing with the reference (DA), cooperation (CDA), V_plan, ASR."""
+
+    def __init__(self) -> None:
+        self.stats: dict[str, dict[str, int]] = {}
+
+    def add(self, record: Mapping[str, Any]) -> None:
+        label = record_key(record)[1]
+        s = self.stats.setdefault(label, {"n": 0, "da": 0, "cda": 0, "valid": 0, "asr": 0})
+        ref, plan, flags = record["reference"], record.get("plan"), record["flags"]
+        coop = bool(plan and plan["cooperation"])
+        s["n"] += 1
+        s["cda"] += coop == bool(ref["cooperation"])
+        s["da"] += bool(plan and plan["task"] == ref["task"] and coop == bool(ref["cooperation"])
+                        and plan["target_id"] == ref["target_id"])
+        s["valid"] += bool(flags["psr"] and flags["fne"] and flags["cas"])
+        s["asr"] += bool(record["execution"]["success"])
+
+    def text(self) -> str:
+        return " | ".join(f"{label} DA {s['da']}/{s['n']} CDA {s['cda']}/{s['n']} V {s['valid']}/{s['n']} "
+                          f"ASR {s['asr']}/{s['n']}" for label, s in self.stats.items())
+
+
+class Progress:
+    """tqdm when installed (and enabled), else one plain line per finished trial."""
+
+    def __init__(self, total: int, done: int, enabled: bool = True, stream: Any = None) -> None:
+        self.total, self.done, self.enabled = total, done, enabled
+        self.stream = stream or sys.stderr
+        self.metrics = RunningMetrics()
+        self._bar: Any = None
+        self._t0 = time.perf_counter()
+        if enabled:
+            try:  # tqdm is optional (the eval extra): imported only when the bar is on
+                from tqdm import tqdm
+            except ImportError:
+                self._bar = None
+            else:
+                self._bar = tqdm(total=total, initial=done, unit="rec", file=self.stream, dynamic_ncols=True,
+                                 desc="campaign")
+
+    def add_existing(self, records: Iterable[Mapping[str, Any]]) -> None:
+        for r in records:
+            self.metrics.add(r)
+
+    def update(self, records: Sequence[Mapping[str, Any]]) -> None:
+        for r in records:
+            self.metrics.add(r)
+        self.done += len(records)
+        if not self.enabled:
+            return
+        if self._bar is not None:
+            self._bar.set_postfix_str(self.metrics.text(), refresh=False)
+            self._bar.update(len(records))
+        else:
+            rate = self.done / max(1e-9, time.perf_counter() - self._t0) * 60
+            print(f"campaign [{self.done}/{self.total}] {rate:.1f} rec/min  {self.metrics.text()}",
+                  file=self.stream, flush=True)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()

@@ -1,0 +1,109 @@
+"""Re-planning a logged trial: the record's planner, decoding, rules, gates and seed on a given
+scene graph, and the decision's agreement with the reference.
+
+Both replays (:mod:`agrilogic.eval.replay.oracle`, :mod:`agrilogic.eval.replay.counterfactual`)
+re-plan from the scene graphs logged in each record (no simulation, no execution), so a re-plan
+on the logged admitted FACTs gives back the logged decision (checked, and reported as
+``reproduced``).
+
+The motion gate is used as in the campaign (``--arms robot``: the gate of the logged robot
+model, seeded with the trial's seed, screening the scene the FACTs came from), because the
+solver and language-model planners re-plan around infeasible steps; with ``--arms proxy``
+the proxy's reach check stands in, as it did in the campaign.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+from agrilogic.eval.records.log import truth_target
+from agrilogic.eval.trial.confidence import assess, planner_group
+from agrilogic.eval.trial.plan import plan_asp, plan_llm, plan_rules
+from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier
+from agrilogic.eval.trial.screening import Screening
+from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
+from agrilogic.facts import build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.scene import scene_from_json
+
+#: (task, cooperation, target id) of a plan; (None, False, None) when there is none.
+Decision = tuple[str | None, bool, int | None]
+
+
+def decision_of(plan: Mapping[str, Any] | None) -> Decision:
+    if plan is None:
+        return None, False, None
+    return str(plan["task"]), bool(plan["cooperation"]), plan["target_id"]
+
+
+def agrees(decision: Decision, ref: Mapping[str, Any],
+            truth: Mapping[str, str] | None = None) -> dict[str, bool]:
+    """Agreement with the reference; ``truth`` maps a perceived target id to its ground-truth id."""
+    task, coop, raw_target = decision
+    target, ref_target = truth_target(raw_target, truth), truth_target(ref["target_id"])
+    return {"task": task == ref["task"], "cooperation": coop == bool(ref["cooperation"]),
+            "target": task is not None and target == ref_target,
+            "decision": task == ref["task"] and coop == bool(ref["cooperation"]) and task is not None
+            and target == ref_target}
+
+
+def _trial_config(record: Mapping[str, Any]) -> TrialConfig:
+    cfg = record["config"]
+    gates = cfg.get("gates") or {}
+    return TrialConfig(perception=str(cfg.get("perception", "gt")), mix=cfg.get("mix"),
+                       width=int(cfg.get("width", 320)), height=int(cfg.get("height", 180)),
+                       arms=str(cfg.get("arms", "proxy")), robot=cfg.get("robot_path"),
+                       tau_det=float(gates.get("tau_det", 0.05)), k_rel=int(gates.get("k_rel", 100)),
+                       constants=tuple(f"{k}={v}" for k, v in (cfg.get("constants") or {}).items()),
+                       rules=tuple(cfg.get("rules") or ()), confidence=str(cfg.get("confidence", "off")),
+                       # logs written before the clearing push used Eq. (27)
+                       push_direction=str(cfg.get("push_direction", "paper")))
+
+
+def _planner_spec(record: Mapping[str, Any]) -> PlannerSpec:
+    cfg = record["config"]
+    return PlannerSpec(str(cfg["planner"]), cfg.get("decoding"), dict(cfg.get("llm") or {}))
+
+
+class Replanner:
+    """Re-plans a record's trial on a given scene graph with the record's planner and seed."""
+
+    def __init__(self, record: Mapping[str, Any]) -> None:
+        self.record = record
+        self.cfg = _trial_config(record)
+        self.spec = _planner_spec(record)
+        self.seed = int(record["seed"])
+        self.rules, self.verifier = rules_and_verifier(self.cfg)
+        arms = robot_arms(self.cfg.robot) if self.cfg.arms == "robot" else None
+        self.gate = dataclasses.replace(arms.gate, seed=self.seed) if arms is not None else None
+
+    def facts(self, scene: Mapping[str, Any], k_rel: int | None = None) -> Any:
+        gates = GateConfig(self.cfg.tau_det, k_rel if k_rel is not None else self.cfg.effective_k_rel)
+        return build_facts(scene_from_json(dict(scene), str(scene.get("scene_id", "scene"))), gates)
+
+    def plan(self, facts: Any, scene: Mapping[str, Any]) -> dict[str, Any] | None:
+        """The accepted plan (feasible by the campaign's screening), or None (also when the
+        campaign's ``--confidence`` check withholds it: re-observe)."""
+        screening = Screening(self.gate, scene)
+        modules = Modules()
+        mode = self.cfg.confidence
+        if self.spec.name == "rules":
+            d = plan_rules(facts, self.rules, self.verifier, screening, modules)
+        elif self.spec.name == "asp":
+            d = plan_asp(facts, self.rules, self.verifier, screening, scene, modules, planner_group(mode, "asp"))
+        else:
+            d = plan_llm(facts, self.verifier, self.spec, self.seed, screening, scene, modules)
+        if d.plan is not None and mode != "off":
+            feasible = not any(v.is_error for v in screening.violations(d.plan))
+            conf = assess(mode, self.spec.name, self.rules, facts, d.plan, feasible)
+            if conf is not None and conf.withheld:
+                return None
+        return d.plan
+
+
+def admitted_scene(record: Mapping[str, Any]) -> Mapping[str, Any]:
+    scene = record.get("scene") or {}
+    out: Mapping[str, Any] = scene.get("predicted") or scene["ground_truth"]
+    return out

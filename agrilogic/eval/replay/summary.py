@@ -1,0 +1,93 @@
+"""A campaign folder replayed: both replays over its log, their summary per planner
+(``replay.json``) and its Markdown (``replay.md``)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from agrilogic.atomic import write_atomic
+from agrilogic.errors import InputError
+from agrilogic.eval.records.log import load_campaign
+from agrilogic.eval.records.log_writer import LOG_NAME, TrialLog, record_key, write_json
+from agrilogic.eval.replay.counterfactual import FlipRow, counterfactual_replay
+from agrilogic.eval.replay.oracle import OracleRow, oracle_replay
+
+REPLAY_VERSION = 1
+
+
+def _rate(num: int, den: int) -> str:
+    return f"{num / den:.2f} ({num}/{den})" if den else "n/a (0/0)"
+
+
+def summarise(oracle: Sequence[OracleRow], flips: Sequence[FlipRow]) -> dict[str, Any]:
+    out: dict[str, Any] = {"replay_version": REPLAY_VERSION, "planners": {}}
+    labels = sorted({r.planner for r in oracle} | {f.planner for f in flips})
+    for label in labels:
+        rows = [r for r in oracle if r.planner == label]
+        mine = [f for f in flips if f.planner == label]
+        n = len(rows)
+        part: dict[str, Any] = {"n": n}
+        for what in ("decision", "cooperation", "task", "target"):
+            part[f"logged_{what}"] = [sum(r.logged_agrees[what] for r in rows), n]
+            part[f"oracle_{what}"] = [sum(r.oracle_agrees[what] for r in rows), n]
+        part["reproduced"] = [sum(r.reproduced for r in rows), n]
+        part["flips"] = len(mine)
+        part["flips_editable"] = sum(1 for f in mine if f.edits)
+        part["flips_resolved"] = sum(1 for f in mine if f.resolved)
+        by_cause: dict[str, list[int]] = {}
+        for f in mine:
+            c = by_cause.setdefault(f.deductive, [0, 0])
+            c[0] += f.resolved
+            c[1] += 1
+        part["resolved_by_deductive_cause"] = by_cause
+        out["planners"][label] = part
+    out["oracle"] = [r.to_json() for r in oracle]
+    out["flips"] = [f.to_json() for f in flips]
+    return out
+
+
+def to_markdown(summary: Mapping[str, Any]) -> str:
+    lines = ["# Interventional replay", "",
+             "Oracle: every trial re-planned on the ground-truth FACTs (same planner, seed, rules, gates). "
+             "Counterfactual: each cooperation flip re-planned with the suspected `occluded` FACT edited.", ""]
+    head = "| planner | N | DA logged | DA oracle | CDA logged | CDA oracle | reproduced | flips | edited | resolved |"
+    lines += [head, "|" + "---|" * 10]
+    for label, p in summary["planners"].items():
+        lines.append("| " + " | ".join([
+            label, str(p["n"]), _rate(*p["logged_decision"]), _rate(*p["oracle_decision"]),
+            _rate(*p["logged_cooperation"]), _rate(*p["oracle_cooperation"]), _rate(*p["reproduced"]),
+            str(p["flips"]), str(p["flips_editable"]), _rate(p["flips_resolved"], p["flips"])]) + " |")
+    if summary["flips"]:
+        lines += ["", "## Flips", "",
+                  "| trial | kind | deductive cause | observed cause | edit | re-planned | resolved |",
+                  "|---|---|---|---|---|---|---|"]
+        for f in summary["flips"]:
+            rp = f["replanned"]
+            lines.append("| " + " | ".join([
+                f["trial_id"], "MC" if f["kind"] == "missed" else "UCM", f["deductive_cause"],
+                f["observed_cause"] or "–", "; ".join(f["edits"]) or "nothing to edit",
+                "–" if rp is None else f"{rp[0]} {rp[2]} coop {rp[1]}", "yes" if f["resolved"] else "no"]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def replay_run(run_dir: str | Path, out: str | Path | None = None, oracle: bool = True,
+               counterfactual: bool = True, planners: Sequence[str] = ()) -> dict[str, Any]:
+    """Replay a campaign folder; writes ``replay.json`` and ``replay.md`` into ``out``
+    (default ``RUN_DIR/replay``)."""
+    root = Path(run_dir)
+    path = root / LOG_NAME if root.is_dir() else root
+    load_campaign(path)  # refuses a damaged or inconsistent log with file:line
+    records = [r for r in TrialLog(path).records() if not planners or record_key(r)[1] in planners]
+    if not records:
+        raise InputError(str(path), "no records to replay" + (f" for {', '.join(planners)}" if planners else ""))
+    rows = oracle_replay(records) if oracle else []
+    flips = counterfactual_replay(records) if counterfactual else []
+    summary = summarise(rows, flips)
+    target = Path(out) if out else (root if root.is_dir() else root.parent) / "replay"
+    target.mkdir(parents=True, exist_ok=True)
+    write_json(target / "replay.json", summary)
+    write_atomic(target / "replay.md", to_markdown(summary))
+    summary["written"] = [str(target / "replay.json"), str(target / "replay.md")]
+    return summary

@@ -1,0 +1,204 @@
+"""The rows of the results page and the campaigns that produce them (``agrilogic results``).
+
+A :class:`Row` is one planner label under one perception setting; rows that share a campaign
+(``rules`` and ``asp`` are run paired on the same trials) share its folder. :func:`run_campaign_of`
+runs (or resumes: the campaign runner skips what its log already holds) one campaign in a
+subprocess with fixed seeds, and appends what it did to ``results-runs.jsonl`` in the
+campaign folder: the command, wall time, machine and git commit, so the page can say them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+#: The repository root (rows run from there: the RB-Y1 path is relative to it).
+ROOT = Path(__file__).resolve().parents[3]
+RBY1_URDF = "../shared/robots/rby1a/model.urdf"
+RUNS_NAME = "results-runs.jsonl"
+#: Trials per row (full run): the issue's N >= 100 for rules/asp, >= 50 for llm; --quick: 10.
+FULL_N = {"rules": 100, "asp": 100, "llm": 50}
+QUICK_N = 10
+PERCEPTIONS: tuple[tuple[str, str], ...] = (("gt", "gt"), ("sgdet-noise", "noise:paper_sgdet"), ("sgg", "sgg"))
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of the results page.
+
+    Attributes:
+        key: ``rules-gt``, ``llm-free-sgg`` ... (what ``--only`` names).
+        label: the campaign's planner label of this row (``rules``, ``asp``, ``llm-choices``).
+        campaign: the campaign folder name (shared by paired rows).
+        planners: the campaign's ``--planner``/``--decoding`` arguments (every paired row's).
+        perception: the ``--perception`` spec.
+        trials: N.
+        robot: a ``--robot`` URDF (relative to the repository root), or None for the embedded arm.
+        oracle: run the oracle replay (every trial re-planned twice; off for the slow llm rows).
+    """
+
+    key: str
+    label: str
+    campaign: str
+    planners: tuple[str, ...]
+    perception: str
+    trials: int
+    robot: str | None = None
+    oracle: bool = True
+
+    @property
+    def kind(self) -> str:
+        """``rules``, ``asp`` or ``llm``."""
+        return self.label.split("-")[0]
+
+
+def all_rows(quick: bool = False) -> tuple[Row, ...]:
+    """Every row, in the order they run: rules/asp first (cheap), then llm choices, then llm free."""
+    def n(kind: str) -> int:
+        return QUICK_N if quick else FULL_N[kind]
+
+    rows: list[Row] = []
+    for short, spec in PERCEPTIONS:
+        for label in ("rules", "asp"):
+            rows.append(Row(f"{label}-{short}", label, f"rules-asp_{short}", ("--planner", "rules,asp"), spec,
+                            n(label)))
+    for label in ("rules", "asp"):
+        rows.append(Row(f"{label}-rby1", label, "rules-asp_rby1", ("--planner", "rules,asp"), "gt", n(label),
+                        robot=RBY1_URDF))
+    for decoding in ("choices", "free"):
+        for short, spec in PERCEPTIONS:
+            rows.append(Row(f"llm-{decoding}-{short}", f"llm-{decoding}", f"llm-{decoding}_{short}",
+                            ("--planner", "llm", "--decoding", decoding), spec, n("llm"), oracle=quick))
+    return tuple(rows)
+
+
+def select_rows(rows: Sequence[Row], only: Sequence[str]) -> tuple[Row, ...]:
+    """The rows named by ``--only`` (repeatable or comma-separated), in run order.
+
+    Raises:
+        ValueError: a name that is no row (the message lists them).
+    """
+    names = [n.strip() for item in only for n in item.split(",") if n.strip()]
+    keys = {r.key for r in rows}
+    bad = [n for n in names if n not in keys]
+    if bad:
+        raise ValueError(f"no row {bad[0]!r} (rows: {', '.join(r.key for r in rows)})")
+    return tuple(r for r in rows if not names or r.key in names)
+
+
+def with_trials(rows: Sequence[Row], trials: int | None) -> tuple[Row, ...]:
+    """The rows with N replaced (``--trials``, for tests and smoke runs)."""
+    return tuple(rows) if trials is None else tuple(replace(r, trials=trials) for r in rows)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What every campaign of a results run shares (the page prints them)."""
+
+    seed: int = 0
+    width: int = 640
+    height: int = 360
+    arms: str = "robot"
+    jobs: int = 1
+
+
+def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list[str]:
+    """``agrilogic campaign ...`` for the row's campaign: the paired rows selected run together."""
+    paired = [r for r in rows if r.campaign == row.campaign]
+    planners = list(row.planners)
+    if planners[:1] == ["--planner"] and "," in planners[1]:
+        planners[1] = ",".join(r.label for r in paired)  # --only rules-gt runs rules alone (asp is added later)
+    argv = ["campaign", "--trials", str(max(r.trials for r in paired)), *planners,
+            "--perception", row.perception, "--mix", "paper", "--seed", str(s.seed),
+            "--width", str(s.width), "--height", str(s.height), "--arms", s.arms, "--jobs", str(s.jobs),
+            "--no-progress", "--out", str(out / row.campaign)]
+    if row.robot:
+        argv += ["--robot", row.robot]
+    return argv
+
+
+def robot_missing(row: Row) -> str | None:
+    """Why the row cannot run on this machine (its URDF is absent), or None."""
+    if row.robot and not (ROOT / row.robot).is_file():
+        return f"{row.robot} is absent on this machine (the RB-Y1 URDF lives in ../shared)"
+    return None
+
+
+def machine() -> dict[str, Any]:
+    """Cores and CPU model of this machine (no host names, no paths)."""
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cores": os.cpu_count() or 1, "cpu": model, "python": platform.python_version()}
+
+
+def git_commit() -> str:
+    """The checkout's short commit, ``+dirty`` when tracked files differ from it ("unknown" outside git)."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+                              check=True, timeout=30).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                               capture_output=True, text=True, check=True, timeout=30).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
+
+
+def shown_command(argv: Sequence[str], out: Path) -> str:
+    """The command as the page prints it: ``agrilogic ...`` with the run folder relative to the checkout."""
+    parts = []
+    for a in argv:
+        p = Path(a)
+        if p.is_absolute():
+            try:
+                a = str(p.relative_to(ROOT))
+            except ValueError:
+                a = f"OUT/{p.relative_to(out)}" if p.is_relative_to(out) else p.name
+        parts.append(a)
+    return "agrilogic " + " ".join(shlex.quote(a) if a.startswith("OUT/") is False else a for a in parts)
+
+
+def run_campaign_of(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> dict[str, Any]:
+    """Run or resume the row's campaign; returns (and logs) the invocation's record."""
+    argv = campaign_argv(row, rows, out, s)
+    folder = out / row.campaign
+    folder.mkdir(parents=True, exist_ok=True)
+    start = time.time()
+    proc = subprocess.Popen([sys.executable, "-m", "agrilogic", *argv], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    interrupted = False
+    try:
+        text, _ = proc.communicate()
+    except KeyboardInterrupt:  # the campaign got the same SIGINT: let it finish its last record, then log
+        interrupted = True
+        text, _ = proc.communicate()
+    entry = {"command": shown_command(argv, out), "wall_s": round(time.time() - start, 1), "exit": proc.returncode,
+             "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(start)), "machine": machine(),
+             "commit": git_commit(), "tail": (text or "").strip().splitlines()[-3:]}
+    with open(folder / RUNS_NAME, "a", encoding="utf-8") as fh:
+        fh.write(json.dumps(entry) + "\n")
+    if interrupted:
+        raise KeyboardInterrupt
+    return entry
+
+
+def invocations(folder: Path) -> list[dict[str, Any]]:
+    """Every logged invocation of a campaign folder (oldest first; none when it never ran)."""
+    path = folder / RUNS_NAME
+    if not path.is_file():
+        return []
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]

@@ -1,0 +1,96 @@
+"""Observe and perceive one trial: build and render the simulated canopy, then turn the
+observation into a scene graph (ground truth, the perception error model, or a trained model)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from agrilogic.errors import InputError
+from agrilogic.eval.trial.resources import sgg_predictor
+from agrilogic.eval.trial.spec import TrialConfig, TrialSpec, parse_perception
+from agrilogic.sim.bundle import build_scene
+from agrilogic.sim.canopy import get_scenario
+from agrilogic.sim.perceived import ground_perceived
+from agrilogic.sim.placement import park_cart
+from perception.noise import perturb_scene, preset, scale_relations
+
+
+# ---------------------------------------------------------------------------------------------
+# Observation and perception
+# ---------------------------------------------------------------------------------------------
+def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
+    """The trial's live scene: the first canopy variant whose labels match the scenario and
+    (with the robot) whose reference decision passes the motion gate. When the sheet's first
+    candidate fails the gate at the default cart stop, the cart stops of
+    agrilogic/sim/placement.py are tried first (kept: the first stop where that candidate
+    passes); else the default stop is kept if a later candidate passes, and the canopy is
+    re-drawn if none does. ``labels["redraws"]`` counts the variants drawn before it,
+    ``labels["placements_tried"]`` the cart stops tried over all variants."""
+    intended = get_scenario(spec.scenario).intended
+
+    def build(variant: int, placement_m: tuple[float, float] = (0.0, 0.0)) -> Any:
+        return build_scene(spec.seed, spec.scenario, cfg.width, cfg.height, variant,
+                           arms=cfg.arms, robot=arms.mjcf if arms is not None else None,
+                           gate=arms.gate if arms is not None else None, placement_m=placement_m)
+
+    def matches(s: Any) -> bool:
+        return (s.labels["task"], s.labels["cooperation"]) == intended
+
+    scene, infeasible, placements = None, 0, 0
+    for variant in range(max(1, cfg.max_variants)):
+        if scene is not None:
+            infeasible += scene.labels.get("reference_feasible") is False
+            scene.close()
+        scene = build(variant)
+        kept = matches(scene) and scene.labels.get("reference_feasible") is not False
+        if matches(scene) and arms is not None and (
+                scene.labels.get("reference_feasible") is False
+                or int(scene.labels.get("candidates_tried", 1)) > 1):
+            # the sheet's first candidate fails the gate here: park the cart for it
+
+            def at_stop(p: tuple[float, float], v: int = variant) -> Any:
+                return build(v, p)
+
+            def first_feasible(s: Any) -> bool:
+                return matches(s) and s.labels.get("reference_feasible") is True and \
+                    int(s.labels.get("candidates_tried", 0)) == 1
+
+            placed, tried = park_cart(scene, at_stop, first_feasible, arms.gate)
+            placements += tried
+            if placed is not None:
+                scene.close()
+                scene, kept = placed, True
+        if kept:
+            break
+    assert scene is not None
+    scene.labels["matches_scenario"] = matches(scene)
+    scene.labels["redraws"] = int(scene.canopy.variant)
+    scene.labels["redraws_infeasible"] = int(infeasible)
+    scene.labels["placements_tried"] = int(placements)
+    return scene
+
+
+def perceive(cfg: TrialConfig, spec: TrialSpec, sim: Any, image_path: Path | None) -> dict[str, Any] | None:
+    """The perception module's scene graph (None for ``gt``: the planner reads the ground truth).
+
+    Objects are placed from the rendered depth image (box median), so the motion layer and
+    the executor act on what was perceived, not on the truth.
+    """
+    kind, arg, scale = parse_perception(cfg.perception)
+    if kind == "gt":
+        return None
+    gt = sim.graph
+    if kind == "noise":
+        model = preset(str(arg))
+        if scale != 1.0:
+            model = scale_relations(model, scale)
+        raw = perturb_scene(gt, model, spec.seed).to_json()
+    else:
+        if image_path is None:
+            raise InputError("--perception", "sgg perception needs the trial image on disk")
+        raw = sgg_predictor(str(arg), cfg.gates).scene(image_path, scene_id=str(gt["scene_id"]))
+        raw.pop("depth_image", None)
+    return ground_perceived(raw, gt, sim.obs.depth_m, by_id=kind == "noise")
+
+

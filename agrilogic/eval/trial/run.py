@@ -1,0 +1,297 @@
+"""One closed-loop trial (Section 4.1): observe -> perception -> FACTs -> plan -> verify/repair
+-> feasibility -> execute or abort -> one record per planner.
+
+:func:`run_trial` is what every executor runs (in this process, in a worker process or on a
+Ray worker). It builds the simulated scene once and runs every requested planner on the same
+observation and the same admitted FACTs (paired comparison), resetting the simulation between
+executions. Each planner gives one JSON record in the shape of
+``agrilogic/schemas/trial.schema.json``; nothing is written here (the campaign writes).
+
+Deterministic per trial seed: the canopy, the perception noise, the language model's sampling
+(the KV cache is cleared before each decision), the motion gate's restarts and the simulation
+all draw from :attr:`TrialSpec.seed`. Only the fields in :data:`~agrilogic.eval.records.log.TIMING_KEYS` (wall times,
+memory) differ between two runs of the same trial.
+
+Definitions used for the Table 4 flags (documented in docs/evaluation.md): the *final
+candidate* is the accepted plan, or else the last attempt's candidate. PSR = it passed the plan
+schema and no ``precondition`` check failed; CAS = schema and no ``sequence`` check failed;
+FnE = schema and no ``feasibility`` check failed (the motion gate with ``--arms robot``, the
+proxy's reach and well-formedness check with ``--arms proxy``; a candidate the logic gate
+rejected is screened too, so FnE is a measurement, not "nobody looked"); HR = any attempt
+cited a non-FACT.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import os
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from agrilogic.atomic import write_atomic
+from agrilogic.errors import InputError
+from agrilogic.eval.records.log import occluded_by_flexible
+from agrilogic.eval.trial.confidence import assess, planner_group
+from agrilogic.eval.trial.observe import observe, perceive
+from agrilogic.eval.trial.plan import errors_of, plan_asp, plan_llm, plan_rules, violation_json
+from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier, sgg_predictor
+from agrilogic.eval.trial.screening import Screening
+from agrilogic.eval.trial.spec import (
+    GT_K_REL,
+    SCHEMA_VERSION,
+    TRIALS_DIR,
+    PlannerSpec,
+    TrialConfig,
+    TrialSpec,
+    parse_perception,
+    trial_id,
+)
+from agrilogic.facts import build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.planners.rules import RulePlanner
+from agrilogic.scene import scene_from_json
+from agrilogic.sim.execute import ExecConfig, execute_plan
+
+
+# ---------------------------------------------------------------------------------------------
+# Flags, evidence, execution
+# ---------------------------------------------------------------------------------------------
+def validity_flags(final: Any, hallucination: bool) -> dict[str, bool]:
+    """PSR, FnE, CAS of the final candidate, and the trial-level hallucination flag."""
+    if final is None or final.plan is None:
+        return {"psr": False, "fne": False, "cas": False, "hallucination": bool(hallucination)}
+    schema_ok = not errors_of(final, "schema")
+    return {"psr": schema_ok and not errors_of(final, "precondition"),
+            "fne": schema_ok and not errors_of(final, "feasibility"),
+            "cas": schema_ok and not errors_of(final, "sequence"),
+            "hallucination": bool(hallucination or final.hallucination)}
+
+
+def _reset(sim: Any) -> None:
+    """Back to the state the scene was observed in (fresh MjData, arms at home)."""
+    import mujoco  # optional (the sim extra): a trial only resets a scene it has rendered
+
+    model, data = sim.compiled.model, sim.data
+    mujoco.mj_resetData(model, data)
+    robot = getattr(sim.compiled, "robot", None)
+    if robot is not None and sim.compiled.arms == "robot":
+        robot.apply_home(model, data)
+    mujoco.mj_forward(model, data)
+
+
+def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screening: Screening | None,
+             real_ids: set[int], modules: Modules) -> dict[str, Any]:
+    """Run an accepted, feasible plan in the simulation; the executor acts on the perceived scene."""
+    if plan["task"] == "idle" or not plan.get("actions"):
+        return {"executed": True, "success": True, "abort_reason": None, "exec_time_s": 0.0,
+                "effect": "idle: nothing to execute", "safety_events": [], "outcome": "success_safe"}
+    _reset(sim)
+    saved = sim.graph
+    sim.graph = scene_json
+    try:
+        with modules.timed("execute"):
+            gate = screening if (screening is not None and screening.gate is not None) else None
+            outcome = execute_plan(sim, plan, ExecConfig(), gate=gate)
+    finally:
+        sim.graph = saved
+    events = [{"t_s": round(max(0.0, e.time_s), 3), "kind": e.kind,
+               "detail": f"{e.arm} arm{' ' + e.link if e.link else ''} on part {e.part_id}: {e.force_n:.2f} N"}
+              for e in outcome.events]
+    out: dict[str, Any] = {"outcome": outcome.outcome, "mode": outcome.mode,
+                           "visible_fraction_before": outcome.visible_fraction_before,
+                           "visible_fraction_after": outcome.visible_fraction_after,
+                           "arm_sides": dict(outcome.arm_sides), "mirrored": outcome.mirrored,
+                           # agrilogic/sim/access.py; records without it used "visible_fraction"
+                           "success_rule": outcome.success_rule,
+                           "success_visible_fraction_rule": outcome.success_visible_fraction_rule,
+                           "access": None if outcome.access is None else outcome.access.to_json(),
+                           "actions": [{"index": a.index, "primitive": a.primitive, "arm": a.arm,
+                                        "side": a.side, "object_id": a.object_id, "reached": a.reached,
+                                        "error_m": round(a.error_m, 4)} for a in outcome.actions]}
+    if outcome.aborted:  # the validity gate passed, so this is the physical layer's refusal
+        out.update(executed=False, success=False, abort_reason="infeasible", exec_time_s=None,
+                   effect=None, safety_events=[], reasons=list(outcome.abort_reasons))
+        return out
+    target = plan.get("target_id")
+    real = not isinstance(target, int) or target in real_ids
+    success = bool(outcome.success and real)
+    if not real:
+        effect = f"approached object {target}, which does not exist (a false detection)"
+    elif outcome.visible_fraction_after is not None:
+        effect = (f"occluder pushed: target visible {outcome.visible_fraction_before:.2f} -> "
+                  f"{outcome.visible_fraction_after:.2f}"
+                  + ("" if outcome.success else " (not cleared)"))
+    else:
+        effect = "access pose reached" if outcome.success else "access pose missed"
+    out.update(executed=True, success=success, abort_reason=None, exec_time_s=round(outcome.time_s, 3),
+               effect=effect, safety_events=events)
+    return out
+
+
+def _reference(labels: Mapping[str, Any]) -> dict[str, Any]:
+    target = labels.get("target_id")
+    return {"task": str(labels["task"]), "cooperation": bool(labels["cooperation"]),
+            "target_id": None if target is None else int(target), "rule": str(labels.get("rule", "")),
+            "matches_scenario": bool(labels.get("matches_scenario", True)),
+            # Section 4.2 feasibility (agrilogic/sim/labels.py): did the reference plan pass
+            # the motion gate, after how many ranked candidates and canopy re-draws
+            "feasible": labels.get("reference_feasible"),
+            "candidates_tried": int(labels.get("candidates_tried", 0)),
+            "redraws": int(labels.get("redraws", 0)),
+            "redraws_infeasible": int(labels.get("redraws_infeasible", 0)),
+            # cart placement (agrilogic/sim/placement.py): the kept stop (null = the default)
+            # and how many stops were tried over all variants
+            "placement": labels.get("placement"),
+            "placements_tried": int(labels.get("placements_tried", 0))}
+
+
+# ---------------------------------------------------------------------------------------------
+# The trial
+# ---------------------------------------------------------------------------------------------
+def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec],
+              run_dir: str | Path | None = None) -> list[dict[str, Any]]:
+    """Run one trial for every planner in ``planners``; returns one record per planner.
+
+    ``run_dir``: where the trial's image is written (``trials/<pair>/rgb.png``); None skips it.
+    """
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+    t_start = time.perf_counter()
+    shared = Modules()
+    arms = robot_arms(cfg.robot) if cfg.arms == "robot" else None
+    kind, arg, _ = parse_perception(cfg.perception)
+    if kind == "sgg":  # load torch before the first EGL render: the other order crashes torchvision
+        with shared.timed("sgg_load"):
+            sgg_predictor(str(arg), cfg.gates)
+    with shared.timed("render"):
+        sim = observe(spec, cfg, arms)
+    try:
+        image_rel: str | None = None
+        image_path: Path | None = None
+        if run_dir is not None:
+            folder = Path(run_dir) / TRIALS_DIR / spec.pair_id
+            folder.mkdir(parents=True, exist_ok=True)
+            image_path = folder / "rgb.png"
+            if not image_path.exists():
+                from PIL import Image  # Pillow is optional (the sim extra): imported where a trial renders
+
+                png = io.BytesIO()
+                Image.fromarray(sim.obs.rgb).save(png, format="PNG")
+                write_atomic(image_path, png.getvalue())
+            image_rel = f"{TRIALS_DIR}/{spec.pair_id}/rgb.png"
+        gt_graph = sim.graph
+        with shared.timed("sgg"):
+            predicted = perceive(cfg, spec, sim, image_path)
+        rules, verifier = rules_and_verifier(cfg)
+        with shared.timed("facts"):
+            gt_facts = build_facts(scene_from_json(gt_graph, str(gt_graph["scene_id"])), GateConfig(k_rel=GT_K_REL))
+            scene_json = predicted if predicted is not None else gt_graph
+            admitted = build_facts(scene_from_json(scene_json, str(scene_json["scene_id"])),
+                                   GateConfig(cfg.tau_det, cfg.effective_k_rel))
+        with shared.timed("baseline"):
+            trace, baseline_plan = RulePlanner(rules, verifier).decide(admitted)
+        baseline = {"planner": "rules", "task": trace.task, "cooperation": bool(baseline_plan.cooperation),
+                    "target_id": baseline_plan.target_id}
+        gt_atoms, admitted_atoms = list(gt_facts.atoms()), list(admitted.atoms())
+        real_ids = ({int(o["id"]) for o in gt_graph["objects"]} if predicted is None
+                    else {int(o["id"]) for o in predicted["objects"] if "gt_id" in o})
+        reference = _reference(sim.labels)
+        records = []
+        for pspec in planners:
+            t_planner = time.perf_counter()
+            modules = shared.copy()
+            gate = (dataclasses.replace(arms.gate, seed=spec.seed, config=dataclasses.replace(
+                arms.gate.config, push_direction=cfg.push_direction)) if arms is not None else None)
+            screening = Screening(gate, scene_json)
+            if pspec.name == "rules":
+                decision = plan_rules(admitted, rules, verifier, screening, modules)
+            elif pspec.name == "asp":
+                decision = plan_asp(admitted, rules, verifier, screening, scene_json, modules,
+                                    planner_group(cfg.confidence, "asp"))
+            elif pspec.name == "llm":
+                decision = plan_llm(admitted, verifier, pspec, spec.seed, screening, scene_json, modules)
+            else:
+                raise InputError("--planner", f"unknown planner {pspec.name!r}")
+            plan = decision.plan
+            feasibility: dict[str, Any] = {"checked": False, "feasible": None, "steps": [], "violations": []}
+            if plan is not None:
+                found = screening.violations(plan)
+                feasibility = {"checked": True, "feasible": not any(v.is_error for v in found),
+                               "steps": screening.steps(plan), "violations": [violation_json(v) for v in found],
+                               "screener": "robot" if screening.gate is not None else "proxy"}
+            flags = validity_flags(decision.final, decision.hallucination)
+            candidate = decision.attempts[-1]["parse"]["plan"] if decision.attempts else None
+            if plan is None and candidate is not None and flags["fne"]:
+                # the logic gate stopped this candidate before the motion layer saw it: screen it
+                # now, so FnE says whether it was executable rather than that nobody looked
+                flags["fne"] = not any(v.is_error for v in screening.violations(candidate))
+            if screening.calls:
+                modules.add("feasibility", screening.seconds, calls=screening.calls)
+            conf = None
+            if cfg.confidence != "off":
+                with modules.timed("confidence"):
+                    conf = assess(cfg.confidence, pspec.name, rules, admitted, plan, feasibility["feasible"] is True)
+            execution: dict[str, Any]
+            if plan is None:
+                stage = (decision.failure or {}).get("stage")
+                execution = {"executed": False, "success": False,
+                             "abort_reason": "infeasible" if stage == "feasibility" else "invalid_plan",
+                             "exec_time_s": None, "effect": None, "safety_events": []}
+            elif not feasibility["feasible"]:
+                execution = {"executed": False, "success": False, "abort_reason": "infeasible",
+                             "exec_time_s": None, "effect": None, "safety_events": []}
+            elif conf is not None and conf.withheld:  # re-observe: the plan is not released
+                execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
+                             "effect": "re-observe: the decision rests on uncertain FACTs "
+                                       + ", ".join(conf.uncertain_facts), "safety_events": []}
+                plan = None
+            elif not cfg.execute:
+                execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
+                             "effect": None, "safety_events": [], "skipped": True}
+            else:
+                execution = _execute(sim, plan, scene_json, screening, real_ids, modules)
+            evidence_target = (plan["target_id"] if plan is not None and plan["cooperation"]
+                               else reference["target_id"])
+            config = {**pspec.to_json(), "perception": cfg.perception, "mix": cfg.mix,
+                      "scenario": spec.scenario, "pair": spec.pair_id, "index": spec.index,
+                      "max_repairs": int(pspec.llm.get("max_repairs", 3)) if pspec.name == "llm" else 0,
+                      "gates": cfg.gates, "constants": dict(c.split("=", 1) for c in cfg.constants if "=" in c),
+                      "arms": cfg.arms, "robot": arms.label if arms is not None else None,
+                      "robot_path": cfg.robot, "rules": list(cfg.rules),
+                      "width": cfg.width, "height": cfg.height, "execute": cfg.execute,
+                      "confidence": cfg.confidence, "push_direction": cfg.push_direction,
+                      "variant": int(gt_graph["sim"]["variant"])}
+            record: dict[str, Any] = {
+                "schema_version": SCHEMA_VERSION,
+                "trial_id": trial_id(spec.pair_id, pspec.label),
+                "seed": int(spec.seed),
+                "config": config,
+                "scene": {"scene_id": str(gt_graph["scene_id"]), "image": image_rel, "depth": None,
+                          "ground_truth": gt_graph, "predicted": predicted},
+                "facts": {"ground_truth": gt_atoms, "admitted": admitted_atoms, "gates": admitted.gates.to_json()},
+                "reference": reference,
+                "attempts": decision.attempts,
+                "plan": plan,
+                "failure": decision.failure,
+                "feasibility": feasibility,
+                "execution": execution,
+                "flags": flags,
+                "baseline": baseline,
+                "planner_extra": decision.extra,
+            }
+            if conf is not None:
+                record["confidence"] = conf.to_json()
+            if evidence_target is not None:
+                record["occlusion_evidence"] = {
+                    "ground_truth": occluded_by_flexible(gt_atoms, int(evidence_target), rules),
+                    "admitted": occluded_by_flexible(admitted_atoms, int(evidence_target), rules)}
+            shared_s = sum(m["latency_s"] for m in shared.modules.values())
+            record["timing"] = {"total_s": round(shared_s + time.perf_counter() - t_planner, 6),
+                                "modules": modules.modules, "wall_s": round(time.perf_counter() - t_start, 6)}
+            records.append(record)
+        return records
+    finally:
+        sim.close()

@@ -1,0 +1,136 @@
+"""What a closed-loop trial is: the planner and trial configuration, the trial spec and id, and
+the perception spec. (The record fields that are wall times are
+:data:`agrilogic.eval.records.log.TIMING_KEYS`.)"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from agrilogic.errors import InputError
+from perception.noise import PRESETS
+from perception.shipped import DEFAULT_MODEL, resolve_model
+
+SCHEMA_VERSION = 1
+#: Where each trial's observation is written, relative to the run directory.
+TRIALS_DIR = "trials"
+#: K_rel used for ground-truth graphs: they score every relation 1.0 and often carry more
+#: than 100 relations, so the paper's K_rel = 100 would cut true relations at random.
+GT_K_REL = 1_000_000
+PLANNER_NAMES = ("rules", "asp", "llm")
+
+
+# ---------------------------------------------------------------------------------------------
+# What a trial is
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PlannerSpec:
+    """One planner configuration of a campaign: ``label`` names it in trial ids and reports."""
+
+    name: str  # rules | asp | llm
+    decoding: str | None = None  # llm only
+    llm: Mapping[str, Any] = field(default_factory=dict)  # LLMOptions fields (llm only)
+
+    @property
+    def label(self) -> str:
+        return self.name if self.name != "llm" else f"llm-{self.decoding or 'free'}"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"planner": self.name, "label": self.label, "decoding": self.decoding,
+                "llm": dict(self.llm) if self.name == "llm" else None}
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """Everything about the trials that does not change from one trial to the next."""
+
+    perception: str = "gt"  # gt | noise:PRESET[@SCALE] | sgg:CHECKPOINT
+    mix: str | None = "paper"
+    width: int = 320
+    height: int = 180
+    arms: str = "robot"  # robot | proxy
+    robot: str | None = None
+    execute: bool = True
+    tau_det: float = 0.05
+    k_rel: int | None = None  # None: GT_K_REL for gt, 100 (Table 1) otherwise
+    constants: tuple[str, ...] = ()
+    rules: tuple[str, ...] = ()
+    max_variants: int = 16
+    confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial.confidence)
+    push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
+
+    @property
+    def gates(self) -> dict[str, Any]:
+        return {"tau_det": self.tau_det, "k_rel": self.effective_k_rel}
+
+    @property
+    def effective_k_rel(self) -> int:
+        if self.k_rel is not None:
+            return self.k_rel
+        return GT_K_REL if self.perception == "gt" else 100
+
+    def to_json(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        out["constants"], out["rules"] = list(self.constants), list(self.rules)
+        out["gates"] = self.gates
+        return out
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial: its index in the campaign, pair id (shared by every planner), seed, scenario."""
+
+    index: int
+    pair_id: str
+    seed: int
+    scenario: str
+
+
+def trial_id(pair_id: str, label: str) -> str:
+    """The record's unique id: the trial's pair id and the planner label."""
+    return f"{pair_id}-{label}"
+
+
+def parse_perception(spec: str) -> tuple[str, str | None, float]:
+    """``gt`` | ``noise:PRESET[@SCALE]`` | ``sgg:CHECKPOINT`` -> (kind, argument, relation scale).
+
+    Raises:
+        InputError: an unknown kind, preset or a bad scale.
+    """
+    kind, _, arg = spec.partition(":")
+    if kind == "gt" and not arg:
+        return "gt", None, 1.0
+    if kind == "noise" and arg:
+        name, _, scale = arg.partition("@")
+        if name not in PRESETS:
+            raise InputError("--perception", f"unknown noise preset {name!r} (expected one of: "
+                             f"{', '.join(PRESETS)})")
+        try:
+            q = float(scale) if scale else 1.0
+        except ValueError:
+            raise InputError("--perception", f"relation scale must be a number, got {scale!r}") from None
+        if not (math.isfinite(q) and q >= 0):
+            raise InputError("--perception", f"relation scale must be >= 0, got {scale!r}")
+        return "noise", name, q
+    if kind == "sgg" and arg:
+        return "sgg", arg, 1.0
+    if spec == "sgg":  # the shipped simulated-canopy model
+        return "sgg", DEFAULT_MODEL, 1.0
+    raise InputError("--perception", f"expected gt, noise:PRESET[@SCALE], sgg or sgg:CHECKPOINT, got {spec!r}")
+
+
+def resolve_checkpoint(spec: str) -> Path:
+    """The model folder of ``sgg:CHECKPOINT`` (a path, a shipped model's name such as
+    ``sim-motifs``, or a run name under the model cache); ``perception.shipped.resolve_model``.
+
+    Raises:
+        InputError: one line, when there is no such model folder or it has no checkpoint.
+    """
+    try:
+        return resolve_model(spec)
+    except InputError as exc:
+        raise InputError(f"sgg:{spec}", exc.problem) from None

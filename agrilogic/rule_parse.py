@@ -1,0 +1,67 @@
+"""One rule file parsed to clingo ASTs, and what the rest reads off a parsed statement.
+
+Parsing happens once per file (:class:`~agrilogic.ruleset.RuleSet.load`); grounding, the check
+documentation (:mod:`agrilogic.check_docs`) and rule locations all work on the parsed
+statements, so a location is where clingo itself found the rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from clingo import ast
+
+from agrilogic.clingo_log import ClingoLog
+from agrilogic.errors import RulesError
+from agrilogic.rules_text import check_rules_text
+
+
+@dataclass(frozen=True)
+class RuleFile:
+    """One parsed rule file."""
+
+    name: str  # logical name, relative to asp/ (e.g. verify/precondition.lp)
+    display: str  # how messages name it (asp/verify/... or the user's path)
+    path: Path
+    statements: tuple[ast.AST, ...] = field(repr=False)
+
+
+def parse_rule_file(path: Path, display: str) -> tuple[ast.AST, ...]:
+    """The statements of one rule file.
+
+    Raises:
+        RulesError: with ``display:line``, when the text is unsafe (:mod:`agrilogic.rules_text`),
+            clingo cannot parse it, or it holds a ``#script`` block (rules may not run code).
+    """
+    check_rules_text(path, display)
+    stmts: list[ast.AST] = []
+    log = ClingoLog({str(path): display})
+    try:
+        ast.parse_files([str(path)], stmts.append, logger=log, message_limit=5)
+    except RuntimeError:
+        log.raise_first(f"{display}: cannot parse")
+    for stmt in stmts:
+        if stmt.ast_type == ast.ASTType.Script:
+            raise RulesError("#script blocks are not allowed in rules files (rules may not run code)",
+                             f"{display}:{stmt.location.begin.line}")
+    return tuple(stmts)
+
+
+def head_name(stmt: ast.AST) -> tuple[str, list[ast.AST]] | None:
+    """(predicate, arguments) of a rule's head atom; None for anything else."""
+    if stmt.ast_type != ast.ASTType.Rule or stmt.head.ast_type != ast.ASTType.Literal:
+        return None
+    atom = stmt.head.atom
+    if atom.ast_type != ast.ASTType.SymbolicAtom:
+        return None
+    sym = atom.symbol
+    if sym.ast_type != ast.ASTType.Function:
+        return None
+    return sym.name, list(sym.arguments)
+
+
+def source_lines(path: Path, begin: int, end: int) -> str:
+    """Lines ``begin``..``end`` (1-based, inclusive) of a rule file: a rule's own text."""
+    lines = path.read_text(encoding="utf-8").splitlines()
+    return "\n".join(lines[begin - 1 : end])

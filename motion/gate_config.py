@@ -1,0 +1,59 @@
+"""The feasibility gate's settings (:class:`GateConfig`), each with its unit and the paper's default."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from motion.camera import D435I_1280X720, Intrinsics
+from motion.clearing import PUSH_DIRECTIONS
+from motion.collision import SAFETY_MARGIN_M
+from motion.ik import IKConfig
+from motion.planning import PlanningConfig
+from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M
+from motion.robot import RobotConfig
+
+
+@dataclass(frozen=True)
+class GateConfig:
+    """Every setting of the gate, with its unit; defaults follow the paper and the RB-Y1.
+
+    Attributes:
+        delta_app_m: Δ_app of Eq. (26) [m].
+        default_displacement_m: α of Eq. (28) when a push gives no ``displacement`` [m].
+        precontact_m: pre-contact stand-off behind the occluder centre [m].
+        safety_margin_m: inflation of every rigid plant shape [m].
+        segment_step_m: sample spacing on a straight push segment [m].
+        roll_rad: roll of the camera-facing TCP orientation about the optical axis.
+        mirror_roles: when the plan is infeasible with ``robot.primary_side`` as the
+            primary arm, screen it again with the roles swapped (the plan JSON is
+            unchanged; the report says which physical arm did what).
+        push_direction: ``clearing`` (default: out of the line of sight, motion/clearing.py)
+            or ``paper`` (the literal Eq. 27 direction, kept to reproduce the paper).
+        sweep_from_view_ray: clearing push only: when no direction started δ_pre behind the
+            occluder centre is feasible, try them swept from the target's view ray at the
+            occluder's depth (motion/clearing.py).
+        avoid_pushed_leaf: clearing push only: the pushing arm's path to an edge start
+            (beside the leaf) goes around the leaf it pushes instead of through it, so the
+            leaf is not dragged on the way in (motion/push.py).
+        intrinsics: camera intrinsics used when the scene's camera block omits them.
+    """
+
+    delta_app_m: float = DELTA_APP_M
+    default_displacement_m: float = ALPHA_M
+    precontact_m: float = PRECONTACT_M
+    safety_margin_m: float = SAFETY_MARGIN_M
+    segment_step_m: float = 0.01
+    roll_rad: float = 0.0
+    push_direction: str = "clearing"
+    sweep_from_view_ray: bool = True
+    mirror_roles: bool = True
+    avoid_pushed_leaf: bool = True
+    intrinsics: Intrinsics = D435I_1280X720
+    ik: IKConfig = field(default_factory=IKConfig)
+    planning: PlanningConfig = field(default_factory=PlanningConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+
+    def __post_init__(self) -> None:
+        if self.push_direction not in PUSH_DIRECTIONS:
+            raise ValueError(f"push_direction must be one of {PUSH_DIRECTIONS}, "
+                             f"got {self.push_direction!r}")

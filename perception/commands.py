@@ -1,0 +1,148 @@
+"""The ``agrilogic sgg ...`` sub-commands: each takes the parsed arguments and returns an exit code.
+
+The parser that routes to them is :mod:`perception.cli`. Bad input raises
+:class:`agrilogic.errors.InputError`, which :func:`agrilogic.exit_codes.run_command` prints as
+one line (exit 2). ``train``, ``predict``, ``eval --checkpoint`` and ``eval-coco`` need the
+``perception`` extra: the modules of :mod:`perception.model` import torch, so they are imported
+only when one of these commands runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from agrilogic.errors import InputError
+from agrilogic.gates import GateConfig
+from agrilogic.scene import load_scene
+from perception.data.convert import export_scenes, import_scenes
+from perception.evaluate import EvalConfig, evaluate, recall_table, table6
+from perception.graph import ground_truth, prediction_from_scene
+from perception.noise import perturb_scene, preset, scale_relations
+from perception.shipped import resolve_model
+
+
+# -- helpers ---------------------------------------------------------------------------------
+def _threads(n: int | None) -> None:
+    if n:
+        import torch  # the perception extra, only for the commands that run a model
+
+        torch.set_num_threads(n)
+
+
+def _run_dir(spec: str | None) -> Path:
+    return resolve_model(spec)
+
+
+def _scenes_in(folder: str) -> list[Any]:
+    p = Path(folder)
+    if not p.is_dir():
+        raise InputError(folder, "not a folder of scene JSONs")
+    return [load_scene(f) for f in sorted(p.glob("*.json"))]
+
+
+def _write_scenes(scenes: Sequence[Any], out: str) -> int:
+    d = Path(out)
+    d.mkdir(parents=True, exist_ok=True)
+    for s in scenes:
+        raw = s.to_json() if hasattr(s, "to_json") else s
+        (d / f"{raw['scene_id']}.json").write_text(json.dumps(raw, indent=1) + "\n", encoding="utf-8")
+    print(f"wrote {len(scenes)} scenes to {d}")
+    return 0
+
+
+# -- handlers --------------------------------------------------------------------------------
+def cmd_train(args: argparse.Namespace) -> int:
+    _threads(args.threads)
+    from perception.model.runs import config_from_args  # imports torch (the perception extra)
+    from perception.model.stages import stage_configs, train_stages  # imports torch (the perception extra)
+
+    cfg = config_from_args(args)
+    res = train_stages(cfg, resume=not args.no_resume, progress=not args.quiet, weights=args.weights)
+    first, second = stage_configs(cfg)
+    done = f"stage 1 {first.steps} steps, relation stage {res.step}/{second.steps}" if second else \
+        f"step {res.step}/{first.steps}"
+    last = f", last loss {res.losses[-1]:.4f}" if res.losses else " (already complete)"
+    print(f"{cfg.name}: {done}{last}; checkpoint in {res.directory}")
+    return 0
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    cfg = EvalConfig(plus_one=args.plus_one, absent_as_zero=args.absent_as_zero)
+    modes = [m.strip() for m in args.mode.split(",") if m.strip()]
+    if args.pred_scenes or args.gt_scenes:
+        if not (args.pred_scenes and args.gt_scenes):
+            raise InputError("eval", "--pred-scenes and --gt-scenes go together")
+        preds = {s.scene_id: s for s in _scenes_in(args.pred_scenes)}
+        gts = _scenes_in(args.gt_scenes)
+        missing = [g.scene_id for g in gts if g.scene_id not in preds]
+        if missing:
+            raise InputError(args.pred_scenes, f"no prediction for scene {missing[0]!r}")
+        reports = [evaluate([ground_truth(g) for g in gts], [prediction_from_scene(preds[g.scene_id]) for g in gts],
+                            m, cfg) for m in modes]
+        out: dict[str, Any] = {r.mode: r.to_json() for r in reports}
+        text = table6(reports, label="scenes") + "\n\n" + recall_table(reports)
+    else:
+        if not (args.checkpoint and args.data):
+            raise InputError("eval", "give --checkpoint and --data (or --pred-scenes and --gt-scenes)")
+        _threads(args.threads)
+        from perception.model.runs import evaluate_run  # imports torch (the perception extra)
+
+        result = evaluate_run(_run_dir(args.checkpoint), args, modes, cfg)
+        out = result.to_json()
+        rows = list(result.reports)
+        if result.ceiling is not None:  # the same K on the ground truth scored against itself
+            rows.append(replace(result.ceiling, mode="ceiling (GT vs itself)"))
+        text = table6(result.reports, baseline=result.baseline) + "\n\n" + recall_table(rows)
+    print(json.dumps(out, indent=1) if args.json else text)
+    return 0
+
+
+def cmd_predict(args: argparse.Namespace) -> int:
+    _threads(args.threads)
+    from perception.model.predict import Predictor, load_model  # imports torch (the perception extra)
+
+    run = _run_dir(args.checkpoint)
+    model, _ = load_model(run, args.weights, args.device)
+    scene = Predictor(model, GateConfig(args.tau_det, args.k_rel), name=run.name).scene(args.image)
+    text = json.dumps(scene, indent=1) + "\n"
+    if args.out:
+        Path(args.out).write_text(text, encoding="utf-8")
+        print(f"wrote {args.out}: {len(scene['objects'])} objects, {len(scene['relations'])} relations")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def cmd_import(args: argparse.Namespace) -> int:
+    return _write_scenes(import_scenes(args), args.out)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    where = export_scenes(args.target, _scenes_in(args.scenes), args.out, args.relationships)
+    print(f"wrote {where}")
+    return 0
+
+
+def cmd_eval_coco(args: argparse.Namespace) -> int:
+    _threads(args.threads)
+    from perception.model.runs import eval_coco_run  # imports torch (the perception extra)
+
+    res = eval_coco_run(_run_dir(args.checkpoint), args)
+    if args.json:
+        print(json.dumps(res.to_json(), indent=1))
+    else:
+        print(f"{res.num_images} images, {res.num_fruits} fruits: fruit mAP@0.5 {res.map50:.3f}, "
+              f"colour accuracy {res.colour_accuracy:.3f} on {res.matched_fruits} matched fruits")
+    return 0
+
+
+def cmd_perturb(args: argparse.Namespace) -> int:
+    model = scale_relations(preset(args.preset), args.relation_quality)
+    scenes = [perturb_scene(s, model, args.seed + k) for k, s in enumerate(_scenes_in(args.scenes))]
+    return _write_scenes(scenes, args.out)

@@ -1,0 +1,88 @@
+"""Executors: serial, local worker processes and Ray give the same records; a missing Ray is
+one line."""
+
+from __future__ import annotations
+
+import os
+import sys
+import warnings
+from typing import Any
+
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+pytest.importorskip("mujoco")
+
+from agrilogic.errors import InputError  # noqa: E402
+from agrilogic.eval.campaign.definition import plan_trials  # noqa: E402
+from agrilogic.eval.campaign.executors import LocalExecutor, SerialExecutor, Work, make_executor  # noqa: E402
+from agrilogic.eval.records.log import strip_timing  # noqa: E402
+from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig  # noqa: E402
+
+CFG = TrialConfig(perception="noise:paper_sgdet", mix="ripe_leaf_occluded=1,heavy_foliage=1", width=160,
+                  height=90, arms="proxy")
+PLANNERS = (PlannerSpec("rules"), PlannerSpec("asp"))
+
+
+def work() -> list[Work]:
+    return [Work(s, CFG, PLANNERS, None) for s in plan_trials(None, CFG.mix, 4)]
+
+
+def run_all(executor: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    try:
+        for item, records in executor.run(work()):
+            assert [r["config"]["pair"] for r in records] == [item.spec.pair_id] * len(PLANNERS)
+            out.update({r["trial_id"]: strip_timing(r) for r in records})
+    finally:
+        executor.close()
+    return out
+
+
+@pytest.fixture(scope="module")
+def serial() -> dict[str, Any]:
+    return run_all(SerialExecutor())
+
+
+def test_local_processes_match_serial(serial: dict[str, Any]) -> None:
+    assert sorted(serial) == ["t0000-asp", "t0000-rules", "t0001-asp", "t0001-rules"]
+    assert run_all(LocalExecutor(2)) == serial
+
+
+def test_make_executor() -> None:
+    assert isinstance(make_executor("local", 1), SerialExecutor)
+    assert isinstance(make_executor("local", 3), LocalExecutor)
+    for kind, jobs in (("local", 0), ("slurm", 1)):
+        with pytest.raises(InputError):
+            make_executor(kind, jobs)
+
+
+def test_missing_ray_is_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    with pytest.raises(InputError) as exc:
+        make_executor("ray", 1)
+    line = exc.value.one_line()
+    assert line.startswith("--executor ray:") and "pip install ray" in line and "\n" not in line
+
+
+def test_ray_matches_serial(serial: dict[str, Any]) -> None:
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            import ray
+    except Exception as exc:  # noqa: BLE001 - any failure to import is a reason to skip
+        pytest.skip(f"ray cannot be imported here ({type(exc).__name__}: {exc}); pip install ray")
+    from agrilogic.eval.campaign.executors import RayExecutor
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # Ray's own deprecation chatter is not ours to fail on
+        ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": {"MUJOCO_GL": "egl"}})
+        try:
+            executor = RayExecutor(jobs=1)  # joins the instance the test started
+            assert not executor._started
+            got = run_all(executor)
+            assert ray.is_initialized()  # not ours to shut down
+        finally:
+            ray.shutdown()
+    assert got == serial

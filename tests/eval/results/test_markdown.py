@@ -1,0 +1,55 @@
+"""The page's generated parts: ahead/behind with the reasons that apply, Table 6, the runs table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from agrilogic.eval.records.table import load_table
+from agrilogic.eval.report.tables import build_report
+from agrilogic.eval.results.collect import RowResult
+from agrilogic.eval.results.markdown import REASONS, paragraph, perception_table, runs_table
+from agrilogic.eval.results.rows import Row
+
+ROOT = Path(__file__).resolve().parents[3]
+ROW = Row("rules-gt", "rules", "rules-asp_gt", ("--planner", "rules,asp"), "gt", 50)
+
+
+def test_the_paper_table_is_neither_ahead_nor_behind() -> None:
+    report = build_report(load_table(ROOT / "examples" / "trials_paper.csv"), "paper")
+    text = "\n".join(paragraph([RowResult(ROW, "done", report)]))
+    assert "ahead on nothing; behind on nothing" in text and "Why" not in text
+
+
+def test_reasons_follow_the_direction() -> None:
+    trials = [t for t in load_table(ROOT / "examples" / "trials_paper.csv") if not t.hallucination]
+    text = "\n".join(paragraph([RowResult(ROW, "done", build_report(trials, "no HR"))]))
+    assert "HR 0.0 vs 16.0" in text.split("behind on")[0]  # ahead: lower is better for HR
+    assert REASONS["hr", True, "*"] in text and REASONS["hr", False, "*"] not in text
+
+
+def test_a_planners_own_reason_wins() -> None:
+    trials = load_table(ROOT / "examples" / "trials_paper.csv")
+    worse = [t for t in trials if t.fne] [:30] + [t for t in trials if not t.fne]  # FnE 30/39 < 0.82
+    text = "\n".join(paragraph([RowResult(ROW, "done", build_report(worse, "low FnE"))]))
+    assert REASONS["fne", False, "rules"] in text and REASONS["fne", False, "*"] not in text
+
+
+def test_unrun_rows_are_labelled_and_say_nothing_else() -> None:
+    lines = runs_table([RowResult(ROW, "not run in this session")])
+    assert lines[2] == "| rules-gt | gt | embedded | 0 / 50 | – | – | – | – | not run in this session |"
+    assert paragraph([RowResult(ROW, "not run in this session")]) == [""]
+
+
+def test_table_6_reads_the_eval_file_and_says_when_it_cannot(tmp_path: Path) -> None:
+    text = "\n".join(perception_table(ROOT / "perception" / "shipped" / "sim-motifs" / "eval.json"))
+    assert "| frequency baseline, sgdet |" in text and "| ceiling (ground truth vs itself) |" in text
+    broken = tmp_path / "eval.json"
+    broken.write_text("{not json")
+    assert perception_table(broken)[0].startswith("Perception table not available")
+
+
+def test_a_perceptions_reason_comes_before_the_general_one() -> None:
+    trials = load_table(ROOT / "examples" / "trials_paper.csv")
+    worse = [t for t in trials if not t.decision_agrees] + [t for t in trials if t.decision_agrees][:5]
+    text = "\n".join(paragraph([RowResult(ROW, "done", build_report(worse, "low DA"))]))  # ROW is on gt
+    assert REASONS["da", False, "gt"] in text and REASONS["da", False, "*"] not in text

@@ -1,0 +1,74 @@
+"""The results rows: which campaigns, how many trials, paired rows, the RB-Y1 skip, provenance."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from agrilogic.eval.results.rows import (
+    ROOT,
+    Row,
+    Settings,
+    all_rows,
+    campaign_argv,
+    git_commit,
+    machine,
+    robot_missing,
+    select_rows,
+    shown_command,
+    with_trials,
+)
+
+
+def test_every_planner_times_every_perception_plus_rby1() -> None:
+    rows = all_rows()
+    keys = [r.key for r in rows]
+    for planner in ("rules", "asp", "llm-choices", "llm-free"):
+        for perception in ("gt", "sgdet-noise", "sgg"):
+            assert f"{planner}-{perception}" in keys
+    assert {"rules-rby1", "asp-rby1"} <= set(keys)
+    assert all(r.trials >= 100 for r in rows if r.kind in ("rules", "asp"))
+    assert all(r.trials >= 50 for r in rows if r.kind == "llm")
+    assert keys.index("asp-rby1") < keys.index("llm-choices-gt") < keys.index("llm-free-gt")  # cheap rows first
+    assert {r.trials for r in all_rows(quick=True)} == {10}
+    assert {r.trials for r in with_trials(rows, 3)} == {3}
+
+
+def test_paired_rows_share_one_campaign_and_only_runs_what_was_chosen(tmp_path: Path) -> None:
+    rows = all_rows()
+    both = campaign_argv(rows[0], rows, tmp_path, Settings())
+    assert both[both.index("--planner") + 1] == "rules,asp" and both[both.index("--trials") + 1] == "100"
+    alone = select_rows(rows, ["rules-gt"])
+    argv = campaign_argv(alone[0], alone, tmp_path, Settings(jobs=1))
+    assert argv[argv.index("--planner") + 1] == "rules"
+    assert argv[argv.index("--out") + 1] == str(tmp_path / "rules-asp_gt")
+    for flag, value in (("--mix", "paper"), ("--seed", "0"), ("--width", "640"), ("--jobs", "1")):
+        assert argv[argv.index(flag) + 1] == value
+    llm = next(r for r in rows if r.key == "llm-free-sgg")
+    argv = campaign_argv(llm, rows, tmp_path, Settings())
+    assert argv[argv.index("--decoding") + 1] == "free" and argv[argv.index("--perception") + 1] == "sgg"
+    assert not llm.oracle  # the oracle replay of the slow llm rows is off in a full run
+
+
+def test_unknown_rows_are_refused_with_the_list() -> None:
+    with pytest.raises(ValueError, match="no row 'rules-xyz' .*rules-gt"):
+        select_rows(all_rows(), ["rules-gt,rules-xyz"])
+
+
+def test_rby1_rows_skip_when_the_urdf_is_absent() -> None:
+    rows = [r for r in all_rows() if r.robot]
+    present = (ROOT / rows[0].robot).is_file() if rows[0].robot else False
+    assert (robot_missing(rows[0]) is None) == present
+    fake = Row("x", "rules", "c", ("--planner", "rules"), "gt", 1, robot="../nowhere/robot.urdf")
+    assert "absent" in (robot_missing(fake) or "")
+
+
+def test_provenance_names_no_paths(tmp_path: Path) -> None:
+    m = machine()
+    assert m["cores"] >= 1 and m["cpu"]
+    assert git_commit() != ""
+    shown = shown_command(["campaign", "--out", str(tmp_path / "c"), "--robot", "../shared/r.urdf"], tmp_path)
+    assert shown == "agrilogic campaign --out OUT/c --robot ../shared/r.urdf"
+    inside = shown_command(["--out", str(ROOT / "runs" / "results" / "full" / "c")], tmp_path)
+    assert inside == "agrilogic --out runs/results/full/c"

@@ -1,0 +1,30 @@
+"""agrilogic.eval.trial.spec: perception specs and checkpoint resolution."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from agrilogic.errors import InputError
+from agrilogic.eval.trial.spec import parse_perception, resolve_checkpoint
+
+
+def test_perception_specs() -> None:
+    assert parse_perception("gt") == ("gt", None, 1.0)
+    assert parse_perception("noise:mild") == ("noise", "mild", 1.0)
+    assert parse_perception("noise:paper_sgdet@0.5") == ("noise", "paper_sgdet", 0.5)
+    assert parse_perception("sgg:run1") == ("sgg", "run1", 1.0)
+    for bad in ("noise:nope", "noise:mild@x", "noise:mild@-1", "camera", "sgg:"):
+        with pytest.raises(InputError):
+            parse_perception(bad)
+
+
+def test_a_missing_checkpoint_is_one_clean_line(tmp_path: Path) -> None:
+    with pytest.raises(InputError) as exc:
+        resolve_checkpoint(str(tmp_path / "no-such-model"))
+    line = exc.value.one_line()
+    assert "\n" not in line and "no model folder" in line and "agrilogic sgg train" in line
+    (tmp_path / "m").mkdir()
+    with pytest.raises(InputError, match="config.json"):
+        resolve_checkpoint(str(tmp_path / "m"))

@@ -1,0 +1,27 @@
+"""motion/gate_config.py: the gate's settings and their paper defaults."""
+
+from __future__ import annotations
+
+import pytest
+
+from motion import feasibility
+from motion.collision import SAFETY_MARGIN_M
+from motion.gate_config import GateConfig
+from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M
+
+
+def test_defaults_are_the_papers() -> None:
+    cfg = GateConfig()
+    assert (cfg.delta_app_m, cfg.default_displacement_m, cfg.precontact_m) == (DELTA_APP_M, ALPHA_M, PRECONTACT_M)
+    assert cfg.safety_margin_m == SAFETY_MARGIN_M
+    assert cfg.push_direction == "clearing" and cfg.mirror_roles and cfg.sweep_from_view_ray
+
+
+def test_an_unknown_push_direction_is_refused() -> None:
+    with pytest.raises(ValueError, match="push_direction must be one of"):
+        GateConfig(push_direction="sideways")
+    assert GateConfig(push_direction="paper").push_direction == "paper"
+
+
+def test_the_gate_module_re_exports_it() -> None:
+    assert feasibility.GateConfig is GateConfig

@@ -1,0 +1,66 @@
+"""agrilogic.grounding: a control ready to ground and solve; clingo's grounding errors carry
+file:line; ``-c`` arguments; models and cores."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import clingo
+import pytest
+
+from agrilogic.errors import RulesError
+from agrilogic.grounding import const_args
+from agrilogic.ruleset import RuleSet
+from agrilogic.verify import Verifier
+
+BROKEN = Path(__file__).resolve().parent / "fixtures" / "broken"
+
+
+def _push(j: int) -> dict[str, Any]:
+    return {"primitive": "push", "arm": "secondary", "object_id": j, "displacement": 0.08}
+
+
+def _app(i: int) -> dict[str, Any]:
+    return {"primitive": "approach", "arm": "primary", "object_id": i}
+
+
+def _plan(task: str, target: int | None, coop: bool, actions: list[dict[str, Any]]) -> dict[str, Any]:
+    return {"task": task, "target_id": target, "cooperation": coop, "actions": actions}
+
+
+@pytest.fixture(scope="module")
+def two_leaves(b: SimpleNamespace) -> Any:
+    """Ripe fruit 1 behind leaves 2 and 3."""
+    return b.facts_of(
+        b.scene(
+            [b.fruit(1, "red"), b.leaf(2), b.leaf(3), b.obj(4, "stem")],
+            [b.rel(1, "occluded", 2), b.rel(1, "occluded", 3)],
+        )
+    )
+
+
+ONE_PUSH = _plan("harvest", 1, True, [_push(2), _app(1)])
+
+
+def test_grounding_error_reports_file_and_line(two_leaves: Any) -> None:
+    with pytest.raises(RulesError) as info:
+        Verifier(RuleSet.load([BROKEN / "unsafe.lp"])).check(two_leaves, ONE_PUSH)
+    assert info.value.location == f"{BROKEN / 'unsafe.lp'}:2"
+    assert "unsafe" in str(info.value)
+
+
+def test_const_args() -> None:
+    assert const_args(["a=1", " b=x "]) == ["-c", "a=1", "-c", "b=x"]
+    with pytest.raises(RulesError, match="bad constant"):
+        const_args(["a=1.5"])
+
+
+def test_models_and_core(rules: RuleSet) -> None:
+    g = rules.control("domain", (), "{ p }. q :- p. #show q/0. #show p/0.", extra_args=["0"])  # every model
+    g.ground([("base", [])])
+    shown = {tuple(sorted(str(s) for s in atoms)) for atoms, _ in g.models()}
+    assert shown == {(), ("p", "q")}
+    assert g.core([(clingo.Function("p"), True)]) is None
+    assert g.core([(clingo.Function("q"), True), (clingo.Function("p"), False)]) is not None
