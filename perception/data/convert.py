@@ -9,6 +9,10 @@ from pathlib import Path
 from agrilogic.errors import InputError
 from agrilogic.gates import GateConfig
 from agrilogic.scene import Scene
+from perception.data.coco import read_coco, write_coco
+from perception.data.laboro import read_laboro, write_laboro
+from perception.data.sggbench import read_custom_prediction, write_custom_prediction
+from perception.data.vgh5 import read_vg, write_vg
 
 
 def _size(text: str | None) -> tuple[int, int] | None:
@@ -24,19 +28,11 @@ def _size(text: str | None) -> tuple[int, int] | None:
 def import_scenes(args: argparse.Namespace) -> list[Scene]:
     """Core scenes from ``args.source`` (coco, vg, sggbench, laboro) at ``args.input``."""
     if args.source == "coco":
-        from perception.data.coco import read_coco
-
         return read_coco(args.input, args.relationships)
     if args.source == "vg":
-        from perception.data.vgh5 import read_vg
-
         return read_vg(args.input, args.split)
     if args.source == "laboro":
-        from perception.data.laboro import read_laboro
-
         return read_laboro(args.input, args.split or "train")
-    from perception.data.sggbench import read_custom_prediction
-
     pred = Path(args.input)
     info = Path(args.info) if args.info else pred.parent / "custom_data_info.json"
     return read_custom_prediction(pred, info, args.images, args.box_frame, _size(args.image_size),
@@ -46,18 +42,11 @@ def import_scenes(args: argparse.Namespace) -> list[Scene]:
 def export_scenes(target: str, scenes: Sequence[Scene], out: str, relationships: str | None = None) -> Path:
     """Write ``scenes`` as ``target`` (coco, vg, sggbench, laboro); returns what was written."""
     if target == "coco":
-        from perception.data.coco import write_coco
-
         return write_coco(scenes, out, relationships)
     if target == "vg":
-        from perception.data.vgh5 import write_vg
-
         splits = {s.scene_id: str(s.extras.get("split", "train")) for s in scenes}
         return write_vg(scenes, out, splits)
     if target == "laboro":
-        from perception.data.laboro import write_laboro
-
         return write_laboro(scenes, out)
-    from perception.data.sggbench import write_custom_prediction
 
     return write_custom_prediction(scenes, out)

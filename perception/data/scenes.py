@@ -20,6 +20,9 @@ from pathlib import Path
 
 from agrilogic.errors import InputError
 from agrilogic.scene import Scene, load_scene
+from perception.data.coco import read_coco
+from perception.data.laboro import read_laboro
+from perception.data.vgh5 import read_vg
 
 FORMATS = ("auto", "scenes", "coco", "vg", "laboro")
 SPLITS = ("train", "val", "test")
@@ -75,18 +78,12 @@ def load_samples(path: str | Path, fmt: str = "auto", split: str | None = None,
         raise InputError("split", f"unknown split {split!r} (expected one of: {', '.join(SPLITS)})")
     fmt = detect_format(p) if fmt == "auto" else fmt
     if fmt == "laboro":
-        from perception.data.laboro import read_laboro
-
         parts = [split] if split else ["train", "valid"]
         return [Sample(Path(str(s.extras["image"])), s) for sp in parts for s in read_laboro(p, sp)]
     if fmt == "coco":
-        from perception.data.coco import read_coco
-
         base = Path(images_dir) if images_dir else p.parent
         samples = [Sample(base / str(s.extras["image"]), s) for s in read_coco(p, relationships_dir)]
     elif fmt == "vg":
-        from perception.data.vgh5 import read_vg
-
         base = Path(images_dir) if images_dir else p / "VG_100K"
         samples = []
         for n, s in enumerate(read_vg(p)):
