@@ -36,6 +36,7 @@ from agrilogic.sim.mjcf import TOOL_HOME_B
 from agrilogic.sim.outcome import ActionResult, ExecConfig, Outcome, SafetyEvent
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
 from agrilogic.sim.robot_exec import execute_robot_plan
+from motion.feasibility import FeasibilityGate
 from motion.primitives import displaced_point, push_direction
 
 __all__ = ["ExecConfig", "Executor", "Outcome", "execute_plan"]  # the values: agrilogic/sim/outcome.py
@@ -130,7 +131,7 @@ class Executor:
 
 def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = DEFAULT_CONFIG,
                  on_executor: Callable[[object], None] | None = None,
-                 gate: object | None = None) -> Outcome:
+                 gate: FeasibilityGate | None = None) -> Outcome:
     """Execute ``plan`` (the core plan JSON) in ``sim``; see the module docstring.
 
     ``sim`` decides the arms: a scene compiled with ``arms="robot"`` needs ``gate`` (a
@@ -139,7 +140,7 @@ def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = DE
     if sim.compiled.arms == "robot":
         if gate is None:
             raise InputError("execute", "robot arms need the feasibility gate of their model")
-        return execute_robot_plan(sim, plan, gate, config, on_executor)  # type: ignore[arg-type]
+        return execute_robot_plan(sim, plan, gate, config, on_executor)
     scene = sim.graph
     pts = points_b(scene)
     reasons = executable_reasons(plan, config, pts)
