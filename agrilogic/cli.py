@@ -3,17 +3,44 @@
 Exit codes: 0 success (``check``: the plan is valid), 1 the plan is invalid or
 planning failed, 2 unusable input (one line on stderr, never a traceback),
 3 an internal error (set AGRILOGIC_DEBUG=1 for the traceback).
+
+Building the parser imports no handler: each sub-command names its handler with
+:class:`agrilogic.dispatch.Lazy`, and the handler's module is imported when it runs.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from types import ModuleType
+from typing import Any
 
-from agrilogic import commands
+from agrilogic import confidence
+from agrilogic.dispatch import Lazy
+from agrilogic.eval.campaign.cli import add_campaign_parser
+from agrilogic.eval.report.cli import add_report_parser
 from agrilogic.eval.results.cli import add_results_parser
 from agrilogic.exit_codes import EPILOG, run_parser
+from agrilogic.planners.llm_options import add_llm_arguments
+from agrilogic.sim.cli import add_sim_parser
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
+from perception.cli import add_sgg_parser
+
+PLANNERS = ("rules", "asp", "llm")
+
+
+def _commands() -> ModuleType:
+    # loaded on dispatch, so a command pays only for its own imports
+    from agrilogic import commands
+
+    return commands
+
+
+def _plan_commands() -> ModuleType:
+    # loaded on dispatch, so a command pays only for its own imports
+    from agrilogic import plan_commands
+
+    return plan_commands
 
 
 def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
@@ -35,6 +62,19 @@ def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
                    help="wall-clock bound on each clingo grounding and each solve [s] (default "
                         f"{DEFAULT_SOLVE_TIMEOUT_S:g}); past it the command stops with exit 2, naming the "
                         "program part (rules, -c constants or a scene too large to ground)")
+
+
+def add_planner_arguments(p: argparse.ArgumentParser) -> None:
+    """Options of the non-baseline planners (each group only matters for its planner)."""
+    p.add_argument("--confidence", choices=confidence.MODES, default="off",
+                   help="confidence-aware FACTs (off by default): reobserve = a decision resting on an "
+                        "occluded relation scored below the band (-c confidence_band=500, permille) "
+                        "returns re-observe (exit 4); conservative = the asp planner avoids such "
+                        "decisions first")
+    g = p.add_argument_group("asp planner")
+    g.add_argument("--alternatives", type=int, default=0, metavar="N",
+                   help="also report the N next-best valid plans the solver rejected")
+    add_llm_arguments(p.add_argument_group("llm planner"))
 
 
 def _motion_options(p: argparse.ArgumentParser, gate_only: bool = False) -> None:
@@ -63,18 +103,18 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     p.add_argument("--format", choices=("asp", "text", "json"), default="asp",
                    help="asp: ASP atoms (default); text: the compact prompt serialisation; json")
-    p.set_defaults(func=commands.cmd_facts)
+    p.set_defaults(func=Lazy(_commands, "cmd_facts"))
 
     p = sub.add_parser("plan", help="plan on a scene and verify the plan",
                        description="Run a planner on the scene's FACTs; the plan is always verified.",
                        epilog=EPILOG)
     _common(p)
-    p.add_argument("--planner", choices=commands.PLANNERS, default="rules",
+    p.add_argument("--planner", choices=PLANNERS, default="rules",
                    help="rules: Algorithm 1 (default)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    commands.add_planner_arguments(p)
+    add_planner_arguments(p)
     _motion_options(p)
-    p.set_defaults(func=commands.cmd_plan)
+    p.set_defaults(func=Lazy(_plan_commands, "cmd_plan"))
 
     p = sub.add_parser("check", help="verify a plan against a scene",
                        description="Schema, FACT consistency, preconditions and action order. "
@@ -82,7 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, plan_input=True)
     p.add_argument("--json", action="store_true", help="print the verdict as JSON")
     _motion_options(p)
-    p.set_defaults(func=commands.cmd_check)
+    p.set_defaults(func=Lazy(_commands, "cmd_check"))
 
     p = sub.add_parser("explain", help="explain why a plan is valid or not",
                        description="Each violation with its rule text and location, and the FACT that "
@@ -96,7 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fix", action="store_true",
                    help="the nearest valid plan (smallest weighted edit: task > target > cooperation > "
                         "action > evidence), as a diff")
-    p.set_defaults(func=commands.cmd_explain)
+    p.set_defaults(func=Lazy(_commands, "cmd_explain"))
 
     p = sub.add_parser("why", help="why the planners do not choose a decision",
                        description="Which rule, planner exclusion or preference rules out a task/target.",
@@ -105,7 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--task", required=True, help="harvest, prune, thin or idle")
     p.add_argument("--target", type=int, default=None, help="target object id (omit for idle)")
     p.add_argument("--json", action="store_true", help="print as JSON")
-    p.set_defaults(func=commands.cmd_why)
+    p.set_defaults(func=Lazy(_commands, "cmd_why"))
 
     p = sub.add_parser("motion", help="screen a plan's primitives geometrically (Eqs. 24-29)",
                        description="Goals, joint solutions, path lengths, timings and feasibility "
@@ -114,23 +154,33 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p, plan_input=True)
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     _motion_options(p, gate_only=True)
-    p.set_defaults(func=commands.cmd_motion)
+    p.set_defaults(func=Lazy(_plan_commands, "cmd_motion"))
 
     p = sub.add_parser("rules", help="list every check of the verifier",
                        description="Every violation code with category, severity and rule location.")
     p.add_argument("--rules", action="append", default=[], metavar="DIR_OR_FILE",
                    help="extra or overriding .lp rules (repeatable)")
     p.add_argument("--json", action="store_true", help="print as JSON")
-    p.set_defaults(func=commands.cmd_rules)
+    p.set_defaults(func=Lazy(_commands, "cmd_rules"))
 
     p = sub.add_parser("schema", help="print a JSON Schema (plan or scene)",
                        description="Print the published JSON Schema of a plan or a scene.")
     p.add_argument("which", choices=("plan", "scene"))
-    p.set_defaults(func=commands.cmd_schema)
+    p.set_defaults(func=Lazy(_commands, "cmd_schema"))
 
-    commands.add_extension_parsers(sub)
+    add_extension_parsers(sub)
     add_results_parser(sub)
     return parser
+
+
+def add_extension_parsers(sub: Any) -> None:
+    """Commands contributed by later stages: the evaluation report and campaign, scene-graph
+    generation and the simulation (their handlers, and the optional extras torch and mujoco,
+    load when one of them runs)."""
+    add_report_parser(sub)
+    add_campaign_parser(sub)
+    add_sgg_parser(sub)
+    add_sim_parser(sub)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,7 +1,8 @@
 """``agrilogic sgg ...``: train, evaluate, predict, import, export, eval-coco, perturb.
 
 ``add_sgg_parser(subparsers)`` registers the ``sgg`` command and routes each sub-command to its
-handler in :mod:`perception.commands`. :func:`main` runs the same commands standalone
+handler in :mod:`perception.commands`, imported only when a sub-command runs (building the
+parser, at every ``agrilogic`` start-up, stays light). :func:`main` runs the same commands standalone
 (``python -m perception.cli sgg ...``) with the main CLI's error mapping
 (:func:`agrilogic.exit_codes.run_command`: bad input is one line on stderr, exit 2).
 The torch-based commands import torch only when they run.
@@ -11,21 +12,21 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from types import ModuleType
 
+from agrilogic.dispatch import Lazy
 from agrilogic.exit_codes import run_parser
-from perception.commands import (
-    cmd_eval,
-    cmd_eval_coco,
-    cmd_export,
-    cmd_import,
-    cmd_perturb,
-    cmd_predict,
-    cmd_train,
-)
 
 PROFILES = ("cpu", "paper", "tiny")
 BACKBONES = ("efficientnet_lite0", "resnet50", "mobilenet_v3")
 FORMATS = ("coco", "vg", "sggbench", "laboro")
+
+
+def _commands() -> ModuleType:
+    # loaded on dispatch, so a command pays only for its own imports
+    from perception import commands
+
+    return commands
 
 
 def _add_model_options(p: argparse.ArgumentParser) -> None:
@@ -91,7 +92,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
     p.add_argument("--device", default="auto", help="auto (CUDA when available; default), cpu, cuda, cuda:N")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_train)
+    p.set_defaults(func=Lazy(_commands, "cmd_train"))
 
     p = sub.add_parser("eval", help="PredCls/SGCls/SGDet R@K, mR@K, mAP, OCA, attributes (Table 6)",
                        description="Evaluate a checkpoint on a dataset split, or score scene-graph JSONs "
@@ -113,7 +114,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--json", action="store_true", help="print the full report as JSON")
     p.add_argument("--threads", type=int, default=None)
     p.add_argument("--device", default="cpu", help="cpu (default), cuda, cuda:N or auto")
-    p.set_defaults(func=cmd_eval)
+    p.set_defaults(func=Lazy(_commands, "cmd_eval"))
 
     p = sub.add_parser("predict", help="image -> scene JSON in the core format, through the gates",
                        description="SGDet on one image; the output feeds 'agrilogic facts|plan'.")
@@ -121,7 +122,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     _add_model_options(p)
     _add_gate_options(p)
     p.add_argument("--out", help="write the scene here (default: standard output)")
-    p.set_defaults(func=cmd_predict)
+    p.set_defaults(func=Lazy(_commands, "cmd_predict"))
 
     p = sub.add_parser("import", help="convert COCO / VG-h5 / SGG-Benchmark predictions / Laboro into core scenes",
                        description="Writes one core scene JSON per image into --out.")
@@ -136,7 +137,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
                    help="sggbench: boxes in the network's 600/1000 frame (default) or in image pixels")
     p.add_argument("--split", default=None, help="laboro: train or valid; vg: train/val/test")
     _add_gate_options(p)
-    p.set_defaults(func=cmd_import)
+    p.set_defaults(func=Lazy(_commands, "cmd_import"))
 
     p = sub.add_parser("export", help="write core scenes as COCO (+relationships) / VG-h5 / SGG-Benchmark / Laboro",
                        description="Reads every *.json core scene of SCENES.")
@@ -144,7 +145,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("scenes", help="folder of core scene JSONs")
     p.add_argument("--out", required=True, help="output file (coco, laboro) or folder (vg, sggbench)")
     p.add_argument("--relationships", help="coco: folder for the per-image relationship JSONs")
-    p.set_defaults(func=cmd_export)
+    p.set_defaults(func=Lazy(_commands, "cmd_export"))
 
     p = sub.add_parser("eval-coco", help="fruit mAP@0.5 and colour accuracy on a COCO-format fruit set",
                        description="Laboro class mapping by default (b_fully_ripened/b_half_ripened/b_green).")
@@ -153,7 +154,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--annotations", required=True, help="COCO instances JSON")
     p.add_argument("--limit", type=int, help="evaluate the first N images only")
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_eval_coco)
+    p.set_defaults(func=Lazy(_commands, "cmd_eval_coco"))
 
     p = sub.add_parser("perturb", help="the perception error model: ground-truth scenes -> imperfect ones",
                        description="Seeded misses, false positives, confusions, box noise and scores.")
@@ -163,7 +164,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--relation-quality", type=float, default=1.0,
                    help="scale the relation miss/false-positive rates (0 = none, 2 = double)")
     p.add_argument("--seed", type=int, default=0)
-    p.set_defaults(func=cmd_perturb)
+    p.set_defaults(func=Lazy(_commands, "cmd_perturb"))
     return sgg
 
 

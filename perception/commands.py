@@ -1,10 +1,10 @@
 """The ``agrilogic sgg ...`` sub-commands: each takes the parsed arguments and returns an exit code.
 
-The parser that routes to them is :mod:`perception.cli`. Bad input raises
-:class:`agrilogic.errors.InputError`, which :func:`agrilogic.exit_codes.run_command` prints as
-one line (exit 2). ``train``, ``predict``, ``eval --checkpoint`` and ``eval-coco`` need the
-``perception`` extra: the modules of :mod:`perception.model` import torch, so they are imported
-only when one of these commands runs.
+The parser that routes to them is :mod:`perception.cli`, which imports this module only when a
+sub-command runs. Bad input raises :class:`agrilogic.errors.InputError`, which
+:func:`agrilogic.exit_codes.run_command` prints as one line (exit 2). ``train``, ``predict``,
+``eval --checkpoint`` and ``eval-coco`` need the ``perception`` extra: the modules of
+:mod:`perception.model` import torch, so they are imported only when one of these commands runs.
 """
 
 from __future__ import annotations

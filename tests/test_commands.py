@@ -1,4 +1,4 @@
-"""agrilogic/commands.py: the command handlers verify a plan once, also with --feasibility.
+"""agrilogic/commands.py and plan_commands.py: the command handlers verify a plan once, also with --feasibility.
 
 The motion gate is replaced by a test double (the real one is covered in tests/motion); every
 solve of the verifier's rule group is counted by wrapping :meth:`RuleSet.solve`.
@@ -34,7 +34,7 @@ def gate(monkeypatch: pytest.MonkeyPatch) -> list[tuple[Plan, Scene]]:
         calls.append((plan, scene))
         return (BLOCKED,)
 
-    monkeypatch.setattr(commands, "_feasibility_callback", lambda args: callback)
+    monkeypatch.setattr(commands, "feasibility_callback", lambda args: callback)
     return calls
 
 
@@ -86,7 +86,7 @@ def test_check_with_feasibility_verifies_once(
 
 def test_the_asp_planner_with_feasibility_verifies_its_final_plan_once(
         cli: Callable[..., SimpleNamespace], monkeypatch: pytest.MonkeyPatch, verifications: list[str]) -> None:
-    monkeypatch.setattr(commands, "_feasibility_callback", lambda args: lambda plan, scene: ())
+    monkeypatch.setattr(commands, "feasibility_callback", lambda args: lambda plan, scene: ())
     r = cli("plan", FIG4, "--planner", "asp", "--feasibility", "--json")
     assert r.rc == 0 and r.json["replans"] == []
     assert len(verifications) == 1

@@ -7,8 +7,9 @@ import argparse
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.planners.llm.cli_args import add_llm_arguments, llm_options_from_args
+from agrilogic.planners.llm.cli_args import llm_options_from_args
 from agrilogic.planners.llm.planner import LLMOptions
+from agrilogic.planners.llm_options import add_llm_arguments
 
 
 def parse(*argv: str) -> argparse.Namespace:

@@ -9,32 +9,31 @@
     agrilogic campaign sweep --preset PRESET --scales 0,0.5,1,1.5,2 --planner ... --out DIR
     agrilogic campaign replay RUN_DIR [--no-oracle] [--no-counterfactual] [--out DIR]
 
-Handlers return the exit code and raise :class:`~agrilogic.errors.InputError` for unusable
-input (the main CLI prints it as one line and exits 2).
+This module builds the parsers only (imported at every start-up, so it stays light); the
+handlers are :mod:`agrilogic.eval.campaign.commands`, imported when one of these commands runs.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import sys
-from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from agrilogic.confidence import MODES as CONFIDENCE_MODES
-from agrilogic.errors import InputError
-from agrilogic.eval.campaign.definition import Campaign
-from agrilogic.eval.campaign.executors import make_executor
-from agrilogic.eval.campaign.runner import run_campaign
-from agrilogic.eval.campaign.sweep import run_sweep, sweep_markdown
-from agrilogic.eval.replay.summary import replay_run, to_markdown
-from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, parse_perception
+from agrilogic.dispatch import Lazy
+from agrilogic.planners.llm_options import DECODINGS, DEFAULT_MAX_REPAIRS, DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES
 
 EPILOG = ("Writes OUT/trials.jsonl (one record per trial and planner, schema "
           "agrilogic/schemas/trial.schema.json), OUT/campaign.json and OUT/trials/<id>/rgb.png. "
           "Resumable: run the same command again after an interruption. Then: agrilogic report OUT. "
           "Exit codes: 0 done, 2 unusable input, 130 interrupted (what was written is kept).")
-DECODINGS = ("free", "schema", "facts", "choices")
+
+
+def _commands() -> ModuleType:
+    # loaded on dispatch, so a command pays only for its own imports
+    from agrilogic.eval.campaign import commands
+
+    return commands
 
 
 def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
@@ -96,7 +95,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                         "label, llm-MODE); default free")
     g.add_argument("--model", default=None, metavar="PATH", help="GGUF model (default: embedded Gemma 3 270M)")
     g.add_argument("--llm-url", default=None, metavar="URL", help="OpenAI-compatible API base instead of llama.cpp")
-    g.add_argument("--max-repairs", type=int, default=3, metavar="N", help="repairs after the first candidate (3)")
+    g.add_argument("--max-repairs", type=int, default=DEFAULT_MAX_REPAIRS, metavar="N",
+                   help=f"repairs after the first candidate ({DEFAULT_MAX_REPAIRS})")
     g.add_argument("--temperature", type=float, default=0.2, help="sampling temperature (0.2)")
     g.add_argument("--top-p", type=float, default=0.9, help="nucleus sampling top-p (0.9)")
     g.add_argument("--max-tokens", type=int, default=512, metavar="N", help="tokens per attempt (512)")
@@ -105,10 +105,10 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
     g.add_argument("--llm-threads", type=int, default=None, metavar="N",
                    help="llama.cpp threads per worker (default: half the cores / jobs, at least 1; ggml's "
                         "threads spin-wait, so more threads than free cores is much slower)")
-    g.add_argument("--llm-timeout", type=float, default=120.0, metavar="S",
-                   help="limit per attempt [s] (120): with --llm-url a deadline on the whole HTTP request, "
-                        "whose response is capped at 8 MiB; a timeout is a failed attempt and makes a run "
-                        "non-reproducible")
+    g.add_argument("--llm-timeout", type=float, default=DEFAULT_TIMEOUT_S, metavar="S",
+                   help=f"limit per attempt [s] ({DEFAULT_TIMEOUT_S:g}): with --llm-url a deadline on the whole "
+                        f"HTTP request, whose response is capped at {MAX_RESPONSE_BYTES // 2**20} MiB; a timeout is "
+                        "a failed attempt and makes a run non-reproducible")
     g = p.add_argument_group("running")
     g.add_argument("--jobs", type=int, default=1, metavar="K", help="trials in parallel (default 1)")
     g.add_argument("--executor", choices=("local", "ray"), default="local",
@@ -127,7 +127,7 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
                     "trials, one JSON record per trial and planner.",
         epilog=EPILOG)
     _add_run_options(p)
-    p.set_defaults(func=cmd_campaign)
+    p.set_defaults(func=Lazy(_commands, "cmd_campaign"))
     sub = p.add_subparsers(dest="campaign_command", metavar="{sweep,replay}")
     s = sub.add_parser(
         "sweep", help="sensitivity sweep: metrics as the perception error model's relation quality degrades",
@@ -141,7 +141,7 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
     s.add_argument("--scales", default="0,0.5,1,1.5,2", metavar="Q,Q,...",
                    help="relation-error scales (default 0,0.5,1,1.5,2)")
     s.add_argument("--no-plots", action="store_true", help="skip sweep.png")
-    s.set_defaults(func=cmd_sweep)
+    s.set_defaults(func=Lazy(_commands, "cmd_sweep"))
     r = sub.add_parser(
         "replay", help="interventional replay: re-plan on ground-truth FACTs, and on each flip's edited FACT",
         description="Oracle replay (every trial re-planned on the ground-truth FACTs, same planner and seed: "
@@ -155,95 +155,5 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="replay only these planner labels (rules, asp, llm-free ...)")
     r.add_argument("--no-oracle", action="store_true", help="skip the oracle replay")
     r.add_argument("--no-counterfactual", action="store_true", help="skip the counterfactual replay")
-    r.set_defaults(func=cmd_replay)
+    r.set_defaults(func=Lazy(_commands, "cmd_replay"))
     return p
-
-
-def _planners(args: argparse.Namespace) -> tuple[PlannerSpec, ...]:
-    names: list[str] = []
-    for item in args.planner or ["rules"]:
-        names.extend(n.strip() for n in item.split(",") if n.strip())
-    jobs = max(1, args.jobs)
-    threads = args.llm_threads or max(1, (os.cpu_count() or 2) // 2 // jobs)
-    llm = {"model_path": args.model, "url": args.llm_url, "max_repairs": args.max_repairs,
-           "temperature": args.temperature, "top_p": args.top_p, "max_tokens": args.max_tokens,
-           "n_ctx": args.n_ctx, "n_threads": threads, "timeout_s": args.llm_timeout}
-    out: list[PlannerSpec] = []
-    for name in dict.fromkeys(names):
-        if name not in PLANNER_NAMES:
-            raise InputError("--planner", f"unknown planner {name!r} (expected one of: {', '.join(PLANNER_NAMES)})")
-        if name == "llm":
-            out.extend(PlannerSpec("llm", d, llm) for d in dict.fromkeys(args.decoding or ["free"]))
-        else:
-            out.append(PlannerSpec(name))
-    return tuple(out)
-
-
-def campaign_from_args(args: argparse.Namespace, perception: str | None = None) -> Campaign:
-    if args.out is None:
-        raise InputError("--out", "give the run directory, e.g. --out runs/NAME")
-    trial = TrialConfig(perception=perception or args.perception, mix=args.mix, width=args.width,
-                        height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
-                        push_direction=args.push_direction,
-                        tau_det=args.tau_det, k_rel=args.k_rel, constants=tuple(args.const),
-                        rules=tuple(args.rules), confidence=args.confidence)
-    return Campaign(args.trials, _planners(args), trial, args.seed)
-
-
-def _executor(args: argparse.Namespace) -> Any:
-    return make_executor(args.executor, args.jobs, args.ray_address)
-
-
-def cmd_campaign(args: argparse.Namespace) -> int:
-    """Run or continue the campaign; prints where the records went."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    campaign = campaign_from_args(args)
-    executor = _executor(args)
-    try:
-        result = run_campaign(campaign, args.out, executor, progress=not args.no_progress)
-    except KeyboardInterrupt:
-        print(f"agrilogic: campaign interrupted; the records written so far are in {Path(args.out) / 'trials.jsonl'}; "
-              "run the same command again to continue", file=sys.stderr)
-        return 130
-    rate = f"{result.trials_per_min:.1f}" if result.written else "-"
-    print(f"{result.log}: {result.written} new record(s), {result.skipped} already there, "
-          f"{result.total} in all ({', '.join(result.labels)}) in {result.seconds:.1f} s ({rate} records/min)")
-    if result.repaired_bytes:
-        print(f"  repaired a torn last line ({result.repaired_bytes} bytes dropped)")
-    if result.duplicates:
-        print(f"  resume: {result.duplicates}")
-    if len(result.labels) > 1 or result.views:
-        print(f"  report: agrilogic report {result.out}  (one section per planner; one planner: "
-              f"--planner {result.labels[0]})")
-    else:
-        print(f"  report: agrilogic report {result.out}")
-    return 0
-
-
-def _scales(text: str) -> list[float]:
-    try:
-        return [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise InputError("--scales", f"expected numbers separated by commas, got {text!r}") from None
-
-
-def cmd_sweep(args: argparse.Namespace) -> int:
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    parse_perception(f"noise:{args.preset}")
-    campaign = campaign_from_args(args, perception=f"noise:{args.preset}")
-    result = run_sweep(campaign, args.preset, _scales(args.scales), args.out,
-                       executor_factory=lambda: _executor(args), progress=not args.no_progress,
-                       plots=not args.no_plots)
-    sys.stdout.write(sweep_markdown(result))
-    out = Path(args.out)
-    print(f"wrote {out / 'sweep.json'}, {out / 'sweep.md'}" + (f", {result['plot']}" if result.get("plot") else ""))
-    return 0
-
-
-def cmd_replay(args: argparse.Namespace) -> int:
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    summary = replay_run(args.run_dir, args.out, oracle=not args.no_oracle,
-                         counterfactual=not args.no_counterfactual, planners=args.planner)
-    sys.stdout.write(to_markdown(summary))
-    print("wrote " + ", ".join(summary["written"]))
-    return 0

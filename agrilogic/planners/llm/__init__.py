@@ -19,13 +19,12 @@ from agrilogic.planners.llm.backend import (
     Generation,
     GenerationRequest,
 )
-from agrilogic.planners.llm.cli_args import add_llm_arguments, llm_options_from_args
+from agrilogic.planners.llm.cli_args import llm_options_from_args
 from agrilogic.planners.llm.gbnf import Grammar, GrammarError, schema_to_gbnf
-from agrilogic.planners.llm.grammar import DECODINGS, build_grammar, facts_schema
+from agrilogic.planners.llm.grammar import build_grammar, facts_schema
 from agrilogic.planners.llm.http_backend import HttpBackend
 from agrilogic.planners.llm.llama_backend import LlamaCppBackend, embedded_model_path
 from agrilogic.planners.llm.loop import (
-    DEFAULT_MAX_REPAIRS,
     Attempt,
     FeasibilityGate,
     LoopResult,
@@ -34,6 +33,7 @@ from agrilogic.planners.llm.loop import (
 )
 from agrilogic.planners.llm.planner import LLMOptions, LLMPlanner, make_backend
 from agrilogic.planners.llm.prompt import Feedback, PromptTemplate, default_prompt_path
+from agrilogic.planners.llm_options import DECODINGS, DEFAULT_MAX_REPAIRS, add_llm_arguments
 
 __all__ = [
     "DECODINGS", "DEFAULT_MAX_REPAIRS", "Attempt", "Backend", "BackendFault", "BackendTimeout",

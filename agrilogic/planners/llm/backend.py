@@ -22,10 +22,6 @@ from agrilogic.planners.llm.http_post import BackendFault as BackendFault
 from agrilogic.planners.llm.http_post import BackendTimeout as BackendTimeout
 from agrilogic.planners.llm.http_post import BackendUnavailable as BackendUnavailable
 
-#: Per-generation (llama.cpp) / whole-request (HTTP) wall-clock limit [s].
-DEFAULT_TIMEOUT_S = 120.0
-#: Largest HTTP response body read [bytes]: a 512-token completion is a few kB.
-MAX_RESPONSE_BYTES = 8 * 2**20
 #: Sampling beyond temperature/top-p, fixed for every backend: llama.cpp's default top-k (it
 #: also keeps top-p from sorting a 262k-token vocabulary), no min-p, no repetition penalty
 #: (JSON repeats its keys on purpose).

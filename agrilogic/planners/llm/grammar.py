@@ -23,9 +23,9 @@ from collections.abc import Mapping, Sequence
 from typing import Any, Literal
 
 from agrilogic.planners.llm.gbnf import Grammar, GrammarError, literal, schema_to_gbnf
+from agrilogic.planners.llm_options import DECODINGS
 
 Decoding = Literal["free", "schema", "facts", "choices"]
-DECODINGS: tuple[str, ...] = ("free", "schema", "facts", "choices")
 
 #: Integer positions that hold a scene object id.
 ID_POSITIONS: tuple[str, ...] = (

@@ -12,8 +12,6 @@ from typing import Any
 
 from agrilogic.planners.llm import strict_json
 from agrilogic.planners.llm.backend import (
-    DEFAULT_TIMEOUT_S,
-    MAX_RESPONSE_BYTES,
     TOP_K,
     BackendFault,
     BackendUnavailable,
@@ -21,6 +19,7 @@ from agrilogic.planners.llm.backend import (
     GenerationRequest,
 )
 from agrilogic.planners.llm.http_post import post
+from agrilogic.planners.llm_options import DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES
 
 
 class HttpBackend:

@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.planners.llm.backend import (
-    DEFAULT_TIMEOUT_S,
     TOP_K,
     BackendFault,
     BackendTimeout,
@@ -22,6 +21,7 @@ from agrilogic.planners.llm.backend import (
 )
 from agrilogic.planners.llm.menu_mask import MenuMask
 from agrilogic.planners.llm.native_log import quiet_native_stderr
+from agrilogic.planners.llm_options import DEFAULT_TIMEOUT_S
 
 
 def embedded_model_path() -> Path:

@@ -25,12 +25,11 @@ from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.planners.llm import strict_json
 from agrilogic.planners.llm.backend import Generation
 from agrilogic.planners.llm.prompt import Feedback
+from agrilogic.planners.llm_options import DEFAULT_MAX_REPAIRS
 from agrilogic.scene import Scene
 from agrilogic.verify import CheckResult
 from agrilogic.violation import Violation
 
-#: The paper's repair budget (Section 3.3.1): up to three repairs after the first candidate.
-DEFAULT_MAX_REPAIRS = 3
 #: How much of a rejected candidate is quoted back in a repair prompt [characters].
 MAX_QUOTED_CHARS = 600
 

@@ -18,12 +18,13 @@ from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.base import FeasibilityCallback, PlannerResult
-from agrilogic.planners.llm.backend import DEFAULT_TIMEOUT_S, Backend, Generation, GenerationRequest
-from agrilogic.planners.llm.grammar import DECODINGS, build_grammar, choice_text, ontology_vocabulary
+from agrilogic.planners.llm.backend import Backend, Generation, GenerationRequest
+from agrilogic.planners.llm.grammar import build_grammar, choice_text, ontology_vocabulary
 from agrilogic.planners.llm.http_backend import HttpBackend
 from agrilogic.planners.llm.llama_backend import LlamaCppBackend
-from agrilogic.planners.llm.loop import DEFAULT_MAX_REPAIRS, LoopResult, run_loop
+from agrilogic.planners.llm.loop import LoopResult, run_loop
 from agrilogic.planners.llm.prompt import Feedback, PromptTemplate, prompt_context
+from agrilogic.planners.llm_options import DECODINGS, DEFAULT_MAX_REPAIRS, DEFAULT_TIMEOUT_S
 from agrilogic.ruleset import RuleSet
 from agrilogic.schemas import plan_schema
 from agrilogic.verify import Verifier

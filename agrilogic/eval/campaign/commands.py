@@ -1,0 +1,113 @@
+"""The handlers of ``agrilogic campaign``, ``campaign sweep`` and ``campaign replay``.
+
+Their parsers are built in :mod:`agrilogic.eval.campaign.cli`, which imports this module only
+when one of these commands runs. Each handler returns the exit code and raises
+:class:`~agrilogic.errors.InputError` for unusable input (the main CLI prints it as one line
+and exits 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from agrilogic.errors import InputError
+from agrilogic.eval.campaign.definition import Campaign
+from agrilogic.eval.campaign.executors import make_executor
+from agrilogic.eval.campaign.runner import run_campaign
+from agrilogic.eval.campaign.sweep import run_sweep, sweep_markdown
+from agrilogic.eval.replay.summary import replay_run, to_markdown
+from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, parse_perception
+
+
+def _planners(args: argparse.Namespace) -> tuple[PlannerSpec, ...]:
+    names: list[str] = []
+    for item in args.planner or ["rules"]:
+        names.extend(n.strip() for n in item.split(",") if n.strip())
+    jobs = max(1, args.jobs)
+    threads = args.llm_threads or max(1, (os.cpu_count() or 2) // 2 // jobs)
+    llm = {"model_path": args.model, "url": args.llm_url, "max_repairs": args.max_repairs,
+           "temperature": args.temperature, "top_p": args.top_p, "max_tokens": args.max_tokens,
+           "n_ctx": args.n_ctx, "n_threads": threads, "timeout_s": args.llm_timeout}
+    out: list[PlannerSpec] = []
+    for name in dict.fromkeys(names):
+        if name not in PLANNER_NAMES:
+            raise InputError("--planner", f"unknown planner {name!r} (expected one of: {', '.join(PLANNER_NAMES)})")
+        if name == "llm":
+            out.extend(PlannerSpec("llm", d, llm) for d in dict.fromkeys(args.decoding or ["free"]))
+        else:
+            out.append(PlannerSpec(name))
+    return tuple(out)
+
+
+def campaign_from_args(args: argparse.Namespace, perception: str | None = None) -> Campaign:
+    if args.out is None:
+        raise InputError("--out", "give the run directory, e.g. --out runs/NAME")
+    trial = TrialConfig(perception=perception or args.perception, mix=args.mix, width=args.width,
+                        height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
+                        push_direction=args.push_direction,
+                        tau_det=args.tau_det, k_rel=args.k_rel, constants=tuple(args.const),
+                        rules=tuple(args.rules), confidence=args.confidence)
+    return Campaign(args.trials, _planners(args), trial, args.seed)
+
+
+def _executor(args: argparse.Namespace) -> Any:
+    return make_executor(args.executor, args.jobs, args.ray_address)
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """Run or continue the campaign; prints where the records went."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    campaign = campaign_from_args(args)
+    executor = _executor(args)
+    try:
+        result = run_campaign(campaign, args.out, executor, progress=not args.no_progress)
+    except KeyboardInterrupt:
+        print(f"agrilogic: campaign interrupted; the records written so far are in {Path(args.out) / 'trials.jsonl'}; "
+              "run the same command again to continue", file=sys.stderr)
+        return 130
+    rate = f"{result.trials_per_min:.1f}" if result.written else "-"
+    print(f"{result.log}: {result.written} new record(s), {result.skipped} already there, "
+          f"{result.total} in all ({', '.join(result.labels)}) in {result.seconds:.1f} s ({rate} records/min)")
+    if result.repaired_bytes:
+        print(f"  repaired a torn last line ({result.repaired_bytes} bytes dropped)")
+    if result.duplicates:
+        print(f"  resume: {result.duplicates}")
+    if len(result.labels) > 1 or result.views:
+        print(f"  report: agrilogic report {result.out}  (one section per planner; one planner: "
+              f"--planner {result.labels[0]})")
+    else:
+        print(f"  report: agrilogic report {result.out}")
+    return 0
+
+
+def _scales(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError("--scales", f"expected numbers separated by commas, got {text!r}") from None
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    parse_perception(f"noise:{args.preset}")
+    campaign = campaign_from_args(args, perception=f"noise:{args.preset}")
+    result = run_sweep(campaign, args.preset, _scales(args.scales), args.out,
+                       executor_factory=lambda: _executor(args), progress=not args.no_progress,
+                       plots=not args.no_plots)
+    sys.stdout.write(sweep_markdown(result))
+    out = Path(args.out)
+    print(f"wrote {out / 'sweep.json'}, {out / 'sweep.md'}" + (f", {result['plot']}" if result.get("plot") else ""))
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    summary = replay_run(args.run_dir, args.out, oracle=not args.no_oracle,
+                         counterfactual=not args.no_counterfactual, planners=args.planner)
+    sys.stdout.write(to_markdown(summary))
+    print("wrote " + ", ".join(summary["written"]))
+    return 0

@@ -1,0 +1,70 @@
+"""The handlers of ``agrilogic plan`` and ``agrilogic motion``: the commands that run a planner
+or the motion gate. Each returns an exit code; errors are typed.
+
+Their parsers are built in :mod:`agrilogic.cli`, which imports this module only when one of
+these commands runs; the scene, rules and plan inputs are read as in :mod:`agrilogic.commands`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from agrilogic import commands, confidence
+from agrilogic.errors import InputError
+from agrilogic.gate_args import gate_from_args
+from agrilogic.plan_text import plan_text, verdict_line
+from agrilogic.planners.asp import AspPlanner
+from agrilogic.planners.base import OUTCOME_REOBSERVE, Planner
+from agrilogic.planners.llm import LLMPlanner
+from agrilogic.planners.llm.cli_args import llm_options_from_args
+from agrilogic.planners.rules import RulePlanner
+from agrilogic.ruleset import RuleSet
+from agrilogic.verify import Verifier
+
+
+def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> Planner:
+    """The planner ``--planner`` names; with ``--feasibility`` it runs the motion gate itself
+    (the rule planner on its one plan, the others inside their re-plan / repair loops)."""
+    feasibility = commands.feasibility_callback(args) if args.feasibility else None
+    if args.planner == "rules":
+        if args.confidence == "conservative":
+            raise InputError("--confidence", "conservative planning needs --planner asp "
+                             "(Algorithm 1 is fixed); use reobserve with the rule planner")
+        return RulePlanner(rules, verifier, feasibility=feasibility)
+    if args.planner == "asp":
+        group = "planner_conservative" if args.confidence == "conservative" else "planner"
+        return AspPlanner(rules, verifier, alternatives=args.alternatives, group=group, feasibility=feasibility)
+    return LLMPlanner(verifier=verifier, feasibility=feasibility, **llm_options_from_args(args))
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    rules = commands.rules_of(args)
+    verifier = Verifier(rules)
+    facts = commands.facts_of(args)
+    result = _planner(args, rules, verifier).plan(facts)
+    result = confidence.apply(confidence.ConfidenceConfig(args.confidence), rules, facts, result)
+    if args.json:
+        commands.print_json(result.to_json())
+    else:
+        sys.stdout.write(plan_text(result))
+    if result.outcome == OUTCOME_REOBSERVE:
+        return 4
+    return 0 if result.accepted else 1
+
+
+def cmd_motion(args: argparse.Namespace) -> int:
+    verifier = Verifier(commands.rules_of(args))
+    facts = commands.facts_of(args)
+    plan = commands.read_plan(args.plan_file)
+    check = verifier.check(facts, plan)
+    if check.plan is None:
+        raise InputError(args.plan_file, "the plan fails its JSON Schema; run 'agrilogic check' for the details")
+    report = gate_from_args(args).screen_plan(check.plan, facts.scene, scene_dir=Path(args.scene).resolve().parent)
+    if args.json:
+        commands.print_json({**report.to_json(), "verification": check.to_json()})
+    else:
+        text = report.to_text()
+        sys.stdout.write(verdict_line(check) + "\n" + text + ("" if text.endswith("\n") else "\n"))
+    return 0 if report.feasible and check.valid else 1

@@ -1,0 +1,174 @@
+"""The handlers of ``agrilogic sim scene|run|view``: make a scene bundle, execute a plan in it,
+look at a trial.
+
+Their parsers are built in :mod:`agrilogic.sim.cli`, which imports this module only when one of
+these commands runs. Each handler takes the parsed arguments and returns an exit code; bad input
+raises :class:`agrilogic.errors.InputError`, which the main CLI prints as one line (exit 2).
+``sim run`` exits 0 when the trial succeeded and 1 when it failed or aborted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import io
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from agrilogic.atomic import write_atomic
+from agrilogic.errors import InputError
+from agrilogic.facts import build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.scene import load_scene, scene_from_json
+from agrilogic.sim.bundle import Bundle, generate_scene, read_bundle, rebuild_scene, write_bundle
+from agrilogic.sim.canopy import get_scenario
+from agrilogic.sim.execute import execute_plan
+from agrilogic.sim.outcome import ExecConfig, Outcome
+from agrilogic.sim.perceived import ground_perceived
+from agrilogic.sim.robot_exec import load_arms
+from agrilogic.verify import Verifier
+
+TRIAL_DIR = "trial"
+
+
+def _headless() -> None:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def cmd_scene(args: argparse.Namespace) -> int:
+    _headless()
+    get_scenario(args.scenario)
+    scene = generate_scene(args.seed, args.scenario, args.width, args.height)
+    try:
+        out = write_bundle(scene, args.out)
+    finally:
+        scene.close()
+    lab = scene.labels
+    print(f"{out}: {scene.graph['scene_id']} {args.scenario} variant "
+          f"{scene.graph['sim']['variant']}: task={lab['task']} "  # type: ignore[index]
+          f"cooperation={lab['cooperation']} target={lab['target_id']} "
+          f"({len(scene.graph['objects'])} objects, "  # type: ignore[arg-type]
+          f"{len(scene.graph['relations'])} relations)")  # type: ignore[arg-type]
+    return 0
+
+
+def _read_plan(path: str) -> dict[str, object]:
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(path, "plan file not found")
+    try:
+        plan = json.loads(p.read_text())
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}:{exc.lineno}", f"invalid JSON ({exc.msg})") from None
+    if not isinstance(plan, dict):
+        raise InputError(path, "a plan must be a JSON object")
+    return plan
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    _headless()
+    bundle = read_bundle(args.bundle)
+    plan = _read_plan(args.plan)
+    scene = dict(bundle.scene) if args.scene is None else _perceived(args.scene, bundle)
+    rejected = _verify(scene, plan)
+    if rejected is not None:
+        return _report(args, rejected)
+    arms = None
+    if args.arms == "robot":
+        arms = load_arms(args.robot, args.seed)
+    sim = rebuild_scene(bundle, args.arms, arms.mjcf if arms else None)
+    sim.graph = scene  # the plan's ids refer to the bundle as written, or to the perceived scene
+    try:
+        if not args.no_record and not args.frame_every > 0:
+            raise InputError("--frame-every", f"must be > 0 s, got {args.frame_every}")
+        cfg = ExecConfig(frame_every_s=0.0 if args.no_record else args.frame_every)
+        gate = None
+        if arms is not None:
+            gate = dataclasses.replace(arms.gate, config=dataclasses.replace(
+                arms.gate.config, push_direction=args.push_direction))
+        outcome = execute_plan(sim, plan, cfg, gate=gate)
+    finally:
+        sim.close()
+    trial = bundle.path / TRIAL_DIR
+    trial.mkdir(exist_ok=True)
+    if outcome.frames:
+        buf = io.BytesIO()  # serialised in memory, then written atomically
+        np.savez_compressed(buf, frames=np.stack(outcome.frames))
+        write_atomic(trial / "frames.npz", buf.getvalue())
+    elif (trial / "frames.npz").exists():
+        (trial / "frames.npz").unlink()
+    return _report(args, outcome, bundle.path)
+
+
+def _perceived(path: str, bundle: Bundle) -> dict[str, object]:
+    """A perceived scene of the bundle's image, checked and grounded in the bundle's simulation."""
+    checked = load_scene(path)  # one-line errors for a malformed scene
+    raw = checked.to_json()
+    return ground_perceived(raw, bundle.scene, bundle.depth_m)
+
+
+def _verify(scene: dict[str, object], plan: dict[str, object]) -> Outcome | None:
+    """The verifier's verdict first (asp/verify/*.lp, the one definition of validity): an
+    invalid plan is never executed; returns the abort outcome, or None when the plan is valid."""
+    # ground-truth graphs score every relation 1.0: keep them all (K_rel as large as the graph)
+    relations = scene.get("relations") or []
+    facts = build_facts(scene_from_json(dict(scene), "scene.json"),
+                        GateConfig(k_rel=max(100, len(relations))))  # type: ignore[arg-type]
+    check = Verifier().check(facts, plan)
+    if check.valid:
+        return None
+    reasons = tuple(f"{v.category}/{v.code}: {v.message}" for v in check.errors)
+    return Outcome("abort", False, False, True, reasons, (), (), 0.0, None, None,
+                   abort_code="invalid_plan")
+
+
+def _report(args: argparse.Namespace, outcome: Outcome, bundle_path: Path | None = None) -> int:
+    """Write trial/outcome.json and print the outcome; exit 0 only on success."""
+    trial = (bundle_path or Path(args.bundle)) / TRIAL_DIR
+    trial.mkdir(exist_ok=True)
+    write_atomic(trial / "outcome.json", json.dumps(outcome.to_json(), indent=2) + "\n")
+    if args.json:
+        print(json.dumps(outcome.to_json(), indent=2))
+    else:
+        steps = ", ".join(f"{a.primitive}({a.arm}, {a.object_id}): "
+                          f"{'reached' if a.reached else f'missed by {a.error_m:.3f} m'}"
+                          for a in outcome.actions)
+        extra = (f"; aborted ({outcome.abort_code}): {'; '.join(outcome.abort_reasons)}"
+                 if outcome.aborted else "")
+        events = f"; safety events: {len(outcome.events)}" if outcome.events else ""
+        arms_text = outcome.robot or "kinematic proxy"
+        print(f"{outcome.outcome} in {outcome.time_s:.2f} s simulated with {arms_text} "
+              f"({steps}){events}{extra}")
+    return 0 if outcome.success else 1
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    from PIL import Image  # optional extra (sim): only the GIF needs it
+
+    bundle = read_bundle(args.bundle)
+    out = Path(args.out) if args.out else bundle.path / "view.gif"
+    frames_file = bundle.path / TRIAL_DIR / "frames.npz"
+    if frames_file.is_file():
+        frames = [Image.fromarray(f) for f in np.load(frames_file)["frames"]]
+        duration = 100
+    else:
+        depth = bundle.depth_m
+        valid = depth[depth > 0]
+        lo, hi = (float(valid.min()), float(valid.max())) if valid.size else (0.0, 1.0)
+        grey = (255 * (1 - np.clip((depth - lo) / max(1e-6, hi - lo), 0, 1))).astype(np.uint8)
+        grey[depth <= 0] = 0
+        frames = [Image.fromarray(np.asarray(bundle.rgb)),
+                  Image.fromarray(np.stack([grey] * 3, axis=-1))]
+        preview = bundle.path / "preview.png"
+        if preview.is_file():
+            frames.append(Image.open(preview).convert("RGB").resize(frames[0].size))
+        duration = 1200
+    try:
+        frames[0].save(out, save_all=True, append_images=frames[1:], duration=duration, loop=0)
+    except OSError as exc:
+        raise InputError(str(out), f"cannot write GIF ({exc.strerror})") from None
+    print(f"{out}: {len(frames)} frames")
+    return 0
