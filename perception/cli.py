@@ -16,9 +16,9 @@ from types import ModuleType
 
 from agrilogic.dispatch import Lazy
 from agrilogic.exit_codes import run_parser
+from perception.model.backbones import BACKBONES
 
 PROFILES = ("cpu", "paper", "tiny")
-BACKBONES = ("efficientnet_lite0", "resnet50", "mobilenet_v3")
 FORMATS = ("coco", "vg", "sggbench", "laboro")
 
 

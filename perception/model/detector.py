@@ -28,9 +28,9 @@ from torchvision.models.detection.backbone_utils import mobilenet_backbone, resn
 from torchvision.models.detection.faster_rcnn import FastRCNNPredictor, TwoMLPHead
 
 from agrilogic.errors import InputError
+from perception.model.backbones import BACKBONES
 from perception.model.efficientnet import IMAGE_MEAN, IMAGE_STD, EfficientNetFPN
 
-BACKBONES = ("efficientnet_lite0", "resnet50", "mobilenet_v3")
 NORMS = ("group", "batch")
 ASPECT_RATIOS = (0.25, 0.5, 1.0, 2.0, 4.0)  # h / w
 
