@@ -35,8 +35,7 @@ from agrilogic.sim.ground_truth import graph_block, graph_records
 from agrilogic.sim.mjcf import TOOL_HOME_B
 from agrilogic.sim.outcome import ActionResult, ExecConfig, Outcome, SafetyEvent
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
-from agrilogic.sim.robot_exec import execute_robot_plan
-from motion.feasibility import FeasibilityGate
+from agrilogic.sim.robot_exec import PlanScreen, execute_robot_plan
 from motion.primitives import displaced_point, push_direction
 
 __all__ = ["ExecConfig", "Executor", "Outcome", "execute_plan"]  # the values: agrilogic/sim/outcome.py
@@ -131,7 +130,7 @@ class Executor:
 
 def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = DEFAULT_CONFIG,
                  on_executor: Callable[[object], None] | None = None,
-                 gate: FeasibilityGate | None = None) -> Outcome:
+                 gate: PlanScreen | None = None) -> Outcome:
     """Execute ``plan`` (the core plan JSON) in ``sim``; see the module docstring.
 
     ``sim`` decides the arms: a scene compiled with ``arms="robot"`` needs ``gate`` (a

@@ -27,10 +27,10 @@ goal pose position after ``settle_s``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, cast
+from typing import Any, Protocol, cast
 
 import numpy as np
 
@@ -45,6 +45,22 @@ from agrilogic.sim.robot_mjcf import RobotMJCF, build_robot_mjcf, urdf_text_for
 from agrilogic.sim.track import along_line, stop_at_waypoints
 from motion.errors import MotionDependencyError, RobotModelError
 from motion.feasibility import FeasibilityGate
+from motion.report import FeasibilityReport
+from motion.robot import RobotModel
+
+
+class PlanScreen(Protocol):
+    """What the robot executor asks of the motion gate: the robot model and one screening of a plan.
+
+    :class:`motion.feasibility.FeasibilityGate` is one; the trials' ``Screening`` wraps it so the
+    execution reuses the verdict the planner already got instead of screening again.
+    """
+
+    @property
+    def robot(self) -> RobotModel: ...
+
+    def screen(self, plan: Mapping[str, Any], scene: Mapping[str, Any],
+               scene_dir: str | Path | None = None) -> FeasibilityReport: ...
 
 
 @dataclass(frozen=True)
@@ -83,7 +99,7 @@ def _abort(reasons: list[str], code: str, label: str, **extra: Any) -> Outcome:
                    mode="robot", abort_code=code, robot=label, **extra)
 
 
-def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: FeasibilityGate,
+def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: PlanScreen,
                        config: ExecConfig | None = None,
                        on_executor: Callable[[RobotExecutor], None] | None = None,
                        scene_dir: str | Path | None = None) -> Outcome:
