@@ -34,8 +34,9 @@ HEADLINE: tuple[tuple[str, str, bool], ...] = (
     ("v_strict", "V_strict", True), ("da", "DA", True), ("cda", "CDA", True), ("tsa", "TSA", True),
     ("hr", "HR", False), ("asr", "ASR", True), ("ss", "successful-and-safe", True))
 #: Hand-written reasons, printed only where the numbers show the direction:
-#: (metric, ahead?, planner kind | perception spec | "*") -> text; the planner's own reason wins, then the
-#: perception's, then the general one.
+#: (metric, ahead?, row label | planner kind | perception spec | "*") -> text; the row label's own reason
+#: wins (``llm-free``: the paper's free-decoding protocol), then the planner's, then the perception's, then
+#: the general one.
 REASONS: dict[tuple[str, bool, str], str] = {
     ("hr", True, "*"): "HR: the rules and asp planners read nothing but the FACT set, so they cannot cite an absent "
                        "entity; with `--decoding choices` the language model picks from a menu of verified decisions.",
@@ -57,6 +58,16 @@ REASONS: dict[tuple[str, bool, str], str] = {
                         "rejection; llm: the rejection is a repair message), so its accepted plans are feasible.",
     ("fne", False, "rules"): "FnE (rules): Algorithm 1's decision is fixed; when the motion gate rejects it the trial "
                              "aborts as infeasible, where the asp planner re-plans around it.",
+    ("fne", False, "llm-free"): "V_plan/FnE (llm free, the paper's protocol): the embedded Gemma 3 270M base model "
+                                "ends no trial with a valid plan within its four attempts: an answer either does "
+                                "not parse as a plan or breaks a check (most often evidence citing an attribute "
+                                "that is not a FACT, a push on the plan's own target, a push without cooperation; "
+                                "every attempt's verdict is in the log). The paper's model is "
+                                "Llama-3.1-8B-Instruct; `--decoding choices` is our answer to the small model.",
+    ("asr", False, "llm-free"): "ASR (llm free): without a valid plan no trial executes (see V_plan).",
+    ("da", False, "llm-free"): "DA/TSA (llm free): a trial without a valid plan has no decision to agree; CDA "
+                               "counts its missing cooperation as 'no push', which matches the non-cooperative "
+                               "references.",
     ("fne", False, "*"): "FnE: the gate rejects plans whose IK or collision check fails on this arm; the RB-Y1 rows "
                          "show how much of it is the robot model.",
 }
@@ -167,7 +178,7 @@ def paragraph(results: Sequence[RowResult]) -> list[str]:
             better = (ours > theirs) == higher
             (ahead if better else behind).append(f"{name} {_pct(ours)} vs {_pct(theirs)}")
             reason = REASON_OF.get(key, key)
-            for kind in (r.row.kind, r.row.perception, "*"):
+            for kind in (r.row.label, r.row.kind, r.row.perception, "*"):
                 if (reason, better, kind) in REASONS:
                     used.add((reason, better, kind))
                     break

@@ -53,3 +53,11 @@ def test_a_perceptions_reason_comes_before_the_general_one() -> None:
     worse = [t for t in trials if not t.decision_agrees] + [t for t in trials if t.decision_agrees][:5]
     text = "\n".join(paragraph([RowResult(ROW, "done", build_report(worse, "low DA"))]))  # ROW is on gt
     assert REASONS["da", False, "gt"] in text and REASONS["da", False, "*"] not in text
+
+
+def test_a_rows_own_reason_comes_before_its_planners() -> None:
+    trials = load_table(ROOT / "examples" / "trials_paper.csv")
+    worse = [t for t in trials if t.fne][:30] + [t for t in trials if not t.fne]  # FnE 30/39 < 0.82
+    free = Row("llm-free-gt", "llm-free", "llm-free_gt", ("--planner", "llm", "--decoding", "free"), "gt", 50)
+    text = "\n".join(paragraph([RowResult(free, "done", build_report(worse, "low FnE"))]))
+    assert REASONS["fne", False, "llm-free"] in text and REASONS["fne", False, "*"] not in text
