@@ -43,7 +43,8 @@ class Row:
         perception: the ``--perception`` spec.
         trials: N.
         robot: a ``--robot`` URDF (relative to the repository root), or None for the embedded arm.
-        oracle: run the oracle replay (every trial re-planned twice; off for the slow llm rows).
+        oracle: run the oracle replay (every trial re-planned twice; off for the llm ``free`` rows: the
+            embedded model ends none of their trials with a valid plan, so there is no decision to re-plan).
     """
 
     key: str
@@ -77,7 +78,8 @@ def all_rows(quick: bool = False) -> tuple[Row, ...]:
     for decoding in ("choices", "free"):
         for short, spec in PERCEPTIONS:
             rows.append(Row(f"llm-{decoding}-{short}", f"llm-{decoding}", f"llm-{decoding}_{short}",
-                            ("--planner", "llm", "--decoding", decoding), spec, n("llm"), oracle=quick))
+                            ("--planner", "llm", "--decoding", decoding), spec, n("llm"),
+                            oracle=quick or decoding == "choices"))
     return tuple(rows)
 
 
