@@ -1,6 +1,6 @@
 """A CSV file read as bounded text: UTF-8 only, no control characters, no oversized cell.
 
-The per-trial table (:func:`agrilogic.eval.records.record.load_table`) comes from outside, often
+The per-trial table (:func:`agrilogic.eval.records.table.load_table`) comes from outside, often
 from a spreadsheet: a binary file, a UTF-16 export or a 200 KB cell must be one
 :class:`~agrilogic.errors.InputError` naming the file and line, never a ``csv.Error`` or a
 ``UnicodeDecodeError``.
