@@ -142,7 +142,7 @@ def _extra_rows(results: Sequence[RowResult]) -> list[str]:
         for r in done:
             rp = r.replay
             if rp is None or not rp.get("oracle_run"):
-                line.append("not run" if rp is None else "oracle not run (cost)")
+                line.append("not run" if rp is None else "oracle off for this row (docs/evaluation.md)")
             else:
                 (a, n), (b, _) = rp[f"logged_{key}"], rp[f"oracle_{key}"]
                 line.append(f"{a}/{n} → {b}/{n} ({b - a:+d})")
