@@ -166,8 +166,10 @@ def cmd_view(args: argparse.Namespace) -> int:
         if preview.is_file():
             frames.append(Image.open(preview).convert("RGB").resize(frames[0].size))
         duration = 1200
+    gif = io.BytesIO()  # always a GIF (the help says so), written whole or not at all
+    frames[0].save(gif, format="GIF", save_all=True, append_images=frames[1:], duration=duration, loop=0)
     try:
-        frames[0].save(out, save_all=True, append_images=frames[1:], duration=duration, loop=0)
+        write_atomic(out, gif.getvalue())
     except OSError as exc:
         raise InputError(str(out), f"cannot write GIF ({exc.strerror})") from None
     print(f"{out}: {len(frames)} frames")

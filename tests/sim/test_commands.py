@@ -51,7 +51,8 @@ def test_scene_run_with_the_robot_then_view(tmp_path: Path,
     assert code == 0 and outcome["outcome"] == "success_safe" and outcome["mode"] == "robot"
     assert (out / "trial" / "frames.npz").is_file()
     assert _run(["sim", "view", str(out), "--out", str(tmp_path / "t.gif")]) == 0
-    assert (tmp_path / "t.gif").stat().st_size > 0
+    assert (tmp_path / "t.gif").read_bytes()[:4] == b"GIF8"
+    assert not list(tmp_path.glob(".t.gif.*")), "the atomic write left a temporary file"
     with pytest.raises(InputError, match="file not found"):
         _run(["sim", "run", str(out), str(plan), "--robot", str(tmp_path / "none.urdf")])
 
