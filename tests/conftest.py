@@ -193,6 +193,24 @@ def planner(rules: RuleSet, verifier: Verifier) -> RulePlanner:
 
 
 @pytest.fixture(scope="session")
+def two_leaves() -> FactSet:
+    """Ripe fruit 1 behind leaves 2 and 3 (the rule-file tests' scene)."""
+    return facts_of(scene([fruit(1, "red"), leaf(2), leaf(3), obj(4, "stem")],
+                          [rel(1, "occluded", 2), rel(1, "occluded", 3)]))
+
+
+#: Harvest fruit 1 after pushing leaf 2: valid on :func:`two_leaves` with the packaged rules.
+ONE_PUSH: dict[str, Any] = {"task": "harvest", "target_id": 1, "cooperation": True,
+                            "actions": [push(2), approach(1)]}
+
+
+@pytest.fixture(scope="session")
+def one_push() -> dict[str, Any]:
+    """:data:`ONE_PUSH` (a fresh copy: a test may not change what the others see)."""
+    return {**ONE_PUSH, "actions": [dict(a) for a in ONE_PUSH["actions"]]}
+
+
+@pytest.fixture(scope="session")
 def check(verifier: Verifier) -> Callable[[dict[str, Any], Any], CheckResult]:
     """check(scene_json, plan_json) -> CheckResult with the packaged rules."""
 

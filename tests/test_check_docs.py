@@ -7,7 +7,6 @@ from __future__ import annotations
 import re
 from collections import Counter
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any
 
 import pytest
@@ -24,31 +23,6 @@ BROKEN = Path(__file__).resolve().parent / "fixtures" / "broken"
 _VIOLATION = re.compile(r"^violation\(\s*([a-z_][A-Za-z0-9_]*)\s*,")
 _KIND = re.compile(r"^violation_kind\(\s*([a-z_][A-Za-z0-9_]*)\s*,\s*(\w+)\s*,\s*(\w+)\s*,", re.M)
 
-
-def _push(j: int) -> dict[str, Any]:
-    return {"primitive": "push", "arm": "secondary", "object_id": j, "displacement": 0.08}
-
-
-def _app(i: int) -> dict[str, Any]:
-    return {"primitive": "approach", "arm": "primary", "object_id": i}
-
-
-def _plan(task: str, target: int | None, coop: bool, actions: list[dict[str, Any]]) -> dict[str, Any]:
-    return {"task": task, "target_id": target, "cooperation": coop, "actions": actions}
-
-
-@pytest.fixture(scope="module")
-def two_leaves(b: SimpleNamespace) -> Any:
-    """Ripe fruit 1 behind leaves 2 and 3."""
-    return b.facts_of(
-        b.scene(
-            [b.fruit(1, "red"), b.leaf(2), b.leaf(3), b.obj(4, "stem")],
-            [b.rel(1, "occluded", 2), b.rel(1, "occluded", 3)],
-        )
-    )
-
-
-ONE_PUSH = _plan("harvest", 1, True, [_push(2), _app(1)])
 
 
 def test_every_location_holds_its_rule(rules: RuleSet) -> None:
@@ -158,15 +132,15 @@ def test_check_without_violation_kind() -> None:
     assert "undocumented_check" in str(info.value)
 
 
-def test_user_check_with_unknown_category_is_a_rules_error(two_leaves: Any) -> None:
+def test_user_check_with_unknown_category_is_a_rules_error(two_leaves: Any, one_push: dict[str, Any]) -> None:
     with pytest.raises(RulesError) as info:
-        Verifier(RuleSet.load([BROKEN / "bad_category.lp"])).check(two_leaves, ONE_PUSH)
+        Verifier(RuleSet.load([BROKEN / "bad_category.lp"])).check(two_leaves, one_push)
     assert str(BROKEN / "bad_category.lp") in str(info.value)
 
 
-def test_user_template_with_unknown_placeholder(two_leaves: Any) -> None:
+def test_user_template_with_unknown_placeholder(two_leaves: Any, one_push: dict[str, Any]) -> None:
     try:
-        r = Verifier(RuleSet.load([BROKEN / "bad_template.lp"])).check(two_leaves, ONE_PUSH)
+        r = Verifier(RuleSet.load([BROKEN / "bad_template.lp"])).check(two_leaves, one_push)
     except AgrilogicError:
         return
     assert "template_check" in {v.code for v in r.violations}

@@ -4,7 +4,6 @@ file:line; ``-c`` arguments; models and cores."""
 from __future__ import annotations
 
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any
 
 import clingo
@@ -18,35 +17,10 @@ from agrilogic.verify import Verifier
 BROKEN = Path(__file__).resolve().parent / "fixtures" / "broken"
 
 
-def _push(j: int) -> dict[str, Any]:
-    return {"primitive": "push", "arm": "secondary", "object_id": j, "displacement": 0.08}
 
-
-def _app(i: int) -> dict[str, Any]:
-    return {"primitive": "approach", "arm": "primary", "object_id": i}
-
-
-def _plan(task: str, target: int | None, coop: bool, actions: list[dict[str, Any]]) -> dict[str, Any]:
-    return {"task": task, "target_id": target, "cooperation": coop, "actions": actions}
-
-
-@pytest.fixture(scope="module")
-def two_leaves(b: SimpleNamespace) -> Any:
-    """Ripe fruit 1 behind leaves 2 and 3."""
-    return b.facts_of(
-        b.scene(
-            [b.fruit(1, "red"), b.leaf(2), b.leaf(3), b.obj(4, "stem")],
-            [b.rel(1, "occluded", 2), b.rel(1, "occluded", 3)],
-        )
-    )
-
-
-ONE_PUSH = _plan("harvest", 1, True, [_push(2), _app(1)])
-
-
-def test_grounding_error_reports_file_and_line(two_leaves: Any) -> None:
+def test_grounding_error_reports_file_and_line(two_leaves: Any, one_push: dict[str, Any]) -> None:
     with pytest.raises(RulesError) as info:
-        Verifier(RuleSet.load([BROKEN / "unsafe.lp"])).check(two_leaves, ONE_PUSH)
+        Verifier(RuleSet.load([BROKEN / "unsafe.lp"])).check(two_leaves, one_push)
     assert info.value.location == f"{BROKEN / 'unsafe.lp'}:2"
     assert "unsafe" in str(info.value)
 

@@ -34,19 +34,7 @@ def _plan(task: str, target: int | None, coop: bool, actions: list[dict[str, Any
     return {"task": task, "target_id": target, "cooperation": coop, "actions": actions}
 
 
-@pytest.fixture(scope="module")
-def two_leaves(b: SimpleNamespace) -> Any:
-    """Ripe fruit 1 behind leaves 2 and 3."""
-    return b.facts_of(
-        b.scene(
-            [b.fruit(1, "red"), b.leaf(2), b.leaf(3), b.obj(4, "stem")],
-            [b.rel(1, "occluded", 2), b.rel(1, "occluded", 3)],
-        )
-    )
-
-
 TWO_PUSHES = _plan("harvest", 1, True, [_push(2), _push(3), _app(1)])
-ONE_PUSH = _plan("harvest", 1, True, [_push(2), _app(1)])
 
 
 # ---------------------------------------------------------------------------
@@ -66,7 +54,7 @@ def test_program_groups(rules: RuleSet) -> None:
 # Overrides and additions
 # ---------------------------------------------------------------------------
 @pytest.mark.parametrize("source", [OVERRIDE, OVERRIDE_DIR], ids=["file", "directory"])
-def test_override_replaces_the_packaged_file(two_leaves: Any, source: Path) -> None:
+def test_override_replaces_the_packaged_file(two_leaves: Any, one_push: dict[str, Any], source: Path) -> None:
     rules = RuleSet.load([source])
     checks = rules.checks()
     assert "no_push_policy" in checks
@@ -80,7 +68,7 @@ def test_override_replaces_the_packaged_file(two_leaves: Any, source: Path) -> N
     assert replaced.path.resolve() == (source if source.is_file() else source / "verify" / "precondition.lp").resolve()
 
     v = Verifier(rules)
-    r = v.check(two_leaves, ONE_PUSH)
+    r = v.check(two_leaves, one_push)
     (hit,) = [x for x in r.violations if x.code == "no_push_policy"]
     assert not r.valid
     assert hit.step == 1 and hit.objects == (2,)
@@ -94,7 +82,7 @@ def test_override_replaces_the_packaged_file(two_leaves: Any, source: Path) -> N
     assert r2.valid
 
 
-def test_extra_file_adds_a_check_that_fires(rules: RuleSet, two_leaves: Any) -> None:
+def test_extra_file_adds_a_check_that_fires(rules: RuleSet, two_leaves: Any, one_push: dict[str, Any]) -> None:
     extended = RuleSet.load([EXTRA])
     checks = extended.checks()
     assert set(rules.checks()) < set(checks)
@@ -112,7 +100,7 @@ def test_extra_file_adds_a_check_that_fires(rules: RuleSet, two_leaves: Any) -> 
     assert "max(1)" in hit.message
     # the packaged verifier accepts the same plan; one push passes the user check
     assert Verifier(rules).check(two_leaves, TWO_PUSHES).valid
-    assert "too_many_pushes" not in {x.code for x in v.check(two_leaves, ONE_PUSH).violations}
+    assert "too_many_pushes" not in {x.code for x in v.check(two_leaves, one_push).violations}
     # a user check joins the verifier, not the rule baseline
     assert not any(f.path == EXTRA for f in extended.program("baseline"))
     assert any(f.path == EXTRA for f in extended.program("verify"))
