@@ -95,7 +95,8 @@ def executable_reasons(plan: Mapping[str, object], cfg: ExecConfig, pts: Mapping
 
     Args:
         plan: the core plan JSON (not necessarily valid).
-        cfg: the execution parameters (``reach_radius_m`` of the proxy arms).
+        cfg: the execution parameters (``reach_radius_m`` of the proxy arms; ``rules``, the rules the
+            plan was verified with).
         pts: object centres in B [m] (:func:`points_b`).
         reach: check the proxy arms' reach sphere (the robot's reach is the gate's).
     """
@@ -104,7 +105,7 @@ def executable_reasons(plan: Mapping[str, object], cfg: ExecConfig, pts: Mapping
     if not isinstance(actions, list) or not actions:
         return ["plan has no actions to execute"]
     target = plan.get("target_id")
-    on_target = _pushes_on_target(actions, target, pts, onto)
+    on_target = _pushes_on_target(actions, target, pts, onto, cfg.rules)
     reasons: list[str] = []
     for n, a in enumerate(actions):
         if not isinstance(a, dict):
@@ -127,7 +128,7 @@ def executable_reasons(plan: Mapping[str, object], cfg: ExecConfig, pts: Mapping
 
 
 def _pushes_on_target(actions: list[object], target: object, pts: Mapping[int, np.ndarray],
-                      onto: Ontology) -> frozenset[int]:
+                      onto: Ontology, rules: RuleSet | None) -> frozenset[int]:
     """The indices (from 0) of the pushes on ``target`` itself, by :func:`pushes_on_target`.
 
     Only the placed pushes and the target enter that rule, so the plan asked about holds just
@@ -141,4 +142,4 @@ def _pushes_on_target(actions: list[object], target: object, pts: Mapping[int, n
         return frozenset()
     asked = Plan(onto.tasks[0], target, True,
                  tuple(Action("push", onto.arms[0], int(oid)) for _, oid in pushes))
-    return frozenset(pushes[k - 1][0] for k in pushes_on_target(asked, onto=onto))
+    return frozenset(pushes[k - 1][0] for k in pushes_on_target(asked, rules, onto))

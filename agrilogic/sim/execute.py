@@ -167,7 +167,7 @@ def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = DE
             goal = pts[oid] - config.approach_offset_m * z_b  # Eq. (26)
             err = ex.move(arm, goal, config.transit_speed_m_s, foliage=False)
         else:
-            alpha = float(a.get("displacement", default_push_m()))
+            alpha = float(a.get("displacement", default_push_m(config.rules)))
             if alpha <= 0:
                 raise InputError("plan", f"action {n}: displacement must be > 0, got {alpha}")
             if not isinstance(target, int):  # unreachable: executable_reasons rejects such plans

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from agrilogic.ruleset import RuleSet
 from agrilogic.sim.access import AccessCheck
 
 
@@ -36,6 +37,9 @@ class ExecConfig:
     visible_fraction_min: float = 0.5  # the old success rule (visible_fraction) only
     push_gain_min: float = 0.10  # access rule: a push raises the visible fraction this much
     frame_every_s: float = 0.0  # > 0: record overview frames for a GIF
+    # The rules the plan was verified with (a campaign's --rules / -c), asked which push acts on its
+    # target and what a push without a displacement moves; None = the packaged rules.
+    rules: RuleSet | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)

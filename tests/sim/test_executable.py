@@ -96,3 +96,17 @@ def test_malformed_actions_are_reasons_not_crashes() -> None:
     assert executable_reasons(plan, ExecConfig(), points_b(GRAPH)) == [
         "action 0: not an object", "action 1: unknown primitive ['push']",
         "action 1: unknown arm {'a': 1}", "action 1: object '2' is not in the scene"]
+
+
+def test_the_simulator_asks_the_rules_the_plan_was_verified_with(tmp_path) -> None:
+    from agrilogic.ruleset import RuleSet, packaged_dir
+
+    packaged = (packaged_dir() / "verify" / "precondition.lp").read_text(encoding="utf-8")
+    start = packaged.index("% A push never acts on the target itself.")
+    end = packaged.index("% A push displacement lies in")
+    override = tmp_path / "precondition.lp"  # a user's --rules override without push_on_target
+    override.write_text(packaged[:start] + packaged[end:], encoding="utf-8")
+    plan = _plan({"primitive": "approach", "arm": "primary", "object_id": 1},
+                 {"primitive": "push", "arm": "secondary", "object_id": 1})
+    assert executable_reasons(plan, ExecConfig(), points_b(GRAPH)) != []
+    assert executable_reasons(plan, ExecConfig(rules=RuleSet.load([override])), points_b(GRAPH)) == []

@@ -83,6 +83,7 @@ def _reset(sim: Any) -> None:
 
 
 def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screening: Screening | None,
+             config: ExecConfig,
              real_ids: set[int], modules: Modules) -> dict[str, Any]:
     """Run an accepted, feasible plan in the simulation; the executor acts on the perceived scene."""
     if plan["task"] == "idle" or not plan.get("actions"):
@@ -94,7 +95,7 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
     try:
         with modules.timed("execute"):
             gate = screening if (screening is not None and screening.gate is not None) else None
-            outcome = execute_plan(sim, plan, ExecConfig(), gate=gate)
+            outcome = execute_plan(sim, plan, config, gate=gate)
     finally:
         sim.graph = saved
     events = [{"t_s": round(max(0.0, e.time_s), 3), "kind": e.kind,
@@ -186,6 +187,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         with shared.timed("sgg"):
             predicted = perceive(cfg, spec, sim, image_path)
         rules, verifier = rules_and_verifier(cfg)
+        exec_config = ExecConfig(rules=rules)  # the simulator asks the rules the plans are verified with
         with shared.timed("facts"):
             gt_facts = build_facts(scene_from_json(gt_graph, str(gt_graph["scene_id"])), GateConfig(k_rel=GT_K_REL))
             scene_json = predicted if predicted is not None else gt_graph
@@ -205,7 +207,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             modules = shared.copy()
             gate = (dataclasses.replace(arms.gate, seed=spec.seed, config=dataclasses.replace(
                 arms.gate.config, push_direction=cfg.push_direction)) if arms is not None else None)
-            screening = Screening(gate, scene_json)
+            screening = Screening(gate, scene_json, exec_config)
             if pspec.name == "rules":
                 decision = plan_rules(admitted, rules, verifier, screening, modules)
             elif pspec.name == "asp":
@@ -252,7 +254,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
                              "effect": None, "safety_events": [], "skipped": True}
             else:
-                execution = _execute(sim, plan, scene_json, screening, real_ids, modules)
+                execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules)
             evidence_target = (plan["target_id"] if plan is not None and plan["cooperation"]
                                else reference["target_id"])
             config = {**pspec.to_json(), "perception": cfg.perception, "mix": cfg.mix,

@@ -27,9 +27,10 @@ class Screening:
     reuses the verdict the planner got instead of screening again.
     """
 
-    def __init__(self, gate: Any | None, scene: Mapping[str, Any]) -> None:
+    def __init__(self, gate: Any | None, scene: Mapping[str, Any], config: ExecConfig | None = None) -> None:
         self.gate = gate
         self.scene = scene
+        self.exec_config = config or ExecConfig()  # its rules: the ones the plans are verified with
         self.seconds = 0.0
         self.calls = 0
         self._reports: dict[str, Any] = {}
@@ -77,7 +78,7 @@ class Screening:
         if key not in self._reports:
             t0 = time.perf_counter()
             try:
-                self._reports[key] = executable_reasons(dict(plan), ExecConfig(),
+                self._reports[key] = executable_reasons(dict(plan), self.exec_config,
                                                         points_b(dict(self.scene)))
             finally:
                 self.seconds += time.perf_counter() - t0
