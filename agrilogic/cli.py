@@ -24,6 +24,8 @@ from agrilogic.exit_codes import EPILOG, run_parser
 from agrilogic.planners.llm_options import add_llm_arguments
 from agrilogic.sim.cli import add_sim_parser
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
+from agrilogic.tilt_arg import HELP as TILTS_HELP
+from agrilogic.tilt_arg import tool_tilts
 from perception.cli import add_sgg_parser
 
 PLANNERS = ("rules", "asp", "llm")
@@ -86,6 +88,7 @@ def _motion_options(p: argparse.ArgumentParser, gate_only: bool = False) -> None
                    help="robot URDF (default: $AGRILOGIC_ROBOT, then robot_descriptions' rby1, then the "
                         "embedded dual 7-DoF model)")
     p.add_argument("--motion-seed", type=int, default=0, help="seed of the IK restarts and OMPL (default 0)")
+    p.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
 
 
 def build_parser() -> argparse.ArgumentParser:

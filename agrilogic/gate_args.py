@@ -1,4 +1,5 @@
-"""The motion gate as the command line sets it up (``--robot``, ``--motion-seed``), for
+"""The motion gate as the command line sets it up (``--robot``, ``--motion-seed``,
+``--tool-tilts``), for
 ``plan --feasibility``, ``check --feasibility`` and ``agrilogic motion``.
 
 This module imports the motion layer (numpy, the robot model); the verifier's commands load it
@@ -22,7 +23,9 @@ def gate_from_args(args: argparse.Namespace) -> FeasibilityGate:
     """The gate of ``--robot`` and ``--motion-seed``; raises InputError for a seed outside [0, SEED_MAX]."""
     if not 0 <= args.motion_seed <= SEED_MAX:
         raise InputError("--motion-seed", f"must be an integer in [0, {SEED_MAX}], got {args.motion_seed}")
-    return FeasibilityGate.create(robot=args.robot, seed=args.motion_seed)
+    tilts = getattr(args, "tool_tilts", None)
+    extra = {} if tilts is None else {"tool_tilts_deg": tilts}
+    return FeasibilityGate.create(robot=args.robot, seed=args.motion_seed, **extra)
 
 
 def feasibility_callback(args: argparse.Namespace) -> FeasibilityCallback:

@@ -27,6 +27,7 @@ sys.path.insert(0, str(ROOT))
 from motion.collision import CollisionWorld, Obstacle, obstacles_from_scene  # noqa: E402
 from motion.embedded import embedded_urdf  # noqa: E402
 from motion.feasibility import FeasibilityGate  # noqa: E402
+from motion.gate_config import GateConfig  # noqa: E402
 from motion.ik import IKConfig, build_ik, solve_ik  # noqa: E402
 from motion.planning import PlanningConfig, plan_joint_path  # noqa: E402
 from motion.primitives import Pose  # noqa: E402
@@ -116,16 +117,22 @@ def bench_model(robot: RobotModel, repeat: int) -> list[tuple[str, str]]:
         t_pl.append((time.perf_counter() - t0) * 1e3)
     rows.append(("OMPL RRTConnect + simplify + dense re-check (blocked straight path)",
                  stats(t_pl)))
-    # Whole-plan feasibility on the example scenes.
-    all_times = []
+    # Whole-plan feasibility on the example scenes, with the tilted tools (the default) and
+    # with the camera-facing orientation only (--tool-tilts none), alternated in one run.
+    paper = FeasibilityGate(robot, seed=0, config=GateConfig(tool_tilts_deg=()))
+    all_times: dict[str, list[float]] = {"tilts": [], "none": []}
     for name in EXAMPLES:
         sc = json.loads((ROOT / "examples" / f"{name}.json").read_text())
         plan = json.loads((ROOT / "examples" / f"{name}.plan.json").read_text())
-        verdict = "feasible" if gate.screen(plan, sc).feasible else "infeasible"
-        t = timed(functools.partial(gate.screen, plan, sc), repeat)
-        all_times += t
-        rows.append((f"whole-plan feasibility: {name} ({verdict})", stats(t)))
-    rows.append(("whole-plan feasibility: all example scenes", stats(all_times)))
+        for key, g in (("tilts", gate), ("none", paper)):
+            verdict = "feasible" if g.screen(plan, sc).feasible else "infeasible"
+            t = timed(functools.partial(g.screen, plan, sc), repeat)
+            all_times[key] += t
+            tag = "" if key == "tilts" else ", --tool-tilts none"
+            rows.append((f"whole-plan feasibility: {name} ({verdict}{tag})", stats(t)))
+    rows.append(("whole-plan feasibility: all example scenes", stats(all_times["tilts"])))
+    rows.append(("whole-plan feasibility: all example scenes, --tool-tilts none",
+                 stats(all_times["none"])))
     return rows
 
 

@@ -53,7 +53,8 @@ def main() -> int:
     bound = RuleSet.load()
     v_plain, v_bound = Verifier(plain), Verifier(bound)
     p_plain, p_bound = AspPlanner(plain, v_plain), AspPlanner(bound, v_bound)
-    print(f"# --solve-timeout overhead (median {'CPU' if args.cpu else 'wall'} ms, A/B interleaved), {cpu_name()}, {platform.machine()} "
+    clock = "CPU" if args.cpu else "wall"
+    print(f"# --solve-timeout overhead (median {clock} ms, A/B interleaved), {cpu_name()}, {platform.machine()} "
           f"python {platform.python_version()}, load {os.getloadavg()[0]:.2f}, bound {DEFAULT_SOLVE_TIMEOUT_S:g} s")
     print("| objects | relations | asp plan, unbounded | asp plan, bounded | ratio | check, unbounded | "
           "check, bounded | ratio |")

@@ -21,7 +21,8 @@ def _pct(v: float | None) -> str:
 
 
 def main(path: str) -> int:
-    ev: dict[str, Any] = json.load(open(path, encoding="utf-8"))
+    with open(path, encoding="utf-8") as f:
+        ev: dict[str, Any] = json.load(f)
     model, base, ceil = ev["model"], ev.get("frequency_baseline", {}), ev["ceiling"]
     sg = model.get("sgdet")
     if sg is not None:

@@ -95,6 +95,7 @@ class PushCandidate:
     end: Goal
     predicted_clearance: float
     avoid_leaf: bool = False  # the path to the pre-contact pose goes around the pushed leaf
+    orientation: str = "camera"  # the tool orientation of both poses (motion/tilt.py)
 
 
 def view_plane_axes(z_base: FloatArray) -> tuple[FloatArray, FloatArray]:

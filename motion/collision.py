@@ -23,6 +23,11 @@ from motion.robot import RobotModel
 from motion.scene3d import SceneGeometry
 
 SAFETY_MARGIN_M = 0.01  # default inflation of every rigid plant shape [m]
+# Kept between a right-arm and a left-arm shape [m]: the simulator counts any contact between
+# the two arms as a safety risk (agrilogic/sim/robot_executor.py), and its servos lag the
+# gate's path by a few millimetres; without it a tilted approach grazed the holding or
+# resting arm at 0 N in 2 of 100 RB-Y1 trials (issue #14).
+ARM_ARM_MARGIN_M = 0.01
 
 
 @dataclass(frozen=True)
@@ -177,7 +182,10 @@ class Checker:
         self._data = self._model.createData()
         self._gdata = pin.GeometryData(world.geom_model)
         self._active = []
-        for k, (shape, _, oid) in enumerate(world._pairs):
+        for k, (shape, other, oid) in enumerate(world._pairs):
+            sides = {arm_of_shape(shape), arm_of_shape(other)}
+            if oid is None and sides == {"right", "left"}:
+                self._gdata.collisionRequests[k].security_margin = ARM_ARM_MARGIN_M
             if oid is not None and ((arm_of_shape(shape), oid) in allowed or (
                     oid in world.flexible_ids and oid not in blocking)):
                 self._gdata.deactivateCollisionPair(k)

@@ -11,6 +11,7 @@ from motion.ik import IKConfig
 from motion.planning import PlanningConfig
 from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M
 from motion.robot import RobotConfig
+from motion.tilt import TOOL_TILTS_DEG
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,11 @@ class GateConfig:
         avoid_pushed_leaf: clearing push only: the pushing arm's path to an edge start
             (beside the leaf) goes around the leaf it pushes instead of through it, so the
             leaf is not dragged on the way in (motion/push.py).
+        tool_tilts_deg: when an approach or a push direction is infeasible with the
+            camera-facing orientation R_EE^B of Eq. (26), the tool-axis tilts [deg]
+            screened next, each towards four sides (motion/tilt.py); a tilted approach may
+            not look through more leaves than the camera-facing one. ``()`` screens only
+            R_EE^B, as the paper does.
         intrinsics: camera intrinsics used when the scene's camera block omits them.
     """
 
@@ -48,6 +54,7 @@ class GateConfig:
     sweep_from_view_ray: bool = True
     mirror_roles: bool = True
     avoid_pushed_leaf: bool = True
+    tool_tilts_deg: tuple[float, ...] = TOOL_TILTS_DEG
     intrinsics: Intrinsics = D435I_1280X720
     ik: IKConfig = field(default_factory=IKConfig)
     planning: PlanningConfig = field(default_factory=PlanningConfig)

@@ -36,7 +36,7 @@ from motion.clearing import (
 from motion.errors import IKFailure, PlanningFailure
 from motion.ik import IKConfig
 from motion.planning import CartesianPath, cartesian_segment
-from motion.primitives import straight_segment
+from motion.primitives import Goal, Pose, straight_segment
 from motion.robot import RobotModel
 from motion.scene3d import ObjectGeometry
 from motion.screening import (
@@ -52,6 +52,7 @@ from motion.screening import (
     violation,
     who,
 )
+from motion.tilt import tilted_orientations
 from motion.wrist import DEFAULT_TOOL_RADIUS_M, tool_radius_m, wrist_radius_m
 
 
@@ -100,13 +101,18 @@ def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alph
     # blade (the clearing push before issue #14's second half)
     out += tuple(replace(c, name=f"{c.name}_blade") for c in clearing_candidates(
         occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m))
-    if hold_clearance is not None:  # first: hold poses out of the approach corridor
+    if hold_clearance is not None:
+        # first the edge starts as they are, then the hold poses out of the approach corridor
+        # (carried further where needed), then the rest; the approach may tilt away from a
+        # holding arm (screening.py), and a leaf carried 0.08 m stays on the tool more often
+        # than one carried 0.20 m (docs/sim.md "The push")
+        edge = tuple(c for c in out if "_blade" not in c.name)
         held = [hold_clear(c, tar.p_base, z, hold_clearance, alpha_m, t_box, o_box) for c in out]
-        first = tuple(h for h in held if h is not None)
-        out = first + tuple(c for c in out if c not in first)
-        if ctx.avoid_pushed_leaf:  # edge starts of the first group: go around the leaf
-            out = tuple(replace(c, avoid_leaf=True) if c in first and "_blade" not in c.name
-                        else c for c in out)
+        held_new = tuple(h for h in held if h is not None and h not in edge)
+        out = edge + held_new + tuple(c for c in out if c not in edge and c not in held_new)
+        if ctx.avoid_pushed_leaf:  # edge starts: go around the leaf
+            out = tuple(replace(c, avoid_leaf=True) if "_blade" not in c.name else c
+                        for c in out)
     if ctx.sweep_from_view_ray:  # fall-backs: the same directions, swept from the view ray
         out += tuple(replace(c, name=f"{c.name}_sweep") for c in clearing_candidates(
             occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m,
@@ -121,6 +127,7 @@ def _try(ctx: Context, step: int, arm: str, side: str, object_id: int, cand: Pus
          ) -> ActionResult:
     head = who(step, "push", arm, side)
     base = partial(ActionResult, step, "push", arm, side, object_id, push_candidate=cand.name,
+                   orientation=cand.orientation,
                    predicted_clearance=(None if np.isnan(cand.predicted_clearance)
                                         else round(cand.predicted_clearance, 4)),
                    push_length_m=round(float(np.linalg.norm(cand.end.pose.p
@@ -172,6 +179,23 @@ def _try(ctx: Context, step: int, arm: str, side: str, object_id: int, cand: Pus
     return base(goals=tuple(goals), path=path, segment=result)
 
 
+def with_tilts(ctx: Context, cands: tuple[PushCandidate, ...]) -> tuple[PushCandidate, ...]:
+    """The candidates with their tool orientations, in screening order: the plain edge starts
+    with the camera-facing tool, then the same with each tilt (motion/tilt.py), then the rest
+    (carried further, blade starts, sweeps) likewise. A tilted tool keeps the segment (⊥ z^B)
+    and turns both poses; a camera-facing direction of a group is always tried first."""
+    plain = tuple(c for c in cands if not any(t in c.name for t in ("_blade", "_long", "_sweep")))
+    rest = tuple(c for c in cands if c not in plain)
+    out: list[PushCandidate] = []
+    for group in (plain, rest):
+        for name, rot in tilted_orientations(ctx.R_ee_base, ctx.tool_tilts_deg):
+            out += [c if name == "camera" else replace(
+                c, orientation=name,
+                precontact=Goal(c.precontact.label, Pose(rot, c.precontact.pose.p)),
+                end=Goal(c.end.label, Pose(rot, c.end.pose.p))) for c in group]
+    return tuple(out)
+
+
 def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
                 target_id: int | None, alpha_m: float, precontact_m: float,
                 segment_step_m: float) -> ActionResult:
@@ -199,6 +223,8 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
         cands = push_candidates(ctx, occ, tar, alpha_m, precontact_m,
                                 hold_clearance_m(ctx.robot, side),
                                 edge_clearance_m(ctx.robot, side))
+        directions = len(cands)
+        cands = with_tilts(ctx, cands)
     except ValueError as exc:
         return base(violations=(violation(
             "push_degenerate", f"{head}: cannot push {label} away from the target: {exc}", step,
@@ -215,11 +241,13 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
         if res.feasible:
             assert res.segment is not None
             ctx.q = full_q(ctx, side, res.segment.waypoints[-1])
+            ctx.pushed.add(object_id)
             return replace(res, push_candidates_tried=k)
         first = first or res
     assert first is not None
     if len(cands) > 1:
-        note = f" (best of {len(cands)} clearing directions; every one is infeasible)"
+        note = (f" (best of {directions} push directions, {len(cands)} candidates with the "
+                f"tool orientations; every one is infeasible)")
         first = replace(first, violations=tuple(
             replace(v, message=v.message + note) for v in first.violations))
     return replace(first, push_candidates_tried=len(cands))

@@ -74,6 +74,8 @@ def action_json(a: ActionResult) -> dict[str, Any]:
         out["push"] = {"direction": a.push_candidate, "candidates_tried": a.push_candidates_tried,
                        "predicted_clearance": a.predicted_clearance,
                        "length_m": a.push_length_m, "hold_axis_m": a.hold_axis_m}
+    if a.orientation is not None:  # camera = R_EE^B of Eq. (26); else a tilt (motion/tilt.py)
+        out["orientation"] = a.orientation
     out["violations"] = [v.to_json() for v in a.violations]
     out["timings_ms"] = {k: round(v, 3) for k, v in a.timings_ms}
     return out
@@ -115,6 +117,10 @@ def report_text(report: FeasibilityReport) -> str:
         state = "ok" if a.feasible else "FAILED"
         lines.append(f"  step {a.step} {a.primitive} {a.arm} ({a.side} arm) object "
                      f"{a.object_id}: {state}  [{timings.get('total_ms', 0.0):.1f} ms]")
+        if a.orientation not in (None, "camera"):  # a tilt of R_EE^B (motion/tilt.py)
+            axis = _p(a.goals[-1].goal.pose.R[:, 2]) if a.goals else "-"
+            lines.append(f"    tool orientation {a.orientation} (the camera-facing one of Eq. 26 "
+                         f"is infeasible): tool axis {axis}")
         for g in a.goals:
             q = "no solution" if g.q_arm_rad is None else "q = " + _p(g.q_arm_rad)
             lines.append(f"    {g.label:16s} p_base = {_p(g.goal.pose.p)} m  {q}")

@@ -8,7 +8,7 @@ the plan. Objects that cannot be placed give ``bad_depth``/``bad_camera``.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any
 
@@ -23,6 +23,7 @@ from motion.planning import CartesianPath, JointPath, PlanningConfig, plan_joint
 from motion.primitives import Goal, approach_goal
 from motion.robot import RobotModel
 from motion.scene3d import ObjectGeometry, SceneGeometry
+from motion.tilt import leaves_crossed, tilted_orientations
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,8 @@ class ActionResult:
     predicted_clearance: float | None = None  # push: the kept direction's estimate (0..1)
     push_length_m: float | None = None  # push: the straight segment's length [m]
     hold_axis_m: float | None = None  # push: hold TCP's distance from the approach axis [m]
+    orientation: str | None = None  # the tool orientation kept: camera, tilt15_below ... (tilt.py)
+    orientations_tried: int = 0  # approach: orientations screened before one passed (or all)
 
     @property
     def feasible(self) -> bool:
@@ -75,6 +78,8 @@ class Context:
     push_direction: str = "clearing"  # clearing | paper (Eq. 27), motion/clearing.py
     sweep_from_view_ray: bool = True  # clearing: start on the target's view ray (clearing.py)
     avoid_pushed_leaf: bool = True  # clearing: go around the pushed leaf to an edge start
+    tool_tilts_deg: tuple[float, ...] = ()  # tool tilts tried after R_EE^B fails (tilt.py)
+    pushed: set[int] = field(default_factory=set)  # leaves pushed aside by earlier steps
     timings: dict[str, float] = field(default_factory=dict)
     # push step -> index of the first direction to screen (0-based); the gate sets it when a
     # later step failed after a push, to try that push's next feasible direction
@@ -196,22 +201,41 @@ def full_q(ctx: Context, side: str, q_arm: FloatArray) -> FloatArray:
 def screen_approach(ctx: Context, step: int, arm: str, side: str, object_id: int,
                     delta_app_m: float) -> ActionResult:
     """Approach (Eq. 26): IK for X_app, then an OMPL path there. The approaching arm may
-    touch its own target (it is about to grasp it); everything else rigid is an obstacle."""
+    touch its own target (it is about to grasp it); everything else rigid is an obstacle.
+
+    The camera-facing orientation R_EE^B is screened first (Eq. 26 as written); when it
+    fails and ``ctx.tool_tilts_deg`` is set, the tilted orientations of
+    :func:`motion.tilt.tilted_orientations` follow, and the first feasible one is kept
+    (``orientation``). Without one, the camera-facing failure is the one reported."""
     head = who(step, "approach", arm, side)
     base = partial(ActionResult, step, "approach", arm, side, object_id)
     obj = locate(ctx, object_id, step, head, "target")
     if isinstance(obj, Violation):
         return base(violations=(obj,))
-    goal = approach_goal(obj.p_base, ctx.R_ee_base, delta_app_m)
     what = f"the approach pose {delta_app_m:.2f} m in front of {object_label(ctx, object_id)}"
     checker = ctx.world.checker({(side, object_id)})
-    q = reach(ctx, goal, side, checker, step, head, what, (object_id,), ctx.seed * 1009 + step)
-    if isinstance(q, Violation):
-        return base(goals=(GoalResult(goal.label, goal, None),), violations=(q,))
     sl = ctx.robot.arm(side).q_slice
-    goals = (GoalResult(goal.label, goal, frozen_array(q[sl])),)
-    path = move(ctx, q, side, checker, step, head, what, (object_id,))
-    if isinstance(path, Violation):
-        return base(goals=goals, violations=(path,))
-    ctx.q = frozen_array(q)
-    return base(goals=goals, path=path)
+    first: ActionResult | None = None
+    goals_by = [(name, approach_goal(obj.p_base, rot, delta_app_m))
+                for name, rot in tilted_orientations(ctx.R_ee_base, ctx.tool_tilts_deg)]
+    # a tilt may not look through more leaves than the camera-facing approach, and the
+    # tilts that look through fewer come first (tilt.py; stable: smaller tilts first)
+    crossed = [leaves_crossed(ctx.scene, g.pose.p, obj.p_base, ctx.pushed | {object_id},
+                              obj.half_width_m) for _, g in goals_by]
+    tilts = sorted((n, i) for i, n in enumerate(crossed) if i > 0 and n <= crossed[0])
+    candidates = [goals_by[0]] + [goals_by[i] for _, i in tilts]
+    for k, (name, goal) in enumerate(candidates, start=1):
+        q = reach(ctx, goal, side, checker, step, head, what, (object_id,), ctx.seed * 1009 + step)
+        if isinstance(q, Violation):
+            failed = base(goals=(GoalResult(goal.label, goal, None),), violations=(q,))
+            first = first or failed
+            continue
+        goals = (GoalResult(goal.label, goal, frozen_array(q[sl])),)
+        path = move(ctx, q, side, checker, step, head, what, (object_id,))
+        if isinstance(path, Violation):
+            first = first or base(goals=goals, violations=(path,))
+            continue
+        ctx.q = frozen_array(q)
+        return base(goals=goals, path=path, orientation=name, orientations_tried=k)
+    assert first is not None
+    return replace(first, orientations_tried=len(candidates))

@@ -20,7 +20,8 @@ if $A plan --help | grep -q -- "--decoding"; then
 fi
 if $A --help | grep -q " motion "; then
     step $A motion examples/reach_occluded_fruit.json examples/reach_occluded_fruit.plan.json
-    step $A plan examples/reach_stem_blocked.json --planner asp --feasibility
+    step $A plan examples/reach_stem_blocked.json --planner asp --feasibility --tool-tilts none
+    step $A motion examples/reach_stem_blocked.json examples/reach_stem_blocked.plan.json
 fi
 if $A --help | grep -q " sim "; then
     # The whole loop in the simulated greenhouse: observe, plan with the motion gate, execute.

@@ -25,3 +25,12 @@ def test_a_seed_out_of_range_is_refused_before_the_robot_loads(seed: int) -> Non
     assert str(SEED_MAX) in exc.value.one_line()
     with pytest.raises(InputError, match="--motion-seed"):
         feasibility_callback(args)
+
+
+def test_tool_tilts_reach_the_gate() -> None:
+    pytest.importorskip("pinocchio")
+    base = {"motion_seed": 0, "robot": None, "scene": str(FIG4)}
+    assert gate_from_args(argparse.Namespace(**base, tool_tilts=())).config.tool_tilts_deg == ()
+    assert gate_from_args(argparse.Namespace(**base, tool_tilts=(20.0,))).config.tool_tilts_deg == (20.0,)
+    default = gate_from_args(argparse.Namespace(**base, tool_tilts=None)).config.tool_tilts_deg
+    assert default == (15.0, 30.0)

@@ -11,6 +11,8 @@ import argparse
 from types import ModuleType
 
 from agrilogic.dispatch import Lazy
+from agrilogic.tilt_arg import HELP as TILTS_HELP
+from agrilogic.tilt_arg import tool_tilts
 
 
 def _commands() -> ModuleType:
@@ -54,6 +56,7 @@ def add_sim_parser(
                    help="seed of the feasibility gate's planner (default 0)")
     p.add_argument("--push-direction", choices=("clearing", "paper"), default="clearing",
                    help="push geometry: clearing (default, motion/clearing.py) or paper (Eq. 27)")
+    p.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "

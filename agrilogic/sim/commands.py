@@ -87,8 +87,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         cfg = ExecConfig(frame_every_s=0.0 if args.no_record else args.frame_every)
         gate = None
         if arms is not None:
-            gate = dataclasses.replace(arms.gate, config=dataclasses.replace(
-                arms.gate.config, push_direction=args.push_direction))
+            config = dataclasses.replace(arms.gate.config, push_direction=args.push_direction)
+            if args.tool_tilts is not None:
+                config = dataclasses.replace(config, tool_tilts_deg=args.tool_tilts)
+            gate = dataclasses.replace(arms.gate, config=config)
         outcome = execute_plan(sim, plan, cfg, gate=gate)
     finally:
         sim.close()

@@ -71,6 +71,8 @@ class ActionResult:
     max_joint_error_rad: float | None = None  # robot: largest servo lag while tracking
     line_deviation_m: float | None = None  # robot push: TCP's largest distance off the line
     side: str | None = None  # robot: the physical arm (right/left) that did it
+    orientation: str | None = None  # robot: the tool orientation the gate kept (motion/tilt.py)
+    push_direction: str | None = None  # robot push: the direction the gate kept (clearing.py)
 
 
 @dataclass(frozen=True)

@@ -158,7 +158,8 @@ def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: PlanScreen,
         p_goal = (float(goal.p[0]), float(goal.p[1]), float(goal.p[2]))
         results.append(ActionResult(
             n, res.primitive, res.arm, int(cast(int, res.object_id)), p_goal,
-            err <= config.reach_tolerance_m, err, float(ex.data.time), rot, lag, dev, side))
+            err <= config.reach_tolerance_m, err, float(ex.data.time), rot, lag, dev, side,
+            res.orientation, res.push_candidate))
     reached = all(r.reached for r in results)
     old = reached and ((not pushed) or (after is not None and after > before
                                         and after >= config.visible_fraction_min))

@@ -92,3 +92,18 @@ def test_a_leaf_box_blocks_only_a_checker_that_names_it(robot) -> None:  # noqa:
     blocking = world.checker(blocking=(7,))
     assert not blocking.is_free(q)
     assert blocking.contacts(q)[0].object_id == 7
+
+
+def test_the_two_arms_keep_a_margin_from_each_other_and_nothing_else_does(robot) -> None:  # noqa: ANN001
+    """Cross-arm pairs carry ARM_ARM_MARGIN_M (the simulator counts any arm-arm contact as a
+    safety risk); arm-torso pairs and obstacle pairs have none of their own."""
+    from motion.collision import ARM_ARM_MARGIN_M
+
+    c = CollisionWorld(robot, [Obstacle(1, "fruit", "sphere", np.zeros((2, 3)), 0.05)]).checker()
+    margins = {(a, b): c._gdata.collisionRequests[k].security_margin
+               for k, (a, b, _) in enumerate(c.world._pairs)}
+    cross = [m for (a, b), m in margins.items() if {arm_of_shape(a), arm_of_shape(b)} == {"right", "left"}]
+    assert cross and all(m == ARM_ARM_MARGIN_M for m in cross)
+    others = [m for (a, b), m in margins.items() if {arm_of_shape(a), arm_of_shape(b)} != {"right", "left"}]
+    assert others and all(m == 0.0 for m in others)
+    assert ARM_ARM_MARGIN_M == 0.01

@@ -74,12 +74,51 @@ def test_unreachable_target_is_out_of_workspace(gate: FeasibilityGate) -> None:
     assert v.rule.startswith("motion/")
 
 
+def camera_only(gate: FeasibilityGate) -> FeasibilityGate:
+    """The gate as the paper has it: the camera-facing tool orientation of Eq. (26) only."""
+    return replace(gate, config=replace(gate.config, tool_tilts_deg=()))
+
+
 def test_rigid_stem_blocking_names_the_stem(gate: FeasibilityGate) -> None:
-    report = gate.screen(*reversed(load("reach_stem_blocked")))
+    report = camera_only(gate).screen(*reversed(load("reach_stem_blocked")))
     assert codes(report) == ["collision_rigid"]
     v = report.violations[0]
     assert 2 in v.objects and "stem 2" in v.message and "step 1" in v.message
     assert dict(v.extra)["obstacle_id"] == 2
+    assert report.actions[0].orientation is None  # nothing passed
+
+
+def test_a_tilted_tool_reaches_the_fruit_behind_the_stem(gate: FeasibilityGate) -> None:
+    """The camera-facing approach meets the stem; a tool axis tilted 15 or 30 degrees goes
+    around it, and the report says which orientation was kept."""
+    scene, plan = load("reach_stem_blocked")
+    report = gate.screen(plan, scene)
+    if gate.robot.name.startswith("RBY1"):  # its 0.075-m wrist meets the stem at every tilt
+        a = report.actions[0]
+        assert codes(report) == ["collision_rigid"] and a.orientation is None
+        assert a.orientations_tried == 9  # camera + 2 tilts x 4 sides, the camera's failure kept
+        assert a.goals[0].goal.pose.R[:, 2] == pytest.approx(
+            camera_only(gate).screen(plan, scene).actions[0].goals[0].goal.pose.R[:, 2])
+        return
+    assert report.feasible, report.to_text()
+    a = report.actions[0]
+    assert a.orientation is not None and a.orientation.startswith("tilt")
+    assert a.orientations_tried > 1
+    tilt = float(a.orientation.split("_")[0].removeprefix("tilt"))
+    z_tool = a.goals[0].goal.pose.R[:, 2]
+    z_cam = camera_only(gate).screen(plan, scene).actions[0].goals[0].goal.pose.R[:, 2]
+    assert np.degrees(np.arccos(np.clip(z_tool @ z_cam, -1, 1))) == pytest.approx(tilt, abs=1e-6)
+    assert report.to_json()["actions"][0]["orientation"] == a.orientation
+    assert f"tool orientation {a.orientation}" in report.to_text()
+
+
+def test_a_feasible_camera_facing_pose_is_kept_untilted(gate: FeasibilityGate) -> None:
+    scene, plan = load("reach_occluded_fruit")
+    plan = {**plan, "cooperation": False, "actions": plan["actions"][1:]}  # the approach alone
+    assert camera_only(gate).screen(plan, scene).feasible
+    report = gate.screen(plan, scene)
+    assert report.feasible and report.actions[0].orientation == "camera"
+    assert report.actions[0].orientations_tried == 1
 
 
 def test_same_seed_gives_identical_reports(gate: FeasibilityGate) -> None:
@@ -143,7 +182,8 @@ def test_malformed_camera_raises_and_the_callback_reports_it(gate: FeasibilityGa
 
 def test_callback_returns_the_violations(gate: FeasibilityGate) -> None:
     scene, plan = load("reach_stem_blocked")
-    assert [v.code for v in gate.as_callback()(Plan.from_json(plan), scene_from_json(scene))] == ["collision_rigid"]
+    check = camera_only(gate).as_callback()
+    assert [v.code for v in check(Plan.from_json(plan), scene_from_json(scene))] == ["collision_rigid"]
 
 
 def _without_timings(report: FeasibilityReport) -> dict[str, Any]:

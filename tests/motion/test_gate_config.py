@@ -15,6 +15,7 @@ def test_defaults_are_the_papers() -> None:
     assert (cfg.delta_app_m, cfg.default_displacement_m, cfg.precontact_m) == (DELTA_APP_M, ALPHA_M, PRECONTACT_M)
     assert cfg.safety_margin_m == SAFETY_MARGIN_M
     assert cfg.push_direction == "clearing" and cfg.mirror_roles and cfg.sweep_from_view_ray
+    assert cfg.tool_tilts_deg == (15.0, 30.0)  # beyond the paper; () is its fixed orientation
 
 
 def test_an_unknown_push_direction_is_refused() -> None:

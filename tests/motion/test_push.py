@@ -87,7 +87,7 @@ def test_push_start_skips_directions_and_reports_when_none_is_left(gate: Feasibi
                                  "right", {1: kept})
     assert again[0].push_candidates_tried > kept or not again[0].feasible
     none, _ = Gate._screen_once(clearing, geometry, q0, plan["actions"], plan["target_id"],
-                                "right", {1: 99})
+                                "right", {1: 10**6})
     assert [v.code for v in none[0].violations] == ["push_degenerate"]
     assert "no push direction" in none[0].violations[0].message
 
@@ -108,7 +108,7 @@ def test_rby1_old_hold_pose_blocks_the_approach_and_the_hold_out_of_the_corridor
             "actions": [{"primitive": "push", "arm": "secondary", "object_id": leaf,
                          "displacement": 0.08},
                         {"primitive": "approach", "arm": "primary", "object_id": target}]}
-    gate = FeasibilityGate.create(robot=RBY1, seed=0, mirror_roles=False)
+    gate = FeasibilityGate.create(robot=RBY1, seed=0, mirror_roles=False, tool_tilts_deg=())
     with monkeypatch.context() as m:  # the push of before: no hold clearance, 0.045-m edge
         m.setattr(push, "hold_clearance_m", lambda robot, side: None)
         m.setattr(push, "edge_clearance_m", lambda robot, side: 0.045)
@@ -127,6 +127,14 @@ def test_rby1_old_hold_pose_blocks_the_approach_and_the_hold_out_of_the_corridor
     assert held.push_candidate is not None and held.push_candidate.endswith("_long")
     assert held.push_length_m is not None and rep.to_json()["actions"][0]["push"]["length_m"] \
         == held.push_length_m
+    # with tilted tools (the default) the plain edge start is kept: the hold is nearer the
+    # approach axis than the wrists allow, and the approaching arm tilts away from it
+    tilted = FeasibilityGate.create(robot=RBY1, seed=0, mirror_roles=False).screen(plan, doc["scene"])
+    assert tilted.feasible, tilted.to_text()
+    push_, approach = tilted.actions
+    assert push_.push_candidate is not None and "_long" not in push_.push_candidate
+    assert push_.hold_axis_m is not None and push_.hold_axis_m < push.hold_clearance_m(gate.robot, "left")
+    assert approach.orientation is not None and approach.orientation.startswith("tilt")
 
 
 def test_leaf_obstacles_are_the_leaves_boxes_at_their_depth() -> None:

@@ -31,6 +31,8 @@ def test_defaults_of_run() -> None:
     args = _parse(["sim", "run", "b", "plan.json"])
     assert (args.arms, args.seed, args.frame_every, args.push_direction, args.scene) == (
         "robot", 0, 0.1, "clearing", None)
+    assert args.tool_tilts is None  # the gate's default (motion/tilt.py)
+    assert _parse(["sim", "run", "b", "plan.json", "--tool-tilts", "none"]).tool_tilts == ()
 
 
 def test_a_sub_command_is_required(capsys: pytest.CaptureFixture[str]) -> None:

@@ -184,3 +184,30 @@ def test_robot_arms_without_a_gate_is_an_input_error(arms: Arms) -> None:
             execute_plan(sim, {"task": "idle", "actions": []})
     finally:
         sim.close()
+
+
+def test_a_tilted_approach_executes_where_the_camera_facing_one_is_blocked(arms: Arms) -> None:
+    """dense_unripe seed 9 (the 100-trial campaign's t0009): the rule baseline's approach on
+    fruit 27 meets fruit 31 with the camera-facing tool; the gate keeps a tilted tool, and the
+    arm reaches that pose (position and orientation) in MuJoCo."""
+    import dataclasses
+
+    sim = build_scene(9, "dense_unripe", 320, 180, 0, arms="robot", robot=arms.mjcf)
+    try:
+        plan = {"task": "thin", "target_id": 27, "cooperation": False,
+                "actions": [{"primitive": "approach", "arm": "primary", "object_id": 27}]}
+        paper = dataclasses.replace(arms.gate, config=dataclasses.replace(
+            arms.gate.config, tool_tilts_deg=(), mirror_roles=False))
+        blocked = paper.screen(plan, sim.graph)
+        assert [v.code for v in blocked.violations if v.is_error] == ["collision_rigid"]
+        report = arms.gate.screen(plan, sim.graph)
+        assert report.feasible and report.actions[0].orientation is not None
+        assert report.actions[0].orientation.startswith("tilt")
+        out = execute_plan(sim, plan, ExecConfig(), gate=arms.gate)
+    finally:
+        sim.close()
+    a = out.actions[0]
+    assert not out.aborted
+    assert a.reached and a.error_m < 0.005
+    assert a.rotation_error_rad is not None and a.rotation_error_rad < 0.02
+    assert a.orientation == report.actions[0].orientation and a.side == "right"

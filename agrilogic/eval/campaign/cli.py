@@ -22,6 +22,8 @@ from typing import Any
 from agrilogic.confidence import MODES as CONFIDENCE_MODES
 from agrilogic.dispatch import Lazy
 from agrilogic.planners.llm_options import DECODINGS, DEFAULT_MAX_REPAIRS, DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES
+from agrilogic.tilt_arg import HELP as TILTS_HELP
+from agrilogic.tilt_arg import tool_tilts
 
 EPILOG = ("Writes OUT/trials.jsonl (one record per trial and planner, schema "
           "agrilogic/schemas/trial.schema.json), OUT/campaign.json and OUT/trials/<id>/rgb.png. "
@@ -70,6 +72,7 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
     g.add_argument("--push-direction", choices=("clearing", "paper"), default="clearing",
                    help="push geometry of the motion gate: clearing (default; the occluder is "
                         "moved out of the line of sight, motion/clearing.py) or paper (Eq. 27)")
+    g.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     g.add_argument("--no-execute", action="store_true",
                    help="stop after feasibility screening: decisions and validity only (records say "
                         "execution.skipped; the report shows execution metrics as 'not measured')")

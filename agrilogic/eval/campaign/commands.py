@@ -48,7 +48,7 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
         raise InputError("--out", "give the run directory, e.g. --out runs/NAME")
     trial = TrialConfig(perception=perception or args.perception, mix=args.mix, width=args.width,
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
-                        push_direction=args.push_direction,
+                        push_direction=args.push_direction, tool_tilts_deg=args.tool_tilts,
                         tau_det=args.tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence)
     return Campaign(args.trials, _planners(args), trial, args.seed)

@@ -58,8 +58,10 @@ def _trial_config(record: Mapping[str, Any]) -> TrialConfig:
                        tau_det=float(gates.get("tau_det", 0.05)), k_rel=int(gates.get("k_rel", 100)),
                        constants=tuple(f"{k}={v}" for k, v in (cfg.get("constants") or {}).items()),
                        rules=tuple(cfg.get("rules") or ()), confidence=str(cfg.get("confidence", "off")),
-                       # logs written before the clearing push used Eq. (27)
-                       push_direction=str(cfg.get("push_direction", "paper")))
+                       # logs written before the clearing push used Eq. (27), and before the
+                       # tilted tool orientations only the camera-facing one (motion/tilt.py)
+                       push_direction=str(cfg.get("push_direction", "paper")),
+                       tool_tilts_deg=tuple(float(x) for x in cfg.get("tool_tilts_deg") or ()))
 
 
 def _planner_spec(record: Mapping[str, Any]) -> PlannerSpec:
@@ -76,7 +78,8 @@ class Replanner:
         self.spec = _planner_spec(record)
         self.seed = int(record["seed"])
         self.rules, self.verifier = rules_and_verifier(self.cfg)
-        arms = robot_arms(self.cfg.robot) if self.cfg.arms == "robot" else None
+        arms = (robot_arms(self.cfg.robot, self.cfg.push_direction, self.cfg.tool_tilts_deg)
+                if self.cfg.arms == "robot" else None)
         self.gate = dataclasses.replace(arms.gate, seed=self.seed) if arms is not None else None
 
     def facts(self, scene: Mapping[str, Any], k_rel: int | None = None) -> Any:

@@ -3,6 +3,7 @@ scene-graph model (loaded once per process), and the per-module latency and memo
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import resource
 import sys
@@ -35,8 +36,18 @@ def clear_caches() -> None:
     MODEL_CACHE.clear()
 
 
-def robot_arms(robot: str | None) -> Any:
-    return _cached(("arms", robot), lambda: load_arms(robot, 0))
+def robot_arms(robot: str | None, push_direction: str = "clearing",
+               tool_tilts_deg: tuple[float, ...] | None = None) -> Any:
+    """The trial's robot, its gate set up as the campaign says (the reference sheet's
+    gate and cart placement screen with the same settings as the planners' plans)."""
+    def make() -> Any:
+        arms = load_arms(robot, 0)
+        config = dataclasses.replace(arms.gate.config, push_direction=push_direction)
+        if tool_tilts_deg is not None:
+            config = dataclasses.replace(config, tool_tilts_deg=tuple(tool_tilts_deg))
+        return dataclasses.replace(arms, gate=dataclasses.replace(arms.gate, config=config))
+
+    return _cached(("arms", robot, push_direction, tool_tilts_deg), make)
 
 
 def rules_and_verifier(cfg: TrialConfig) -> Any:

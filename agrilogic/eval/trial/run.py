@@ -12,13 +12,8 @@ Deterministic per trial seed: the canopy, the perception noise, the language mod
 all draw from :attr:`TrialSpec.seed`. Only the fields in :data:`~agrilogic.eval.records.log.TIMING_KEYS` (wall times,
 memory) differ between two runs of the same trial.
 
-Definitions used for the Table 4 flags (documented in docs/evaluation.md): the *final
-candidate* is the accepted plan, or else the last attempt's candidate. PSR = it passed the plan
-schema and no ``precondition`` check failed; CAS = schema and no ``sequence`` check failed;
-FnE = schema and no ``feasibility`` check failed (the motion gate with ``--arms robot``, the
-proxy's reach and well-formedness check with ``--arms proxy``; a candidate the logic gate
-rejected is screened too, so FnE is a measurement, not "nobody looked"); HR = any attempt
-cited a non-FACT.
+The Table 4 flags (PSR, CAS, FnE, HR) are defined in docs/evaluation.md; FnE screens a
+candidate the logic gate rejected too, so it is a measurement, not "nobody looked".
 """
 
 from __future__ import annotations
@@ -111,7 +106,8 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
                            "access": None if outcome.access is None else outcome.access.to_json(),
                            "actions": [{"index": a.index, "primitive": a.primitive, "arm": a.arm,
                                         "side": a.side, "object_id": a.object_id, "reached": a.reached,
-                                        "error_m": round(a.error_m, 4)} for a in outcome.actions]}
+                                        "error_m": round(a.error_m, 4), "orientation": a.orientation,
+                                        "push_direction": a.push_direction} for a in outcome.actions]}
     if outcome.aborted:  # the validity gate passed, so this is the physical layer's refusal
         out.update(executed=False, success=False, abort_reason="infeasible", exec_time_s=None,
                    effect=None, safety_events=[], reasons=list(outcome.abort_reasons))
@@ -162,7 +158,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
 
     t_start = time.perf_counter()
     shared = Modules()
-    arms = robot_arms(cfg.robot) if cfg.arms == "robot" else None
+    arms = (robot_arms(cfg.robot, cfg.push_direction, cfg.tool_tilts_deg) if cfg.arms == "robot"
+            else None)
     kind, arg, _ = parse_perception(cfg.perception)
     if kind == "sgg":  # load torch before the first EGL render: the other order crashes torchvision
         with shared.timed("sgg_load"):
@@ -205,8 +202,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         for pspec in planners:
             t_planner = time.perf_counter()
             modules = shared.copy()
-            gate = (dataclasses.replace(arms.gate, seed=spec.seed, config=dataclasses.replace(
-                arms.gate.config, push_direction=cfg.push_direction)) if arms is not None else None)
+            gate = dataclasses.replace(arms.gate, seed=spec.seed) if arms is not None else None
             screening = Screening(gate, scene_json, exec_config)
             if pspec.name == "rules":
                 decision = plan_rules(admitted, rules, verifier, screening, modules)
@@ -265,6 +261,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                       "robot_path": cfg.robot, "rules": list(cfg.rules),
                       "width": cfg.width, "height": cfg.height, "execute": cfg.execute,
                       "confidence": cfg.confidence, "push_direction": cfg.push_direction,
+                      "tool_tilts_deg": arms and list(arms.gate.config.tool_tilts_deg),
                       "variant": int(gt_graph["sim"]["variant"])}
             record: dict[str, Any] = {
                 "schema_version": SCHEMA_VERSION,

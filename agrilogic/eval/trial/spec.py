@@ -62,6 +62,7 @@ class TrialConfig:
     max_variants: int = 16
     confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial.confidence)
     push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
+    tool_tilts_deg: tuple[float, ...] | None = None  # None: the gate's default (motion/tilt.py)
 
     @property
     def gates(self) -> dict[str, Any]:

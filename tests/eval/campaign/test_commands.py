@@ -43,3 +43,25 @@ def test_cli_refuses_bad_options_in_one_line(tmp_path: Path) -> None:
         cli("--trials", "1")
     with pytest.raises(InputError, match="unknown planner"):
         cli("--planner", "magic", "--out", tmp_path / "y")
+
+
+def test_tool_tilts_reach_the_trials_gate_and_the_record(tmp_path: Path) -> None:
+    """--tool-tilts none: the robot's gate screens the camera-facing orientation only, and the
+    record says so (the reference sheet's gate is the same one)."""
+    import json
+
+    from agrilogic.eval.campaign.commands import campaign_from_args
+    from agrilogic.eval.trial.resources import robot_arms
+
+    parser = argparse.ArgumentParser(prog="agrilogic")
+    add_campaign_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["campaign", "--out", str(tmp_path / "c"), "--tool-tilts", "none"])
+    assert campaign_from_args(args).trial.tool_tilts_deg == ()
+    assert robot_arms(None, "clearing", ()).gate.config.tool_tilts_deg == ()
+    assert robot_arms(None).gate.config.tool_tilts_deg == (15.0, 30.0)
+    out = tmp_path / "run"
+    assert cli("--trials", "1", "--planner", "rules", "--mix", "ripe_free=1", "--width", "160",
+               "--height", "90", "--out", out, "--no-progress", "--tool-tilts", "20") == 0
+    record = json.loads((out / LOG_NAME).read_text().splitlines()[0])
+    assert record["config"]["tool_tilts_deg"] == [20.0]
+    assert all("orientation" in a for a in record["execution"]["actions"])
