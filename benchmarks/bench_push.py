@@ -8,7 +8,9 @@ rule and under the old visible-fraction rule, safety risks, Δ visible fraction 
 push (median and quartiles of executed trials), whether a push pre-contact pose touched
 the target (a ``collision_rigid`` on the target at ``push_precontact``), mirrored roles,
 the clearing direction kept, and which robot links collide in ``self_collision``
-rejections. ``clearing_centre`` is the clearing push started δ_pre
+rejections. A ``_fixed`` suffix (``paper_fixed``, ``clearing_fixed``) screens the
+camera-facing tool orientation of Eq. (26) only (``--tool-tilts none``; the default
+screens the tilted tools too, motion/tilt.py). ``clearing_centre`` is the clearing push started δ_pre
 behind the occluder centre instead of on the target's view ray. ``--jsonl`` writes one line per (seed, direction).
 
 Usage: MUJOCO_GL=egl python benchmarks/bench_push.py [--seeds 40] [--robot PATH]
@@ -72,7 +74,8 @@ def main() -> None:
         for direction in directions:
             gate = dataclasses.replace(arms.gate, seed=seed, config=dataclasses.replace(
                 arms.gate.config, push_direction=direction.split("_")[0],
-                sweep_from_view_ray=not direction.endswith("_centre")))
+                sweep_from_view_ray=not direction.endswith("_centre"),
+                tool_tilts_deg=() if "_fixed" in direction else arms.gate.config.tool_tilts_deg))
             sim = build_scene(seed, "ripe_leaf_occluded", args.width, args.height, variant,
                               arms="robot", robot=arms.mjcf)
             report = gate.screen(plan, sim.graph)

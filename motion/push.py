@@ -55,6 +55,11 @@ from motion.screening import (
 from motion.tilt import tilted_orientations
 from motion.wrist import DEFAULT_TOOL_RADIUS_M, tool_radius_m, wrist_radius_m
 
+# The largest tool [m] whose blade starts are screened before the tilted edge starts: on
+# ripe_leaf_occluded seeds 0-39 the embedded 0.04-m gripper cleared the view in 24 of 39
+# accepted pushes with that order and 21 of 39 with edge starts first; the RB-Y1's 0.075-m
+# wrist in 1 of 14 and 5 of 14 on seeds 0-19 (BENCHMARKS.md, issue #14).
+BLADE_TOOL_RADIUS_MAX_M = 0.05
 
 def hold_clearance_m(robot: RobotModel, side: str) -> float:
     """The least distance [m] of ``side``'s holding TCP from the other arm's approach axis:
@@ -179,15 +184,20 @@ def _try(ctx: Context, step: int, arm: str, side: str, object_id: int, cand: Pus
     return base(goals=tuple(goals), path=path, segment=result)
 
 
-def with_tilts(ctx: Context, cands: tuple[PushCandidate, ...]) -> tuple[PushCandidate, ...]:
-    """The candidates with their tool orientations, in screening order: the plain edge starts
-    with the camera-facing tool, then the same with each tilt (motion/tilt.py), then the rest
-    (carried further, blade starts, sweeps) likewise. A tilted tool keeps the segment (⊥ z^B)
-    and turns both poses; a camera-facing direction of a group is always tried first."""
+def with_tilts(ctx: Context, cands: tuple[PushCandidate, ...], tool_radius: float
+               ) -> tuple[PushCandidate, ...]:
+    """The candidates with their tool orientations, in screening order. A tilted tool keeps
+    the segment (⊥ z^B) and turns both poses (motion/tilt.py).
+
+    With a tool of at most :data:`BLADE_TOOL_RADIUS_MAX_M` (``tool_radius`` [m]), every
+    candidate with the camera-facing tool comes first, then every candidate with each tilt.
+    With a larger tool, the plain edge starts come first with every orientation, then the
+    rest (carried further, blade starts, sweeps) likewise: a blade start puts the tool inside
+    the leaf's box, and a large tool drags the leaf on its way there (docs/sim.md)."""
     plain = tuple(c for c in cands if not any(t in c.name for t in ("_blade", "_long", "_sweep")))
     rest = tuple(c for c in cands if c not in plain)
     out: list[PushCandidate] = []
-    for group in (plain, rest):
+    for group in ((plain + rest,) if tool_radius <= BLADE_TOOL_RADIUS_MAX_M else (plain, rest)):
         for name, rot in tilted_orientations(ctx.R_ee_base, ctx.tool_tilts_deg):
             out += [c if name == "camera" else replace(
                 c, orientation=name,
@@ -224,7 +234,7 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
                                 hold_clearance_m(ctx.robot, side),
                                 edge_clearance_m(ctx.robot, side))
         directions = len(cands)
-        cands = with_tilts(ctx, cands)
+        cands = with_tilts(ctx, cands, tool_radius_m(ctx.robot, side))
     except ValueError as exc:
         return base(violations=(violation(
             "push_degenerate", f"{head}: cannot push {label} away from the target: {exc}", step,

@@ -153,3 +153,29 @@ def test_leaf_obstacles_are_the_leaves_boxes_at_their_depth() -> None:
                                           LEAF_HALF_THICKNESS_M)
     assert np.allclose(boxes[leaf].segment_base[0], g.p_base)
     assert RobotConfig().primary_side == "right"
+
+
+def test_tool_orientations_order_the_candidates_by_tool_size() -> None:
+    """A small tool screens every direction with the camera-facing tool first; a large one
+    (the RB-Y1's wrist) screens the plain edge starts with every orientation before the
+    blade starts, which drag the leaf with a large tool (motion/push.py:with_tilts)."""
+    from types import SimpleNamespace
+
+    from motion.clearing import PushCandidate
+    from motion.primitives import Goal, Pose, camera_facing_rotation
+    from motion.push import BLADE_TOOL_RADIUS_MAX_M, with_tilts
+
+    R = camera_facing_rotation(np.array([1.0, 0.0, 0.0]))  # noqa: N806
+    goal = Goal("push_precontact", Pose(R, np.zeros(3)))
+    cands = tuple(PushCandidate(n, np.array([0.0, 1.0, 0.0]), goal, goal, 0.5)
+                  for n in ("up", "away", "up_blade", "away_blade_long"))
+    ctx = SimpleNamespace(R_ee_base=R, tool_tilts_deg=(15.0,))
+    small = [(c.name, c.orientation) for c in with_tilts(ctx, cands, 0.04)]  # type: ignore[arg-type]
+    assert small[:4] == [(n, "camera") for n in ("up", "away", "up_blade", "away_blade_long")]
+    assert len(small) == 4 * 5 and small[4] == ("up", "tilt15_below")
+    large = [(c.name, c.orientation) for c in with_tilts(ctx, cands, 0.075)]  # type: ignore[arg-type]
+    assert large[:2] == [("up", "camera"), ("away", "camera")] and large[2] == ("up", "tilt15_below")
+    assert large[10] == ("up_blade", "camera") and sorted(large) == sorted(small)
+    tilted = with_tilts(ctx, cands, 0.075)[2]  # type: ignore[arg-type]
+    assert not np.allclose(tilted.precontact.pose.R, R) and np.allclose(tilted.precontact.pose.p, 0)
+    assert 0.04 <= BLADE_TOOL_RADIUS_MAX_M < 0.075
