@@ -8,6 +8,7 @@ the plan. Objects that cannot be placed give ``bad_depth``/``bad_camera``.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any
@@ -216,15 +217,20 @@ def screen_approach(ctx: Context, step: int, arm: str, side: str, object_id: int
     checker = ctx.world.checker({(side, object_id)})
     sl = ctx.robot.arm(side).q_slice
     first: ActionResult | None = None
-    goals_by = [(name, approach_goal(obj.p_base, rot, delta_app_m))
-                for name, rot in tilted_orientations(ctx.R_ee_base, ctx.tool_tilts_deg)]
-    # a tilt may not look through more leaves than the camera-facing approach, and the
-    # tilts that look through fewer come first (tilt.py; stable: smaller tilts first)
-    crossed = [leaves_crossed(ctx.scene, g.pose.p, obj.p_base, ctx.pushed | {object_id},
-                              obj.half_width_m) for _, g in goals_by]
-    tilts = sorted((n, i) for i, n in enumerate(crossed) if i > 0 and n <= crossed[0])
-    candidates = [goals_by[0]] + [goals_by[i] for _, i in tilts]
-    for k, (name, goal) in enumerate(candidates, start=1):
+
+    def candidates() -> Iterator[tuple[str, Goal]]:
+        """The camera-facing goal, then (only once it has failed) the tilts that look
+        through no more leaves than it does, fewest first (tilt.py; stable: smaller first)."""
+        goals = [(name, approach_goal(obj.p_base, rot, delta_app_m))
+                 for name, rot in tilted_orientations(ctx.R_ee_base, ctx.tool_tilts_deg)]
+        yield goals[0]
+        crossed = [leaves_crossed(ctx.scene, g.pose.p, obj.p_base, ctx.pushed | {object_id},
+                                  obj.half_width_m) for _, g in goals]
+        yield from (goals[i] for n, i in sorted((n, i) for i, n in enumerate(crossed)
+                                                 if i > 0 and n <= crossed[0]))
+
+    k = 0
+    for k, (name, goal) in enumerate(candidates(), start=1):
         q = reach(ctx, goal, side, checker, step, head, what, (object_id,), ctx.seed * 1009 + step)
         if isinstance(q, Violation):
             failed = base(goals=(GoalResult(goal.label, goal, None),), violations=(q,))
@@ -238,4 +244,4 @@ def screen_approach(ctx: Context, step: int, arm: str, side: str, object_id: int
         ctx.q = frozen_array(q)
         return base(goals=goals, path=path, orientation=name, orientations_tried=k)
     assert first is not None
-    return replace(first, orientations_tried=len(candidates))
+    return replace(first, orientations_tried=k)

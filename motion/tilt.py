@@ -17,6 +17,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from motion.camera import FloatArray, frozen_array
+from motion.clearing import view_plane_axes
 from motion.scene3d import ObjectGeometry, SceneGeometry
 
 # Tool-axis tilts [deg] screened after the camera-facing orientation fails (GateConfig).
@@ -63,10 +64,7 @@ def leaves_crossed(geometry: SceneGeometry, p_from: FloatArray, p_to: FloatArray
     Leaves in ``skip`` (pushed aside earlier in the plan) are not counted."""
     z = np.asarray(geometry.camera.z_base, dtype=np.float64)
     z = z / np.linalg.norm(z)
-    up = np.array([0.0, 0.0, 1.0])
-    w = up - (up @ z) * z
-    w = w / max(float(np.linalg.norm(w)), 1e-9)
-    u = np.cross(w, z)
+    u, w = view_plane_axes(z)
     a = np.asarray(p_from, dtype=np.float64)
     centre = np.asarray(p_to, dtype=np.float64)
     ends = [centre] + ([centre + s * radius_m * axis for axis in (u, w) for s in (1.0, -1.0)]

@@ -41,7 +41,7 @@ def robot_arms(robot: str | None, push_direction: str = "clearing",
     """The trial's robot, its gate set up as the campaign says (the reference sheet's
     gate and cart placement screen with the same settings as the planners' plans)."""
     def make() -> Any:
-        arms = load_arms(robot, 0)
+        arms = _cached(("arms", robot), lambda: load_arms(robot, 0))  # the model, loaded once
         config = dataclasses.replace(arms.gate.config, push_direction=push_direction)
         if tool_tilts_deg is not None:
             config = dataclasses.replace(config, tool_tilts_deg=tuple(tool_tilts_deg))
