@@ -55,10 +55,13 @@ from motion.screening import (
 from motion.tilt import tilted_orientations
 from motion.wrist import DEFAULT_TOOL_RADIUS_M, tool_radius_m, wrist_radius_m
 
-# The largest tool [m] whose blade starts are screened before the tilted edge starts: on
-# ripe_leaf_occluded seeds 0-39 the embedded 0.04-m gripper cleared the view in 24 of 39
-# accepted pushes with that order and 21 of 39 with edge starts first; the RB-Y1's 0.075-m
-# wrist in 1 of 14 and 5 of 14 on seeds 0-19 (BENCHMARKS.md, issue #14).
+# The largest tool [m] that may start a push inside the leaf's box (``*_blade``, ``*_sweep``);
+# its blade starts are screened before the tilted edge starts. On ripe_leaf_occluded seeds
+# 0-39 the embedded 0.04-m gripper cleared the view in 24 of 39 accepted pushes with that
+# order and 21 of 39 with edge starts first. A larger tool (the RB-Y1's 0.075-m wrist) drags
+# the leaf on its way to a start inside the blade: in the 100-trial RB-Y1 campaign of
+# 2026-12-17 such pushes cleared the view in 1 of 9 trials, the edge starts in 13 of 19
+# (BENCHMARKS.md, issue #14), so a larger tool screens edge starts only.
 BLADE_TOOL_RADIUS_MAX_M = 0.05
 
 def hold_clearance_m(robot: RobotModel, side: str) -> float:
@@ -192,10 +195,13 @@ def with_tilts(ctx: Context, cands: tuple[PushCandidate, ...], tool_radius: floa
     With a tool of at most :data:`BLADE_TOOL_RADIUS_MAX_M` (``tool_radius`` [m]), every
     candidate with the camera-facing tool comes first, then every candidate with each tilt.
     With a larger tool, the plain edge starts come first with every orientation, then the
-    rest (carried further, blade starts, sweeps) likewise: a blade start puts the tool inside
-    the leaf's box, and a large tool drags the leaf on its way there (docs/sim.md)."""
+    edge starts carried further (``*_long``) likewise; its blade starts and sweeps are not
+    screened: they put the tool inside the leaf's box, and a large tool drags the leaf on its
+    way there (docs/sim.md)."""
     plain = tuple(c for c in cands if not any(t in c.name for t in ("_blade", "_long", "_sweep")))
     rest = tuple(c for c in cands if c not in plain)
+    if tool_radius > BLADE_TOOL_RADIUS_MAX_M:
+        rest = tuple(c for c in rest if not any(t in c.name for t in ("_blade", "_sweep")))
     out: list[PushCandidate] = []
     for group in ((plain + rest,) if tool_radius <= BLADE_TOOL_RADIUS_MAX_M else (plain, rest)):
         for name, rot in tilted_orientations(ctx.R_ee_base, ctx.tool_tilts_deg):

@@ -26,8 +26,12 @@ that its approach pose (Eq. 26: ``p_tar - Δ_app z^B``) lands on an arm's worksp
 * cooperative (the secondary arm pushes a leaf that hangs to the target's left):
   ``midline`` (between the two centres), then ``primary``, then ``secondary``;
 
-each clamped to the bounds above; a stop within :data:`MIN_STEP_M` of the default or of an
-earlier one is skipped. Deterministic: no random draw.
+each clamped to the bounds above; then, as an operator rolls the cart along the rail, the
+``rail`` stops: every :data:`RAIL_STEP_M` along the row within :data:`LATERAL_MAX_M`, at the
+first anchor's distance, nearest to the default stop first (a rigid organ in front of the
+target or an arm's reach can hide a stop the anchors miss: on the RB-Y1, seed 14 of
+``ripe_stem_occluded`` passes only at dy = +0.30 m). A stop within :data:`MIN_STEP_M` of the
+default or of an earlier one is skipped. Deterministic: no random draw.
 """
 
 from __future__ import annotations
@@ -49,13 +53,14 @@ from motion.workspace import workspace_centre
 LATERAL_MAX_M = 0.30  # |dy|: the cart stops anywhere along the rail, within the 3-plant section
 DEPTH_MAX_M = 0.05  # |dx|: the rail fixes the distance to the row within a few centimetres
 MIN_STEP_M = 0.03  # stops closer than this to an earlier one (or to the default) are skipped
+RAIL_STEP_M = 0.10  # the rail stops' spacing along the row, after the anchors
 
 
 @dataclass(frozen=True)
 class CartOffset:
     """One cart stop: the row's shift in B [m] and the anchor it was aimed at."""
 
-    anchor: str  # primary | secondary | midline
+    anchor: str  # primary | secondary | midline | rail
     dx_m: float
     dy_m: float
 
@@ -85,11 +90,18 @@ def cart_offsets(p_target_b: np.ndarray, cooperative: bool, centres: dict[str, n
                "midline": (np.asarray(centres["right"]) + np.asarray(centres["left"])) / 2}
     order = ("midline", "primary", "secondary") if cooperative else \
         ("primary", "secondary", "midline")
-    out: list[CartOffset] = []
-    seen = [np.zeros(2)]
+    stops: list[tuple[str, np.ndarray]] = []
     for name in order:
         d = anchors[name] - approach
-        xy = np.array([_clamp(float(d[0]), DEPTH_MAX_M), _clamp(float(d[1]), LATERAL_MAX_M)])
+        stops.append((name, np.array([_clamp(float(d[0]), DEPTH_MAX_M),
+                                      _clamp(float(d[1]), LATERAL_MAX_M)])))
+    depth = float(stops[0][1][0])
+    n = int(round(LATERAL_MAX_M / RAIL_STEP_M))
+    stops += [("rail", np.array([depth, _clamp(k * RAIL_STEP_M, LATERAL_MAX_M)]))
+              for k in sorted(range(-n, n + 1), key=lambda k: (abs(k), k))]
+    out: list[CartOffset] = []
+    seen = [np.zeros(2)]
+    for name, xy in stops:
         if min(float(np.linalg.norm(xy - s)) for s in seen) < MIN_STEP_M:
             continue
         seen.append(xy)

@@ -119,7 +119,13 @@ def test_rby1_old_hold_pose_blocks_the_approach_and_the_hold_out_of_the_corridor
     assert v.code == "self_collision" and "link_right_arm" in (v.detail or "")
     assert "link_left_arm" in (v.detail or "")  # the approaching arm meets the holding one
     assert old.actions[0].hold_axis_m is not None and old.actions[0].hold_axis_m < 0.12
-    rep = gate.screen(plan, doc["scene"])
+    # the camera-facing tool reaches a hold out of the corridor only from a start inside the
+    # blade, which the RB-Y1's wrist is not given (BLADE_TOOL_RADIUS_MAX_M) ...
+    fixed = gate.screen(plan, doc["scene"])
+    assert not fixed.feasible and fixed.actions[0].violations
+    with monkeypatch.context() as m:  # ... as it was before that rule
+        m.setattr(push, "BLADE_TOOL_RADIUS_MAX_M", 1.0)
+        rep = gate.screen(plan, doc["scene"])
     assert rep.feasible, rep.to_text()
     held = rep.actions[0]
     assert held.hold_axis_m is not None and held.hold_axis_m >= push.hold_clearance_m(
@@ -157,8 +163,9 @@ def test_leaf_obstacles_are_the_leaves_boxes_at_their_depth() -> None:
 
 def test_tool_orientations_order_the_candidates_by_tool_size() -> None:
     """A small tool screens every direction with the camera-facing tool first; a large one
-    (the RB-Y1's wrist) screens the plain edge starts with every orientation before the
-    blade starts, which drag the leaf with a large tool (motion/push.py:with_tilts)."""
+    (the RB-Y1's wrist) screens the plain edge starts with every orientation, then the edge
+    starts carried further, and never a start inside the blade, which drags the leaf with a
+    large tool (motion/push.py:with_tilts)."""
     from types import SimpleNamespace
 
     from motion.clearing import PushCandidate
@@ -168,14 +175,17 @@ def test_tool_orientations_order_the_candidates_by_tool_size() -> None:
     R = camera_facing_rotation(np.array([1.0, 0.0, 0.0]))  # noqa: N806
     goal = Goal("push_precontact", Pose(R, np.zeros(3)))
     cands = tuple(PushCandidate(n, np.array([0.0, 1.0, 0.0]), goal, goal, 0.5)
-                  for n in ("up", "away", "up_blade", "away_blade_long"))
+                  for n in ("up", "away", "up_long", "up_blade", "away_blade_long", "up_sweep"))
     ctx = SimpleNamespace(R_ee_base=R, tool_tilts_deg=(15.0,))
     small = [(c.name, c.orientation) for c in with_tilts(ctx, cands, 0.04)]  # type: ignore[arg-type]
-    assert small[:4] == [(n, "camera") for n in ("up", "away", "up_blade", "away_blade_long")]
-    assert len(small) == 4 * 5 and small[4] == ("up", "tilt15_below")
+    assert small[:6] == [(n, "camera") for n in
+                         ("up", "away", "up_long", "up_blade", "away_blade_long", "up_sweep")]
+    assert len(small) == 6 * 5 and small[6] == ("up", "tilt15_below")
     large = [(c.name, c.orientation) for c in with_tilts(ctx, cands, 0.075)]  # type: ignore[arg-type]
     assert large[:2] == [("up", "camera"), ("away", "camera")] and large[2] == ("up", "tilt15_below")
-    assert large[10] == ("up_blade", "camera") and sorted(large) == sorted(small)
+    assert large[10:] == [("up_long", o) for o in ("camera", "tilt15_below", "tilt15_above",
+                                                   "tilt15_right", "tilt15_left")]
+    assert not any("_blade" in n or "_sweep" in n for n, _ in large)
     tilted = with_tilts(ctx, cands, 0.075)[2]  # type: ignore[arg-type]
     assert not np.allclose(tilted.precontact.pose.R, R) and np.allclose(tilted.precontact.pose.p, 0)
     assert 0.04 <= BLADE_TOOL_RADIUS_MAX_M < 0.075

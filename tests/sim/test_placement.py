@@ -8,7 +8,14 @@ import pytest
 
 from agrilogic.sim.canopy import place_canopy
 from agrilogic.sim.fixtures import HAND_FRUIT_B, hand_scene
-from agrilogic.sim.placement import DEPTH_MAX_M, LATERAL_MAX_M, cart_offsets, park_cart
+from agrilogic.sim.placement import (
+    DEPTH_MAX_M,
+    LATERAL_MAX_M,
+    MIN_STEP_M,
+    RAIL_STEP_M,
+    cart_offsets,
+    park_cart,
+)
 
 CENTRES = {"right": np.array([0.52, -0.27, 1.17]), "left": np.array([0.52, 0.27, 1.17])}
 
@@ -16,7 +23,7 @@ CENTRES = {"right": np.array([0.52, -0.27, 1.17]), "left": np.array([0.52, 0.27,
 def test_cart_offsets_aim_at_the_acting_arm_and_stay_within_the_cart_bounds() -> None:
     target = np.array([0.90, 0.0, 1.15])  # approach pose at x = 0.80: too far
     single = cart_offsets(target, False, CENTRES, 0.10)
-    assert [o.anchor for o in single] == ["primary", "secondary", "midline"]
+    assert [o.anchor for o in single][:3] == ["primary", "secondary", "midline"]
     assert single[0].dy_m == pytest.approx(-0.27) and single[0].dx_m == -DEPTH_MAX_M
     coop = cart_offsets(target, True, CENTRES, 0.10)
     assert coop[0].anchor == "midline" and coop[0].dy_m == pytest.approx(0.0)
@@ -25,6 +32,22 @@ def test_cart_offsets_aim_at_the_acting_arm_and_stay_within_the_cart_bounds() ->
     # a stop within MIN_STEP_M of the default (or of an earlier one) is not proposed again
     assert cart_offsets(np.array([0.62, -0.27, 1.17]), False, CENTRES, 0.10)[0].anchor == \
         "secondary"
+
+
+def test_after_the_anchors_the_cart_rolls_along_the_rail_nearest_stops_first() -> None:
+    stops = cart_offsets(np.array([0.90, 0.0, 1.15]), False, CENTRES, 0.10)
+    rail = [o for o in stops if o.anchor == "rail"]
+    assert [o.anchor for o in stops[:3]] == ["primary", "secondary", "midline"]
+    assert all(o.anchor == "rail" for o in stops[3:]) and rail
+    # at the first anchor's distance, every RAIL_STEP_M along the row, the smallest roll first
+    assert all(o.dx_m == pytest.approx(stops[0].dx_m) for o in rail)
+    assert [abs(o.dy_m) for o in rail] == sorted(abs(o.dy_m) for o in rail)
+    assert {round(o.dy_m, 2) for o in rail} == {-0.2, -0.1, 0.1, 0.2}  # ±0.3: beside ±0.27
+    assert max(abs(o.dy_m) for o in stops) <= LATERAL_MAX_M
+    assert all(abs(o.dy_m / RAIL_STEP_M - round(o.dy_m / RAIL_STEP_M)) < 1e-9 for o in rail)
+    # no stop repeats another (or the default) within MIN_STEP_M
+    pts = [np.zeros(2)] + [np.array([o.dx_m, o.dy_m]) for o in stops]
+    assert all(np.linalg.norm(a - b) >= MIN_STEP_M for i, a in enumerate(pts) for b in pts[:i])
 
 
 def test_a_target_out_of_reach_at_the_default_stop_is_reachable_from_the_parked_cart() -> None:
