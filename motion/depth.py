@@ -1,7 +1,14 @@
-"""Depth images: loading (16-bit PNG in millimetres, .npy in metres) and the box statistic.
+"""Depth images: loading (16-bit PNG in millimetres, .npy in metres) and the box statistics.
 
-The robust per-object depth is the median of the valid pixels (finite, > 0) inside
-the object's box; an empty set gives NaN, which the caller reports as ``bad_depth``.
+The robust per-object depth (:func:`box_depth`) is the median of the valid pixels (finite,
+> 0) inside the object's box for a solid object (a fruit, a stem), which fills its box. A leaf
+or a pedicel fills little of its box, and the box median lands on what lies behind it: on 80
+simulated canopies (runs/sim, ground-truth boxes) it was off by 0.97 m on average for leaves
+and 1.1 m for pedicels. For those classes (:data:`FRONT_SURFACE_CLASSES`) the depth is the
+median of the box's valid pixels within :data:`FRONT_BAND_M` of its 5th percentile, the
+object's own front surface: mean errors 0.013 m and 0.022 m (fruits 0.009 m and stems 0.002 m
+with the box median, 0.016 m and 0.024 m with the front band; docs/motion.md). An empty set
+gives NaN, which the caller reports as ``bad_depth``.
 """
 
 from __future__ import annotations
@@ -17,6 +24,11 @@ from motion.errors import DepthError
 
 FloatArray = NDArray[np.float64]
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+#: Classes that fill little of their box: their depth is their box's front surface.
+FRONT_SURFACE_CLASSES: frozenset[str] = frozenset({"leaf", "pedicel"})
+FRONT_BAND_M = 0.10  # depths within this of the box's 5th percentile are the front surface
+FRONT_PERCENTILE = 5.0
 
 
 def load_depth_image(path: Path) -> FloatArray:
@@ -50,17 +62,40 @@ def load_depth_image(path: Path) -> FloatArray:
     return depth_m
 
 
-def box_median_depth(depth_m: FloatArray, bbox_px: tuple[float, float, float, float]) -> float:
-    """Median depth [m] of the valid pixels inside ``bbox_px`` = (x1, y1, x2, y2); NaN if none."""
+def _box_pixels(depth_m: FloatArray, bbox_px: tuple[float, float, float, float]) -> FloatArray:
+    """The valid depths [m] (finite, > 0) inside ``bbox_px`` = (x1, y1, x2, y2)."""
     h, w = depth_m.shape
     x1, y1, x2, y2 = bbox_px
     c0, c1 = max(int(np.floor(x1)), 0), min(int(np.ceil(x2)), w)
     r0, r1 = max(int(np.floor(y1)), 0), min(int(np.ceil(y2)), h)
     if c1 <= c0 or r1 <= r0:
-        return float("nan")
+        return np.empty(0)
     patch = depth_m[r0:r1, c0:c1]
-    valid = patch[np.isfinite(patch) & (patch > 0.0)]
+    return np.asarray(patch[np.isfinite(patch) & (patch > 0.0)], dtype=np.float64)
+
+
+def box_median_depth(depth_m: FloatArray, bbox_px: tuple[float, float, float, float]) -> float:
+    """Median depth [m] of the valid pixels inside ``bbox_px`` = (x1, y1, x2, y2); NaN if none."""
+    valid = _box_pixels(depth_m, bbox_px)
     return float(np.median(valid)) if valid.size else float("nan")
+
+
+def box_front_depth(depth_m: FloatArray, bbox_px: tuple[float, float, float, float]) -> float:
+    """Depth [m] of the nearest surface in ``bbox_px``: the median of the valid pixels within
+    :data:`FRONT_BAND_M` of their :data:`FRONT_PERCENTILE`-th percentile; NaN if none."""
+    valid = _box_pixels(depth_m, bbox_px)
+    if not valid.size:
+        return float("nan")
+    front = valid[valid <= np.percentile(valid, FRONT_PERCENTILE) + FRONT_BAND_M]
+    return float(np.median(front))
+
+
+def box_depth(depth_m: FloatArray, bbox_px: tuple[float, float, float, float], cls: str) -> float:
+    """An object's depth [m] from the depth image: :func:`box_front_depth` for the classes of
+    :data:`FRONT_SURFACE_CLASSES`, else :func:`box_median_depth` (module docstring)."""
+    if cls in FRONT_SURFACE_CLASSES:
+        return box_front_depth(depth_m, bbox_px)
+    return box_median_depth(depth_m, bbox_px)
 
 
 def _read_png16(data: bytes) -> NDArray[np.uint16]:

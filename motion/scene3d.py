@@ -19,7 +19,7 @@ import numpy as np
 from agrilogic.errors import SceneError
 from agrilogic.scene import Scene
 from motion.camera import Camera, FloatArray, back_project, frozen_array
-from motion.depth import box_median_depth, load_depth_image
+from motion.depth import box_depth, load_depth_image
 from motion.errors import DepthError
 
 # Mirrors ontology/greenhouse.yaml `rigidity_from_class` (Eq. 17; checked by the tests).
@@ -104,7 +104,8 @@ def reconstruct(
     """Place every object of ``scene`` in the base frame (Eqs. 24-25).
 
     Depth comes from the object's ``center_3d`` (camera frame), else its ``depth``,
-    else the scene's ``depth_image`` (median of valid pixels in the box).
+    else the scene's ``depth_image`` (motion/depth.py:box_depth: the box median, or the
+    front surface of a leaf or pedicel).
 
     Raises:
         SceneError: an object lacks an integer id, a class or a 4-number box.
@@ -194,7 +195,7 @@ def _place(
                 raise DepthError(f"depth must be a number in metres, got {raw!r}", where)
             depth, source = float(raw), "depth"
         elif image is not None:
-            depth, source = box_median_depth(image, (x1, y1, x2, y2)), "depth_image"
+            depth, source = box_depth(image, (x1, y1, x2, y2), cls), "depth_image"
         else:
             return ObjectProblem(oid, cls, "bad_depth", "it has no depth (no depth, center_3d "
                                  "or depth image)")

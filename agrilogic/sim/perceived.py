@@ -3,7 +3,7 @@
 A perception module (the error model, or a trained scene-graph model from the rendered image)
 gives objects with boxes but no 3-D position and no link to the simulated parts. To plan with
 the motion layer and execute in the simulator, each perceived object gets its depth and
-``center_3d`` from the rendered depth image (box median, Eq. 24 back-projected), and is matched
+``center_3d`` from the rendered depth image (motion/depth.py:box_depth, Eq. 24 back-projected), and is matched
 to the ground-truth object it shows (by id for the error model, which keeps the ids of
 surviving objects; else greedily one-to-one by IoU >= 0.5), whose ``sim_part`` and
 ``visible_fraction`` the executor reads. A false detection has no simulated part behind it.
@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from motion.depth import box_median_depth
+from motion.depth import box_depth
 
 
 def ground_perceived(raw: dict[str, Any], gt: Mapping[str, Any], depth_m: Any, by_id: bool = False
@@ -56,7 +56,7 @@ def ground_perceived(raw: dict[str, Any], gt: Mapping[str, Any], depth_m: Any, b
 def _camera_point(obj: dict[str, Any], camera: Mapping[str, Any], depth_m: Any, fallback_m: float) -> None:
     """Give a perceived object the depth and ``center_3d`` the motion layer reads (Eq. 24)."""
     x1, y1, x2, y2 = (float(v) for v in obj["bbox"])
-    z = box_median_depth(depth_m, (x1, y1, x2, y2))
+    z = box_depth(depth_m, (x1, y1, x2, y2), str(obj["class"]))
     if not math.isfinite(z) or z <= 0:
         z = fallback_m
     u, v = 0.5 * (x1 + x2), 0.5 * (y1 + y2)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from motion.depth import box_median_depth, load_depth_image
+from motion.depth import FRONT_BAND_M, box_depth, box_front_depth, box_median_depth, load_depth_image
 from motion.errors import DepthError
 
 
@@ -67,6 +67,24 @@ def test_box_median_ignores_invalid_pixels() -> None:
     empty = np.zeros((10, 10))
     assert np.isnan(box_median_depth(empty, (0, 0, 10, 10)))
     assert np.isnan(box_median_depth(depth, (20, 20, 30, 30)))
+
+
+def test_a_leaf_that_fills_little_of_its_box_gets_its_front_surface_not_the_film_behind() -> None:
+    depth = np.full((40, 40), 2.60)  # the greenhouse film behind the row
+    depth[5:35, 5:12] = 0.55  # a narrow, slanted leaf blade: a fifth of its box
+    depth[5:35, 12:14] = np.linspace(0.55, 0.60, 30)[:, None]  # its curl, a little further back
+    box = (5, 5, 40, 35)
+    assert box_median_depth(depth, box) == pytest.approx(2.60)  # the film
+    assert box_front_depth(depth, box) == pytest.approx(0.55, abs=0.03)
+    assert box_depth(depth, box, "leaf") == box_front_depth(depth, box)
+    assert box_depth(depth, box, "pedicel") == box_front_depth(depth, box)
+    # a solid object keeps the box median: a leaf over a third of a fruit's box does not move it
+    fruit = np.full((20, 20), 0.80)
+    fruit[0:11, 0:11] = 0.62
+    assert box_depth(fruit, (0, 0, 20, 20), "fruit") == pytest.approx(0.80)
+    assert box_front_depth(fruit, (0, 0, 20, 20)) == pytest.approx(0.62)  # 0.80 lies beyond the band
+    assert 0.62 + FRONT_BAND_M < 0.80
+    assert np.isnan(box_depth(np.zeros((5, 5)), (0, 0, 5, 5), "leaf"))
 
 
 @pytest.mark.parametrize(
