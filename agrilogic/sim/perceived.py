@@ -56,7 +56,7 @@ def ground_perceived(raw: dict[str, Any], gt: Mapping[str, Any], depth_m: Any, b
 def _camera_point(obj: dict[str, Any], camera: Mapping[str, Any], depth_m: Any, fallback_m: float) -> None:
     """Give a perceived object the depth and ``center_3d`` the motion layer reads (Eq. 24)."""
     x1, y1, x2, y2 = (float(v) for v in obj["bbox"])
-    z = box_depth(depth_m, (x1, y1, x2, y2), str(obj["class"]))
+    z = box_depth(depth_m, (x1, y1, x2, y2), str(obj.get("class", "")))
     if not math.isfinite(z) or z <= 0:
         z = fallback_m
     u, v = 0.5 * (x1 + x2), 0.5 * (y1 + y2)

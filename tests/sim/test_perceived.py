@@ -35,6 +35,16 @@ def test_detections_are_placed_from_depth_and_matched_by_iou() -> None:
     assert out["camera"] == CAMERA
 
 
+def test_a_perceived_leaf_is_placed_at_its_front_surface_not_at_the_film_behind_it() -> None:
+    depth = np.full((80, 100), 2.6)  # the film
+    depth[10:60, 10:18] = 0.55  # a slanted blade: a sixth of its box
+    raw = {"objects": [{"id": 1, "class": "leaf", "bbox": [10, 10, 58, 60]},
+                       {"id": 2, "class": "fruit", "bbox": [10, 10, 58, 60]}]}
+    leaf, fruit = ground_perceived(raw, _gt(), depth)["objects"]
+    assert leaf["depth"] == pytest.approx(0.55)
+    assert fruit["depth"] == pytest.approx(2.6)  # a solid object keeps the box median
+
+
 def test_the_error_model_is_matched_by_id() -> None:
     out = ground_perceived({"objects": [{"id": 8, "bbox": [0, 0, 5, 5]}]}, _gt(), np.zeros((80, 100)), by_id=True)
     assert out["objects"][0]["sim_part"] == 4  # same id, whatever the box
