@@ -31,11 +31,12 @@ import json
 import sys
 from typing import Any
 
+from whatif_table import Rows, print_agreement
+
 from agrilogic.eval.records.log import truth_ids
 from agrilogic.eval.replay.replanner import Replanner, agrees, decision_of
 
 MIN_SHARE = 0.10  # agrilogic/sim/ground_truth.py GTConfig.occluded_min_fraction
-KEYS = ("decision", "task", "target", "cooperation")
 Box = tuple[float, float, float, float]
 
 
@@ -83,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     labels = set(args.planner.split(",")) if args.planner else None
     with open(args.trials, encoding="utf-8") as f:
         records = [json.loads(line) for line in f if line.strip()]
-    rows: dict[tuple[str, str], list[tuple[str, dict[str, bool]]]] = {}
+    rows: Rows = {}
     counts = {"model": [0, 0], "geometric": [0, 0]}  # [pairs also in gt_mapped, pairs]
     n_truth = 0
     misses: dict[str, collections.Counter[str]] = {}
@@ -110,14 +111,7 @@ def main(argv: list[str] | None = None) -> int:
             kind = "cooperative reference" if ref["cooperation"] else "single-arm reference"
             how = "after a gate rejection" if len(rec.get("attempts") or []) > 1 else "first plan"
             misses.setdefault(label, collections.Counter())[f"{kind}, {how}"] += 1
-    print("| planner | N | occluded | decision | task | target | cooperation | decision by reference task |")
-    print("|---|---|---|---|---|---|---|---|")
-    for (label, name), rs in rows.items():
-        cells = " | ".join(f"{sum(a[k] for _, a in rs) / len(rs):.2f}" for k in KEYS)
-        tasks = sorted({t for t, _ in rs})
-        by = ", ".join(f"{t} {sum(a['decision'] for tt, a in rs if tt == t)}/{sum(tt == t for tt, _ in rs)}"
-                       for t in tasks)
-        print(f"| {label} | {len(rs)} | {name} | {cells} | {by} |")
+    print_agreement(rows, "occluded")
     for key, (hit, n) in counts.items():
         print(f"fruit occluded pairs, {key} against gt_mapped: precision {hit / max(1, n):.2f}, "
               f"recall {hit / max(1, n_truth):.2f} ({hit} of {n}, {n_truth} in gt_mapped; "

@@ -23,13 +23,13 @@ import json
 import sys
 from typing import Any
 
+from whatif_table import Rows, print_agreement
+
 from agrilogic.eval.records.log import truth_ids
 from agrilogic.eval.replay.replanner import Replanner, agrees, decision_of
 from agrilogic.facts import build_facts
 from agrilogic.gates import GateConfig
 from agrilogic.scene import scene_from_json
-
-KEYS = ("decision", "task", "target", "cooperation")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -42,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     labels = set(args.planner.split(",")) if args.planner else None
     with open(args.trials, encoding="utf-8") as f:
         records = [json.loads(line) for line in f if line.strip()]
-    rows: dict[tuple[str, float], list[tuple[str, dict[str, bool]]]] = {}
+    rows: Rows = {}
     for rec in records:
         label = rec["config"]["label"]
         if labels is not None and label not in labels:
@@ -53,15 +53,8 @@ def main(argv: list[str] | None = None) -> int:
         for tau in taus:
             facts = build_facts(scene, GateConfig(tau, rp.cfg.effective_k_rel))
             got = agrees(decision_of(rp.plan(facts, pred)), ref, truth)
-            rows.setdefault((label, tau), []).append((str(ref["task"]), got))
-    print("| planner | N | τ_det | decision | task | target | cooperation | decision by reference task |")
-    print("|---|---|---|---|---|---|---|---|")
-    for (label, tau), rs in rows.items():
-        cells = " | ".join(f"{sum(a[k] for _, a in rs) / len(rs):.2f}" for k in KEYS)
-        tasks = sorted({t for t, _ in rs})
-        by = ", ".join(f"{t} {sum(a['decision'] for tt, a in rs if tt == t)}/{sum(tt == t for tt, _ in rs)}"
-                       for t in tasks)
-        print(f"| {label} | {len(rs)} | {tau:g} | {cells} | {by} |")
+            rows.setdefault((label, f"{tau:g}"), []).append((str(ref["task"]), got))
+    print_agreement(rows, "τ_det")
     return 0
 
 
