@@ -27,6 +27,10 @@ RIGID_CLASSES: frozenset[str] = frozenset({"stem", "pedicel", "fruit"})
 FLEXIBLE_CLASSES: frozenset[str] = frozenset({"leaf"})
 MIN_DEPTH_M = 0.05  # closer than a D435i can measure
 MAX_DEPTH_M = 10.0  # farther than a D435i can measure
+# A stem whose box the image's top or bottom edge cuts goes on beyond it: its capsule is carried
+# this far [m] past that edge, so a forearm passing above or below the image meets it too.
+STEM_BEYOND_IMAGE_M = 0.5
+EDGE_PX = 1.0  # a box within this many pixels of the image's border is cut by it
 
 
 @dataclass(frozen=True)
@@ -170,6 +174,18 @@ def _box(obj: Any, index: int) -> tuple[int, str, tuple[float, float, float, flo
     return oid, cls, (x1, y1, x2, y2)
 
 
+def beyond_image(segment: FloatArray, top: bool, bottom: bool) -> FloatArray:
+    """A stem's capsule axis (end 0 at its box's top, end 1 at its bottom) carried
+    :data:`STEM_BEYOND_IMAGE_M` past each image edge that cuts its box, along the axis."""
+    a, b = np.asarray(segment[0], dtype=np.float64), np.asarray(segment[1], dtype=np.float64)
+    n = float(np.linalg.norm(a - b))
+    if n == 0.0 or not (top or bottom):
+        return segment
+    d = (a - b) / n  # from the bottom end towards the top end
+    return np.array([a + d * STEM_BEYOND_IMAGE_M if top else a,
+                     b - d * STEM_BEYOND_IMAGE_M if bottom else b])
+
+
 def _place(
     oid: int, cls: str, bbox: tuple[float, float, float, float], obj: Mapping[str, Any], index: int,
     camera: Camera, image: FloatArray | None,
@@ -217,6 +233,8 @@ def _place(
         ends = [(x1 + inset, v), (x2 - inset, v)]
     offset = np.asarray(p_camera) - back_project(u, v, depth, intr)
     segment = np.array([camera.to_base(back_project(a, b, depth, intr) + offset) for a, b in ends])
+    if cls == "stem" and (y2 - y1) >= (x2 - x1):
+        segment = beyond_image(segment, y1 <= EDGE_PX, y2 >= intr.height - EDGE_PX)
     return ObjectGeometry(
         object_id=oid, cls=cls, rigid=cls not in FLEXIBLE_CLASSES, bbox_px=(x1, y1, x2, y2),
         depth_m=depth, depth_source=source, p_camera=frozen_array(p_camera),

@@ -11,7 +11,13 @@ from agrilogic.errors import SceneError
 from agrilogic.scene import scene_from_json
 from motion.camera import D435I_1280X720, Camera
 from motion.errors import DepthError
-from motion.scene3d import FLEXIBLE_CLASSES, RIGID_CLASSES, reconstruct, reconstruct_scene
+from motion.scene3d import (
+    FLEXIBLE_CLASSES,
+    RIGID_CLASSES,
+    STEM_BEYOND_IMAGE_M,
+    reconstruct,
+    reconstruct_scene,
+)
 
 T = np.eye(4)
 CAM = Camera(D435I_1280X720, T)
@@ -91,6 +97,32 @@ def test_stem_segment_follows_the_long_box_side() -> None:
     assert abs(axis[1]) > 0.5 and abs(axis[0]) < 1e-9  # vertical in the image: camera y
     # shortened by the radius at both ends: (500 - 20) px at 1 m
     assert np.linalg.norm(axis) == pytest.approx(480 / 915.0)
+
+
+def test_a_stem_cut_by_the_image_edge_goes_on_beyond_it() -> None:
+    """A forearm above the image met the part of a stem the image does not show (RB-Y1, seed 1,
+    t0054: 372 N at 24 px above the top edge); the capsule goes on past each edge that cuts its
+    box, and only there."""
+    inside = {"id": 4, "class": "stem", "bbox": [630, 100, 650, 600], "depth": 1.0}
+    top = {"id": 5, "class": "stem", "bbox": [630, 0, 650, 600], "depth": 1.0}
+    both = {"id": 6, "class": "stem", "bbox": [630, 0, 650, 720], "depth": 1.0}
+    pedicel = {"id": 7, "class": "pedicel", "bbox": [630, 0, 650, 600], "depth": 1.0}
+    geo = reconstruct(scene(inside, top, both, pedicel), CAM)
+
+    def seg(i: int) -> np.ndarray:
+        placed = geo.get(i)
+        assert placed is not None
+        return np.asarray(placed.segment_base)
+
+    assert np.linalg.norm(seg(4)[1] - seg(4)[0]) == pytest.approx(480 / 915.0)  # not cut: as it was
+    short = (600 - 20) / 915.0  # the box from the top edge, less the radius at both ends
+    assert np.linalg.norm(seg(5)[1] - seg(5)[0]) == pytest.approx(short + STEM_BEYOND_IMAGE_M, abs=1e-3)
+    # its top end: 100 px higher than the uncut stem's (camera -y), then carried on up
+    assert seg(5)[0][1] == pytest.approx(seg(4)[0][1] - 100 / 915.0 - STEM_BEYOND_IMAGE_M, abs=1e-3)
+    assert np.allclose(seg(5)[1], seg(4)[1])  # its lower end stays where the image shows it
+    assert np.linalg.norm(seg(6)[1] - seg(6)[0]) == pytest.approx(700 / 915.0 + 2 * STEM_BEYOND_IMAGE_M,
+                                                                  abs=1e-3)
+    assert np.linalg.norm(seg(7)[1] - seg(7)[0]) == pytest.approx(short, abs=1e-3)  # stems only
 
 
 def test_rigidity_mirrors_the_ontology() -> None:
