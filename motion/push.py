@@ -64,6 +64,7 @@ from motion.wrist import DEFAULT_TOOL_RADIUS_M, tool_radius_m, wrist_radius_m
 # (BENCHMARKS.md, issue #14), so a larger tool screens edge starts only.
 BLADE_TOOL_RADIUS_MAX_M = 0.05
 
+
 def hold_clearance_m(robot: RobotModel, side: str) -> float:
     """The least distance [m] of ``side``'s holding TCP from the other arm's approach axis:
     the two wrist radii plus :data:`~motion.clearing.HOLD_MARGIN_M` (0.17 m for the RB-Y1,
@@ -239,8 +240,8 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
         cands = push_candidates(ctx, occ, tar, alpha_m, precontact_m,
                                 hold_clearance_m(ctx.robot, side),
                                 edge_clearance_m(ctx.robot, side))
-        directions = len(cands)
         cands = with_tilts(ctx, cands, tool_radius_m(ctx.robot, side))
+        directions = sum(c.orientation == "camera" for c in cands)  # those screened, untilted
     except ValueError as exc:
         return base(violations=(violation(
             "push_degenerate", f"{head}: cannot push {label} away from the target: {exc}", step,
