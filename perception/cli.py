@@ -38,8 +38,11 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--device", default="cpu", help="cpu (default), cuda, cuda:N or auto")
 
 
-def _add_gate_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--tau-det", type=float, default=0.05, metavar="S", help="drop objects below score S (0.05)")
+def _add_gate_options(p: argparse.ArgumentParser, model: bool = False) -> None:
+    p.add_argument("--tau-det", type=float, default=None if model else 0.05, metavar="S",
+                   help="drop objects below score S (default: the model's operating point, chosen on validation "
+                        "trials (sim-motifs: 0.5), else 0.05 as the paper's Table 1)" if model else
+                        "drop objects below score S (0.05)")
     p.add_argument("--k-rel", type=int, default=100, metavar="K", help="keep the top K relations (100)")
 
 
@@ -120,7 +123,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
                        description="SGDet on one image; the output feeds 'agrilogic facts|plan'.")
     p.add_argument("image")
     _add_model_options(p)
-    _add_gate_options(p)
+    _add_gate_options(p, model=True)
     p.add_argument("--out", help="write the scene here (default: standard output)")
     p.set_defaults(func=Lazy(_commands, "cmd_predict"))
 

@@ -8,6 +8,8 @@ numbers). ``scripts/ship_model.py`` writes that folder from a training run.
 
 :func:`resolve_model` is the one place that turns a ``--checkpoint`` / ``sgg:NAME`` into a
 folder; it imports no torch, so the campaign can check its arguments before loading anything.
+:func:`operating_tau_det` reads a model's own detection threshold (its operating point) from the
+same ``config.json``.
 """
 
 from __future__ import annotations
@@ -58,6 +60,30 @@ def check_shipped(folder: Path) -> None:
         raise InputError(str(ckpt), "the shipped model's weights are missing (reinstall agrilogic)")
     if want != sha256_of(ckpt):
         raise InputError(str(ckpt), f"sha256 differs from config.json's {want} (a damaged or replaced file)")
+
+
+def operating_tau_det(model: Path) -> float | None:
+    """The admission gate's tau_det chosen for this model (``config.json``: ``operating_point``).
+
+    The paper's Table 1 gives tau_det = 0.05 for its own detector; a detector's scores are
+    calibrated its own way, so a model may carry the threshold chosen for it on validation trials
+    (docs/perception.md, "The operating point"). None: the model names none (use Table 1's).
+
+    Raises:
+        InputError: the operating point is not a number in [0, 1].
+    """
+    folder = model if model.is_dir() else model.parent
+    try:
+        meta = json.loads((folder / CONFIG).read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError):
+        return None
+    point = meta.get("operating_point") if isinstance(meta, dict) else None
+    if not isinstance(point, dict) or "tau_det" not in point:
+        return None
+    tau = point["tau_det"]
+    if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not 0.0 <= tau <= 1.0:
+        raise InputError(str(folder / CONFIG), f"operating_point.tau_det must be a number in [0, 1], got {tau!r}")
+    return float(tau)
 
 
 def resolve_model(spec: str | None) -> Path:

@@ -12,7 +12,16 @@ from pathlib import Path
 import pytest
 
 from agrilogic.errors import InputError
-from perception.shipped import CHECKPOINT, CONFIG, DEFAULT_MODEL, EVAL, SHIPPED_DIR, check_shipped, resolve_model
+from perception.shipped import (
+    CHECKPOINT,
+    CONFIG,
+    DEFAULT_MODEL,
+    EVAL,
+    SHIPPED_DIR,
+    check_shipped,
+    operating_tau_det,
+    resolve_model,
+)
 
 SHIPPED = SHIPPED_DIR / DEFAULT_MODEL
 
@@ -43,6 +52,22 @@ def test_a_damaged_file_or_an_unknown_name_is_one_line(tmp_path: Path) -> None:
     with pytest.raises(InputError, match=f"shipped: {DEFAULT_MODEL}") as exc:
         resolve_model("no-such-model-anywhere")
     assert "\n" not in exc.value.one_line()
+
+
+def test_the_shipped_model_names_its_operating_point_and_a_bad_one_is_one_line(tmp_path: Path) -> None:
+    meta = json.loads((SHIPPED / CONFIG).read_text())
+    point = meta["operating_point"]  # chosen on validation trials, never on the test trials (docs/perception.md)
+    assert operating_tau_det(SHIPPED) == point["tau_det"] and 0.05 < point["tau_det"] < 1.0
+    assert "seed 1" in point["chosen_on"]
+    folder = tmp_path / "m"
+    folder.mkdir()
+    (folder / CONFIG).write_text(json.dumps({"train": {}}))
+    assert operating_tau_det(folder) is None
+    for bad in ("high", 1.5, -0.1, True):
+        (folder / CONFIG).write_text(json.dumps({"train": {}, "operating_point": {"tau_det": bad}}))
+        with pytest.raises(InputError, match="operating_point.tau_det") as exc:
+            operating_tau_det(folder)
+        assert "\n" not in exc.value.one_line()
 
 
 def _iou(a: list[float], b: list[float]) -> float:
@@ -80,7 +105,11 @@ def test_sgg_predict_finds_the_reference_target_in_a_new_scene(seed: int, scenar
                           "1", "--out", str(tmp_path / "p.json")], capture_output=True, text=True, timeout=600,
                          check=False)
     assert run.returncode == 0, run.stderr[-2000:]
-    predicted = json.loads((tmp_path / "p.json").read_text())["objects"]
+    predicted_scene = json.loads((tmp_path / "p.json").read_text())
+    predicted = predicted_scene["objects"]
+    tau = operating_tau_det(SHIPPED)  # no --tau-det: the model's own operating point
+    assert predicted_scene["perception"]["gates"]["tau_det"] == tau
+    assert predicted and min(o["score"] for o in predicted) >= tau
     hits = [o for o in predicted if o["class"] == "fruit" and _iou(o["bbox"], target["bbox"]) >= 0.5]
     assert hits, f"no predicted fruit on the reference target {target['bbox']}"
     assert set(target["attributes"]) <= set(hits[0]["attributes"])  # the colour: red

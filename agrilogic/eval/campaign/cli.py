@@ -77,8 +77,10 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                    help="stop after feasibility screening: decisions and validity only (records say "
                         "execution.skipped; the report shows execution metrics as 'not measured')")
     g = p.add_argument_group("FACTs and rules")
-    g.add_argument("--tau-det", type=float, default=0.05, metavar="S",
-                   help="admission gate: drop objects scored below S (default 0.05)")
+    g.add_argument("--tau-det", type=float, default=None, metavar="S",
+                   help="admission gate: drop objects scored below S (default: under --perception sgg the "
+                        "model's operating point, chosen on validation trials (sim-motifs: 0.5); otherwise "
+                        "0.05, the paper's Table 1)")
     g.add_argument("--k-rel", type=int, default=None, metavar="K",
                    help="admission gate: keep the top K relations (default: 100, the paper's; with "
                         "--perception gt every relation is kept: ground-truth graphs score every relation "

@@ -20,7 +20,7 @@ from agrilogic.eval.campaign.executors import make_executor
 from agrilogic.eval.campaign.runner import run_campaign
 from agrilogic.eval.campaign.sweep import run_sweep, sweep_markdown
 from agrilogic.eval.replay.summary import replay_run, to_markdown
-from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, parse_perception
+from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, default_tau_det, parse_perception
 
 
 def _planners(args: argparse.Namespace) -> tuple[PlannerSpec, ...]:
@@ -46,10 +46,12 @@ def _planners(args: argparse.Namespace) -> tuple[PlannerSpec, ...]:
 def campaign_from_args(args: argparse.Namespace, perception: str | None = None) -> Campaign:
     if args.out is None:
         raise InputError("--out", "give the run directory, e.g. --out runs/NAME")
-    trial = TrialConfig(perception=perception or args.perception, mix=args.mix, width=args.width,
+    perception = perception or args.perception
+    tau_det = args.tau_det if args.tau_det is not None else default_tau_det(perception)
+    trial = TrialConfig(perception=perception, mix=args.mix, width=args.width,
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
                         push_direction=args.push_direction, tool_tilts_deg=args.tool_tilts,
-                        tau_det=args.tau_det, k_rel=args.k_rel, constants=tuple(args.const),
+                        tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence)
     return Campaign(args.trials, _planners(args), trial, args.seed)
 

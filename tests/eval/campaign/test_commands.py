@@ -65,3 +65,18 @@ def test_tool_tilts_reach_the_trials_gate_and_the_record(tmp_path: Path) -> None
     record = json.loads((out / LOG_NAME).read_text().splitlines()[0])
     assert record["config"]["tool_tilts_deg"] == [20.0]
     assert all("orientation" in a for a in record["execution"]["actions"])
+
+
+def test_tau_det_under_sgg_is_the_models_operating_point_unless_given(tmp_path: Path) -> None:
+    from agrilogic.eval.campaign.commands import campaign_from_args
+    from perception.shipped import DEFAULT_MODEL, SHIPPED_DIR, operating_tau_det
+
+    parser = argparse.ArgumentParser(prog="agrilogic")
+    add_campaign_parser(parser.add_subparsers(dest="command"))
+
+    def tau(*argv: str) -> float:
+        return campaign_from_args(parser.parse_args(["campaign", "--out", str(tmp_path / "c"), *argv])).trial.tau_det
+
+    assert tau() == tau("--perception", "noise:paper_sgdet") == 0.05  # the paper's Table 1
+    assert tau("--perception", "sgg") == operating_tau_det(SHIPPED_DIR / DEFAULT_MODEL) != 0.05
+    assert tau("--perception", "sgg", "--tau-det", "0.05") == 0.05

@@ -28,3 +28,19 @@ def test_a_missing_checkpoint_is_one_clean_line(tmp_path: Path) -> None:
     (tmp_path / "m").mkdir()
     with pytest.raises(InputError, match="config.json"):
         resolve_checkpoint(str(tmp_path / "m"))
+
+
+def test_tau_det_defaults_to_the_models_operating_point_under_sgg_else_table_1(tmp_path: Path) -> None:
+    from agrilogic.eval.trial.spec import default_tau_det
+    from perception.shipped import DEFAULT_MODEL, SHIPPED_DIR, operating_tau_det
+
+    assert default_tau_det("gt") == default_tau_det("noise:paper_sgdet") == 0.05
+    shipped = operating_tau_det(SHIPPED_DIR / DEFAULT_MODEL)
+    assert shipped is not None and default_tau_det("sgg") == default_tau_det(f"sgg:{DEFAULT_MODEL}") == shipped
+    plain = tmp_path / "plain"  # a training run names no operating point: Table 1's
+    plain.mkdir()
+    (plain / "config.json").write_text('{"train": {}}')
+    (plain / "checkpoint.pt").write_bytes(b"")
+    assert default_tau_det(f"sgg:{plain}") == 0.05
+    (plain / "config.json").write_text('{"train": {}, "operating_point": {"tau_det": 0.3}}')
+    assert default_tau_det(f"sgg:{plain}") == 0.3
