@@ -40,19 +40,6 @@ def _decision(rec: dict[str, Any]) -> tuple[str, str | None, bool] | None:
     return str(plan["task"]), target, bool(plan["cooperation"])
 
 
-def agreement(sgg: dict[tuple[str, str], dict[str, Any]], gt: dict[tuple[str, str], dict[str, Any]]
-              ) -> dict[str, tuple[int, int]]:
-    """Per planner label: (trials whose decision on the model's graph equals the one on the
-    ground truth, paired trials)."""
-    out: dict[str, list[int]] = defaultdict(lambda: [0, 0])
-    for key, rec in sgg.items():
-        if key in gt:
-            a, b = _decision(rec), _decision(gt[key])
-            out[key[1]][0] += int(a == b and a is not None)
-            out[key[1]][1] += 1
-    return {label: (ok, n) for label, (ok, n) in out.items()}
-
-
 def main(argv: list[str]) -> int:
     sgg, gt = _records(Path(argv[0])), _records(Path(argv[1]))
     agree: dict[str, list[int]] = defaultdict(lambda: [0, 0])

@@ -8,6 +8,7 @@
                        [--arms robot|proxy] [--no-execute] [--confidence off|reobserve|conservative]
     agrilogic campaign sweep --preset PRESET --scales 0,0.5,1,1.5,2 --planner ... --out DIR
     agrilogic campaign replay RUN_DIR [--no-oracle] [--no-counterfactual] [--out DIR]
+    agrilogic campaign operating-point --perception sgg[:MODEL] [--taus S,S,...] [--write] --out DIR
 
 This module builds the parsers only (imported at every start-up, so it stays light); the
 handlers are :mod:`agrilogic.eval.campaign.commands`, imported when one of these commands runs.
@@ -38,7 +39,9 @@ def _commands() -> ModuleType:
     return commands
 
 
-def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
+def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation: bool = False) -> None:
+    """The options of a campaign; ``validation``: the operating-point command's defaults (seed 1,
+    --perception sgg, decisions only)."""
     g = p.add_argument_group("trials")
     g.add_argument("--trials", type=int, default=None, metavar="N",
                    help="number of trials (default: one pass over the mix, 50 for 'paper'); a larger N "
@@ -51,15 +54,16 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                         "or NAME=COUNT,... over the sim's scenarios (ripe_free, ripe_leaf_occluded, "
                         "ripe_stem_occluded, dense_unripe, dense_unripe_occluded, heavy_foliage, "
                         "heavy_foliage_occluded, nothing_to_do)")
-    g.add_argument("--seed", type=int, default=0, metavar="S",
+    g.add_argument("--seed", type=int, default=1 if validation else 0, metavar="S",
                    help="campaign seed: trial k has seed S*100000+k (canopy, perception noise, sampling, "
-                        "motion restarts); default 0")
+                        f"motion restarts); default {1 if validation else 0}")
     if not sweep:
-        g.add_argument("--perception", default="gt", metavar="SPEC",
+        g.add_argument("--perception", default="sgg" if validation else "gt", metavar="SPEC",
                        help="gt: the ground-truth scene graph; noise:PRESET[@SCALE]: the perception error "
                             "model (perfect, mild, paper_predcls, paper_sgcls, paper_sgdet; SCALE multiplies "
                             "its relation errors); sgg: the shipped simulated-canopy model (sim-motifs, SGDet from "
-                            "the rendered image); sgg:CHECKPOINT: any trained model folder or name (default gt)")
+                            "the rendered image); sgg:CHECKPOINT: any trained model folder or name (default "
+                            f"{'sgg' if validation else 'gt'})")
     g.add_argument("--out", default=None, metavar="DIR", help="run directory (required)")
     g = p.add_argument_group("simulation")
     g.add_argument("--width", type=int, default=320, help="camera image width [px] (default 320)")
@@ -73,14 +77,18 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
                    help="push geometry of the motion gate: clearing (default; the occluder is "
                         "moved out of the line of sight, motion/clearing.py) or paper (Eq. 27)")
     g.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
-    g.add_argument("--no-execute", action="store_true",
-                   help="stop after feasibility screening: decisions and validity only (records say "
-                        "execution.skipped; the report shows execution metrics as 'not measured')")
+    if not validation:  # the operating point is chosen on decisions: its campaigns never execute
+        g.add_argument("--no-execute", action="store_true",
+                       help="stop after feasibility screening: decisions and validity only (records say "
+                            "execution.skipped; the report shows execution metrics as 'not measured')")
     g = p.add_argument_group("FACTs and rules")
-    g.add_argument("--tau-det", type=float, default=None, metavar="S",
-                   help="admission gate: drop objects scored below S (default: under --perception sgg the "
-                        "model's operating point, chosen on validation trials (sim-motifs: 0.5); otherwise "
-                        "0.05, the paper's Table 1)")
+    if validation:  # what the command chooses (--taus)
+        p.set_defaults(tau_det=None, no_execute=True)
+    else:
+        g.add_argument("--tau-det", type=float, default=None, metavar="S",
+                       help="admission gate: drop objects scored below S (default: under --perception sgg the "
+                            "model's operating point, chosen on validation trials (sim-motifs: 0.5); otherwise "
+                            "0.05, the paper's Table 1)")
     g.add_argument("--k-rel", type=int, default=None, metavar="K",
                    help="admission gate: keep the top K relations (default: 100, the paper's; with "
                         "--perception gt every relation is kept: ground-truth graphs score every relation "
@@ -124,7 +132,7 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False) -> None:
 
 
 def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Register ``campaign`` (and its ``sweep`` and ``replay`` subcommands)."""
+    """Register ``campaign`` (and its ``sweep``, ``replay`` and ``operating-point`` subcommands)."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "campaign", help="run closed-loop evaluation trials in the simulated greenhouse",
         description="The paper's Section 4 protocol: N closed-loop trials (observe -> perception -> FACTs -> "
@@ -133,7 +141,7 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
         epilog=EPILOG)
     _add_run_options(p)
     p.set_defaults(func=Lazy(_commands, "cmd_campaign"))
-    sub = p.add_subparsers(dest="campaign_command", metavar="{sweep,replay}")
+    sub = p.add_subparsers(dest="campaign_command", metavar="{sweep,replay,operating-point}")
     s = sub.add_parser(
         "sweep", help="sensitivity sweep: metrics as the perception error model's relation quality degrades",
         description="One campaign per relation-error scale of a perception preset (0 = no relation errors, "
@@ -161,4 +169,20 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
     r.add_argument("--no-oracle", action="store_true", help="skip the oracle replay")
     r.add_argument("--no-counterfactual", action="store_true", help="skip the counterfactual replay")
     r.set_defaults(func=Lazy(_commands, "cmd_replay"))
+    o = sub.add_parser(
+        "operating-point", help="choose a scene-graph model's tau_det on validation trials",
+        description="One --perception gt campaign and one --perception sgg[:MODEL] --tau-det S campaign per S "
+                    "of --taus, on the same trials (decisions only: --no-execute; default --seed 1, not the "
+                    "test trials of seed 0); the decision agreement (task, target and cooperation planned on "
+                    "the model's graph against the ground truth's) per S and planner, and the S with the "
+                    "highest mean. --write records it as the model's operating point (config.json), which "
+                    "'sgg predict' and 'campaign --perception sgg' use when no --tau-det is given.",
+        epilog="Writes OUT/operating_point.json and operating_point.md, and each campaign into OUT/gt/ and "
+               "OUT/tau<S>/ (resumable). Exit codes: 0 done, 2 unusable input.")
+    _add_run_options(o, validation=True)
+    o.add_argument("--taus", default=",".join(f"{t:g}" for t in (0.05, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)),
+                   metavar="S,S,...", help="the tau_det values to try (default 0.05,0.2,0.3,...,0.8)")
+    o.add_argument("--write", action="store_true",
+                   help="record the chosen tau_det in the model's config.json (its operating point)")
+    o.set_defaults(func=Lazy(_commands, "cmd_operating_point"))
     return p

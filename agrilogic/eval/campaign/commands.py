@@ -113,3 +113,31 @@ def cmd_replay(args: argparse.Namespace) -> int:
     sys.stdout.write(to_markdown(summary))
     print("wrote " + ", ".join(summary["written"]))
     return 0
+
+
+def _taus(text: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(t) for t in text.split(",") if t.strip())
+    except ValueError:
+        raise InputError("--taus", f"expected comma-separated numbers, got {text!r}") from None
+
+
+def cmd_operating_point(args: argparse.Namespace) -> int:
+    """Run the validation campaigns, print the agreement table and the chosen tau_det."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from agrilogic.eval.campaign.operating_point import (
+        operating_point_markdown,
+        run_operating_point,
+        write_operating_point,
+    )
+
+    taus = _taus(args.taus)
+    campaign = campaign_from_args(args)
+    result = run_operating_point(campaign, taus, args.out, executor_factory=lambda: _executor(args),
+                                 progress=not args.no_progress)
+    sys.stdout.write(operating_point_markdown(result))
+    out = Path(args.out)
+    print(f"wrote {out / 'operating_point.json'}, {out / 'operating_point.md'}")
+    if args.write:
+        print(f"wrote operating_point (tau_det {result['tau_det']:g}) to {write_operating_point(result)}")
+    return 0
