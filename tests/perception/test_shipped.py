@@ -86,10 +86,10 @@ SCENES = [(123001, "ripe_free", 640, 360), (123002, "ripe_leaf_occluded", 640, 3
 def test_sgg_predict_finds_the_reference_target_in_a_new_scene(seed: int, scenario: str, width: int, height: int,
                                                                tmp_path: Path, capsys: pytest.CaptureFixture[str]
                                                                ) -> None:
+    os.environ.setdefault("MUJOCO_GL", "egl")  # before MuJoCo is imported: headless rendering
     pytest.importorskip("torchvision")
     pytest.importorskip("efficientnet_lite_pytorch")
     pytest.importorskip("mujoco")
-    os.environ.setdefault("MUJOCO_GL", "egl")
     from agrilogic.sim.bundle import generate_scene, write_bundle
 
     scene = generate_scene(seed, scenario, width, height)
