@@ -24,7 +24,7 @@ from perception.data.convert import export_scenes, import_scenes
 from perception.evaluate import EvalConfig, evaluate, recall_table, table6
 from perception.graph import ground_truth, prediction_from_scene
 from perception.noise import perturb_scene, preset, scale_relations
-from perception.shipped import operating_tau_det, resolve_model
+from perception.shipped import model_tau_det, resolve_model
 
 
 # -- helpers ---------------------------------------------------------------------------------
@@ -109,8 +109,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
 
     run = _run_dir(args.checkpoint)
     model, _ = load_model(run, args.weights, args.device)
-    tau_det = args.tau_det if args.tau_det is not None else operating_tau_det(run)
-    gates = GateConfig(GateConfig().tau_det if tau_det is None else tau_det, args.k_rel)
+    gates = GateConfig(args.tau_det if args.tau_det is not None else model_tau_det(run), args.k_rel)
     scene = Predictor(model, gates, name=run.name).scene(args.image)
     text = json.dumps(scene, indent=1) + "\n"
     if args.out:

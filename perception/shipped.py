@@ -9,7 +9,7 @@ numbers). ``scripts/ship_model.py`` writes that folder from a training run.
 :func:`resolve_model` is the one place that turns a ``--checkpoint`` / ``sgg:NAME`` into a
 folder; it imports no torch, so the campaign can check its arguments before loading anything.
 :func:`operating_tau_det` reads a model's own detection threshold (its operating point) from the
-same ``config.json``.
+same ``config.json``; :func:`model_tau_det` is the threshold to use with it when none is given.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import os
 from pathlib import Path
 
 from agrilogic.errors import InputError
+from agrilogic.gates import GateConfig
 
 SHIPPED_DIR = Path(__file__).resolve().parent / "shipped"
 #: The model ``agrilogic sgg predict`` and ``campaign --perception sgg`` use when none is named.
@@ -84,6 +85,12 @@ def operating_tau_det(model: Path) -> float | None:
     if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not 0.0 <= tau <= 1.0:
         raise InputError(str(folder / CONFIG), f"operating_point.tau_det must be a number in [0, 1], got {tau!r}")
     return float(tau)
+
+
+def model_tau_det(model: Path) -> float:
+    """The model's operating point (:func:`operating_tau_det`), else Table 1's tau_det (0.05)."""
+    tau = operating_tau_det(model)
+    return GateConfig().tau_det if tau is None else tau
 
 
 def resolve_model(spec: str | None) -> Path:

@@ -32,10 +32,7 @@ from agrilogic.eval.records.log import load_campaign
 from agrilogic.eval.records.log_writer import LOG_NAME, write_json
 from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.trial.spec import default_tau_det, parse_perception, resolve_checkpoint
-
-#: The thresholds tried by default: Table 1's 0.05, then 0.2 to 0.8.
-DEFAULT_TAUS = (0.05, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
-CONFIG = "config.json"
+from perception.shipped import CONFIG
 
 
 def decision_agreement(model: Sequence[TrialRecord], truth: Sequence[TrialRecord]) -> dict[str, Rate]:

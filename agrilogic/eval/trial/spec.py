@@ -14,7 +14,7 @@ from typing import Any
 from agrilogic.errors import InputError
 from agrilogic.gates import GateConfig
 from perception.noise import PRESETS
-from perception.shipped import DEFAULT_MODEL, operating_tau_det, resolve_model
+from perception.shipped import DEFAULT_MODEL, model_tau_det, resolve_model
 
 SCHEMA_VERSION = 1
 #: Where each trial's observation is written, relative to the run directory.
@@ -127,17 +127,13 @@ def parse_perception(spec: str) -> tuple[str, str | None, float]:
 
 def default_tau_det(perception: str) -> float:
     """tau_det when none is given: under ``sgg[:CHECKPOINT]`` the model's own operating point
-    (``perception.shipped.operating_tau_det``), else (and for a model that names none) Table 1's 0.05.
+    (``perception.shipped.model_tau_det``), else (and for a model that names none) Table 1's 0.05.
 
     Raises:
         InputError: a bad perception spec or model folder.
     """
     kind, arg, _ = parse_perception(perception)
-    if kind == "sgg":
-        tau = operating_tau_det(resolve_checkpoint(str(arg)))
-        if tau is not None:
-            return tau
-    return GateConfig().tau_det
+    return model_tau_det(resolve_checkpoint(str(arg))) if kind == "sgg" else GateConfig().tau_det
 
 
 def resolve_checkpoint(spec: str) -> Path:
