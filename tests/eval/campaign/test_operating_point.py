@@ -3,6 +3,7 @@ operating point written into a model's config.json (then used when no --tau-det 
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import shutil
@@ -69,10 +70,13 @@ def _decision(r: dict[str, Any]) -> tuple[str, str, bool] | None:
     return plan["task"], target, plan["cooperation"]
 
 
+# looked up, not imported: torchvision must not be imported after another test's MuJoCo EGL render
+# in this process (the command itself runs in its own)
+HAS_SGG = all(importlib.util.find_spec(m) for m in ("torchvision", "efficientnet_lite_pytorch", "mujoco"))
+
+
+@pytest.mark.skipif(not HAS_SGG, reason="needs the perception and sim extras")
 def test_the_command_runs_the_campaigns_chooses_and_writes_the_operating_point(tmp_path: Path) -> None:
-    pytest.importorskip("torchvision")
-    pytest.importorskip("efficientnet_lite_pytorch")
-    pytest.importorskip("mujoco")
     from perception.shipped import CONFIG, DEFAULT_MODEL, SHIPPED_DIR, operating_tau_det
 
     model = tmp_path / "model"  # a copy: the shipped folder itself stays as it is
