@@ -196,15 +196,25 @@ def with_tilts(ctx: Context, cands: tuple[PushCandidate, ...], tool_radius: floa
     With a tool of at most :data:`BLADE_TOOL_RADIUS_MAX_M` (``tool_radius`` [m]), every
     candidate with the camera-facing tool comes first, then every candidate with each tilt.
     With a larger tool, the plain edge starts come first with every orientation, then the
-    edge starts carried further (``*_long``) likewise; its blade starts and sweeps are not
-    screened: they put the tool inside the leaf's box, and a large tool drags the leaf on its
-    way there (docs/sim.md)."""
+    edge starts carried further (``*_long``) likewise, and the sideways pushes
+    (``side_away``, then ``side_away_long``) only after every other direction: the RB-Y1's
+    wrist carried the leaf clear in 8 of 33 executed ``side_away`` pushes against 30 of 40
+    ``away``/``up`` ones (docs/sim.md "The push", issue #14). Its blade starts and sweeps
+    are not screened: they put the tool inside the leaf's box, and a large tool drags the
+    leaf on its way there (docs/sim.md)."""
     plain = tuple(c for c in cands if not any(t in c.name for t in ("_blade", "_long", "_sweep")))
     rest = tuple(c for c in cands if c not in plain)
     if tool_radius > BLADE_TOOL_RADIUS_MAX_M:
         rest = tuple(c for c in rest if not any(t in c.name for t in ("_blade", "_sweep")))
     out: list[PushCandidate] = []
-    for group in ((plain + rest,) if tool_radius <= BLADE_TOOL_RADIUS_MAX_M else (plain, rest)):
+    groups: tuple[tuple[PushCandidate, ...], ...] = (plain + rest,)
+    if tool_radius > BLADE_TOOL_RADIUS_MAX_M:
+        def sideways(c: PushCandidate) -> bool:
+            return c.name.startswith("side_away")
+
+        groups = (tuple(c for c in plain if not sideways(c)), tuple(c for c in rest if not sideways(c)),
+                  tuple(c for c in plain if sideways(c)), tuple(c for c in rest if sideways(c)))
+    for group in groups:
         for name, rot in tilted_orientations(ctx.R_ee_base, ctx.tool_tilts_deg):
             out += [c if name == "camera" else replace(
                 c, orientation=name,

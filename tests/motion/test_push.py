@@ -189,3 +189,24 @@ def test_tool_orientations_order_the_candidates_by_tool_size() -> None:
     tilted = with_tilts(ctx, cands, 0.075)[2]  # type: ignore[arg-type]
     assert not np.allclose(tilted.precontact.pose.R, R) and np.allclose(tilted.precontact.pose.p, 0)
     assert 0.04 <= BLADE_TOOL_RADIUS_MAX_M < 0.075
+
+
+def test_a_large_tool_screens_the_sideways_pushes_last() -> None:
+    """With the RB-Y1's wrist, ``side_away`` (and its carried-further form) comes after every
+    other direction, whatever the predicted clearance ordered first; a small tool keeps the
+    clearance order, plain starts before carried ones (motion/push.py:with_tilts)."""
+    from types import SimpleNamespace
+
+    from motion.clearing import PushCandidate
+    from motion.primitives import Goal, Pose, camera_facing_rotation
+    from motion.push import with_tilts
+
+    R = camera_facing_rotation(np.array([1.0, 0.0, 0.0]))  # noqa: N806
+    goal = Goal("push_precontact", Pose(R, np.zeros(3)))
+    names = ("side_away", "up", "side_away_long", "away_long", "away")  # best-predicted first
+    cands = tuple(PushCandidate(n, np.array([0.0, 1.0, 0.0]), goal, goal, 0.5) for n in names)
+    ctx = SimpleNamespace(R_ee_base=R, tool_tilts_deg=())
+    large = [c.name for c in with_tilts(ctx, cands, 0.075)]  # type: ignore[arg-type]
+    assert large == ["up", "away", "away_long", "side_away", "side_away_long"]
+    small = [c.name for c in with_tilts(ctx, cands, 0.04)]  # type: ignore[arg-type]
+    assert small == ["side_away", "up", "away", "side_away_long", "away_long"]
