@@ -45,6 +45,7 @@ from agrilogic.sim.robot_mjcf import RobotMJCF, build_robot_mjcf, urdf_text_for
 from agrilogic.sim.track import along_line, stop_at_waypoints
 from motion.errors import MotionDependencyError, RobotModelError
 from motion.feasibility import FeasibilityGate
+from motion.gate_config import GateConfig
 from motion.report import FeasibilityReport
 from motion.robot import RobotModel
 
@@ -75,15 +76,16 @@ class Arms:
         return f"{self.gate.robot.name} ({self.gate.robot.source})"
 
 
-def load_arms(robot: str | Path | None = None, seed: int = 0) -> Arms:
-    """Resolve the robot like ``agrilogic motion --robot`` and convert it for MuJoCo.
+def load_arms(robot: str | Path | None = None, seed: int = 0, config: GateConfig | None = None) -> Arms:
+    """Resolve the robot like ``agrilogic motion --robot`` and convert it for MuJoCo;
+    ``config``: the gate's settings, its ``robot`` postures included (default: GateConfig()).
 
     Raises:
         InputError: the model is missing, unreadable, not RB-Y1-like, or MuJoCo cannot
             compile it; or the motion extra (pinocchio, ompl) is not installed.
     """
     try:
-        gate = FeasibilityGate.create(robot=robot, seed=seed)
+        gate = FeasibilityGate.create(robot=robot, seed=seed, config=config)
     except RobotModelError as exc:
         raise InputError(exc.source, exc.problem) from None
     except MotionDependencyError as exc:

@@ -85,6 +85,27 @@ def test_embedded_robot_in_mujoco_has_the_gates_kinematics(arms: Arms) -> None:
     _check_kinematics(arms)
 
 
+def test_a_torso_posture_reaches_the_gate_and_the_mujoco_body(arms: Arms) -> None:
+    """``load_arms(config=...)``: the gate holds the torso there and MuJoCo locks it there too,
+    so the TCPs still agree; the shoulders are lower than upright (benchmarks/reference_whatif.py)."""
+    from motion.gate_config import GateConfig
+    from motion.robot import RobotConfig
+
+    squat = (0.0, 0.54, -1.08, 0.54, 0.0, 0.0)
+    low = load_arms(None, 0, GateConfig(robot=RobotConfig(torso_rad=squat)))
+    assert low.gate.robot.config.torso_rad == squat
+    _check_kinematics(low)
+    import pinocchio as pin
+
+    def shoulder_z(a: Arms) -> float:
+        robot = a.gate.robot
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, np.asarray(robot.q_home))
+        return float(data.oMf[robot.model.getFrameId("link_torso_5")].translation[2])
+
+    assert shoulder_z(low) < shoulder_z(arms) - 0.05  # 0.10 m lower for this posture
+
+
 @pytest.mark.skipif(not RBY1.is_file(), reason="RB-Y1 URDF not present (../shared)")
 def test_rby1_urdf_in_mujoco_has_the_gates_kinematics() -> None:
     _check_kinematics(load_arms(RBY1))
