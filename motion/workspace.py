@@ -27,20 +27,32 @@ GRID_Z_M = (1.05, 1.25)  # the canopy's working zone (trusses 1.0-1.35 m above t
 _IK = IKConfig(restarts=4)
 
 
-def reachable_grid(robot: RobotModel, side: str, R_ee_base: FloatArray) -> FloatArray:  # noqa: N803
-    """The grid points [m, B] where ``side``'s TCP reaches with ``R_ee_base`` (n x 3)."""
+def reach_map(robot: RobotModel, side: str, R_ee_base: FloatArray,  # noqa: N803
+              xs_m: tuple[float, ...], ys_m: tuple[float, ...], zs_m: tuple[float, ...]
+              ) -> np.ndarray:
+    """Where ``side``'s TCP reaches with the fixed orientation ``R_ee_base``: a boolean array
+    indexed [z, x, y] over the grid ``zs_m`` x ``xs_m`` x ``ys_m`` [m, B] (IK of Eq. 29 with
+    a self-collision-free solution, no scene obstacles; deterministic)."""
     checker = CollisionWorld(robot).checker()
-    out = []
-    for x in GRID_X_M:
-        for y in GRID_Y_M:
-            for z in GRID_Z_M:
-                p = np.array([x, y, z])
+    out = np.zeros((len(zs_m), len(xs_m), len(ys_m)), dtype=bool)
+    for k, z in enumerate(zs_m):
+        for i, x in enumerate(xs_m):
+            for j, y in enumerate(ys_m):
                 try:
-                    solve_ik(robot, build_ik(side, Pose(R_ee_base, p), robot.q_home, 0, _IK),
-                             accept=checker.is_free)
+                    solve_ik(robot, build_ik(side, Pose(R_ee_base, np.array([x, y, z])),
+                                             robot.q_home, 0, _IK), accept=checker.is_free)
                 except IKFailure:
                     continue
-                out.append(p)
+                out[k, i, j] = True
+    return out
+
+
+def reachable_grid(robot: RobotModel, side: str, R_ee_base: FloatArray) -> FloatArray:  # noqa: N803
+    """The points of the fixed grid (:data:`GRID_X_M` x :data:`GRID_Y_M` x :data:`GRID_Z_M`)
+    [m, B] where ``side``'s TCP reaches with ``R_ee_base`` (n x 3, ordered x, y, z)."""
+    hit = reach_map(robot, side, R_ee_base, GRID_X_M, GRID_Y_M, GRID_Z_M)
+    out = [(x, y, z) for i, x in enumerate(GRID_X_M) for j, y in enumerate(GRID_Y_M)
+           for k, z in enumerate(GRID_Z_M) if hit[k, i, j]]
     return frozen_array(np.asarray(out, dtype=np.float64).reshape(-1, 3))
 
 
