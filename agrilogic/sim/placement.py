@@ -150,18 +150,34 @@ def offsets_for(scene: SimScene, gate: Any) -> tuple[CartOffset, ...]:
                         T_BASE_CAMERA[:3, 2], str(gate.robot.config.primary_side))
 
 
+@dataclass(frozen=True)
+class StopOutcome:
+    """One cart stop tried: the stop, whether its re-labelled scene was kept, and why not
+    (``why``: what the caller's ``why`` said of the rejected scene; "" when kept)."""
+
+    offset: CartOffset
+    kept: bool
+    why: str = ""
+
+    def to_json(self) -> dict[str, object]:
+        return {**self.offset.to_json(), "kept": self.kept, "why": self.why}
+
+
 def park_cart(scene: SimScene, build: Callable[[tuple[float, float]], SimScene],
-              accept: Callable[[SimScene], bool], gate: Any) -> tuple[SimScene | None, int]:
+              accept: Callable[[SimScene], bool], gate: Any,
+              why: Callable[[SimScene], str] | None = None
+              ) -> tuple[SimScene | None, tuple[StopOutcome, ...]]:
     """Try :func:`offsets_for` in order: ``build(placement_m)`` re-observes and re-labels the
     same canopy from that cart stop (with the gate); the first scene ``accept`` takes is
-    returned with its ``labels["placement"]``, else None. Also returns how many stops were
-    tried. ``scene`` itself is left open; rejected placed scenes are closed."""
-    tried = 0
+    returned with its ``labels["placement"]``, else None. Also returns every stop tried, in
+    order, with ``why(rejected scene)`` for each one not kept. ``scene`` itself is left open;
+    rejected placed scenes are closed."""
+    stops: list[StopOutcome] = []
     for off in offsets_for(scene, gate):
-        tried += 1
         placed = build((off.dx_m, off.dy_m))
         if accept(placed):
             placed.labels["placement"] = off.to_json()
-            return placed, tried
+            return placed, (*stops, StopOutcome(off, True))
+        stops.append(StopOutcome(off, False, why(placed) if why is not None else "rejected"))
         placed.close()
-    return None, tried
+    return None, tuple(stops)

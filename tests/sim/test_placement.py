@@ -66,11 +66,15 @@ def test_a_target_out_of_reach_at_the_default_stop_is_reachable_from_the_parked_
     scene = build((0.0, 0.0))
     try:
         assert scene.labels["task"] == "harvest" and scene.labels["reference_feasible"] is False
-        placed, tried = park_cart(scene, build,
-                                  lambda s: s.labels.get("reference_feasible") is True, arms.gate)
+        placed, stops = park_cart(scene, build,
+                                  lambda s: s.labels.get("reference_feasible") is True, arms.gate,
+                                  why=lambda s: f"feasible {s.labels.get('reference_feasible')}")
     finally:
         scene.close()
-    assert placed is not None and tried >= 1
+    assert placed is not None and stops and stops[-1].kept
+    # every stop before the kept one says why it was not kept; the kept one is the placement
+    assert all(not s.kept and s.why == "feasible False" for s in stops[:-1])
+    assert stops[-1].to_json() == {**placed.labels["placement"], "kept": True, "why": ""}
     try:
         off = placed.labels["placement"]
         assert off["dx_m"] < 0  # the cart moved closer to the row

@@ -3,6 +3,7 @@ observation into a scene graph (ground truth, the perception error model, or a t
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +27,9 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     agrilogic/sim/placement.py are tried first (kept: the first stop where that candidate
     passes); else the default stop is kept if a later candidate passes, and the canopy is
     re-drawn if none does. ``labels["redraws"]`` counts the variants drawn before it,
-    ``labels["placements_tried"]`` the cart stops tried over all variants."""
+    ``labels["placements_tried"]`` the cart stops tried over all variants, and
+    ``labels["draws"]`` says for every variant drawn why it was not kept (:func:`why_not`,
+    "" for the kept one) and lists the cart stops tried for it."""
     intended = get_scenario(spec.scenario).intended
 
     def build(variant: int, placement_m: tuple[float, float] = (0.0, 0.0)) -> Any:
@@ -37,13 +40,19 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     def matches(s: Any) -> bool:
         return (s.labels["task"], s.labels["cooperation"]) == intended
 
+    def why(s: Any) -> str:
+        return why_not(s.labels, intended)
+
     scene, infeasible, placements = None, 0, 0
+    draws: list[dict[str, Any]] = []
     for variant in range(max(1, cfg.max_variants)):
         if scene is not None:
             infeasible += scene.labels.get("reference_feasible") is False
             scene.close()
         scene = build(variant)
         kept = matches(scene) and scene.labels.get("reference_feasible") is not False
+        draw: dict[str, Any] = {"variant": variant, "why": why(scene), "stops": []}
+        draws.append(draw)
         if matches(scene) and arms is not None and (
                 scene.labels.get("reference_feasible") is False
                 or int(scene.labels.get("candidates_tried", 1)) > 1):
@@ -56,19 +65,36 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
                 return matches(s) and s.labels.get("reference_feasible") is True and \
                     int(s.labels.get("candidates_tried", 0)) == 1
 
-            placed, tried = park_cart(scene, at_stop, first_feasible, arms.gate)
-            placements += tried
+            placed, stops = park_cart(scene, at_stop, first_feasible, arms.gate, why)
+            placements += len(stops)
+            draw["stops"] = [stop.to_json() for stop in stops]
             if placed is not None:
                 scene.close()
                 scene, kept = placed, True
         if kept:
+            draw["why"] = ""
             break
     assert scene is not None
     scene.labels["matches_scenario"] = matches(scene)
     scene.labels["redraws"] = int(scene.canopy.variant)
     scene.labels["redraws_infeasible"] = int(infeasible)
     scene.labels["placements_tried"] = int(placements)
+    scene.labels["draws"] = draws
     return scene
+
+
+def why_not(labels: Mapping[str, Any], intended: tuple[str, bool]) -> str:
+    """Why a drawn canopy (or one cart stop of it) is not kept as the trial's scene, from its
+    labels: another scenario than ``intended`` (task, cooperation), or the rule sheet's first
+    candidate failing the motion gate (its violation codes); "" when it would be kept as
+    drawn (its first candidate passes, or nothing was screened: no gate, no candidate)."""
+    task, coop = str(labels["task"]), bool(labels["cooperation"])
+    if (task, coop) != intended:
+        return f"another scenario: {task}{' with' if coop else ' without'} cooperation"
+    if labels.get("reference_feasible") is not False and int(labels.get("candidates_tried", 0)) <= 1:
+        return ""
+    codes = list((labels.get("infeasible_candidates") or [[]])[0])
+    return "the first candidate fails the gate: " + (", ".join(codes) or "unknown")
 
 
 def perceive(cfg: TrialConfig, spec: TrialSpec, sim: Any, image_path: Path | None) -> dict[str, Any] | None:

@@ -142,7 +142,10 @@ def _reference(labels: Mapping[str, Any]) -> dict[str, Any]:
             # cart placement (agrilogic/sim/placement.py): the kept stop (null = the default)
             # and how many stops were tried over all variants
             "placement": labels.get("placement"),
-            "placements_tried": int(labels.get("placements_tried", 0))}
+            "placements_tried": int(labels.get("placements_tried", 0)),
+            # every canopy variant drawn: why it was not kept ("" = kept) and the cart stops
+            # tried for it, each with why it was not kept (agrilogic/eval/trial/observe.py)
+            "draws": list(labels.get("draws", []))}
 
 
 # ---------------------------------------------------------------------------------------------

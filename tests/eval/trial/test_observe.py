@@ -33,3 +33,37 @@ def test_noise_perception_places_what_it_perceived() -> None:
     assert r["facts"]["admitted"] != r["facts"]["ground_truth"]
     record_from_json(r)
 
+
+
+def test_why_not_names_the_scenario_or_the_gate_codes() -> None:
+    from agrilogic.eval.trial.observe import why_not
+
+    harvest_coop = ("harvest", True)
+    assert why_not({"task": "idle", "cooperation": False}, harvest_coop) == \
+        "another scenario: idle without cooperation"
+    failing = {"task": "harvest", "cooperation": True, "reference_feasible": False,
+               "candidates_tried": 2, "infeasible_candidates": [["ik_unreachable"], ["joint_limits"]]}
+    assert why_not(failing, harvest_coop) == "the first candidate fails the gate: ik_unreachable"
+    later = dict(failing, reference_feasible=True, infeasible_candidates=[["collision_rigid"]])
+    assert why_not(later, harvest_coop) == "the first candidate fails the gate: collision_rigid"
+    assert why_not(dict(failing, reference_feasible=True, candidates_tried=1), harvest_coop) == ""
+    assert why_not({"task": "harvest", "cooperation": True}, harvest_coop) == ""  # no gate
+
+
+def test_every_draw_and_cart_stop_says_why_it_was_not_kept() -> None:
+    """ripe_stem_occluded seed 7 with the embedded arms at 160x90: the first canopy's
+    reference fails the gate at the default stop and at every cart stop, the second passes
+    from a stop; the record keeps both draws and every stop with its reason."""
+    pytest.importorskip("pinocchio")
+    cfg = TrialConfig(perception="gt", arms="robot", execute=False, **SMALL)
+    (r,) = run_trial(spec("ripe_stem_occluded", seed=7), cfg, [PlannerSpec("rules")])
+    record_validator()(r)
+    ref = r["reference"]
+    first, last = ref["draws"][0], ref["draws"][-1]
+    assert ref["redraws_infeasible"] == 1 and len(ref["draws"]) == 2
+    assert first["why"].startswith("the first candidate fails the gate: ") and first["stops"]
+    assert all(not s["kept"] and s["why"] for s in first["stops"])
+    assert last["why"] == "" and last["stops"][-1]["kept"]
+    kept = {k: v for k, v in last["stops"][-1].items() if k not in ("kept", "why")}
+    assert kept == ref["placement"]
+    assert ref["placements_tried"] == sum(len(d["stops"]) for d in ref["draws"])
