@@ -23,16 +23,6 @@ Y_M = "-0.2,-0.1,0.0,0.1,0.2,0.3"
 Z_M = "0.85,0.90,0.95,1.00,1.05,1.15,1.25"
 
 
-def _floats(text: str, what: str) -> tuple[float, ...]:
-    try:
-        out = tuple(float(v) for v in text.split(",") if v.strip())
-    except ValueError:
-        raise ValueError(f"{what}: expected comma-separated numbers, got {text!r}") from None
-    if not out:
-        raise ValueError(f"{what}: give at least one number")
-    return out
-
-
 def render(hit: object, xs: tuple[float, ...], ys: tuple[float, ...], zs: tuple[float, ...],
            side: str) -> str:
     """The map as text: a header with the y columns, then one line per z with a block per x."""
@@ -62,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--z", default=Z_M, help=f"heights z [m] (default {Z_M})")
     args = ap.parse_args(argv)
 
-    from reference_whatif import squat_torso_rad
+    from reference_whatif import _floats, squat_torso_rad
 
     from motion.errors import RobotModelError
     from motion.primitives import camera_facing_rotation
@@ -71,6 +61,8 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         xs, ys, zs = (_floats(v, n) for v, n in ((args.x, "--x"), (args.y, "--y"), (args.z, "--z")))
+        if not (xs and ys and zs):
+            raise ValueError("--x, --y and --z: give at least one number each")
         torso = (squat_torso_rad(args.squat_m) if args.squat_m is not None else
                  _floats(args.torso, "--torso") if args.torso else RobotConfig().torso_rad)
         if len(torso) != len(RobotConfig().torso_rad):

@@ -34,7 +34,6 @@ def test_noise_perception_places_what_it_perceived() -> None:
     record_from_json(r)
 
 
-
 def test_why_not_names_the_scenario_or_the_gate_codes() -> None:
     from agrilogic.eval.trial.observe import why_not
 
