@@ -49,9 +49,7 @@ def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
     p.add_argument("scene", help="scene graph JSON file (see 'agrilogic schema scene')")
     if plan_input:
         p.add_argument("plan_file", metavar="PLAN", help="plan JSON file, or - for standard input")
-    p.add_argument("--rules", action="append", default=[], metavar="DIR_OR_FILE",
-                   help="extra or overriding .lp rules (repeatable); a file named like a packaged "
-                        "one (e.g. precondition.lp) replaces it, any other is added to the checks")
+    add_rules_arguments(p)
     p.add_argument("-c", "--const", action="append", default=[], metavar="NAME=VALUE",
                    help="override a #const of the rules, e.g. -c delta_leaf=4 (repeatable); the name "
                         "must be a #const of the rules and the value of its default's kind (a 32-bit "
@@ -64,6 +62,20 @@ def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
                    help="wall-clock bound on each clingo grounding and each solve [s] (default "
                         f"{DEFAULT_SOLVE_TIMEOUT_S:g}); past it the command stops with exit 2, naming the "
                         "program part (rules, -c constants or a scene too large to ground)")
+
+
+RULES_HELP = ("extra .lp rules (repeatable): each .lp file (a folder: every .lp file under it) is ADDED to the "
+              "checks, whatever its name; a file named like a packaged one (e.g. show.lp) is refused, "
+              "exit 2 (see --replace-rules)")
+REPLACE_HELP = ("replace the packaged rules file NAME (as 'agrilogic rules --loaded' lists it, e.g. "
+                "verify/show.lp) by FILE, in every program it belongs to (repeatable); one notice line on "
+                "stderr per replaced file")
+
+
+def add_rules_arguments(p: argparse.ArgumentParser) -> None:
+    """``--rules`` (added files) and ``--replace-rules NAME=FILE`` (an explicit replacement)."""
+    p.add_argument("--rules", action="append", default=[], metavar="DIR_OR_FILE", help=RULES_HELP)
+    p.add_argument("--replace-rules", action="append", default=[], metavar="NAME=FILE", help=REPLACE_HELP)
 
 
 def add_planner_arguments(p: argparse.ArgumentParser) -> None:
@@ -159,10 +171,16 @@ def build_parser() -> argparse.ArgumentParser:
     _motion_options(p, gate_only=True)
     p.set_defaults(func=Lazy(_plan_commands, "cmd_motion"))
 
-    p = sub.add_parser("rules", help="list every check of the verifier",
-                       description="Every violation code with category, severity and rule location.")
-    p.add_argument("--rules", action="append", default=[], metavar="DIR_OR_FILE",
-                   help="extra or overriding .lp rules (repeatable)")
+    p = sub.add_parser("rules", help="list every check of the verifier, or the rule files in force",
+                       description="Every violation code with category, severity and rule location; with "
+                                   "--loaded, every rule file in force instead: packaged, user (--rules: "
+                                   "added) and replacement (--replace-rules: which packaged file it "
+                                   "replaces). A --rules file never replaces a packaged one by its name: one "
+                                   "named like a packaged file is refused (exit 2); replacing one takes "
+                                   "--replace-rules NAME=FILE.", epilog=EPILOG)
+    add_rules_arguments(p)
+    p.add_argument("--loaded", action="store_true",
+                   help="list the rule files in force (origin, file, what it replaces) instead of the checks")
     p.add_argument("--json", action="store_true", help="print as JSON")
     p.set_defaults(func=Lazy(_commands, "cmd_rules"))
 

@@ -38,8 +38,15 @@ def facts_of(args: argparse.Namespace) -> FactSet:
 
 
 def rules_of(args: argparse.Namespace) -> RuleSet:
-    return RuleSet.load(args.rules, getattr(args, "const", []) or [],
-                        getattr(args, "solve_timeout", DEFAULT_SOLVE_TIMEOUT_S))
+    """The rules a command runs: ``--rules``, ``--replace-rules``, ``-c``, ``--solve-timeout``; one
+    notice line on stderr for each packaged file a ``--replace-rules`` file replaces."""
+    rules = RuleSet.load(args.rules, getattr(args, "const", []) or [],
+                         getattr(args, "solve_timeout", DEFAULT_SOLVE_TIMEOUT_S),
+                         getattr(args, "replace_rules", []) or [])
+    for f in rules.files:
+        if f.replaces is not None:
+            sys.stderr.write(f"agrilogic: notice: {f.replaces} is replaced by {f.display} (--replace-rules)\n")
+    return rules
 
 
 def read_plan(path: str) -> Any:
@@ -136,7 +143,10 @@ def cmd_why(args: argparse.Namespace) -> int:
 
 
 def cmd_rules(args: argparse.Namespace) -> int:
-    checks = RuleSet.load(args.rules).checks("verify")
+    rules = rules_of(args)
+    if args.loaded:
+        return _loaded(rules, args.json)
+    checks = rules.checks("verify")
     rows = sorted(checks.values(), key=lambda c: (c.category, c.code))
     if args.json:
         print_json([{"code": c.code, "category": c.category, "severity": c.severity,
@@ -144,6 +154,19 @@ def cmd_rules(args: argparse.Namespace) -> int:
         return 0
     for c in rows:
         sys.stdout.write(f"{c.category:<13}{c.severity:<8}{c.code:<30}{', '.join(c.locations)}\n")
+    return 0
+
+
+def _loaded(rules: RuleSet, as_json: bool) -> int:
+    """``rules --loaded``: every rule file in force, with its origin and what it replaces."""
+    rows = [{"file": f.display, "origin": f.origin, "replaces": f.replaces,
+             "programs": [g for g, names in rules.groups.items() if f.name in names]} for f in rules.files]
+    if as_json:
+        print_json(rows)
+        return 0
+    for row in rows:
+        replaces = f"  (replaces {row['replaces']})" if row["replaces"] else ""
+        sys.stdout.write(f"{row['origin']:<13}{row['file']}{replaces}\n")
     return 0
 
 

@@ -58,6 +58,34 @@ def definitions(files: Iterable[tuple[str, Iterable[ast.AST]]]) -> dict[str, Con
     return out
 
 
+def refuse_redefinitions(files: Iterable[tuple[str, bool, Iterable[ast.AST]]]) -> None:
+    """Refuse a user file's ``#const`` of a name that another file in force already defines.
+
+    ``files``: (display name, whether it is the user's, statements), packaged files first. clingo
+    keeps one definition of a constant and ignores the other without a word, so a ``--rules`` file
+    holding ``#const delta_leaf = 4.`` beside the packaged ``#const delta_leaf = 3.`` was silently
+    ignored. A user file may define constants of its own; a packaged one is changed with ``-c``, or
+    by replacing its file (``--replace-rules``), whose definitions then stand alone.
+
+    Raises:
+        RulesError: ``file:line: #const NAME is already defined ...``, naming the other definition.
+    """
+    first: dict[str, ConstDef] = {}
+    for display, is_user, statements in files:
+        for stmt in statements:
+            if stmt.ast_type != ast.ASTType.Definition:
+                continue
+            where = f"{display}:{stmt.location.begin.line}"
+            known = first.get(stmt.name)
+            if known is None:
+                first[stmt.name] = ConstDef(stmt.name, str(stmt.value), _kind(stmt.value), where)
+            elif is_user and known.where.rpartition(":")[0] != display:
+                raise RulesError(
+                    f"#const {stmt.name} is already defined at {known.where} (= {known.default}); clingo would "
+                    f"keep one of the two without a word, so a --rules file may not redefine it: change it with "
+                    f"-c {stmt.name}=VALUE, or replace that file with --replace-rules", where)
+
+
 def _bad(item: str, problem: str) -> RulesError:
     return RulesError(f"bad constant: {problem}", f"-c {item}")
 

@@ -7,6 +7,7 @@ statements, so a location is where clingo itself found the rule.
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,14 +26,34 @@ class RuleFile:
     display: str  # how messages name it (asp/verify/... or the user's path)
     path: Path
     statements: tuple[ast.AST, ...] = field(repr=False)
+    #: "packaged" (asp/), "user" (--rules: added) or "replacement" (--replace-rules)
+    origin: str = "packaged"
+    #: the packaged file a replacement stands in for (asp/verify/show.lp); None otherwise
+    replaces: str | None = None
 
 
-def parse_rule_file(path: Path, display: str) -> tuple[ast.AST, ...]:
+#: The only ``#program`` part a user's added rules file may hold: the one every program grounds.
+BASE_ONLY: frozenset[tuple[str, int]] = frozenset({("base", 0)})
+
+
+def program_parts(statements: Collection[ast.AST]) -> frozenset[tuple[str, int]]:
+    """(name, arity) of every ``#program`` part the statements declare (``base`` always)."""
+    return BASE_ONLY | {(s.name, len(s.parameters)) for s in statements if s.ast_type == ast.ASTType.Program}
+
+
+def parse_rule_file(
+    path: Path, display: str, parts: Collection[tuple[str, int]] | None = None
+) -> tuple[ast.AST, ...]:
     """The statements of one rule file.
+
+    ``parts``: the ``#program`` parts (name, arity) the file may declare; None allows any (the
+    packaged files, whose parts the planners ground by name). A part outside ``parts`` would never
+    be grounded, so its rules would be silently idle: it is refused.
 
     Raises:
         RulesError: with ``display:line``, when the text is unsafe (:mod:`agrilogic.rules_text`),
-            clingo cannot parse it, or it holds a ``#script`` block (rules may not run code).
+            clingo cannot parse it, it holds a ``#script`` block (rules may not run code) or a
+            ``#program`` part outside ``parts``.
     """
     check_rules_text(path, display)
     stmts: list[ast.AST] = []
@@ -45,7 +66,18 @@ def parse_rule_file(path: Path, display: str) -> tuple[ast.AST, ...]:
         if stmt.ast_type == ast.ASTType.Script:
             raise RulesError("#script blocks are not allowed in rules files (rules may not run code)",
                              f"{display}:{stmt.location.begin.line}")
+        if parts is not None and stmt.ast_type == ast.ASTType.Program:
+            part = (stmt.name, len(stmt.parameters))
+            if part not in parts:
+                raise RulesError(_part_refusal(stmt, parts), f"{display}:{stmt.location.begin.line}")
     return tuple(stmts)
+
+
+def _part_refusal(stmt: ast.AST, parts: Collection[tuple[str, int]]) -> str:
+    params = f"({', '.join(p.name for p in stmt.parameters)})" if stmt.parameters else ""
+    allowed = ", ".join(f"{n}/{a}" for n, a in sorted(parts))
+    return (f"#program {stmt.name}{params}. is refused: only the parts {allowed} are grounded here, so its rules "
+            "would never run; put them under #program base. (or no #program at all)")
 
 
 def head_name(stmt: ast.AST) -> tuple[str, list[ast.AST]] | None:

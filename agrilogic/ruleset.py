@@ -5,10 +5,12 @@ location found in the parsed program) and then solved many times: each call of
 :meth:`RuleSet.solve` makes a fresh clingo control, adds the parsed statements
 and the given facts, grounds and returns the shown atoms.
 
-User rules (``--rules DIR_OR_FILE``, repeatable): a file whose path relative to
-the given directory (or whose file name) matches a packaged file replaces it;
-any other ``.lp`` file is added to the programs that check validity (the
-verifier and the solver planner).
+User rules (:mod:`agrilogic.rule_sources`): a ``--rules DIR_OR_FILE`` file is added to the
+programs that check validity (the verifier, the solver planner, ``why``, fixes), whatever its name;
+one named like a packaged file is refused. ``--replace-rules NAME=FILE`` replaces the packaged file
+NAME (e.g. ``verify/show.lp``) in every program it belongs to. A user file may not redefine a
+packaged ``#const`` (:func:`agrilogic.consts.refuse_redefinitions`) nor hold a ``#program`` part
+that is never grounded (:func:`agrilogic.rule_parse.parse_rule_file`).
 
 The parts it is built from, one module each: :mod:`agrilogic.rule_parse` (one file parsed,
 what a statement's head is, a rule's text), :mod:`agrilogic.clingo_log` (clingo's messages as
@@ -33,7 +35,8 @@ from agrilogic.check_docs import CheckInfo, collect_checks
 from agrilogic.clingo_log import ClingoLog
 from agrilogic.errors import RulesError
 from agrilogic.grounding import Grounded, const_args
-from agrilogic.rule_parse import RuleFile, head_name, parse_rule_file, source_lines
+from agrilogic.rule_parse import BASE_ONLY, RuleFile, head_name, parse_rule_file, program_parts, source_lines
+from agrilogic.rule_sources import Deadline, Source, discover, gather
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
 
 #: Which packaged files make up each program (a prefix ending in "/" names a folder).
@@ -66,10 +69,6 @@ def packaged_dir() -> Path:
     return Path(str(resources.files("agrilogic.asp")))
 
 
-def _discover(root: Path) -> dict[str, Path]:
-    return {p.relative_to(root).as_posix(): p for p in sorted(root.rglob("*.lp"))}
-
-
 def _in_group(name: str, group: str) -> bool:
     return any(name == pre or (pre.endswith("/") and name.startswith(pre)) for pre in GROUPS[group])
 
@@ -88,43 +87,36 @@ class RuleSet:
     @staticmethod
     def load(
         extra: Sequence[str | Path] = (), consts: Sequence[str] = (),
-        solve_timeout_s: float | None = DEFAULT_SOLVE_TIMEOUT_S,
+        solve_timeout_s: float | None = DEFAULT_SOLVE_TIMEOUT_S, replace: Sequence[str] = (),
     ) -> RuleSet:
-        """Load the packaged rules, then apply the user's ``--rules`` paths in order.
+        """Load the packaged rules, add the user's ``--rules`` paths and apply ``--replace-rules``.
 
+        ``replace`` items are ``NAME=FILE`` (NAME a packaged file, e.g. ``verify/show.lp``).
         ``consts`` (``-c NAME=VALUE``) are checked against the rules' ``#const`` statements
-        (:mod:`agrilogic.consts`); ``solve_timeout_s`` bounds each grounding and solve.
+        (:mod:`agrilogic.consts`); ``solve_timeout_s`` bounds the loading itself, each grounding
+        and each solve. Loading is linear in the number of files, and bounded in files and bytes
+        (:mod:`agrilogic.rule_sources`).
 
         Raises:
-            RulesError: a rule file is missing or malformed, or a ``-c`` item names no ``#const``
-                or has a value of the wrong kind or range.
+            RulesError: a rule file is missing, malformed, named like a packaged one, redefines a
+                packaged ``#const`` or holds a part other than ``base``; a bound is exceeded; a
+                ``-c`` item names no ``#const`` or has a value of the wrong kind or range.
+            SolveTimeout: loading ran past ``solve_timeout_s``.
         """
-        root = packaged_dir()
-        chosen: dict[str, tuple[Path, str]] = {
-            name: (path, f"asp/{name}") for name, path in _discover(root).items()
-        }
-        added: list[str] = []
-        for item in extra:
-            p = Path(item)
-            if p.is_dir():
-                entries = [(rel, path, str(path)) for rel, path in _discover(p).items()]
-            elif p.is_file():
-                entries = [(p.name, p, str(p))]
-            else:
-                raise RulesError(f"rules path not found: {item}")
-            for rel, path, display in entries:
-                target = _match(rel, chosen)
-                if target is None:
-                    target = f"user/{display}"
-                    added.append(target)
-                chosen[target] = (path, display)
-        files = tuple(RuleFile(n, d, p, parse_rule_file(p, d)) for n, (p, d) in sorted(chosen.items()))
+        if solve_timeout_s is not None and not 0 < solve_timeout_s < float("inf"):
+            raise RulesError(f"--solve-timeout must be a number of seconds > 0, got {solve_timeout_s}")
+        deadline = Deadline(solve_timeout_s)
+        packaged = discover(packaged_dir())
+        sources = gather(packaged, extra, replace, deadline)
+        files = tuple(_parse(s, packaged, n, len(sources), deadline) for n, s in enumerate(sources))
+        const_check.refuse_redefinitions(
+            (f.display, f.origin != "packaged", f.statements)
+            for f in sorted(files, key=lambda f: f.origin != "packaged"))
+        added = {f.name for f in files if f.origin == "user"}
         groups = {
             g: tuple(f.name for f in files if _in_group(f.name, g) or (g in USER_GROUPS and f.name in added))
             for g in GROUPS
         }
-        if solve_timeout_s is not None and not 0 < solve_timeout_s < float("inf"):
-            raise RulesError(f"--solve-timeout must be a number of seconds > 0, got {solve_timeout_s}")
         known = const_check.definitions((f.display, f.statements) for f in files)
         rules = RuleSet(files, groups, const_check.check(consts, known), solve_timeout_s)
         rules.checks()  # fail early on a check without a violation_kind
@@ -211,8 +203,15 @@ def _checks(rules: RuleSet, group: str) -> Mapping[str, CheckInfo]:
     return out
 
 
-def _match(rel: str, chosen: Mapping[str, Any]) -> str | None:
-    if rel in chosen:
-        return rel
-    same = [name for name in chosen if Path(name).name == Path(rel).name and not name.startswith("user/")]
-    return same[0] if len(same) == 1 else None
+def _parse(source: Source, packaged: Mapping[str, Path], n: int, total: int, deadline: Deadline) -> RuleFile:
+    """One rule file parsed, under the loading deadline. An added file may hold only the base part;
+    a replacement the parts of the packaged file it replaces (the planners ground those by name)."""
+    deadline.check(f"loading the rules ({n} of {total} files parsed)")
+    parts = None
+    if source.origin == "user":
+        parts = BASE_ONLY
+    elif source.origin == "replacement":
+        original = packaged[source.name]
+        parts = program_parts(parse_rule_file(original, f"asp/{source.name}"))
+    statements = parse_rule_file(source.path, source.display, parts)
+    return RuleFile(source.name, source.display, source.path, statements, source.origin, source.replaces)

@@ -186,13 +186,16 @@ def test_malformed_plan_on_stdin(cli: Cli) -> None:
     assert "<stdin>:1:" in res.err and "malformed JSON" in res.err
 
 
-def test_check_with_override_and_extra_rules(cli: Cli) -> None:
-    res = cli("check", FIG4, FIG4_PLAN, "--json", "--rules", RULES / "override" / "precondition.lp")
+def test_check_with_replaced_and_extra_rules(cli: Cli) -> None:
+    mine = RULES / "override" / "precondition.lp"
+    res = cli("check", FIG4, FIG4_PLAN, "--json", "--replace-rules", f"verify/precondition.lp={mine}")
     assert res.rc == 1
     (hit,) = [v for v in res.json["violations"] if v["code"] == "no_push_policy"]
-    assert hit["rule"].startswith(str(RULES / "override" / "precondition.lp") + ":")
+    assert hit["rule"].startswith(str(mine) + ":")
+    assert res.err == f"agrilogic: notice: asp/verify/precondition.lp is replaced by {mine} (--replace-rules)\n"
+    # a name alone replaces nothing: a --rules file named like a packaged one is one line, exit 2
     res = cli("check", FIG4, FIG4_PLAN, "--json", "--rules", RULES / "override_dir")
-    assert "no_push_policy" in {v["code"] for v in res.json["violations"]}
+    assert res.rc == 2 and res.out == "" and "--replace-rules verify/precondition.lp=" in res.err
     # the extra check does not fire on one push, the packaged checks still run
     res = cli("check", FIG4, FIG4_BAD, "--json", "--rules", RULES / "extra")
     assert res.rc == 1 and "too_many_pushes" not in {v["code"] for v in res.json["violations"]}
@@ -236,6 +239,27 @@ def test_rules_listing_with_extra(cli: Cli) -> None:
     res = cli("rules", "--json", "--rules", RULES / "extra" / "one_push_only.lp")
     (row,) = [r for r in res.json if r["code"] == "too_many_pushes"]
     assert row["category"] == "sequence" and row["rules"] == [f"{RULES / 'extra' / 'one_push_only.lp'}:6"]
+
+
+def test_rules_loaded_lists_the_files_in_force(cli: Cli) -> None:
+    extra = RULES / "extra" / "one_push_only.lp"
+    mine = RULES / "override" / "precondition.lp"
+    res = cli("rules", "--loaded", "--json", "--rules", extra, "--replace-rules", f"verify/precondition.lp={mine}")
+    assert res.rc == 0
+    rows = {r["file"]: r for r in res.json}
+    assert rows["asp/verify/fact.lp"]["origin"] == "packaged" and "verify" in rows["asp/verify/fact.lp"]["programs"]
+    assert "asp/verify/precondition.lp" not in rows
+    assert rows[str(mine)] == {"file": str(mine), "origin": "replacement", "replaces": "asp/verify/precondition.lp",
+                               "programs": rows["asp/verify/fact.lp"]["programs"]}
+    assert rows[str(extra)]["origin"] == "user" and rows[str(extra)]["replaces"] is None
+    assert "verify" in rows[str(extra)]["programs"] and "baseline" not in rows[str(extra)]["programs"]
+    text = cli("rules", "--loaded", "--rules", extra, "--replace-rules", f"verify/precondition.lp={mine}")
+    lines = text.out.splitlines()
+    assert "packaged     asp/domain.lp" in lines
+    assert f"replacement  {mine}  (replaces asp/verify/precondition.lp)" in lines
+    assert f"user         {extra}" in lines
+    assert len(lines) == len(res.json)
+    assert cli("rules", "--loaded").out.count("packaged ") == len(list((ROOT / "asp").rglob("*.lp")))
 
 
 @pytest.mark.parametrize("which", ["plan", "scene"])

@@ -75,3 +75,27 @@ def test_the_cli_refuses_bad_items_with_exit_2(cli: Callable[..., SimpleNamespac
 def test_help_says_what_is_checked(cli: Callable[..., SimpleNamespace]) -> None:
     text = " ".join(cli("plan", "--help").out.split())
     assert "must be a #const of the rules" in text and "32-bit integer" in text
+
+
+def _defs(text: str) -> list[object]:
+    from clingo import ast
+
+    out: list[object] = []
+    ast.parse_string(text, out.append)
+    return out
+
+
+def test_a_user_redefinition_of_a_const_in_force_is_refused() -> None:
+    """Issue #29: clingo keeps one of two #const definitions without a word."""
+    from agrilogic.consts import refuse_redefinitions
+
+    packaged = ("asp/agronomy.lp", False, _defs("#const delta_leaf = 3.\n#const cluster_min = 3."))
+    with pytest.raises(RulesError) as err:
+        refuse_redefinitions([packaged, ("mine.lp", True, _defs("\n#const delta_leaf = 4."))])
+    assert err.value.location == "mine.lp:2"
+    assert "#const delta_leaf is already defined at asp/agronomy.lp:1 (= 3)" in str(err.value)
+    assert "-c delta_leaf=VALUE" in str(err.value)
+    # constants of its own, and a repeat inside one file, are the file's business
+    refuse_redefinitions([packaged, ("mine.lp", True, _defs("#const my_cap = 1.\n#const my_cap = 1."))])
+    # two packaged files are not a user's redefinition
+    refuse_redefinitions([packaged, ("asp/other.lp", False, _defs("#const delta_leaf = 3."))])

@@ -180,6 +180,56 @@ def test_hostile_rules_files(cli: Cli, name: str, fragment: str, command: str) -
     one_line_error(cli(*args, "--rules", BROKEN / name), fragment)
 
 
+FIG4_HALLUCINATED = ROOT / "examples" / "fig4_hallucinated.plan.json"
+
+
+@pytest.mark.parametrize("name", ["show.lp", "fact.lp", "support.lp", "domain.lp"])
+def test_a_rules_file_named_like_a_verifier_file_cannot_switch_it_off(cli: Cli, tmp_path: Path, name: str) -> None:
+    """Issue #31 item 2: a user show.lp holding `#show harvest_near_green/1.` replaced asp/verify/show.lp
+    and the hallucinated plan was "valid (0 errors)". A name never replaces; under another name the file
+    is added and the verifier still rejects the plan."""
+    (tmp_path / "dir").mkdir()
+    (tmp_path / "dir" / name).write_text("#show harvest_near_green/1.\n", encoding="utf-8")
+    one_line_error(cli("check", FIG4, FIG4_HALLUCINATED, "--rules", tmp_path / "dir"),
+                   f"{tmp_path / 'dir' / name}: named like the packaged rules file asp/", "--replace-rules")
+    (tmp_path / "dir" / name).rename(tmp_path / "dir" / f"my_{name}")
+    res = cli("check", FIG4, FIG4_HALLUCINATED, "--rules", tmp_path / "dir")
+    assert res.rc == 1 and "INVALID" in res.out.upper(), (res.rc, res.out, res.err)
+
+
+def test_replacing_the_verifiers_show_lp_takes_the_flag_and_says_so(cli: Cli, tmp_path: Path) -> None:
+    mine = tmp_path / "show.lp"
+    mine.write_text("#show harvest_near_green/1.\n", encoding="utf-8")
+    res = cli("check", FIG4, FIG4_HALLUCINATED, "--replace-rules", f"verify/show.lp={mine}")
+    # the explicit act does what it says (the user's show.lp shows no violation), and says so on stderr
+    assert res.rc == 0, (res.out, res.err)
+    assert res.err == f"agrilogic: notice: asp/verify/show.lp is replaced by {mine} (--replace-rules)\n"
+
+
+@pytest.mark.parametrize(("text", "fragment"), [
+    ("#const delta_leaf = 4.\n", ":1: #const delta_leaf is already defined at asp/agronomy.lp:11 (= 3)"),
+    ("#program later.\nviolation(x, 0, none, y) :- cand_task(harvest).\n",
+     ":1: #program later. is refused: only the parts base/0 are grounded"),
+])
+@pytest.mark.parametrize("command", ["check", "plan", "rules"])
+def test_rules_that_would_be_silently_idle_are_refused(cli: Cli, tmp_path: Path, text: str, fragment: str,
+                                                       command: str) -> None:
+    """Issue #29 item 3 and #31 item 2: a user #const of a packaged name and a check under another
+    #program part were silently ignored."""
+    (tmp_path / "mine.lp").write_text(text, encoding="utf-8")
+    args = {"check": ["check", FIG4, FIG4_PLAN], "plan": ["plan", FIG4], "rules": ["rules"]}[command]
+    one_line_error(cli(*args, "--rules", tmp_path / "mine.lp"), f"{tmp_path / 'mine.lp'}{fragment}")
+
+
+def test_a_rules_folder_past_the_file_bound_is_one_line(cli: Cli, tmp_path: Path) -> None:
+    """Issue #31 item 9: 10,000 rule files took 248 s, outside --solve-timeout."""
+    from agrilogic.rule_sources import MAX_USER_FILES
+
+    for i in range(MAX_USER_FILES + 1):
+        (tmp_path / f"r{i}.lp").write_text("", encoding="utf-8")
+    one_line_error(cli("check", FIG4, FIG4_PLAN, "--rules", tmp_path), f"more than {MAX_USER_FILES} user rule files")
+
+
 # ---------------------------------------------------------------------------
 # Property: free text never reaches the FACT program or the verdict
 # ---------------------------------------------------------------------------

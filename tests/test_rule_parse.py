@@ -42,3 +42,20 @@ def test_script_blocks_are_refused(tmp_path: Path) -> None:
     with pytest.raises(RulesError) as info:
         parse_rule_file(path, "s.lp")
     assert info.value.location == "s.lp:2" and "#script" in str(info.value)
+
+
+def test_program_parts_outside_the_allowed_ones_are_refused(tmp_path: Path) -> None:
+    from agrilogic.rule_parse import BASE_ONLY, program_parts
+
+    path = tmp_path / "p.lp"
+    path.write_text("a.\n#program base.\nb.\n#program step(t).\nc(t).\n", encoding="utf-8")
+    stmts = parse_rule_file(path, "p.lp")  # None: any part (the packaged files)
+    assert program_parts(stmts) == {("base", 0), ("step", 1)}
+    assert parse_rule_file(path, "p.lp", {("base", 0), ("step", 1)}) == stmts
+    with pytest.raises(RulesError) as info:
+        parse_rule_file(path, "p.lp", BASE_ONLY)
+    assert info.value.location == "p.lp:4"
+    assert str(info.value).startswith("p.lp:4: #program step(t). is refused: only the parts base/0 are grounded")
+    base = tmp_path / "base.lp"
+    base.write_text("#program base.\na.\n", encoding="utf-8")
+    assert program_parts(parse_rule_file(base, "base.lp", BASE_ONLY)) == BASE_ONLY

@@ -1,9 +1,11 @@
-"""agrilogic.ruleset: the programs built from the rule files, ``--rules`` overrides and additions,
-``-c`` constants and a missing rules path. (What each check means: test_check_docs.py; parsing
-errors: test_rule_parse.py; grounding: test_grounding.py.)"""
+"""agrilogic.ruleset: the programs built from the rule files, ``--rules`` additions and
+``--replace-rules`` replacements, ``-c`` constants and a missing rules path. (Which files are in
+force and their bounds: test_rule_sources.py. What each check means:
+test_check_docs.py; parsing errors: test_rule_parse.py; grounding: test_grounding.py.)"""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -16,9 +18,11 @@ from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 FIX = Path(__file__).resolve().parent / "fixtures"
+EXAMPLES = FIX.parents[1] / "examples"
 BROKEN = FIX / "broken"
 OVERRIDE = FIX / "rules" / "override" / "precondition.lp"
 OVERRIDE_DIR = FIX / "rules" / "override_dir"
+REPLACE_PRECONDITION = f"verify/precondition.lp={OVERRIDE}"
 EXTRA = FIX / "rules" / "extra" / "one_push_only.lp"
 
 
@@ -53,9 +57,9 @@ def test_program_groups(rules: RuleSet) -> None:
 # ---------------------------------------------------------------------------
 # Overrides and additions
 # ---------------------------------------------------------------------------
-@pytest.mark.parametrize("source", [OVERRIDE, OVERRIDE_DIR], ids=["file", "directory"])
-def test_override_replaces_the_packaged_file(two_leaves: Any, one_push: dict[str, Any], source: Path) -> None:
-    rules = RuleSet.load([source])
+@pytest.mark.parametrize("name", ["verify/precondition.lp", "asp/verify/precondition.lp"])
+def test_replace_rules_replaces_the_packaged_file(two_leaves: Any, one_push: dict[str, Any], name: str) -> None:
+    rules = RuleSet.load(replace=[f"{name}={OVERRIDE}"])
     checks = rules.checks()
     assert "no_push_policy" in checks
     assert "coop_without_push" not in checks  # the packaged precondition.lp is gone
@@ -65,7 +69,8 @@ def test_override_replaces_the_packaged_file(two_leaves: Any, one_push: dict[str
     names = [f.name for f in rules.program("verify")]
     assert names.count("verify/precondition.lp") == 1
     (replaced,) = [f for f in rules.program("verify") if f.name == "verify/precondition.lp"]
-    assert replaced.path.resolve() == (source if source.is_file() else source / "verify" / "precondition.lp").resolve()
+    assert replaced.path.resolve() == OVERRIDE.resolve()
+    assert replaced.origin == "replacement" and replaced.replaces == "asp/verify/precondition.lp"
 
     v = Verifier(rules)
     r = v.check(two_leaves, one_push)
@@ -80,6 +85,34 @@ def test_override_replaces_the_packaged_file(two_leaves: Any, one_push: dict[str
     r2 = v.check(two_leaves, _plan("harvest", 1, True, [_app(1)]))
     assert "coop_without_push" not in {x.code for x in r2.violations}
     assert r2.valid
+
+
+@pytest.mark.parametrize("source", [OVERRIDE, OVERRIDE_DIR, OVERRIDE_DIR / "verify"], ids=["file", "dir", "subdir"])
+def test_a_rules_file_named_like_a_packaged_one_is_refused(source: Path) -> None:
+    """Issue #31 item 2: a name never replaces a packaged file (it used to, without a word)."""
+    with pytest.raises(RulesError) as info:
+        RuleSet.load([source])
+    message = info.value.one_line()
+    assert "precondition.lp: named like the packaged rules file asp/verify/precondition.lp" in message
+    assert "--replace-rules verify/precondition.lp=" in message
+
+
+def test_a_user_show_lp_cannot_switch_the_verifier_off(tmp_path: Path, b: SimpleNamespace) -> None:
+    """The issue's case: a user show.lp holding only another #show. Named show.lp it is refused;
+    under another name it is added, and the verifier still reads its violations."""
+    scene = b.facts_of(json.loads((EXAMPLES / "fig4_leaf_occlusion.json").read_text(encoding="utf-8")))
+    plan = json.loads((EXAMPLES / "fig4_hallucinated.plan.json").read_text(encoding="utf-8"))
+    (tmp_path / "named" / "show.lp").parent.mkdir()
+    (tmp_path / "named" / "show.lp").write_text("#show harvest_near_green/1.\n", encoding="utf-8")
+    with pytest.raises(RulesError, match="named like the packaged rules file asp/verify/show.lp"):
+        RuleSet.load([tmp_path / "named"])
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "my_show.lp").write_text("#show harvest_near_green/1.\n", encoding="utf-8")
+    added = RuleSet.load([tmp_path / "other"])
+    assert [f.origin for f in added.files if f.path.name == "my_show.lp"] == ["user"]
+    assert {f.name for f in added.program("verify")} >= {"verify/show.lp", f"user/{tmp_path / 'other' / 'my_show.lp'}"}
+    result = Verifier(added).check(scene, plan)
+    assert not result.valid and result.hallucination
 
 
 def test_extra_file_adds_a_check_that_fires(rules: RuleSet, two_leaves: Any, one_push: dict[str, Any]) -> None:
@@ -106,20 +139,20 @@ def test_extra_file_adds_a_check_that_fires(rules: RuleSet, two_leaves: Any, one
     assert any(f.path == EXTRA for f in extended.program("verify"))
 
 
-def test_override_and_extra_together(two_leaves: Any) -> None:
-    rules = RuleSet.load([OVERRIDE, EXTRA])
+def test_replacement_and_extra_together(two_leaves: Any) -> None:
+    rules = RuleSet.load([EXTRA], replace=[REPLACE_PRECONDITION])
     codes = {x.code for x in Verifier(rules).check(two_leaves, TWO_PUSHES).violations}
     assert {"no_push_policy", "too_many_pushes"} <= codes
 
 
-def test_override_of_baseline_by_name(tmp_path: Path, b: SimpleNamespace) -> None:
-    (tmp_path / "baseline.lp").write_text(
+def test_replacement_of_the_baseline(tmp_path: Path, b: SimpleNamespace) -> None:
+    (tmp_path / "always_idle.lp").write_text(
         "% always idle (a user replacement of the baseline)\n"
         "alg_task(idle).\n"
         "default_push_mm(80).\npush_displacement(80).\n"
         "#show alg_task/1.\n#show default_push_mm/1.\n#show push_displacement/1.\n"
     )
-    rules = RuleSet.load([tmp_path])
+    rules = RuleSet.load(replace=[f"baseline.lp={tmp_path / 'always_idle.lp'}"])
     facts = b.facts_of(b.scene([b.fruit(1, "red")]))
     trace, plan = RulePlanner(rules).decide(facts)
     assert trace.task == "idle" and plan.target_id is None
@@ -145,3 +178,92 @@ def test_bad_constant(const: str) -> None:
 @pytest.mark.parametrize("const", ["delta_leaf=4", "cluster_min=-1", " max_actions=3 "])
 def test_good_constant(const: str) -> None:
     assert RuleSet.load(consts=[const]).consts == (const.strip(),)
+
+
+# ---------------------------------------------------------------------------
+# Rules are explicit (issue #29 item 3, issue #31 item 2): #const and #program
+# ---------------------------------------------------------------------------
+def test_a_user_const_of_a_packaged_name_is_refused_not_ignored(tmp_path: Path) -> None:
+    """A --rules file holding only ``#const delta_leaf = 4.`` used to be ignored silently."""
+    (tmp_path / "thresholds.lp").write_text("% my threshold\n#const delta_leaf = 4.\n", encoding="utf-8")
+    with pytest.raises(RulesError) as info:
+        RuleSet.load([tmp_path])
+    message = info.value.one_line()
+    assert message.startswith(f"{tmp_path / 'thresholds.lp'}:2: #const delta_leaf is already defined at "
+                              "asp/agronomy.lp:11 (= 3)")
+    assert "-c delta_leaf=VALUE" in message
+
+
+def test_a_user_const_of_its_own_is_kept_and_c_sets_it(tmp_path: Path, two_leaves: Any) -> None:
+    (tmp_path / "cap.lp").write_text(
+        "#const my_cap = 1.\n"
+        "violation(over_cap, 0, none, n(N)) :- N = #count { K : cand_action(K, push, _, _) }, N > my_cap.\n"
+        'violation_kind(over_cap, sequence, error, "more than my_cap pushes: {detail}").\n', encoding="utf-8")
+    plan = _plan("harvest", 1, True, [_push(2), _push(3), _app(1)])
+    assert "over_cap" in {v.code for v in Verifier(RuleSet.load([tmp_path])).check(two_leaves, plan).violations}
+    relaxed = RuleSet.load([tmp_path], consts=["my_cap=2"])
+    assert "over_cap" not in {v.code for v in Verifier(relaxed).check(two_leaves, plan).violations}
+
+
+def test_two_user_files_defining_one_const_are_refused(tmp_path: Path) -> None:
+    (tmp_path / "a.lp").write_text("#const my_cap = 1.\n", encoding="utf-8")
+    (tmp_path / "b.lp").write_text("#const my_cap = 2.\n", encoding="utf-8")
+    with pytest.raises(RulesError, match=r"b\.lp:1: #const my_cap is already defined at .*a\.lp:1 \(= 1\)"):
+        RuleSet.load([tmp_path])
+
+
+def test_a_replacement_defines_the_consts_of_the_file_it_replaces(tmp_path: Path) -> None:
+    from agrilogic.ruleset import packaged_dir
+
+    text = (packaged_dir() / "agronomy.lp").read_text(encoding="utf-8")
+    assert "#const delta_leaf = 3." in text
+    mine = tmp_path / "agronomy4.lp"
+    mine.write_text(text.replace("#const delta_leaf = 3.", "#const delta_leaf = 4."), encoding="utf-8")
+    rules = RuleSet.load(replace=[f"agronomy.lp={mine}"])
+    from agrilogic import consts
+
+    known = consts.definitions((f.display, f.statements) for f in rules.files)
+    assert known["delta_leaf"].default == "4" and known["delta_leaf"].where == f"{mine}:11"
+
+
+def test_a_program_part_other_than_base_is_refused(tmp_path: Path) -> None:
+    """A check under ``#program NAME.`` was silently never grounded."""
+    (tmp_path / "later.lp").write_text(
+        "#program base.\nok.\n#program later.\n"
+        'violation(never, 0, none, x) :- cand_task(harvest).\n'
+        'violation_kind(never, sequence, error, "never grounded").\n', encoding="utf-8")
+    with pytest.raises(RulesError) as info:
+        RuleSet.load([tmp_path])
+    assert info.value.location == f"{tmp_path / 'later.lp'}:3"
+    assert "#program later. is refused: only the parts base/0 are grounded" in str(info.value)
+
+
+def test_a_replacement_may_keep_the_parts_of_the_file_it_replaces(tmp_path: Path) -> None:
+    from agrilogic.ruleset import packaged_dir
+
+    text = (packaged_dir() / "planner.lp").read_text(encoding="utf-8")
+    assert "#program infeasible(p, a, i, t)." in text
+    mine = tmp_path / "my_planner.lp"
+    mine.write_text(text, encoding="utf-8")
+    assert RuleSet.load(replace=[f"planner.lp={mine}"]).program("planner")
+    added = tmp_path / "extra" / "more.lp"
+    added.parent.mkdir()
+    added.write_text("#program infeasible(p, a, i, t).\nblocked(p, a, i, t).\n", encoding="utf-8")
+    with pytest.raises(RulesError, match=r"more\.lp:1: #program infeasible\(p, a, i, t\)\. is refused"):
+        RuleSet.load([added.parent])
+    wrong = tmp_path / "wrong.lp"
+    wrong.write_text("#program other.\na.\n", encoding="utf-8")
+    with pytest.raises(RulesError, match=r"wrong\.lp:1: #program other\. is refused: only the parts base/0, "
+                                         r"infeasible/4 are grounded"):
+        RuleSet.load(replace=[f"planner.lp={wrong}"])
+
+
+def test_loading_runs_under_the_solve_timeout(tmp_path: Path) -> None:
+    """Loading the rules used to be outside --solve-timeout."""
+    from agrilogic.errors import SolveTimeout
+
+    (tmp_path / "a.lp").write_text("a.\n", encoding="utf-8")
+    with pytest.raises(SolveTimeout) as info:
+        RuleSet.load([tmp_path], solve_timeout_s=1e-9)
+    assert info.value.one_line().startswith("loading the rules (")
+    assert "ran past the 1e-09 s bound (--solve-timeout)" in info.value.one_line()

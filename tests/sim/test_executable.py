@@ -104,9 +104,10 @@ def test_the_simulator_asks_the_rules_the_plan_was_verified_with(tmp_path) -> No
     packaged = (packaged_dir() / "verify" / "precondition.lp").read_text(encoding="utf-8")
     start = packaged.index("% A push never acts on the target itself.")
     end = packaged.index("% A push displacement lies in")
-    override = tmp_path / "precondition.lp"  # a user's --rules override without push_on_target
+    override = tmp_path / "precondition.lp"  # a user's --replace-rules file without push_on_target
     override.write_text(packaged[:start] + packaged[end:], encoding="utf-8")
     plan = _plan({"primitive": "approach", "arm": "primary", "object_id": 1},
                  {"primitive": "push", "arm": "secondary", "object_id": 1})
     assert executable_reasons(plan, ExecConfig(), points_b(GRAPH)) != []
-    assert executable_reasons(plan, ExecConfig(rules=RuleSet.load([override])), points_b(GRAPH)) == []
+    replaced = RuleSet.load(replace=[f"verify/precondition.lp={override}"])
+    assert executable_reasons(plan, ExecConfig(rules=replaced), points_b(GRAPH)) == []
