@@ -18,6 +18,7 @@ from agrilogic.errors import InputError
 from agrilogic.eval.campaign.definition import Campaign
 from agrilogic.eval.campaign.executors import make_executor
 from agrilogic.eval.campaign.runner import run_campaign
+from agrilogic.eval.campaign.signals import Terminated, as_interrupt
 from agrilogic.eval.campaign.sweep import run_sweep, sweep_markdown
 from agrilogic.eval.replay.summary import replay_run, to_markdown
 from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, default_tau_det, parse_perception
@@ -66,9 +67,11 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     campaign = campaign_from_args(args)
     executor = _executor(args)
     try:
-        result = run_campaign(campaign, args.out, executor, progress=not args.no_progress)
-    except KeyboardInterrupt:
-        print(f"agrilogic: campaign interrupted; the records written so far are in {Path(args.out) / 'trials.jsonl'}; "
+        with as_interrupt():  # SIGTERM and SIGHUP end it like Ctrl-C (campaign/signals.py)
+            result = run_campaign(campaign, args.out, executor, progress=not args.no_progress)
+    except KeyboardInterrupt as exc:
+        how = f"stopped by {exc}" if isinstance(exc, Terminated) else "interrupted"
+        print(f"agrilogic: campaign {how}; the records written so far are in {Path(args.out) / 'trials.jsonl'}; "
               "run the same command again to continue", file=sys.stderr)
         return 130
     rate = f"{result.trials_per_min:.1f}" if result.written else "-"

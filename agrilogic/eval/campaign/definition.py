@@ -3,17 +3,15 @@ the check that a resumed run keeps the options that define its trials.
 
 The trials come from the ground-truth mix (``--mix paper``: the paper's 11 H / 14 P / 25 T,
 14 cooperative), shuffled by the campaign seed; trial k has seed ``seed * 100000 + k`` and pair
-id ``t%04d``. ``campaign.json`` holds the options that define the trials; resuming with
-different ones is refused (planners may be added, and the trial count raised, on a later run).
-Unusable options are refused before anything starts (:func:`check_campaign`).
+id ``t%04d``. ``campaign.json`` holds the options that define the trials; what a resumed run
+must agree with is :mod:`agrilogic.eval.campaign.resume`. Unusable options are refused before
+anything starts (:func:`check_campaign`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import json
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
@@ -109,41 +107,3 @@ def check_campaign(campaign: Campaign) -> None:
         if p.name == "llm":
             opts = {k: v for k, v in p.llm.items() if k in {f.name for f in dataclasses.fields(LLMOptions)}}
             LLMOptions(**{**opts, "decoding": p.decoding or "free"})
-
-
-def check_run_config(out: Path, campaign: Campaign) -> dict[str, Any]:
-    """Create ``campaign.json``, or check a resumed run against it; returns the merged config.
-
-    Raises:
-        InputError: the run directory was started with other trial-defining options.
-    """
-    path = out / CONFIG_NAME
-    current = {"version": CAMPAIGN_VERSION, **campaign.defining(),
-               "trials": campaign.trials, "planners": [p.to_json() for p in campaign.planners]}
-    if not path.exists():
-        return current
-    try:
-        old = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(str(path), f"unreadable campaign config ({exc})") from None
-    for key, value in campaign.defining().items():
-        was = old.get(key)
-        if key == "trial" and isinstance(was, dict):
-            # options added since the run started were at their defaults then
-            was = {**TrialConfig().to_json(), **was}
-        if was != value:
-            diff = _first_difference(was, value)
-            raise InputError(str(path), f"this run was started with other options ({key}{diff}); "
-                             f"resume with the same options or use another --out")
-    labels = {p["label"] for p in old.get("planners", [])}
-    merged = list(old.get("planners", [])) + [p.to_json() for p in campaign.planners if p.label not in labels]
-    trials = [t for t in (old.get("trials"), campaign.trials) if t is not None]
-    return {**old, "trials": max(trials) if trials else None, "planners": merged}
-
-
-def _first_difference(old: Any, new: Any, where: str = "") -> str:
-    if isinstance(old, dict) and isinstance(new, dict):
-        for k in sorted(set(old) | set(new)):
-            if old.get(k) != new.get(k):
-                return _first_difference(old.get(k), new.get(k), f"{where}.{k}")
-    return f"{where}: was {old!r}, now {new!r}"

@@ -91,8 +91,30 @@ class LocalExecutor:
                 for fut in sorted(done, key=lambda f: running[f].spec.index):
                     item = running.pop(fut)
                     yield item, fut.result()
+        except BaseException:  # Ctrl-C, SIGTERM, SIGHUP (campaign/signals.py) or a failed trial
+            self.stop()
+            raise
         finally:
             self.close()
+
+    def stop(self) -> None:
+        """Stop the workers now (an interrupted campaign): terminate them, drop the trials in
+        flight (their records were never written; a resume runs them) and every queued one."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        # the pool's worker processes (Python 3.14 has pool.terminate_workers(); 3.11 keeps them here)
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            with contextlib.suppress(Exception):  # already gone
+                proc.terminate()
+        for proc in procs:
+            with contextlib.suppress(Exception):
+                proc.join(timeout=5)
+                if proc.is_alive():
+                    proc.kill()
+                    proc.join(timeout=5)
 
     def close(self) -> None:
         if self._pool is not None:

@@ -31,9 +31,12 @@ from typing import Any
 import fastjsonschema
 
 from agrilogic.errors import InputError
-from agrilogic.eval.campaign.definition import CONFIG_NAME, Campaign, check_campaign, check_run_config, plan_trials
+from agrilogic.eval.campaign.definition import CONFIG_NAME, Campaign, check_campaign, plan_trials
 from agrilogic.eval.campaign.executors import SerialExecutor, Work
 from agrilogic.eval.campaign.progress import Progress
+from agrilogic.eval.campaign.resume import check_records, check_run_config
+from agrilogic.eval.campaign.run_lock import run_lock
+from agrilogic.eval.records.labels import file_label
 from agrilogic.eval.records.log import Duplicates, record_from_json, record_validator, split_duplicates
 from agrilogic.eval.records.log_writer import DUPLICATES_NAME, LOG_NAME, TrialLog, record_key, write_json
 
@@ -81,11 +84,19 @@ def run_campaign(campaign: Campaign, out: str | Path, executor: Any = None, prog
         root.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(str(root), f"cannot create the run directory ({exc.strerror})") from None
-    merged = check_run_config(root, campaign)
-    write_json(root / CONFIG_NAME, merged)
+    with run_lock(root):
+        return _run_locked(campaign, root, t0, executor, progress, stream, limit)
+
+
+def _run_locked(campaign: Campaign, root: Path, t0: float, executor: Any, progress: bool, stream: Any,
+                limit: int | None) -> CampaignResult:
     log = TrialLog(root / LOG_NAME)
+    log.refuse_link()
+    merged = check_run_config(root, campaign)
     repaired = log.repair()
     existing, duplicates = resolve_duplicates(log, root)
+    check_records(existing, campaign, merged, root)
+    write_json(root / CONFIG_NAME, merged)
     done = {record_key(r) for r in existing}
     specs = plan_trials(campaign.trials, campaign.trial.mix, campaign.seed)
     work: list[Work] = []
@@ -109,6 +120,10 @@ def run_campaign(campaign: Campaign, out: str | Path, executor: Any = None, prog
                 log.append(record)
                 written += 1
             bar.update(records)
+    except KeyboardInterrupt:  # Ctrl-C, SIGTERM or SIGHUP: stop the workers now, not after their trials
+        if hasattr(executor, "stop"):
+            executor.stop()
+        raise
     finally:
         bar.close()
         executor.close()
@@ -159,7 +174,7 @@ def finish_log(root: Path, merged: Mapping[str, Any]) -> tuple[Path, ...]:
                     scene["image"] = f"../../{scene['image']}"
                 view["scene"] = scene
                 mine.append(view)
-            path = root / PLANNERS_DIR / label / LOG_NAME
+            path = root / PLANNERS_DIR / file_label(label) / LOG_NAME  # a log's label is data, not a path
             log.rewrite(mine, path)
             views.append(path)
     return tuple(views)

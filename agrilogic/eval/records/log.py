@@ -10,19 +10,18 @@ keeps the raw records for the per-trial pages of the HTML report.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import clingo
-import fastjsonschema
 
-from agrilogic import jsonio
 from agrilogic.errors import InputError
+from agrilogic.eval.records.lines import parse_record, read_lines
+from agrilogic.eval.records.lines import record_validator as record_validator  # re-exported
+from agrilogic.eval.records.lines import trial_schema as trial_schema  # re-exported
 from agrilogic.eval.records.record import TrialConsistencyError, TrialRecord
 from agrilogic.ruleset import RuleSet
 
@@ -39,20 +38,6 @@ def strip_timing(value: Any) -> Any:
     if isinstance(value, list):
         return [strip_timing(v) for v in value]
     return value
-
-
-@lru_cache(maxsize=1)
-def trial_schema() -> dict[str, Any]:
-    """The published per-trial record schema."""
-    text = resources.files("agrilogic").joinpath("schemas/trial.schema.json").read_text(encoding="utf-8")
-    schema: dict[str, Any] = json.loads(text)
-    return schema
-
-
-@lru_cache(maxsize=1)
-def record_validator() -> Any:
-    """The compiled check of one record against :func:`trial_schema` (raises on the first error)."""
-    return fastjsonschema.compile(trial_schema())
 
 
 @dataclass(frozen=True)
@@ -171,39 +156,20 @@ def _packaged_rules() -> RuleSet:
 
 
 def load_campaign(path: str | Path) -> CampaignLog:
-    """Read ``trials.jsonl``: one schema-valid record per non-empty line.
+    """Read ``trials.jsonl``: one schema-valid record per non-empty line
+    (:func:`agrilogic.eval.records.lines.parse_record`, the reader a resume uses too).
 
     Raises:
         InputError: ``file:line: problem`` for unreadable files, bad JSON, schema
             violations, duplicate trial ids and contradictory records.
     """
     p = Path(path)
-    try:
-        lines = p.read_text(encoding="utf-8").splitlines()
-    except UnicodeDecodeError as exc:
-        raise InputError(str(p), f"not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise InputError(str(p), f"cannot read the campaign log ({exc.strerror or exc})") from None
-    validate = record_validator()
     records: list[TrialRecord] = []
     raws: list[Mapping[str, Any]] = []
     seen: dict[str, int] = {}
-    for n, line in enumerate(lines, start=1):
-        if not line.strip():
-            continue
+    for n, line in read_lines(p):
         where = f"{p}:{n}"
-        if jsonio.text_depth(line) > jsonio.MAX_DEPTH:
-            raise InputError(where, f"not JSON (nested deeper than {jsonio.MAX_DEPTH} levels)")
-        try:
-            raw = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise InputError(where, f"not JSON ({exc.msg} at column {exc.colno})") from None
-        except ValueError:  # an integer beyond Python's 4,300-digit bound
-            raise InputError(where, "not JSON (an integer with more than 4,300 digits)") from None
-        try:
-            validate(raw)
-        except fastjsonschema.JsonSchemaException as exc:
-            raise InputError(where, f"not a trial record ({exc})") from None
+        raw = parse_record(line, where)
         record = record_from_json(raw, where)
         if record.trial_id in seen:
             raise InputError(f"{where}:trial_id",

@@ -121,7 +121,7 @@ def test_resume_resolves_duplicated_records(serial: Path, tmp_path: Path) -> Non
     shutil.copytree(serial, out)
     records = TrialLog(out / LOG_NAME).records()
     twin = json.loads(json.dumps(records[1]))
-    twin["timing"] = {"total_ms": 0.0}
+    twin["timing"] = {**twin["timing"], "total_s": 0.0}  # only a wall time differs (resume reads records strictly)
     rival = json.loads(json.dumps(records[2]))
     rival["flags"]["hallucination"] = not rival["flags"]["hallucination"]
     log = TrialLog(out / LOG_NAME)
