@@ -26,6 +26,11 @@ ROOTS = {
 }
 
 
+#: Data folders shipped as packages without an ``__init__.py`` (listed in pyproject, so setuptools does
+#: not warn "Package would be ignored" for them); each must hold the data its package-data names.
+DATA_PACKAGES = {"agrilogic.prompts": "*.txt", "agrilogic.schemas": "*.json", "perception.shipped": "*/config.json"}
+
+
 def _packages_on_disk() -> set[str]:
     found: set[str] = set()
     for folder, name in ROOTS.items():
@@ -59,7 +64,18 @@ def _source_dir(name: str) -> Path:
 
 def test_every_listed_package_exists() -> None:
     for name in PYPROJECT["tool"]["setuptools"]["packages"]:
-        assert (_source_dir(name) / "__init__.py").is_file(), name
+        if name in DATA_PACKAGES:
+            assert any(_source_dir(name).glob(DATA_PACKAGES[name])), name
+        else:
+            assert (_source_dir(name) / "__init__.py").is_file(), name
+
+
+def test_data_packages_are_listed_with_their_data() -> None:
+    listed = set(PYPROJECT["tool"]["setuptools"]["packages"])
+    data = PYPROJECT["tool"]["setuptools"]["package-data"]
+    for name in DATA_PACKAGES:
+        assert name in listed, f"list {name} in [tool.setuptools] packages (else setuptools warns it is ignored)"
+        assert name in data, name
 
 
 def test_data_folders_are_mapped() -> None:
@@ -69,7 +85,8 @@ def test_data_folders_are_mapped() -> None:
     data = PYPROJECT["tool"]["setuptools"]["package-data"]
     assert any(p.endswith(".lp") for p in data["agrilogic.asp"])
     assert any(p.endswith(".yaml") for p in data["agrilogic.ontology_data"])
-    assert any("schemas/" in p and p.endswith(".json") for p in data["agrilogic"])
+    assert any(p.endswith(".json") for p in data["agrilogic.schemas"])
+    assert any(p.endswith(".txt") for p in data["agrilogic.prompts"])
 
 
 def test_console_script() -> None:
@@ -115,7 +132,7 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
             "--no-deps",
             "--no-build-isolation",
             "--no-cache-dir",
-            "-q",
+            "-v",  # the build backend's own warnings (test_build_prints_no_packaging_warning)
             "-w",
             str(out),
             str(src),
@@ -129,7 +146,13 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
         pytest.skip(f"cannot build here: {proc.stderr.strip().splitlines()[-1]}")
     assert proc.returncode == 0, proc.stderr
     (whl,) = out.glob("agrilogic-*.whl")
+    (work / "build.log").write_text(proc.stdout + proc.stderr, encoding="utf-8")
     return whl
+
+
+def test_build_prints_no_packaging_warning(wheel: Path) -> None:
+    log = (wheel.parent.parent / "build.log").read_text(encoding="utf-8")
+    assert "would be ignored" not in log, [line for line in log.splitlines() if "absent from the" in line]
 
 
 def test_wheel_contains_the_data_files(wheel: Path) -> None:
@@ -142,6 +165,10 @@ def test_wheel_contains_the_data_files(wheel: Path) -> None:
         assert f"agrilogic/schemas/{js.name}" in names
     assert "agrilogic/asp/verify/precondition.lp" in names
     assert "agrilogic/ontology_data/greenhouse.yaml" in names
+    assert "agrilogic/prompts/plan.txt" in names
+    for shipped in sorted((ROOT / "perception" / "shipped").glob("*/config.json")):
+        assert f"perception/shipped/{shipped.parent.name}/config.json" in names
+        assert f"perception/shipped/{shipped.parent.name}/checkpoint.pt" in names
     for pkg in _packages_on_disk():
         assert pkg.replace(".", "/") + "/__init__.py" in names, pkg
 

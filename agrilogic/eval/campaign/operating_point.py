@@ -32,7 +32,7 @@ from agrilogic.eval.records.log import load_campaign
 from agrilogic.eval.records.log_writer import LOG_NAME, write_json
 from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.trial.spec import default_tau_det, parse_perception, resolve_checkpoint
-from perception.shipped import CONFIG
+from perception.shipped import CONFIG, SHIPPED_DIR
 
 
 def decision_agreement(model: Sequence[TrialRecord], truth: Sequence[TrialRecord]) -> dict[str, Rate]:
@@ -119,10 +119,16 @@ def write_operating_point(result: dict[str, Any]) -> Path:
     """Record the chosen tau_det (and how it was chosen) in the model's ``config.json``.
 
     Raises:
-        InputError: the model has no readable ``config.json``.
+        InputError: the model has no readable ``config.json``, or it is a model shipped inside an installed
+            package (installed files are never written; copy its folder and pass the copy). In a source
+            checkout (a ``.git`` beside ``perception/``) the shipped model's config is the checkout's to edit.
     """
     model = Path(result["model"])
     config = (model if model.is_dir() else model.parent) / CONFIG
+    checkout = (SHIPPED_DIR.parents[1] / ".git").exists()
+    if not checkout and config.resolve().is_relative_to(SHIPPED_DIR.resolve()):
+        raise InputError("--write", f"{config.parent.name} ships inside the package, whose files are never written; "
+                                    f"copy {config.parent} to a folder of yours and pass that folder as the model")
     try:
         meta = json.loads(config.read_text(encoding="utf-8"))
     except (OSError, json.JSONDecodeError) as exc:

@@ -45,7 +45,8 @@ def add_report_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="a plain per-trial table instead of a campaign, with the columns "
                         + ",".join(COLUMNS) + " (booleans true/false or 1/0)")
     p.add_argument("--out", metavar="DIR",
-                   help="where to write the report (default: RUN_DIR/report, or TABLE_STEM-report beside the table)")
+                   help="where to write the report (default: RUN_DIR/report, or ./TABLE_STEM-report in the current "
+                        "directory for --table)")
     p.add_argument("--json", action="store_true", help="print the report as JSON on stdout (files are still written)")
     p.add_argument("--planner", action="append", default=None, metavar="LABEL",
                    help="report only this planner's trials (a label of the run: rules, asp, llm-free ...; "

@@ -32,7 +32,7 @@ def _inputs(args: argparse.Namespace) -> tuple[str, Any, Path]:
         raise InputError("report", "give RUN_DIR or --table, not both")
     if args.table:
         table = Path(args.table)
-        return "table", table, table.parent / f"{table.stem}-report"
+        return "table", table, Path(f"{table.stem}-report")  # in the current directory, never beside the table
     if not args.run_dir:
         raise InputError("report", "nothing to report on: give RUN_DIR or --table TRIALS_CSV")
     run = Path(args.run_dir)

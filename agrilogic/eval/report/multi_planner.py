@@ -20,6 +20,7 @@ from typing import Any
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.metrics import section4 as metrics
+from agrilogic.eval.report.header import settings_markdown, summary_markdown
 from agrilogic.eval.report.html import intro, page, plots_html, table_html, trials_html
 from agrilogic.eval.report.planner_split import PlannerGroup
 from agrilogic.eval.report.tables import Report, Table, build_report
@@ -81,7 +82,7 @@ def comparison_table(sections: Sequence[PlannerSection]) -> Table:
 
 
 def _section_markdown(s: PlannerSection) -> str:
-    parts = [f"# Planner {s.label}", "", *intro_markdown(s.report)]
+    parts = [f"# Planner {s.label}", "", *summary_markdown(s.report), *intro_markdown(s.report)]
     parts += [table_markdown(_titled(t, s.label)) for t in s.tables]
     if s.plots:
         parts += [f"## {s.label}: plots\n", *plots_markdown(s.plots)]
@@ -112,7 +113,7 @@ def write_multi_report(groups: Sequence[PlannerGroup], out_dir: str | Path, sour
         sections.append(PlannerSection(label, report, report_tables(report), tuple(drawn)))
     comparison = comparison_table(sections)
     n = sum(s.report.n for s in sections)
-    md = "\n".join([f"# Evaluation report: {source}", "",
+    md = "\n".join([f"# Evaluation report: {source}", "", *settings_markdown(run_dir, source),
                     f"{n} trials of {len(sections)} planners ({', '.join(s.label for s in sections)}), "
                     "reported per planner.", "", table_markdown(comparison),
                     *(_section_markdown(s) for s in sections)])

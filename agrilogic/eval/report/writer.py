@@ -16,6 +16,7 @@ from typing import Any
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.records.record import TrialRecord
+from agrilogic.eval.report.header import settings_markdown, summary_markdown
 from agrilogic.eval.report.html import caption, to_html
 from agrilogic.eval.report.readings import readings_json, readings_table
 from agrilogic.eval.report.tables import Report, Table, build_report, build_tables
@@ -68,9 +69,12 @@ def plots_markdown(plots: Sequence[str]) -> list[str]:
     return [f"![{caption(name)}]({name})\n\n{caption(name)}\n" for name in plots]
 
 
-def to_markdown(report: Report, tables: Sequence[Table], plots: Sequence[str] = ()) -> str:
-    """The whole report as Markdown; ``plots`` are PNG file names beside it."""
-    parts = [f"# Evaluation report: {report.source}", "", *intro_markdown(report)]
+def to_markdown(report: Report, tables: Sequence[Table], plots: Sequence[str] = (),
+                settings: Sequence[str] = ()) -> str:
+    """The whole report as Markdown; ``plots`` are PNG file names beside it; ``settings`` the lines of
+    :func:`~agrilogic.eval.report.header.settings_markdown`, shown first, before the five-line summary."""
+    parts = [f"# Evaluation report: {report.source}", "", *settings, *summary_markdown(report),
+             *intro_markdown(report)]
     parts += [table_markdown(t) for t in tables]
     if plots:
         parts.append("## Plots\n")
@@ -160,7 +164,8 @@ def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str
         for name, png in images.items():
             write_atomic(out / name, png)
         md, js, html = out / "report.md", out / "report.json", out / "report.html"
-        write_atomic(md, to_markdown(report, tables, tuple(images)).encode("utf-8"))
+        settings = settings_markdown(run_dir, source)
+        write_atomic(md, to_markdown(report, tables, tuple(images), settings).encode("utf-8"))
         write_atomic(js, (json.dumps(to_json(report, tables), indent=2, ensure_ascii=False) + "\n").encode("utf-8"))
         write_atomic(html, to_html(report, tables, images, trials, raw, run_dir).encode("utf-8"))
     except OSError as exc:

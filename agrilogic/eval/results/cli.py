@@ -15,8 +15,10 @@ from agrilogic.dispatch import Lazy
 EPILOG = ("Runs the campaigns of the selected rows one after another with fixed seeds (a row already complete "
           "in --out is skipped by the campaign runner itself, a partial one resumed), replays each row, then "
           "writes the page from every row found in --out; rows never run are marked 'not run in this session'. "
-          "Full: RESULTS.md and results/ at the checkout's root, campaigns in runs/results/full. --quick: 10 "
-          "trials per row, everything under runs/results/quick. Exit codes: 0 written (a failed campaign is "
+          "Every default path is under the current directory (never the installed package). Full: RESULTS.md "
+          "and results/ in the current directory, campaigns in runs/results/full. --quick: 10 trials per row, "
+          "everything under runs/results/quick. --no-run where no campaign has run writes nothing (exit 2), so "
+          "a measured page is never replaced by empty rows. Exit codes: 0 written (a failed campaign is "
           "reported on the page and makes the exit code 1), 2 unusable input.")
 
 
@@ -42,7 +44,7 @@ def add_results_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--only", action="append", default=[], metavar="ROW",
                    help="run only these rows (repeat or comma-separate; see --list); the page still lists every row")
     p.add_argument("--page", metavar="FILE",
-                   help="where to write the page (default RESULTS.md at the checkout's root; --quick: OUT/RESULTS.md); "
+                   help="where to write the page (default ./RESULTS.md; --quick: OUT/RESULTS.md); "
                         "its small artefacts go to results/ beside it")
     p.add_argument("--no-run", action="store_true", help="run nothing: regenerate the page from what --out holds")
     p.add_argument("--no-replay", action="store_true", help="skip the oracle and counterfactual replays")

@@ -20,24 +20,26 @@ from agrilogic.eval.results.collect import RowResult, collect
 from agrilogic.eval.results.markdown import render
 from agrilogic.eval.results.plot import summary_svg
 from agrilogic.eval.results.rows import (
-    ROOT,
     Row,
     Settings,
     all_rows,
     campaign_argv,
+    invocations,
     robot_missing,
     run_campaign_of,
     select_rows,
     shown_command,
     with_trials,
 )
+from perception.shipped import DEFAULT_MODEL, EVAL, SHIPPED_DIR
 
-EVAL_JSON = ROOT / "perception" / "shipped" / "sim-motifs" / "eval.json"
+EVAL_JSON = SHIPPED_DIR / DEFAULT_MODEL / EVAL
 
 
 def _paths(args: argparse.Namespace) -> tuple[Path, Path]:
-    out = Path(args.out) if args.out else ROOT / "runs" / "results" / ("quick" if args.quick else "full")
-    page = Path(args.page) if args.page else (out / "RESULTS.md" if args.quick else ROOT / "RESULTS.md")
+    """(--out, --page), the defaults under the current directory (never the installed package)."""
+    out = Path(args.out) if args.out else Path("runs") / "results" / ("quick" if args.quick else "full")
+    page = Path(args.page) if args.page else (out / "RESULTS.md" if args.quick else Path("RESULTS.md"))
     return out.resolve(), page.resolve()
 
 
@@ -109,6 +111,10 @@ def _run(args: argparse.Namespace, rows: tuple[Row, ...], chosen: tuple[Row, ...
             failed += entry["exit"] != 0
             _write_page(args, rows, out, page, settings)  # after every campaign: an interrupted run still has a page
     if not done:  # --no-run, or nothing to run: the page from what --out holds
+        if not any(invocations(out / r.campaign) for r in rows):
+            # a page of empty rows would overwrite a measured one (RESULTS.md of a fresh clone)
+            raise InputError(str(out), f"no results campaign has run here, so there is nothing to write to {page} "
+                                       f"(run 'agrilogic results' first, or give --out the folder holding the runs)")
         _write_page(args, rows, out, page, settings)
     if failed:
         print(f"{failed} campaign(s) failed; see the page's status column", file=sys.stderr)

@@ -18,7 +18,7 @@ from agrilogic.eval.metrics.paper import PUBLISHED
 from agrilogic.eval.metrics.rate import Rate
 from agrilogic.eval.report.readings import reading_rows, verdict_text
 from agrilogic.eval.results.collect import RowResult
-from agrilogic.eval.results.rows import ROOT, Settings
+from agrilogic.eval.results.rows import Settings
 from perception.evaluate import PAPER_TABLE6
 
 #: The comparison groups, by the start of a published number's source.
@@ -210,7 +210,8 @@ def perception_table(eval_json: Path) -> list[str]:
         rows.append(["ceiling (ground truth vs itself)", *fmt(ev["ceiling"]["table6_row"])])
     rows += [[f"paper, {mode}", *fmt(vals)] for mode, vals in PAPER_TABLE6.items()]
     n = next((p.get("num_images") for p in ev.get("model", {}).values() if isinstance(p, Mapping)), "?")
-    where = eval_json.relative_to(ROOT) if eval_json.is_relative_to(ROOT) else eval_json.name
+    home = Path(__file__).resolve().parents[3]  # the folder holding the perception package, checkout or site-packages
+    where = eval_json.relative_to(home) if eval_json.is_relative_to(home) else eval_json.name
     return ["## Perception (Table 6 layout)", "",
             f"The shipped model (`perception/shipped/sim-motifs`) on the simulated test split ({n} scenes, never "
             f"trained on), read from `{where}` "

@@ -21,14 +21,18 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-#: The repository root (rows run from there: the RB-Y1 path is relative to it).
-ROOT = Path(__file__).resolve().parents[3]
 RBY1_URDF = "../shared/robots/rby1a/model.urdf"
 RUNS_NAME = "results-runs.jsonl"
 #: Trials per row (full run): the issue's N >= 100 for rules/asp, >= 50 for llm; --quick: 10.
 FULL_N = {"rules": 100, "asp": 100, "llm": 50}
 QUICK_N = 10
 PERCEPTIONS: tuple[tuple[str, str], ...] = (("gt", "gt"), ("sgdet-noise", "noise:paper_sgdet"), ("sgg", "sgg"))
+
+
+def work_dir() -> Path:
+    """Where the rows run and what relative paths mean: the current directory, never the installed package
+    (from a checkout's root, the RB-Y1 path ``../shared/...`` resolves as it always did)."""
+    return Path.cwd().resolve()
 
 
 @dataclass(frozen=True)
@@ -42,7 +46,7 @@ class Row:
         planners: the campaign's ``--planner``/``--decoding`` arguments (every paired row's).
         perception: the ``--perception`` spec.
         trials: N.
-        robot: a ``--robot`` URDF (relative to the repository root), or None for the embedded arm.
+        robot: a ``--robot`` URDF (relative to the current directory), or None for the embedded arm.
         oracle: run the oracle replay (every trial re-planned twice; off for the llm ``free`` rows: the
             embedded model ends none of their trials with a valid plan, so there is no decision to re-plan).
     """
@@ -130,7 +134,7 @@ def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list
 
 def robot_missing(row: Row) -> str | None:
     """Why the row cannot run on this machine (its URDF is absent), or None."""
-    if row.robot and not (ROOT / row.robot).is_file():
+    if row.robot and not (work_dir() / row.robot).is_file():
         return f"{row.robot} is absent on this machine (the RB-Y1 URDF lives in ../shared)"
     return None
 
@@ -149,11 +153,13 @@ def machine() -> dict[str, Any]:
 
 
 def git_commit() -> str:
-    """The checkout's short commit, ``+dirty`` when tracked files differ from it ("unknown" outside git)."""
+    """The short commit of the code that runs, ``+dirty`` when tracked files differ from it ("unknown" when the
+    package is not inside a git checkout, e.g. after ``pip install .``)."""
+    code = Path(__file__).resolve().parent
     try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=code, capture_output=True, text=True,
                               check=True, timeout=30).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=code,
                                capture_output=True, text=True, check=True, timeout=30).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
@@ -161,13 +167,14 @@ def git_commit() -> str:
 
 
 def shown_command(argv: Sequence[str], out: Path) -> str:
-    """The command as the page prints it: ``agrilogic ...`` with the run folder relative to the checkout."""
+    """The command as the page prints it: ``agrilogic ...`` with the run folder relative to the current directory."""
     parts = []
+    here = work_dir()
     for a in argv:
         p = Path(a)
         if p.is_absolute():
             try:
-                a = str(p.relative_to(ROOT))
+                a = str(p.relative_to(here))
             except ValueError:
                 a = f"OUT/{p.relative_to(out)}" if p.is_relative_to(out) else p.name
         parts.append(a)
@@ -180,7 +187,7 @@ def run_campaign_of(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> di
     folder = out / row.campaign
     folder.mkdir(parents=True, exist_ok=True)
     start = time.time()
-    proc = subprocess.Popen([sys.executable, "-m", "agrilogic", *argv], cwd=ROOT, stdout=subprocess.PIPE,
+    proc = subprocess.Popen([sys.executable, "-m", "agrilogic", *argv], cwd=work_dir(), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     interrupted = False
     try:

@@ -111,3 +111,36 @@ def test_a_ground_truth_perception_or_a_bad_threshold_is_one_line(tmp_path: Path
         run = _agrilogic("campaign", "operating-point", "--out", tmp_path / "x", "--arms", "proxy", *extra)
         assert run.returncode == 2 and message in run.stderr
         assert len(run.stderr.strip().splitlines()) == 1 and "Traceback" not in run.stderr
+
+
+def _shipped_copy(tmp_path: Path, git: bool) -> tuple[Path, Path]:
+    """A fake install: ROOT/perception/shipped/m/config.json, ROOT a checkout when ``git``."""
+    shipped = tmp_path / "site" / "perception" / "shipped"
+    (shipped / "m").mkdir(parents=True)
+    (shipped / "m" / "config.json").write_text('{"name": "m"}\n')
+    if git:
+        (tmp_path / "site" / ".git").mkdir()
+    return shipped, shipped / "m"
+
+
+def test_write_refuses_a_model_inside_an_installed_package(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from agrilogic.errors import InputError
+    from agrilogic.eval.campaign import operating_point
+
+    shipped, model = _shipped_copy(tmp_path, git=False)
+    monkeypatch.setattr(operating_point, "SHIPPED_DIR", shipped)
+    result = {"model": str(model), "tau_det": 0.5, "seed": 1, "trials": 2, "planners": ["rules"], "rows": []}
+    with pytest.raises(InputError, match="ships inside the package"):
+        operating_point.write_operating_point(result)
+    assert json.loads((model / "config.json").read_text()) == {"name": "m"}
+
+
+def test_write_updates_the_shipped_model_of_a_source_checkout(tmp_path: Path,
+                                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    from agrilogic.eval.campaign import operating_point
+
+    shipped, model = _shipped_copy(tmp_path, git=True)
+    monkeypatch.setattr(operating_point, "SHIPPED_DIR", shipped)
+    result = {"model": str(model), "tau_det": 0.5, "seed": 1, "trials": 2, "planners": ["rules"], "rows": []}
+    operating_point.write_operating_point(result)
+    assert json.loads((model / "config.json").read_text())["operating_point"]["tau_det"] == 0.5

@@ -48,11 +48,14 @@ def test_run_directory_and_default_output(tmp_path: Path, capsys: pytest.Capture
     assert 'id="trial-t2"' in page
 
 
-def test_table_default_output_is_beside_it(tmp_path: Path) -> None:
-    table = tmp_path / "field.csv"
+def test_table_default_output_is_in_the_current_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "data").mkdir()
+    table = tmp_path / "data" / "field.csv"
     shutil.copy(FIXTURES / "good.csv", table)
+    monkeypatch.chdir(tmp_path)
     assert run("--table", table, "--no-plots") == 0
     assert (tmp_path / "field-report" / "report.md").is_file()
+    assert [p.name for p in (tmp_path / "data").iterdir()] == ["field.csv"]  # nothing beside the table
 
 
 @pytest.mark.parametrize("argv, says", [
@@ -72,7 +75,9 @@ def test_a_folder_without_trials_is_refused(tmp_path: Path) -> None:
         run(tmp_path)
 
 
-def test_a_table_with_a_planner_column_is_split(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_table_with_a_planner_column_is_split(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
     lines = (FIXTURES / "good.csv").read_text(encoding="utf-8").splitlines()
     labels = ["planner", "rules", "asp", "rules", "asp"]
     table = tmp_path / "two.csv"

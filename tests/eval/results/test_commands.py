@@ -123,3 +123,26 @@ def test_a_stopped_run_logs_the_invocation_and_resumes(tmp_path: Path) -> None:
     assert main([*sixty, "--no-run"]) == 0
     line = _line((tmp_path / "RESULTS.md").read_text(), "| rules-gt |")
     assert f"partial ({len(kept)} of 60) (last campaign exit {entry['exit']})" in line
+
+
+def test_default_paths_are_under_the_current_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import argparse
+
+    from agrilogic.eval.results.commands import _paths
+
+    monkeypatch.chdir(tmp_path)
+    full = _paths(argparse.Namespace(out=None, page=None, quick=False))
+    assert full == (tmp_path.resolve() / "runs" / "results" / "full", tmp_path.resolve() / "RESULTS.md")
+    quick = _paths(argparse.Namespace(out=None, page=None, quick=True))
+    assert quick[1] == tmp_path.resolve() / "runs" / "results" / "quick" / "RESULTS.md"
+
+
+def test_no_run_where_nothing_ran_keeps_the_page(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "RESULTS.md").write_text("measured\n")
+    assert main(["results", "--no-run"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "nothing to write" in err, err
+    assert (tmp_path / "RESULTS.md").read_text() == "measured\n"
+    assert not (tmp_path / "results").exists()

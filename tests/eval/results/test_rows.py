@@ -7,7 +7,6 @@ from pathlib import Path
 import pytest
 
 from agrilogic.eval.results.rows import (
-    ROOT,
     Row,
     Settings,
     all_rows,
@@ -18,6 +17,7 @@ from agrilogic.eval.results.rows import (
     select_rows,
     shown_command,
     with_trials,
+    work_dir,
 )
 
 
@@ -58,7 +58,7 @@ def test_unknown_rows_are_refused_with_the_list() -> None:
 
 def test_rby1_rows_skip_when_the_urdf_is_absent() -> None:
     rows = [r for r in all_rows() if r.robot]
-    present = (ROOT / rows[0].robot).is_file() if rows[0].robot else False
+    present = (work_dir() / rows[0].robot).is_file() if rows[0].robot else False
     assert (robot_missing(rows[0]) is None) == present
     fake = Row("x", "rules", "c", ("--planner", "rules"), "gt", 1, robot="../nowhere/robot.urdf")
     assert "absent" in (robot_missing(fake) or "")
@@ -70,5 +70,14 @@ def test_provenance_names_no_paths(tmp_path: Path) -> None:
     assert git_commit() != ""
     shown = shown_command(["campaign", "--out", str(tmp_path / "c"), "--robot", "../shared/r.urdf"], tmp_path)
     assert shown == "agrilogic campaign --out OUT/c --robot ../shared/r.urdf"
-    inside = shown_command(["--out", str(ROOT / "runs" / "results" / "full" / "c")], tmp_path)
+    inside = shown_command(["--out", str(work_dir() / "runs" / "results" / "full" / "c")], tmp_path)
     assert inside == "agrilogic --out runs/results/full/c"
+
+
+def test_paths_are_relative_to_the_current_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert work_dir() == tmp_path.resolve()
+    assert shown_command(["--out", str(tmp_path / "runs" / "x")], tmp_path / "elsewhere") == "agrilogic --out runs/x"
+    (tmp_path / "robot.urdf").write_text("<robot/>")
+    mine = Row("x", "rules", "c", ("--planner", "rules"), "gt", 1, robot="robot.urdf")
+    assert robot_missing(mine) is None

@@ -1,0 +1,79 @@
+"""The top of report.md: the settings that produced the trials, then a five-line summary with 95 %
+Wilson intervals beside the rates (:mod:`agrilogic.eval.metrics.wilson`).
+
+The settings are the run's own ``campaign.json`` (the options that define its trials, as the
+campaign wrote them); a plain per-trial table has none, and the header says so.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from agrilogic.eval.campaign.definition import CONFIG_NAME
+from agrilogic.eval.metrics.wilson import with_interval
+from agrilogic.eval.report.tables import Report
+
+#: The summary's five lines: (label, ((name, metric key), ...)).
+SUMMARY_LINES: tuple[tuple[str, tuple[tuple[str, str], ...]], ...] = (
+    ("validity", (("V_plan", "v_plan"), ("V_strict", "v_strict"), ("PSR", "psr"))),
+    ("decisions", (("DA", "da"), ("CDA", "cda"), ("TSA", "tsa"))),
+    ("execution", (("ASR", "asr"), ("successful and safe", "ss"))),
+    ("grounding", (("HR", "hr"), ("UEPR", "uepr"))),
+)
+
+
+def _flat(value: Any, prefix: str = "") -> list[tuple[str, str]]:
+    if isinstance(value, Mapping):
+        out: list[tuple[str, str]] = []
+        for k, v in value.items():
+            out += _flat(v, f"{prefix}{k}.")
+        return out
+    if isinstance(value, list) and all(isinstance(v, Mapping) for v in value) and value:
+        return [(prefix.rstrip("."), "; ".join(", ".join(f"{k} {v}" for k, v in item.items() if v is not None)
+                                              for item in value))]
+    shown = "n/a (not set)" if value is None else ", ".join(map(str, value)) if isinstance(value, list) else value
+    return [(prefix.rstrip("."), str(shown) if str(shown) != "" else "(none)")]
+
+
+def campaign_settings(run_dir: Path | None) -> dict[str, Any] | None:
+    """The run's ``campaign.json``, or None (no run folder, no file, or not a JSON object)."""
+    if run_dir is None or not (run_dir / CONFIG_NAME).is_file():
+        return None
+    try:
+        data = json.loads((run_dir / CONFIG_NAME).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def settings_markdown(run_dir: Path | None, source: str) -> list[str]:
+    """The "Settings" section: every option of the run's ``campaign.json``, or why there are none."""
+    config = campaign_settings(run_dir)
+    if config is None:
+        return ["## Settings", "", f"The trials come from `{source}`, a per-trial table or log without a "
+                "`campaign.json`: the settings that produced them are not recorded here.", ""]
+    rows = [f"- `{key}`: {value}" for key, value in _flat(config)]
+    return ["## Settings", "", f"The options of this run (`{CONFIG_NAME}` of the run folder), which decide its "
+            "trials:", "", *rows, ""]
+
+
+def summary_lines(report: Report) -> list[str]:
+    """Five lines: validity, decisions, execution, grounding, cooperation flips; 95 % Wilson intervals."""
+    v = report.values
+    lines = []
+    for label, metrics in SUMMARY_LINES:
+        parts = [f"{name} {with_interval(v[key])}" for name, key in metrics if key in v]
+        lines.append(f"- {label}: " + ", ".join(parts))
+    a = report.attribution
+    lines.append(f"- cooperation flips: {len(a.flips)} of {report.n} trials, perception-attributable "
+                 f"{with_interval(a.perception)}")
+    return lines
+
+
+def summary_markdown(report: Report) -> list[str]:
+    """The "Summary" section (95 % Wilson score intervals beside the rates)."""
+    return ["## Summary", "", f"{report.n} trials; 95% Wilson score intervals beside the rates.", "",
+            *summary_lines(report), ""]
