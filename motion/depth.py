@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from motion.errors import DepthError
+from perception.image_io import MAX_IMAGE_FILE_BYTES, ImageBoundsError, check_image_size, load_npy_bounded
 
 FloatArray = NDArray[np.float64]
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -35,10 +36,12 @@ def load_depth_image(path: Path) -> FloatArray:
     """The depth image at ``path`` as a read-only (H, W) array in metres.
 
     ``.png`` must be single-channel 16-bit (millimetres; 0 = no reading);
-    ``.npy`` must hold a 2-D float array in metres.
+    ``.npy`` must hold a 2-D float array in metres. Either is refused, from its header and before
+    it is decoded, past :mod:`perception.image_io`'s bounds (4096 x 4096 px).
 
     Raises:
-        DepthError: the file is missing, unreadable or has the wrong format.
+        DepthError: the file is missing, unreadable, has the wrong format, or its header declares
+            more than the bounds.
     """
     where = f"depth_image {path}"
     if not path.is_file():
@@ -46,14 +49,19 @@ def load_depth_image(path: Path) -> FloatArray:
     suffix = path.suffix.lower()
     try:
         depth_m: FloatArray
-        if suffix == ".npy":
-            depth_m = np.load(path, allow_pickle=False).astype(np.float64)
+        if suffix == ".npy":  # the header's shape checked before the data are read
+            depth_m = load_npy_bounded(path, where).astype(np.float64)
         elif suffix == ".png":
-            depth_m = _read_png16(path.read_bytes()).astype(np.float64) / 1000.0
+            size = path.stat().st_size
+            if size > MAX_IMAGE_FILE_BYTES:
+                raise DepthError(f"the file has {size:,} bytes; at most {MAX_IMAGE_FILE_BYTES:,} are read", where)
+            depth_m = _read_png16(path.read_bytes(), where).astype(np.float64) / 1000.0
         else:
             raise DepthError(f"unsupported format {suffix!r} (expected .png or .npy)", where)
     except DepthError:
         raise
+    except ImageBoundsError as exc:  # over the bounds, or not an array: one DepthError line
+        raise DepthError(exc.problem, where) from None
     except (OSError, ValueError, zlib.error, struct.error) as exc:
         raise DepthError(f"unreadable ({' '.join(str(exc).split())})", where) from None
     if depth_m.ndim != 2:
@@ -98,8 +106,13 @@ def box_depth(depth_m: FloatArray, bbox_px: tuple[float, float, float, float], c
     return box_median_depth(depth_m, bbox_px)
 
 
-def _read_png16(data: bytes) -> NDArray[np.uint16]:
-    """Decode a non-interlaced 16-bit greyscale PNG (all five row filters)."""
+def _read_png16(data: bytes, where: str = "depth_image") -> NDArray[np.uint16]:
+    """Decode a non-interlaced 16-bit greyscale PNG (all five row filters).
+
+    The size its ``IHDR`` declares is checked against :mod:`perception.image_io`'s bounds before
+    anything is inflated, and the image data are inflated no further than that size (a 124 KB
+    file cannot inflate to 741 MB).
+    """
     if not data.startswith(_PNG_SIGNATURE):
         raise ValueError("not a PNG file")
     pos, idat, header = 8, bytearray(), None
@@ -120,8 +133,10 @@ def _read_png16(data: bytes) -> NDArray[np.uint16]:
         raise ValueError(
             f"PNG must be 16-bit greyscale, non-interlaced (got depth {bit_depth}, colour {colour})"
         )
-    raw = np.frombuffer(zlib.decompress(bytes(idat)), dtype=np.uint8)
+    check_image_size(width, height, where)
     stride = 2 * width
+    inflate = zlib.decompressobj()
+    raw = np.frombuffer(inflate.decompress(bytes(idat), height * (stride + 1) + 1), dtype=np.uint8)
     if raw.size != height * (stride + 1):
         raise ValueError("PNG image data has the wrong size")
     rows = raw.reshape(height, stride + 1)

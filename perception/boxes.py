@@ -29,6 +29,21 @@ def iou_matrix(a: np.ndarray, b: np.ndarray, plus_one: bool = False) -> np.ndarr
     return out
 
 
+def crowd_overlap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Pairwise intersection over the area of ``a``, shape (len(a), len(b)): COCO's IoU of a
+    detection ``a`` with a crowd region ``b`` (pycocotools' ``iscrowd`` convention)."""
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 4)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 4)
+    area_a = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1])
+    lt = np.maximum(a[:, None, :2], b[None, :, :2])
+    rb = np.minimum(a[:, None, 2:], b[None, :, 2:])
+    wh = np.clip(rb - lt, 0.0, None)
+    inter = wh[..., 0] * wh[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(area_a[:, None] > 0, inter / area_a[:, None], 0.0)
+    return out
+
+
 def union_box(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The smallest boxes holding both a[k] and b[k] (b_{i u j} of Eq. 13)."""
     a = np.asarray(a, dtype=np.float64).reshape(-1, 4)

@@ -1,4 +1,4 @@
-"""``agrilogic sgg ...``: train, evaluate, predict, import, export, eval-coco, perturb.
+"""``agrilogic sgg ...``: train, evaluate, predict, seal, import, export, eval-coco, perturb.
 
 ``add_sgg_parser(subparsers)`` registers the ``sgg`` command and routes each sub-command to its
 handler in :mod:`perception.commands`, imported only when a sub-command runs (building the
@@ -47,7 +47,7 @@ def _add_gate_options(p: argparse.ArgumentParser, model: bool = False) -> None:
 
 
 def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:  # type: ignore[type-arg]
-    """Register ``sgg train|eval|predict|import|export|eval-coco|perturb``."""
+    """Register ``sgg train|eval|predict|seal|import|export|eval-coco|perturb``."""
     sgg: argparse.ArgumentParser = subparsers.add_parser(
         "sgg", help="the scene-graph generator (Neural Motifs): train, evaluate, predict",
         description="Perception: images -> scene graphs in the core format (Section 3.2).")
@@ -125,7 +125,27 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     _add_model_options(p)
     _add_gate_options(p, model=True)
     p.add_argument("--out", help="write the scene here (default: standard output)")
+    p.add_argument("--scene-id", metavar="ID", help="the predicted scene's id (default: the sim bundle's scene_id "
+                                                    "when IMAGE is a bundle's rgb.png, else the image's file stem)")
+    p.add_argument("--relations", choices=("learned", "geometric", "fused"), default="learned",
+                   help="where the relations come from: learned (the model's head, RGB only; default), geometric "
+                        "(the predicted boxes and the aligned depth image) or fused (both, calibrated on "
+                        "validation seeds); geometric and fused need --depth and --camera")
+    p.add_argument("--depth", metavar="FILE",
+                   help="the depth image aligned with IMAGE: .npy in metres or 16-bit .png in millimetres "
+                        "(a sim bundle's depth.npy)")
+    p.add_argument("--camera", metavar="FILE",
+                   help="JSON with the intrinsics fx, fy, cx, cy [px]: a scene with a camera block (a sim "
+                        "bundle's gt.json) or a bare object")
     p.set_defaults(func=Lazy(_commands, "cmd_predict"))
+
+    p = sub.add_parser("seal", help="record the sha256 of a model folder's weights and config (digest.json)",
+                       description="A model folder is loaded only when its checkpoint.pt and config.json match "
+                                   "their digest (digest.json; a shipped model's is in the package's code). "
+                                   "'sgg train' writes it; seal a folder you made otherwise and trust. The folder "
+                                   "must load: a valid configuration and weights that are tensor data only.")
+    p.add_argument("folder", help="the model folder (config.json, and checkpoint.pt unless --weights is used)")
+    p.set_defaults(func=Lazy(_commands, "cmd_seal"))
 
     p = sub.add_parser("import", help="convert COCO / VG-h5 / SGG-Benchmark predictions / Laboro into core scenes",
                        description="Writes one core scene JSON per image into --out.")

@@ -20,11 +20,16 @@ from typing import Any
 from agrilogic.errors import InputError
 from agrilogic.gates import GateConfig
 from agrilogic.scene import load_scene
+from perception.data.coco import drop_summary
 from perception.data.convert import export_scenes, import_scenes
 from perception.evaluate import EvalConfig, evaluate, recall_table, table6
 from perception.graph import ground_truth, prediction_from_scene
 from perception.noise import perturb_scene, preset, scale_relations
+from perception.relations import DepthView, check_source, load_camera, load_depth
 from perception.shipped import model_tau_det, resolve_model
+
+#: The largest ``scene.json`` beside an ``rgb.png`` read for its scene id [bytes].
+MAX_SCENE_ID_FILE_BYTES = 16 << 20
 
 
 # -- helpers ---------------------------------------------------------------------------------
@@ -103,14 +108,43 @@ def cmd_eval(args: argparse.Namespace) -> int:
     return 0
 
 
+def bundle_scene_id(image: Path) -> str | None:
+    """The scene id of the sim bundle whose ``rgb.png`` ``image`` is (its ``scene.json`` beside it), else None.
+
+    So that ``sgg predict BUNDLE/rgb.png`` names its scene as the bundle's ground truth does, and
+    ``sgg eval --pred-scenes`` matches the two. A ``scene.json`` that cannot be read is no bundle.
+    """
+    beside = image.parent / "scene.json"
+    if image.name != "rgb.png" or not beside.is_file() or beside.stat().st_size > MAX_SCENE_ID_FILE_BYTES:
+        return None
+    try:
+        raw = json.loads(beside.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
+        return None
+    scene_id = raw.get("scene_id") if isinstance(raw, dict) and "sim" in raw else None
+    return scene_id if isinstance(scene_id, str) and scene_id else None
+
+
+def _depth_view(args: argparse.Namespace) -> DepthView | None:
+    """The aligned depth image and intrinsics of ``sgg predict`` (None: neither given)."""
+    if (args.depth is None) != (args.camera is None):
+        raise InputError("--depth", "--depth and --camera go together")
+    view = None if args.depth is None else DepthView.from_camera(load_depth(args.depth), load_camera(args.camera))
+    check_source(args.relations, view)
+    return view
+
+
 def cmd_predict(args: argparse.Namespace) -> int:
+    view = _depth_view(args)  # bad depth or camera input is refused before the model loads
     _threads(args.threads)
     from perception.model.predict import Predictor, load_model  # imports torch (the perception extra)
+    from perception.relations.scene import predict_scene  # imports torch (the perception extra)
 
     run = _run_dir(args.checkpoint)
     model, _ = load_model(run, args.weights, args.device)
     gates = GateConfig(args.tau_det if args.tau_det is not None else model_tau_det(run), args.k_rel)
-    scene = Predictor(model, gates, name=run.name).scene(args.image)
+    scene_id = getattr(args, "scene_id", None) or bundle_scene_id(Path(args.image))
+    scene = predict_scene(Predictor(model, gates, name=run.name), args.image, scene_id, args.relations, view)
     text = json.dumps(scene, indent=1) + "\n"
     if args.out:
         Path(args.out).write_text(text, encoding="utf-8")
@@ -120,8 +154,35 @@ def cmd_predict(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_seal(args: argparse.Namespace) -> int:
+    """Record the sha256 of a model folder's weights and configuration in its ``digest.json``."""
+    from perception.digest import DIGEST, ModelFileError, write_digest
+    from perception.model.folder import open_model_folder  # imports torch (the perception extra)
+    from perception.shipped import shipped_name
+
+    folder = Path(args.folder)
+    if not folder.is_dir():
+        raise InputError(args.folder, "not a model folder")
+    if shipped_name(folder) is not None:
+        raise InputError(args.folder, "a shipped model: its digests are part of the package's code, not sealed")
+    digest = write_digest(folder)
+    try:
+        opened = open_model_folder(folder)  # what was sealed must load: data only, a valid configuration
+    except InputError as exc:
+        (folder / DIGEST).unlink(missing_ok=True)
+        raise ModelFileError(str(folder), f"not sealed: {exc.one_line()}") from None
+    what = "weights and configuration" if opened.state is not None else "configuration (no checkpoint.pt)"
+    print(f"sealed {folder / DIGEST}: {what}, " + ", ".join(f"{k} {v[:12]}..." for k, v in sorted(digest.items())))
+    return 0
+
+
 def cmd_import(args: argparse.Namespace) -> int:
-    return _write_scenes(import_scenes(args), args.out)
+    dropped: dict[str, int] = {}
+    scenes = import_scenes(args, dropped)
+    note = drop_summary(dropped)
+    if note:  # never silently: how many annotations are not objects, and why
+        print(f"agrilogic: note: {note}", file=sys.stderr)
+    return _write_scenes(scenes, args.out)
 
 
 def cmd_export(args: argparse.Namespace) -> int:

@@ -83,6 +83,10 @@ class GroundTruth:
         relations: (M, 3) rows [subject index, object index, predicate index] (subject-centric).
         object_ids: the scene's object ids, row by row.
         image: the image path, when known.
+        ignore_boxes: (K, 4) ignore regions (a COCO ``iscrowd`` / ``ignore`` annotation): a
+            detection on one is neither a hit nor a false positive, and none is a miss.
+        ignore_labels: (K,) their class indices.
+        ignore_crowd: (K,) whether each is a crowd region (overlap = intersection / detection area).
     """
 
     image_id: str
@@ -92,6 +96,9 @@ class GroundTruth:
     relations: np.ndarray
     object_ids: tuple[int, ...] = ()
     image: str | None = None
+    ignore_boxes: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    ignore_labels: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    ignore_crowd: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     def __post_init__(self) -> None:
         n = len(self.labels)
@@ -100,6 +107,10 @@ class GroundTruth:
         object.__setattr__(self, "colours", _frozen_array(np.asarray(self.colours, dtype=np.int64).reshape(n)))
         rels = np.asarray(self.relations, dtype=np.int64).reshape(-1, 3)
         object.__setattr__(self, "relations", _frozen_array(rels))
+        k = len(self.ignore_labels)
+        object.__setattr__(self, "ignore_boxes", _frozen_array(_boxes(self.ignore_boxes, k)))
+        object.__setattr__(self, "ignore_labels", _frozen_array(np.asarray(self.ignore_labels, dtype=np.int64)))
+        object.__setattr__(self, "ignore_crowd", _frozen_array(np.asarray(self.ignore_crowd, dtype=bool).reshape(k)))
         if not self.object_ids:
             object.__setattr__(self, "object_ids", tuple(range(n)))
         if len(self.object_ids) != n:
@@ -149,7 +160,9 @@ class Prediction:
         object.__setattr__(self, "rel_pairs", _frozen_array(pairs))
         object.__setattr__(self, "rel_scores", _frozen_array(scores))
         if self.colour_scores is not None:
-            col = np.asarray(self.colour_scores, dtype=np.float64).reshape(n, -1)
+            col = np.asarray(self.colour_scores, dtype=np.float64)
+            # nothing detected: (0, C) or a flat empty array, never a reshape of an empty array to (0, -1)
+            col = col.reshape(n, -1) if n else np.zeros((0, col.shape[-1] if col.ndim == 2 else 0))
             object.__setattr__(self, "colour_scores", _frozen_array(col))
         if len(pairs) and (pairs.min() < 0 or pairs.max() >= n):
             raise InputError(self.image_id, "a predicted pair refers to an object index out of range")
@@ -167,6 +180,7 @@ def ground_truth(scene: Scene | Mapping[str, Any], vocab: Vocab | None = None) -
         colours.append(vocab.colours.index(col[0]) if col else -1)
     rels = [[index[r.subject], index[r.object], vocab.predicate_index(r.predicate)] for r in scene.relations]
     image = scene.extras.get("image")
+    regions = _ignore_regions(scene.extras.get("ignore_regions", []), scene.scene_id, vocab)
     return GroundTruth(
         image_id=scene.scene_id,
         boxes=np.asarray([o.bbox_px for o in scene.objects], dtype=np.float64).reshape(-1, 4),
@@ -175,7 +189,27 @@ def ground_truth(scene: Scene | Mapping[str, Any], vocab: Vocab | None = None) -
         relations=np.asarray(rels, dtype=np.int64).reshape(-1, 3),
         object_ids=tuple(o.id for o in scene.objects),
         image=str(image) if image is not None else None,
+        ignore_boxes=np.asarray([r[1] for r in regions], dtype=np.float64).reshape(-1, 4),
+        ignore_labels=np.asarray([r[0] for r in regions], dtype=np.int64),
+        ignore_crowd=np.asarray([r[2] for r in regions], dtype=bool),
     )
+
+
+def _ignore_regions(raw: Any, where: str, vocab: Vocab) -> list[tuple[int, list[float], bool]]:
+    """A scene's ``ignore_regions`` (:func:`perception.data.coco.read_coco`) as (class, box, crowd)."""
+    if not isinstance(raw, list):
+        raise InputError(where, "ignore_regions must be a list")
+    out = []
+    for k, r in enumerate(raw):
+        box = r.get("bbox") if isinstance(r, dict) else None
+        if not (isinstance(box, list) and len(box) == 4 and all(
+                isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v) for v in box)
+                and isinstance(r.get("class"), str) and isinstance(r.get("crowd", False), bool)):
+            raise InputError(f"{where}: ignore_regions[{k}]", 'expected {"class": CLASS, "bbox": [x1, y1, x2, y2], '
+                                                              '"crowd": true|false}')
+        out.append((vocab.class_index(r["class"], f"{where}: ignore_regions[{k}]"), [float(v) for v in box],
+                    bool(r.get("crowd", False))))
+    return out
 
 
 def prediction_from_scene(scene: Scene | Mapping[str, Any], vocab: Vocab | None = None) -> Prediction:

@@ -3,7 +3,9 @@
 * mAP@0.5 (Table 6 "OD"): COCO-style average precision at IoU 0.5 per class (detections
   greedily matched in score order to the unmatched GT box of the same class with the highest
   IoU; precision made monotone; 101-point interpolation), averaged over the classes that have
-  ground truth.
+  ground truth. An unmatched detection on one of the image's ignore regions of its class (a COCO
+  ``iscrowd`` / ``ignore`` annotation) is left out, as pycocotools does: neither hit nor false
+  positive; the regions never count as misses.
 * Object-class accuracy (Table 6 "OCA"): GT objects and predictions are matched one-to-one,
   class-agnostically (score order, best IoU >= 0.5); OCA is the share of matched GT objects
   whose predicted class is right. ``object_recall`` is the share of GT objects matched at all.
@@ -24,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from agrilogic.ontology import Ontology
-from perception.boxes import iou_matrix
+from perception.boxes import crowd_overlap, iou_matrix
 from perception.graph import GroundTruth, Prediction, Vocab, default_vocab
 from perception.recall import RecallResult
 
@@ -59,17 +61,32 @@ def average_precision(gts: list[GroundTruth], preds: list[Prediction], num_class
             d = d[np.argsort(-pred.scores[d], kind="stable")]
             iou = iou_matrix(pred.boxes[d], gt.boxes[g], plus_one) if len(g) else np.zeros((len(d), 0))
             used = np.zeros(len(g), dtype=bool)
+            ignored = _on_ignore_region(gt, c, pred.boxes[d], iou_thresh, plus_one)
             for row in range(len(d)):
                 cand = np.where(used, -1.0, iou[row]) if len(g) else np.zeros(0)
                 best = int(np.argmax(cand)) if len(cand) else -1
                 hit = best >= 0 and cand[best] >= iou_thresh
                 if hit:
                     used[best] = True
+                elif ignored[row]:  # on a crowd / ignore region: neither a hit nor a false positive (COCO)
+                    continue
                 scores.append(pred.scores[d[row]])
                 tps.append(1.0 if hit else 0.0)
         order = np.argsort(-np.asarray(scores), kind="stable")
         out[c] = _ap_101(np.asarray(tps)[order] if tps else np.zeros(0), n_gt)
     return out
+
+
+def _on_ignore_region(gt: GroundTruth, c: int, boxes: np.ndarray, iou_thresh: float, plus_one: bool) -> np.ndarray:
+    """Per detection box of class ``c``: whether it lies on one of ``gt``'s ignore regions of that class
+    (pycocotools: a crowd region by intersection over the detection's area, another by IoU)."""
+    k = np.flatnonzero(gt.ignore_labels == c)
+    if len(k) == 0 or len(boxes) == 0:
+        return np.zeros(len(boxes), dtype=bool)
+    crowd = gt.ignore_crowd[k]
+    overlap = np.where(crowd[None, :], crowd_overlap(boxes, gt.ignore_boxes[k]),
+                       iou_matrix(boxes, gt.ignore_boxes[k], plus_one))
+    return np.asarray(overlap.max(axis=1) >= iou_thresh)
 
 
 def match_objects(gt: GroundTruth, pred: Prediction, iou_thresh: float = 0.5,

@@ -11,9 +11,10 @@ free-text predicates ("attached to"); object attributes sit on the annotations a
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 from agrilogic.errors import InputError
 from agrilogic.ontology import Ontology
@@ -42,24 +43,64 @@ def _attr_tokens(value: Any, onto: Ontology) -> list[str]:
     return found
 
 
-def _box(ann: Mapping[str, Any]) -> list[float] | None:
+def _number(value: Any) -> TypeGuard[int | float]:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _box(ann: Mapping[str, Any], where: str) -> list[float] | None:
+    """[x1, y1, x2, y2] from ``bbox`` ([x, y, w, h]) or else the polygon ``segmentation``.
+
+    None: an empty box (w or h <= 0) and no polygon of positive extent (the caller counts it).
+
+    Raises:
+        InputError: ``bbox`` or ``segmentation`` of the wrong type (not numbers).
+    """
     bbox = ann.get("bbox")
-    if isinstance(bbox, list) and len(bbox) >= 4 and bbox[2] > 0 and bbox[3] > 0:
-        x, y, w, h = (float(v) for v in bbox[:4])
-        return [x, y, x + w, y + h]
+    if bbox is not None:
+        if not isinstance(bbox, list) or len(bbox) != 4 or not all(_number(v) for v in bbox):
+            raise InputError(where, f"bbox must be [x, y, width, height] (4 finite numbers), got {str(bbox)[:60]}")
+        x, y, w, h = (float(v) for v in bbox)
+        if w > 0 and h > 0:
+            return [x, y, x + w, y + h]
     pts: list[float] = []
     stack = [ann.get("segmentation")]
     while stack:
         item = stack.pop()
         if isinstance(item, list):
             stack.extend(item)
-        elif isinstance(item, int | float):
+        elif _number(item):
             pts.append(float(item))
+        elif item is not None and not isinstance(item, dict):  # a dict is RLE: no polygon to take a box from
+            raise InputError(where, f"segmentation must hold polygons of numbers, got {str(item)[:40]!r}")
     if len(pts) >= 6:
         xs, ys = pts[0::2], pts[1::2]
         if max(xs) > min(xs) and max(ys) > min(ys):
             return [min(xs), min(ys), max(xs), max(ys)]
     return None
+
+
+def _flag(ann: Mapping[str, Any], key: str, where: str) -> bool:
+    value = ann.get(key, 0)
+    if value in (0, 1, False, True) and not isinstance(value, float):
+        return bool(value)
+    raise InputError(where, f"{key} must be 0 or 1, got {str(value)[:40]!r}")
+
+
+def _records(raw: Mapping[str, Any], key: str, path: Path) -> list[Mapping[str, Any]]:
+    items = raw.get(key, [])
+    if not isinstance(items, list):
+        raise InputError(f"{path}: {key}", f"must be a list, got {type(items).__name__}")
+    for k, item in enumerate(items):
+        if not isinstance(item, dict):
+            raise InputError(f"{path}: {key}[{k}]", f"must be an object, got {type(item).__name__}")
+    return items
+
+
+def _key(value: Any, where: str) -> int | str:
+    """An id or image_id: an integer or a string (COCO's are integers)."""
+    if isinstance(value, int | str) and not isinstance(value, bool):
+        return value
+    raise InputError(where, f"an id must be an integer or a string, got {str(value)[:40]!r}")
 
 
 def _relationships(path: Path) -> list[tuple[Any, Any, str]]:
@@ -78,50 +119,89 @@ def _relationships(path: Path) -> list[tuple[Any, Any, str]]:
             raise InputError(f"{path}: relationships[{k}]", "expected [subject_id, object_id, predicate]")
         if s is None or o is None or not p:
             raise InputError(f"{path}: relationships[{k}]", "missing subject, object or predicate")
-        out.append((s, o, str(p)))
+        if not isinstance(p, str):
+            raise InputError(f"{path}: relationships[{k}]", f"the predicate must be text, got {str(p)[:40]!r}")
+        where = f"{path}: relationships[{k}]"
+        out.append((_key(s, where), _key(o, where), p))
     return out
+
+
+#: Why an annotation is not an object of its scene (the keys of ``read_coco``'s ``dropped``).
+DROP_REASONS = ("placeholder category", "empty box", "crowd or ignore region")
+
+
+def drop_summary(dropped: Mapping[str, int]) -> str | None:
+    """One line saying how many annotations were not taken as objects, and why; None when none were."""
+    total = sum(dropped.values())
+    if not total:
+        return None
+    parts = ", ".join(f"{dropped[r]} {r}" for r in DROP_REASONS if dropped.get(r))
+    return f"{total} annotation(s) not taken as objects: {parts}"
 
 
 def read_coco(instances: str | Path, relationships_dir: str | Path | None = None,
               category_map: CategoryMap | None = None, ignore_categories: Iterable[str] = (),
-              onto: Ontology | None = None) -> list[Scene]:
+              onto: Ontology | None = None, dropped: dict[str, int] | None = None) -> list[Scene]:
     """Core scenes (one per image, in file order) from COCO instances and per-image relationships.
+
+    An annotation with ``iscrowd: 1`` (or ``ignore: 1``) is no object: as in COCO's own
+    evaluation (pycocotools), it is an ignore region of its class, kept in the scene's
+    ``ignore_regions`` (``{"class", "bbox", "crowd"}``): a detection on it is neither a hit nor a
+    false positive, and it is never a miss (:func:`perception.objects_eval.average_precision`).
 
     Args:
         instances: the COCO instances JSON.
         relationships_dir: folder of per-image JSONs (``<image stem>.json``) with ``relationships``.
         category_map: extra category name -> (class, colour) entries.
         ignore_categories: category names whose annotations are dropped (placeholders).
+        dropped: when given, counts (by :data:`DROP_REASONS`) of the annotations not taken as objects.
 
     Raises:
-        InputError: unreadable files, unknown categories or predicates, dangling relationships.
+        InputError: unreadable files, values of the wrong type, unknown categories or predicates,
+            dangling relationships.
     """
     onto = onto or Ontology.load()
     path = Path(instances)
     raw = read_json(path, "COCO instances file")
     if not isinstance(raw, dict) or "images" not in raw or "annotations" not in raw:
         raise InputError(str(path), "not a COCO instances file (needs 'images' and 'annotations')")
+    counts = dropped if dropped is not None else {}
+    for reason in DROP_REASONS:
+        counts.setdefault(reason, 0)
     ignore = {str(c) for c in ignore_categories}
     cats: dict[Any, tuple[str, str | None] | None] = {}
-    for c in raw.get("categories", []):
+    for k, c in enumerate(_records(raw, "categories", path)):
         name = str(c.get("name", ""))
-        cats[c.get("id")] = None if name in ignore else map_category(name, f"{path}: category {name!r}", category_map)
+        cid = _key(c.get("id"), f"{path}: categories[{k}].id")
+        cats[cid] = None if name in ignore else map_category(name, f"{path}: category {name!r}", category_map)
     by_image: dict[Any, list[Mapping[str, Any]]] = {}
-    for ann in raw["annotations"]:
-        by_image.setdefault(ann.get("image_id"), []).append(ann)
+    for k, ann in enumerate(_records(raw, "annotations", path)):
+        _key(ann.get("id"), f"{path}: annotations[{k}].id")
+        by_image.setdefault(_key(ann.get("image_id"), f"{path}: annotations[{k}].image_id"), []).append(ann)
     scenes = []
-    for img in raw["images"]:
-        file_name = str(img.get("file_name", img.get("id")))
-        objects = []
-        for ann in sorted(by_image.get(img.get("id"), []), key=lambda a: (str(type(a.get("id"))), a.get("id"))):
-            if ann.get("category_id") not in cats:
-                raise InputError(f"{path}: annotation {ann.get('id')}",
-                                 f"unknown category id {ann.get('category_id')!r}")
-            mapped = cats[ann.get("category_id")]
-            box = _box(ann)
-            if mapped is None or box is None:
+    for k, img in enumerate(_records(raw, "images", path)):
+        image_id = _key(img.get("id"), f"{path}: images[{k}].id")
+        file_name = str(img.get("file_name", image_id))
+        objects, regions = [], []
+        for ann in sorted(by_image.get(image_id, []), key=lambda a: (str(type(a.get("id"))), a.get("id"))):
+            where = f"{path}: annotation {ann.get('id')}"
+            category = ann.get("category_id")
+            if not isinstance(category, int | str) or isinstance(category, bool) or category not in cats:
+                raise InputError(where, f"unknown category id {str(category)[:40]!r}")
+            mapped = cats[category]
+            box = _box(ann, where)
+            crowd, ignored = _flag(ann, "iscrowd", where), _flag(ann, "ignore", where)
+            if mapped is None:
+                counts["placeholder category"] += 1
+                continue
+            if box is None:
+                counts["empty box"] += 1
                 continue
             cls, colour = mapped
+            if crowd or ignored:
+                counts["crowd or ignore region"] += 1
+                regions.append({"class": cls, "bbox": box, "crowd": crowd})
+                continue
             attrs = _attr_tokens(ann.get("attributes"), onto)
             if colour and not any(onto.kind_of(a) == "colour" for a in attrs):
                 attrs.insert(0, colour)
@@ -143,8 +223,10 @@ def read_coco(instances: str | Path, relationships_dir: str | Path | None = None
                                                 "that is not an object of this image")
             relations.append({"subject": s, "predicate": pred, "object": o})
         scene = {"scene_id": Path(file_name).stem, "image": file_name, "width": img.get("width"),
-                 "height": img.get("height"), "coco_image_id": img.get("id")}
+                 "height": img.get("height"), "coco_image_id": image_id}
         scene = {k: v for k, v in scene.items() if v is not None}
+        if regions:
+            scene["ignore_regions"] = regions
         scene.update(objects=objects, relations=relations)
         scenes.append(scene_from_json(scene, f"{path}: image {file_name}", onto))
     return scenes

@@ -25,14 +25,18 @@ def _size(text: str | None) -> tuple[int, int] | None:
     return w, h
 
 
-def import_scenes(args: argparse.Namespace) -> list[Scene]:
-    """Core scenes from ``args.source`` (coco, vg, sggbench, laboro) at ``args.input``."""
+def import_scenes(args: argparse.Namespace, dropped: dict[str, int] | None = None) -> list[Scene]:
+    """Core scenes from ``args.source`` (coco, vg, sggbench, laboro) at ``args.input``.
+
+    ``dropped`` (coco, laboro): filled with the counts of annotations not taken as objects, by reason
+    (:data:`perception.data.coco.DROP_REASONS`).
+    """
     if args.source == "coco":
-        return read_coco(args.input, args.relationships)
+        return read_coco(args.input, args.relationships, dropped=dropped)
     if args.source == "vg":
         return read_vg(args.input, args.split)
     if args.source == "laboro":
-        return read_laboro(args.input, args.split or "train")
+        return read_laboro(args.input, args.split or "train", dropped=dropped)
     pred = Path(args.input)
     info = Path(args.info) if args.info else pred.parent / "custom_data_info.json"
     return read_custom_prediction(pred, info, args.images, args.box_frame, _size(args.image_size),

@@ -34,10 +34,11 @@ def default_root() -> Path:
     return Path(__file__).resolve().parents[2].parent / "shared" / "datasets" / "laboro_tomato_big"
 
 
-def read_laboro(root: str | Path | None = None, split: str = "train") -> list[Scene]:
+def read_laboro(root: str | Path | None = None, split: str = "train",
+                dropped: dict[str, int] | None = None) -> list[Scene]:
     """Scenes of one split (``train`` or ``valid``; ``val``/``test`` read ``valid``).
 
-    Each scene's ``image`` is the photo's absolute path.
+    Each scene's ``image`` is the photo's absolute path. ``dropped``: as :func:`~perception.data.coco.read_coco`.
 
     Raises:
         InputError: the folder or its annotation file is missing, or the split is unknown.
@@ -48,7 +49,7 @@ def read_laboro(root: str | Path | None = None, split: str = "train") -> list[Sc
     ann = base / "annotations" / f"{SPLITS[split]}.json"
     if not ann.exists():
         raise InputError(str(ann), "Laboro Tomato annotations not found (see docs/perception.md)")
-    scenes = read_coco(ann, category_map=CLASS_MAP, ignore_categories=PLACEHOLDERS)
+    scenes = read_coco(ann, category_map=CLASS_MAP, ignore_categories=PLACEHOLDERS, dropped=dropped)
     images = base / SPLITS[split]
     out = []
     for s in scenes:

@@ -65,8 +65,10 @@ def detect_format(path: Path) -> str:
 
 def load_samples(path: str | Path, fmt: str = "auto", split: str | None = None,
                  images_dir: str | Path | None = None, relationships_dir: str | Path | None = None,
-                 seed: int = 0) -> list[Sample]:
+                 seed: int = 0, dropped: dict[str, int] | None = None) -> list[Sample]:
     """Samples of one split (or all, ``split=None``) of a dataset.
+
+    ``dropped`` (COCO, Laboro): filled with the counts of annotations not taken as objects, by reason.
 
     Raises:
         InputError: unknown format or split, unreadable data, a missing image.
@@ -79,10 +81,12 @@ def load_samples(path: str | Path, fmt: str = "auto", split: str | None = None,
     fmt = detect_format(p) if fmt == "auto" else fmt
     if fmt == "laboro":
         parts = [split] if split else ["train", "valid"]
-        return [Sample(Path(str(s.extras["image"])), s) for sp in parts for s in read_laboro(p, sp)]
+        return [Sample(Path(str(s.extras["image"])), s) for sp in parts
+                for s in read_laboro(p, sp, dropped=dropped)]
     if fmt == "coco":
         base = Path(images_dir) if images_dir else p.parent
-        samples = [Sample(base / str(s.extras["image"]), s) for s in read_coco(p, relationships_dir)]
+        samples = [Sample(base / str(s.extras["image"]), s) for s in read_coco(p, relationships_dir,
+                                                                                     dropped=dropped)]
     elif fmt == "vg":
         base = Path(images_dir) if images_dir else p / "VG_100K"
         samples = []

@@ -25,6 +25,7 @@ from agrilogic.gates import GateConfig, admit
 from agrilogic.ontology import Ontology
 from agrilogic.scene import Scene, read_json, scene_from_json
 from perception.data.vocab_map import map_category, normalise_predicate
+from perception.image_io import checked_header
 
 BACKGROUND = "__background__"
 
@@ -46,10 +47,8 @@ def _image_size(path: Path | None, given: tuple[int, int] | None, where: str) ->
     if given:
         return given
     if path is not None and path.exists():
-        from PIL import Image
-
-        with Image.open(path) as im:
-            return im.size
+        header = checked_header(path)  # the size from the header alone: no pixel is decoded
+        return header.width_px, header.height_px
     raise InputError(where, "the image size is needed to undo the network resize: give the images "
                             "folder, --image-size WxH, or --box-frame original")
 

@@ -11,7 +11,6 @@ rigidity is never written (Eq. 17 is applied downstream).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -24,44 +23,43 @@ from agrilogic.gates import GateConfig, admit
 from agrilogic.ontology import Ontology
 from agrilogic.scene import scene_from_json
 from perception.graph import Prediction, default_vocab, scene_json
-from perception.model.packing import is_packed, unpack_state
-from perception.model.sgg import ModelConfig, SceneGraphModel
+from perception.model.folder import open_model_folder
+from perception.model.sgg import SceneGraphModel
 from perception.model.tensors import load_image, target
-from perception.model.weights import load_weights, pick_device
+from perception.model.weights import first_line, load_state_into, load_weights, pick_device
 
 CHECKPOINT, CONFIG = "checkpoint.pt", "config.json"
 
 
 def load_model(checkpoint: str | Path, weights: str | Path | None = None,
                device: str = "cpu") -> tuple[SceneGraphModel, dict[str, Any]]:
-    """The model of a training run folder (``config.json`` + ``checkpoint.pt``), optionally re-weighted.
+    """The model of a model folder (``config.json`` + ``checkpoint.pt``), optionally re-weighted.
+
+    The folder is opened by :func:`~perception.model.folder.open_model_folder` (digests checked,
+    configuration validated, weights read as data only), whichever way it was named.
 
     Raises:
-        InputError: the folder has no config or checkpoint.
+        InputError: the folder is unusable (one line: missing, damaged, foreign or unverified files,
+            weights that do not fit its configuration), or it has no checkpoint and no ``weights``.
     """
-    p = Path(checkpoint).expanduser()
-    folder = p if p.is_dir() else p.parent
-    cfg_path = folder / CONFIG
-    if not cfg_path.exists():
-        raise InputError(str(folder), f"not a model folder (no {CONFIG}); train one with 'agrilogic sgg train'")
-    meta = json.loads(cfg_path.read_text(encoding="utf-8"))
-    config = ModelConfig.from_json(meta["train"]["model"])
-    ckpt = p if p.is_file() else folder / CHECKPOINT
-    if ckpt.exists():  # the checkpoint holds every weight: no need to read the ImageNet ones first
+    opened = open_model_folder(checkpoint)
+    config = opened.config
+    if opened.state is not None:  # the checkpoint holds every weight: no need to read the ImageNet ones first
         config = replace(config, detector=replace(config.detector, pretrained=False))
-    model = SceneGraphModel(config)
-    if ckpt.exists():
-        state = torch.load(ckpt, map_location="cpu", weights_only=False)
-        if is_packed(state):  # a shipped model (perception/model/packing.py)
-            state = {"model": unpack_state(state)}
-        model.load_state_dict(state.get("model", state))
     elif weights is None:
-        raise InputError(str(folder), f"no {CHECKPOINT} here and no --weights given")
+        raise InputError(str(opened.folder), f"no {CHECKPOINT} here and no --weights given")
+    try:
+        model = SceneGraphModel(config)
+    except (RuntimeError, ValueError, TypeError) as exc:
+        raise InputError(str(opened.folder / CONFIG), f"cannot build the configured network ({first_line(exc)})") \
+            from None
+    if opened.state is not None:
+        load_state_into(model, opened.state, str(opened.folder / CHECKPOINT))
     if weights is not None:
         load_weights(model, weights)
     model.to(pick_device(device))
     model.eval()
-    return model, meta
+    return model, opened.meta
 
 
 def as_prediction(raw: dict[str, np.ndarray], image_id: str) -> Prediction:

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 
 from agrilogic.errors import InputError
-from perception.data.coco import read_coco
+from perception.data.coco import drop_summary, read_coco
 from perception.data.laboro import CLASS_MAP, PLACEHOLDERS
 from perception.data.scenes import Sample, load_samples
 from perception.evaluate import EvalConfig
@@ -97,7 +98,11 @@ def evaluate_run(run: Path, args: argparse.Namespace, modes: list[str], config: 
 def eval_coco_run(run: Path, args: argparse.Namespace) -> CocoEvaluation:
     """Fruit mAP@0.5 and colour accuracy on a COCO fruit set (Laboro class names by default)."""
     model, _ = load_model(run, args.weights, args.device)
-    scenes = read_coco(args.annotations, category_map=CLASS_MAP, ignore_categories=PLACEHOLDERS)
+    dropped: dict[str, int] = {}
+    scenes = read_coco(args.annotations, category_map=CLASS_MAP, ignore_categories=PLACEHOLDERS, dropped=dropped)
+    note = drop_summary(dropped)
+    if note:  # never silently: how many annotations are not objects, and why
+        print(f"agrilogic: note: {note}", file=sys.stderr)
     if args.limit:
         scenes = scenes[: args.limit]
     samples = [Sample(Path(args.images) / str(s.extras["image"]), s) for s in scenes]

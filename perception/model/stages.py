@@ -16,9 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import torch
-
-from perception.model.train import CHECKPOINT, TrainConfig, TrainResult, train
+from perception.model.train import CHECKPOINT, TrainConfig, TrainResult, read_checkpoint, train
 
 #: The first stage's folder inside the run.
 STAGE1_DIR = "detector"
@@ -60,8 +58,7 @@ def finished(run: Path, steps: int) -> bool:
     ckpt = run / CHECKPOINT
     if not ckpt.is_file():
         return False
-    state = torch.load(ckpt, map_location="cpu", weights_only=False)
-    return int(state.get("step", 0)) >= steps
+    return int(read_checkpoint(ckpt)["step"]) >= steps
 
 
 def train_stages(cfg: TrainConfig, resume: bool = True, progress: bool = True,

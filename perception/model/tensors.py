@@ -7,27 +7,18 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from agrilogic.errors import InputError
 from perception.data.scenes import Sample
 from perception.graph import GroundTruth, Vocab, default_vocab, ground_truth
+from perception.image_io import read_rgb
 
 
 def load_image(path: str | Path) -> torch.Tensor:
-    """An RGB image file as a float tensor (3, H, W) in [0, 1].
+    """An RGB image file as a float tensor (3, H, W) in [0, 1], its size checked from the header first.
 
     Raises:
-        InputError: the file is missing or not an image.
+        InputError: the file is missing, not an image, or larger than :mod:`perception.image_io`'s bounds.
     """
-    from PIL import Image, UnidentifiedImageError
-
-    p = Path(path)
-    try:
-        with Image.open(p) as im:
-            arr = np.asarray(im.convert("RGB"), dtype=np.float32) / 255.0
-    except FileNotFoundError:
-        raise InputError(str(p), "image not found") from None
-    except (UnidentifiedImageError, OSError) as exc:
-        raise InputError(str(p), f"cannot read image ({exc})") from None
+    arr = read_rgb(Path(path)).astype(np.float32) / 255.0
     return torch.from_numpy(arr).permute(2, 0, 1).contiguous()
 
 

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import random
+import sys
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -24,7 +24,9 @@ import torch
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
+from perception.data.coco import drop_summary
 from perception.data.scenes import load_samples
+from perception.digest import DIGEST, MAX_CHECKPOINT_BYTES, read_bounded, read_digest, read_verified, write_digest
 from perception.graph import default_vocab
 from perception.model.cache import build_cache, collate
 from perception.model.detector import DetectorConfig
@@ -32,14 +34,19 @@ from perception.model.freq_bias import frequency_bias
 from perception.model.motifs import MotifsConfig
 from perception.model.sgg import ModelConfig, SceneGraphModel, relation_weights
 from perception.model.tensors import sample_tensors
-from perception.model.weights import load_weights, pick_device
+from perception.model.weights import first_line, load_state_into, load_tensor_file, load_weights, pick_device
+from perception.shipped import cache_dir, check_run_name
 
 CHECKPOINT, CONFIG, LOG = "checkpoint.pt", "config.json", "log.jsonl"
 
 
 def default_dir(name: str) -> Path:
-    """``$AGRILOGIC_CACHE/models/NAME`` (default cache ``~/.cache/agrilogic``)."""
-    return Path(os.environ.get("AGRILOGIC_CACHE", "~/.cache/agrilogic")).expanduser() / "models" / name
+    """``$AGRILOGIC_CACHE/models/NAME`` (default cache ``~/.cache/agrilogic``).
+
+    Raises:
+        InputError: ``name`` is not one folder name (``../..`` would leave the model cache).
+    """
+    return cache_dir(check_run_name(name))
 
 
 @dataclass(frozen=True)
@@ -128,8 +135,12 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
     out = cfg.directory
     out.mkdir(parents=True, exist_ok=True)
     generator = seed_everything(cfg.seed)
+    dropped: dict[str, int] = {}
     samples = load_samples(cfg.data, cfg.data_format, cfg.train_split, cfg.images_dir, cfg.relationships_dir,
-                           cfg.split_seed)
+                           cfg.split_seed, dropped)
+    note = drop_summary(dropped)
+    if note and progress:  # never silently: how many annotations are not objects, and why
+        print(f"agrilogic: note: {note}", file=sys.stderr)
     if not samples:
         raise InputError(cfg.data, "no training samples in this split")
     vocab = default_vocab()
@@ -149,14 +160,7 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
     start = 0
     ckpt = out / CHECKPOINT
     if resume and ckpt.exists():
-        state = torch.load(ckpt, map_location="cpu", weights_only=False)
-        model.load_state_dict(state["model"])
-        model.to(device)
-        opt.load_state_dict(state["optimizer"])
-        sched.load_state_dict(state["scheduler"])
-        start = int(state["step"])
-        generator.set_state(state["generator"])
-        torch.set_rng_state(state["torch_rng"])
+        start = _resume(ckpt, model, opt, sched, generator, device)
     elif weights:
         load_weights(model, weights)
     rel = np.concatenate([np.asarray(g.relations).reshape(-1, 3)[:, 2] for g in gts] or [np.zeros(0)])
@@ -169,6 +173,7 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
         raise InputError("pair_label", f"expected random or rarest, got {cfg.pair_label!r}")
     meta = {"train": cfg.to_json() | {"model": model_cfg.to_json()}, "num_train_images": len(data),
             "vocab": {"classes": vocab.classes, "predicates": vocab.predicates, "colours": vocab.colours}}
+    (out / DIGEST).unlink(missing_ok=True)  # the folder changes: its digest is written with each checkpoint
     write_atomic(out / CONFIG, json.dumps(meta, indent=1) + "\n")
     model.to(device)
     model.train()
@@ -212,8 +217,45 @@ def train(cfg: TrainConfig, resume: bool = True, progress: bool = True, weights:
                     "model": model.state_dict(), "optimizer": opt.state_dict(), "scheduler": sched.state_dict(),
                     "step": step + 1, "generator": generator.get_state(), "torch_rng": torch.get_rng_state(),
                     "config": meta}))
+                write_digest(out)
     bar.close()
+    if ckpt.is_file():
+        write_digest(out)  # also when nothing was left to train (a finished run resumed)
     return TrainResult(out, max(start, cfg.steps) if losses else start, losses)
+
+
+def read_checkpoint(ckpt: Path) -> dict[str, Any]:
+    """A training run's ``checkpoint.pt``, as data only, checked against the run's digest when it has one.
+
+    Raises:
+        InputError: unreadable, damaged (differs from ``digest.json``), or not a training checkpoint.
+    """
+    folder = ckpt.parent
+    data = read_verified(ckpt, read_digest(folder), MAX_CHECKPOINT_BYTES, "checkpoint") \
+        if (folder / DIGEST).is_file() else read_bounded(ckpt, MAX_CHECKPOINT_BYTES, "checkpoint")
+    state = load_tensor_file(data, str(ckpt))
+    keys = ("model", "optimizer", "scheduler", "step", "generator", "torch_rng")
+    if not isinstance(state, dict) or any(k not in state for k in keys) or isinstance(state["step"], bool) \
+            or not isinstance(state["step"], int):
+        raise InputError(str(ckpt), f"not a training checkpoint (needs {', '.join(keys)}); start over with --no-resume")
+    return state
+
+
+def _resume(ckpt: Path, model: SceneGraphModel, opt: torch.optim.Optimizer, sched: Any,
+            generator: torch.Generator, device: torch.device) -> int:
+    """Put a run's last checkpoint back in place; returns its step."""
+    state = read_checkpoint(ckpt)
+    load_state_into(model, state["model"], str(ckpt))
+    model.to(device)
+    try:
+        opt.load_state_dict(state["optimizer"])
+        sched.load_state_dict(state["scheduler"])
+        generator.set_state(state["generator"])
+        torch.set_rng_state(state["torch_rng"])
+    except (RuntimeError, ValueError, TypeError, KeyError) as exc:
+        raise InputError(str(ckpt), f"the training state does not resume ({first_line(exc)}); "
+                                    "start over with --no-resume") from None
+    return int(state["step"])
 
 
 def small_config(name: str, data: str, steps: int, backbone: str = "mobilenet_v3", **kw: Any) -> TrainConfig:

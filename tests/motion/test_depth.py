@@ -109,3 +109,27 @@ def test_eight_bit_png_is_rejected(tmp_path: Path) -> None:
     path.write_bytes(bytes(data))
     with pytest.raises(DepthError, match="16-bit"):
         load_depth_image(path)
+
+
+def _png16_declaring(path: Path, width: int, height: int, idat: bytes) -> None:
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+
+    header = struct.pack(">IIBBBBB", width, height, 16, 0, 0, 0, 0)
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", idat) + chunk(b"IEND", b""))
+
+
+def test_a_depth_png_is_bounded_from_its_header_and_never_inflates_past_it(tmp_path: Path) -> None:
+    """Issue #31: a 124 KB depth PNG inflated to 741 MB before its size was checked."""
+    bomb = zlib.compress(b"\x00" * (64 << 20), 9)  # 64 MiB of zeros in ~65 KB
+    assert len(bomb) < 200_000
+    _png16_declaring(tmp_path / "huge.png", 20000, 20000, bomb)  # declares 400 Mpx: refused from the header
+    with pytest.raises(DepthError, match="20000 x 20000"):
+        load_depth_image(tmp_path / "huge.png")
+    _png16_declaring(tmp_path / "small.png", 64, 64, bomb)  # declares 64 x 64, inflates to 64 MiB: cut off
+    with pytest.raises(DepthError, match="wrong size"):
+        load_depth_image(tmp_path / "small.png")
+    with (tmp_path / "big.npy").open("wb") as f:
+        np.lib.format.write_array_header_1_0(f, {"descr": "<f4", "fortran_order": False, "shape": (50000, 50000)})
+    with pytest.raises(DepthError, match="at most"):
+        load_depth_image(tmp_path / "big.npy")

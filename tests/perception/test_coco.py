@@ -58,3 +58,64 @@ def test_coco_round_trip(tmp_path):
     assert [canonical(s) for s in back] == [canonical(s) for s in scenes]
     assert json.loads((tmp_path / "rels" / "drawn-000000.json").read_text())["relationships"][0][2] in {
         "attached to", "occluded", "near", "in front of"}
+
+
+def _instances(annotations, placeholder=True):
+    cats = [{"id": 1, "name": "fruit"}] + ([{"id": 2, "name": "Tomatos"}] if placeholder else [])
+    return {"images": [{"id": 1, "width": 640, "height": 480, "file_name": "s.jpg"}], "categories": cats,
+            "annotations": annotations}
+
+
+def test_annotations_not_taken_as_objects_are_counted_with_their_reason(tmp_path):
+    from perception.data.coco import drop_summary
+
+    anns = [{"id": 1, "image_id": 1, "category_id": 1, "bbox": [0, 0, 10, 10]},
+            {"id": 2, "image_id": 1, "category_id": 1, "bbox": [0, 0, 0, 10]},  # empty box
+            {"id": 3, "image_id": 1, "category_id": 2, "bbox": [0, 0, 10, 10]},  # placeholder category
+            {"id": 4, "image_id": 1, "category_id": 1, "bbox": [50, 50, 100, 100], "iscrowd": 1},
+            {"id": 5, "image_id": 1, "category_id": 1, "bbox": [300, 50, 10, 10], "ignore": 1}]
+    (tmp_path / "i.json").write_text(json.dumps(_instances(anns)))
+    dropped: dict[str, int] = {}
+    (scene,) = read_coco(tmp_path / "i.json", ignore_categories=("Tomatos",), dropped=dropped)
+    assert [o.id for o in scene.objects] == [1]
+    assert dropped == {"placeholder category": 1, "empty box": 1, "crowd or ignore region": 2}
+    assert drop_summary(dropped) == ("4 annotation(s) not taken as objects: 1 placeholder category, 1 empty box, "
+                                     "2 crowd or ignore region")
+    regions = scene.extras["ignore_regions"]
+    assert [r["crowd"] for r in regions] == [True, False] and regions[0]["bbox"] == [50.0, 50.0, 150.0, 150.0]
+    assert drop_summary({"empty box": 0}) is None
+
+
+def test_the_import_command_says_how_many_annotations_it_dropped(tmp_path, capsys):
+    from perception.cli import main
+
+    anns = [{"id": 1, "image_id": 1, "category_id": 1, "bbox": [0, 0, 10, 10]},
+            {"id": 2, "image_id": 1, "category_id": 1, "bbox": [0, 0, 10, -1]}]
+    (tmp_path / "i.json").write_text(json.dumps(_instances(anns, placeholder=False)))
+    assert main(["sgg", "import", "coco", str(tmp_path / "i.json"), "--out", str(tmp_path / "o")]) == 0
+    err = capsys.readouterr().err.strip()
+    assert err == "agrilogic: note: 1 annotation(s) not taken as objects: 1 empty box"
+
+
+@pytest.mark.parametrize("change", [
+    {"annotations": {"bad": 1}}, {"annotations": [1, 2]}, {"images": "x"}, {"categories": [[1, "fruit"]]},
+    {"ann": {"bbox": ["0", 0, 10, 10]}}, {"ann": {"bbox": [0, 0, 10]}}, {"ann": {"bbox": 5}},
+    {"ann": {"bbox": [0, 0, float("inf"), 10]}}, {"ann": {"category_id": [1]}}, {"ann": {"image_id": {"a": 1}}},
+    {"ann": {"iscrowd": "yes"}}, {"ann": {"ignore": 2}}, {"ann": {"segmentation": ["a", "b"], "bbox": None}},
+    {"ann": {"id": [3]}}, {"image": {"id": [1]}},
+])
+def test_coco_values_of_the_wrong_type_are_one_line(tmp_path, change):
+    from agrilogic.exit_codes import run_command
+
+    doc = _instances([{"id": 1, "image_id": 1, "category_id": 1, "bbox": [0, 0, 10, 10]}], placeholder=False)
+    if "ann" in change:
+        doc["annotations"][0].update(change["ann"])
+    elif "image" in change:
+        doc["images"][0].update(change["image"])
+    else:
+        doc.update(change)
+    (tmp_path / "i.json").write_text(json.dumps(doc))
+    with pytest.raises(InputError) as exc:
+        read_coco(tmp_path / "i.json")
+    assert "\n" not in exc.value.one_line()
+    assert run_command(lambda: len(read_coco(tmp_path / "i.json"))) == 2

@@ -85,3 +85,90 @@ def test_train_predict_plan_eval_and_eval_coco(tmp_path, capsys):
                  "--annotations", str(tmp_path / "fruit.json"), "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["num_images"] == 2 and 0.0 <= res["fruit_map50"] <= 1.0
+
+
+# -- hostile and empty inputs to the model commands (issue #31) ---------------------------------
+def _blank(path, size, colour):
+    from PIL import Image
+
+    Image.new("RGB", size, colour).save(path)
+    return path
+
+
+@pytest.mark.parametrize(("size", "colour"), [((1, 1), (0, 0, 0)), ((64, 48), (255, 255, 255)),
+                                              ((320, 180), (0, 0, 0))])
+def test_predict_on_an_image_with_nothing_in_it_is_an_empty_scene(tmp_path, capsys, size, colour):
+    pytest.importorskip("torch")
+    image = _blank(tmp_path / "blank.png", size, colour)
+    assert main(["sgg", "predict", str(image), "--threads", "1", "--out", str(tmp_path / "p.json")]) == 0
+    scene = json.loads((tmp_path / "p.json").read_text())
+    assert scene["objects"] == [] and scene["relations"] == []
+    assert (scene["width"], scene["height"]) == size
+
+
+def test_predict_refuses_an_image_too_large_from_its_header_in_one_line(tmp_path, capsys):
+    pytest.importorskip("torch")
+    from tests.perception.test_image_io import png_declaring
+
+    (tmp_path / "bomb.png").write_bytes(png_declaring(20000, 20000))
+    assert main(["sgg", "predict", str(tmp_path / "bomb.png"), "--threads", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("agrilogic: error:") and "\n" not in err and "20000 x 20000" in err
+
+
+def test_predict_names_a_bundle_image_by_the_bundle_scene_id_and_eval_matches_it(tmp_path, capsys):
+    pytest.importorskip("torch")
+    bundle = tmp_path / "b42"
+    bundle.mkdir()
+    _blank(bundle / "rgb.png", (96, 64), (0, 0, 0))
+    gt = {"scene_id": "sim-42-ripe_free", "sim": {"seed": 42}, "image": "rgb.png",
+          "objects": [{"id": 1, "class": "fruit", "bbox": [10, 10, 30, 30], "attributes": ["red"]}], "relations": []}
+    (bundle / "scene.json").write_text(json.dumps(gt))
+    preds = tmp_path / "preds"
+    preds.mkdir()
+    assert main(["sgg", "predict", str(bundle / "rgb.png"), "--threads", "1", "--out", str(preds / "p.json")]) == 0
+    assert json.loads((preds / "p.json").read_text())["scene_id"] == "sim-42-ripe_free"
+    gts = tmp_path / "gts"
+    gts.mkdir()
+    (gts / "scene.json").write_text(json.dumps(gt))
+    capsys.readouterr()
+    assert main(["sgg", "eval", "--pred-scenes", str(preds), "--gt-scenes", str(gts), "--mode", "sgdet"]) == 0
+    assert main(["sgg", "predict", str(bundle / "rgb.png"), "--threads", "1", "--scene-id", "mine",
+                 "--out", str(preds / "p.json")]) == 0
+    assert json.loads((preds / "p.json").read_text())["scene_id"] == "mine"
+
+
+def test_a_copied_model_folder_loads_only_once_sealed(tmp_path, capsys):
+    pytest.importorskip("torch")
+    import shutil
+
+    from perception.shipped import DEFAULT_MODEL, SHIPPED_DIR
+
+    copy = tmp_path / "copy"
+    shutil.copytree(SHIPPED_DIR / DEFAULT_MODEL, copy)
+    image = _blank(tmp_path / "x.png", (32, 32), (0, 0, 0))
+    assert main(["sgg", "predict", str(image), "--checkpoint", str(copy), "--threads", "1"]) == 2
+    assert "no digest.json" in capsys.readouterr().err
+    assert main(["sgg", "seal", str(copy)]) == 0
+    assert "sealed" in capsys.readouterr().out
+    assert main(["sgg", "predict", str(image), "--checkpoint", str(copy), "--threads", "1", "--out",
+                 str(tmp_path / "p.json")]) == 0
+    assert main(["sgg", "seal", str(SHIPPED_DIR / DEFAULT_MODEL)]) == 2  # its digests are the code's
+    (copy / "config.json").write_text("{}")
+    assert main(["sgg", "seal", str(copy)]) == 2  # what would not load is not sealed
+    assert not (copy / "digest.json").exists()
+
+
+def test_train_name_cannot_leave_the_model_cache(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("torch")
+    cache = tmp_path / "home" / "cache"
+    monkeypatch.setenv("AGRILOGIC_CACHE", str(cache))
+    monkeypatch.chdir(tmp_path)
+    write_canopies(tmp_path / "data", range(1), SPEC)
+    before = sorted(p for p in tmp_path.rglob("*"))
+    for name in ("../..", "../x", "/tmp/evil", ".."):
+        assert main(["sgg", "train", "--data", str(tmp_path / "data"), "--profile", "tiny", "--steps", "1",
+                     "--name", name, "--quiet", "--device", "cpu"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert "not a run name" in err and "\n" not in err
+    assert sorted(p for p in tmp_path.rglob("*")) == before  # nothing written anywhere

@@ -49,3 +49,24 @@ def test_merge_and_checks():
         Prediction("x", [[0, 0, 1, 1]], [0], [1.0], [[0, 1]], [[1, 0, 0, 0]])
     with pytest.raises(InputError, match="unknown class 'tree'"):
         V.class_index("tree")
+
+
+def test_a_prediction_with_nothing_detected_is_an_empty_scene():
+    """A black, white or 1-px image: no detection, colour scores of shape (0,) or (0, C) (issue #31)."""
+    vocab = default_vocab()
+    for colours in (np.zeros((0,)), np.zeros((0, len(vocab.colours))), []):
+        pred = Prediction("blank", np.zeros((0, 4)), [], [], np.zeros((0, 2)), np.zeros((0, len(vocab.predicates))),
+                          colours)
+        assert pred.colour_scores is not None and pred.colour_scores.shape[0] == 0
+        assert scene_json(pred, vocab) == {"scene_id": "blank", "objects": [], "relations": []}
+
+
+def test_ignore_regions_of_a_scene_are_read_and_checked():
+    raw = {"scene_id": "c", "objects": [], "relations": [],
+           "ignore_regions": [{"class": "fruit", "bbox": [0, 0, 5, 5], "crowd": True}]}
+    gt = ground_truth(scene_from_json(raw))
+    assert gt.ignore_boxes.shape == (1, 4) and bool(gt.ignore_crowd[0]) and gt.num_objects == 0
+    for bad in ([{"class": "fruit", "bbox": [0, 0, 5]}], [{"class": "tree", "bbox": [0, 0, 5, 5]}], "x",
+                [{"class": "fruit", "bbox": [0, 0, "a", 5]}]):
+        with pytest.raises(InputError):
+            ground_truth(scene_from_json({**raw, "ignore_regions": bad}))

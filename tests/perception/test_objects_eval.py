@@ -77,3 +77,24 @@ def test_attribute_needs_the_right_class_and_the_top_k():
     assert res.recall[50] == 0.0  # a stem is rigid too, but the class is wrong
     res = attribute_recall([gt], [pred("a", gt.boxes, [FRUIT], [1.0], colours)], ks=(1,))
     assert res.recall[1] == pytest.approx(0.5)  # ripe (1.0) and rigid (1.0) tie; K=1 keeps one
+
+
+def test_a_detection_on_a_crowd_region_is_neither_hit_nor_false_positive():
+    """pycocotools' ``iscrowd``: a crowd region is matched by intersection over the detection's area,
+    after the plain boxes; it is never a miss."""
+    crowd = GroundTruth("a", [[0, 0, 10, 10]], [FRUIT], [-1], [], ignore_boxes=[[100, 100, 200, 200]],
+                        ignore_labels=[FRUIT], ignore_crowd=[True])
+    # TP 0.9, then a detection inside the crowd region (IoU with it 0.01, overlap by area 1.0) at 0.95
+    p = pred("a", [[0, 0, 10, 10], [110, 110, 120, 120]], [FRUIT, FRUIT], [0.9, 0.95])
+    assert average_precision([crowd], [p], len(V.classes))[FRUIT] == pytest.approx(1.0)
+    plain = GroundTruth("a", [[0, 0, 10, 10]], [FRUIT], [-1], [])
+    assert average_precision([plain], [p], len(V.classes))[FRUIT] < 1.0  # without it: a false positive first
+    # a leaf on a fruit's crowd region is still a leaf false positive; an ignore region (not crowd) needs IoU
+    ignore = GroundTruth("a", [[0, 0, 10, 10]], [FRUIT], [-1], [], ignore_boxes=[[100, 100, 200, 200]],
+                         ignore_labels=[FRUIT], ignore_crowd=[False])
+    assert average_precision([ignore], [p], len(V.classes))[FRUIT] < 1.0
+    p2 = pred("a", [[0, 0, 10, 10], [100, 100, 199, 200]], [FRUIT, FRUIT], [0.9, 0.95])
+    assert average_precision([ignore], [p2], len(V.classes))[FRUIT] == pytest.approx(1.0)
+    only_crowd = GroundTruth("b", [], [], [], [], ignore_boxes=[[0, 0, 5, 5]], ignore_labels=[FRUIT],
+                             ignore_crowd=[True])
+    assert np.isnan(average_precision([only_crowd], [pred("b", [], [], [])], len(V.classes))[FRUIT])

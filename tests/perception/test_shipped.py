@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -12,12 +13,17 @@ from pathlib import Path
 import pytest
 
 from agrilogic.errors import InputError
+from perception import shipped
 from perception.shipped import (
     CHECKPOINT,
     CONFIG,
     DEFAULT_MODEL,
+    DIGEST,
     EVAL,
     SHIPPED_DIR,
+    SHIPPED_SHA256,
+    cache_dir,
+    check_run_name,
     check_shipped,
     operating_tau_det,
     resolve_model,
@@ -47,10 +53,50 @@ def test_a_damaged_file_or_an_unknown_name_is_one_line(tmp_path: Path) -> None:
         byte = f.read(1)
         f.seek(1000)
         f.write(bytes([byte[0] ^ 0xFF]))
-    with pytest.raises(InputError, match="sha256 differs"):
-        check_shipped(copy)
+    with pytest.raises(InputError, match="differs from the recorded"):
+        check_shipped(copy, DEFAULT_MODEL)
     with pytest.raises(InputError, match=f"shipped: {DEFAULT_MODEL}") as exc:
         resolve_model("no-such-model-anywhere")
+    assert "\n" not in exc.value.one_line()
+    # named by path, the copy is checked too: it carries no digest.json, and a flipped byte never loads
+    with pytest.raises(InputError, match="no digest.json") as exc:
+        resolve_model(str(copy))
+    assert "\n" not in exc.value.one_line()
+
+
+def test_the_shipped_digests_live_in_the_code_and_cover_the_configuration_too(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert set(SHIPPED_SHA256[DEFAULT_MODEL]) == {CHECKPOINT, CONFIG}
+    fake = tmp_path / "shipped"
+    shutil.copytree(SHIPPED_DIR, fake)
+    monkeypatch.setattr(shipped, "SHIPPED_DIR", fake)
+    model = fake / DEFAULT_MODEL
+    assert resolve_model(DEFAULT_MODEL) == model and resolve_model(str(model)) == model
+    # replace the weights AND the digest in the folder's config.json: the code's digest still refuses it
+    data = bytearray((model / CHECKPOINT).read_bytes())
+    data[5000] ^= 0x10
+    (model / CHECKPOINT).write_bytes(bytes(data))
+    meta = json.loads((model / CONFIG).read_text())
+    meta["sha256"] = hashlib.sha256(bytes(data)).hexdigest()
+    (model / CONFIG).write_text(json.dumps(meta, indent=1) + "\n")
+    (model / DIGEST).write_text(json.dumps({CHECKPOINT: meta["sha256"], CONFIG: "0" * 64}))
+    for spec in (DEFAULT_MODEL, str(model), str(model / CHECKPOINT)):
+        with pytest.raises(InputError, match="differs from the recorded"):
+            resolve_model(spec)
+    # the configuration alone changed (the weights as shipped): refused as well
+    shutil.copyfile(SHIPPED / CHECKPOINT, model / CHECKPOINT)
+    with pytest.raises(InputError, match="config.json: sha256"):
+        resolve_model(DEFAULT_MODEL)
+
+
+def test_a_run_name_stays_inside_the_model_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("AGRILOGIC_CACHE", str(tmp_path / "cache"))
+    assert cache_dir("laboro-fruit") == tmp_path / "cache" / "models" / "laboro-fruit"
+    for bad in ("../..", "..", "a/b", "/etc", ".hidden", "-x", "a\x00b", "x" * 101, "a..b"):
+        with pytest.raises(InputError, match="not a run name"):
+            check_run_name(bad)
+    with pytest.raises(InputError) as exc:
+        resolve_model("../../nowhere")
     assert "\n" not in exc.value.one_line()
 
 

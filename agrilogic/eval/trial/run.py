@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import dataclasses
 import io
-import os
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -49,6 +48,7 @@ from agrilogic.gates import GateConfig
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.execute import ExecConfig, execute_plan
+from agrilogic.sim.gl import check_mujoco_gl
 
 
 # ---------------------------------------------------------------------------------------------
@@ -156,8 +156,11 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
     """Run one trial for every planner in ``planners``; returns one record per planner.
 
     ``run_dir``: where the trial's image is written (``trials/<pair>/rgb.png``); None skips it.
+
+    Raises:
+        MujocoGLError: ``MUJOCO_GL`` names no back-end MuJoCo knows (checked before MuJoCo is imported).
     """
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    check_mujoco_gl()
 
     t_start = time.perf_counter()
     shared = Modules()
