@@ -13,7 +13,6 @@ import argparse
 import dataclasses
 import io
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +25,7 @@ from agrilogic.scene import load_scene, scene_from_json
 from agrilogic.sim.bundle import Bundle, generate_scene, read_bundle, rebuild_scene, write_bundle
 from agrilogic.sim.canopy import get_scenario
 from agrilogic.sim.execute import execute_plan
+from agrilogic.sim.gl import check_mujoco_gl
 from agrilogic.sim.outcome import ExecConfig, Outcome
 from agrilogic.sim.perceived import ground_perceived
 from agrilogic.sim.robot_exec import load_arms
@@ -35,7 +35,7 @@ TRIAL_DIR = "trial"
 
 
 def _headless() -> None:
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    check_mujoco_gl()  # egl when unset; a value MuJoCo would refuse at import is one line, exit 2
 
 
 def cmd_scene(args: argparse.Namespace) -> int:
