@@ -16,7 +16,7 @@ from agrilogic.errors import InputError
 from agrilogic.gate_args import gate_from_args
 from agrilogic.plan_text import plan_text, verdict_line
 from agrilogic.planners.asp import AspPlanner
-from agrilogic.planners.base import OUTCOME_REOBSERVE, Planner
+from agrilogic.planners.base import OUTCOME_REOBSERVE, FeasibilityCallback, Planner
 from agrilogic.planners.llm import LLMPlanner
 from agrilogic.planners.llm.cli_args import llm_options_from_args
 from agrilogic.planners.rules import RulePlanner
@@ -27,7 +27,13 @@ from agrilogic.verify import Verifier
 def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> Planner:
     """The planner ``--planner`` names; with ``--feasibility`` it runs the motion gate itself
     (the rule planner on its one plan, the others inside their re-plan / repair loops)."""
-    feasibility = commands.feasibility_callback(args) if args.feasibility else None
+    return planner_of(args, rules, verifier, commands.feasibility_callback(args) if args.feasibility else None)
+
+
+def planner_of(args: argparse.Namespace, rules: RuleSet, verifier: Verifier,
+               feasibility: FeasibilityCallback | None) -> Planner:
+    """The planner ``--planner`` names (and its options), screening with ``feasibility`` when given:
+    the one planner dispatch, shared by ``plan`` and ``bag plan`` (agrilogic/ros/pipeline.py)."""
     if args.planner == "rules":
         if args.confidence == "conservative":
             raise InputError("--confidence", "conservative planning needs --planner asp "

@@ -20,5 +20,5 @@ export CMAKE_ARGS="${CMAKE_ARGS:--DGGML_NATIVE=OFF -DGGML_AVX=ON -DGGML_AVX2=ON 
 if [ "$(uname -m)" = "x86_64" ]; then
     .venv/bin/python -m pip install --quiet "torch==2.14.1" "torchvision==0.29.1"
 fi
-.venv/bin/python -m pip install --quiet -e ".[dev,motion,sim,eval,perception,ray,llm,llm-server]"
+.venv/bin/python -m pip install --quiet -e ".[dev,motion,sim,eval,perception,ray,llm,llm-server,ros]"
 echo "setup: ok ($(.venv/bin/agrilogic --help >/dev/null && echo 'agrilogic CLI at .venv/bin/agrilogic'))"

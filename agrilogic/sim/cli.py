@@ -62,6 +62,12 @@ def add_sim_parser(
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "
                         "the bundle's depth image and matched to the simulated part it shows "
                         "(IoU >= 0.5)")
+    p.add_argument("--bag", default=None, metavar="OUT",
+                   help="also write the trial as a ROS 2 recording (rosbag2, MCAP storage; a new folder): "
+                        "colour, depth, camera info, /tf_static, /tf and /joint_states during execution, and "
+                        "the decision topics of 'agrilogic bag plan' (docs/ros.md; needs the 'ros' extra)")
+    p.add_argument("--depth-encoding", choices=("16UC1", "32FC1"), default="16UC1",
+                   help="--bag's depth image: 16UC1 in mm (the RealSense convention, default) or 32FC1 in m")
     p.set_defaults(func=Lazy(_commands, "cmd_run"))
     p = sub.add_parser("view", help="write a GIF of the bundle (and its last trial)")
     p.add_argument("bundle", metavar="SCENE_BUNDLE")

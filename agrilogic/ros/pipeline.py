@@ -1,0 +1,159 @@
+"""The per-frame function: one RGB-D frame in, one audited decision out.
+
+:func:`plan_frame` is what ``bag plan`` runs on every selected frame, and what a live ROS 2 node
+would call from its synchronised image callback (docs/ros.md, "A live node"): scene-graph
+prediction with the model ``sgg predict`` uses (the same :class:`perception.model.predict.Predictor`),
+every object placed in the camera's optical frame from the depth image (Eq. 24 back-projected,
+motion/depth.py:box_depth), the FACTs (Eq. 19), the plan from the planner ``plan`` dispatches
+(:func:`agrilogic.plan_commands.planner_of`, with all of its options), the verifier's verdict
+and, with ``--feasibility`` or ``--robot``, the motion gate's screening of the plan.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agrilogic import commands, confidence
+from agrilogic.facts import FactSet, build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.plan_commands import planner_of
+from agrilogic.planners.base import Planner, PlannerResult
+from agrilogic.ruleset import RuleSet
+from agrilogic.scene import scene_from_json
+from agrilogic.verify import Verifier
+from motion.camera import Intrinsics, back_project
+from motion.depth import box_depth
+
+
+@dataclass(frozen=True)
+class CameraModel:
+    """A pinhole camera (sensor_msgs/CameraInfo's K) [px] and its optical frame's name."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    frame_id: str
+
+    @property
+    def k(self) -> tuple[float, float, float, float]:
+        return (self.fx, self.fy, self.cx, self.cy)
+
+    def to_scene(self) -> dict[str, Any]:
+        """The scene's ``camera`` block (motion/camera.py:camera_from_scene reads it)."""
+        return {"width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy, "cx": self.cx,
+                "cy": self.cy}
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One RGB-D frame: ``rgb`` uint8 (H, W, 3), ``depth_m`` float32 (H, W) [m] on the same pixel grid."""
+
+    stamp_ns: int
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    camera: CameraModel
+    scene_id: str
+
+
+@dataclass(frozen=True)
+class FrameDecision:
+    """What one frame decided: the scene graph, FACTs, planner result and the gate's report."""
+
+    stamp_ns: int
+    frame_id: str
+    scene: dict[str, Any]
+    facts: FactSet
+    result: PlannerResult
+    motion: dict[str, Any] | None
+    timings_ms: dict[str, float]
+
+    def to_json(self) -> dict[str, Any]:
+        """Everything the decision topics carry (agrilogic/ros/decisions.py builds them from this)."""
+        verdict = self.result.verification.to_json() if self.result.verification else None
+        return {"stamp_ns": self.stamp_ns, "frame_id": self.frame_id, "scene": self.scene,
+                "facts": self.facts.to_json(), "facts_asp": self.facts.to_asp(), "result": self.result.to_json(),
+                "verdict": {"accepted": self.result.accepted, "outcome": self.result.outcome,
+                            "failure": self.result.failure, **(verdict or {"valid": False, "violations": []})},
+                "motion": self.motion, "timings_ms": {k: round(v, 1) for k, v in self.timings_ms.items()}}
+
+
+def place_objects(scene: dict[str, Any], depth_m: np.ndarray, camera: CameraModel) -> dict[str, Any]:
+    """Give every object of ``scene`` (changed in place, returned) its depth and ``center_3d`` in the
+    optical frame [m] from the depth image; an object with no depth reading keeps none."""
+    k = Intrinsics(width=camera.width, height=camera.height, fx=camera.fx, fy=camera.fy, cx=camera.cx, cy=camera.cy)
+    scene["camera"] = camera.to_scene()
+    for obj in scene.get("objects", []):
+        x1, y1, x2, y2 = (float(v) for v in obj["bbox"])
+        z = box_depth(depth_m, (x1, y1, x2, y2), str(obj.get("class", "")))
+        if np.isfinite(z) and z > 0:
+            obj["depth"] = round(float(z), 4)
+            p = back_project(0.5 * (x1 + x2), 0.5 * (y1 + y2), float(z), k)
+            obj["center_3d"] = [round(float(x), 4) for x in p]
+    return scene
+
+
+class FramePipeline:
+    """The loaded model, rules, planner and gate, built once from the ``bag plan`` options."""
+
+    def __init__(self, args: argparse.Namespace) -> None:
+        from perception.model.predict import Predictor, load_model  # imports torch (the perception extra)
+        from perception.shipped import model_tau_det, resolve_model
+
+        self.args = args
+        run = resolve_model(args.checkpoint)
+        model, _ = load_model(run, getattr(args, "weights", None), "cpu")
+        tau = args.tau_det if args.tau_det is not None else model_tau_det(run)
+        # a predicted scene is no ground truth: the paper's K_rel (Table 1) unless --k-rel is given
+        self.gates = GateConfig(tau, GateConfig().k_rel if args.k_rel is None else args.k_rel)
+        self.predictor = Predictor(model, self.gates, name=run.name)
+        self.rules: RuleSet = commands.rules_of(args)
+        self.verifier = Verifier(self.rules)
+        self.gate: Any = None
+        if args.feasibility or args.robot:
+            from agrilogic.gate_args import gate_from_args  # the motion extra, only when asked
+
+            self.gate = gate_from_args(args)
+        callback = self.gate.as_callback() if (self.gate is not None and args.feasibility) else None
+        self.planner: Planner = planner_of(args, self.rules, self.verifier, callback)
+
+    def predict(self, frame: Frame) -> dict[str, Any]:
+        """The admitted scene of the frame's colour image: ``sgg predict``'s own Predictor on the
+        image written losslessly (PNG), so both read exactly the same pixels."""
+        from PIL import Image
+
+        with tempfile.TemporaryDirectory(prefix="agrilogic-frame-") as tmp:
+            path = Path(tmp) / f"{frame.scene_id}.png"
+            Image.fromarray(frame.rgb).save(path, format="PNG", compress_level=1)
+            scene = self.predictor.scene(path, frame.scene_id)
+        scene["image"] = f"{frame.scene_id}.png"
+        return scene
+
+
+def plan_frame(pipeline: FramePipeline, frame: Frame) -> FrameDecision:
+    """Plan on one frame (module docstring); bad input raises a typed error (one line, exit 2)."""
+    t0 = time.perf_counter()
+    scene = place_objects(pipeline.predict(frame), frame.depth_m, frame.camera)
+    t1 = time.perf_counter()
+    facts = build_facts(scene_from_json(scene, frame.scene_id), pipeline.gates)
+    result = pipeline.planner.plan(facts)
+    result = confidence.apply(confidence.ConfidenceConfig(pipeline.args.confidence), pipeline.rules, facts, result)
+    t2 = time.perf_counter()
+    motion = None
+    if pipeline.gate is not None and result.plan is not None:
+        report = pipeline.gate.screen_plan(result.plan, facts.scene)
+        motion = {**report.to_json(), "T_base_camera": np.asarray(
+            pipeline.gate.robot.T_base_head_camera, dtype=float).round(6).tolist(),
+            "joint_names": {a.side: list(a.joint_names) for a in pipeline.gate.robot.arms}}
+    t3 = time.perf_counter()
+    timings = {"perception": (t1 - t0) * 1e3, "planning": (t2 - t1) * 1e3, "motion": (t3 - t2) * 1e3}
+    return FrameDecision(frame.stamp_ns, frame.camera.frame_id, scene, facts, result, motion, timings)
