@@ -16,6 +16,7 @@ from typing import Any
 
 from agrilogic.eval.metrics.paper import PUBLISHED
 from agrilogic.eval.metrics.rate import Rate
+from agrilogic.eval.metrics.wilson import with_interval
 from agrilogic.eval.report.readings import reading_rows, verdict_text
 from agrilogic.eval.results.collect import RowResult
 from agrilogic.eval.results.rows import Settings
@@ -113,6 +114,27 @@ def runs_table(results: Sequence[RowResult]) -> list[str]:
                      str(last.get("commit", "–")), r.status])
     return _table(("row", "perception", "arm", "N (done / planned)", "command", "wall time", "machine", "commit",
                    "status"), rows)
+
+
+#: The summary's five lines: (metric key, name).
+SUMMARY: tuple[tuple[str, str], ...] = (("v_plan", "V_plan"), ("da", "DA"), ("cda", "CDA"), ("asr", "ASR"),
+                                        ("hr", "HR"))
+
+
+def summary(results: Sequence[RowResult]) -> list[str]:
+    """Five lines above the tables: V_plan, DA, CDA, ASR and HR of every measured row, 95 % Wilson
+    intervals beside the rates, the paper's value first."""
+    done = [r for r in results if r.report is not None]
+    if not done:
+        return ["## Summary", "", "No row has been measured yet (every row: not run in this session).", ""]
+    paper = {p.key: p.printed for p in PUBLISHED if p.unit == "rate"}
+    lines = []
+    for key, name in SUMMARY:
+        cells = [f"{r.row.key} {with_interval(r.report.values[key])}" for r in done
+                 if r.report is not None and key in r.report.values]
+        lines.append(f"- **{name}** (paper {paper.get(key, 'n/a: not published')}): " + "; ".join(cells))
+    return ["## Summary", "", f"{len(done)} of {len(results)} rows measured; 95% Wilson score intervals beside "
+            "the rates (a row's N is in the runs table).", "", *lines, ""]
 
 
 def _published_rows(results: Sequence[RowResult]) -> list[str]:
@@ -231,6 +253,7 @@ def render(results: Sequence[RowResult], settings: Settings, mode: str, generate
              f"{settings.width}×{settings.height} images, `--arms {settings.arms}`, `--jobs {settings.jobs}`. "
              "Every rate has its counts; the paper's value is in the second column. The paper's N is 50, so a "
              "count matches only at N = 50: compare rates. Definitions: docs/evaluation.md.", "",
+             *summary(results),
              "## Runs", "", *runs_table(results),
              *(["![Headline rates of every measured row; diamonds: the paper (N = 50)](results/summary.svg)", "",
                 "Headline rates of every measured row; diamonds: the paper's values (N = 50).", ""]

@@ -61,3 +61,22 @@ def test_a_rows_own_reason_comes_before_its_planners() -> None:
     free = Row("llm-free-gt", "llm-free", "llm-free_gt", ("--planner", "llm", "--decoding", "free"), "gt", 50)
     text = "\n".join(paragraph([RowResult(free, "done", build_report(worse, "low FnE"))]))
     assert REASONS["fne", False, "llm-free"] in text and REASONS["fne", False, "*"] not in text
+
+
+def test_the_page_starts_with_settings_then_a_five_line_summary_with_intervals() -> None:
+    from agrilogic.eval.results.markdown import render, summary
+    from agrilogic.eval.results.rows import Settings
+
+    report = build_report(load_table(ROOT / "examples" / "trials_paper.csv"), "paper")
+    results = [RowResult(ROW, "done", report), RowResult(Row("asp-gt", "asp", "rules-asp_gt", (), "gt", 50),
+                                                         "not run in this session")]
+    lines = summary(results)
+    items = [line for line in lines if line.startswith("- ")]
+    assert len(items) == 5
+    assert items[1] == "- **DA** (paper 0.58 (29/50)): rules-gt 0.58 (29/50; 95% CI 0.44–0.71)"
+    assert "1 of 2 rows measured" in "\n".join(lines)
+    page = render(results, Settings(), "full", "now", "agrilogic results", ROOT / "nowhere.json")
+    heads = [line for line in page.splitlines() if line.startswith("## ")]
+    assert heads[:2] == ["## Summary", "## Runs"]
+    assert page.index("seed 0") < page.index("## Summary")  # the settings paragraph comes first
+    assert summary([RowResult(ROW, "not run in this session")])[2].startswith("No row has been measured")
