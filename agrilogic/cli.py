@@ -22,7 +22,6 @@ from agrilogic.eval.report.cli import add_report_parser
 from agrilogic.eval.results.cli import add_results_parser
 from agrilogic.exit_codes import EPILOG, run_parser
 from agrilogic.planners.llm_options import add_llm_arguments
-from agrilogic.ros.cli import add_bag_parser
 from agrilogic.sim.cli import add_sim_parser
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
 from agrilogic.tilt_arg import HELP as TILTS_HELP
@@ -46,9 +45,8 @@ def _plan_commands() -> ModuleType:
     return plan_commands
 
 
-def _common(p: argparse.ArgumentParser, plan_input: bool = False, scene: bool = True) -> None:
-    if scene:
-        p.add_argument("scene", help="scene graph JSON file (see 'agrilogic schema scene')")
+def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
+    p.add_argument("scene", help="scene graph JSON file (see 'agrilogic schema scene')")
     if plan_input:
         p.add_argument("plan_file", metavar="PLAN", help="plan JSON file, or - for standard input")
     add_rules_arguments(p)
@@ -58,8 +56,11 @@ def _common(p: argparse.ArgumentParser, plan_input: bool = False, scene: bool = 
                         "integer or a lower-case symbol), else exit 2")
     p.add_argument("--tau-det", type=float, default=0.05, metavar="S",
                    help="admission gate: drop objects with score below S (default 0.05)")
-    p.add_argument("--k-rel", type=int, default=100, metavar="K",
-                   help="admission gate: keep the top K relations by s_i*s_j*s_rel (default 100)")
+    p.add_argument("--k-rel", type=int, default=None, metavar="K",
+                   help="admission gate: keep the top K relations by s_i*s_j*s_rel, ties to the "
+                        "predicate first in the ontology (occluded, attached_to, near, in_front_of), then "
+                        "the lower ids (default 100; a scene marked \"ground_truth\": true, as a sim "
+                        "bundle's scene.json, keeps every relation)")
     p.add_argument("--solve-timeout", type=float, default=DEFAULT_SOLVE_TIMEOUT_S, metavar="S",
                    help="wall-clock bound on each clingo grounding and each solve [s] (default "
                         f"{DEFAULT_SOLVE_TIMEOUT_S:g}); past it the command stops with exit 2, naming the "
@@ -156,12 +157,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=Lazy(_commands, "cmd_explain"))
 
     p = sub.add_parser("why", help="why the planners do not choose a decision",
-                       description="Which rule, planner exclusion or preference rules out a task/target.",
+                       description="Which rule, planner exclusion, motion-gate verdict (--feasibility) or "
+                                   "preference rules out a task/target, with the warrant conditions checked "
+                                   "and this scene's counts.",
                        epilog=EPILOG)
     _common(p)
     p.add_argument("--task", required=True, help="harvest, prune, thin or idle")
     p.add_argument("--target", type=int, default=None, help="target object id (omit for idle)")
     p.add_argument("--json", action="store_true", help="print as JSON")
+    _motion_options(p)
     p.set_defaults(func=Lazy(_commands, "cmd_why"))
 
     p = sub.add_parser("motion", help="screen a plan's primitives geometrically (Eqs. 24-29)",
@@ -196,13 +200,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def add_plan_options(p: argparse.ArgumentParser) -> None:
-    """Every option of ``plan`` but its SCENE and --planner: rules, gates, planners, motion (``bag plan``)."""
-    _common(p, scene=False)
-    add_planner_arguments(p)
-    _motion_options(p)
-
-
 def add_extension_parsers(sub: Any) -> None:
     """Commands contributed by later stages: the evaluation report and campaign, scene-graph
     generation and the simulation (their handlers, and the optional extras torch and mujoco,
@@ -211,7 +208,6 @@ def add_extension_parsers(sub: Any) -> None:
     add_campaign_parser(sub)
     add_sgg_parser(sub)
     add_sim_parser(sub)
-    add_bag_parser(sub, add_plan_options)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -22,7 +22,7 @@ from agrilogic.gates import GateConfig
 from agrilogic.plan_text import core_text, fix_text, verdict_line
 from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.ruleset import RuleSet
-from agrilogic.scene import load_scene, read_json
+from agrilogic.scene import Scene, load_scene, read_json
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
 from agrilogic.verify import Verifier
 from agrilogic.why import why
@@ -32,9 +32,11 @@ def print_json(value: Any) -> None:
     sys.stdout.write(json.dumps(value, indent=2, sort_keys=False) + "\n")
 
 
-def facts_of(args: argparse.Namespace) -> FactSet:
-    gates = GateConfig(tau_det=args.tau_det, k_rel=args.k_rel)
-    return build_facts(load_scene(args.scene), gates)
+def facts_of(args: argparse.Namespace, scene: Scene | None = None) -> FactSet:
+    """The FACTs of ``args.scene`` (or of ``scene``, already loaded from it) through the gates of
+    ``--tau-det`` / ``--k-rel`` (a ground-truth scene keeps every relation unless --k-rel is given)."""
+    scene = scene if scene is not None else load_scene(args.scene)
+    return build_facts(scene, GateConfig.for_scene(scene, args.tau_det, args.k_rel))
 
 
 def rules_of(args: argparse.Namespace) -> RuleSet:
@@ -134,7 +136,9 @@ def cmd_explain(args: argparse.Namespace) -> int:
 
 
 def cmd_why(args: argparse.Namespace) -> int:
-    answer = why(Diagnoser(rules_of(args)), facts_of(args), args.task, args.target)
+    diag = Diagnoser(rules_of(args))
+    facts = facts_of(args)
+    answer = why(diag, facts, args.task, args.target, feasibility_callback(args) if args.feasibility else None)
     if args.json:
         print_json(answer.to_json())
     else:

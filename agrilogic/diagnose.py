@@ -17,6 +17,7 @@ from agrilogic.facts import FactSet
 from agrilogic.grounding import Grounded
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
+from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.planners.solved import plan_from_symbols
 from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
@@ -177,9 +178,10 @@ class Diagnoser:
                 new.pop("displacement", None)  # keep the candidate's own omission of the default
         return {"fix": fix, "cost": cost[0] if cost else 0, "diff": diff(plan.to_json(), fix)}
 
-    def why(self, facts: FactSet, task: str, target: int | None) -> WhyAnswer:
+    def why(self, facts: FactSet, task: str, target: int | None,
+            feasibility: FeasibilityCallback | None = None) -> WhyAnswer:
         """See :func:`agrilogic.why.why`."""
-        return why(self, facts, task, target)
+        return why(self, facts, task, target, feasibility)
 
 
 def _orig(plan: Plan) -> str:

@@ -2,8 +2,12 @@
 
 Nodes: admitted if s_i^obj >= tau_det. Edges: at most one predicate per ordered
 pair, the highest-scoring (Eq. 20), then the top K_rel triplets ranked by
-s_ij = s_i * s_j * s_rel (Eq. 15). The gate never edits g(.) itself; it only
-decides what g(.) sees, and reports what it dropped.
+s_ij = s_i * s_j * s_rel (Eq. 15). Ties at the K_rel cut go to the predicate earlier in
+the ontology's order (occluded, attached_to, near, in_front_of), then to the lower
+(subject, object). A scene that declares itself ground truth (``"ground_truth": true``,
+as a simulator bundle's scene.json does) keeps every relation unless K_rel is given
+(:meth:`GateConfig.for_scene`). The gate never edits g(.) itself; it only decides what
+g(.) sees, and reports what it dropped.
 """
 
 from __future__ import annotations
@@ -14,19 +18,31 @@ from typing import Any
 from agrilogic.errors import InputError
 from agrilogic.scene import Relation, Scene
 
+#: K_rel of the paper's Table 1 operating point.
+PAPER_K_REL = 100
+
 
 @dataclass(frozen=True)
 class GateConfig:
     """Gate thresholds. Defaults follow the paper's Table 1 operating point."""
 
     tau_det: float = 0.05
-    k_rel: int = 100
+    k_rel: int = PAPER_K_REL
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.tau_det <= 1.0:
             raise InputError("gates", f"tau_det must be in [0, 1], got {self.tau_det}")
         if self.k_rel < 0:
             raise InputError("gates", f"k_rel must be >= 0, got {self.k_rel}")
+
+    @classmethod
+    def for_scene(cls, scene: Scene, tau_det: float = 0.05, k_rel: int | None = None) -> GateConfig:
+        """The gates for ``scene``: ``k_rel`` when given; else every relation of a scene that
+        declares itself ground truth (its relations all score 1.0, so a cut would fall among
+        equal scores), and the paper's K_rel = 100 (Table 1) for any other scene."""
+        if k_rel is None:
+            k_rel = max(PAPER_K_REL, len(scene.relations)) if scene.ground_truth else PAPER_K_REL
+        return cls(tau_det=tau_det, k_rel=k_rel)
 
 
 @dataclass(frozen=True)
@@ -65,8 +81,10 @@ def admit(scene: Scene, config: GateConfig | None = None, predicate_order: tuple
     """Apply the node and edge gates.
 
     Ties are broken deterministically: for one pair, the predicate earlier in
-    ``predicate_order`` (the ontology order) wins; in the K_rel ranking, the
-    lower (subject, predicate, object) wins.
+    ``predicate_order`` (the ontology order) wins; in the K_rel ranking, among equal
+    s_ij the predicate earlier in ``predicate_order`` wins (so ``occluded``, which the
+    rules read, goes before ``in_front_of``, which none does), then the lower
+    (subject, object).
     """
     config = config or GateConfig()
     dropped: list[Dropped] = []
@@ -95,9 +113,9 @@ def admit(scene: Scene, config: GateConfig | None = None, predicate_order: tuple
         best[pair] = rel if new_key < old_key else held
         dropped.append(Dropped("relation", _triplet(loser), "pair_duplicate"))
 
-    def rank(rel: Relation) -> tuple[float, int, str, int]:
+    def rank(rel: Relation) -> tuple[float, int, str, int, int]:
         s_ij = scores[rel.subject] * scores[rel.object] * rel.score  # Eq. (15)
-        return (-s_ij, rel.subject, rel.predicate, rel.object)
+        return (-s_ij, order.get(rel.predicate, len(order)), rel.predicate, rel.subject, rel.object)
 
     ranked = sorted(best.values(), key=rank)
     kept = ranked[: config.k_rel]

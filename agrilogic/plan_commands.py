@@ -14,6 +14,7 @@ from pathlib import Path
 from agrilogic import commands, confidence
 from agrilogic.errors import InputError
 from agrilogic.gate_args import gate_from_args
+from agrilogic.gate_notice import dropped_reads, notice_line
 from agrilogic.plan_text import plan_text, verdict_line
 from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.base import OUTCOME_REOBSERVE, FeasibilityCallback, Planner
@@ -21,6 +22,7 @@ from agrilogic.planners.llm import LLMPlanner
 from agrilogic.planners.llm.cli_args import llm_options_from_args
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.ruleset import RuleSet
+from agrilogic.scene import load_scene
 from agrilogic.verify import Verifier
 
 
@@ -48,13 +50,17 @@ def planner_of(args: argparse.Namespace, rules: RuleSet, verifier: Verifier,
 def cmd_plan(args: argparse.Namespace) -> int:
     rules = commands.rules_of(args)
     verifier = Verifier(rules)
-    facts = commands.facts_of(args)
+    scene = load_scene(args.scene)
+    facts = commands.facts_of(args, scene)
     result = _planner(args, rules, verifier).plan(facts)
     result = confidence.apply(confidence.ConfidenceConfig(args.confidence), rules, facts, result)
+    reads = dropped_reads(verifier, scene, facts, result.plan)  # what the gates kept from this decision
     if args.json:
-        commands.print_json(result.to_json())
+        extra = {"gates_dropped_read": [r.to_json() for r in reads]} if reads else {}
+        commands.print_json({**result.to_json(), **extra})
     else:
-        sys.stdout.write(plan_text(result))
+        notice = notice_line(reads, facts.gates.config.k_rel, len(scene.relations))
+        sys.stdout.write(plan_text(result) + (notice + "\n" if notice else ""))
     if result.outcome == OUTCOME_REOBSERVE:
         return 4
     return 0 if result.accepted else 1

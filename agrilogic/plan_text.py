@@ -43,12 +43,32 @@ def plan_text(result: PlannerResult) -> str:
         lines.append(f"  alternative {k}: {p.task} target {p.target_id} ({acts}), cost {list(alt.cost)}")
     for r in result.replans:
         lines.append(f"  re-planned after: {'; '.join(v.message for v in r.violations)}")
+    if result.attempts is not None and not result.accepted:
+        lines.extend(attempt_lines(result))
     trace = result.trace
     if trace:
         lines.append(f"trace (Algorithm 1): task {trace.task}, V* = {list(trace.targets)}, "
                      f"V_rig = {list(trace.rigid_occluders)}, V_flex = {list(trace.flexible_occluders)}, "
                      f"c = {int(trace.cooperation)}")
     return "\n".join(lines) + "\n"
+
+
+def attempt_lines(result: PlannerResult) -> list[str]:
+    """A failed language-model decision: each attempt's first problem (what its repair was told first)."""
+    lines = []
+    for k, attempt in enumerate(result.attempts or (), start=1):
+        record = attempt.to_json()
+        errors = [v for v in record.get("violations", []) if v.get("severity") == "error"]
+        if record.get("parse_error"):
+            first = str(record["parse_error"])
+        elif errors:
+            v = errors[0]
+            more = f" (+{len(errors) - 1} more)" if len(errors) > 1 else ""
+            first = f"[{v['category']}/{v['code']}] {v['message']}{more}"
+        else:
+            first = "accepted" if record.get("accepted") else "rejected without a recorded violation"
+        lines.append(f"  attempt {k}: {first}")
+    return lines
 
 
 def verdict_line(check: CheckResult) -> str:

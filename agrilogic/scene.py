@@ -28,6 +28,8 @@ MAX_COORD_PX = 32767
 _OBJECT_KEYS = frozenset({"id", "class", "bbox", "score", "attributes"})
 _RELATION_KEYS = frozenset({"subject", "predicate", "object", "score"})
 _SCENE_KEYS = frozenset({"scene_id", "objects", "relations"})
+#: The top-level key by which a scene declares itself ground truth (a boolean).
+GROUND_TRUTH_KEY = "ground_truth"
 #: The characters a scene_id may hold, and its length: it is printed into the FACT program's
 #: header comment and the prompt, so it must never hold a newline, a quote or a ``#``.
 SCENE_ID_CHARS = "A-Z a-z 0-9 _ . : + -"
@@ -76,6 +78,12 @@ class Scene:
             if obj.id == object_id:
                 return obj
         raise KeyError(object_id)
+
+    @property
+    def ground_truth(self) -> bool:
+        """The scene declares itself ground truth (top-level ``"ground_truth": true``, as a
+        simulator bundle's scene.json does): the admission gates keep all its relations."""
+        return self.extras.get(GROUND_TRUTH_KEY) is True
 
     def to_json(self) -> dict[str, Any]:
         """The scene back as JSON (extras included), e.g. for later stages or logs."""
@@ -236,6 +244,9 @@ def scene_from_json(raw: Any, source: str = "<scene>", onto: Ontology | None = N
     relations_raw = raw.get("relations", [])
     if not isinstance(relations_raw, list):
         raise SceneError(source, "'relations' must be a list")
+    if not isinstance(raw.get(GROUND_TRUTH_KEY, False), bool):
+        raise SceneError(f"{source}: {GROUND_TRUTH_KEY}",
+                         f"must be true or false, got {_short(raw[GROUND_TRUTH_KEY])}")
     if "scene_id" in raw:
         scene_id = check_scene_id(raw["scene_id"], f"{source}: scene_id")
     else:

@@ -82,6 +82,10 @@ def scene_schema(onto: Ontology | None = None) -> dict[str, Any]:
         "properties": {
             "scene_id": {"type": "string", "minLength": 1},
             "image": {"type": "string"},
+            "ground_truth": {"type": "boolean",
+                             "description": "true: the scene is ground truth, not a perception output (a "
+                                            "simulator bundle's scene.json says so); the admission gates keep "
+                                            "every relation unless --k-rel is given"},
             "camera": {
                 "type": "object",
                 "description": "intrinsics in pixels, T_base_camera a 4x4 homogeneous transform in metres",

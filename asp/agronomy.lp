@@ -41,10 +41,18 @@ dense(R) :- cluster_size(R, N), N >= cluster_min.
 
 % -----------------------------------------------------------------------------
 % Which tasks the scene warrants (the conditions of Alg. 1 lines 4, 6 and 8)
+% warrant(Task, Counted, Constant, Need, Have): Task is warranted when this scene has
+% Have >= Need of what Counted names ('agrilogic why' prints the numbers; Constant is the
+% #const that sets Need, "" when none does).
 % -----------------------------------------------------------------------------
-warranted(harvest) :- n_ripe(N), N > 0.
-warranted(prune) :- n_leaf(L), L >= delta_leaf, L > 0.
-warranted(thin) :- dense(_).
+% Harvest: at least one ripe fruit.
+warrant(harvest, "ripe fruits", "", 1, N) :- n_ripe(N).
+% Prune: at least delta_leaf leaves (and at least one).
+warrant(prune, "leaves", "delta_leaf", M, L) :- n_leaf(L), M = #max { delta_leaf; 1 }.
+% Thin: a cluster of at least cluster_min unripe fruits linked through near (and at least one).
+warrant(thin, "unripe fruits linked through near in one cluster", "cluster_min", M, C) :-
+    M = #max { cluster_min; 1 }, C = #max { 0; N : cluster_size(_, N) }.
+warranted(T) :- warrant(T, _, _, Need, Have), Have >= Need.
 % An unripe fruit in a dense cluster.
 in_dense(I) :- cluster_of(I, R), dense(R).
 % Heavy foliage in the rule sheet's sense.

@@ -34,7 +34,7 @@ import numpy as np
 
 from agrilogic.errors import InputError
 from agrilogic.ontology import Ontology
-from agrilogic.scene import Scene, scene_from_json
+from agrilogic.scene import GROUND_TRUTH_KEY, Scene, scene_from_json
 from perception.boxes import clip_boxes
 
 Table = Mapping[str, float]
@@ -155,7 +155,9 @@ def perturb(scene: Scene, model: ErrorModel, seed: int, onto: Ontology | None = 
                     relations[(s, pred, o)] = _beta(rng, model.relation_score_fp, conc)
     for obj in out_objects:
         del obj["_true"]
-    out: dict[str, Any] = {"scene_id": scene.scene_id, **{k: v for k, v in scene.extras.items()}}
+    # a perturbed scene is no longer ground truth, whatever its source declared
+    extras = {k: v for k, v in scene.extras.items() if k != GROUND_TRUTH_KEY}
+    out: dict[str, Any] = {"scene_id": scene.scene_id, **extras}
     out["objects"] = out_objects
     out["relations"] = [{"subject": s, "predicate": p, "object": o, "score": round(v, 6)}
                         for (s, p, o), v in sorted(relations.items())]

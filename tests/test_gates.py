@@ -130,7 +130,40 @@ def test_k_rel_ties_are_deterministic(b: SimpleNamespace) -> None:
     objs = [b.fruit(1, "red"), b.leaf(2), b.leaf(3)]
     rels = [b.rel(3, "near", 2), b.rel(1, "occluded", 3), b.rel(1, "occluded", 2)]
     kept = {tuple(_triplets(_admit(b.scene(objs, order), k_rel=1))) for order in (rels, rels[::-1])}
-    assert kept == {((1, "occluded", 2),)}  # the lowest (subject, predicate, object)
+    assert kept == {((1, "occluded", 2),)}  # occluded first (ontology order), then the lower ids
+
+
+def test_k_rel_ties_go_to_the_predicate_first_in_the_ontology(b: SimpleNamespace) -> None:
+    """Among equal s_ij, occluded (read by the rules) goes before near, and near before in_front_of,
+    whatever the ids: the lowest (subject, predicate, object) would keep (1, in_front_of, 2)."""
+    objs = [b.fruit(1, "red"), b.leaf(2), b.leaf(3), b.fruit(7, "green"), b.fruit(8, "green")]
+    rels = [b.rel(1, "in_front_of", 2), b.rel(2, "near", 3), b.rel(8, "occluded", 3), b.rel(7, "near", 8)]
+    assert ORDER[:4] == ("occluded", "attached_to", "near", "in_front_of")
+    assert _triplets(_admit(b.scene(objs, rels), k_rel=1)) == [(8, "occluded", 3)]
+    assert _triplets(_admit(b.scene(objs, rels), k_rel=3)) == [(2, "near", 3), (7, "near", 8), (8, "occluded", 3)]
+    dropped = _dropped(_admit(b.scene(objs, rels), k_rel=3))
+    assert dropped == {("relation", (1, "in_front_of", 2), "over_k_rel")}
+
+
+def test_a_higher_score_still_beats_the_predicate_order(b: SimpleNamespace) -> None:
+    objs = [b.fruit(1, "red"), b.leaf(2), b.leaf(3)]
+    rels = [b.rel(1, "occluded", 2, 0.5), b.rel(3, "in_front_of", 2, 0.9)]
+    assert _triplets(_admit(b.scene(objs, rels), k_rel=1)) == [(3, "in_front_of", 2)]
+
+
+def test_a_ground_truth_scene_keeps_every_relation_unless_k_rel_is_given(b: SimpleNamespace) -> None:
+    objs = [b.fruit(i, "green") for i in range(1, 20)]
+    rels = [b.rel(i, "near", j) for i in range(1, 20) for j in range(1, 20) if i != j][:150]
+    plain = scene_from_json(b.scene(objs, rels))
+    truth = scene_from_json({**b.scene(objs, rels), "ground_truth": True})
+    assert not plain.ground_truth and truth.ground_truth
+    assert GateConfig.for_scene(plain) == GateConfig(0.05, 100)
+    assert GateConfig.for_scene(truth) == GateConfig(0.05, 150)
+    assert GateConfig.for_scene(truth, 0.2, 7) == GateConfig(0.2, 7)  # an explicit K_rel is honoured
+    assert len(admit(truth, GateConfig.for_scene(truth), ORDER).scene.relations) == 150
+    assert len(admit(plain, GateConfig.for_scene(plain), ORDER).scene.relations) == 100
+    small = scene_from_json({**b.scene(objs[:2], rels[:1]), "ground_truth": True})
+    assert GateConfig.for_scene(small).k_rel == 100
 
 
 def test_report_json_and_order_independence(b: SimpleNamespace) -> None:

@@ -60,3 +60,23 @@ def test_core_and_fix_texts() -> None:
     diff = [{"field": "task", "from": "thin", "to": "harvest"}]
     assert fix_text({"fix": {}, "cost": 3, "diff": diff}) == (
         'nearest valid plan (edit cost 3):\n  task: "thin" -> "harvest"\n')
+
+
+def test_a_failed_llm_decision_lists_each_attempts_first_problem() -> None:
+    from agrilogic.planners.llm.loop import Attempt
+
+    unknown = Violation("fact", "error", "unknown_target", "target_id 9 is not an object in the FACT set")
+    coop = Violation("precondition", "error", "coop_without_push", "cooperation true without a push")
+    wrong = Violation("precondition", "error", "target_wrong_class", "target 2 is a leaf")
+    attempts = (Attempt(0, "p", "{", None, "not JSON: Expecting value", None),
+                Attempt(1, "p", "{}", {}, None, CheckResult(False, True, (unknown, WARN))),
+                Attempt(2, "p", "{}", {}, None, CheckResult(False, False, (wrong, coop))))
+    result = PlannerResult("llm", None, CheckResult(False, False, (wrong, coop)),
+                           failure="no valid plan after 2 repairs", attempts=attempts)
+    text = plan_text(result)
+    assert text.endswith(
+        "  attempt 1: not JSON: Expecting value\n"
+        "  attempt 2: [fact/unknown_target] target_id 9 is not an object in the FACT set\n"
+        "  attempt 3: [precondition/target_wrong_class] target 2 is a leaf (+1 more)\n"), text
+    accepted = PlannerResult("llm", PLAN, CheckResult(True, False, ()), attempts=attempts[:1])
+    assert "attempt" not in plan_text(accepted)

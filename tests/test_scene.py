@@ -239,6 +239,18 @@ def test_bad_scene_id(scene_id: object) -> None:
         scene_from_json({"scene_id": scene_id, "objects": []})
 
 
+@pytest.mark.parametrize("mark", ["yes", 1, None, [True]])
+def test_a_ground_truth_mark_must_be_a_boolean(mark: object) -> None:
+    with pytest.raises(SceneError, match="ground_truth: must be true or false"):
+        scene_from_json({"objects": [], "ground_truth": mark}, "s.json")
+
+
+def test_a_scene_declares_itself_ground_truth() -> None:
+    assert scene_from_json({"objects": [], "ground_truth": True}).ground_truth
+    assert not scene_from_json({"objects": [], "ground_truth": False}).ground_truth
+    assert not scene_from_json({"objects": []}).ground_truth
+
+
 def test_missing_file(tmp_path: Path) -> None:
     with pytest.raises(InputError) as info:
         load_scene(tmp_path / "nope.json")

@@ -4,6 +4,7 @@ examples and, against a brute-force search, on random small scenes."""
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -15,6 +16,7 @@ from hypothesis import strategies as st
 from agrilogic.diagnose import Diagnoser
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
+from agrilogic.plan import Plan
 from agrilogic.ruleset import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.why import WhyAnswer, why
@@ -128,9 +130,85 @@ def test_the_chosen_decision_says_so(diag: Diagnoser, stem: str, task: str, targ
 def test_why_json_shape(diag: Diagnoser) -> None:
     out = _why(diag, _facts("harvest_rigid_stem"), "harvest", 1).to_json()
     assert set(out) == {"decision", "chosen_by_asp_planner", "reasons", "best_plan_with_decision",
-                        "asp_planner_plan", "baseline_decision"}
+                        "asp_planner_plan", "baseline_decision", "warrants", "feasibility", "asp_planner_failure"}
+    assert out["warrants"] == [{"task": "harvest", "counted": "ripe fruits", "constant": None, "need": 1,
+                                "have": 2, "met": True, "rule": out["warrants"][0]["rule"]}]
+    assert out["feasibility"] is False and out["asp_planner_failure"] is None
     assert out["decision"] == {"task": "harvest", "target_id": 1}
     assert out["chosen_by_asp_planner"] is False
+
+
+# ---------------------------------------------------------------------------
+# The warrant conditions with this scene's counts, no 'None', and --feasibility
+# ---------------------------------------------------------------------------
+def _one_unripe(b: SimpleNamespace) -> FactSet:
+    return so.facts_of(b.scene([b.fruit(1, "green"), b.fruit(2, "green"), b.obj(3, "stem")],
+                               [b.rel(1, "near", 3)]))
+
+
+def test_why_prints_the_warrant_condition_with_this_scenes_count(diag: Diagnoser, b: SimpleNamespace) -> None:
+    answer = _why(diag, _one_unripe(b), "thin", 1)
+    assert [(w.task, w.need, w.have, w.met) for w in answer.warrants] == [("thin", 3, 1, False)]
+    text = answer.to_text()
+    assert ("- [warrant] thin needs >= 3 unripe fruits linked through near in one cluster (cluster_min); "
+            "this scene has 1: not warranted\n") in text
+    rule = answer.warrants[0].rule
+    assert rule.startswith("asp/agronomy.lp:") and b.read_rule_line(rule).lstrip().startswith("warrant(thin,")
+    assert "not_warranted(thin)" in text
+
+
+def test_the_warrant_numbers_come_from_the_rules_in_force(b: SimpleNamespace) -> None:
+    """-c cluster_min=1 changes the number the rules need; no Python copy of the threshold answers."""
+    low = Diagnoser(RuleSet.load(consts=["cluster_min=1"]))
+    answer = why(low, _one_unripe(b), "thin", 1)
+    assert [(w.need, w.have, w.met) for w in answer.warrants] == [(1, 1, True)]
+    assert answer.chosen and "this scene has 1: warranted" in answer.to_text()
+    leaves = so.facts_of(b.scene([b.leaf(1), b.leaf(2)]))
+    prune = why(Diagnoser(RuleSet.load(consts=["delta_leaf=2"])), leaves, "prune", 1).warrants
+    assert [(w.counted, w.constant, w.need, w.have) for w in prune] == [("leaves", "delta_leaf", 2, 2)]
+
+
+def test_idle_checks_every_warrant_and_never_prints_none(diag: Diagnoser, b: SimpleNamespace) -> None:
+    answer = _why(diag, _one_unripe(b), "idle", None)
+    assert [w.task for w in answer.warrants] == ["harvest", "prune", "thin"]
+    assert not any(w.met for w in answer.warrants) and answer.chosen
+    text = answer.to_text()
+    assert "None" not in text and "nan" not in text
+    assert text.startswith("decision: task idle, target none\n"
+                           "rule baseline (Algorithm 1) chooses: task idle, target none\n"
+                           "asp planner chooses: task idle, target none\n")
+    assert "harvest needs >= 1 ripe fruits; this scene has 0: not warranted" in text
+    assert "prune needs >= 3 leaves (delta_leaf); this scene has 0: not warranted" in text
+
+
+def test_with_the_motion_gate_an_infeasible_decision_says_so(diag: Diagnoser) -> None:
+    facts = _facts("harvest_rigid_stem")
+    from agrilogic.violation import Violation
+
+    def gate(plan: Plan, scene: object) -> tuple[Violation, ...]:  # everything on fruit 3 is out of reach
+        if plan.target_id != 3:
+            return ()
+        return (Violation("feasibility", "error", "ik_unreachable", "fruit 3 is out of reach", (3,), "motion/ik.py",
+                          1),)
+
+    answer = why(diag, facts, "harvest", 3, gate)
+    assert answer.feasibility and not answer.chosen and answer.best_plan is None
+    assert answer.planner_plan is not None and answer.planner_plan.target_id == 1  # re-planned around it
+    assert [(r["kind"], r["code"]) for r in answer.reasons] == [("feasibility", "ik_unreachable")]
+    assert "the best plan with this decision is infeasible: fruit 3 is out of reach" in answer.to_text()
+    assert "asp planner chooses with the motion gate (--feasibility): task harvest, target 1" in answer.to_text()
+    assert why(diag, facts, "harvest", 1, gate).chosen
+
+
+def test_why_takes_feasibility_on_the_command_line(cli: Callable[..., SimpleNamespace]) -> None:
+    pytest.importorskip("pinocchio")
+    r = cli("why", EX / "reach_stem_blocked.json", "--task", "harvest", "--target", "1", "--feasibility",
+            "--tool-tilts", "none")
+    assert r.rc == 0, r.err
+    assert "asp planner with the motion gate (--feasibility) has no plan: no feasible plan" in r.out
+    assert "- [feasibility] the best plan with this decision is infeasible: step 1 (approach" in r.out
+    assert "rule at motion/ik.py:solve_ik" in r.out
+    assert "[feasibility]" not in cli("why", EX / "reach_stem_blocked.json", "--task", "harvest", "--target", "1").out
 
 
 def test_why_unknown_task_is_an_input_error(diag: Diagnoser) -> None:

@@ -19,6 +19,7 @@ import numpy as np
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
+from agrilogic.scene import GROUND_TRUTH_KEY
 from agrilogic.sim.canopy import Canopy, generate_canopy, get_scenario, place_canopy
 from agrilogic.sim.ground_truth import GTConfig, graph_block, graph_records, observe_scene
 from agrilogic.sim.labels import RuleSheet, reference_labels
@@ -26,6 +27,7 @@ from agrilogic.sim.mjcf import CompiledScene, compile_scene
 from agrilogic.sim.preview import draw_preview
 from agrilogic.sim.render import Observation, SceneRenderer, check_resolution
 from agrilogic.sim.robot_mjcf import RobotMJCF
+from perception.image_io import load_npy_bounded, read_rgb
 
 BUNDLE_VERSION = 1
 DEFAULT_GT, DEFAULT_SHEET = GTConfig(), RuleSheet()  # frozen, so safe as defaults
@@ -159,7 +161,11 @@ def write_bundle(scene: SimScene, out_dir: str | os.PathLike[str]) -> Path:
     write_atomic(out / "depth.npy", _npy(scene.obs.depth_m.astype(np.float32)))
     write_atomic(out / "seg.npy", _npy(seg))
     write_atomic(out / "seg.png", _png(Image.fromarray(seg.astype(np.uint16))))
-    write_atomic(out / "scene.json", json.dumps(scene.graph, indent=2, sort_keys=False) + "\n")
+    # the file declares itself ground truth (agrilogic/schemas/scene.schema.json): planning on it
+    # keeps every relation; the in-memory graph does not carry the mark, so a perturbed copy of it
+    # (a campaign's noise:PRESET) is never taken for ground truth
+    marked = {**scene.graph, GROUND_TRUTH_KEY: True}
+    write_atomic(out / "scene.json", json.dumps(marked, indent=2, sort_keys=False) + "\n")
     write_atomic(out / "gt.json", json.dumps(scene.labels, indent=2, sort_keys=False) + "\n")
     write_atomic(out / "preview.png", _png(draw_preview(scene.obs.rgb, scene.graph, scene.labels)))
     return out
@@ -196,9 +202,7 @@ class Bundle:
 
 
 def read_bundle(path: str | os.PathLike[str]) -> Bundle:
-    """Read a bundle; raises InputError naming the missing or malformed file."""
-    from PIL import Image
-
+    """Read a bundle; raises InputError naming the missing, malformed or oversized file."""
     root = Path(path)
     if not root.is_dir():
         raise InputError(str(root), "not a scene bundle directory")
@@ -213,8 +217,8 @@ def read_bundle(path: str | os.PathLike[str]) -> Bundle:
             raise InputError(f"{root / name}:{exc.lineno}", f"invalid JSON ({exc.msg})") from None
     if "sim" not in docs[0]:
         raise InputError(str(root / "scene.json"), "no 'sim' block: not a simulated scene")
-    arrays = [np.asarray(Image.open(root / "rgb.png").convert("RGB")),
-              np.load(root / "depth.npy"), np.load(root / "seg.npy")]
+    # each size checked from its header before it is decoded (perception/image_io.py's bounds)
+    arrays = [read_rgb(root / "rgb.png"), load_npy_bounded(root / "depth.npy"), load_npy_bounded(root / "seg.npy")]
     for a in arrays:
         a.setflags(write=False)
     return Bundle(root, docs[0], docs[1], *arrays)

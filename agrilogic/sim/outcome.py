@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from agrilogic.ruleset import RuleSet
-from agrilogic.sim.access import AccessCheck
+from agrilogic.sim.access import SUCCESS_RULE, AccessCheck, push_succeeded
 
 
 @dataclass(frozen=True)
@@ -128,3 +128,36 @@ class Outcome:
                         "force_n": round(e.force_n, 3),
                         "penetration_m": round(e.penetration_m, 5)} for e in self.events],
         }
+
+
+def failure_reasons(outcome: Outcome, config: ExecConfig) -> tuple[str, ...]:
+    """Why a trial that ran did not succeed: one clause per failed success criterion, with its
+    numbers (the criteria of :mod:`agrilogic.sim.access` for the ``access`` rule, the old
+    visible-fraction rule otherwise); empty for a success or an abort (its reasons are its own)."""
+    if outcome.success or outcome.aborted:
+        return ()
+    out = [f"{a.primitive}({a.arm}, {a.object_id}) ended {a.error_m:.3f} m from its goal "
+           f"(tolerance {config.reach_tolerance_m:.3f} m)" for a in outcome.actions if not a.reached]
+    before, after = outcome.visible_fraction_before, outcome.visible_fraction_after
+    pushed = any(a.primitive == "push" for a in outcome.actions)
+    if pushed and (before is None or after is None):
+        out.append(f"the target's visible fraction was not measured around the push "
+                   f"(before {_fraction(before)}, after {_fraction(after)})")
+    elif pushed and outcome.success_rule == SUCCESS_RULE:
+        if not push_succeeded(before, after, config.push_gain_min):
+            out.append(f"the push moved the target's visible fraction {_fraction(before)} -> {_fraction(after)}, "
+                       f"short of the required +{config.push_gain_min:.2f}")
+    elif pushed and before is not None and after is not None \
+            and not (after > before and after >= config.visible_fraction_min):
+        out.append(f"the push left the target's visible fraction at {after:.2f} (before {before:.2f}); the "
+                   f"visible-fraction rule needs a rise to at least {config.visible_fraction_min:.2f}")
+    acc = outcome.access
+    if acc is not None and not acc.clear:
+        out.append("no access ray could be cast from the gripper to the target" if acc.rays == 0 else
+                   f"access blocked: {acc.leaf_blocked} of {acc.rays} rays from the gripper to the target "
+                   f"hit a leaf first (success needs 0)")
+    return tuple(out) or ("no success criterion failed that the outcome records",)
+
+
+def _fraction(value: float | None) -> str:
+    return "n/a" if value is None else f"{value:.2f}"

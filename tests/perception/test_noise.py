@@ -31,6 +31,13 @@ def test_perfect_is_the_identity():
     assert out.extras["perception_error_seed"] == 3
 
 
+def test_a_perturbed_scene_is_no_longer_ground_truth():
+    truth = scene_from_json({**draw_canopy(1)[1], "ground_truth": True})
+    assert truth.ground_truth
+    out = perturb_scene(truth, "perfect", seed=3)
+    assert not out.ground_truth and "ground_truth" not in perturb(truth, PRESETS["mild"], seed=3)
+
+
 def test_seeded_and_valid():
     gt = scene()
     a, b, c = (perturb(gt, PRESETS["paper_sgdet"], seed=s) for s in (7, 7, 8))

@@ -43,3 +43,29 @@ def test_missing_and_broken_bundles_raise_input_error(tmp_path: Path) -> None:
     (tmp_path / "c" / "depth.npy").unlink()
     with pytest.raises(InputError, match="missing"):
         read_bundle(tmp_path / "c")
+
+
+def test_a_bundle_scene_declares_itself_ground_truth_and_plans_to_its_label(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue #29: seed 42's 373 relations all score 1.0; the paper's K_rel = 100 cut occluded(42, 43)
+    among equal scores, and planning on the bundle's own ground truth answered cooperation no."""
+    from agrilogic.cli import main
+    from agrilogic.scene import load_scene
+
+    sim = generate_scene(42, "ripe_leaf_occluded")
+    try:
+        assert "ground_truth" not in sim.graph  # in memory (what a campaign perturbs) it is not marked
+        write_bundle(sim, tmp_path / "b42")
+    finally:
+        sim.close()
+    path = tmp_path / "b42" / "scene.json"
+    scene = json.loads(path.read_text())
+    assert scene["ground_truth"] is True and len(scene["relations"]) > 100
+    assert load_scene(path).ground_truth
+    label = json.loads((tmp_path / "b42" / "gt.json").read_text())
+    for planner in ("rules", "asp"):
+        capsys.readouterr()
+        assert main(["plan", str(path), "--planner", planner, "--json"]) == 0
+        plan = json.loads(capsys.readouterr().out)["plan"]
+        assert (plan["task"], plan["target_id"], plan["cooperation"]) == (
+            label["task"], label["target_id"], label["cooperation"]), planner

@@ -86,3 +86,21 @@ def test_an_invalid_plan_is_never_executed(tmp_path: Path, capsys: pytest.Captur
     assert outcome["actions"] == [] and outcome["time_s"] == 0.0
     assert any(r.startswith("sequence/push_after_approach") for r in outcome["abort_reasons"])
     assert json.loads((out / "trial" / "outcome.json").read_text())["abort_code"] == "invalid_plan"
+
+
+def test_a_failure_prints_the_criterion_it_missed_with_its_numbers(tmp_path: Path,
+                                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    from agrilogic.sim.commands import _report
+    from agrilogic.sim.outcome import ActionResult, ExecConfig, Outcome
+
+    actions = (ActionResult(0, "push", "secondary", 43, (0.5, 0.0, 1.0), True, 0.004, 4.0),
+               ActionResult(1, "approach", "primary", 42, (0.5, 0.1, 1.0), True, 0.003, 9.0))
+    failed = Outcome("failure", False, False, False, (), actions, (), 9.47, 0.69, 0.68, mode="robot",
+                     success_rule="access", robot="arm (embedded)")
+    args = argparse.Namespace(bundle=str(tmp_path), json=False)
+    assert _report(args, failed, tmp_path, ExecConfig()) == 1
+    assert capsys.readouterr().out == (
+        "failure in 9.47 s simulated with arm (embedded) (push(secondary, 43): reached, approach(primary, 42): "
+        "reached); failure: the push moved the target's visible fraction 0.69 -> 0.68, short of the required "
+        "+0.10\n")
+    assert json.loads((tmp_path / "trial" / "outcome.json").read_text())["outcome"] == "failure"

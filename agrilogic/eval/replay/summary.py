@@ -21,6 +21,16 @@ def _rate(num: int, den: int) -> str:
     return f"{num / den:.2f} ({num}/{den})" if den else "n/a (0/0)"
 
 
+def _decision(replanned: Sequence[Any] | None) -> str:
+    """A re-planned (task, cooperation, target) as words: no Python None or bool in the table."""
+    if replanned is None:
+        return "–"
+    task, coop, target = replanned
+    if task is None:
+        return "no plan (planning failed)"
+    return f"{task} {'no target' if target is None else target} coop {'yes' if coop else 'no'}"
+
+
 def summarise(oracle: Sequence[OracleRow], flips: Sequence[FlipRow]) -> dict[str, Any]:
     out: dict[str, Any] = {"replay_version": REPLAY_VERSION, "planners": {}}
     labels = sorted({r.planner for r in oracle} | {f.planner for f in flips})
@@ -68,7 +78,7 @@ def to_markdown(summary: Mapping[str, Any]) -> str:
             lines.append("| " + " | ".join([
                 f["trial_id"], "MC" if f["kind"] == "missed" else "UCM", f["deductive_cause"],
                 f["observed_cause"] or "–", "; ".join(f["edits"]) or "nothing to edit",
-                "–" if rp is None else f"{rp[0]} {rp[2]} coop {rp[1]}", "yes" if f["resolved"] else "no"]) + " |")
+                _decision(rp), "yes" if f["resolved"] else "no"]) + " |")
     return "\n".join(lines) + "\n"
 
 

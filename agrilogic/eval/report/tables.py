@@ -7,6 +7,7 @@ comparison with the published numbers.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -128,6 +129,15 @@ def _table8(r: Report) -> Table:
                  ("Task", "N", *(name for _, name in breakdown.STRATIFIED_COLUMNS)), rows)
 
 
+def odds_ratio_text(odds: float) -> str:
+    """Fisher's sample odds ratio ad/bc in words where it is not a number: never "nan" or "inf"."""
+    if math.isnan(odds):
+        return "n/a: ad = bc = 0 in the 2x2 table"
+    if math.isinf(odds):
+        return "unbounded: bc = 0 < ad"
+    return f"{odds:.2f}"
+
+
 def _table9(r: Report) -> tuple[Table, ...]:
     a = r.attribution
     causes = [c for c, _ in CAUSES if c != "unattributed" or any(f.cause == c for f in a.flips)]
@@ -139,7 +149,7 @@ def _table9(r: Report) -> tuple[Table, ...]:
                  *(str(sum(a.table[k][c] for k, _ in KINDS)) for c in causes)))
     f = a.fisher
     note = (f"Flips: {a.flips_hallucinated} of hallucination-flagged vs {a.flips_grounded} of hallucination-free "
-            f"trials; two-sided Fisher exact test p = {f.p_value:.3f} (odds ratio {f.odds_ratio:.2f}). "
+            f"trials; two-sided Fisher exact test p = {f.p_value:.3f} (odds ratio {odds_ratio_text(f.odds_ratio)}). "
             f"Perception-attributable flips: {a.perception}. Cooperation agreement bound with correct relational "
             f"FACTs: {a.oracle_bound} (observed {a.agreement}). Flips per task: "
             + ", ".join(f"{breakdown.TASK_NAMES.get(t, t)} {rate}" for t, rate in a.by_task.items()) + ".")

@@ -71,3 +71,20 @@ def test_the_sgg_table_lists_every_predicate_and_the_overall_recall() -> None:
     gt = sgg_table(SggRecall("gt", "by_construction", (), 0, {}, {}, (), "1.0 by construction"))
     assert gt.rows == () and "by construction" in gt.note
     assert "sgg_recall" not in TABLES  # a plain table has no scene graphs
+
+
+def test_an_odds_ratio_that_is_not_a_number_is_said_in_words(tmp_path: Path) -> None:
+    import math
+
+    from agrilogic.eval.report.tables import odds_ratio_text
+
+    assert odds_ratio_text(2.5) == "2.50"
+    assert odds_ratio_text(math.nan) == "n/a: ad = bc = 0 in the 2x2 table"
+    assert odds_ratio_text(math.inf) == "unbounded: bc = 0 < ad"
+    lines = (ROOT / "examples" / "trials_paper.csv").read_text(encoding="utf-8").splitlines()
+    one = tmp_path / "one.csv"
+    one.write_text("\n".join(lines[:2]) + "\n", encoding="utf-8")  # one trial, no flip: ad = bc = 0
+    report = build_report(load_table(one), "one")
+    assert math.isnan(report.attribution.fisher.odds_ratio)
+    note = {t.key: t for t in build_tables(report)}["table9"].note
+    assert "odds ratio n/a: ad = bc = 0 in the 2x2 table" in note and "nan" not in note
