@@ -22,6 +22,7 @@ from agrilogic.eval.report.cli import add_report_parser
 from agrilogic.eval.results.cli import add_results_parser
 from agrilogic.exit_codes import EPILOG, run_parser
 from agrilogic.planners.llm_options import add_llm_arguments
+from agrilogic.ros.cli import add_bag_parser
 from agrilogic.sim.cli import add_sim_parser
 from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
 from agrilogic.tilt_arg import HELP as TILTS_HELP
@@ -45,8 +46,9 @@ def _plan_commands() -> ModuleType:
     return plan_commands
 
 
-def _common(p: argparse.ArgumentParser, plan_input: bool = False) -> None:
-    p.add_argument("scene", help="scene graph JSON file (see 'agrilogic schema scene')")
+def _common(p: argparse.ArgumentParser, plan_input: bool = False, scene: bool = True) -> None:
+    if scene:
+        p.add_argument("scene", help="scene graph JSON file (see 'agrilogic schema scene')")
     if plan_input:
         p.add_argument("plan_file", metavar="PLAN", help="plan JSON file, or - for standard input")
     add_rules_arguments(p)
@@ -200,6 +202,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def add_plan_options(p: argparse.ArgumentParser) -> None:
+    """Every option of ``plan`` but its SCENE and --planner: rules, gates, planners, motion (``bag plan``)."""
+    _common(p, scene=False)
+    add_planner_arguments(p)
+    _motion_options(p)
+
+
 def add_extension_parsers(sub: Any) -> None:
     """Commands contributed by later stages: the evaluation report and campaign, scene-graph
     generation and the simulation (their handlers, and the optional extras torch and mujoco,
@@ -208,6 +217,7 @@ def add_extension_parsers(sub: Any) -> None:
     add_campaign_parser(sub)
     add_sgg_parser(sub)
     add_sim_parser(sub)
+    add_bag_parser(sub, add_plan_options)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -13,8 +13,8 @@ import argparse
 import dataclasses
 import io
 import json
-import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from agrilogic.scene import load_scene, scene_from_json
 from agrilogic.sim.bundle import Bundle, generate_scene, read_bundle, rebuild_scene, write_bundle
 from agrilogic.sim.canopy import get_scenario
 from agrilogic.sim.execute import execute_plan
+from agrilogic.sim.gl import check_mujoco_gl
 from agrilogic.sim.outcome import ExecConfig, Outcome, failure_reasons
 from agrilogic.sim.perceived import ground_perceived
 from agrilogic.sim.robot_exec import load_arms
@@ -35,7 +36,7 @@ TRIAL_DIR = "trial"
 
 
 def _headless() -> None:
-    os.environ.setdefault("MUJOCO_GL", "egl")
+    check_mujoco_gl()  # egl when unset; a value MuJoCo would refuse at import is one line, exit 2
 
 
 def cmd_scene(args: argparse.Namespace) -> int:
@@ -73,8 +74,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     bundle = read_bundle(args.bundle)
     plan = _read_plan(args.plan)
     scene = dict(bundle.scene) if args.scene is None else _perceived(args.scene, bundle)
+    if args.bag:  # checked before the trial runs: a recording is never overwritten
+        from agrilogic.ros.writer import check_new  # the ros extra, only with --bag
+
+        check_new(Path(args.bag))
     rejected = _verify(scene, plan)
     if rejected is not None:
+        _bag(args, bundle, scene, plan, rejected)
         return _report(args, rejected)
     arms = None
     if args.arms == "robot":
@@ -91,9 +97,16 @@ def cmd_run(args: argparse.Namespace) -> int:
             if args.tool_tilts is not None:
                 config = dataclasses.replace(config, tool_tilts_deg=args.tool_tilts)
             gate = dataclasses.replace(arms.gate, config=config)
-        outcome = execute_plan(sim, plan, cfg, gate=gate)
+        if args.bag:
+            from agrilogic.ros.sim_bag import JointRecorder  # the ros extra, only with --bag
+
+            with JointRecorder(sim) as recorder:
+                outcome = execute_plan(sim, plan, cfg, gate=gate)
+        else:
+            recorder, outcome = None, execute_plan(sim, plan, cfg, gate=gate)
     finally:
         sim.close()
+    _bag(args, bundle, scene, plan, outcome, recorder, cfg.frame_every_s)
     trial = bundle.path / TRIAL_DIR
     trial.mkdir(exist_ok=True)
     if outcome.frames:
@@ -103,6 +116,17 @@ def cmd_run(args: argparse.Namespace) -> int:
     elif (trial / "frames.npz").exists():
         (trial / "frames.npz").unlink()
     return _report(args, outcome, bundle.path, cfg)
+
+
+def _bag(args: argparse.Namespace, bundle: Bundle, scene: dict[str, object], plan: dict[str, object],
+         outcome: Outcome, recorder: Any = None, frame_every_s: float = 0.0) -> None:
+    """``--bag OUT``: the trial as a ROS 2 recording (agrilogic/ros/sim_bag.py)."""
+    if not args.bag:
+        return
+    from agrilogic.ros.sim_bag import write_trial  # the ros extra, only with --bag
+
+    write_trial(Path(args.bag), bundle, scene, plan, outcome.to_json(), recorder, outcome.frames, frame_every_s,
+                args.depth_encoding)
 
 
 def _perceived(path: str, bundle: Bundle) -> dict[str, object]:
