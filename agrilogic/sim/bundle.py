@@ -27,6 +27,7 @@ from agrilogic.sim.mjcf import CompiledScene, compile_scene
 from agrilogic.sim.preview import draw_preview
 from agrilogic.sim.render import Observation, SceneRenderer, check_resolution
 from agrilogic.sim.robot_mjcf import RobotMJCF
+from perception.image_io import load_npy_bounded, read_rgb
 
 BUNDLE_VERSION = 1
 DEFAULT_GT, DEFAULT_SHEET = GTConfig(), RuleSheet()  # frozen, so safe as defaults
@@ -201,9 +202,7 @@ class Bundle:
 
 
 def read_bundle(path: str | os.PathLike[str]) -> Bundle:
-    """Read a bundle; raises InputError naming the missing or malformed file."""
-    from PIL import Image
-
+    """Read a bundle; raises InputError naming the missing, malformed or oversized file."""
     root = Path(path)
     if not root.is_dir():
         raise InputError(str(root), "not a scene bundle directory")
@@ -218,8 +217,8 @@ def read_bundle(path: str | os.PathLike[str]) -> Bundle:
             raise InputError(f"{root / name}:{exc.lineno}", f"invalid JSON ({exc.msg})") from None
     if "sim" not in docs[0]:
         raise InputError(str(root / "scene.json"), "no 'sim' block: not a simulated scene")
-    arrays = [np.asarray(Image.open(root / "rgb.png").convert("RGB")),
-              np.load(root / "depth.npy"), np.load(root / "seg.npy")]
+    # each size checked from its header before it is decoded (perception/image_io.py's bounds)
+    arrays = [read_rgb(root / "rgb.png"), load_npy_bounded(root / "depth.npy"), load_npy_bounded(root / "seg.npy")]
     for a in arrays:
         a.setflags(write=False)
     return Bundle(root, docs[0], docs[1], *arrays)
