@@ -160,14 +160,24 @@ def add_campaign_parser(subparsers: Any) -> argparse.ArgumentParser:
         description="Oracle replay (every trial re-planned on the ground-truth FACTs, same planner and seed: "
                     "the decision headroom) and counterfactual replay (each cooperation flip re-planned with "
                     "the suspected occluded FACT added or removed: how many flips the edit resolves).",
-        epilog="Writes OUT/replay.json and replay.md (default OUT = RUN_DIR/replay). Exit codes: 0 done, 2 "
-               "unusable input.")
+        epilog="Writes OUT/replay.json and replay.md (default OUT = RUN_DIR/replay). A record that names rules, "
+               "a robot, a model or a server is refused unless --rules/--robot/--model/--llm-url name them again "
+               "or --trust-log is given (docs/threat-model.md). Exit codes: 0 done, 2 unusable input.")
     r.add_argument("run_dir", metavar="RUN_DIR", help="a campaign folder (or its trials.jsonl)")
     r.add_argument("--out", default=None, metavar="DIR", help="where to write (default RUN_DIR/replay)")
     r.add_argument("--planner", action="append", default=[], metavar="LABEL",
                    help="replay only these planner labels (rules, asp, llm-free ...)")
     r.add_argument("--no-oracle", action="store_true", help="skip the oracle replay")
     r.add_argument("--no-counterfactual", action="store_true", help="skip the counterfactual replay")
+    t = r.add_argument_group("what the log names (a replay loads none of it unless named again or trusted)")
+    t.add_argument("--rules", action="append", default=None, metavar="DIR_OR_FILE",
+                   help="re-plan with these rules (repeatable), in place of the rules the log names")
+    t.add_argument("--robot", default=None, metavar="PATH", help="robot URDF, in place of the log's")
+    t.add_argument("--model", default=None, metavar="PATH", help="GGUF model, in place of the log's")
+    t.add_argument("--llm-url", default=None, metavar="URL", help="OpenAI-compatible server, in place of the log's")
+    t.add_argument("--trust-log", action="store_true",
+                   help="use the rules, robot, model and server the log names (only for a log you trust: it "
+                        "makes the replay load those files and contact that host)")
     r.set_defaults(func=Lazy(_commands, "cmd_replay"))
     o = sub.add_parser(
         "operating-point", help="choose a scene-graph model's tau_det on validation trials",

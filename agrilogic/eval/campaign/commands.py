@@ -20,7 +20,9 @@ from agrilogic.eval.campaign.executors import make_executor
 from agrilogic.eval.campaign.runner import run_campaign
 from agrilogic.eval.campaign.signals import Terminated, as_interrupt
 from agrilogic.eval.campaign.sweep import run_sweep, sweep_markdown
+from agrilogic.eval.records.labels import shown_lines
 from agrilogic.eval.replay.summary import replay_run, to_markdown
+from agrilogic.eval.replay.trust import Trust
 from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, default_tau_det, parse_perception
 
 
@@ -111,9 +113,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_replay(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
+    trust = Trust(args.trust_log, None if args.rules is None else tuple(args.rules), args.robot, args.model,
+                  args.llm_url)
     summary = replay_run(args.run_dir, args.out, oracle=not args.no_oracle,
-                         counterfactual=not args.no_counterfactual, planners=args.planner)
-    sys.stdout.write(to_markdown(summary))
+                         counterfactual=not args.no_counterfactual, planners=args.planner, trust=trust)
+    sys.stdout.write(shown_lines(to_markdown(summary)))  # labels and ids come from the log
     print("wrote " + ", ".join(summary["written"]))
     return 0
 

@@ -18,6 +18,8 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
+from agrilogic.errors import InputError
+from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.log import truth_target
 from agrilogic.eval.trial.confidence import assess, planner_group
 from agrilogic.eval.trial.plan import plan_asp, plan_llm, plan_rules
@@ -27,6 +29,7 @@ from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
 from agrilogic.facts import build_facts
 from agrilogic.gates import GateConfig
 from agrilogic.scene import scene_from_json
+from agrilogic.sim.render import check_resolution
 
 #: (task, cooperation, target id) of a plan; (None, False, None) when there is none.
 Decision = tuple[str | None, bool, int | None]
@@ -50,6 +53,23 @@ def agrees(decision: Decision, ref: Mapping[str, Any],
 
 
 def _trial_config(record: Mapping[str, Any]) -> TrialConfig:
+    """The record's trial options, each of the kind the campaign writes.
+
+    Raises:
+        InputError: a hand-edited option of the wrong kind or range (``width: "abc"``, ``-5``).
+    """
+    where = f"record {shown(record.get('trial_id'))[:60]}: config"
+    try:
+        cfg = _read_config(record)
+        check_resolution(cfg.width, cfg.height)
+    except InputError as exc:
+        raise InputError(where, exc.problem) from None
+    except (TypeError, ValueError, AttributeError, OverflowError) as exc:
+        raise InputError(where, f"not what a campaign writes ({shown(exc)[:160]})") from None
+    return cfg
+
+
+def _read_config(record: Mapping[str, Any]) -> TrialConfig:
     cfg = record["config"]
     gates = cfg.get("gates") or {}
     return TrialConfig(perception=str(cfg.get("perception", "gt")), mix=cfg.get("mix"),

@@ -10,9 +10,10 @@ from typing import Any
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.records.log import load_campaign
-from agrilogic.eval.records.log_writer import LOG_NAME, TrialLog, record_key, write_json
+from agrilogic.eval.records.log_writer import LOG_NAME, TrialLog, disk_errors, record_key, write_json
 from agrilogic.eval.replay.counterfactual import FlipRow, counterfactual_replay
 from agrilogic.eval.replay.oracle import OracleRow, oracle_replay
+from agrilogic.eval.replay.trust import Trust, trusted_records
 
 REPLAY_VERSION = 1
 
@@ -83,21 +84,30 @@ def to_markdown(summary: Mapping[str, Any]) -> str:
 
 
 def replay_run(run_dir: str | Path, out: str | Path | None = None, oracle: bool = True,
-               counterfactual: bool = True, planners: Sequence[str] = ()) -> dict[str, Any]:
+               counterfactual: bool = True, planners: Sequence[str] = (), trust: Trust | None = None) -> dict[str, Any]:
     """Replay a campaign folder; writes ``replay.json`` and ``replay.md`` into ``out``
-    (default ``RUN_DIR/replay``)."""
+    (default ``RUN_DIR/replay``). ``trust``: the rules, robot, model and server the user named
+    (:mod:`agrilogic.eval.replay.trust`; by default a record naming any of them is refused).
+
+    Raises:
+        InputError: a damaged log, a record naming what the user did not name again, or an
+            ``out`` that cannot be created or written (an existing file, a read-only folder).
+    """
     root = Path(run_dir)
     path = root / LOG_NAME if root.is_dir() else root
     load_campaign(path)  # refuses a damaged or inconsistent log with file:line
     records = [r for r in TrialLog(path).records() if not planners or record_key(r)[1] in planners]
     if not records:
         raise InputError(str(path), "no records to replay" + (f" for {', '.join(planners)}" if planners else ""))
+    records = trusted_records(records, trust or Trust(), str(path))
+    target = Path(out) if out else (root if root.is_dir() else root.parent) / "replay"
+    with disk_errors(target, "create the replay folder"):
+        target.mkdir(parents=True, exist_ok=True)
     rows = oracle_replay(records) if oracle else []
     flips = counterfactual_replay(records) if counterfactual else []
     summary = summarise(rows, flips)
-    target = Path(out) if out else (root if root.is_dir() else root.parent) / "replay"
-    target.mkdir(parents=True, exist_ok=True)
     write_json(target / "replay.json", summary)
-    write_atomic(target / "replay.md", to_markdown(summary))
+    with disk_errors(target / "replay.md", "write"):
+        write_atomic(target / "replay.md", to_markdown(summary))
     summary["written"] = [str(target / "replay.json"), str(target / "replay.md")]
     return summary

@@ -14,10 +14,11 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
+from agrilogic.eval.records.labels import file_label, shown
 from agrilogic.eval.records.log import load_campaign
 from agrilogic.eval.records.log_writer import LOG_NAME
 from agrilogic.eval.records.table import load_table
-from agrilogic.eval.report.multi_planner import file_label, multi_json, write_multi_report
+from agrilogic.eval.report.multi_planner import multi_json, write_multi_report
 from agrilogic.eval.report.planner_split import PlannerGroup, parse_names, select, split
 from agrilogic.eval.report.terminal import summary
 from agrilogic.eval.report.writer import to_json, write_report
@@ -75,10 +76,10 @@ def cmd_report(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(to_json(report, files.tables), indent=2, ensure_ascii=False))
         return 0
-    print(f"{report.n} trials from {source}")
-    print("\n".join(summary(report)))
+    print(shown(f"{report.n} trials from {source}"))  # a label from the log reaches the terminal escaped
+    print("\n".join(shown(line) for line in summary(report)))
     written = [files.markdown, files.json, files.html, *files.plots]
-    print("wrote " + ", ".join(str(p) for p in written))
+    print(shown("wrote " + ", ".join(str(p) for p in written)))
     if files.plots_skipped and not args.no_plots:
         print(f"plots skipped: {files.plots_skipped}", file=sys.stderr)
     return 0
@@ -91,13 +92,13 @@ def _multi(args: argparse.Namespace, groups: tuple[PlannerGroup, ...], out: Path
         print(json.dumps(multi_json(files), indent=2, ensure_ascii=False))
         return 0
     n = sum(s.report.n for s in files.sections)
-    print(f"{n} trials from {path}, {len(files.sections)} planners, one section each "
-          f"(one planner alone: --planner {files.sections[0].label})")
+    print(shown(f"{n} trials from {path}, {len(files.sections)} planners, one section each "
+                f"(one planner alone: --planner {files.sections[0].label})"))
     for s in files.sections:
-        print(f"  {s.label} ({s.report.n} trials):")
-        print("\n".join(summary(s.report, indent="    ")))
+        print(shown(f"  {s.label} ({s.report.n} trials):"))
+        print("\n".join(shown(line) for line in summary(s.report, indent="    ")))
     written = [files.markdown, files.json, files.html, *files.plots]
-    print("wrote " + ", ".join(str(p) for p in written))
+    print(shown("wrote " + ", ".join(str(p) for p in written)))
     if files.plots_skipped and not args.no_plots:
         print(f"plots skipped: {files.plots_skipped}", file=sys.stderr)
     return 0

@@ -1,9 +1,10 @@
 """The report as one self-contained HTML page: tables, plots embedded as base64, and every trial.
 
-For a campaign log each trial gets a section with its image (embedded when the file
-is there), the scene graph's relations, the admitted FACTs set against the ground
-truth (missing and false atoms marked), every attempt with its violations and
-repair, and the outcome. For a plain table each trial is one row of flags.
+For a campaign log each trial gets a section with its image (embedded when it is an image
+file inside the run, :mod:`agrilogic.eval.report.embed`; else the reason why not), the scene
+graph's relations, the admitted FACTs set against the ground truth (missing and false atoms
+marked), every attempt with its violations and repair, and the outcome. For a plain table
+each trial is one row of flags.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 from agrilogic.eval.metrics.breakdown import outcome_of
 from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.records.table import COLUMNS
+from agrilogic.eval.report.embed import image_to_embed
 from agrilogic.eval.report.html_filters import data_attrs, filter_bar, script
 from agrilogic.eval.report.tables import Report, Table
 
@@ -120,10 +122,10 @@ def _attempts(raw: Mapping[str, Any]) -> str:
 def _trial_section(t: TrialRecord, raw: Mapping[str, Any], run_dir: Path | None) -> str:
     scene = raw.get("scene", {}) or {}
     image = ""
-    if scene.get("image") and run_dir is not None:
-        path = run_dir / str(scene["image"])
-        if path.is_file():
-            image = _img(path.read_bytes(), f"trial {t.trial_id}")
+    if scene.get("image") and run_dir is not None:  # only an image file inside the run (report/embed.py)
+        found = image_to_embed(scene["image"], run_dir)
+        image = (_img(found.data, f"trial {t.trial_id}", found.mime) if found.data is not None else
+                 f'<p class="note">image not embedded: {escape(found.reason)}</p>')
     graph = scene.get("predicted") or scene.get("ground_truth") or {}
     rels = "; ".join(f"{r.get('subject')} {r.get('predicate')} {r.get('object')}"
                      for r in graph.get("relations", [])) or "–"

@@ -10,7 +10,6 @@ Files: ``report.md`` and ``report.html`` (the comparison table, then a section p
 from __future__ import annotations
 
 import json
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from html import escape
@@ -20,6 +19,7 @@ from typing import Any
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.metrics import section4 as metrics
+from agrilogic.eval.records.labels import file_label
 from agrilogic.eval.report.header import settings_markdown, summary_markdown
 from agrilogic.eval.report.html import intro, page, plots_html, table_html, trials_html
 from agrilogic.eval.report.planner_split import PlannerGroup
@@ -62,11 +62,6 @@ class MultiReportFiles:
     html: Path
     plots: tuple[Path, ...]
     plots_skipped: str | None
-
-
-def file_label(label: str) -> str:
-    """A planner label made safe as a file-name prefix."""
-    return re.sub(r"[^A-Za-z0-9_.+-]", "_", label)
 
 
 def comparison_table(sections: Sequence[PlannerSection]) -> Table:

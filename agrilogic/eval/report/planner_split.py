@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from agrilogic.errors import InputError
+from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.record import TrialRecord
 
 
@@ -70,6 +71,6 @@ def select(groups: Sequence[PlannerGroup], names: Sequence[str], where: str) -> 
     by_label = {g.label: g for g in groups}
     for name in names:
         if name not in by_label:
-            have = f"this run has: {', '.join(present)}" if present else "its trials name no planner"
+            have = f"this run has: {', '.join(shown(p) for p in present)}" if present else "its trials name no planner"
             raise InputError("--planner", f"no planner {name!r} in {where} ({have})")
     return tuple(by_label[name] for name in names)

@@ -94,3 +94,17 @@ def test_a_table_with_a_planner_column_is_split(tmp_path: Path, capsys: pytest.C
 def test_planner_on_a_table_without_labels_is_refused() -> None:
     with pytest.raises(InputError, match="--planner: no planner 'rules' in .*good.csv .its trials name no planner"):
         run("--table", FIXTURES / "good.csv", "--planner", "rules", "--no-plots")
+
+
+def test_a_log_label_reaches_the_terminal_escaped(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A planner label is text from the log: an escape sequence in it is printed as \\x1b, never sent raw."""
+    log = tmp_path / "run" / "trials.jsonl"
+    log.parent.mkdir()
+    raws = [json.loads(line) for line in (FIXTURES / "run" / "trials.jsonl").read_text().splitlines()]
+    for r, label in zip(raws, ["a\x1b]0;pwned\x07", "b\x1b[2J", "b\x1b[2J"], strict=True):
+        r["config"]["label"] = label
+    log.write_text("".join(json.dumps(r) + "\n" for r in raws))
+    assert run(log.parent, "--no-plots") == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and "\x07" not in out
+    assert "a\\x1b]0;pwned\\x07" in out and "b\\x1b[2J" in out
