@@ -163,8 +163,9 @@ def cmd_rules(args: argparse.Namespace) -> int:
 
 def _loaded(rules: RuleSet, as_json: bool) -> int:
     """``rules --loaded``: every rule file in force, with its origin and what it replaces."""
+    in_order = sorted(rules.files, key=lambda f: (f.origin == "user", f.name))  # the user's added files last
     rows = [{"file": f.display, "origin": f.origin, "replaces": f.replaces,
-             "programs": [g for g, names in rules.groups.items() if f.name in names]} for f in rules.files]
+             "programs": [g for g, names in rules.groups.items() if f.name in names]} for f in in_order]
     if as_json:
         print_json(rows)
         return 0

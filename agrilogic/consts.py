@@ -79,11 +79,12 @@ def refuse_redefinitions(files: Iterable[tuple[str, bool, Iterable[ast.AST]]]) -
             known = first.get(stmt.name)
             if known is None:
                 first[stmt.name] = ConstDef(stmt.name, str(stmt.value), _kind(stmt.value), where)
-            elif is_user and known.where.rpartition(":")[0] != display:
+            elif is_user and (other := known.where.rpartition(":")[0]) != display:
+                replace = f" {other.removeprefix('asp/')}=FILE" if other.startswith("asp/") else ""
                 raise RulesError(
                     f"#const {stmt.name} is already defined at {known.where} (= {known.default}); clingo would "
-                    f"keep one of the two without a word, so a --rules file may not redefine it: change it with "
-                    f"-c {stmt.name}=VALUE, or replace that file with --replace-rules", where)
+                    f"keep one of the two without a word, so a user rules file may not redefine it: change it with "
+                    f"-c {stmt.name}=VALUE, or replace that file with --replace-rules{replace}", where)
 
 
 def _bad(item: str, problem: str) -> RulesError:

@@ -81,9 +81,9 @@ def gather(
     budget = _Budget([path for path, _ in replaced.values()])
     for path, display in _user_files(extra, budget, deadline):
         if (packaged_name := by_base.get(path.name)) is not None:
-            raise RulesError(f"named like the packaged rules file asp/{packaged_name}, which it would not replace: a "
-                             f"--rules file is always added; to replace asp/{packaged_name} pass --replace-rules "
-                             f"{packaged_name}={display}, to add it give it another name", display)
+            raise RulesError(f"named like the packaged rules file asp/{packaged_name}, which a --rules file never "
+                             f"replaces (it is always added): to replace it pass --replace-rules "
+                             f"{packaged_name}={display}; to add it, rename it", display)
         key = path.resolve()
         if key in replacing:
             raise RulesError(f"given both with --rules and with --replace-rules (as {replacing[key]})", display)

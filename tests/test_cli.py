@@ -257,7 +257,7 @@ def test_rules_loaded_lists_the_files_in_force(cli: Cli) -> None:
     lines = text.out.splitlines()
     assert "packaged     asp/domain.lp" in lines
     assert f"replacement  {mine}  (replaces asp/verify/precondition.lp)" in lines
-    assert f"user         {extra}" in lines
+    assert lines[-1] == f"user         {extra}"  # the added files after the packaged ones
     assert len(lines) == len(res.json)
     assert cli("rules", "--loaded").out.count("packaged ") == len(list((ROOT / "asp").rglob("*.lp")))
 

@@ -191,7 +191,7 @@ def test_a_user_const_of_a_packaged_name_is_refused_not_ignored(tmp_path: Path) 
     message = info.value.one_line()
     assert message.startswith(f"{tmp_path / 'thresholds.lp'}:2: #const delta_leaf is already defined at "
                               "asp/agronomy.lp:11 (= 3)")
-    assert "-c delta_leaf=VALUE" in message
+    assert "-c delta_leaf=VALUE, or replace that file with --replace-rules agronomy.lp=FILE" in message
 
 
 def test_a_user_const_of_its_own_is_kept_and_c_sets_it(tmp_path: Path, two_leaves: Any) -> None:

@@ -94,7 +94,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "--perception gt every relation is kept: ground-truth graphs score every relation "
                         "1.0 and carry more than 100)")
     g.add_argument("--rules", action="append", default=[], metavar="DIR_OR_FILE",
-                   help="extra or overriding .lp rules (repeatable)")
+                   help="extra .lp rules, added to the checks (repeatable); a file named like a packaged one is "
+                        "refused (the campaign cannot replace a packaged rules file)")
     g.add_argument("-c", "--const", action="append", default=[], metavar="NAME=VALUE",
                    help="override a #const of the rules (repeatable)")
     g.add_argument("--confidence", choices=CONFIDENCE_MODES, default="off",
