@@ -7,6 +7,27 @@ as a traceback.
 
 from __future__ import annotations
 
+import re
+
+#: Characters a terminal would act on (C0 controls but tab/newline/CR, DEL, C1 controls): ESC
+#: starts a colour or cursor sequence, BEL rings. :func:`printable` writes them as ``\xNN``.
+_TERMINAL_CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]")
+
+
+def printable(text: str) -> str:
+    r"""``text`` with every terminal control character written as ``\xNN`` (ESC, BEL, NUL, C1 ...).
+
+    Everything a user sees on a terminal that came from outside (a server's reply, a model's
+    output, a file's name) goes through this, so no byte of it can move the cursor, recolour
+    the screen or ring the bell; a backslash itself is left as it is.
+    """
+    return _TERMINAL_CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+
+
+def one_line(text: str) -> str:
+    """``text`` on one line: whitespace runs as one space, control characters escaped (:func:`printable`)."""
+    return printable(" ".join(text.split()))
+
 
 class AgrilogicError(Exception):
     """Root of every error the tools raise on purpose."""
@@ -14,8 +35,8 @@ class AgrilogicError(Exception):
     exit_code: int = 2
 
     def one_line(self) -> str:
-        """The message the CLI prints, on a single line."""
-        return " ".join(str(self).split())
+        """The message the CLI prints, on a single line, with no terminal control character."""
+        return one_line(str(self))
 
 
 class InputError(AgrilogicError):

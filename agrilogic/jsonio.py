@@ -15,6 +15,12 @@ Every JSON file the tools read (a scene, a plan, a plan on standard input) goes 
   return; U+007F–U+009F) and no lone surrogate in any string or key (:func:`bad_text`):
   clingo's C parser stops at a NUL, and a lone surrogate cannot be written out as UTF-8.
 
+* at most :data:`MAX_INPUT_BYTES` (64 MiB) read from any one file or from standard input
+  (:func:`read_capped`): ``facts /dev/zero`` or an endless pipe would otherwise be read until
+  memory runs out; one byte past the cap, reading stops and the input is refused, so the
+  work done is bounded by the cap whatever the input's size (a 10,000-object scene with
+  300,000 relations is about 25 MB).
+
 NaN and Infinity are parsed (a scene may carry a NaN depth, which the motion layer reports
 as ``bad_depth``); each reader that needs a finite number checks it (:func:`non_finite`).
 """
@@ -26,12 +32,15 @@ import math
 import re
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 from agrilogic.errors import InputError
 
 #: Deepest nesting of arrays and objects a document may have [levels].
 MAX_DEPTH = 32
+#: Largest JSON input read from one file or from standard input [bytes].
+MAX_INPUT_BYTES = 64 * 2**20
+_READ_CHUNK = 1024 * 1024
 _STRING = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.S)
 _BRACKET = re.compile(r"[\[\]{}]")
 #: Control characters a string may not hold (tab, newline and carriage return are allowed).
@@ -88,16 +97,43 @@ def loads(text: str | bytes, where: str, max_depth: int = MAX_DEPTH) -> Any:
         raise InputError(where, "JSON nested too deeply") from None
 
 
+def read_capped(stream: BinaryIO, where: str, cap_bytes: int | None = None) -> bytes:
+    """At most ``cap_bytes`` (default :data:`MAX_INPUT_BYTES`) from ``stream``, read in 1 MiB
+    chunks (never all of it at once).
+
+    Raises:
+        InputError: the stream holds more than ``cap_bytes`` (reading stops one byte past it).
+    """
+    cap_bytes = MAX_INPUT_BYTES if cap_bytes is None else cap_bytes
+    parts: list[bytes] = []
+    size = 0
+    while size <= cap_bytes:
+        chunk = stream.read(min(_READ_CHUNK, cap_bytes + 1 - size))
+        if not chunk:
+            return b"".join(parts)
+        parts.append(chunk)
+        size += len(chunk)
+    raise InputError(where, f"more than {cap_bytes // 2**20} MiB (the bound on one input; stopped reading)")
+
+
 def read(path: str | Path, what: str = "file", max_depth: int = MAX_DEPTH) -> Any:
-    """Read a JSON file within the bounds of :func:`loads`; every problem is one InputError."""
+    """Read a JSON file within the bounds of :func:`loads` and :data:`MAX_INPUT_BYTES`; every
+    problem is one InputError."""
     p = Path(path)
     try:
-        data = p.read_bytes()
+        with p.open("rb") as stream:
+            data = read_capped(stream, str(p))
     except FileNotFoundError:
         raise InputError(str(p), f"{what} not found") from None
     except OSError as exc:
-        raise InputError(str(p), f"cannot read {what} ({exc.strerror or exc})") from None
+        raise InputError(_shown(p), f"cannot read {what} ({exc.strerror or exc})") from None
     return loads(data, str(p), max_depth)
+
+
+def _shown(p: Path) -> str:
+    """A path for a message: as given, or shortened when a component is over the 255-byte limit."""
+    text = str(p)
+    return text if len(text) <= 300 else text[:200] + " ... " + text[-40:]
 
 
 def key_path(where: str, key: Any) -> str:

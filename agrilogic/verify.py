@@ -69,12 +69,30 @@ def _objects(obj: clingo.Symbol, detail: clingo.Symbol) -> tuple[int, ...]:
 
 
 def _with_target(term: clingo.Symbol, target_id: int | None) -> clingo.Symbol:
-    """Write the plan's target id in place of the constant ``target`` inside a detail term."""
-    if term.type == clingo.SymbolType.Function:
-        if term.name == "target" and not term.arguments and target_id is not None:
-            return clingo.Number(target_id)
-        return clingo.Function(term.name, [_with_target(a, target_id) for a in term.arguments], term.positive)
-    return term
+    """Write the plan's target id in place of the constant ``target`` inside a detail term.
+
+    Without recursing: a user rule's detail term may be nested any depth (500 levels were a
+    RecursionError, exit 3); the term is rebuilt bottom-up from an explicit stack.
+    """
+    if target_id is None or "target" not in str(term):
+        return term
+    done: list[clingo.Symbol] = []
+    stack: list[tuple[clingo.Symbol, bool]] = [(term, False)]
+    while stack:
+        item, built = stack.pop()
+        if item.type != clingo.SymbolType.Function:
+            done.append(item)
+        elif item.name == "target" and not item.arguments:
+            done.append(clingo.Number(target_id))
+        elif not built:
+            stack.append((item, True))
+            stack.extend((a, False) for a in reversed(item.arguments))
+        else:
+            n = len(item.arguments)
+            args = done[len(done) - n:]
+            del done[len(done) - n:]
+            done.append(clingo.Function(item.name, args, item.positive))
+    return done[0]
 
 
 class Verifier:

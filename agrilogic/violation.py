@@ -1,4 +1,11 @@
-"""The one shape in which every check speaks: a violation record."""
+"""The one shape in which every check speaks: a violation record.
+
+A violation's ``message`` and ``detail`` are bounded (:data:`MAX_TEXT_CHARS`): a check that
+quotes the offending value (JSON Schema quotes it whole: ``'xxx...' is not one of [...]``)
+would otherwise carry a 7 MB model answer into every record, log and repair prompt that
+holds the violation. Longer text keeps its beginning and says how much was cut
+(:func:`excerpt`); every check of the project writes far shorter messages.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +15,15 @@ from typing import Any, Literal
 Category = Literal["schema", "fact", "precondition", "sequence", "feasibility"]
 Severity = Literal["error", "warning"]
 CATEGORIES: tuple[str, ...] = ("schema", "fact", "precondition", "sequence", "feasibility")
+#: Longest ``message`` or ``detail`` a violation keeps [characters].
+MAX_TEXT_CHARS = 2000
+
+
+def excerpt(text: str, limit: int = MAX_TEXT_CHARS) -> str:
+    """``text`` if it has at most ``limit`` characters, else its first ``limit`` and how many were cut."""
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]} ... ({len(text) - limit} more characters)"
 
 
 @dataclass(frozen=True)
@@ -36,6 +52,13 @@ class Violation:
     extra: tuple[tuple[str, Any], ...] = field(default=())
 
     def __post_init__(self) -> None:
+        if not isinstance(self.message, str):  # rebuilt from a hand-edited record
+            object.__setattr__(self, "message", str(self.message))
+        if len(self.message) > MAX_TEXT_CHARS:
+            object.__setattr__(self, "message", excerpt(self.message))
+        if self.detail is not None:
+            detail = self.detail if isinstance(self.detail, str) else _text(self.detail)
+            object.__setattr__(self, "detail", excerpt(detail))
         if self.category not in CATEGORIES:
             raise ValueError(f"unknown violation category {self.category!r}")
         if self.severity not in ("error", "warning"):
@@ -61,3 +84,11 @@ class Violation:
         for key, value in self.extra:
             out[key] = value
         return out
+
+
+def _text(value: Any) -> str:
+    """A detail that is not text (a record edited by hand), as bounded text, however deep it is."""
+    try:
+        return excerpt(repr(value))
+    except RecursionError:
+        return f"<a {type(value).__name__} nested too deeply to show>"

@@ -4,12 +4,21 @@ shared by ``agrilogic`` and ``python -m perception.cli``."""
 from __future__ import annotations
 
 import argparse
+import errno
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
 
 import pytest
 
 from agrilogic import exit_codes
 from agrilogic.errors import AgrilogicError, InputError, RulesError
 from agrilogic.exit_codes import error_line, run_command, run_parser
+
+ROOT = Path(__file__).resolve().parents[1]
+FIG4 = ROOT / "examples" / "fig4_leaf_occlusion.json"
 
 
 def _raise(exc: BaseException) -> int:
@@ -64,3 +73,76 @@ def test_run_parser_usage_help_and_dispatch(capsys: pytest.CaptureFixture[str]) 
 def test_the_epilog_names_every_code() -> None:
     for code in (exit_codes.OK, exit_codes.INVALID, exit_codes.USAGE, exit_codes.INTERNAL, exit_codes.REOBSERVE):
         assert f"{code} " in exit_codes.EPILOG
+
+
+# ---------------------------------------------------------------------------------------------
+# Issue 31, item 10: the machine's own limits are unusable input (exit 2, one line), never exit 3
+# ---------------------------------------------------------------------------------------------
+def test_a_path_component_over_255_bytes_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str],
+                                                                tmp_path: Path) -> None:
+    long_name = tmp_path / ("x" * 300) / "out.json"
+    assert run_command(lambda: _raise(OSError(errno.ENAMETOOLONG, "File name too long", str(long_name)))) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("agrilogic: error: ")
+    assert "longer than the file system allows (255 bytes" in err and len(err) < 300
+
+    def opens() -> int:
+        long_name.parent.mkdir()  # the real thing: any path option that is opened
+        return 0
+
+    assert run_command(opens) == 2
+    assert "File name too long" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("code", [errno.ENOSPC, errno.EROFS, errno.EFBIG, errno.EDQUOT])
+def test_a_full_or_read_only_output_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str], code: int) -> None:
+    assert run_command(lambda: _raise(OSError(code, os.strerror(code)))) == 2
+    assert capsys.readouterr().err == f"agrilogic: error: cannot write the output ({os.strerror(code)})\n"
+
+
+def test_other_os_errors_are_still_internal(capsys: pytest.CaptureFixture[str],
+                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("AGRILOGIC_DEBUG", raising=False)
+    assert run_command(lambda: _raise(OSError(errno.EBADF, "Bad file descriptor"))) == 3
+
+
+def test_an_internal_error_line_escapes_control_bytes(capsys: pytest.CaptureFixture[str],
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("AGRILOGIC_DEBUG", raising=False)
+    assert run_command(lambda: _raise(ValueError("bad \x1b[2J\x07 value\nnext"))) == 3
+    err = capsys.readouterr().err
+    assert "\x1b" not in err and "\x07" not in err and "\\x1b[2J\\x07" in err and err.count("\n") == 1
+
+
+def _agrilogic(args: list[str], **kwargs: Any) -> subprocess.CompletedProcess[bytes]:
+    env = {k: v for k, v in os.environ.items() if k != "AGRILOGIC_DEBUG"}
+    return subprocess.run([sys.executable, "-m", "agrilogic", *args], env=env, cwd=ROOT, timeout=120,
+                          check=False, **kwargs)
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full")
+def test_stdout_to_dev_full_is_one_line_and_exit_2() -> None:
+    with open("/dev/full", "wb") as full:
+        res = _agrilogic(["facts", str(FIG4)], stdout=full, stderr=subprocess.PIPE)
+    err = res.stderr.decode()
+    assert res.returncode == 2, err
+    assert err == "agrilogic: error: cannot write the output (No space left on device)\n"
+
+
+def test_a_closed_pipe_ends_quietly_with_exit_0() -> None:
+    """``agrilogic rules | head -c1``: the reader had what it wanted; nothing on stderr (as ``yes | head``)."""
+    child = subprocess.Popen([sys.executable, "-m", "agrilogic", "facts", str(FIG4), "--format", "json"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    assert child.stdout is not None and child.stderr is not None
+    child.stdout.close()  # the reader is gone before the first byte
+    err = child.stderr.read().decode()
+    child.stderr.close()
+    assert child.wait(timeout=120) == 0, err
+    assert err == ""
+
+
+def test_no_stdout_at_all_is_one_line_and_exit_2() -> None:
+    """``agrilogic facts X >&-``: Python sets sys.stdout to None; the first write used to be exit 3."""
+    res = _agrilogic(["facts", str(FIG4)], stderr=subprocess.PIPE, preexec_fn=lambda: os.close(1))
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.decode() == "agrilogic: error: cannot write the output (standard output is closed)\n"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 
@@ -120,3 +121,51 @@ def test_check_value_names_the_offending_string_and_escapes_keys() -> None:
     with pytest.raises(InputError) as info:
         jsonio.check_value({"k\n\x01": 1}, "s")
     assert "\n" not in info.value.one_line() and "\\x01" in info.value.where
+
+
+# ---------------------------------------------------------------------------------------------
+# Issue 31, items 9 and 10: the size of one input is bounded before it is all read
+# ---------------------------------------------------------------------------------------------
+class _Counting(io.BytesIO):
+    """An endless stream of spaces that counts what was read from it."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.read_bytes = 0
+
+    def read(self, size: int | None = -1) -> bytes:
+        assert size is not None and 0 < size <= 2**20, size  # never "all of it"
+        self.read_bytes += size
+        return b" " * size
+
+
+def test_read_capped_stops_one_byte_past_the_cap() -> None:
+    stream = _Counting()
+    with pytest.raises(InputError, match="more than 1 MiB .the bound on one input; stopped reading"):
+        jsonio.read_capped(stream, "<stdin>", cap_bytes=2**20)
+    assert stream.read_bytes == 2**20 + 1
+    assert jsonio.read_capped(io.BytesIO(b"x" * 2**20), "f", cap_bytes=2**20) == b"x" * 2**20
+
+
+def test_reading_dev_zero_is_refused_at_the_cap() -> None:
+    if not Path("/dev/zero").exists():
+        pytest.skip("no /dev/zero")
+    with pytest.raises(InputError, match="/dev/zero: more than 64 MiB"):
+        jsonio.read("/dev/zero", "scene")
+
+
+def test_a_file_over_the_cap_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(jsonio, "MAX_INPUT_BYTES", 1000)
+    big = tmp_path / "big.json"
+    big.write_text("[" + " " * 2000 + "]")
+    with pytest.raises(InputError, match="big.json: more than"):
+        jsonio.read(big)
+    ok = tmp_path / "ok.json"
+    ok.write_text("[" + " " * 900 + "]")
+    assert jsonio.read(ok) == []
+
+
+def test_a_path_component_over_255_bytes_is_one_input_error(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="cannot read scene .File name too long") as err:
+        jsonio.read(tmp_path / ("a" * 300 + ".json"), "scene")
+    assert len(err.value.one_line()) < 400

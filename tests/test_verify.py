@@ -773,3 +773,22 @@ def test_merged_equals_checking_again_with_the_extra_violations(verifier: Verifi
     once = verifier.check(facts, raw)
     assert verifier.merged(once, gate) == verifier.check(facts, raw, extra=gate)
     assert verifier.merged(once, ()) is once
+
+
+@pytest.mark.parametrize("inner", ["x", "target"])
+def test_a_detail_term_nested_500_deep_is_a_bounded_violation_not_an_internal_error(tmp_path: Path,
+                                                                                     inner: str) -> None:
+    """Issue 31, item 10: a user rule's detail term 500 levels deep was a RecursionError (exit 3)."""
+    term = inner
+    for _ in range(500):
+        term = f"f({term})"
+    rules = tmp_path / "deep.lp"
+    rules.write_text(f'violation_kind(deep_detail, precondition, error, "deep {{detail}}").\n'
+                     f"violation(deep_detail, 0, 1, {term}).\n")
+    facts = build_facts(load_scene(ROOT / "examples" / "fig4_leaf_occlusion.json"))
+    plan = read_json(ROOT / "examples" / "fig4_leaf_occlusion.plan.json")
+    found = [v for v in Verifier(RuleSet.load([str(rules)])).check(facts, plan).violations if v.code == "deep_detail"]
+    assert len(found) == 1 and found[0].detail is not None
+    assert len(found[0].message) < 2100 and found[0].detail.startswith("f(f(f(")
+    if inner == "target":  # the plan's target id is still written in, however deep
+        assert found[0].detail.endswith("f(1)" + ")" * 499) and "target" not in found[0].detail

@@ -10,6 +10,11 @@ runs. The defaults live here and the planner's modules read them from here.
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import urllib.parse
+
+from agrilogic.errors import InputError
 
 #: The decoding modes of the llm planner (``--decoding``).
 DECODINGS: tuple[str, ...] = ("free", "schema", "facts", "choices")
@@ -19,6 +24,63 @@ DEFAULT_TIMEOUT_S = 120.0
 MAX_RESPONSE_BYTES = 8 * 2**20
 #: The paper's repair budget (Section 3.3.1): up to three repairs after the first candidate.
 DEFAULT_MAX_REPAIRS = 3
+
+
+def max_threads() -> int:
+    """The most llama.cpp threads one worker may use: the CPUs this process may run on.
+
+    ggml's threads spin-wait, so more threads than cores only slows everything down (4096
+    drove the load average past 1,000); ``--llm-threads`` above this bound is unusable input.
+    """
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except (AttributeError, OSError):  # not on Linux
+        return max(os.cpu_count() or 1, 1)
+
+
+def check_threads(threads: int | None, where: str = "--llm-threads") -> None:
+    """Raise :class:`InputError` unless ``threads`` is None (the default) or in [1, :func:`max_threads`]."""
+    if threads is None:
+        return
+    bound = max_threads()
+    if isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= bound:
+        raise InputError(where, f"must be an integer in [1, {bound}] (the CPUs of this machine), got {threads!r}")
+
+
+def check_sampling(temperature: float, top_p: float) -> None:
+    """Raise :class:`InputError` unless ``temperature`` is a finite number >= 0 and 0 < ``top_p`` <= 1.
+
+    NaN passes every comparison, so it is refused by name: it would be sent as ``NaN`` in a
+    request body, which is not JSON.
+    """
+    if not isinstance(temperature, int | float) or not math.isfinite(temperature) or temperature < 0:
+        raise InputError("--temperature", f"must be a finite number >= 0, got {temperature!r}")
+    if not isinstance(top_p, int | float) or not math.isfinite(top_p) or not 0 < top_p <= 1:
+        raise InputError("--top-p", f"must be a number in (0, 1], got {top_p!r}")
+
+
+def check_url(url: str, where: str = "--llm-url") -> urllib.parse.SplitResult:
+    """The parts of an OpenAI-compatible API base, or :class:`InputError` saying what is wrong with it.
+
+    Accepted: ``http://`` or ``https://``, a host name or an IP literal (IPv6 in brackets,
+    ``http://[::1]:8080/v1``), an optional port in [1, 65535]. Anything else (a port that is not
+    a number or out of range, an unclosed bracket, no host) is one line, before any request.
+    """
+    shown = ascii(url) if len(url) <= 200 else ascii(url[:200]) + " ..."
+    try:
+        parts = urllib.parse.urlsplit(url)
+        port = parts.port
+    except ValueError as exc:
+        raise InputError(where, f"{shown} is not a usable URL ({exc})") from None
+    if parts.scheme not in ("http", "https"):
+        raise InputError(where, f"{shown} must start with http:// or https://")
+    if not parts.hostname:
+        raise InputError(where, f"{shown} names no host")
+    if port is not None and not 1 <= port <= 65535:
+        raise InputError(where, f"{shown}: port {port} is not in [1, 65535]")
+    if any(not ch.isprintable() or ch.isspace() for ch in url):
+        raise InputError(where, f"{shown} contains a space or a control character")
+    return parts
 
 
 def add_llm_arguments(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:

@@ -75,7 +75,9 @@ class Hostile(BaseHTTPRequestHandler):
     ``trickle``: honest headers, then one body byte every 0.1 s; ``trickle-headers``: the status
     line itself one byte every 0.1 s; ``midbody``: Content-Length 10000, 100 bytes, close;
     ``huge``: a 400 MB Content-Length; ``endless``: no length, 64 KiB chunks until the client
-    goes; ``envelope/NAME``: the file itself as the whole response body.
+    goes; ``envelope/NAME``: the file itself as the whole response body; ``big/N``: a plan whose
+    one evidence token is N characters; ``status``: HTTP 503 with ESC and BEL in its reason
+    phrase and body.
     """
 
     protocol_version = "HTTP/1.1"
@@ -106,6 +108,19 @@ class Hostile(BaseHTTPRequestHandler):
             if mode == "content":
                 body = completion((BROKEN_LLM / arg).read_text())
                 self._head(len(body))
+                self.wfile.write(body)
+            elif mode == "big":  # a plan whose one evidence token is ARG characters long
+                plan = {"task": "harvest", "target_id": 1, "cooperation": False,
+                        "actions": [{"primitive": "approach", "arm": "primary", "object_id": 1}],
+                        "evidence": {"attributes": [[1, "x" * int(arg)]], "relations": []}}
+                body = completion(json.dumps(plan))
+                self._head(len(body))
+                self.wfile.write(body)
+            elif mode == "status":  # an HTTP error whose reason phrase and body carry ESC and BEL
+                body = b"\x1b[2J\x1b]0;owned\x07 server says \x1b[31mno\x07"
+                self.send_response(503, "Busy\x1b[2J\x07")
+                self.send_header("Content-Length", str(len(body)))
+                self.end_headers()
                 self.wfile.write(body)
             elif mode == "envelope":
                 body = (BROKEN_LLM / arg).read_bytes()

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -51,3 +54,42 @@ def test_bad_decoding_is_rejected_by_argparse() -> None:
 def test_bad_values_are_input_errors(fields: dict[str, object]) -> None:
     with pytest.raises(InputError):
         LLMOptions(**fields)  # type: ignore[arg-type]
+
+
+FIG4 = Path(__file__).resolve().parents[2] / "examples" / "fig4_leaf_occlusion.json"
+
+
+def _one_line_exit_2(res: SimpleNamespace, *needles: str) -> None:
+    assert res.rc == 2, (res.rc, res.out, res.err)
+    assert res.err.count("\n") == 1 and res.err.startswith("agrilogic: error: "), res.err
+    assert "Traceback" not in res.err and "\x1b" not in res.err
+    for needle in needles:
+        assert needle in res.err, res.err
+
+
+@pytest.mark.parametrize(("option", "needle"), [
+    (["--temperature", "nan"], "--temperature: must be a finite number >= 0, got nan"),
+    (["--temperature", "inf"], "--temperature: must be a finite number >= 0, got inf"),
+    (["--temperature", "-1"], "--temperature"),
+    (["--top-p", "nan"], "--top-p"),
+    (["--llm-url", "http://127.0.0.1:99999/v1"], "Port out of range"),
+    (["--llm-url", "http://127.0.0.1:port/v1"], "is not a usable URL"),
+    (["--llm-url", "http://[::1/v1"], "is not a usable URL"),
+])
+def test_plan_refuses_unusable_llm_options_in_one_line(cli: Callable[..., SimpleNamespace], option: list[str],
+                                                       needle: str) -> None:
+    url = [] if "--llm-url" in option else ["--llm-url", "http://127.0.0.1:9/v1"]
+    _one_line_exit_2(cli("plan", FIG4, "--planner", "llm", *url, *option), needle)
+
+
+@pytest.mark.parametrize(("option", "needle"), [
+    (["--llm-threads", "4096"], "--llm-threads: must be an integer in [1, "),
+    (["--llm-threads", "0"], "--llm-threads"),
+    (["--temperature", "nan"], "--temperature"),
+    (["--llm-url", "http://[::1/v1"], "--llm-url"),
+])
+def test_campaign_refuses_unusable_llm_options_before_any_trial(
+        cli: Callable[..., SimpleNamespace], tmp_path: Path, option: list[str], needle: str) -> None:
+    res = cli("campaign", "--planner", "llm", "--trials", "1", "--out", tmp_path / "run", "--no-progress", *option)
+    _one_line_exit_2(res, needle)
+    assert not (tmp_path / "run" / "trials.jsonl").exists()

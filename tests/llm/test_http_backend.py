@@ -18,8 +18,8 @@ from typing import Any
 import pytest
 
 from agrilogic.planners.llm.backend import BackendFault, BackendTimeout, BackendUnavailable, GenerationRequest
+from agrilogic.planners.llm.embedded import embedded_model_path
 from agrilogic.planners.llm.http_backend import HttpBackend
-from agrilogic.planners.llm.llama_backend import embedded_model_path
 from agrilogic.planners.llm.planner import LLMOptions, LLMPlanner
 
 REPLY = {"choices": [{"message": {"role": "assistant", "content": '{"a": 1}'},

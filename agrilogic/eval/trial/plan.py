@@ -200,7 +200,7 @@ def plan_llm(facts: Any, verifier: Any, spec: PlannerSpec, seed: int, screening:
         repair = None
         if nxt is not None:
             repair = "\n".join(f"- {p}" for p in a.problems())
-        d = _attempt(k, "generate" if k == 0 else "repair", a.prompt, a.raw, a.plan, a.parse_error,
+        d = _attempt(k, "generate" if k == 0 else "repair", a.prompt, a.raw, a.stored_plan, a.parse_error,
                      a.verification, repair=repair, latency_s=a.generation_s + a.verification_s)
         d["tokens_in"], d["tokens_out"] = a.tokens_in, a.tokens_out
         d["generation_s"], d["verification_s"] = round(a.generation_s, 6), round(a.verification_s, 6)

@@ -20,10 +20,11 @@ from agrilogic.planners.llm.backend import (
     GenerationRequest,
 )
 from agrilogic.planners.llm.cli_args import llm_options_from_args
+from agrilogic.planners.llm.embedded import embedded_model_path
 from agrilogic.planners.llm.gbnf import Grammar, GrammarError, schema_to_gbnf
 from agrilogic.planners.llm.grammar import build_grammar, facts_schema
 from agrilogic.planners.llm.http_backend import HttpBackend
-from agrilogic.planners.llm.llama_backend import LlamaCppBackend, embedded_model_path
+from agrilogic.planners.llm.llama_backend import LlamaCppBackend
 from agrilogic.planners.llm.loop import (
     Attempt,
     FeasibilityGate,

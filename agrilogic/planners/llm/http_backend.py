@@ -10,6 +10,7 @@ import json
 import time
 from typing import Any
 
+from agrilogic.errors import InputError
 from agrilogic.planners.llm import strict_json
 from agrilogic.planners.llm.backend import (
     TOP_K,
@@ -19,7 +20,7 @@ from agrilogic.planners.llm.backend import (
     GenerationRequest,
 )
 from agrilogic.planners.llm.http_post import post
-from agrilogic.planners.llm_options import DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES
+from agrilogic.planners.llm_options import DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES, check_url
 
 
 class HttpBackend:
@@ -49,8 +50,10 @@ class HttpBackend:
         self, url: str, *, model: str = "default", timeout_s: float = DEFAULT_TIMEOUT_S,
         api_key: str | None = None, max_response_bytes: int = MAX_RESPONSE_BYTES,
     ) -> None:
-        if not url.startswith(("http://", "https://")):
-            raise BackendUnavailable(f"{url}: --llm-url must start with http:// or https://")
+        try:
+            check_url(url)
+        except InputError as exc:
+            raise BackendUnavailable(exc.one_line()) from None
         if not timeout_s > 0:
             raise BackendUnavailable(f"the LLM timeout must be > 0 s, got {timeout_s!r}")
         self.url = url.rstrip("/") + "/chat/completions"

@@ -20,7 +20,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from agrilogic.errors import AgrilogicError, BackendError
+from agrilogic.errors import AgrilogicError, BackendError, printable
 from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.planners.llm import strict_json
 from agrilogic.planners.llm.backend import Generation
@@ -28,10 +28,18 @@ from agrilogic.planners.llm.prompt import Feedback
 from agrilogic.planners.llm_options import DEFAULT_MAX_REPAIRS
 from agrilogic.scene import Scene
 from agrilogic.verify import CheckResult
-from agrilogic.violation import Violation
+from agrilogic.violation import Violation, excerpt
 
 #: How much of a rejected candidate is quoted back in a repair prompt [characters].
 MAX_QUOTED_CHARS = 600
+#: Longest problem line (a violation message, a parse error) echoed in a repair prompt or a
+#: failure reason [characters]; the verifier's own messages are a few hundred at most.
+MAX_PROBLEM_CHARS = 1000
+#: Most problem lines echoed in one repair prompt or failure reason; the rest are counted.
+MAX_PROBLEMS = 16
+#: A parsed candidate is stored beside its raw text only when the raw text is at most this
+#: long [characters]; a longer one is stored once, as ``raw`` (a plan of 8 actions is ~700).
+MAX_STORED_PLAN_CHARS = 16 * 1024
 
 #: (prompt, attempt index) -> Generation; raises BackendError on a fault.
 Generate = Callable[[str, int], Generation]
@@ -81,18 +89,28 @@ class Attempt:
     def violations(self) -> tuple[Violation, ...]:
         return self.verification.violations if self.verification is not None else ()
 
+    @property
+    def stored_plan(self) -> Any | None:
+        """The parsed candidate as records store it: None when ``raw`` is over
+        :data:`MAX_STORED_PLAN_CHARS` (the model's output is then stored once, as ``raw``)."""
+        return self.plan if len(self.raw) <= MAX_STORED_PLAN_CHARS else None
+
     def problems(self) -> tuple[str, ...]:
-        """One line per reason this attempt was rejected (empty when accepted)."""
+        """One line per reason this attempt was rejected (empty when accepted), bounded: each line
+        at most :data:`MAX_PROBLEM_CHARS`, at most :data:`MAX_PROBLEMS` lines and one counting the rest."""
         if self.parse_error is not None:
-            return (self.parse_error,)
-        return tuple(f"[{v.category}/{v.code}] {v.message}" for v in self.violations if v.is_error)
+            return bounded_lines([self.parse_error])
+        return bounded_lines([f"[{v.category}/{v.code}] {v.message}" for v in self.violations if v.is_error])
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"attempt": self.index, "prompt": self.prompt, "raw": self.raw}
         if self.parse_error is not None:
             out["parse_error"] = self.parse_error
         else:
-            out["plan"] = self.plan
+            out["plan"] = self.stored_plan
+            if self.stored_plan is None and self.plan is not None:
+                out["plan_omitted"] = (f"the parsed candidate is not repeated: raw holds it "
+                                       f"({len(self.raw)} characters, over {MAX_STORED_PLAN_CHARS})")
         out.update(
             accepted=self.accepted, hallucination=self.hallucination,
             violations=[v.to_json() for v in self.violations],
@@ -148,9 +166,20 @@ def parse_candidate(raw: str) -> tuple[Any | None, str | None]:
         return None, f"not a usable JSON value: {exc}"
 
 
+def bounded_lines(lines: list[str]) -> tuple[str, ...]:
+    """At most :data:`MAX_PROBLEMS` lines, each at most :data:`MAX_PROBLEM_CHARS` with no terminal
+    control character (:func:`~agrilogic.errors.printable`), and one line counting those left out."""
+    kept = tuple(printable(excerpt(line, MAX_PROBLEM_CHARS)) for line in lines[:MAX_PROBLEMS])
+    if len(lines) > MAX_PROBLEMS:
+        kept += (f"... and {len(lines) - MAX_PROBLEMS} more problem(s)",)
+    return kept
+
+
 def _quote(raw: str) -> str:
-    text = " ".join(raw.split())
-    return text if len(text) <= MAX_QUOTED_CHARS else text[:MAX_QUOTED_CHARS] + " ..."
+    # split() on a 7 MB answer would copy all of it: only the quoted part is ever needed
+    text = " ".join(raw[:4 * MAX_QUOTED_CHARS].split())
+    return text if len(text) <= MAX_QUOTED_CHARS and len(raw) <= 4 * MAX_QUOTED_CHARS else (
+        text[:MAX_QUOTED_CHARS] + " ...")
 
 
 def _gate(check: CheckResult, scene: Scene, gate: FeasibilityGate) -> CheckResult:
@@ -209,7 +238,8 @@ def run_loop(
             assert attempt.verification is not None
             return LoopResult(attempt.plan, attempt.verification, tuple(attempts), flagged, None)
         extra = hint(attempt.plan) if hint is not None and attempt.plan is not None else None
-        feedback = Feedback(_quote(attempt.raw), attempt.problems() + ((extra,) if extra else ()))
+        feedback = Feedback(_quote(attempt.raw),
+                            attempt.problems() + ((excerpt(extra, MAX_PROBLEM_CHARS),) if extra else ()))
     last = attempts[-1]
     reason = (
         f"no valid plan after {len(attempts)} attempt(s) ({max_repairs} repair(s)); "

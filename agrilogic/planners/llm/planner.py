@@ -24,7 +24,14 @@ from agrilogic.planners.llm.http_backend import HttpBackend
 from agrilogic.planners.llm.llama_backend import LlamaCppBackend
 from agrilogic.planners.llm.loop import LoopResult, run_loop
 from agrilogic.planners.llm.prompt import Feedback, PromptTemplate, prompt_context
-from agrilogic.planners.llm_options import DECODINGS, DEFAULT_MAX_REPAIRS, DEFAULT_TIMEOUT_S
+from agrilogic.planners.llm_options import (
+    DECODINGS,
+    DEFAULT_MAX_REPAIRS,
+    DEFAULT_TIMEOUT_S,
+    check_sampling,
+    check_threads,
+    check_url,
+)
 from agrilogic.ruleset import RuleSet
 from agrilogic.schemas import plan_schema
 from agrilogic.verify import Verifier
@@ -86,8 +93,10 @@ class LLMOptions:
             raise InputError("--max-tokens", f"must be >= 1, got {self.max_tokens}")
         if not 0.0 < self.timeout_s < float("inf"):
             raise InputError("--llm-timeout", f"must be a number of seconds > 0, got {self.timeout_s}")
-        if self.temperature < 0.0 or not 0.0 < self.top_p <= 1.0:
-            raise InputError("--temperature/--top-p", "need temperature >= 0 and 0 < top_p <= 1")
+        check_sampling(self.temperature, self.top_p)
+        check_threads(self.n_threads)
+        if self.url:
+            check_url(self.url)
 
 
 def make_backend(options: LLMOptions) -> Backend:
