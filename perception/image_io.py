@@ -22,6 +22,7 @@ float tensor in about 0.2 GB (BENCHMARKS.md, "The largest accepted image").
 from __future__ import annotations
 
 import struct
+import tokenize
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,6 +44,9 @@ _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _SOF_MARKERS = frozenset({0xC0, 0xC1, 0xC2, 0xC3, 0xC5, 0xC6, 0xC7, 0xC9, 0xCA, 0xCB, 0xCD, 0xCE, 0xCF})
 # markers that stand alone (no length field): TEM, RST0-7, SOI
 _STANDALONE = frozenset({0x01, *range(0xD0, 0xD9)})
+
+
+_NPY_ERRORS = (OSError, ValueError, SyntaxError, TypeError, KeyError, EOFError, RecursionError, tokenize.TokenError)
 
 
 class ImageBoundsError(InputError):
@@ -226,7 +230,7 @@ def load_npy_bounded(path: str | Path, where: str | None = None, max_elements: i
             shape, _, dtype = read(f)  # the header only: no data read yet
     except FileNotFoundError:
         raise ImageBoundsError(where, "file not found") from None
-    except (OSError, ValueError, SyntaxError) as exc:
+    except _NPY_ERRORS as exc:  # numpy parses the header as a Python literal: tokenizer errors too
         raise ImageBoundsError(where, f"unreadable: not a .npy array ({' '.join(str(exc).split())})") from None
     count = int(np.prod(shape, dtype=np.int64)) if shape else 1
     if dtype.hasobject:
@@ -236,5 +240,5 @@ def load_npy_bounded(path: str | Path, where: str | None = None, max_elements: i
                                       f"at most {max_elements:,} are read")
     try:
         return np.asarray(np.load(p, allow_pickle=False))
-    except (OSError, ValueError, EOFError) as exc:
+    except _NPY_ERRORS as exc:
         raise ImageBoundsError(where, f"cannot read array ({' '.join(str(exc).split())})") from None
