@@ -25,7 +25,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from dataclasses import dataclass
 from typing import Any
 
-from agrilogic.errors import InputError
+from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.eval.trial.run import run_trial
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec
 
@@ -42,10 +42,36 @@ class Work:
     run_dir: str | None
 
 
+class WorkerError(InputError):
+    """A domain error raised in a worker, carried back to the campaign: ``where``, ``problem`` and
+    ``exit_code`` survive pickling (an :class:`~agrilogic.errors.InputError` subclass's own
+    arguments need not), so a full disk in a worker is the same one line as in the campaign."""
+
+    def __init__(self, where: str, problem: str, exit_code: int = 2) -> None:
+        super().__init__(where, problem)
+        self.exit_code = exit_code
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (WorkerError, (self.where, self.problem, self.exit_code))
+
+
 def run_work(work: Work) -> list[dict[str, Any]]:
-    """Run one work item (what every worker calls)."""
+    """Run one work item (what every executor calls)."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     return run_trial(work.spec, work.config, work.planners, work.run_dir)
+
+
+def run_work_carried(work: Work) -> list[dict[str, Any]]:
+    """:func:`run_work` in a worker process or Ray task.
+
+    Raises:
+        WorkerError: any :class:`~agrilogic.errors.AgrilogicError` of the trial, as one line.
+    """
+    try:
+        return run_work(work)
+    except AgrilogicError as exc:
+        where, problem = (exc.where, exc.problem) if isinstance(exc, InputError) else (work.spec.pair_id, str(exc))
+        raise WorkerError(where, problem, exc.exit_code) from None
 
 
 class SerialExecutor:
@@ -86,7 +112,7 @@ class LocalExecutor:
             while queue or running:
                 while queue and len(running) < self.jobs:
                     item = queue.pop(0)
-                    running[self._pool.submit(run_work, item)] = item
+                    running[self._pool.submit(run_work_carried, item)] = item
                 done, _ = wait(running, return_when=FIRST_COMPLETED)
                 for fut in sorted(done, key=lambda f: running[f].spec.index):
                     item = running.pop(fut)
@@ -155,7 +181,7 @@ class RayExecutor:
                 raise InputError("--executor ray", f"cannot start or join Ray ({type(exc).__name__}: "
                                  f"{' '.join(str(exc).split())[:300]})") from None
             self._started = True
-        self._remote = ray.remote(num_cpus=1)(run_work)
+        self._remote = ray.remote(num_cpus=1)(run_work_carried)
 
     def run(self, items: Sequence[Work]) -> Iterator[tuple[Work, list[dict[str, Any]]]]:
         ray = self.ray
@@ -188,4 +214,5 @@ def make_executor(kind: str = "local", jobs: int = 1, ray_address: str | None = 
     return SerialExecutor() if jobs == 1 else LocalExecutor(jobs)
 
 
-__all__ = ["EXECUTORS", "LocalExecutor", "RayExecutor", "SerialExecutor", "Work", "make_executor", "run_work"]
+__all__ = ["EXECUTORS", "LocalExecutor", "RayExecutor", "SerialExecutor", "Work", "WorkerError", "make_executor",
+           "run_work"]

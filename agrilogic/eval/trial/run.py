@@ -28,6 +28,7 @@ from typing import Any
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.records.log import occluded_by_flexible
+from agrilogic.eval.records.log_writer import disk_errors
 from agrilogic.eval.trial.confidence import assess, planner_group
 from agrilogic.eval.trial.observe import observe, perceive
 from agrilogic.eval.trial.plan import errors_of, plan_asp, plan_llm, plan_rules, violation_json
@@ -177,14 +178,15 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         image_path: Path | None = None
         if run_dir is not None:
             folder = Path(run_dir) / TRIALS_DIR / spec.pair_id
-            folder.mkdir(parents=True, exist_ok=True)
             image_path = folder / "rgb.png"
-            if not image_path.exists():
-                from PIL import Image  # Pillow is optional (the sim extra): imported where a trial renders
+            with disk_errors(folder, "write the trial's image"):  # a read-only or full run directory: one line
+                folder.mkdir(parents=True, exist_ok=True)
+                if not image_path.exists():
+                    from PIL import Image  # Pillow is optional (the sim extra): imported where a trial renders
 
-                png = io.BytesIO()
-                Image.fromarray(sim.obs.rgb).save(png, format="PNG")
-                write_atomic(image_path, png.getvalue())
+                    png = io.BytesIO()
+                    Image.fromarray(sim.obs.rgb).save(png, format="PNG")
+                    write_atomic(image_path, png.getvalue())
             image_rel = f"{TRIALS_DIR}/{spec.pair_id}/rgb.png"
         gt_graph = sim.graph
         with shared.timed("sgg"):

@@ -86,3 +86,28 @@ def test_ray_matches_serial(serial: dict[str, Any]) -> None:
         finally:
             ray.shutdown()
     assert got == serial
+
+
+def test_a_domain_error_in_a_worker_comes_back_as_its_one_line() -> None:
+    import pickle
+
+    from agrilogic.eval.campaign.executors import WorkerError
+
+    err = pickle.loads(pickle.dumps(WorkerError("RUN/trials", "cannot write (No space left on device)", 2)))
+    assert isinstance(err, InputError) and err.one_line() == "RUN/trials: cannot write (No space left on device)"
+    assert err.exit_code == 2
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_an_unwritable_run_directory_is_one_line_in_the_campaign_and_in_a_worker(tmp_path: Any, jobs: int) -> None:
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "trials").write_text("a file where the trials' folder belongs")
+    items = [Work(s, CFG, (PlannerSpec("rules"),), str(run)) for s in plan_trials(2, CFG.mix, 4)]
+    executor = make_executor("local", jobs)
+    with pytest.raises(InputError, match=r"cannot write the trial's image \(") as err:
+        try:
+            list(executor.run(items))
+        finally:
+            executor.close()
+    assert "\n" not in err.value.one_line() and str(run / "trials") in err.value.one_line()
