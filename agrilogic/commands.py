@@ -54,10 +54,13 @@ def rules_of(args: argparse.Namespace) -> RuleSet:
 def read_plan(path: str) -> Any:
     if path == "-":
         stream = getattr(sys.stdin, "buffer", None)
-        try:
-            data: str | bytes = stream.read() if stream is not None else sys.stdin.read()
+        try:  # at most jsonio.MAX_INPUT_BYTES: an endless pipe is refused, not read until memory runs out
+            data: str | bytes = (jsonio.read_capped(stream, "<stdin>") if stream is not None
+                                 else sys.stdin.read(jsonio.MAX_INPUT_BYTES + 1))
         except UnicodeDecodeError as exc:
             raise InputError("<stdin>", f"not UTF-8 text ({exc.reason})") from None
+        if len(data) > jsonio.MAX_INPUT_BYTES:
+            raise InputError("<stdin>", f"more than {jsonio.MAX_INPUT_BYTES // 2**20} MiB (the bound on one input)")
         return jsonio.loads(data, "<stdin>")
     return read_json(path, "plan")
 

@@ -144,12 +144,29 @@ def _internal(exc: BaseException) -> int:
     return INTERNAL
 
 
+def _usage_error(parser: argparse.ArgumentParser, message: str) -> None:
+    """argparse's ``error``, on one line: ``PROG: error: MESSAGE`` and exit 2, without the usage block
+    argparse prints first (``--help`` shows it)."""
+    parser.exit(USAGE, f"{parser.prog}: error: {one_line(message)}\n")
+
+
+def one_line_usage_errors(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Make ``parser`` and every sub-command's parser under it report a usage error in one line."""
+    parser.error = lambda message: _usage_error(parser, message)  # type: ignore[method-assign]
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in set(action.choices.values()):
+                one_line_usage_errors(sub)
+    return parser
+
+
 def run_parser(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> int:
     """Parse ``argv`` and run the chosen sub-command's ``func(args)`` through :func:`run_command`.
 
-    A usage error returns argparse's own exit code (2; it has already printed its usage line),
+    A usage error is one line (:func:`one_line_usage_errors`) and returns argparse's exit code 2,
     ``--help`` returns 0.
     """
+    one_line_usage_errors(parser)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse already printed its usage line

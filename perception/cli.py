@@ -136,7 +136,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
                         "(a sim bundle's depth.npy)")
     p.add_argument("--camera", metavar="FILE",
                    help="JSON with the intrinsics fx, fy, cx, cy [px]: a scene with a camera block (a sim "
-                        "bundle's gt.json) or a bare object")
+                        "bundle's scene.json) or a bare object")
     p.set_defaults(func=Lazy(_commands, "cmd_predict"))
 
     p = sub.add_parser("seal", help="record the sha256 of a model folder's weights and config (digest.json)",

@@ -146,3 +146,30 @@ def test_no_stdout_at_all_is_one_line_and_exit_2() -> None:
     res = _agrilogic(["facts", str(FIG4)], stderr=subprocess.PIPE, preexec_fn=lambda: os.close(1))
     assert res.returncode == 2, res.stderr
     assert res.stderr.decode() == "agrilogic: error: cannot write the output (standard output is closed)\n"
+
+
+@pytest.mark.parametrize("argv", [
+    ["check", "FIG4", "FIG4_PLAN", "--rules", "LONG"],
+    ["plan", "FIG4", "--planner", "llm", "--model", "LONG"],
+    ["plan", "FIG4", "--feasibility", "--robot", "LONG"],
+    ["report", "LONG", "--out", "OUT"],
+], ids=["rules", "model", "robot", "report"])
+def test_a_path_option_over_255_bytes_is_one_line_on_the_command_line(
+        cli: Any, tmp_path: Path, argv: list[str]) -> None:
+    names = {"FIG4": str(FIG4), "FIG4_PLAN": str(ROOT / "examples" / "fig4_leaf_occlusion.plan.json"),
+             "LONG": str(tmp_path / ("a" * 300)), "OUT": str(tmp_path / "out")}
+    res = cli(*[names.get(a, a) for a in argv])
+    assert res.rc == 2, res.err
+    assert res.err.count("\n") == 1 and res.err.startswith("agrilogic: error: ") and len(res.err) < 400
+    assert "File name too long" in res.err
+
+
+@pytest.mark.parametrize("argv", [
+    [], ["facts"], ["plan", "FIG4", "--planner", "bogus"], ["check", "FIG4", "--motion-seed", "x"],
+    ["nosuch"], ["campaign", "replay"], ["sgg", "predict"], ["report", "--bogus"],
+], ids=["nothing", "missing", "choice", "type", "command", "nested", "sgg", "unknown-option"])
+def test_a_usage_error_is_one_line_without_the_usage_block(cli: Any, argv: list[str]) -> None:
+    res = cli(*[str(FIG4) if a == "FIG4" else a for a in argv])
+    assert res.rc == 2 and res.out == ""
+    assert res.err.count("\n") == 1 and res.err.startswith("agrilogic") and ": error: " in res.err, res.err
+    assert "usage:" not in res.err

@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -169,3 +170,13 @@ def test_a_path_component_over_255_bytes_is_one_input_error(tmp_path: Path) -> N
     with pytest.raises(InputError, match="cannot read scene .File name too long") as err:
         jsonio.read(tmp_path / ("a" * 300 + ".json"), "scene")
     assert len(err.value.one_line()) < 400
+
+
+def test_the_command_line_caps_stdin_and_files(cli: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    fig4 = Path(__file__).resolve().parents[1] / "examples" / "fig4_leaf_occlusion.json"
+    monkeypatch.setattr(jsonio, "MAX_INPUT_BYTES", 2**20)
+    res = cli("check", fig4, "-", stdin="[" + " " * (2**20 + 10) + "]")
+    assert res.rc == 2 and res.err == "agrilogic: error: <stdin>: more than 1 MiB (the bound on one input)\n"
+    if Path("/dev/zero").exists():
+        res = cli("facts", "/dev/zero")
+        assert res.rc == 2 and res.err.startswith("agrilogic: error: /dev/zero: more than 1 MiB")

@@ -117,8 +117,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
     g.add_argument("--n-ctx", type=int, default=8192, metavar="N",
                    help="context window [tokens] (8192: a ground-truth FACT set alone is ~2000 tokens)")
     g.add_argument("--llm-threads", type=int, default=None, metavar="N",
-                   help="llama.cpp threads per worker (default: half the cores / jobs, at least 1; ggml's "
-                        "threads spin-wait, so more threads than free cores is much slower)")
+                   help="llama.cpp threads per worker, at most the CPUs of this machine (default: half the cores / "
+                        "jobs, at least 1; ggml's threads spin-wait, so more threads than free cores is much slower)")
     g.add_argument("--llm-timeout", type=float, default=DEFAULT_TIMEOUT_S, metavar="S",
                    help=f"limit per attempt [s] ({DEFAULT_TIMEOUT_S:g}): with --llm-url a deadline on the whole "
                         f"HTTP request, whose response is capped at {MAX_RESPONSE_BYTES // 2**20} MiB; a timeout is "

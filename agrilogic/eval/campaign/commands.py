@@ -24,6 +24,7 @@ from agrilogic.eval.records.labels import shown_lines
 from agrilogic.eval.replay.summary import replay_run, to_markdown
 from agrilogic.eval.replay.trust import Trust
 from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, default_tau_det, parse_perception
+from agrilogic.planners.llm_options import check_sampling, check_threads, check_url
 
 
 def _planners(args: argparse.Namespace) -> tuple[PlannerSpec, ...]:
@@ -31,6 +32,11 @@ def _planners(args: argparse.Namespace) -> tuple[PlannerSpec, ...]:
     for item in args.planner or ["rules"]:
         names.extend(n.strip() for n in item.split(",") if n.strip())
     jobs = max(1, args.jobs)
+    if "llm" in names:  # one line before any trial runs (a worker would record it trial by trial)
+        check_threads(args.llm_threads)
+        check_sampling(args.temperature, args.top_p)
+        if args.llm_url:
+            check_url(args.llm_url)
     threads = args.llm_threads or max(1, (os.cpu_count() or 2) // 2 // jobs)
     llm = {"model_path": args.model, "url": args.llm_url, "max_repairs": args.max_repairs,
            "temperature": args.temperature, "top_p": args.top_p, "max_tokens": args.max_tokens,

@@ -32,6 +32,7 @@ from agrilogic.eval.records.log import load_campaign
 from agrilogic.eval.records.log_writer import LOG_NAME, write_json
 from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.trial.spec import default_tau_det, parse_perception, resolve_checkpoint
+from perception.digest import DIGEST, read_digest, verify_files, write_digest
 from perception.shipped import CONFIG, SHIPPED_DIR
 
 
@@ -121,7 +122,9 @@ def write_operating_point(result: dict[str, Any]) -> Path:
     Raises:
         InputError: the model has no readable ``config.json``, or it is a model shipped inside an installed
             package (installed files are never written; copy its folder and pass the copy). In a source
-            checkout (a ``.git`` beside ``perception/``) the shipped model's config is the checkout's to edit.
+            checkout (a ``.git`` beside ``perception/``) the shipped model's config is the checkout's to edit
+            (then update its digest, ``perception.shipped.SHIPPED_SHA256``). A folder with a ``digest.json``
+            must match it before the edit, and is re-sealed after it.
     """
     model = Path(result["model"])
     config = (model if model.is_dir() else model.parent) / CONFIG
@@ -129,6 +132,9 @@ def write_operating_point(result: dict[str, Any]) -> Path:
     if not checkout and config.resolve().is_relative_to(SHIPPED_DIR.resolve()):
         raise InputError("--write", f"{config.parent.name} ships inside the package, whose files are never written; "
                                     f"copy {config.parent} to a folder of yours and pass that folder as the model")
+    sealed = (config.parent / DIGEST).is_file()
+    if sealed:  # a damaged folder is not re-sealed: its files must match their digest before the edit
+        verify_files(config.parent, read_digest(config.parent))
     try:
         meta = json.loads(config.read_text(encoding="utf-8"))
     except (OSError, json.JSONDecodeError) as exc:
@@ -143,4 +149,6 @@ def write_operating_point(result: dict[str, Any]) -> Path:
                                                 if v["rate"] is not None} for row in result["rows"]},
     }
     write_atomic(config, json.dumps(meta, indent=1) + "\n")
+    if sealed:  # the configuration changed on purpose: its digest with it (perception/digest.py)
+        write_digest(config.parent)
     return config

@@ -77,10 +77,12 @@ HAS_SGG = all(importlib.util.find_spec(m) for m in ("torchvision", "efficientnet
 
 @pytest.mark.skipif(not HAS_SGG, reason="needs the perception and sim extras")
 def test_the_command_runs_the_campaigns_chooses_and_writes_the_operating_point(tmp_path: Path) -> None:
+    from perception.digest import read_digest, verify_files, write_digest
     from perception.shipped import CONFIG, DEFAULT_MODEL, SHIPPED_DIR, operating_tau_det
 
     model = tmp_path / "model"  # a copy: the shipped folder itself stays as it is
     shutil.copytree(SHIPPED_DIR / DEFAULT_MODEL, model)
+    write_digest(model)  # a copied folder is sealed by its user (agrilogic sgg seal): its digest lives beside it
     out = tmp_path / "op"
     run = _agrilogic("campaign", "operating-point", "--perception", f"sgg:{model}", "--trials", "2", "--planner",
                      "rules", "--mix", "ripe_free=1,dense_unripe=1", "--arms", "proxy", "--taus", "0.05,0.99",
@@ -103,6 +105,7 @@ def test_the_command_runs_the_campaigns_chooses_and_writes_the_operating_point(t
     assert meta["operating_point"]["tau_det"] == result["tau_det"] == operating_tau_det(model)
     assert "campaign seed 1" in meta["operating_point"]["chosen_on"]
     assert "Chosen: tau_det" in run.stdout and "wrote operating_point" in run.stdout
+    verify_files(model, read_digest(model))  # --write re-sealed the folder: it still loads
 
 
 def test_a_ground_truth_perception_or_a_bad_threshold_is_one_line(tmp_path: Path) -> None:
@@ -144,3 +147,21 @@ def test_write_updates_the_shipped_model_of_a_source_checkout(tmp_path: Path,
     result = {"model": str(model), "tau_det": 0.5, "seed": 1, "trials": 2, "planners": ["rules"], "rows": []}
     operating_point.write_operating_point(result)
     assert json.loads((model / "config.json").read_text())["operating_point"]["tau_det"] == 0.5
+
+
+def test_write_re_seals_a_sealed_model_folder_and_refuses_a_damaged_one(tmp_path: Path) -> None:
+    from agrilogic.errors import InputError
+    from agrilogic.eval.campaign import operating_point
+    from perception.digest import read_digest, verify_files, write_digest
+
+    model = tmp_path / "run"
+    model.mkdir()
+    (model / "config.json").write_text('{"train": {}}\n')
+    (model / "checkpoint.pt").write_bytes(b"weights")
+    write_digest(model)
+    result = {"model": str(model), "tau_det": 0.4, "seed": 1, "trials": 2, "planners": ["rules"], "rows": []}
+    operating_point.write_operating_point(result)
+    verify_files(model, read_digest(model))  # the new config.json is covered: the folder still loads
+    (model / "checkpoint.pt").write_bytes(b"damaged")
+    with pytest.raises(InputError, match="differs from the recorded"):
+        operating_point.write_operating_point(result)
