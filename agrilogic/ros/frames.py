@@ -6,7 +6,7 @@ decodes exactly the messages the selected frames need.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -16,6 +16,7 @@ from agrilogic.ros.images import check_encoding, colour_array, depth_array_m, im
 from agrilogic.ros.matching import FrameRef, match, select
 from agrilogic.ros.pipeline import CameraModel, Frame
 from agrilogic.ros.reader import Recording, Stamped
+from agrilogic.ros.topics import BASE_FRAME, TF_STATIC
 
 ROLES = ("rgb", "depth", "info", "depth_info")
 
@@ -86,10 +87,45 @@ def camera_model(msg: Any, topic: str, size: tuple[int, int]) -> CameraModel:
     return CameraModel(size[0], size[1], k[0], k[4], k[2], k[5], str(msg.header.frame_id) or "camera_optical_frame")
 
 
-def _frame(refs: FrameRef, got: Mapping[str, Any], topics: Mapping[str, str | None], scene_id: str) -> Frame:
+def static_transforms(rec: Recording) -> dict[str, tuple[str, np.ndarray]]:
+    """child frame -> (parent frame, 4x4 pose of the child in the parent) of every /tf_static transform."""
+    if TF_STATIC not in rec.topics():
+        return {}
+    out: dict[str, tuple[str, np.ndarray]] = {}
+    for _, _, msg in rec.messages([TF_STATIC]):
+        for tf in msg.transforms:
+            q, p = tf.transform.rotation, tf.transform.translation
+            x, y, z, w = float(q.x), float(q.y), float(q.z), float(q.w)
+            m = np.eye(4)
+            m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+            m[:3, 3] = [float(p.x), float(p.y), float(p.z)]
+            out[str(tf.child_frame_id)] = (str(tf.header.frame_id), m)
+    return out
+
+
+def base_pose(transforms: Mapping[str, tuple[str, np.ndarray]], frame: str, base: str = BASE_FRAME
+              ) -> tuple[tuple[float, ...], ...] | None:
+    """``frame``'s pose in ``base`` by chaining static transforms; None when no chain leads there."""
+    pose, seen = np.eye(4), {frame}
+    while frame != base:
+        if frame not in transforms:
+            return None
+        frame, step = transforms[frame]
+        pose = step @ pose
+        if frame in seen:
+            return None
+        seen.add(frame)
+    return tuple(tuple(round(float(v), 9) for v in row) for row in pose)
+
+
+def _frame(refs: FrameRef, got: Mapping[str, Any], topics: Mapping[str, str | None], scene_id: str,
+           transforms: Mapping[str, tuple[str, np.ndarray]]) -> Frame:
     rgb = colour_array(got["rgb"], str(topics["rgb"]))
     size = (rgb.shape[1], rgb.shape[0])
     camera = camera_model(got["info"], str(topics["info"]), size)
+    camera = replace(camera, T_base_camera=base_pose(transforms, camera.frame_id))
     depth = depth_array_m(got["depth"], str(topics["depth"]))
     if depth.shape != rgb.shape[:2]:
         if "depth_info" not in got:
@@ -116,6 +152,7 @@ def load_frames(rec: Recording, sc: Scan, refs: Sequence[FrameRef]) -> Iterator[
     for role in ROLES:
         if sc.topics.get(role):
             roles_of.setdefault(str(sc.topics[role]), []).append(role)
+    transforms = static_transforms(rec)
     counters = dict.fromkeys(roles_of, 0)
     held: dict[tuple[str, int], Any] = {}
     pending = list(refs)
@@ -129,7 +166,7 @@ def load_frames(rec: Recording, sc: Scan, refs: Sequence[FrameRef]) -> Iterator[
                               for r in ROLES):
             ref = pending.pop(0)
             got = {r: held[(r, getattr(ref, r).index)] for r in ROLES if getattr(ref, r) is not None}
-            yield ref, _frame(ref, got, sc.topics, f"frame-{ref.rgb.index:06d}")
+            yield ref, _frame(ref, got, sc.topics, f"frame-{ref.rgb.index:06d}", transforms)
             for r in got:
                 key = (r, getattr(ref, r).index)
                 want[key] -= 1

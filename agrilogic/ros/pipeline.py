@@ -43,6 +43,8 @@ class CameraModel:
     cx: float
     cy: float
     frame_id: str
+    #: The optical frame's pose in the robot's base [4x4, m] (from /tf_static); None: the robot's head camera.
+    T_base_camera: tuple[tuple[float, ...], ...] | None = None
 
     @property
     def k(self) -> tuple[float, float, float, float]:
@@ -50,8 +52,11 @@ class CameraModel:
 
     def to_scene(self) -> dict[str, Any]:
         """The scene's ``camera`` block (motion/camera.py:camera_from_scene reads it)."""
-        return {"width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy, "cx": self.cx,
-                "cy": self.cy}
+        out: dict[str, Any] = {"width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy,
+                               "cx": self.cx, "cy": self.cy}
+        if self.T_base_camera is not None:
+            out["T_base_camera"] = [list(row) for row in self.T_base_camera]
+        return out
 
 
 @dataclass(frozen=True)
@@ -151,8 +156,8 @@ def plan_frame(pipeline: FramePipeline, frame: Frame) -> FrameDecision:
     motion = None
     if pipeline.gate is not None and result.plan is not None:
         report = pipeline.gate.screen_plan(result.plan, facts.scene)
-        motion = {**report.to_json(), "T_base_camera": np.asarray(
-            pipeline.gate.robot.T_base_head_camera, dtype=float).round(6).tolist(),
+        camera = frame.camera.T_base_camera or pipeline.gate.robot.T_base_head_camera
+        motion = {**report.to_json(), "T_base_camera": np.asarray(camera, dtype=float).round(6).tolist(),
             "joint_names": {a.side: list(a.joint_names) for a in pipeline.gate.robot.arms}}
     t3 = time.perf_counter()
     timings = {"perception": (t1 - t0) * 1e3, "planning": (t2 - t1) * 1e3, "motion": (t3 - t2) * 1e3}

@@ -3,8 +3,9 @@ to watch a trial in Foxglove or RViz, and a recording of known content for the r
 
 Topics: the colour image (``rgb8``), the aligned depth image (``16UC1`` [mm], the RealSense
 convention, or ``32FC1`` [m]), the camera info, ``/tf_static`` (``base_link`` -> the camera's optical
-frame, and each arm's mount), ``/tf`` and ``/joint_states`` during execution (the robot's arm
-bodies and joints, sampled every :data:`SAMPLE_EVERY_S` of simulated time), ``/sim/overview`` (the
+frame, and -> every robot link of the URDF that does not move: torso, head, arm mounts), ``/tf`` and
+``/joint_states`` during execution (``base_link`` -> each arm link, and the 14 arm joints, sampled
+every :data:`SAMPLE_EVERY_S` of simulated time), ``/sim/overview`` (the
 executor's overview frames, when recorded), and the decision topics of ``bag plan``
 (agrilogic/ros/decisions.py) for the scene and plan the trial ran. Stamps: simulated time from
 :data:`START_NS` (2026-01-01T00:00:00Z); the observation is at the start, execution follows.
@@ -40,6 +41,8 @@ class JointRecorder:
     every_s: float = SAMPLE_EVERY_S
     names: tuple[str, ...] = ()
     samples: list[tuple[float, np.ndarray, dict[str, tuple[np.ndarray, np.ndarray]]]] = field(default_factory=list)
+    #: Every robot link that does not move (torso, head, mounts: the URDF's links outside the arms) in B.
+    fixed: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         import mujoco
@@ -51,13 +54,21 @@ class JointRecorder:
                                for n in self.names], dtype=int)
         bodies = [b for side in ("left", "right") for b in robot.arm_bodies[side]] if robot else []
         self._bodies = {b: int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b)) for b in bodies}
+        self._root, self._fixed_ids = _robot_tree(model, set(bodies)) if robot else (-1, {})
         self._next = 0.0
+
+    def _in_base(self, data: Any, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Body ``i``'s pose (position [m], rotation) in the robot's base link (B)."""
+        r0, p0 = np.array(data.xmat[self._root]).reshape(3, 3), np.array(data.xpos[self._root])
+        return r0.T @ (np.array(data.xpos[i]) - p0), r0.T @ np.array(data.xmat[i]).reshape(3, 3)
 
     def __call__(self, model: Any, data: Any) -> None:
         if not self.names or data.time + 1e-9 < self._next:
             return
         self._next = data.time + self.every_s
-        poses = {b: (np.array(data.xpos[i]), np.array(data.xmat[i]).reshape(3, 3)) for b, i in self._bodies.items()}
+        if not self.fixed:  # the links that never move, once: they go to /tf_static
+            self.fixed = {b: self._in_base(data, i) for b, i in self._fixed_ids.items()}
+        poses = {b: self._in_base(data, i) for b, i in self._bodies.items()}
         self.samples.append((float(data.time), np.array(data.qpos[self._qadr]), poses))
 
     def __enter__(self) -> JointRecorder:
@@ -89,15 +100,31 @@ def camera_items(stamp: int, rgb: np.ndarray, depth_m: np.ndarray, camera: Mappi
             (stamp, t.SIM_INFO, info)]
 
 
+def _robot_tree(model: Any, arm: set[str]) -> tuple[int, dict[str, int]]:
+    """The robot's root body id and {name: id} of its other bodies outside ``arm`` (the fixed links)."""
+    import mujoco
+
+    from agrilogic.sim.robot_mjcf import ROBOT_BODY
+
+    root = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ROBOT_BODY))
+
+    def below_root(i: int) -> bool:
+        while i > 0 and i != root:
+            i = int(model.body_parentid[i])
+        return i == root
+
+    fixed = {model.body(i).name: i for i in range(1, model.nbody)
+             if i != root and below_root(i) and model.body(i).name not in arm}
+    return root, fixed
+
+
 def static_items(camera: Mapping[str, Any], recorder: JointRecorder | None) -> list[Item]:
-    """/tf_static: base_link -> the optical frame (the scene's T_base_camera), and the arms' mounts."""
+    """/tf_static: base_link -> the optical frame (the scene's T_base_camera), and -> every robot
+    link that does not move (the URDF's links outside the arms, as simulated)."""
     tfs = [m.transform(START_NS, t.BASE_FRAME, t.OPTICAL_FRAME, np.asarray(camera["T_base_camera"], dtype=float))]
-    if recorder is not None and recorder.samples:
-        first = recorder.samples[0][2]
-        for side in ("left", "right"):
-            mount = f"link_{side}_arm_0"
-            if mount in first:
-                tfs.append(m.transform(START_NS, t.BASE_FRAME, f"{mount}_home", _homogeneous(*first[mount])))
+    if recorder is not None:
+        tfs += [m.transform(START_NS, t.BASE_FRAME, name, _homogeneous(*pose))
+                for name, pose in sorted(recorder.fixed.items())]
     return [(START_NS, t.TF_STATIC, m.tf_message(tfs))]
 
 

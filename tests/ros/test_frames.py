@@ -101,3 +101,25 @@ def test_an_unknown_encoding_names_the_topic(make_bag: Callable[..., Path], kw: 
     with pytest.raises(InputError) as err:
         _frames(make_bag(**kw))
     assert err.value.one_line().startswith(f"{topic}: {text}")
+
+
+def test_the_camera_pose_comes_from_a_tf_static_chain(tmp_path: Path, make_bag: Callable[..., Path]) -> None:
+    from agrilogic.ros import messages as m
+    from agrilogic.ros.writer import write_recording
+
+    mount = np.eye(4)
+    mount[:3, 3] = [0.1, 0.0, 1.0]
+    optical = np.eye(4)
+    optical[:3, :3] = [[0, 0, 1], [-1, 0, 0], [0, -1, 0]]  # z forward = the mount's x
+    optical[:3, 3] = [0.02, 0.0, 0.0]
+    plain = make_bag(frames=1)
+    assert _frames(plain)[0].camera.T_base_camera is None  # no /tf_static: the robot's own head camera
+    with open_recording(plain) as rec:
+        items = [(ns, topic, msg) for topic, ns, msg in rec.messages(list(rec.topics()))]
+    t0 = items[0][0]
+    tf = m.tf_message([m.transform(t0, "base_link", "camera_mount", mount),
+                       m.transform(t0, "camera_mount", "camera_color_optical_frame", optical)])
+    chained = write_recording(tmp_path / "chained", [*items, (t0, "/tf_static", tf)])
+    got = np.asarray(_frames(chained)[0].camera.T_base_camera)
+    assert np.allclose(got, mount @ optical, atol=1e-9)
+    assert _frames(chained)[0].camera.to_scene()["T_base_camera"] == [list(r) for r in got]
