@@ -61,8 +61,16 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
                         push_direction=args.push_direction, tool_tilts_deg=args.tool_tilts,
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
-                        rules=tuple(args.rules), confidence=args.confidence)
+                        rules=tuple(args.rules), confidence=args.confidence, bag=_bag(args))
     return Campaign(args.trials, _planners(args), trial, args.seed)
+
+
+def _bag(args: argparse.Namespace) -> bool:
+    if getattr(args, "bag", False):  # the ros extra, checked before any trial runs
+        from agrilogic.ros.messages import typestore
+
+        typestore()
+    return bool(getattr(args, "bag", False))
 
 
 def _executor(args: argparse.Namespace) -> Any:

@@ -299,6 +299,11 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             record["timing"] = {"total_s": round(shared_s + time.perf_counter() - t_planner, 6),
                                 "modules": modules.modules, "wall_s": round(time.perf_counter() - t_start, 6)}
             records.append(record)
+        if cfg.bag and image_path is not None:  # --bag: the trial as ROS 2 recordings, trials/<pair>/bag/
+            from agrilogic.ros.trial_bag import write_trial_bags
+
+            write_trial_bags(image_path.parent, sim.obs.rgb, sim.obs.depth_m, gt_graph["camera"], scene_json,
+                             admitted.to_asp(), records)
         return records
     finally:
         sim.close()

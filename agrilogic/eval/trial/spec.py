@@ -64,6 +64,7 @@ class TrialConfig:
     confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial.confidence)
     push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
     tool_tilts_deg: tuple[float, ...] | None = None  # None: the gate's default (motion/tilt.py)
+    bag: bool = False  # also write the trial as ROS 2 recordings (agrilogic/ros/trial_bag.py); output only
 
     @property
     def gates(self) -> dict[str, Any]:
@@ -77,6 +78,7 @@ class TrialConfig:
 
     def to_json(self) -> dict[str, Any]:
         out = dataclasses.asdict(self)
+        del out["bag"]  # where the trial is also written, not what it is: no part of the campaign's definition
         out["constants"], out["rules"] = list(self.constants), list(self.rules)
         out["gates"] = self.gates
         return out

@@ -1,0 +1,69 @@
+"""A campaign trial as ROS 2 recordings (``agrilogic campaign ... --bag``).
+
+``RUN/trials/<pair>/bag/<planner label>/``: one recording per planner of the trial, each opening on
+its own in Foxglove or RViz (docs/ros.md). Each holds the trial's observation (the colour image
+``rgb8``, the aligned depth image ``16UC1`` [mm], the camera info, ``/tf_static`` ``base_link`` ->
+the camera's optical frame) and the decision topics (agrilogic/ros/decisions.py) of that planner's
+trial record: the scene graph the planner saw (the prediction, or the ground truth under
+``--perception gt``), its FACTs, the plan with every attempt, and the verdict with the final
+candidate's violations, the motion screening's and the execution's result. The joints during
+execution are not sampled here (``sim run --bag`` records them). Written atomically; a recording
+already there (a resumed campaign re-running a trial it had written) is kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from agrilogic.ros import topics as t
+
+BAG_DIR = "bag"
+
+
+def record_decision(record: Mapping[str, Any], scene: Mapping[str, Any], facts_asp: str,
+                    stamp_ns: int) -> dict[str, Any]:
+    """The decision topics' content of one trial record (agrilogic/schemas/trial.schema.json)."""
+    attempts = list(record.get("attempts") or [])
+    violations = list(attempts[-1].get("violations", [])) if attempts else []
+    plan = record.get("plan")
+    execution = dict(record.get("execution") or {})
+    feasibility = dict(record.get("feasibility") or {})
+    valid = plan is not None and not any(v.get("severity") == "error" for v in violations)
+    config = dict(record.get("config") or {})
+    result = {"planner": config.get("planner"), "label": config.get("label"),
+              "plan": plan, "attempts": attempts, "failure": record.get("failure"),
+              "verification": {"valid": valid, "violations": violations}}
+    verdict = {"accepted": plan is not None, "valid": valid, "violations": violations,
+               "outcome": execution.get("outcome"), "failure": record.get("failure"),
+               "flags": record.get("flags"), "screening": feasibility, "execution": execution}
+    return {"stamp_ns": stamp_ns, "frame_id": t.OPTICAL_FRAME, "scene": dict(scene),
+            "facts": {"admitted": list(record.get("facts", {}).get("admitted", []))}, "facts_asp": facts_asp,
+            "result": result, "verdict": verdict, "motion": None, "timings_ms": {}}
+
+
+def write_trial_bags(folder: Path, rgb: Any, depth_m: Any, camera: Mapping[str, Any], scene: Mapping[str, Any],
+                     facts_asp: str, records: Sequence[Mapping[str, Any]]) -> list[Path]:
+    """Write ``folder/bag/<label>/`` for each record (module docstring); returns the recordings' paths.
+
+    ``rgb``/``depth_m``: the trial's observation; ``camera``: the scene's camera block (with
+    ``T_base_camera``); ``scene``: the scene graph the planners were given; ``facts_asp``: its
+    admitted FACTs as ASP text.
+    """
+    from agrilogic.eval.records.labels import file_label
+    from agrilogic.ros.decisions import decision_messages
+    from agrilogic.ros.sim_bag import START_NS, camera_items, static_items
+    from agrilogic.ros.writer import write_recording
+
+    observation = camera_items(START_NS, rgb, depth_m, camera) + static_items(camera, None)
+    out = []
+    for record in records:
+        label = str(dict(record.get("config") or {}).get("label", "planner"))
+        path = folder / BAG_DIR / file_label(label)
+        if not path.exists():
+            decision = record_decision(record, scene, facts_asp, START_NS)
+            items = observation + [(START_NS, topic, msg) for topic, msg in decision_messages(decision)]
+            write_recording(path, items)
+        out.append(path)
+    return out
