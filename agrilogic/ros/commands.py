@@ -106,10 +106,12 @@ def cmd_bag_plan(args: argparse.Namespace) -> int:
                 if not args.quiet:
                     rate = n / max(1e-9, time.perf_counter() - t0)
                     d = summary["decision"] or {}
-                    print(f"bag plan: frame {ref.number + 1}/{len(sc.refs)} at {summary['time_s']:.3f} s: "
-                          f"{d.get('task', '-')} {d.get('target_id', '')} "
+                    # a terminal gets one line redrawn in place, a log one line per frame
+                    tty = sys.stderr.isatty()
+                    print(("\r\033[K" if tty else "") + f"bag plan: frame {ref.number + 1}/{len(sc.refs)} at "
+                          f"{summary['time_s']:.3f} s: {d.get('task', '-')} {d.get('target_id', '')} "
                           f"{'accepted' if summary['accepted'] else 'not accepted'} ({rate:.2f} frames/s)",
-                          file=sys.stderr)
+                          end="" if tty and n < len(todo) else "\n", file=sys.stderr, flush=True)
         parts = [store.get(frame_key(r)) for r in sc.refs]
         if any(p is None for p in parts):  # a part vanished under us: never write an incomplete recording
             raise InputError(str(store.root), "a decided frame could not be read back; run the command again")

@@ -91,12 +91,21 @@ def test_an_interrupted_run_resumes_without_losing_or_redoing_frames(
     monkeypatch.setattr(pipeline, "plan_frame", interrupted_at_the_second)
     assert main(argv) == 130
     assert not out.exists() and len(list((tmp_path / "out.partial" / "frames").glob("*.json"))) == 1
-    capsys.readouterr()
+    assert capsys.readouterr().err.startswith("bag plan: frame 1/2 at 0.000 s: ")  # a log: one line per frame
     calls.clear()
     monkeypatch.setattr(pipeline, "plan_frame", lambda p, f: calls.append(f.scene_id) or real(p, f))
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    terminal = Terminal()
+    monkeypatch.setattr("sys.stderr", terminal)
     assert main(argv) == 0
     assert calls == ["frame-000001"]  # only the frame that was not decided yet
-    assert "resuming: 1 of 2 frames already decided" in capsys.readouterr().err
+    err = terminal.getvalue()
+    assert "resuming: 1 of 2 frames already decided" in err
+    assert "\r\033[Kbag plan: frame 2/2 at 0.100 s: " in err and err.endswith("frames/s)\n")  # redrawn in place
     assert not (tmp_path / "out.partial").exists()
     lines = [json.loads(line) for line in (out / "frames.jsonl").read_text().splitlines()]
     assert [x["frame"] for x in lines] == [0, 1] and lines[0]["decision"] == lines[1]["decision"]
