@@ -24,6 +24,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from agrilogic.scene import scene_from_json
 from perception.graph import default_vocab, ground_truth, prediction_from_scene
 from perception.recall import RecallAccumulator
 
@@ -84,8 +85,14 @@ class SggRecall:
                 "note": self.note}
 
 
-def restrict(graph: Mapping[str, Any], atoms: Sequence[str]) -> dict[str, Any]:
-    """``graph`` cut to the objects and relations that are FACTs in ``atoms`` (what the gates admitted)."""
+def restrict(graph: Mapping[str, Any], atoms: Sequence[str], where: str = "<scene>") -> dict[str, Any]:
+    """``graph`` cut to the objects and relations that are FACTs in ``atoms`` (what the gates admitted).
+
+    Raises:
+        SceneError: ``graph`` breaks the scene contract (a hand-edited log: a relation without its
+            ``object``, a string for the objects); checked before any field is read.
+    """
+    scene_from_json(graph, where)
     objects = {int(m.group(1)) for a in atoms if (m := _OBJ.match(a))}
     rels = {(int(m.group(1)), m.group(2), int(m.group(3))) for a in atoms if (m := _REL.match(a))}
     out = dict(graph)
@@ -146,8 +153,10 @@ def score_records(records: Sequence[Mapping[str, Any]]) -> SggRecall:
     scored = 0
     for raw in scenes:
         facts = raw["facts"]
-        gt = ground_truth(restrict(raw["scene"]["ground_truth"], facts["ground_truth"]), vocab)
-        pred = prediction_from_scene(restrict(raw["scene"]["predicted"], facts["admitted"]), vocab)
+        where = f"{raw.get('trial_id')}: scene"
+        gt = ground_truth(restrict(raw["scene"]["ground_truth"], facts["ground_truth"], f"{where}.ground_truth"), vocab)
+        pred = prediction_from_scene(restrict(raw["scene"]["predicted"], facts["admitted"], f"{where}.predicted"),
+                                     vocab)
         if acc.add(gt, pred) is None:
             continue  # no ground-truth relation: skipped, as in the SGG protocol
         scored += 1

@@ -117,3 +117,20 @@ def test_restrict_keeps_only_admitted_atoms() -> None:
     assert [o["id"] for o in out["objects"]] == [1, 2]
     assert out["relations"] == [rel(1, "occluded", 2), rel(1, "near", 3)]
     assert len(GT_A["objects"]) == 4  # the input is left alone
+
+
+@pytest.mark.parametrize("damage", ["no object", "string objects", "not a graph"])
+def test_a_hand_edited_logged_graph_is_one_scene_error(damage: str) -> None:
+    from agrilogic.errors import SceneError
+
+    r = copy.deepcopy(record("t0", GT_A, SEEN_A))
+    predicted = r["scene"]["predicted"]
+    if damage == "no object":
+        del predicted["relations"][0]["object"]
+    elif damage == "string objects":
+        predicted["objects"] = "x"
+    else:
+        r["scene"]["predicted"] = "hello"
+    with pytest.raises(SceneError, match=r"t0-rules: scene\.predicted") as err:
+        score_records([r])
+    assert "\n" not in err.value.one_line()
