@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from agrilogic.native_stderr import NativeLog, quiet_native_stderr
 from motion.camera import FloatArray, frozen_array
 from motion.embedded import embedded_urdf
 from motion.errors import MotionDependencyError, RobotModelError
@@ -140,11 +141,14 @@ def build_robot(urdf_text: str, source: str, config: RobotConfig | None = None) 
     """
     pin, coal = _pin()
     config = config or RobotConfig()
+    native = NativeLog()
     try:
         patched = patch_urdf(urdf_text)
-        full = pin.buildModelFromXML(patched.xml)
+        with quiet_native_stderr() as native:  # urdfdom's own "Error: ... at line N in joint.cpp" lines
+            full = pin.buildModelFromXML(patched.xml)
     except (ValueError, RuntimeError) as exc:
-        raise RobotModelError(source, " ".join(str(exc).split())) from None
+        said = next((line.removeprefix("Error:").strip() for line in native.lines if line.startswith("Error:")), "")
+        raise RobotModelError(source, " ".join(str(exc).split()) + (f" (urdfdom: {said})" if said else "")) from None
     needed = [f"{s}_arm_{i}" for s in SIDES for i in range(7)]
     needed_frames = ["ee_right", "ee_left", "link_head_2", "link_torso_5"]
     missing = [n for n in needed if not full.existJointName(n)]

@@ -125,3 +125,20 @@ def test_robot_descriptions_offline_falls_through_fast(monkeypatch: pytest.Monke
     model = robot_mod.load_robot()
     assert model.source == "embedded" and time.perf_counter() - t0 < 5.0
     assert "network is unreachable" in " ".join(model.resolution)
+
+
+def test_urdfdoms_own_error_lines_become_part_of_the_one_line(tmp_path: Path) -> None:
+    """urdfdom writes 'Error: ... at line N in joint.cpp' on descriptor 2 itself, before Pinocchio raises."""
+    import subprocess
+    import sys
+
+    bad = tmp_path / "bad.urdf"
+    bad.write_text('<robot name="x"><link name="a"/><joint name="j" type="revolute"><parent link="a"/>'
+                   '<child link="b"/></joint></robot>')
+    root = Path(__file__).resolve().parents[2]
+    res = subprocess.run([sys.executable, "-m", "agrilogic", "check", "examples/fig4_leaf_occlusion.json",
+                          "examples/fig4_leaf_occlusion.plan.json", "--feasibility", "--robot", str(bad)],
+                         cwd=root, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count("\n") == 1 and res.stderr.startswith("agrilogic: error: robot model"), res.stderr
+    assert "(urdfdom: Joint [j] is of type REVOLUTE but it does not specify limits)" in res.stderr
