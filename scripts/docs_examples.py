@@ -5,7 +5,8 @@ A ```console block holds commands (``$ `` lines; a line ending in ``\\`` continu
 the output each prints, stdout and stderr together as a terminal shows them. Each block runs in one
 working directory, its commands one after another in one bash shell (an ``export`` carries over).
 Compared after normalising only what must vary between runs: wall times (``38.9 ms``, ``in 4.0 s
-(60.3 records/min)``, ``"generation_s": 7.6``), the working directory's own path, and trailing blanks.
+(60.3 records/min)``, ``"generation_s": 7.6`` and jq's ``"generation_s":7.6``), the working
+directory's own path, and trailing blanks.
 A line ``...`` of the page stands for any number of lines, and ``...`` inside a line for any text.
 
 A comment on the line before the fence marks a block: ``<!-- example: slow -->`` (the language
@@ -37,7 +38,7 @@ MARK = re.compile(r"<!--\s*example:\s*(slow|skip)\b\s*(.*?)\s*-->")
 NORMALISE: tuple[tuple[re.Pattern[str], str], ...] = (
     (re.compile(r"\b\d+(?:\.\d+)? ms\b"), "<T> ms"),
     (re.compile(r"\bin \d+(?:\.\d+)? s \(\d+(?:\.\d+)? records/min\)"), "in <T> s (<R> records/min)"),
-    (re.compile(r'"(\w+_s)": \d+(?:\.\d+)?(?:e-?\d+)?'), r'"\1": <T>'),
+    (re.compile(r'"(\w+_s)":( ?)\d+(?:\.\d+)?(?:e-?\d+)?'), r'"\1":\2<T>'),  # json.dumps and jq -c
 )
 
 
@@ -169,13 +170,21 @@ def run_block(block: Block, workdir: Path, env: dict[str, str], timeout_s: float
     return result
 
 
+def has_wildcard(expected: tuple[str, ...], actual: tuple[str, ...]) -> bool:
+    """Whether the page's output uses ``...`` as a wildcard: a ``...`` line, or a line holding ``...``
+    that the actual output does not print as it stands (``obj(...)`` printed by the command is text)."""
+    printed = {normalise(a) for a in actual}
+    return any(x.strip() == "..." or ("..." in x and normalise(x) not in printed) for x in expected)
+
+
 def update(path: Path, outcomes: list[Outcome]) -> int:
-    """Write each differing command's actual output into ``path``; returns how many were rewritten."""
+    """Write each differing command's actual output into ``path``; returns how many were rewritten
+    (an output that uses ``...`` as a wildcard is left as it is: that is the page's choice)."""
     lines = path.read_text(encoding="utf-8").splitlines()
     done = 0
     for o in sorted(outcomes, key=lambda o: o.command.output_start, reverse=True):
         c = o.command
-        if o.ok or o.exit_code is None or any("..." in x for x in c.expected):
+        if o.ok or o.exit_code is None or has_wildcard(c.expected, o.actual):
             continue
         lines[c.output_start:c.output_end] = [(c.indent + x).rstrip() for x in o.actual]
         done += 1

@@ -60,6 +60,24 @@ def test_readme_example(block: object, workdir: Path) -> None:
                     "--update):\n" + "\n\n".join(bad)
 
 
+def test_a_changed_output_in_the_code_fails_the_readme_test(workdir: Path, tmp_path: Path) -> None:
+    """The README's ``facts --format text`` block, run once as it is and once with one documented
+    output changed in the code (``FactSet.to_text`` prints ``close:`` for ``near:``, patched in through
+    a ``sitecustomize`` module on PYTHONPATH): the first matches the page, the second does not."""
+    (block,) = [b for b in BLOCKS if b.commands[0].text.startswith("agrilogic facts ") and "--format text" in
+                b.commands[0].text]
+    env = DX.default_env(Path(sys.executable).parent)
+    assert all(o.ok for o in DX.run_block(block, workdir, env, 120))
+    (tmp_path / "sitecustomize.py").write_text(
+        "import agrilogic.facts as f\n"
+        "_text = f.FactSet.to_text\n"
+        "f.FactSet.to_text = lambda self: _text(self).replace('near:', 'close:')\n")
+    changed = {**env, "PYTHONPATH": str(tmp_path)}
+    (outcome,) = DX.run_block(block, workdir, changed, 120)
+    assert outcome.exit_code == 0 and not outcome.ok
+    assert "-near: 5>4" in outcome.diff() and "+close: 5>4" in outcome.diff()
+
+
 # --- the comparison itself -------------------------------------------------------------------------------
 
 PAGE = """intro
@@ -92,6 +110,8 @@ def test_blocks_commands_and_marks_are_parsed() -> None:
 def test_wall_times_are_normalised_and_nothing_else() -> None:
     assert DX.matches(("in 4.0 s (60.3 records/min) [38.9 ms]",), ["in 9.1 s (12.0 records/min) [1.2 ms]"])
     assert DX.matches(('{"generation_s": 7.6}',), ['{"generation_s": 0.31}'])
+    assert DX.matches(('{"tokens_out":15,"generation_s":7.6}',), ['{"tokens_out":15,"generation_s":10.128688}'])
+    assert not DX.matches(('{"tokens_out":15,"generation_s":7.6}',), ['{"tokens_out":16,"generation_s":7.6}'])
     # simulated time, distances and rates are what the README documents: a change must fail
     assert not DX.matches(("success_safe in 7.47 s simulated",), ["success_safe in 9.47 s simulated"])
     assert not DX.matches(("push segment: 0.110 m, 12 samples",), ["push segment: 0.152 m, 17 samples"])
@@ -130,3 +150,16 @@ def test_update_rewrites_only_the_differing_output(tmp_path: Path) -> None:
     assert DX.update(page, outcomes) == 2
     assert page.read_text() == "x\n```console\n$ echo a \\\n  b\na b\n$ echo c\nc\n$ printf 'd\\ne\\n'\nd\ne\n```\ny\n"
     assert all(o.ok for o in DX.run_block(DX.parse(page)[0], tmp_path, DX.default_env(None), 60))
+
+
+def test_update_rewrites_an_output_that_prints_dots_but_not_a_wildcard(tmp_path: Path) -> None:
+    """``obj(...)`` printed by the command is text, not a wildcard: a stale line beside it is rewritten;
+    an output with a ``...`` line or a ``...`` standing for text is the page's choice and stays."""
+    page = tmp_path / "page.md"
+    page.write_text("```console\n$ printf 'use obj(...)\\nline 45\\n'\nuse obj(...)\nline 43\n"
+                    "$ printf 'a\\nb\\n'\n...\nc\n$ echo abc\na...d\n```\n")
+    (block,) = DX.parse(page)
+    outcomes = DX.run_block(block, tmp_path, DX.default_env(None), 60)
+    assert [o.ok for o in outcomes] == [False, False, False]
+    assert DX.update(page, outcomes) == 1
+    assert page.read_text().startswith("```console\n$ printf 'use obj(...)\\nline 45\\n'\nuse obj(...)\nline 45\n$")
