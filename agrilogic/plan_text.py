@@ -15,6 +15,11 @@ from agrilogic.planners.base import OUTCOME_REOBSERVE, PlannerResult
 from agrilogic.verify import CheckResult
 
 
+def _target(target_id: int | None) -> str:
+    """A decision's target as the text prints it: ``-`` for a decision without one (idle)."""
+    return "-" if target_id is None else str(target_id)
+
+
 def plan_text(result: PlannerResult) -> str:
     """``agrilogic plan``: the decision, its actions, the verdict, and what the planner adds."""
     lines = [f"planner: {result.planner}"]
@@ -25,8 +30,7 @@ def plan_text(result: PlannerResult) -> str:
     elif plan is None:
         lines.append(f"no plan: {result.failure or 'planning failed'}")
     else:
-        target = plan.target_id
-        lines.append(f"decision: {plan.task} target {target if target is not None else '-'}, "
+        lines.append(f"decision: {plan.task} target {_target(plan.target_id)}, "
                      f"cooperation {'yes' if plan.cooperation else 'no'}")
         for k, a in enumerate(plan.actions, start=1):
             disp = f"  ({a.displacement_m:.3f} m)" if a.displacement_m is not None else ""
@@ -40,7 +44,7 @@ def plan_text(result: PlannerResult) -> str:
     for k, alt in enumerate(result.alternatives, start=1):
         p = alt.plan
         acts = ", ".join(f"{a.primitive} {a.object_id}" for a in p.actions) or "no actions"
-        lines.append(f"  alternative {k}: {p.task} target {p.target_id} ({acts}), cost {list(alt.cost)}")
+        lines.append(f"  alternative {k}: {p.task} target {_target(p.target_id)} ({acts}), cost {list(alt.cost)}")
     for r in result.replans:
         lines.append(f"  re-planned after: {'; '.join(v.message for v in r.violations)}")
     if result.attempts is not None and not result.accepted:

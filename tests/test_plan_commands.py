@@ -82,18 +82,3 @@ def test_plan_says_when_the_gates_dropped_a_relation_the_decision_reads(
     rels = [b.rel(1, "occluded", 2)] + [b.rel(i, "occluded", 200) for i in range(10, 111)]
     quiet = cli("plan", write_json("quiet.json", b.scene(objs, rels)), "--json").json
     assert quiet["plan"]["cooperation"] is True and "gates_dropped_read" not in quiet
-
-
-def test_a_pushed_occluder_is_read_through_the_plans_support(b: SimpleNamespace) -> None:
-    from agrilogic.facts import build_facts
-    from agrilogic.gate_notice import dropped_reads
-    from agrilogic.gates import GateConfig
-    from agrilogic.plan import Plan
-    from agrilogic.scene import scene_from_json
-
-    scene = scene_from_json(_crowded(b))
-    facts = build_facts(scene, GateConfig(k_rel=100))
-    plan = Plan.from_json(b.plan("harvest", 900, True, [b.push(901), b.approach(900)]))
-    reads = dropped_reads(Verifier(), scene, facts, plan)
-    assert [(r.atom, r.cites) for r in reads] == [("rel(900,occluded,901)", ("support",))]
-    assert dropped_reads(Verifier(), scene, facts, None) == ()

@@ -44,6 +44,13 @@ def test_a_rule_result_shows_its_trace_and_a_failure_its_reason() -> None:
     assert "outcome: RE-OBSERVE: the decision rests on uncertain FACTs: rel(1,occluded,2)" in plan_text(withheld)
 
 
+def test_an_idle_alternative_has_no_target_and_never_prints_none() -> None:
+    idle = SolvedPlan(Plan("idle", None, False, ()), (1, 0))
+    text = plan_text(PlannerResult("asp", PLAN, CheckResult(True, False, ()), cost=(0, 1), preferences={"60": "a"},
+                                   alternatives=(idle,)))
+    assert "  alternative 1: idle target - (no actions), cost [1, 0]\n" in text and "None" not in text
+
+
 def test_the_verdict_line() -> None:
     assert verdict_line(CheckResult(False, True, (BLOCKED, WARN))) == (
         "verification: INVALID (1 errors, 1 warnings), hallucination")
