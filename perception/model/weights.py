@@ -90,9 +90,19 @@ def pick_device(name: str = "auto") -> torch.device:
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
     try:
-        return torch.device(name)
+        device = torch.device(name)
     except RuntimeError:
         raise InputError("device", f"unknown device {name!r} (auto, cpu, cuda, cuda:1 ...)") from None
+    if device.type == "cuda":  # checked here: torch's own message comes from deep inside the first .to()
+        count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if count == 0:
+            raise InputError("device", f"{name!r}: no CUDA device on this machine (use cpu or auto)")
+        if device.index is not None and device.index >= count:
+            raise InputError("device", f"{name!r}: this machine has {count} CUDA device(s), cuda:0 .. "
+                                       f"cuda:{count - 1}")
+    elif device.type != "cpu":
+        raise InputError("device", f"{name!r}: not a device this command runs on (auto, cpu, cuda, cuda:1 ...)")
+    return device
 
 
 def load_weights(model: SceneGraphModel, path: str | Path) -> int:

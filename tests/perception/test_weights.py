@@ -19,6 +19,19 @@ def test_pick_device_by_name() -> None:
         pick_device("abacus")
 
 
+def test_a_device_this_machine_lacks_is_one_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    with pytest.raises(InputError, match=r"device: 'cuda': no CUDA device on this machine"):
+        pick_device("cuda")
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "device_count", lambda: 1)
+    assert pick_device("cuda:0") == torch.device("cuda:0")
+    with pytest.raises(InputError, match=r"'cuda:3': this machine has 1 CUDA device"):
+        pick_device("cuda:3")
+    with pytest.raises(InputError, match="not a device this command runs on"):
+        pick_device("meta")
+
+
 def test_unreadable_weights_are_input_errors(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="weights file not found"):
         load_weights(None, tmp_path / "none.pt")  # type: ignore[arg-type]
