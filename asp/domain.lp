@@ -17,6 +17,10 @@ default_push_mm(push_displacement_mm).
 % Admissible push displacement range, in millimetres.
 #const min_push_mm = 10.
 #const max_push_mm = 200.
+% How many pushes one object may get in one plan. 1 is the paper's single-shot plan; the
+% closed loop (campaign --loop closed) re-pushes a leaf that the look after a push found still
+% in the way and verifies each revision with this set to its --max-pushes.
+#const max_pushes_per_object = 1.
 
 % -----------------------------------------------------------------------------
 % Task semantics (paper Section 3.3: harvest ripe fruit, thin unripe fruit,

@@ -206,7 +206,8 @@ class FeasibilityGate:
         R_ee = camera_facing_rotation(geometry.camera.z_base, roll_rad=cfg.roll_rad)  # noqa: N806
         return Context(robot, geometry, world, R_ee, q0, self.seed, cfg.ik, cfg.planning,
                        shoulders, cfg.push_direction, cfg.sweep_from_view_ray,
-                       cfg.avoid_pushed_leaf, tool_tilts_deg=cfg.tool_tilts_deg)
+                       cfg.avoid_pushed_leaf, tool_tilts_deg=cfg.tool_tilts_deg,
+                       tried_pushes=frozenset(cfg.tried_pushes))
 
     def _screen_action(self, ctx: Context, step: int, action: Any,
                        target_id: int | None, roles: RobotConfig) -> ActionResult:

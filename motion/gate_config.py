@@ -42,6 +42,9 @@ class GateConfig:
             not look through more leaves than the camera-facing one. ``()`` screens only
             R_EE^B, as the paper does.
         intrinsics: camera intrinsics used when the scene's camera block omits them.
+        tried_pushes: (object id, push candidate name) pairs already executed in this trial
+            (the closed loop's revisions, agrilogic/sim/push_loop.py): a push of that object
+            screens those directions after every other one.
     """
 
     delta_app_m: float = DELTA_APP_M
@@ -59,6 +62,7 @@ class GateConfig:
     ik: IKConfig = field(default_factory=IKConfig)
     planning: PlanningConfig = field(default_factory=PlanningConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)
+    tried_pushes: tuple[tuple[int, str], ...] = ()
 
     def __post_init__(self) -> None:
         if self.push_direction not in PUSH_DIRECTIONS:

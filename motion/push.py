@@ -251,6 +251,9 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
                                 hold_clearance_m(ctx.robot, side),
                                 edge_clearance_m(ctx.robot, side))
         cands = with_tilts(ctx, cands, tool_radius_m(ctx.robot, side))
+        if ctx.tried_pushes:  # a closed-loop revision: the directions that did not clear go last
+            cands = (tuple(c for c in cands if (object_id, c.name) not in ctx.tried_pushes)
+                     + tuple(c for c in cands if (object_id, c.name) in ctx.tried_pushes))
         directions = sum(c.orientation == "camera" for c in cands)  # those screened, untilted
     except ValueError as exc:
         return base(violations=(violation(

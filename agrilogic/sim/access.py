@@ -13,6 +13,12 @@ Rule ``access`` (the default since issue #14; docs/sim.md "Outcomes"):
 * a contact above the force threshold with a rigid organ other than the arm's own target
   stays a safety risk (unchanged).
 
+Rule ``approach_access`` (``--loop closed``, :data:`CLOSED_RULE`): every action reached, the
+primary arm approached only after the look after the last push found every access ray clear,
+and the access at the approach is clear; no visible-fraction gain is asked of a push. Records
+of both protocols carry the verdicts of all three rules (``success_push_gain_rule``,
+``success_approach_access_rule``, ``success_visible_fraction_rule``).
+
 Rule ``visible_fraction`` (before issue #14, what old logs were scored with): every action
 reached and, after a push, visible fraction ≥ 0.5 and higher than before. Records without
 a ``success_rule`` field were scored with it.
@@ -20,7 +26,7 @@ a ``success_rule`` field were scored with it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -29,6 +35,10 @@ from agrilogic.ontology import Ontology
 from agrilogic.sim.collision_bits import TOOL_GROUP
 
 SUCCESS_RULE = "access"
+# The closed loop's rule (agrilogic/sim/push_loop.py): every action reached, the approach ran after
+# a look that found the access rays clear, and the access at the approach is clear; a push is
+# judged by what it does for access, not by its visible-fraction gain.
+CLOSED_RULE = "approach_access"
 OLD_SUCCESS_RULE = "visible_fraction"
 RAY_CONE_RAD = 0.9  # surface points up to this angle from the TCP-facing pole [rad]
 
@@ -41,6 +51,9 @@ class AccessCheck:
     rays: int
     leaf_blocked: int
     rigid_blocked: int
+    # the leaf parts hit first, as (part id, rays) most rays first (check_access); geom ids from
+    # access_rays alone
+    leaf_hits: tuple[tuple[int, int], ...] = ()
 
     @property
     def clear(self) -> bool:
@@ -48,8 +61,11 @@ class AccessCheck:
         return self.rays > 0 and self.leaf_blocked == 0
 
     def to_json(self) -> dict[str, object]:
-        return {"rays": self.rays, "leaf_blocked": self.leaf_blocked,
-                "rigid_blocked": self.rigid_blocked, "clear": self.clear}
+        out: dict[str, object] = {"rays": self.rays, "leaf_blocked": self.leaf_blocked,
+                                  "rigid_blocked": self.rigid_blocked, "clear": self.clear}
+        if self.leaf_hits:
+            out["leaf_parts"] = [[p, n] for p, n in self.leaf_hits]
+        return out
 
 
 def surface_points(centre_m: np.ndarray, radius_m: float, towards_m: np.ndarray,
@@ -81,6 +97,7 @@ def access_rays(model: Any, data: Any, p_from_m: np.ndarray, target_geoms: set[i
     origin = np.asarray(p_from_m, dtype=np.float64)
     pts = surface_points(centre_m, radius_m, origin)
     leaf = rigid = 0
+    hits: dict[int, int] = {}
     for p in pts:
         vec = p - origin
         length = float(np.linalg.norm(vec))
@@ -93,9 +110,10 @@ def access_rays(model: Any, data: Any, p_from_m: np.ndarray, target_geoms: set[i
             continue
         if g in leaf_geoms:
             leaf += 1
+            hits[g] = hits.get(g, 0) + 1
         elif g in rigid_geoms:
             rigid += 1
-    return AccessCheck(len(pts), leaf, rigid)
+    return AccessCheck(len(pts), leaf, rigid, tuple(sorted(hits.items(), key=lambda t: (-t[1], t[0]))))
 
 
 def push_succeeded(before: float | None, after: float | None, gain_min: float) -> bool:
@@ -118,6 +136,10 @@ def check_access(sim: Any, p_tcp_m: np.ndarray, target_part: int) -> AccessCheck
     leaves = {g for g, p in enumerate(geom_part) if int(p) > 0 and rigidity[int(p)] == "flexible"}
     rigid = {g for g, p in enumerate(geom_part) if int(p) > 0 and rigidity[int(p)] == "rigid"}
     sphere = part.geoms[0]
-    return access_rays(sim.compiled.model, sim.data, p_tcp_m, target, leaves, rigid,
-                       np.asarray(sphere.pos, dtype=np.float64), float(sphere.size[0]),
-                       TOOL_GROUP)
+    acc = access_rays(sim.compiled.model, sim.data, p_tcp_m, target, leaves, rigid,
+                      np.asarray(sphere.pos, dtype=np.float64), float(sphere.size[0]),
+                      TOOL_GROUP)
+    parts: dict[int, int] = {}
+    for g, n in acc.leaf_hits:  # geoms -> the leaf parts they belong to
+        parts[int(geom_part[g])] = parts.get(int(geom_part[g]), 0) + n
+    return replace(acc, leaf_hits=tuple(sorted(parts.items(), key=lambda t: (-t[1], t[0]))))

@@ -57,6 +57,13 @@ def add_sim_parser(
     p.add_argument("--push-direction", choices=("clearing", "paper"), default="clearing",
                    help="push geometry: clearing (default, motion/clearing.py) or paper (Eq. 27)")
     p.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
+    p.add_argument("--loop", choices=("single", "closed"), default="single",
+                   help="single (default): the plan runs open loop; closed: after every push the scene is "
+                        "rendered again and, while a leaf blocks the access rays from the approach pose, the "
+                        "plan is revised (verified by clingo, screened by the gate) before the approach "
+                        "(--arms robot only)")
+    p.add_argument("--max-pushes", type=int, default=3, metavar="N",
+                   help="closed loop: the most pushes, the planned one included (1..5, default 3)")
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "

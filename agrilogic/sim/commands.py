@@ -82,6 +82,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if rejected is not None:
         _bag(args, bundle, scene, plan, rejected)
         return _report(args, rejected)
+    loop = _loop(args, scene, plan)
     arms = None
     if args.arms == "robot":
         arms = load_arms(args.robot, args.seed)
@@ -101,9 +102,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             from agrilogic.ros.sim_bag import JointRecorder  # the ros extra, only with --bag
 
             with JointRecorder(sim) as recorder:
-                outcome = execute_plan(sim, plan, cfg, gate=gate)
+                outcome = execute_plan(sim, plan, cfg, gate=gate, loop=loop)
         else:
-            recorder, outcome = None, execute_plan(sim, plan, cfg, gate=gate)
+            recorder, outcome = None, execute_plan(sim, plan, cfg, gate=gate, loop=loop)
     finally:
         sim.close()
     _bag(args, bundle, scene, plan, outcome, recorder, cfg.frame_every_s)
@@ -136,14 +137,29 @@ def _perceived(path: str, bundle: Bundle) -> dict[str, object]:
     return ground_perceived(raw, bundle.scene, bundle.depth_m)
 
 
+def _facts(scene: dict[str, object]) -> Any:
+    # ground-truth graphs score every relation 1.0: keep them all (K_rel as large as the graph)
+    relations = scene.get("relations") or []
+    return build_facts(scene_from_json(dict(scene), "scene.json"),
+                       GateConfig(k_rel=max(100, len(relations))))  # type: ignore[arg-type]
+
+
+def _loop(args: argparse.Namespace, scene: dict[str, object], plan: dict[str, object]) -> Any:
+    """--loop/--max-pushes: the closed loop's revisions are verified on the scene's FACTs."""
+    from agrilogic.sim.revise import loop_config  # the trial's reviser, only with --loop
+
+    loop, max_pushes = str(getattr(args, "loop", "single")), int(getattr(args, "max_pushes", 3))
+    if not 1 <= max_pushes <= 5:
+        raise InputError("--max-pushes", f"must be in 1..5 (a plan holds at most 6 actions), got {max_pushes}")
+    if loop == "closed" and args.arms != "robot":
+        raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
+    return loop_config(loop, max_pushes, (), (), _facts(scene), plan)
+
+
 def _verify(scene: dict[str, object], plan: dict[str, object]) -> Outcome | None:
     """The verifier's verdict first (asp/verify/*.lp, the one definition of validity): an
     invalid plan is never executed; returns the abort outcome, or None when the plan is valid."""
-    # ground-truth graphs score every relation 1.0: keep them all (K_rel as large as the graph)
-    relations = scene.get("relations") or []
-    facts = build_facts(scene_from_json(dict(scene), "scene.json"),
-                        GateConfig(k_rel=max(100, len(relations))))  # type: ignore[arg-type]
-    check = Verifier().check(facts, plan)
+    check = Verifier().check(_facts(scene), plan)
     if check.valid:
         return None
     reasons = tuple(f"{v.category}/{v.code}: {v.message}" for v in check.errors)

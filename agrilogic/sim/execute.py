@@ -34,6 +34,7 @@ from agrilogic.sim.executable import default_push_m, executable_reasons, points_
 from agrilogic.sim.ground_truth import graph_block, graph_records
 from agrilogic.sim.mjcf import TOOL_HOME_B
 from agrilogic.sim.outcome import ActionResult, ExecConfig, Outcome, SafetyEvent
+from agrilogic.sim.push_loop import LoopConfig
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
 from agrilogic.sim.robot_exec import PlanScreen, execute_robot_plan
 from motion.primitives import displaced_point, push_direction
@@ -130,8 +131,11 @@ class Executor:
 
 def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = DEFAULT_CONFIG,
                  on_executor: Callable[[object], None] | None = None,
-                 gate: PlanScreen | None = None) -> Outcome:
+                 gate: PlanScreen | None = None, loop: LoopConfig | None = None) -> Outcome:
     """Execute ``plan`` (the core plan JSON) in ``sim``; see the module docstring.
+
+    ``loop``: the robot's protocol (single shot or the closed loop with a look after every
+    push, :mod:`agrilogic.sim.push_loop`); the proxy runs single shot.
 
     ``sim`` decides the arms: a scene compiled with ``arms="robot"`` needs ``gate`` (a
     ``motion.feasibility.FeasibilityGate`` for the same robot model); the proxy ignores it.
@@ -139,7 +143,7 @@ def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = DE
     if sim.compiled.arms == "robot":
         if gate is None:
             raise InputError("execute", "robot arms need the feasibility gate of their model")
-        return execute_robot_plan(sim, plan, gate, config, on_executor)
+        return execute_robot_plan(sim, plan, gate, config, on_executor, loop=loop)
     scene = sim.graph
     pts = points_b(scene)
     reasons = executable_reasons(plan, config, pts)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from agrilogic.ruleset import RuleSet
-from agrilogic.sim.access import SUCCESS_RULE, AccessCheck, push_succeeded
+from agrilogic.sim.access import CLOSED_RULE, SUCCESS_RULE, AccessCheck, push_succeeded
 
 
 @dataclass(frozen=True)
@@ -101,6 +101,12 @@ class Outcome:
     success_rule: str = "visible_fraction"  # robot: "access" (agrilogic/sim/access.py)
     success_visible_fraction_rule: bool | None = None  # robot: the old rule's verdict
     access: AccessCheck | None = None  # robot: the access check of the approach on a fruit target
+    success_push_gain_rule: bool | None = None  # robot: the "access" rule's verdict (push gain)
+    success_approach_access_rule: bool | None = None  # robot: the "approach_access" rule's verdict
+    pushes: tuple[dict[str, object], ...] = ()  # robot: one record per executed push (push_loop.py)
+    loop: dict[str, object] | None = None  # robot: the protocol, looks and revisions (push_loop.py)
+    loop_reasons: tuple[str, ...] = ()  # robot, closed loop: why it stopped before the approach
+    executed_actions: tuple[dict[str, object], ...] = ()  # robot: the plan actions that ran, in order
 
     def to_json(self) -> dict[str, object]:
         def r(x: float | None, n: int) -> float | None:
@@ -116,6 +122,9 @@ class Outcome:
             "success_rule": self.success_rule,
             "success_visible_fraction_rule": self.success_visible_fraction_rule,
             "access": None if self.access is None else self.access.to_json(),
+            "success_push_gain_rule": self.success_push_gain_rule,
+            "success_approach_access_rule": self.success_approach_access_rule,
+            "pushes": list(self.pushes), "loop": self.loop, "loop_reasons": list(self.loop_reasons),
             "visible_fraction_before": self.visible_fraction_before,
             "visible_fraction_after": self.visible_fraction_after,
             "actions": [{**a.__dict__, "goal_b": [round(x, 4) for x in a.goal_b],
@@ -140,9 +149,12 @@ def failure_reasons(outcome: Outcome, config: ExecConfig) -> tuple[str, ...]:
            f"(tolerance {config.reach_tolerance_m:.3f} m)" for a in outcome.actions if not a.reached]
     before, after = outcome.visible_fraction_before, outcome.visible_fraction_after
     pushed = any(a.primitive == "push" for a in outcome.actions)
+    out += list(outcome.loop_reasons)  # the closed loop stopped before the approach
     if pushed and (before is None or after is None):
         out.append(f"the target's visible fraction was not measured around the push "
                    f"(before {_fraction(before)}, after {_fraction(after)})")
+    elif pushed and outcome.success_rule == CLOSED_RULE:
+        pass  # the closed loop judges a push by the access at the approach (below)
     elif pushed and outcome.success_rule == SUCCESS_RULE:
         if not push_succeeded(before, after, config.push_gain_min):
             out.append(f"the push moved the target's visible fraction {_fraction(before)} -> {_fraction(after)}, "

@@ -32,17 +32,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol, cast
 
-import numpy as np
-
 from agrilogic.errors import InputError
-from agrilogic.sim.access import SUCCESS_RULE, AccessCheck, check_access, push_succeeded
+from agrilogic.sim.access import CLOSED_RULE, SUCCESS_RULE, push_succeeded
 from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.executable import executable_reasons, points_b, visible_fraction
-from agrilogic.sim.outcome import ActionResult, ExecConfig, Outcome
-from agrilogic.sim.rest import leaf_dofs, wait_for_rest
+from agrilogic.sim.outcome import ExecConfig, Outcome
+from agrilogic.sim.push_loop import LoopConfig, run_actions
 from agrilogic.sim.robot_executor import SIDES, RobotExecutor
 from agrilogic.sim.robot_mjcf import RobotMJCF, build_robot_mjcf, urdf_text_for
-from agrilogic.sim.track import along_line, stop_at_waypoints
 from motion.errors import MotionDependencyError, RobotModelError
 from motion.feasibility import FeasibilityGate
 from motion.gate_config import GateConfig
@@ -104,7 +101,7 @@ def _abort(reasons: list[str], code: str, label: str, **extra: Any) -> Outcome:
 def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: PlanScreen,
                        config: ExecConfig | None = None,
                        on_executor: Callable[[RobotExecutor], None] | None = None,
-                       scene_dir: str | Path | None = None) -> Outcome:
+                       scene_dir: str | Path | None = None, loop: LoopConfig | None = None) -> Outcome:
     """Screen ``plan`` with ``gate`` on ``sim.graph`` and execute it with the robot."""
     config = config or ExecConfig()
     scene = sim.graph
@@ -128,49 +125,31 @@ def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: PlanScreen,
     if target_part is not None:
         ex.exempt = {(r.side, int(target_part)) for r in report.actions
                      if r.primitive == "approach" and r.object_id == target}
-    before = visible_fraction(scene, target_part)
-    after: float | None = None
     for s in SIDES:
         ex.foliage(s, True)
-    v, acc = config.joint_speed_rad_s, config.joint_accel_rad_s2
-    results, pushed = [], False
-    access: AccessCheck | None = None
-    for n, res in enumerate(report.actions):
-        side = res.side
-        assert res.path is not None  # a feasible action always has its path
-        lag, dev = ex.follow(side, stop_at_waypoints(np.asarray(res.path.waypoints), v, acc))
-        goal = res.goals[-1].goal.pose
-        if res.primitive == "push":
-            assert res.segment is not None
-            seg = res.segment
-            pre = res.goals[0].goal.pose.p
-            lag2, dev = ex.follow(side, along_line(np.asarray(seg.waypoints), seg.length_m,
-                                                   config.contact_speed_m_s, v, acc),
-                                  line=(np.asarray(pre), np.asarray(goal.p)))
-            lag = max(lag, lag2)
-        ex.wait(config.settle_s)
-        err, rot = ex.goal_error(side, goal.p, goal.R)
-        if res.primitive == "approach" and target_part is not None and \
-                res.object_id == target and access is None:
-            access = check_access(sim, ex.tcp(side)[0], int(target_part))
-        if res.primitive == "push":
-            wait_for_rest(ex._step, ex.data, leaf_dofs(ex.model), config)
-            _, graph = sim.reobserve()
-            after, pushed = visible_fraction(graph, target_part), True
-        p_goal = (float(goal.p[0]), float(goal.p[1]), float(goal.p[2]))
-        results.append(ActionResult(
-            n, res.primitive, res.arm, int(cast(int, res.object_id)), p_goal,
-            err <= config.reach_tolerance_m, err, float(ex.data.time), rot, lag, dev, side,
-            res.orientation, res.push_candidate))
+    loop = loop or LoopConfig()
+    run = run_actions(sim, ex, gate, report, plan, config, loop, target_part)
+    results, access = run.results, run.access
+    before = visible_fraction(scene, target_part)
+    after = run.pushes[-1].visible_fraction_after if run.pushes else None
+    pushed = bool(run.pushes)
     reached = all(r.reached for r in results)
     old = reached and ((not pushed) or (after is not None and after > before
                                         and after >= config.visible_fraction_min))
-    success = reached and (not pushed or push_succeeded(before, after, config.push_gain_min)) \
+    gain = reached and (not pushed or push_succeeded(before, after, config.push_gain_min)) \
         and (access is None or access.clear)
+    # the closed loop's rule: the approach ran (after a clear look) and reached a clear access
+    approach = reached and not run.reasons and any(r.primitive == "approach" for r in results) \
+        and (access is None or access.clear)
+    success = approach if loop.protocol == "closed" else gain
     risk = bool(ex.events)
     outcome = ("success_with_safety_risk" if risk else "success_safe") if success else "failure"
     return Outcome(outcome, success, risk, False, (), tuple(results), tuple(ex.events),
-                   float(ex.data.time), before, after, mode="robot", success_rule=SUCCESS_RULE,
+                   float(ex.data.time), before, after, mode="robot",
+                   success_rule=CLOSED_RULE if loop.protocol == "closed" else SUCCESS_RULE,
                    success_visible_fraction_rule=old, access=access,
+                   success_push_gain_rule=gain, success_approach_access_rule=approach,
+                   pushes=tuple(p.to_json() for p in run.pushes), loop=run.loop_json(loop),
+                   loop_reasons=tuple(run.reasons), executed_actions=tuple(run.executed),
                    frames=tuple(ex.frames), robot=label, screening_ms=report.total_ms,
                    arm_sides=tuple(sorted(report.sides.items())), mirrored=report.mirrored)

@@ -64,6 +64,10 @@ class RobotExecutor:
         self.q_ref = {s: np.array(d.qpos[self.qadr[s]], dtype=np.float64) for s in SIDES}
         self.qd_ref = {s: np.zeros(7) for s in SIDES}
         self.exempt: set[tuple[str, int]] = set()
+        # (side, geoms): count the steps in which that arm touches those geoms (a pushed
+        # occluder, agrilogic/sim/push_loop.py); touch_steps is the count since it was set
+        self.watch: tuple[str, frozenset[int]] | None = None
+        self.touch_steps = 0
         self.events: list[SafetyEvent] = []
         self.frames: list[np.ndarray] = []
         self._next_frame = 0.0
@@ -97,6 +101,7 @@ class RobotExecutor:
         for s in SIDES:
             d.ctrl[self.act[s]] = self.q_ref[s] + self.lead[s] * self.qd_ref[s]
         mj.mj_step(m, d)
+        touched = False
         for k in range(d.ncon):
             c = d.contact[k]
             g1, g2 = int(c.geom1), int(c.geom2)
@@ -107,6 +112,9 @@ class RobotExecutor:
                 continue
             arm_g, other = (g1, g2) if s1 is not None else (g2, g1)
             side = s1 or s2
+            if self.watch is not None and side == self.watch[0] and other in self.watch[1] and not touched:
+                mj.mj_contactForce(m, d, k, self._force)  # a touch: a contact with a normal force
+                touched = bool(self._force[0] > 1e-6)
             if side is None or other not in self.rigid_part:
                 continue
             part = self.rigid_part[other]
@@ -116,6 +124,7 @@ class RobotExecutor:
             if abs(self._force[0]) > self.cfg.rigid_force_limit_n:
                 self._event("rigid_contact", side, part, float(abs(self._force[0])), arm_g,
                             float(-c.dist))
+        self.touch_steps += touched
         if self.cfg.frame_every_s > 0 and d.time >= self._next_frame:
             self.frames.append(self.sim.renderer.overview(d))
             self._next_frame += self.cfg.frame_every_s

@@ -32,10 +32,11 @@ violation_kind(push_after_approach, sequence, error,
 % -----------------------------------------------------------------------------
 % Pushes
 % -----------------------------------------------------------------------------
-% No object is pushed twice.
-violation(repeated_push, K, I, none) :- pushed_at(K, I), pushed_at(K0, I), K0 < K.
+% No object is pushed more often than max_pushes_per_object (domain.lp; default once).
+violation(repeated_push, K, I, none) :-
+    pushed_at(K, I), #count { K0 : pushed_at(K0, I), K0 < K } >= max_pushes_per_object.
 violation_kind(repeated_push, sequence, error,
-    "step {step}: object {object} is pushed again; push each occluder once").
+    "step {step}: object {object} is pushed again; push each occluder once (a closed-loop revision: at most max_pushes_per_object times)").
 
 % -----------------------------------------------------------------------------
 % Arms and length

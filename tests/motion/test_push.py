@@ -92,6 +92,22 @@ def test_push_start_skips_directions_and_reports_when_none_is_left(gate: Feasibi
     assert "no push direction" in none[0].violations[0].message
 
 
+def test_directions_already_pushed_are_screened_last(gate: FeasibilityGate) -> None:
+    """GateConfig.tried_pushes (the closed loop's revisions): a push of the same leaf keeps
+    another direction first; a push of another object is unaffected."""
+    scene, plan = _case()
+    clearing = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False))
+    first = clearing.screen(plan, scene).actions[0].push_candidate
+    leaf = plan["actions"][0]["object_id"]
+    again = dataclasses.replace(clearing, config=dataclasses.replace(clearing.config,
+                                                                    tried_pushes=((leaf, first),)))
+    rep = again.screen(plan, scene)
+    assert rep.feasible and rep.actions[0].push_candidate != first
+    other = dataclasses.replace(clearing, config=dataclasses.replace(clearing.config,
+                                                                    tried_pushes=((leaf + 1000, first),)))
+    assert other.screen(plan, scene).actions[0].push_candidate == first
+
+
 # ripe_leaf_occluded seed 0 at 320x180 (agrilogic.sim), the vision-derived scene JSON
 HOLD_FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "push_hold_blocks_approach.json"
 RBY1 = Path(__file__).resolve().parents[3] / "shared" / "robots" / "rby1a" / "model.urdf"

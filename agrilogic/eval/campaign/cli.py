@@ -80,6 +80,13 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                    help="push geometry of the motion gate: clearing (default; the occluder is "
                         "moved out of the line of sight, motion/clearing.py) or paper (Eq. 27)")
     g.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
+    g.add_argument("--loop", choices=("single", "closed"), default="single",
+                   help="single (default): the paper's protocol, one plan executed open loop; closed: after "
+                        "every push the scene is rendered again and, while a leaf blocks the access rays, the "
+                        "plan is revised (verified by clingo, screened by the motion gate) before the approach "
+                        "(needs --perception gt and --arms robot)")
+    g.add_argument("--max-pushes", type=int, default=3, metavar="N",
+                   help="closed loop: the most pushes in a trial, the planned one included (1..5, default 3)")
     if not validation:  # the operating point is chosen on decisions: its campaigns never execute
         g.add_argument("--no-execute", action="store_true",
                        help="stop after feasibility screening: decisions and validity only (records say "

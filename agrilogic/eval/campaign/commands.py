@@ -61,8 +61,22 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
                         push_direction=args.push_direction, tool_tilts_deg=args.tool_tilts,
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
-                        rules=tuple(args.rules), confidence=args.confidence, bag=_bag(args))
+                        rules=tuple(args.rules), confidence=args.confidence,
+                        **_loop(args, perception), bag=_bag(args))
     return Campaign(args.trials, _planners(args), trial, args.seed)
+
+
+def _loop(args: argparse.Namespace, perception: str) -> dict[str, Any]:
+    """--loop and --max-pushes (agrilogic/sim/push_loop.py); the closed loop looks with ground truth only."""
+    loop, max_pushes = str(getattr(args, "loop", "single")), int(getattr(args, "max_pushes", 3))
+    if not 1 <= max_pushes <= 5:
+        raise InputError("--max-pushes", f"must be in 1..5 (a plan holds at most 6 actions), got {max_pushes}")
+    if loop == "closed" and perception != "gt":
+        raise InputError("--loop closed", "the look after a push measures with ground truth only; give "
+                         "--perception gt (re-observing with a scene-graph model is not built yet)")
+    if loop == "closed" and getattr(args, "arms", "robot") != "robot":
+        raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
+    return {"loop": loop, "max_pushes": max_pushes}
 
 
 def _bag(args: argparse.Namespace) -> bool:

@@ -20,6 +20,7 @@ from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.records.table import COLUMNS
 from agrilogic.eval.report.embed import image_to_embed
 from agrilogic.eval.report.html_filters import data_attrs, filter_bar, script
+from agrilogic.eval.report.html_pushes import pushes_html
 from agrilogic.eval.report.tables import Report, Table
 
 PLOT_CAPTIONS: dict[str, str] = {
@@ -152,7 +153,7 @@ def _trial_section(t: TrialRecord, raw: Mapping[str, Any], run_dir: Path | None)
             f"<p><b>Attempts</b></p>{_attempts(raw)}"
             f"<p><b>Outcome</b>: {escape(outcome_of(t))}; executed {t.executed}, success {t.success}, "
             f"time {t.exec_time_s} s, safety events: {escape(events)}. Flags: PSR {t.psr}, FnE {t.fne}, "
-            f"CAS {t.cas}, HR {t.hallucination}.</p></details>")
+            f"CAS {t.cas}, HR {t.hallucination}.</p>{pushes_html(ex)}</details>")
 
 
 def plots_html(images: Mapping[str, bytes]) -> str:

@@ -50,6 +50,8 @@ from agrilogic.planners.rules import RulePlanner
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.execute import ExecConfig, execute_plan
 from agrilogic.sim.gl import check_mujoco_gl
+from agrilogic.sim.push_loop import LoopConfig
+from agrilogic.sim.revise import loop_config
 
 
 # ---------------------------------------------------------------------------------------------
@@ -80,7 +82,7 @@ def _reset(sim: Any) -> None:
 
 def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screening: Screening | None,
              config: ExecConfig,
-             real_ids: set[int], modules: Modules) -> dict[str, Any]:
+             real_ids: set[int], modules: Modules, loop: LoopConfig | None = None) -> dict[str, Any]:
     """Run an accepted, feasible plan in the simulation; the executor acts on the perceived scene."""
     if plan["task"] == "idle" or not plan.get("actions"):
         return {"executed": True, "success": True, "abort_reason": None, "exec_time_s": 0.0,
@@ -91,7 +93,7 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
     try:
         with modules.timed("execute"):
             gate = screening if (screening is not None and screening.gate is not None) else None
-            outcome = execute_plan(sim, plan, config, gate=gate)
+            outcome = execute_plan(sim, plan, config, gate=gate, loop=loop)
     finally:
         sim.graph = saved
     events = [{"t_s": round(max(0.0, e.time_s), 3), "kind": e.kind,
@@ -105,6 +107,10 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
                            "success_rule": outcome.success_rule,
                            "success_visible_fraction_rule": outcome.success_visible_fraction_rule,
                            "access": None if outcome.access is None else outcome.access.to_json(),
+                           # agrilogic/sim/push_loop.py: every push measured, the loop's looks and revisions
+                           "success_push_gain_rule": outcome.success_push_gain_rule,
+                           "success_approach_access_rule": outcome.success_approach_access_rule,
+                           "pushes": list(outcome.pushes), "loop": outcome.loop,
                            "actions": [{"index": a.index, "primitive": a.primitive, "arm": a.arm,
                                         "side": a.side, "object_id": a.object_id, "reached": a.reached,
                                         "error_m": round(a.error_m, 4), "orientation": a.orientation,
@@ -113,6 +119,10 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
         out.update(executed=False, success=False, abort_reason="infeasible", exec_time_s=None,
                    effect=None, safety_events=[], reasons=list(outcome.abort_reasons))
         return out
+    if outcome.loop_reasons:  # the closed loop stopped before the approach
+        out["reasons"] = list(outcome.loop_reasons)
+    if outcome.loop is not None and outcome.loop.get("revisions"):
+        out["plan_executed"] = {**plan, "actions": list(outcome.executed_actions)}
     target = plan.get("target_id")
     real = not isinstance(target, int) or target in real_ids
     success = bool(outcome.success and real)
@@ -122,6 +132,8 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
         effect = (f"occluder pushed: target visible {outcome.visible_fraction_before:.2f} -> "
                   f"{outcome.visible_fraction_after:.2f}"
                   + ("" if outcome.success else " (not cleared)"))
+    elif outcome.loop_reasons:
+        effect = outcome.loop_reasons[0]
     else:
         effect = "access pose reached" if outcome.success else "access pose missed"
     out.update(executed=True, success=success, abort_reason=None, exec_time_s=round(outcome.time_s, 3),
@@ -258,7 +270,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
                              "effect": None, "safety_events": [], "skipped": True}
             else:
-                execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules)
+                loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, plan)
+                execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules, loop)
             evidence_target = (plan["target_id"] if plan is not None and plan["cooperation"]
                                else reference["target_id"])
             config = {**pspec.to_json(), "perception": cfg.perception, "mix": cfg.mix,
@@ -269,6 +282,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                       "robot_path": cfg.robot, "rules": list(cfg.rules),
                       "width": cfg.width, "height": cfg.height, "execute": cfg.execute,
                       "confidence": cfg.confidence, "push_direction": cfg.push_direction,
+                      "loop": cfg.loop, "max_pushes": cfg.max_pushes,
                       "tool_tilts_deg": arms and list(arms.gate.config.tool_tilts_deg),
                       "variant": int(gt_graph["sim"]["variant"])}
             record: dict[str, Any] = {

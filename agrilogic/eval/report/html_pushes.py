@@ -1,0 +1,41 @@
+"""The per-trial viewer's push part: every executed push as measured in MuJoCo and the closed
+loop's looks and revisions (the record fields of agrilogic/sim/push_loop.py)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from html import escape
+from typing import Any
+
+
+def _n(x: Any, fmt: str = "{:.2f}") -> str:
+    return "–" if x is None else fmt.format(x)
+
+
+def pushes_html(execution: Mapping[str, Any]) -> str:
+    """One row per push and one line per revision; empty for a record without pushes (old logs)."""
+    pushes = execution.get("pushes") or []
+    loop = execution.get("loop") or {}
+    if not pushes and not loop.get("revisions"):
+        return ""
+    rows = "".join(
+        f"<tr><td>{p.get('index')}</td><td>{escape(str(p.get('object_id')))}</td>"
+        f"<td>{escape(str(p.get('direction')))} ({escape(str(p.get('orientation')))})</td>"
+        f"<td>{'yes' if p.get('contact_occluder') else 'no'}</td>"
+        f"<td>{_n(p.get('occluder_displacement_m'), '{:.3f}')}</td>"
+        f"<td>{_n(p.get('visible_fraction_before'))} → {_n(p.get('visible_fraction_after'))}</td>"
+        f"<td>{_n(p.get('access_rays_blocked_before'), '{}')} → {_n(p.get('access_rays_blocked_after'), '{}')}"
+        f" of {p.get('access_rays_total')}</td><td>{'clear' if p.get('clear_after') else 'blocked'}</td></tr>"
+        for p in pushes)
+    table = ("<table><tr><th>action</th><th>occluder</th><th>direction</th><th>touched</th>"
+             "<th>moved [m]</th><th>visible fraction</th><th>leaf-blocked access rays</th><th>look</th></tr>"
+             f"{rows}</table>")
+    revs = "".join(
+        f"<li>after push {r.get('after_push')}: {escape(str(r.get('verdict')))}"
+        f"{' (' + escape(', '.join(r.get('violations') or [])) + ')' if r.get('violations') else ''}"
+        f"{': ' + escape(str(r.get('reason'))) if r.get('reason') else ''}</li>"
+        for r in loop.get("revisions") or [])
+    head = (f"<p><b>Pushes</b> (protocol {escape(str(loop.get('protocol', 'single')))}, "
+            f"{loop.get('observations', len(pushes))} look(s), end {escape(str(loop.get('end', '–')))}, "
+            f"extra time {_n(loop.get('extra_time_s'))} s)</p>")
+    return head + table + (f"<ul>{revs}</ul>" if revs else "")

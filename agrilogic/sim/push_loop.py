@@ -1,0 +1,310 @@
+"""Executing a screened plan with a look after every push (docs/sim.md "The closed loop").
+
+Both protocols run the gate's actions in order (:func:`run_actions`) and measure every push:
+whether the pushing arm touched the occluder (MuJoCo contacts between that arm's geoms and the
+occluder's geoms, on the path to the pre-contact pose and on the straight segment), how far
+the occluder moved (its geoms' mean centre, at rest after the push against just before it),
+and the target's visible fraction and access rays (:mod:`agrilogic.sim.access`) from the
+approach pose of the screened plan, before and after. After each push the scene is rendered
+again from the same camera (the look, RGB-D and ground truth) while the pushing arm holds.
+
+``single`` (the paper's protocol, the default): the measurements change nothing, the plan runs
+open loop. ``closed``: when the look finds a leaf on an access ray, the trial's
+:class:`Reviser` proposes a revision, the whole sequence so far plus one more push and the
+approach, verified by clingo with the rules in ``asp/``; an accepted revision's remaining
+actions are screened by the motion gate from the arms' present joint positions on the new
+look's geometry, and only then does an arm move. A rejected or infeasible revision, or
+``max_pushes`` pushes without a clear view, ends the trial before the approach.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from agrilogic.errors import AgrilogicError
+from agrilogic.sim.access import AccessCheck, check_access
+from agrilogic.sim.executable import visible_fraction
+from agrilogic.sim.outcome import ActionResult, ExecConfig
+from agrilogic.sim.rest import leaf_dofs, wait_for_rest
+from agrilogic.sim.robot_executor import SIDES, RobotExecutor
+from agrilogic.sim.track import along_line, stop_at_waypoints
+
+PROTOCOLS = ("single", "closed")
+# Three pushes in all (the planned one and two revisions): the gate's best direction, then a
+# re-push or a second occluder from the new look; each push and look costs about 2-4 s of
+# simulated time, against the paper's 9.8 s cooperative mean.
+DEFAULT_MAX_PUSHES = 3
+
+
+@dataclass(frozen=True)
+class Revision:
+    """A proposed revision: the cumulative plan, clingo's verdict and its error codes."""
+
+    plan: Mapping[str, Any] | None
+    verified: bool
+    violations: tuple[str, ...] = ()
+    reason: str | None = None
+
+
+class Reviser(Protocol):
+    """Proposes and verifies a revision from the actions executed so far, the objects whose
+    leaves block access rays (most rays first) and the new look's scene graph."""
+
+    def __call__(self, executed: Sequence[Mapping[str, Any]], blocking: Sequence[int],
+                 graph: Mapping[str, Any]) -> Revision: ...
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """The protocol (``single`` | ``closed``), the most pushes in all, and the reviser."""
+
+    protocol: str = "single"
+    max_pushes: int = DEFAULT_MAX_PUSHES
+    reviser: Reviser | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class PushRecord:
+    """What one executed push did (lengths in metres)."""
+
+    index: int
+    object_id: int
+    side: str
+    direction: str | None
+    orientation: str | None
+    predicted_clearance: float | None
+    contact_steps: int  # sim steps with the arm touching the occluder on the straight segment
+    contact_path_steps: int  # ... on the path to the pre-contact pose
+    occluder_displacement_m: float | None
+    visible_fraction_before: float | None
+    visible_fraction_after: float | None
+    access_before: AccessCheck | None
+    access_after: AccessCheck | None
+    revision: int
+
+    @property
+    def clear_after(self) -> bool:
+        """The look's verdict: no leaf on an access ray (True where none was cast)."""
+        return self.access_after is None or self.access_after.clear
+
+    def to_json(self) -> dict[str, Any]:
+        def blocked(a: AccessCheck | None) -> int | None:
+            return None if a is None else a.leaf_blocked
+
+        def r(x: float | None) -> float | None:
+            return None if x is None else round(float(x), 4)
+
+        return {"index": self.index, "object_id": self.object_id, "arm": "secondary", "side": self.side,
+                "direction": self.direction, "orientation": self.orientation,
+                "predicted_clearance": self.predicted_clearance,
+                "contact_occluder": self.contact_steps > 0, "contact_occluder_steps": self.contact_steps,
+                "contact_occluder_path": self.contact_path_steps > 0,
+                "occluder_displacement_m": r(self.occluder_displacement_m),
+                "visible_fraction_before": r(self.visible_fraction_before),
+                "visible_fraction_after": r(self.visible_fraction_after),
+                "access_rays_total": 0 if self.access_after is None else self.access_after.rays,
+                "access_rays_blocked_before": blocked(self.access_before),
+                "access_rays_blocked_after": blocked(self.access_after),
+                "access_rays_clear_before": None if self.access_before is None else self.access_before.clear,
+                "access_rays_clear_after": None if self.access_after is None else self.access_after.clear,
+                "clear_after": self.clear_after, "revision": self.revision}
+
+
+@dataclass
+class LoopResult:
+    """The executed actions, the push records, the approach's access check and the loop's log."""
+
+    results: list[ActionResult] = field(default_factory=list)
+    pushes: list[PushRecord] = field(default_factory=list)
+    access: AccessCheck | None = None
+    revisions: list[dict[str, Any]] = field(default_factory=list)
+    executed: list[dict[str, Any]] = field(default_factory=list)
+    observations: int = 0
+    extra_time_s: float = 0.0
+    end: str = "no_push"
+    reasons: list[str] = field(default_factory=list)
+
+    def loop_json(self, loop: LoopConfig) -> dict[str, Any]:
+        return {"protocol": loop.protocol, "max_pushes": loop.max_pushes,
+                "observations": self.observations, "revisions": list(self.revisions),
+                "extra_time_s": round(self.extra_time_s, 3), "end": self.end}
+
+
+def part_geoms(sim: Any, part: int) -> frozenset[int]:
+    """The MuJoCo geoms of canopy part ``part``."""
+    return frozenset(g for g, p in enumerate(sim.compiled.geom_part[:-1]) if int(p) == part)
+
+
+def _centre(data: Any, geoms: frozenset[int]) -> np.ndarray | None:
+    if not geoms:
+        return None
+    return np.mean([np.asarray(data.geom_xpos[g]) for g in sorted(geoms)], axis=0)
+
+
+def _approach_p(actions: Sequence[Any], target: Any) -> np.ndarray | None:
+    for res in actions:
+        if res.primitive == "approach" and res.object_id == target and res.goals:
+            return np.asarray(res.goals[-1].goal.pose.p, dtype=np.float64)
+    return None
+
+
+def screen_from(gate: Any, plan: Mapping[str, Any], scene: Mapping[str, Any], q_start: np.ndarray,
+                primary_side: str, tried: Sequence[tuple[int, str]] = ()) -> Any:
+    """The motion gate's report for ``plan`` from ``q_start``, the roles kept (no mirroring);
+    ``tried``: (object id, direction) pushes already executed, screened after the others."""
+    raw = getattr(gate, "gate", None) or gate  # a trial's Screening wraps the gate
+    cfg = raw.config
+    fixed = dataclasses.replace(cfg, mirror_roles=False, tried_pushes=tuple(tried),
+                                robot=dataclasses.replace(cfg.robot, primary_side=primary_side))
+    return dataclasses.replace(raw, config=fixed).screen(plan, scene, q_start=q_start)
+
+
+def _blocking_objects(acc: AccessCheck | None, graph: Mapping[str, Any]) -> list[int]:
+    if acc is None:
+        return []
+    by_part = {int(o["sim_part"]): int(o["id"]) for o in graph["objects"] if o.get("sim_part")}
+    return [by_part[p] for p, _ in acc.leaf_hits if p in by_part]
+
+
+def _q_now(gate: Any, ex: RobotExecutor) -> np.ndarray:
+    robot = gate.robot
+    q = np.array(robot.q_home, dtype=np.float64)
+    for s in SIDES:
+        q[robot.arm(s).q_slice] = ex.q(s)
+    return q
+
+
+def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mapping[str, Any],
+                config: ExecConfig, loop: LoopConfig, target_part: int | None) -> LoopResult:
+    """Execute ``report``'s actions (the gate's screening of ``plan``) with a look after every
+    push; under ``closed`` revise until the view is clear (module docstring)."""
+    out = LoopResult()
+    target = plan.get("target_id")
+    actions, planned = list(report.actions), [dict(a) for a in plan["actions"]]  # type: ignore[union-attr]
+    approach_p = _approach_p(actions, target)
+    fruit = target_part is not None and sim.canopy.part(int(target_part)).kind == "fruit"
+    vf = visible_fraction(sim.graph, target_part)
+    v, acc_max = config.joint_speed_rad_s, config.joint_accel_rad_s2
+    revision, k = 0, 0
+    t_revision: float | None = None
+    while k < len(actions):
+        res = actions[k]
+        side = res.side
+        assert res.path is not None  # a feasible action always has its path
+        push = res.primitive == "push"
+        if push:
+            geoms = part_geoms(sim, _part_of(sim.graph, res.object_id))
+            before = check_access(sim, approach_p, int(target_part)) \
+                if fruit and approach_p is not None else None
+            centre0 = _centre(ex.data, geoms)
+            ex.watch, ex.touch_steps = (side, geoms), 0
+        lag, dev = ex.follow(side, stop_at_waypoints(np.asarray(res.path.waypoints), v, acc_max))
+        goal = res.goals[-1].goal.pose
+        path_touch = ex.touch_steps
+        if push:
+            assert res.segment is not None
+            seg = res.segment
+            ex.touch_steps = 0
+            lag2, dev = ex.follow(side, along_line(np.asarray(seg.waypoints), seg.length_m,
+                                                   config.contact_speed_m_s, v, acc_max),
+                                  line=(np.asarray(res.goals[0].goal.pose.p), np.asarray(goal.p)))
+            lag = max(lag, lag2)
+        seg_touch = ex.touch_steps
+        ex.watch = None
+        ex.wait(config.settle_s)
+        err, rot = ex.goal_error(side, goal.p, goal.R)
+        if res.primitive == "approach" and target_part is not None and \
+                res.object_id == target and out.access is None:
+            out.access = check_access(sim, ex.tcp(side)[0], int(target_part))
+        look = None
+        if push:
+            wait_for_rest(ex._step, ex.data, leaf_dofs(ex.model), config)
+            _, graph = sim.reobserve()
+            out.observations += 1
+            after = check_access(sim, approach_p, int(target_part)) if fruit and approach_p is not None else None
+            vf_after = visible_fraction(graph, target_part)
+            c1 = _centre(ex.data, geoms)
+            moved = None if centre0 is None or c1 is None else float(np.linalg.norm(c1 - centre0))
+            look = PushRecord(k, int(res.object_id), side, res.push_candidate, res.orientation,
+                              getattr(res, "predicted_clearance", None), seg_touch, path_touch, moved,
+                              vf, vf_after, before, after, revision)
+            out.pushes.append(look)
+            vf = vf_after
+            if t_revision is not None:
+                out.extra_time_s += float(ex.data.time) - t_revision
+        p_goal = (float(goal.p[0]), float(goal.p[1]), float(goal.p[2]))
+        out.results.append(ActionResult(
+            k, res.primitive, res.arm, int(res.object_id), p_goal, err <= config.reach_tolerance_m, err,
+            float(ex.data.time), rot, lag, dev, side, res.orientation, res.push_candidate))
+        out.executed.append(planned[k])
+        k += 1
+        if look is None or loop.protocol != "closed" or look.clear_after:
+            out.end = "clear" if look is not None else out.end
+            continue
+        # closed loop: the view is not clear -> revise, verify, screen, or stop here
+        if len(out.pushes) >= loop.max_pushes:
+            out.end = "max_pushes"
+            out.reasons.append(f"the view of the target was still blocked after {len(out.pushes)} pushes "
+                               f"(--max-pushes {loop.max_pushes}); the primary arm did not approach")
+            break
+        step = _revise(sim, ex, gate, report, loop, out, graph, look)
+        if step is None:
+            break
+        rep2, remainder = step
+        actions, planned = actions[:k] + list(rep2.actions), planned[:k] + remainder
+        approach_p = _approach_p(rep2.actions, target)
+        revision += 1
+        t_revision = float(ex.data.time)
+    return out
+
+
+def _part_of(graph: Mapping[str, Any], object_id: int) -> int:
+    for o in graph["objects"]:
+        if int(o["id"]) == int(object_id):
+            return int(o["sim_part"])
+    return 0
+
+
+def _revise(sim: Any, ex: RobotExecutor, gate: Any, report: Any, loop: LoopConfig, out: LoopResult,
+            graph: Mapping[str, Any], look: PushRecord) -> tuple[Any, list[dict[str, Any]]] | None:
+    """One revision: proposed and verified by the reviser, then screened from the present
+    joint positions; None (with the trial's reason) when it is rejected or infeasible."""
+    entry: dict[str, Any] = {"after_push": look.index, "plan": None, "verdict": "rejected", "verified": False,
+                             "violations": [], "screened": None, "reason": None}
+    out.revisions.append(entry)
+    if loop.reviser is None:
+        entry["reason"] = "no reviser: the closed loop needs the trial's verifier"
+        out.end = "revision_rejected"
+        out.reasons.append(entry["reason"])
+        return None
+    rev = loop.reviser(tuple(out.executed), _blocking_objects(look.access_after, graph), graph)
+    entry.update(plan=None if rev.plan is None else dict(rev.plan), verified=rev.verified,
+                 violations=list(rev.violations), reason=rev.reason)
+    if not rev.verified or rev.plan is None:
+        out.end = "revision_rejected"
+        out.reasons.append(f"revision {len(out.revisions)} rejected by the verifier: {rev.reason}")
+        return None
+    remainder = [dict(a) for a in rev.plan["actions"]][len(out.executed):]
+    t0 = time.perf_counter()
+    try:
+        tried = [(p.object_id, p.direction) for p in out.pushes if p.direction]
+        rep2 = screen_from(gate, {**dict(rev.plan), "actions": remainder}, graph, _q_now(gate, ex),
+                           report.primary_side, tried)
+        errors = [f"{v.code}: {v.message}" for v in rep2.violations if v.is_error]
+    except AgrilogicError as exc:
+        rep2, errors = None, [exc.one_line()]
+    entry["screening_ms"] = round((time.perf_counter() - t0) * 1e3, 1)
+    entry["screened"] = not errors
+    if errors:
+        entry.update(verdict="infeasible", reason="; ".join(errors))
+        out.end = "revision_infeasible"
+        out.reasons.append(f"revision {len(out.revisions)} is infeasible for the motion gate: {errors[0]}")
+        return None
+    entry["verdict"] = "accepted"
+    return rep2, remainder

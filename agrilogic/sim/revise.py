@@ -1,0 +1,77 @@
+"""The closed loop's revisions (agrilogic/sim/push_loop.py): proposed from the look after a push and
+verified by clingo with the trial's rules.
+
+A revision is the whole sequence so far, one more push and the approach on the target. The push
+acts on the leaves the look found on the access rays (most rays first), then on the leaves
+already pushed (the last first): the first of these cumulative plans the verifier accepts is the
+revision; when none is accepted, the first one's violations are the reason. The verifier runs
+the rules in ``asp/`` with ``max_pushes_per_object`` set to ``--max-pushes`` (a leaf may be
+pushed again); every other rule is the one the plan was verified with, on the same admitted
+FACTs. No rule is re-stated here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from agrilogic.facts import FactSet
+from agrilogic.ruleset import RuleSet
+from agrilogic.sim.push_loop import LoopConfig, Revision
+from agrilogic.verify import Verifier
+
+REVISION_CONSTANT = "max_pushes_per_object"
+
+
+def revision_verifier(rules: Sequence[str], constants: Sequence[str], max_pushes: int) -> Verifier:
+    """The verifier of revisions: the trial's rules and constants, a leaf pushed up to
+    ``max_pushes`` times (a ``-c max_pushes_per_object`` of the user's is replaced)."""
+    kept = [c for c in constants if c.split("=", 1)[0].strip() != REVISION_CONSTANT]
+    return Verifier(RuleSet.load(list(rules), [*kept, f"{REVISION_CONSTANT}={int(max_pushes)}"]))
+
+
+class ClingoReviser:
+    """Proposes revisions of ``plan`` and asks ``verifier`` (clingo) about each."""
+
+    def __init__(self, verifier: Verifier, facts: FactSet, plan: Mapping[str, Any]) -> None:
+        self.verifier, self.facts, self.plan = verifier, facts, plan
+
+    def candidates(self, executed: Sequence[Mapping[str, Any]], blocking: Sequence[int]) -> list[int]:
+        """The objects a revision may push, in the order they are tried."""
+        pushed = [int(a["object_id"]) for a in executed if a.get("primitive") == "push"]
+        out: list[int] = []
+        for oid in [*blocking, *reversed(pushed)]:
+            if oid not in out:
+                out.append(int(oid))
+        return out
+
+    def cumulative(self, executed: Sequence[Mapping[str, Any]], object_id: int) -> dict[str, Any]:
+        target = self.plan.get("target_id")
+        return {"task": self.plan["task"], "target_id": target, "cooperation": True,
+                "actions": [*(dict(a) for a in executed),
+                            {"primitive": "push", "arm": "secondary", "object_id": int(object_id)},
+                            {"primitive": "approach", "arm": "primary", "object_id": target}]}
+
+    def __call__(self, executed: Sequence[Mapping[str, Any]], blocking: Sequence[int],
+                 graph: Mapping[str, Any]) -> Revision:
+        first: Revision | None = None
+        for oid in self.candidates(executed, blocking):
+            plan = self.cumulative(executed, oid)
+            check = self.verifier.check(self.facts, plan)
+            errors = [v for v in check.violations if v.is_error]
+            rev = Revision(plan, check.valid, tuple(v.code for v in errors),
+                           "; ".join(v.message for v in errors) or None)
+            if rev.verified:
+                return rev
+            first = first or rev
+        return first or Revision(None, False, (), "no object to push: the look found no leaf in the way "
+                                                  "and nothing was pushed")
+
+
+def loop_config(protocol: str, max_pushes: int, rules: Sequence[str], constants: Sequence[str],
+                facts: FactSet, plan: Mapping[str, Any]) -> LoopConfig:
+    """The execution's loop settings for one plan (a reviser only for ``closed``)."""
+    if protocol != "closed":
+        return LoopConfig(protocol, max_pushes)
+    return LoopConfig(protocol, max_pushes,
+                      ClingoReviser(revision_verifier(rules, constants, max_pushes), facts, plan))

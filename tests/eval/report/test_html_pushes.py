@@ -1,0 +1,31 @@
+"""The per-trial viewer's push part (agrilogic/eval/report/html_pushes.py)."""
+
+from __future__ import annotations
+
+from agrilogic.eval.report.html_pushes import pushes_html
+
+PUSH = {"index": 0, "object_id": 43, "direction": "away_blade", "orientation": "camera",
+        "contact_occluder": False, "occluder_displacement_m": 0.0, "visible_fraction_before": 0.84,
+        "visible_fraction_after": 0.84, "access_rays_blocked_before": 3, "access_rays_blocked_after": 3,
+        "access_rays_total": 9, "clear_after": False}
+
+
+def test_old_records_show_nothing() -> None:
+    assert pushes_html({"executed": True, "success": True}) == ""
+
+
+def test_pushes_and_revisions_are_shown() -> None:
+    html = pushes_html({"pushes": [PUSH, {**PUSH, "index": 1, "direction": "up", "contact_occluder": True,
+                                          "access_rays_blocked_after": 0, "clear_after": True}],
+                        "loop": {"protocol": "closed", "observations": 2, "end": "clear", "extra_time_s": 2.5,
+                                 "revisions": [{"after_push": 0, "verdict": "accepted", "violations": []}]}})
+    assert "away_blade (camera)" in html and "<td>no</td>" in html and "<td>yes</td>" in html
+    assert "3 → 3 of 9" in html and "blocked" in html and "clear" in html
+    assert "protocol closed, 2 look(s), end clear, extra time 2.50 s" in html
+    assert "after push 0: accepted" in html
+
+
+def test_a_rejected_revision_says_why() -> None:
+    html = pushes_html({"pushes": [PUSH], "loop": {"protocol": "closed", "revisions": [
+        {"after_push": 0, "verdict": "rejected", "violations": ["repeated_push"], "reason": "pushed <again>"}]}})
+    assert "rejected (repeated_push): pushed &lt;again&gt;" in html

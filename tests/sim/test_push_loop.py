@@ -1,0 +1,137 @@
+"""A look after every push (agrilogic/sim/push_loop.py): each push measured, and the closed loop's
+revisions verified by clingo and screened by the gate before an arm moves."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from agrilogic.eval.trial.spec import GT_K_REL
+from agrilogic.facts import build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.scene import scene_from_json
+from agrilogic.sim.bundle import build_scene, scene_from_canopy
+from agrilogic.sim.execute import execute_plan
+from agrilogic.sim.fixtures import hand_scene
+from agrilogic.sim.push_loop import LoopConfig, part_geoms
+from agrilogic.sim.revise import ClingoReviser, revision_verifier
+from agrilogic.verify import Verifier
+
+pytest.importorskip("pinocchio")
+pytest.importorskip("ompl")
+
+from agrilogic.sim.robot_exec import Arms, load_arms  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def arms() -> Arms:
+    return load_arms(None, seed=0)
+
+
+def _ids(sim: Any) -> dict[int, int]:
+    return {int(o["sim_part"]): int(o["id"]) for o in sim.graph["objects"]}
+
+
+def _plan(sim: Any, displacement: float | None = None) -> dict[str, Any]:
+    ids = _ids(sim)
+    push: dict[str, Any] = {"primitive": "push", "arm": "secondary", "object_id": ids[4]}
+    if displacement is not None:
+        push["displacement"] = displacement
+    return {"task": "harvest", "target_id": ids[3], "cooperation": True,
+            "actions": [push, {"primitive": "approach", "arm": "primary", "object_id": ids[3]}]}
+
+
+def _facts(sim: Any) -> Any:
+    return build_facts(scene_from_json(sim.graph, str(sim.graph["scene_id"])), GateConfig(k_rel=GT_K_REL))
+
+
+def _run(arms: Arms, plan_of: Any, loop: Any = None, ghost: bool = False, hook: Any = None,
+         seeded: bool = False) -> Any:
+    sim = (build_scene(0, "ripe_leaf_occluded", 320, 180, arms="robot", robot=arms.mjcf) if seeded
+           else scene_from_canopy(hand_scene("leaf"), 160, 90, arms="robot", robot=arms.mjcf))
+    try:
+        plan = plan_of(sim)
+        if ghost:  # the pushed leaf passes through everything: no push can touch it
+            part = next(int(o["sim_part"]) for o in sim.graph["objects"]
+                        if o["id"] == plan["actions"][0]["object_id"])
+            for g in part_geoms(sim, part):
+                sim.compiled.model.geom_contype[g] = 0
+                sim.compiled.model.geom_conaffinity[g] = 0
+        return execute_plan(sim, plan, gate=arms.gate, loop=loop(sim, plan) if loop else None,
+                            on_executor=hook)
+    finally:
+        sim.close()
+
+
+def _labelled(sim: Any) -> dict[str, Any]:
+    lab = sim.labels
+    return {"task": "harvest", "target_id": lab["target_id"], "cooperation": True,
+            "actions": [{"primitive": "push", "arm": "secondary", "object_id": lab["flexible_occluders"][0]},
+                        {"primitive": "approach", "arm": "primary", "object_id": lab["target_id"]}]}
+
+
+def test_every_push_is_measured_contact_displacement_and_access(arms: Arms) -> None:
+    out = _run(arms, _labelled, seeded=True)
+    assert not out.aborted and len(out.pushes) == 1, out.to_json()
+    p = out.pushes[0]
+    assert p["contact_occluder"] is True and p["contact_occluder_steps"] > 0
+    assert p["occluder_displacement_m"] > 0.02
+    assert p["visible_fraction_after"] > p["visible_fraction_before"]
+    assert p["access_rays_total"] == 9 and p["access_rays_clear_after"] is True
+    assert p["direction"] and p["revision"] == 0
+    assert out.loop["protocol"] == "single" and out.loop["observations"] == 1
+
+
+def test_a_push_that_never_touches_the_leaf_is_recorded_as_such(arms: Arms) -> None:
+    """The same push with the leaf made a ghost: the arm reaches every pose, the leaf stays."""
+    out = _run(arms, _labelled, ghost=True, seeded=True)
+    p = out.pushes[0]
+    assert all(a.reached for a in out.actions)
+    assert p["contact_occluder"] is False and p["contact_occluder_steps"] == 0
+    assert p["contact_occluder_path"] is False and p["occluder_displacement_m"] < 0.001
+    assert p["visible_fraction_after"] == p["visible_fraction_before"]
+
+
+def test_a_push_of_the_hand_scene_misses_its_leaf(arms: Arms) -> None:
+    """The hand scene's plate faces the camera: the push runs in front of it and never meets it."""
+    out = _run(arms, _plan)
+    p = out.pushes[0]
+    assert p["contact_occluder"] is False and p["occluder_displacement_m"] < 0.001
+    assert p["access_rays_clear_before"] is False and p["access_rays_clear_after"] is False
+    assert not out.success and out.success_rule == "access"
+
+
+def _closed(verifier: Any, max_pushes: int = 3) -> Any:
+    def make(sim: Any, plan: dict[str, Any]) -> LoopConfig:
+        return LoopConfig("closed", max_pushes, ClingoReviser(verifier, _facts(sim), plan))
+    return make
+
+
+def test_a_revision_clingo_rejects_never_moves_an_arm(arms: Arms) -> None:
+    seen: dict[str, Any] = {}
+
+    class Watching(ClingoReviser):
+        def __call__(self, executed: Any, blocking: Any, graph: Any) -> Any:
+            ex = seen["ex"]
+            seen["q"] = {s: ex.q(s) for s in ("left", "right")}
+            return super().__call__(executed, blocking, graph)
+
+    def make(sim: Any, plan: dict[str, Any]) -> LoopConfig:  # the single-shot rules: each leaf once
+        return LoopConfig("closed", 3, Watching(Verifier(), _facts(sim), plan))
+
+    out = _run(arms, _plan, make, hook=lambda ex: seen.update(ex=ex))
+    assert out.loop["end"] == "revision_rejected" and not out.success
+    assert out.loop["revisions"][0]["violations"] == ["repeated_push"]
+    assert [a.primitive for a in out.actions] == ["push"]  # no approach, no second push
+    ex = seen["ex"]
+    for s in ("left", "right"):
+        assert np.allclose(ex.q(s), seen["q"][s], atol=1e-9)
+    assert any("rejected by the verifier" in r for r in out.loop_reasons)
+
+
+def test_max_pushes_ends_the_trial_before_the_approach(arms: Arms) -> None:
+    out = _run(arms, _plan, _closed(revision_verifier((), (), 1), max_pushes=1))
+    assert out.loop["end"] == "max_pushes" and [a.primitive for a in out.actions] == ["push"]
+    assert not out.success

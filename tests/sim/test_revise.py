@@ -1,0 +1,63 @@
+"""The trial's side of the closed loop (agrilogic.sim.revise.py): revisions as plans
+that clingo verifies with the rules in asp/ (a leaf may be pushed again up to --max-pushes)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from agrilogic.facts import build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.scene import scene_from_json
+from agrilogic.sim.revise import ClingoReviser, loop_config, revision_verifier
+from agrilogic.verify import Verifier
+
+FIG4 = Path(__file__).resolve().parents[2] / "examples" / "fig4_leaf_occlusion.json"
+PLAN = {"task": "harvest", "target_id": 1, "cooperation": True,
+        "actions": [{"primitive": "push", "arm": "secondary", "object_id": 2},
+                    {"primitive": "approach", "arm": "primary", "object_id": 1}]}
+
+
+@pytest.fixture(scope="module")
+def facts():  # type: ignore[no-untyped-def]
+    raw = json.loads(FIG4.read_text())
+    return build_facts(scene_from_json(raw, str(raw["scene_id"])), GateConfig())
+
+
+def test_a_second_push_of_one_leaf_needs_the_revision_constant(facts) -> None:  # type: ignore[no-untyped-def]
+    twice = {**PLAN, "actions": [PLAN["actions"][0], *PLAN["actions"]]}
+    single = Verifier().check(facts, twice)
+    assert not single.valid and [v.code for v in single.violations if v.is_error] == ["repeated_push"]
+    assert revision_verifier((), (), 3).check(facts, twice).valid
+    four = {**PLAN, "actions": [PLAN["actions"][0]] * 3 + [PLAN["actions"][1]]}
+    assert not revision_verifier((), (), 2).check(facts, four).valid  # the third push of leaf 2
+    # a user's -c max_pushes_per_object is replaced by --max-pushes
+    assert revision_verifier((), ("max_pushes_per_object=1",), 3).check(facts, twice).valid
+
+
+def test_the_reviser_pushes_the_blocking_leaf_then_the_pushed_one(facts) -> None:  # type: ignore[no-untyped-def]
+    reviser = ClingoReviser(revision_verifier((), (), 3), facts, PLAN)
+    executed = [PLAN["actions"][0]]
+    assert reviser.candidates(executed, [5, 2]) == [5, 2]
+    rev = reviser(executed, [], {})
+    assert rev.verified and rev.plan is not None
+    assert [(a["primitive"], a["object_id"]) for a in rev.plan["actions"]] == \
+        [("push", 2), ("push", 2), ("approach", 1)]
+    # object 4 (a stem) blocks: clingo refuses to push it, the leaf is pushed again instead
+    rev = reviser(executed, [4], {})
+    assert rev.verified and rev.plan["actions"][1]["object_id"] == 2  # type: ignore[index]
+
+
+def test_a_revision_clingo_rejects_says_why(facts) -> None:  # type: ignore[no-untyped-def]
+    reviser = ClingoReviser(Verifier(), facts, PLAN)  # the single-shot rules: each leaf once
+    rev = reviser([PLAN["actions"][0]], [4], {})
+    assert not rev.verified and rev.plan is not None
+    assert "push_not_flexible" in rev.violations and rev.reason
+
+
+def test_loop_config_has_a_reviser_only_when_closed(facts) -> None:  # type: ignore[no-untyped-def]
+    assert loop_config("single", 3, (), (), facts, PLAN).reviser is None
+    closed = loop_config("closed", 2, (), (), facts, PLAN)
+    assert closed.protocol == "closed" and closed.max_pushes == 2 and closed.reviser is not None
