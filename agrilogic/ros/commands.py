@@ -124,5 +124,7 @@ def cmd_bag_plan(args: argparse.Namespace) -> int:
         write_recording(out, items, [p["summary"] for p in parts if p is not None], copy, skip_topics=ours)
     store.remove()
     accepted = sum(1 for p in parts if p is not None and p["summary"]["accepted"])
-    print(f"{out}: {len(parts)} frames planned ({accepted} accepted plans); summary in {out}/frames.jsonl")
+    n = len(parts)
+    print(f"{out}: {n} frame{'s' * (n != 1)} planned, {accepted} plan{'s' * (accepted != 1)} accepted; "
+          f"summary in {out}/frames.jsonl")
     return 0
