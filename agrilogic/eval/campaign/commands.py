@@ -62,7 +62,7 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
                         push_direction=args.push_direction, tool_tilts_deg=args.tool_tilts,
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence,
-                        **_loop(args, perception), bag=_bag(args))
+                        relations=_relations(args, perception), **_loop(args, perception), bag=_bag(args))
     return Campaign(args.trials, _planners(args), trial, args.seed)
 
 
@@ -77,6 +77,14 @@ def _loop(args: argparse.Namespace, perception: str) -> dict[str, Any]:
     if loop == "closed" and getattr(args, "arms", "robot") != "robot":
         raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
     return {"loop": loop, "max_pushes": max_pushes}
+
+
+def _relations(args: argparse.Namespace, perception: str) -> str:
+    relations = str(getattr(args, "relations", "learned"))
+    if relations != "learned" and parse_perception(perception)[0] != "sgg":
+        raise InputError("--relations", f"{relations} relations replace a scene-graph model's: give --perception "
+                                        f"sgg or sgg:MODEL, got {perception!r}")
+    return relations
 
 
 def _bag(args: argparse.Namespace) -> bool:

@@ -15,6 +15,7 @@ from agrilogic.sim.canopy import get_scenario
 from agrilogic.sim.perceived import ground_perceived
 from agrilogic.sim.placement import park_cart
 from perception.noise import perturb_scene, preset, scale_relations
+from perception.relations.depth import DepthView
 
 
 # ---------------------------------------------------------------------------------------------
@@ -115,7 +116,14 @@ def perceive(cfg: TrialConfig, spec: TrialSpec, sim: Any, image_path: Path | Non
     else:
         if image_path is None:
             raise InputError("--perception", "sgg perception needs the trial image on disk")
-        raw = sgg_predictor(str(arg), cfg.gates).scene(image_path, scene_id=str(gt["scene_id"]))
+        predictor = sgg_predictor(str(arg), cfg.gates)
+        if cfg.relations == "learned":
+            raw = predictor.scene(image_path, scene_id=str(gt["scene_id"]))
+        else:  # relations from the boxes and the rendered depth image, as a robot's RGB-D camera gives
+            from perception.relations.scene import predict_scene  # imports torch (the perception extra)
+
+            view = DepthView.from_camera(sim.obs.depth_m, gt["camera"])
+            raw = predict_scene(predictor, image_path, str(gt["scene_id"]), cfg.relations, view)
         raw.pop("depth_image", None)
     return ground_perceived(raw, gt, sim.obs.depth_m, by_id=kind == "noise")
 

@@ -64,6 +64,7 @@ class TrialConfig:
     confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial.confidence)
     push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
     tool_tilts_deg: tuple[float, ...] | None = None  # None: the gate's default (motion/tilt.py)
+    relations: str = "learned"  # learned | geometric | fused, under sgg (perception/relations)
     loop: str = "single"  # single (the paper's) | closed: a look after every push (agrilogic/sim/push_loop.py)
     max_pushes: int = 3  # closed loop: the most pushes in a trial (push_loop.DEFAULT_MAX_PUSHES)
     bag: bool = False  # also write the trial as ROS 2 recordings (agrilogic/ros/trial_bag.py); output only
@@ -81,7 +82,9 @@ class TrialConfig:
     def to_json(self) -> dict[str, Any]:
         out = dataclasses.asdict(self)
         del out["bag"]  # where the trial is also written, not what it is: no part of the campaign's definition
-        if self.loop == "single":  # runs from before --loop define their trials as before
+        if self.relations == "learned":  # runs from before the option define their trials as before
+            del out["relations"]
+        if self.loop == "single":  # likewise runs from before --loop (max_pushes only acts when closed)
             del out["loop"], out["max_pushes"]
         out["constants"], out["rules"] = list(self.constants), list(self.rules)
         out["gates"] = self.gates
