@@ -33,6 +33,9 @@ INTERRUPTED = 130
 
 #: errno values of an output that cannot take what is written: full, over quota, too large, read-only.
 _OUTPUT_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EROFS})
+#: errno values of a path the user's file system makes unusable: a file where a folder belongs (or the
+#: reverse), no permission, a loop of links. Only with the path named: the line says which.
+_PATH_ERRNOS = frozenset({errno.EEXIST, errno.ENOTDIR, errno.EISDIR, errno.EACCES, errno.EPERM, errno.ELOOP})
 
 #: What every command's ``--help`` says about its exit codes.
 EPILOG = ("Exit codes: 0 ok/valid, 1 invalid plan or planning failure, 2 unusable input, "
@@ -53,8 +56,9 @@ def os_error_line(exc: OSError) -> str | None:
     """The one line for an OSError that is the user's input or machine, not a bug; None otherwise.
 
     A path component over 255 bytes (ENAMETOOLONG, from any path option) and a full, too-small
-    or read-only output (ENOSPC, EDQUOT, EFBIG, EROFS; ``> /dev/full`` among them) are unusable
-    input: they end in exit 2 wherever the path was opened.
+    or read-only output (ENOSPC, EDQUOT, EFBIG, EROFS; ``> /dev/full`` among them), and a named path
+    the file system refuses (a file where a folder belongs, no permission, a loop of links) are
+    unusable input: they end in exit 2 wherever the path was opened.
     """
     if exc.errno == errno.ENAMETOOLONG:
         where = _short_path(exc.filename) if exc.filename is not None else "a path"
@@ -63,6 +67,8 @@ def os_error_line(exc: OSError) -> str | None:
     if exc.errno in _OUTPUT_ERRNOS:
         where = _short_path(exc.filename) if exc.filename is not None else "the output"
         return f"agrilogic: error: cannot write {where} ({exc.strerror})"
+    if exc.errno in _PATH_ERRNOS and exc.filename is not None:
+        return f"agrilogic: error: {_short_path(exc.filename)}: cannot use this path ({exc.strerror})"
     return None
 
 

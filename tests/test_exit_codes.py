@@ -173,3 +173,26 @@ def test_a_usage_error_is_one_line_without_the_usage_block(cli: Any, argv: list[
     assert res.rc == 2 and res.out == ""
     assert res.err.count("\n") == 1 and res.err.startswith("agrilogic") and ": error: " in res.err, res.err
     assert "usage:" not in res.err
+
+
+@pytest.mark.parametrize("exc", [FileExistsError(errno.EEXIST, "File exists", "/run/trial"),
+                                 NotADirectoryError(errno.ENOTDIR, "Not a directory", "/run/file/x"),
+                                 PermissionError(errno.EACCES, "Permission denied", "/root/x")])
+def test_a_path_the_file_system_refuses_is_one_line(exc: OSError, capsys: pytest.CaptureFixture[str]) -> None:
+    assert run_command(lambda: _raise(exc)) == 2
+    assert capsys.readouterr().err == f"agrilogic: error: '{exc.filename}': cannot use this path ({exc.strerror})\n"
+    assert run_command(lambda: _raise(FileExistsError(errno.EEXIST, "File exists"))) == 3  # no path: a bug
+
+
+def test_sim_run_with_a_file_where_its_trial_folder_belongs_is_one_line(tmp_path: Path,
+                                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("mujoco")
+    monkeypatch.setenv("MUJOCO_GL", "egl")
+    bundle = tmp_path / "bundle"
+    made = _agrilogic(["sim", "scene", "--seed", "1", "--out", str(bundle)], capture_output=True, text=True)
+    assert made.returncode == 0, made.stderr
+    (bundle / "trial").write_text("a file where the trial's frames go")
+    res = _agrilogic(["sim", "run", str(bundle), str(ROOT / "examples" / "fig4_leaf_occlusion.plan.json"),
+                      "--arms", "proxy"], capture_output=True, text=True)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.count("\n") == 1 and res.stderr.startswith("agrilogic: error: ") and "trial" in res.stderr
