@@ -1,7 +1,9 @@
-"""SIGTERM and SIGHUP end a campaign like Ctrl-C: workers stopped, one line, exit 130, resumable."""
+"""SIGTERM and SIGHUP end a campaign like Ctrl-C: workers stopped within seconds, one line, exit 130, and
+the same command resumes it."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -50,7 +52,8 @@ def alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
-def test_sigterm_stops_a_parallel_campaign_and_its_workers(tmp_path: Path) -> None:
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP], ids=["SIGTERM", "SIGHUP"])
+def test_a_signal_stops_a_parallel_campaign_and_its_workers_and_it_resumes(tmp_path: Path, signum: int) -> None:
     pytest.importorskip("mujoco")
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "agrilogic", "campaign", "--trials", "6", "--planner", "rules",
@@ -68,7 +71,8 @@ def test_sigterm_stops_a_parallel_campaign_and_its_workers(tmp_path: Path) -> No
     assert proc.poll() is None, proc.communicate()
     time.sleep(1.0)
     workers = children(proc.pid)
-    proc.send_signal(signal.SIGTERM)
+    sent = time.monotonic()
+    proc.send_signal(signum)
     try:
         stdout, stderr = proc.communicate(timeout=60)
     except subprocess.TimeoutExpired:
@@ -76,8 +80,17 @@ def test_sigterm_stops_a_parallel_campaign_and_its_workers(tmp_path: Path) -> No
         raise
     assert proc.returncode == 130, stderr
     lines = [line for line in stderr.splitlines() if line.strip()]
-    assert len(lines) == 1 and "campaign stopped by SIGTERM" in lines[0] and "run the same command again" in lines[0]
-    end = time.monotonic() + 15
-    while time.monotonic() < end and any(alive(p) for p in workers):
+    name = signal.Signals(signum).name
+    assert len(lines) == 1 and f"campaign stopped by {name}" in lines[0] and "run the same command again" in lines[0]
+    while time.monotonic() < sent + 10 and any(alive(p) for p in workers):
         time.sleep(0.2)
-    assert not [p for p in workers if alive(p)], "the workers outlived the campaign"
+    assert not [p for p in workers if alive(p)], "the workers outlived the campaign by more than 10 s"
+    log = out / "trials.jsonl"
+    kept = log.read_text(encoding="utf-8").splitlines() if log.exists() else []
+    assert len(kept) < 6  # stopped before the end
+    again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"},
+                           timeout=300)
+    assert again.returncode == 0, again.stderr
+    records = [json.loads(line) for line in log.read_text(encoding="utf-8").splitlines()]
+    assert sorted(r["trial_id"] for r in records) == sorted({r["trial_id"] for r in records})  # no repeats
+    assert len(records) == 6 and all(line in log.read_text(encoding="utf-8") for line in kept)
