@@ -16,6 +16,7 @@ from typing import Any
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.records.record import TrialRecord
+from agrilogic.eval.report.cooperation import cooperation_section
 from agrilogic.eval.report.header import settings_markdown, summary_markdown
 from agrilogic.eval.report.html import caption, to_html
 from agrilogic.eval.report.readings import readings_json, readings_table
@@ -70,12 +71,16 @@ def plots_markdown(plots: Sequence[str]) -> list[str]:
 
 
 def to_markdown(report: Report, tables: Sequence[Table], plots: Sequence[str] = (),
-                settings: Sequence[str] = ()) -> str:
+                settings: Sequence[str] = (), cooperation: Sequence[str] = ()) -> str:
     """The whole report as Markdown; ``plots`` are PNG file names beside it; ``settings`` the lines of
-    :func:`~agrilogic.eval.report.header.settings_markdown`, shown first, before the five-line summary."""
+    :func:`~agrilogic.eval.report.header.settings_markdown`, shown first, before the five-line summary;
+    ``cooperation`` the lines of :func:`~agrilogic.eval.report.cooperation.cooperation_section`, after the
+    tables."""
     parts = [f"# Evaluation report: {report.source}", "", *settings, *summary_markdown(report),
              *intro_markdown(report)]
     parts += [table_markdown(t) for t in tables]
+    if cooperation:
+        parts.append("\n".join(cooperation))
     if plots:
         parts.append("## Plots\n")
         parts += plots_markdown(plots)
@@ -165,7 +170,8 @@ def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str
             write_atomic(out / name, png)
         md, js, html = out / "report.md", out / "report.json", out / "report.html"
         settings = settings_markdown(run_dir, source)
-        write_atomic(md, to_markdown(report, tables, tuple(images), settings).encode("utf-8"))
+        coop = cooperation_section(raw) if raw else []
+        write_atomic(md, to_markdown(report, tables, tuple(images), settings, coop).encode("utf-8"))
         write_atomic(js, (json.dumps(to_json(report, tables), indent=2, ensure_ascii=False) + "\n").encode("utf-8"))
         write_atomic(html, to_html(report, tables, images, trials, raw, run_dir).encode("utf-8"))
     except OSError as exc:

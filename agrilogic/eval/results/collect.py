@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +42,7 @@ class RowResult:
         runs: the campaign's logged invocations (command, wall, machine, commit).
         trials_wall_s: the sum of the row's per-trial wall times [s].
         artefacts: files copied next to the page, relative to it.
+        raw: the row's raw trial records (the cooperation tables read them).
     """
 
     row: Row
@@ -51,6 +52,7 @@ class RowResult:
     runs: tuple[dict[str, Any], ...] = ()
     trials_wall_s: float = 0.0
     artefacts: tuple[str, ...] = ()
+    raw: tuple[Mapping[str, Any], ...] = field(default=(), repr=False, compare=False)
 
     @property
     def measured(self) -> bool:
@@ -123,7 +125,7 @@ def collect_row(row: Row, out: Path, page_dir: Path, artefact_dir: Path, replay:
         shutil.copyfile(folder / f"replay-{row.label}" / "replay.md", rep_dir / "replay.md")
     wall = sum(float((r.get("timing") or {}).get("wall_s") or 0.0) for r in group.raw or ())
     artefacts = _copy(rep_dir, artefact_dir / row.key, page_dir)
-    return RowResult(row, status, files.report, summary, runs, wall, artefacts)
+    return RowResult(row, status, files.report, summary, runs, wall, artefacts, tuple(group.raw or ()))
 
 
 def collect(rows: Sequence[Row], out: Path, page: Path, artefact_dir: Path,

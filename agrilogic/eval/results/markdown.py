@@ -17,6 +17,7 @@ from typing import Any
 from agrilogic.eval.metrics.paper import PUBLISHED
 from agrilogic.eval.metrics.rate import Rate
 from agrilogic.eval.metrics.wilson import with_interval
+from agrilogic.eval.report.cooperation import cooperation_section
 from agrilogic.eval.report.readings import reading_rows, verdict_text
 from agrilogic.eval.results.collect import RowResult
 from agrilogic.eval.results.rows import Settings
@@ -259,6 +260,7 @@ def render(results: Sequence[RowResult], settings: Settings, mode: str, generate
                 "Headline rates of every measured row; diamonds: the paper's values (N = 50).", ""]
                if any(r.measured for r in results) else []),
              "## Every published number beside ours", "", *_published_rows(results), *_extra_rows(results),
+             *cooperation_section([(r.row.key, r.raw) for r in results if r.raw]),
              "## Ahead of the paper, and behind", "", *paragraph(results)]
     links = [f"[{r.row.key}/{Path(a).name}]({a})" for r in results for a in r.artefacts]
     if links:

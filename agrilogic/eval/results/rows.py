@@ -49,6 +49,8 @@ class Row:
         robot: a ``--robot`` URDF (relative to the current directory), or None for the embedded arm.
         oracle: run the oracle replay (every trial re-planned twice; off for the llm ``free`` rows: the
             embedded model ends none of their trials with a valid plan, so there is no decision to re-plan).
+        loop: ``single`` (the paper's single-shot protocol: one plan, executed open loop) or ``closed``
+            (look again after every push and revise, ``campaign --loop closed``; the ``asp-closed-*`` rows).
     """
 
     key: str
@@ -59,6 +61,7 @@ class Row:
     trials: int
     robot: str | None = None
     oracle: bool = True
+    loop: str = "single"
 
     @property
     def kind(self) -> str:
@@ -79,6 +82,10 @@ def all_rows(quick: bool = False) -> tuple[Row, ...]:
     for label in ("rules", "asp"):
         rows.append(Row(f"{label}-rby1", label, "rules-asp_rby1", ("--planner", "rules,asp"), "gt", n(label),
                         robot=RBY1_URDF))
+    # the closed loop beside the single-shot rows: asp on gt, on the shipped model and on the RB-Y1
+    for short, spec, robot in (("gt", "gt", None), ("sgg", "sgg", None), ("rby1", "gt", RBY1_URDF)):
+        rows.append(Row(f"asp-closed-{short}", "asp", f"asp-closed_{short}", ("--planner", "asp"), spec, n("asp"),
+                        robot=robot, loop="closed"))
     for decoding in ("choices", "free"):
         for short, spec in PERCEPTIONS:
             rows.append(Row(f"llm-{decoding}-{short}", f"llm-{decoding}", f"llm-{decoding}_{short}",
@@ -129,6 +136,8 @@ def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list
             "--no-progress", "--out", str(out / row.campaign)]
     if row.robot:
         argv += ["--robot", row.robot]
+    if row.loop != "single":
+        argv += ["--loop", row.loop]
     return argv
 
 

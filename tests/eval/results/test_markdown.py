@@ -80,3 +80,26 @@ def test_the_page_starts_with_settings_then_a_five_line_summary_with_intervals()
     assert heads[:2] == ["## Summary", "## Runs"]
     assert page.index("seed 0") < page.index("## Summary")  # the settings paragraph comes first
     assert summary([RowResult(ROW, "not run in this session")])[2].startswith("No row has been measured")
+
+
+def test_the_page_shows_closed_loop_rows_beside_the_single_shot_rows() -> None:
+    from agrilogic.eval.results.markdown import render
+    from agrilogic.eval.results.rows import Settings
+
+    def raw(loop: str | None, pushes: int) -> dict:
+        ex = {"executed": True, "success": True, "exec_time_s": 11.0, "safety_events": [],
+              "pushes": [{"direction": "away", "contact_occluder": True, "occluder_displacement_m": 0.05,
+                          "visible_fraction_before": 0.2, "visible_fraction_after": 0.8}] * pushes}
+        if loop:
+            ex["loop"] = {"protocol": loop, "observations": pushes, "extra_time_s": 2.5}
+        return {"reference": {"task": "harvest", "cooperation": True, "target_id": 1, "cooperation_rule": "access",
+                              "cooperation_occlusion": True}, "execution": ex, "config": {}}
+
+    report = build_report(load_table(ROOT / "examples" / "trials_paper.csv"), "paper")
+    closed = Row("asp-closed-gt", "asp", "asp-closed_gt", ("--planner", "asp"), "gt", 50, loop="closed")
+    results = [RowResult(ROW, "done", report, raw=(raw(None, 1),)),
+               RowResult(closed, "done", report, raw=(raw("closed", 2),))]
+    page = render(results, Settings(), "full", "now", "agrilogic results", ROOT / "nowhere.json")
+    assert "## Cooperation: single shot and closed loop" in page
+    assert "| rules-gt | single | 1/1 | 1.00 | not recorded | not recorded | 11.0 |" in page
+    assert "| asp-closed-gt | closed | 1/1 | 2.00 | 2.00 | 2.5 | 11.0 |" in page

@@ -81,3 +81,15 @@ def test_paths_are_relative_to_the_current_directory(tmp_path: Path, monkeypatch
     (tmp_path / "robot.urdf").write_text("<robot/>")
     mine = Row("x", "rules", "c", ("--planner", "rules"), "gt", 1, robot="robot.urdf")
     assert robot_missing(mine) is None
+
+
+def test_closed_loop_rows_run_asp_with_loop_closed_beside_the_single_shot_rows(tmp_path: Path) -> None:
+    rows = all_rows()
+    closed = {r.key: r for r in rows if r.loop == "closed"}
+    assert set(closed) == {"asp-closed-gt", "asp-closed-sgg", "asp-closed-rby1"}
+    assert closed["asp-closed-rby1"].robot and closed["asp-closed-sgg"].perception == "sgg"
+    argv = campaign_argv(closed["asp-closed-gt"], rows, tmp_path, Settings())
+    assert argv[argv.index("--loop") + 1] == "closed" and argv[argv.index("--planner") + 1] == "asp"
+    assert argv[argv.index("--out") + 1] == str(tmp_path / "asp-closed_gt")
+    single = campaign_argv(next(r for r in rows if r.key == "asp-gt"), rows, tmp_path, Settings())
+    assert "--loop" not in single  # the paper's single-shot protocol stays the default
