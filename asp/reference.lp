@@ -19,8 +19,13 @@
 %   sheet_area(I, A)           the box area in square pixels (as box/5 gives it)
 %   sheet_near(I, J)           <I near J>: surfaces within 0.04 m (both ways)
 %   sheet_gap(I, J, Um)        true surface gap between two unripe fruits, micrometres
+%   sheet_access(I, N, L)      the approach alone to fruit I, on the canopy as drawn: of N
+%                              access rays from its approach pose, L meet a leaf first
+%                              (agrilogic/sim/approach_access.py: geometry, not a rule)
+%   sheet_access_tested        the ray test was run (absent: cooperation by occlusion alone)
 % Output: sheet_task/1, sheet_rule/2, sheet_rank(I, R) (1 = best), sheet_coop/1,
-%   sheet_occluder(I, J, R) (candidate I is occluded by J of rigidity R).
+%   sheet_coop_occlusion/1 (the occlusion-only reading of cooperation, as before the
+%   access reading), sheet_occluder(I, J, R) (candidate I is occluded by J of rigidity R).
 % =============================================================================
 
 % -----------------------------------------------------------------------------
@@ -112,7 +117,15 @@ key(I, (-N, M, R, A, I)) :- sheet_task(thin), not near_dense, s_cluster(I, R), s
 % Display: the rank of each candidate and whether it calls for cooperation (Eq. 31)
 % -----------------------------------------------------------------------------
 sheet_rank(I, R + 1) :- key(I, K), R = #count { J : key(J, L), L < K }.
-sheet_coop(I) :- key(I, _), flex_occ(I).
+% Occlusion reading (labels before the access reading): a leaf occludes the candidate.
+sheet_coop_occlusion(I) :- key(I, _), flex_occ(I).
+% Access reading: a leaf occludes it and the approach alone does not give access. Check: the
+% approach alone has access when it cast rays and none met a leaf first.
+approach_clear(I) :- sheet_access(I, N, 0), N > 0.
+% Check: a tested fruit without a clear approach needs the push (a leaf target is reached,
+% not looked at: it has no sheet_access and keeps the occlusion reading).
+sheet_coop(I) :- sheet_coop_occlusion(I), sheet_access_tested, not approach_clear(I).
+sheet_coop(I) :- sheet_coop_occlusion(I), not sheet_access_tested.
 % Each candidate's occluders with their rigidity: the reference plan pushes the flexible ones.
 sheet_occluder(I, J, R) :- key(I, _), sheet_occluded(I, J), sheet_rigidity(J, R).
 
@@ -127,4 +140,5 @@ sheet_const("sheet_min_visible", sheet_min_visible).
 #show sheet_rule/2.
 #show sheet_rank/2.
 #show sheet_coop/1.
+#show sheet_coop_occlusion/1.
 #show sheet_occluder/3.

@@ -20,6 +20,7 @@ import numpy as np
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.scene import GROUND_TRUTH_KEY
+from agrilogic.sim.approach_access import approach_alone
 from agrilogic.sim.canopy import Canopy, generate_canopy, get_scenario, place_canopy
 from agrilogic.sim.ground_truth import GTConfig, graph_block, graph_records, observe_scene
 from agrilogic.sim.labels import RuleSheet, reference_labels
@@ -93,7 +94,9 @@ def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
     mujoco.mj_forward(compiled.model, data)
     renderer = SceneRenderer(compiled, mask_scale_for(width))
     obs, graph = observe_scene(renderer, data, scene_id_for(canopy.seed), gt_config)
-    labels = reference_labels(graph, canopy, sheet, gate)
+    # the label's cooperation asks whether the approach alone has access (agrilogic/sim/labels.py)
+    labels = reference_labels(graph, canopy, sheet, gate,
+                              approach_alone(canopy, compiled, data, graph))
     graph["sim"] = {"version": BUNDLE_VERSION, "seed": canopy.seed,
                     "scenario": canopy.scenario, "variant": canopy.variant, "width": width,
                     "height": height, "lighting": asdict(canopy.lighting),

@@ -21,11 +21,19 @@ approach with the primary arm) the gate accepts on the ground-truth scene (at mo
 ``MAX_SCREENED`` candidates are screened); the labels say
 how many candidates were tried and whether the chosen one is feasible. Without a gate the
 first candidate is the target (``reference_feasible`` is None).
-Cooperation (Eq. (31)): the chosen target is ``occluded`` by a leaf (flexible).
+Cooperation (Eq. (31)), rule ``access`` (:data:`COOPERATION_RULE`): the chosen target is
+``occluded`` by a leaf (flexible) *and* the approach alone would not give access: the
+success rule's access-ray test from the approach pose, on the canopy as drawn
+(agrilogic/sim/approach_access.py, written as the FACT ``sheet_access``), finds a leaf on
+a ray. A leaf target (prune) is reached, not looked at, and keeps the occlusion reading.
+Rule ``occlusion`` (:data:`OLD_COOPERATION_RULE`, labels without ``cooperation_rule``, and
+what the sheet gives when no ray test was run): occluded by a leaf is cooperative. The
+labels carry both readings (``cooperation``, ``cooperation_occlusion``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,6 +42,7 @@ import numpy as np
 
 from agrilogic.ontology import Ontology
 from agrilogic.ruleset import packaged_dir
+from agrilogic.sim.access import AccessCheck
 from agrilogic.sim.canopy import Canopy
 from agrilogic.sim.executable import default_push_m
 from agrilogic.sim.ground_truth import graph_records
@@ -41,6 +50,8 @@ from agrilogic.sim.ground_truth import graph_records
 SHEET_FILES = ("agronomy.lp", "reference.lp")
 MAX_SCREENED = 8  # candidates screened by the gate at most, in rank order
 UNIT = 10_000  # fractions are written in 1/10000
+COOPERATION_RULE = "access"  # a leaf occludes the target and the approach alone has no access
+OLD_COOPERATION_RULE = "occlusion"  # a leaf occludes the target (labels before the access rule)
 
 
 @dataclass(frozen=True)
@@ -57,8 +68,10 @@ def _area(bbox: Any) -> int:
     return (x2 - x1) * (y2 - y1)
 
 
-def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
-    """The ground-truth inputs of asp/reference.lp, one fact per line, sorted."""
+def sheet_facts(graph: dict[str, object], canopy: Canopy,
+                access: Mapping[int, AccessCheck] | None = None) -> str:
+    """The ground-truth inputs of asp/reference.lp, one fact per line, sorted; ``access``:
+    the approach-alone ray test per fruit (ground-truth id), written as ``sheet_access``."""
     onto = Ontology.load()
     objs = {int(o["id"]): o for o in graph_records(graph, "objects")}
     out: list[str] = []
@@ -83,6 +96,10 @@ def sheet_facts(graph: dict[str, object], canopy: Canopy) -> str:
             if i < j and "red" not in objs[i]["attributes"] and "red" not in objs[j]["attributes"]:
                 gap = float(np.linalg.norm(np.subtract(g.pos, h.pos))) - g.size[0] - h.size[0]
                 out.append(f"sheet_gap({i},{j},{round(gap * 1e6)}).")
+    for i, check in (access or {}).items():
+        out.append(f"sheet_access({int(i)},{check.rays},{check.leaf_blocked}).")
+    if access is not None:
+        out.append("sheet_access_tested.")
     return "\n".join(sorted(out))
 
 
@@ -99,6 +116,7 @@ def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> dict[str, Any]:
     task, count = "idle", 0
     ranks: list[tuple[int, int]] = []
     coop: set[int] = set()
+    coop_occlusion: set[int] = set()
     occluders: dict[int, list[tuple[int, str]]] = {}
     consts: dict[str, int] = {}
     for s in shown:
@@ -111,12 +129,14 @@ def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> dict[str, Any]:
             ranks.append((a[1].number, a[0].number))
         elif s.name == "sheet_coop":
             coop.add(a[0].number)
+        elif s.name == "sheet_coop_occlusion":
+            coop_occlusion.add(a[0].number)
         elif s.name == "sheet_occluder":
             occluders.setdefault(a[0].number, []).append((a[1].number, a[2].name))
         elif s.name == "sheet_const":
             consts[a[0].string] = a[1].number
     return {"task": task, "count": count, "ranked": [i for _, i in sorted(ranks)],
-            "cooperative": coop, "consts": consts,
+            "cooperative": coop, "cooperative_occlusion": coop_occlusion, "consts": consts,
             "occluders": {i: sorted(v) for i, v in occluders.items()}}
 
 
@@ -128,9 +148,9 @@ def _rule_text(task: str, count: int, consts: dict[str, int]) -> str:
 
 
 def reference_plan(task: str, target: int, flexible: list[int]) -> dict[str, Any]:
-    """The plan a reference decision stands for: push every flexible occluder with the
-    secondary arm (α of Eq. (28): asp/domain.lp's default push, 0.08 m), then approach the
-    target with the primary arm."""
+    """The plan a reference decision stands for: push every flexible occluder in ``flexible``
+    (those of a cooperative target; none otherwise) with the secondary arm (α of Eq. (28):
+    asp/domain.lp's default push, 0.08 m), then approach the target with the primary arm."""
     alpha_m = default_push_m()
     actions: list[dict[str, Any]] = [{"primitive": "push", "arm": "secondary", "object_id": j,
                                       "displacement": alpha_m} for j in flexible]
@@ -140,13 +160,17 @@ def reference_plan(task: str, target: int, flexible: list[int]) -> dict[str, Any
 
 
 def reference_labels(graph: dict[str, object], canopy: Canopy,
-                     sheet: RuleSheet = RuleSheet(), gate: Any | None = None) -> dict[str, object]:
+                     sheet: RuleSheet = RuleSheet(), gate: Any | None = None,
+                     access: Mapping[int, AccessCheck] | None = None) -> dict[str, object]:
     """Task, cooperation flag and reference target for a ground-truth scene graph.
 
     ``gate``: a ``motion.feasibility.FeasibilityGate``; the target is then the first ranked
     candidate whose reference plan it accepts on ``graph`` (see the module docstring).
+    ``access``: the approach-alone ray test per fruit (agrilogic/sim/approach_access.py);
+    None labels cooperation by occlusion alone (``cooperation_rule`` says which).
     """
-    solved = solve_sheet(sheet_facts(graph, canopy), sheet)
+    solved = solve_sheet(sheet_facts(graph, canopy, access), sheet)
+    coop: set[int] = solved["cooperative"]
     objs = {int(o["id"]): o for o in graph_records(graph, "objects")}
     occluders: dict[int, list[tuple[int, str]]] = solved["occluders"]
 
@@ -161,7 +185,8 @@ def reference_labels(graph: dict[str, object], canopy: Canopy,
         feasible = False
         for cand in ranked[:MAX_SCREENED]:
             tried += 1
-            report = gate.screen(reference_plan(task, cand, occluding(cand, "flexible")), graph)
+            pushed = occluding(cand, "flexible") if cand in coop else []
+            report = gate.screen(reference_plan(task, cand, pushed), graph)
             if report.feasible:
                 target, feasible = cand, True
                 break
@@ -169,9 +194,13 @@ def reference_labels(graph: dict[str, object], canopy: Canopy,
         if not feasible:
             target = ranked[0]
     flex = occluding(target, "flexible") if target is not None else []
+    check = None if access is None or target is None else access.get(target)
     return {
         "task": task,
-        "cooperation": bool(flex),
+        "cooperation": target in coop,
+        "cooperation_rule": OLD_COOPERATION_RULE if access is None else COOPERATION_RULE,
+        "cooperation_occlusion": target in solved["cooperative_occlusion"],
+        "approach_access": None if check is None else check.to_json(),
         "target_id": target,
         "target_sim_part": None if target is None else int(objs[target]["sim_part"]),
         "flexible_occluders": flex,

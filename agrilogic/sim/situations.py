@@ -46,8 +46,15 @@ def _new_truss(b: PlantBuilder, n: int, gap: tuple[float, float], colours: list[
 
 
 # How far in front of the covered organ's surface (towards the camera) a planted leaf
-# blade hangs [m]: far enough that a pushing gripper fits between leaf and fruit.
-LEAF_STANDOFF_M = (0.09, 0.13)
+# blade hangs [m]: far enough that a pushing gripper fits between leaf and fruit, and
+# nearer than the approach pose (Eq. (26): Δ_app = 0.10 m), so that the leaf stands between
+# the approaching gripper and the organ and the approach alone has no access (the rule
+# sheet's cooperation, asp/reference.lp). Farther blades (0.09-0.13 m before) let the
+# approach alone reach the organ with a clear view in 25 of 26 draws.
+LEAF_STANDOFF_M = (0.07, 0.09)
+# How far the blade's centre sits to the side of the organ's line of sight, in organ radii
+# (on the robot's left, below): under one radius, the blade covers the gripper's view.
+LEAF_LATERAL_RADII = (0.2, 0.7)
 LEAF_LEFT_SHARE = 1.0  # share of planted leaves offset to the robot's left of the organ
 
 
@@ -60,7 +67,7 @@ def _leaf_over(b: PlantBuilder, point: np.ndarray, radius: float, plant: int) ->
     # On the robot's left (+y) of the organ: the secondary (left) arm pushes it without
     # reaching across the primary (right) arm's approach corridor.
     side = 1.0 if rng.uniform() < LEAF_LEFT_SHARE else -1.0
-    lateral = side * rng.uniform(0.7, 1.2) * radius
+    lateral = side * rng.uniform(*LEAF_LATERAL_RADII) * radius
     front = front + np.array([0.0, lateral, rng.uniform(-0.3, 0.3) * radius])
     anchor = b.stem_point(plant, float(point[2] + rng.uniform(0.12, 0.18)))
     direc = front - anchor

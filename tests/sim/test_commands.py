@@ -24,7 +24,7 @@ def _run(argv: list[str]) -> int:
 
 def _bundle_and_plan(tmp_path: Path) -> tuple[Path, Path]:
     out = tmp_path / "b"
-    assert _run(["sim", "scene", "--seed", "0", "--scenario", "ripe_leaf_occluded", "--out",
+    assert _run(["sim", "scene", "--seed", "2", "--scenario", "ripe_leaf_occluded", "--out",
                  str(out), "--width", "320", "--height", "180"]) == 0
     gt = json.loads((out / "gt.json").read_text())
     plan = tmp_path / "plan.json"

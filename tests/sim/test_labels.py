@@ -91,3 +91,74 @@ def test_rule_sheet_is_the_lp_file_and_shares_cluster_min_with_algorithm_1() -> 
         assert sim.labels["rule_sheet"]["sheet_leaf_min"] == 5
     finally:
         sim.close()
+
+
+_OCCLUDED_RIPE = "\n".join([
+    "sheet_obj(1,fruit).", "sheet_rigidity(1,rigid).", "sheet_ripe(1).", "sheet_visible(1,6900).",
+    "sheet_depth(1,600000).", "sheet_area(1,400).", "sheet_obj(2,leaf).", "sheet_rigidity(2,flexible).",
+    "sheet_visible(2,10000).", "sheet_depth(2,500000).", "sheet_area(2,900).", "sheet_occluded(1,2)."])
+
+
+@pytest.mark.parametrize(("access", "coop"), [
+    ("sheet_access(1,9,0). sheet_access_tested.", False),  # the approach alone has access
+    ("sheet_access(1,9,3). sheet_access_tested.", True),  # a leaf on 3 of its 9 rays
+    ("", True),  # no ray test: the occlusion reading
+])
+def test_sheet_calls_an_occluded_target_cooperative_only_when_the_approach_alone_has_no_access(
+        access: str, coop: bool) -> None:
+    from agrilogic.sim.labels import solve_sheet
+
+    solved = solve_sheet(_OCCLUDED_RIPE + "\n" + access)
+    assert solved["task"] == "harvest" and solved["ranked"] == [1]
+    assert (1 in solved["cooperative"]) is coop
+    assert solved["cooperative_occlusion"] == {1}  # the old reading stays readable
+
+
+def test_issue_example_leaf_over_the_target_with_a_clear_approach_is_not_cooperative() -> None:
+    """Seed 42, ripe_leaf_occluded, variant 0 (what ``sim scene --seed 42`` drew before the
+    leaves were planted nearer): target 42 behind leaf 43, all 9 access rays of the approach
+    alone clear. Built with the blade where it was then (0.09-0.13 m, 0.7-1.2 radii aside)."""
+    from agrilogic.sim import situations
+    from agrilogic.sim.bundle import build_scene
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(situations, "LEAF_STANDOFF_M", (0.09, 0.13))
+    mp.setattr(situations, "LEAF_LATERAL_RADII", (0.7, 1.2))
+    try:
+        sim = build_scene(42, "ripe_leaf_occluded", 1280, 720, variant=0)
+    finally:
+        mp.undo()
+    try:
+        lab = sim.labels
+    finally:
+        sim.close()
+    assert lab["target_id"] == 42 and lab["flexible_occluders"] == [43]
+    assert lab["cooperation_occlusion"] is True  # the old label: cooperative
+    assert lab["approach_access"] == {"rays": 9, "leaf_blocked": 0, "rigid_blocked": 0, "clear": True}
+    assert lab["cooperation"] is False and lab["cooperation_rule"] == "access"
+
+
+def test_planted_leaf_blocks_the_approach_alone() -> None:
+    """A ripe_leaf_occluded draw now needs the push: a leaf lies on the approach's access rays."""
+    sim = generate_scene(3, "ripe_leaf_occluded", 320, 180)
+    try:
+        lab = sim.labels
+    finally:
+        sim.close()
+    assert lab["matches_scenario"] is True and lab["cooperation"] is True
+    assert lab["approach_access"]["leaf_blocked"] > 0
+
+
+def test_gate_screens_the_approach_alone_for_a_target_whose_approach_is_clear() -> None:
+    from agrilogic.sim.access import AccessCheck
+    from agrilogic.sim.labels import reference_labels
+
+    sim = generate_scene(3, "ripe_leaf_occluded", 320, 180)
+    try:
+        target = int(sim.labels["target_id"])
+        gate = _GateRejecting(set())
+        lab = reference_labels(sim.graph, sim.canopy, gate=gate, access={target: AccessCheck(9, 0, 0)})
+    finally:
+        sim.close()
+    assert lab["cooperation"] is False and lab["cooperation_occlusion"] is True
+    assert [a["primitive"] for a in gate.plans[0]["actions"]] == ["approach"]

@@ -22,8 +22,9 @@ from agrilogic.sim.robot_exec import Arms, load_arms  # noqa: E402
 
 RBY1 = Path(__file__).resolve().parents[3] / "shared" / "robots" / "rby1a" / "model.urdf"
 # A generated scene whose literal cooperative plan (push the leaf with the secondary arm,
-# approach the fruit with the primary) the gate accepts at 320x180 (variant 0).
-SEED, SCENARIO = 0, "ripe_leaf_occluded"
+# approach the fruit with the primary) the gate accepts at 320x180 (variant 0), and whose leaf
+# blocks the approach alone (the cooperative label, asp/reference.lp).
+SEED, SCENARIO = 2, "ripe_leaf_occluded"
 
 
 @pytest.fixture(scope="module")
