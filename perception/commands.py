@@ -24,6 +24,7 @@ from perception.data.coco import drop_summary
 from perception.data.convert import export_scenes, import_scenes
 from perception.evaluate import EvalConfig, evaluate, recall_table, table6
 from perception.graph import ground_truth, prediction_from_scene
+from perception.image_io import checked_header
 from perception.noise import perturb_scene, preset, scale_relations
 from perception.relations import DepthView, check_source, load_camera, load_depth
 from perception.shipped import model_tau_det, resolve_model
@@ -136,6 +137,7 @@ def _depth_view(args: argparse.Namespace) -> DepthView | None:
 
 def cmd_predict(args: argparse.Namespace) -> int:
     view = _depth_view(args)  # bad depth or camera input is refused before the model loads
+    checked_header(args.image)  # and an image past the bounds, or no image at all (the size from its header)
     _threads(args.threads)
     from perception.model.predict import Predictor, load_model  # imports torch (the perception extra)
     from perception.relations.scene import predict_scene  # imports torch (the perception extra)

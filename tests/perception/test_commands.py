@@ -116,6 +116,21 @@ def test_predict_refuses_an_image_too_large_from_its_header_in_one_line(tmp_path
     assert err.startswith("agrilogic: error:") and "\n" not in err and "20000 x 20000" in err
 
 
+def test_predict_checks_the_image_header_before_the_model_loads(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("torch")
+    from perception.model import predict
+    from tests.perception.test_image_io import png_declaring
+
+    def no_model(*_args, **_kwargs):
+        raise AssertionError("the model was loaded for an image that is refused from its header")
+
+    monkeypatch.setattr(predict, "load_model", no_model)
+    (tmp_path / "bomb.png").write_bytes(png_declaring(20000, 20000))
+    assert main(["sgg", "predict", str(tmp_path / "bomb.png"), "--threads", "1"]) == 2
+    assert "20000 x 20000" in capsys.readouterr().err
+    assert main(["sgg", "predict", str(tmp_path / "missing.png"), "--threads", "1"]) == 2
+
+
 def test_predict_names_a_bundle_image_by_the_bundle_scene_id_and_eval_matches_it(tmp_path, capsys):
     pytest.importorskip("torch")
     bundle = tmp_path / "b42"
