@@ -47,9 +47,12 @@ class ClingoReviser:
 
     def cumulative(self, executed: Sequence[Mapping[str, Any]], object_id: int) -> dict[str, Any]:
         target = self.plan.get("target_id")
+        push: dict[str, Any] = {"primitive": "push", "arm": "secondary", "object_id": int(object_id)}
+        for a in executed:  # a leaf pushed again keeps its push's displacement
+            if a.get("primitive") == "push" and a.get("object_id") == object_id and "displacement" in a:
+                push["displacement"] = a["displacement"]
         return {"task": self.plan["task"], "target_id": target, "cooperation": True,
-                "actions": [*(dict(a) for a in executed),
-                            {"primitive": "push", "arm": "secondary", "object_id": int(object_id)},
+                "actions": [*(dict(a) for a in executed), push,
                             {"primitive": "approach", "arm": "primary", "object_id": target}]}
 
     def __call__(self, executed: Sequence[Mapping[str, Any]], blocking: Sequence[int],

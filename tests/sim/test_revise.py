@@ -45,6 +45,9 @@ def test_the_reviser_pushes_the_blocking_leaf_then_the_pushed_one(facts) -> None
     assert rev.verified and rev.plan is not None
     assert [(a["primitive"], a["object_id"]) for a in rev.plan["actions"]] == \
         [("push", 2), ("push", 2), ("approach", 1)]
+    # a leaf pushed again keeps its push's displacement
+    shallow = [{**PLAN["actions"][0], "displacement": 0.02}]
+    assert reviser(shallow, [], {}).plan["actions"][1]["displacement"] == 0.02  # type: ignore[index]
     # object 4 (a stem) blocks: clingo refuses to push it, the leaf is pushed again instead
     rev = reviser(executed, [4], {})
     assert rev.verified and rev.plan["actions"][1]["object_id"] == 2  # type: ignore[index]
