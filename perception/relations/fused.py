@@ -11,13 +11,16 @@ calibration trust geometry more on a fruit (a sphere, whose hidden part the amod
 than on a thin organ (whose hidden part it does not). The weights are fitted
 (:func:`fit`, L2-regularised Newton steps) on the validation seeds' detections matched to the
 ground truth (``benchmarks/sgg_relations.py calibrate``) and ship in ``fused.json`` beside this
-module. A relation is emitted where q_r >= the file's ``threshold``; several on one pair: the
-first in ontology order wins (the gate's tie-break on the ground truth, Eq. 20), scored q_r,
-which then enters the triplet score s_i s_j q_r (Eq. 15).
+module. A relation is emitted where q_r >= its predicate's ``threshold`` (chosen with the weights,
+on the same frames: the q that maximises F1 there, since the predicates are rare and 0.5 would
+keep almost none of them); several on one pair: the first in ontology order wins (the gate's
+tie-break on the ground truth, Eq. 20), scored q_r, which then enters the triplet score
+s_i s_j q_r (Eq. 15).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -36,10 +39,15 @@ NEAR_SCALE_M = 0.2  # distances beyond this read as "far" (measure 1)
 
 @dataclass(frozen=True)
 class FusedWeights:
-    """Per predicate, the weights of :data:`FEATURES`; the emission threshold on q."""
+    """Per predicate, the weights of :data:`FEATURES` and the emission threshold on q
+    (``threshold`` for a predicate without its own)."""
 
     weights: Mapping[str, tuple[float, ...]]
     threshold: float = 0.5
+    thresholds: Mapping[str, float] = dataclasses.field(default_factory=dict)
+
+    def threshold_of(self, predicate: str) -> float:
+        return float(self.thresholds.get(predicate, self.threshold))
 
     @staticmethod
     def load(path: Path = WEIGHTS_FILE) -> FusedWeights:
@@ -48,15 +56,18 @@ class FusedWeights:
             raw = json.loads(path.read_text(encoding="utf-8"))
             weights = {str(p): tuple(float(w[f]) for f in FEATURES) for p, w in raw["predicates"].items()}
             threshold = float(raw.get("threshold", 0.5))
+            thresholds = {str(p): float(w["threshold"]) for p, w in raw["predicates"].items() if "threshold" in w}
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
-            raise InputError(str(path), f"not a fused-relation weights file ({exc})") from None
-        return FusedWeights(weights, threshold)
+            raise InputError(path.name, f"not a fused-relation weights file ({exc})") from None
+        return FusedWeights(weights, threshold, thresholds)
 
     def to_json(self, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
         out: dict[str, Any] = dict(extra or {})
         out["threshold"] = self.threshold
         out["predicates"] = {p: dict(zip(FEATURES, (round(x, 6) for x in w), strict=True))
                              for p, w in sorted(self.weights.items())}
+        for p, t in self.thresholds.items():
+            out["predicates"][p]["threshold"] = round(float(t), 6)
         return out
 
 
@@ -100,10 +111,23 @@ def fused_probabilities(x: np.ndarray, predicates: Sequence[str], weights: Fused
     return q
 
 
-def fused_scores(q: np.ndarray, threshold: float) -> np.ndarray:
+def fused_scores(q: np.ndarray, threshold: float | Sequence[float]) -> np.ndarray:
     """(N, N, |R|): q on the one predicate kept per pair (first in ontology order at or above
-    ``threshold``), 0 elsewhere."""
-    return np.where(first_held(q >= threshold), q, 0.0)
+    its ``threshold``: one for all, or one per predicate), 0 elsewhere."""
+    return np.where(first_held(q >= np.asarray(threshold, dtype=np.float64)), q, 0.0)
+
+
+def best_threshold(q: np.ndarray, y: np.ndarray) -> float:
+    """The q threshold with the highest F1 of ``q >= t`` against labels ``y`` (0.5 without positives)."""
+    q, y = np.asarray(q, dtype=np.float64).ravel(), np.asarray(y, dtype=bool).ravel()
+    if not y.any():
+        return 0.5
+    order = np.argsort(-q, kind="stable")
+    tp = np.cumsum(y[order])
+    k = np.arange(1, len(q) + 1)
+    f1 = 2 * tp / (k + y.sum())
+    best = int(np.argmax(f1))
+    return float(q[order][best])
 
 
 def fit(x: np.ndarray, y: np.ndarray, l2: float = 1.0, steps: int = 50) -> tuple[float, ...]:

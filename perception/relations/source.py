@@ -79,7 +79,7 @@ def apply_source(pred: Prediction, source: str, view: DepthView | None, tau_det:
         learned = learned_matrix(pred, n_r)
         w = weights or FusedWeights.load()
         fused = fused_scores(fused_probabilities(features(ev, learned, vocab.predicates, fruit, config),
-                                                 vocab.predicates, w), w.threshold)
+                                                 vocab.predicates, w), [w.threshold_of(p) for p in vocab.predicates])
         rows = np.where(both[:, :, None], fused, learned)
     keep = rows.max(axis=-1) > 0.0 if n else np.zeros((0, 0), bool)
     ii, jj = np.nonzero(keep)
