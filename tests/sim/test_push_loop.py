@@ -49,7 +49,8 @@ def _facts(sim: Any) -> Any:
 
 def _run(arms: Arms, plan_of: Any, loop: Any = None, ghost: bool = False, hook: Any = None,
          seeded: bool = False) -> Any:
-    sim = (build_scene(0, "ripe_leaf_occluded", 320, 180, arms="robot", robot=arms.mjcf) if seeded
+    # ripe_leaf_occluded seed 5: the gate's push (away) carries the leaf 0.12 m and clears 9 of 9 rays
+    sim = (build_scene(5, "ripe_leaf_occluded", 320, 180, arms="robot", robot=arms.mjcf) if seeded
            else scene_from_canopy(hand_scene("leaf"), 160, 90, arms="robot", robot=arms.mjcf))
     try:
         plan = plan_of(sim)
@@ -79,7 +80,8 @@ def test_every_push_is_measured_contact_displacement_and_access(arms: Arms) -> N
     assert p["contact_occluder"] is True and p["contact_occluder_steps"] > 0
     assert p["occluder_displacement_m"] > 0.02
     assert p["visible_fraction_after"] > p["visible_fraction_before"]
-    assert p["access_rays_total"] == 9 and p["access_rays_clear_after"] is True
+    assert p["access_rays_total"] == 9 and p["access_rays_blocked_before"] > 0
+    assert p["access_rays_clear_after"] is True
     assert p["direction"] and p["revision"] == 0
     assert out.loop["protocol"] == "single" and out.loop["observations"] == 1
 
@@ -92,6 +94,7 @@ def test_a_push_that_never_touches_the_leaf_is_recorded_as_such(arms: Arms) -> N
     assert p["contact_occluder"] is False and p["contact_occluder_steps"] == 0
     assert p["contact_occluder_path"] is False and p["occluder_displacement_m"] < 0.001
     assert p["visible_fraction_after"] == p["visible_fraction_before"]
+    assert p["access_rays_blocked_after"] == p["access_rays_blocked_before"] > 0
 
 
 def test_a_push_of_the_hand_scene_misses_its_leaf(arms: Arms) -> None:
@@ -107,6 +110,38 @@ def _closed(verifier: Any, max_pushes: int = 3) -> Any:
     def make(sim: Any, plan: dict[str, Any]) -> LoopConfig:
         return LoopConfig("closed", max_pushes, ClingoReviser(verifier, _facts(sim), plan))
     return make
+
+
+def test_a_push_that_leaves_the_target_hidden_is_revised_and_the_second_push_clears(arms: Arms) -> None:
+    """ripe_leaf_occluded seed 8: the gate's first direction (side_away) leaves 7 of 9 access rays on
+    the leaf; the look sees it, clingo accepts push-push-approach, the gate screens another
+    direction (up) from the arms' joints, and it clears the view."""
+    def scene() -> Any:
+        return build_scene(8, "ripe_leaf_occluded", 320, 180, arms="robot", robot=arms.mjcf)
+
+    sim = scene()
+    try:
+        plan = _labelled(sim)
+        single = execute_plan(sim, plan, gate=arms.gate)
+    finally:
+        sim.close()
+    assert single.pushes[0]["clear_after"] is False and not single.success  # open loop: it fails
+    sim = scene()
+    try:
+        plan = _labelled(sim)
+        out = execute_plan(sim, plan, gate=arms.gate, loop=LoopConfig(
+            "closed", 3, ClingoReviser(revision_verifier((), (), 3), _facts(sim), plan)))
+    finally:
+        sim.close()
+    assert [p["clear_after"] for p in out.pushes] == [False, True], out.to_json()
+    assert out.pushes[0]["direction"] != out.pushes[1]["direction"]  # the tried direction went last
+    assert out.pushes[1]["revision"] == 1 and out.pushes[1]["access_rays_blocked_after"] == 0
+    rev = out.loop["revisions"]
+    assert len(rev) == 1 and rev[0]["verdict"] == "accepted" and rev[0]["verified"] and rev[0]["screened"]
+    assert [a["primitive"] for a in rev[0]["plan"]["actions"]] == ["push", "push", "approach"]
+    assert [a.primitive for a in out.actions] == ["push", "push", "approach"]
+    assert out.loop["end"] == "clear" and out.loop["extra_time_s"] > 0 and out.loop["observations"] == 2
+    assert out.success and out.success_rule == "approach_access" and out.access is not None and out.access.clear
 
 
 def test_a_revision_clingo_rejects_never_moves_an_arm(arms: Arms) -> None:
