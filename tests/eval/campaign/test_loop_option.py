@@ -1,0 +1,44 @@
+"""``campaign --loop single|closed --max-pushes N`` (agrilogic/sim/push_loop.py): the option reaches
+the trial's configuration, the default leaves a run's definition as before, bad values are one line."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pytest
+
+from agrilogic.errors import InputError
+from agrilogic.eval.campaign.cli import add_campaign_parser
+from agrilogic.eval.campaign.commands import campaign_from_args
+from agrilogic.eval.trial.spec import TrialConfig
+
+
+def _trial(tmp_path: Path, *argv: str) -> TrialConfig:
+    parser = argparse.ArgumentParser(prog="agrilogic")
+    add_campaign_parser(parser.add_subparsers(dest="command"))
+    return campaign_from_args(parser.parse_args(["campaign", "--out", str(tmp_path / "c"), *argv])).trial
+
+
+def test_single_shot_is_the_default_and_keeps_the_run_definition(tmp_path: Path) -> None:
+    trial = _trial(tmp_path)
+    assert trial.loop == "single" and trial.max_pushes == 3
+    assert "loop" not in trial.to_json() and "max_pushes" not in trial.to_json()
+
+
+def test_closed_loop_reaches_the_trial(tmp_path: Path) -> None:
+    trial = _trial(tmp_path, "--loop", "closed", "--max-pushes", "2")
+    assert (trial.loop, trial.max_pushes) == ("closed", 2)
+    assert trial.to_json()["loop"] == "closed" and trial.to_json()["max_pushes"] == 2
+
+
+@pytest.mark.parametrize(("argv", "where"), [
+    (("--loop", "closed", "--perception", "noise:mild"), "--loop closed"),
+    (("--loop", "closed", "--arms", "proxy"), "--loop closed"),
+    (("--max-pushes", "0"), "--max-pushes"),
+    (("--max-pushes", "6"), "--max-pushes"),
+])
+def test_unusable_loop_options_are_one_line(tmp_path: Path, argv: tuple[str, ...], where: str) -> None:
+    with pytest.raises(InputError) as exc:
+        _trial(tmp_path, *argv)
+    assert exc.value.where == where and "\n" not in exc.value.one_line()
