@@ -199,7 +199,8 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
         assert res.path is not None  # a feasible action always has its path
         push = res.primitive == "push"
         if push:
-            geoms = part_geoms(sim, _part_of(sim.graph, res.object_id))
+            geoms = part_geoms(sim, next((int(o["sim_part"]) for o in sim.graph["objects"]
+                                          if int(o["id"]) == int(res.object_id)), 0))
             before = check_access(sim, approach_p, int(target_part)) \
                 if fruit and approach_p is not None else None
             centre0 = _centre(ex.data, geoms)
@@ -262,13 +263,6 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
         revision += 1
         t_revision = float(ex.data.time)
     return out
-
-
-def _part_of(graph: Mapping[str, Any], object_id: int) -> int:
-    for o in graph["objects"]:
-        if int(o["id"]) == int(object_id):
-            return int(o["sim_part"])
-    return 0
 
 
 def _revise(sim: Any, ex: RobotExecutor, gate: Any, report: Any, loop: LoopConfig, out: LoopResult,

@@ -12,6 +12,8 @@
    samples of the straight Cartesian segment (:func:`agrilogic.sim.track.along_line`,
    peak TCP speed ``contact_speed_m_s``) and the scene is re-observed (arms hidden).
    The other arm holds its last reference; the pushing arm keeps holding the leaf.
+   Every push is measured, and under ``--loop closed`` revised until the view is clear
+   (:mod:`agrilogic.sim.push_loop`, which runs the actions).
    The servos and the contact watch are :class:`agrilogic.sim.robot_executor.RobotExecutor`.
 3. Contacts are read every step: an arm geom against a rigid organ (not the arm's own
    approach target) above ``rigid_force_limit_n``, or any left-right arm contact, is a
