@@ -6,10 +6,12 @@ seeds 1, 2, ...) written as ``--frames`` colour / depth (``16UC1``) / camera-inf
 message builders. Each configuration runs ``agrilogic bag plan`` once as a child process and
 reports the wall time of the whole command (model load, scan, planning, writing OUT) and the
 steady rate ``bag plan`` prints itself (frames / seconds since the first frame started, i.e.
-without the model load), plus the mean per-frame perception / planning / motion time from
-OUT/frames.jsonl.
+without the model load), the CPU time the command used (user + system, all its threads: on a
+shared machine the wall time says more about the other jobs than about ``bag plan``), and the
+mean per-frame perception / planning / motion wall time from OUT/frames.jsonl.
 
-Run:  nice -n 10 .venv/bin/python benchmarks/bag_plan.py [--frames 20] [--scenes 3] [--work DIR] [--json]
+Run:  nice -n 10 .venv/bin/python benchmarks/bag_plan.py [--frames 20] [--scenes 3] [--threads N] [--work DIR]
+          [--json]
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -71,8 +74,11 @@ def make_recording(work: Path, frames: int, scenes: int) -> Path:
 def run(bag: Path, work: Path, extra: list[str]) -> dict[str, Any]:
     out = work / f"out-{'-'.join(x.strip('-') for x in extra) or 'plain'}-{time.time_ns()}"
     t0 = time.perf_counter()
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     done = _agrilogic("bag", "plan", str(bag), "--out", str(out), *extra)
     wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if done.returncode != 0:
         raise SystemExit(f"bag plan {' '.join(extra)} failed ({done.returncode}): {done.stderr.strip()[-400:]}")
     rates = RATE.findall(done.stderr)
@@ -80,6 +86,7 @@ def run(bag: Path, work: Path, extra: list[str]) -> dict[str, Any]:
     mean = {k: round(sum(x["timing_ms"][k] for x in lines) / len(lines), 1) for k in ("perception", "planning",
                                                                                     "motion")}
     return {"options": " ".join(extra) or "(none)", "frames": len(lines), "wall_s": round(wall, 2),
+            "cpu_s": round(cpu, 2),
             "end_to_end_frames_per_s": round(len(lines) / wall, 3),
             "steady_frames_per_s": float(rates[-1]) if rates else None, "mean_ms": mean,
             "accepted": sum(1 for x in lines if x["accepted"]),
@@ -91,25 +98,29 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--frames", type=int, default=20)
     p.add_argument("--scenes", type=int, default=3)
     p.add_argument("--work", type=Path, default=None, help="keep the recording and outputs here")
+    p.add_argument("--threads", type=int, default=None, help="bag plan --threads N (torch threads)")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     work = args.work or Path(tempfile.mkdtemp(prefix="bag-plan-bench-"))
     work.mkdir(parents=True, exist_ok=True)
     bag = make_recording(work, args.frames, args.scenes)
-    rows = [run(bag, work, []), run(bag, work, ["--feasibility"])]
+    start = os.getloadavg()[0]
+    threads = [] if args.threads is None else ["--threads", str(args.threads)]
+    rows = [run(bag, work, threads), run(bag, work, [*threads, "--feasibility"])]
     load = os.getloadavg()
     head = (f"bag plan on {args.frames} frames of {W}x{H} ({args.scenes} scenes), {os.cpu_count()} CPUs "
-            f"({cpu_name()}), load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} after the runs")
+            f"({cpu_name()}), load average "
+            f"{start:.2f} before, {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} after the runs")
     if args.json:
         print(json.dumps({"header": head, "rows": rows}, indent=1))
         return 0
     print(head)
-    print("| options | frames | wall [s] | end to end [frames/s] | steady [frames/s] | perception [ms] | "
+    print("| options | frames | wall [s] | CPU [s] | end to end [frames/s] | steady [frames/s] | perception [ms] | "
           "planning [ms] | motion [ms] | accepted | feasible |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         m = r["mean_ms"]
-        print(f"| {r['options']} | {r['frames']} | {r['wall_s']} | {r['end_to_end_frames_per_s']} | "
+        print(f"| {r['options']} | {r['frames']} | {r['wall_s']} | {r['cpu_s']} | {r['end_to_end_frames_per_s']} | "
               f"{r['steady_frames_per_s']} | {m['perception']} | {m['planning']} | {m['motion']} | "
               f"{r['accepted']} | {r['feasible']} |")
     return 0

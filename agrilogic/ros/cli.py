@@ -74,6 +74,9 @@ def add_bag_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParse
     p.add_argument("--copy-inputs", action="store_true",
                    help="copy every topic of BAG into OUT, so one file replays everything")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--threads", type=int, default=None, metavar="N",
+                   help="torch CPU threads for the scene-graph model (default: torch's choice, one per core; "
+                        "on a busy machine 1 wastes less CPU)")
     p.add_argument("--planner", choices=PLANNERS, default="rules", help="rules: Algorithm 1 (default)")
     add_plan_options(p)
     # the scenes come from the model, as with 'sgg predict': its own operating point unless --tau-det is given

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from agrilogic import commands, confidence
+from agrilogic.errors import InputError
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
 from agrilogic.plan_commands import planner_of
@@ -114,6 +115,13 @@ class FramePipeline:
         from perception.model.predict import Predictor, load_model  # imports torch (the perception extra)
         from perception.shipped import model_tau_det, resolve_model
 
+        threads = getattr(args, "threads", None)
+        if threads is not None:
+            if threads < 1:
+                raise InputError("--threads", f"must be >= 1, got {threads}")
+            import torch
+
+            torch.set_num_threads(threads)
         self.args = args
         run = resolve_model(args.checkpoint)
         model, _ = load_model(run, getattr(args, "weights", None), "cpu")

@@ -18,7 +18,7 @@ def test_help_of_bag_and_its_commands(capsys: pytest.CaptureFixture[str]) -> Non
     out = capsys.readouterr().out
     for option in ("--rgb", "--depth", "--camera-info", "--at", "--every", "--tolerance", "--copy-inputs",
                    "--planner", "--feasibility", "--robot", "--checkpoint", "--alternatives", "-c NAME=VALUE",
-                   "the model's operating point"):
+                   "--threads", "the model's operating point"):
         assert option in out, option
 
 
@@ -47,6 +47,7 @@ def test_bag_info_lists_topics_and_the_inputs_it_would_use(make_bag: Callable[..
     ({"colour": "yuv422"}, [], "/camera/color/image_raw: unknown colour encoding"),
     ({}, ["--at", "99"], "--at: 99 s is outside"),
     ({}, ["--depth", "/nope"], "/nope: --depth: no such topic"),
+    ({}, ["--threads", "0"], "--threads: must be >= 1, got 0"),
 ])
 def test_bad_input_is_one_line_exit_2_and_no_output(make_bag: Callable[..., Path], tmp_path: Path,
                                                     capsys: pytest.CaptureFixture[str], kw: dict[str, object],
