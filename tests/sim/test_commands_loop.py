@@ -1,0 +1,53 @@
+"""``agrilogic sim run --loop closed --max-pushes N`` (agrilogic/sim/commands.py, push_loop.py)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+from pathlib import Path
+
+import pytest
+
+from agrilogic.errors import InputError
+from agrilogic.sim.cli import add_sim_parser
+
+HAS_MOTION = all(importlib.util.find_spec(m) for m in ("pinocchio", "ompl"))
+
+
+def _run(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="agrilogic")
+    add_sim_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return int(args.func(args))
+
+
+def _bundle_and_plan(tmp_path: Path) -> tuple[Path, Path]:
+    out = tmp_path / "b"  # seed 8: the first push leaves the target hidden (tests/sim/test_push_loop.py)
+    assert _run(["sim", "scene", "--seed", "8", "--scenario", "ripe_leaf_occluded", "--out", str(out),
+                 "--width", "320", "--height", "180"]) == 0
+    gt = json.loads((out / "gt.json").read_text())
+    plan = tmp_path / "plan.json"
+    plan.write_text(json.dumps({"task": "harvest", "target_id": gt["target_id"], "cooperation": True, "actions": [
+        {"primitive": "push", "arm": "secondary", "object_id": gt["flexible_occluders"][0]},
+        {"primitive": "approach", "arm": "primary", "object_id": gt["target_id"]}]}))
+    return out, plan
+
+
+@pytest.mark.skipif(not HAS_MOTION, reason="the robot arms need the motion extra")
+def test_sim_run_closed_loop_revises_and_records_it(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out, plan = _bundle_and_plan(tmp_path)
+    assert _run(["sim", "run", str(out), str(plan), "--json", "--no-record"]) == 1  # single shot fails
+    capsys.readouterr()
+    assert _run(["sim", "run", str(out), str(plan), "--json", "--no-record", "--loop", "closed"]) == 0
+    outcome = json.loads((out / "trial" / "outcome.json").read_text())
+    assert outcome["loop"]["protocol"] == "closed" and outcome["loop"]["end"] == "clear"
+    assert len(outcome["pushes"]) == 2 and outcome["success_rule"] == "approach_access"
+
+
+def test_sim_run_closed_loop_needs_the_robot_and_a_sane_bound(tmp_path: Path) -> None:
+    out, plan = _bundle_and_plan(tmp_path)
+    with pytest.raises(InputError, match="--arms robot"):
+        _run(["sim", "run", str(out), str(plan), "--arms", "proxy", "--loop", "closed"])
+    with pytest.raises(InputError, match="1..5"):
+        _run(["sim", "run", str(out), str(plan), "--max-pushes", "9"])
