@@ -7,6 +7,8 @@ Usage (``MUJOCO_GL=egl``, from the repository root):
   python benchmarks/sgg_relations.py collect GT_RUN DATA   # re-render each trial: rgb, depth, gt, raw model output
   python benchmarks/sgg_relations.py calibrate DATA [--write]   # fit perception/relations/fused.json on DATA
   python benchmarks/sgg_relations.py eval DATA [--json]
+  python benchmarks/sgg_relations.py latency DATA [--frames 8]   # SGDet + gates per image, each source
+  python benchmarks/sgg_relations.py agree SGG_RUN GT_RUN   # decision agreement, also on identical frames only
 
 GT_RUN is a ``campaign --perception gt`` run (its ``trials.jsonl`` names each trial's canopy:
 seed, scenario, variant, cart stop); ``collect`` rebuilds each trial's scene as the campaign did
@@ -227,6 +229,82 @@ def evaluate_sources(data: Path, sources: list[str], tau_det: float, as_json: bo
     return 0
 
 
+def latency(data: Path, frames: int, tau_det: float) -> int:
+    """SGDet + gates per image with each relation source: wall and process CPU time [s], one torch thread."""
+    import torch
+
+    from agrilogic.gates import GateConfig
+    from perception.model.predict import Predictor, load_model
+    from perception.relations.depth import DepthView
+    from perception.relations.scene import predict_scene
+    from perception.shipped import resolve_model
+
+    torch.set_num_threads(1)
+    model_dir = resolve_model(None)
+    model, _ = load_model(model_dir)
+    predictor = Predictor(model, GateConfig(tau_det=tau_det), name=model_dir.name)  # the campaign's gates
+    folders = sorted(p for p in data.iterdir() if (p / "raw.npz").is_file())[:frames]
+    rows: dict[str, list[tuple[float, float]]] = {s: [] for s in ("learned", "geometric", "fused")}
+    for folder in folders:
+        gt = json.loads((folder / "gt.json").read_text(encoding="utf-8"))
+        view = DepthView.from_camera(np.load(folder / "depth.npy"), gt["camera"])
+        for source in rows:
+            t0, c0 = time.perf_counter(), time.process_time()
+            predict_scene(predictor, folder / "rgb.png", str(gt["scene_id"]), source, view)
+            rows[source].append((time.perf_counter() - t0, time.process_time() - c0))
+    print(f"{len(folders)} images 640x360, SGDet + gates, one torch thread; load average "
+          f"{os.getloadavg()[0]:.1f} at the end")
+    print("| relations | wall median [s] | wall max [s] | CPU median [s] | CPU max [s] |\n|---|---:|---:|---:|---:|")
+    for source, vals in rows.items():
+        w, c = np.array([v[0] for v in vals]), np.array([v[1] for v in vals])
+        print(f"| {source} | {np.median(w):.3f} | {w.max():.3f} | {np.median(c):.3f} | {c.max():.3f} |")
+    return 0
+
+
+def agree(sgg_run: Path, gt_run: Path) -> int:
+    """Decision agreement (task, target, cooperation) of an sgg campaign with the same trials' gt
+    campaign, per planner: on every paired trial, and on those whose two frames are identical
+    (two campaigns of one seed do not always render a trial's canopy alike; such a pair compares
+    decisions on two different scenes)."""
+    from PIL import Image
+
+    from agrilogic.eval.records.log import truth_ids, truth_target
+
+    def records(run: Path) -> dict[tuple[str, str], dict[str, Any]]:
+        out = {}
+        for line in (run / "trials.jsonl").read_text(encoding="utf-8").splitlines():
+            if line.strip():
+                rec = json.loads(line)
+                out[(rec["config"]["pair"], rec["config"].get("label", rec["config"]["planner"]))] = rec
+        return out
+
+    def decision(rec: dict[str, Any]) -> tuple[str, Any, bool] | None:
+        plan = rec.get("plan")
+        if plan is None:
+            return None
+        return str(plan["task"]), truth_target(plan.get("target_id"), truth_ids(rec)), bool(plan["cooperation"])
+
+    def same_frame(pair: str) -> bool:
+        a, b = sgg_run / "trials" / pair / "rgb.png", gt_run / "trials" / pair / "rgb.png"
+        return a.is_file() and b.is_file() and np.array_equal(np.asarray(Image.open(a)), np.asarray(Image.open(b)))
+
+    sgg, gt = records(sgg_run), records(gt_run)
+    frames = {pair: same_frame(pair) for pair, _ in sgg}
+    print(f"{sgg_run} against {gt_run}: {sum(frames.values())} of {len(frames)} trials with identical frames")
+    print("| planner | trials | decision | task | target | cooperation | decision, identical frames |\n"
+          "|---|---:|---:|---:|---:|---:|---:|")
+    for label in sorted({k[1] for k in sgg}):
+        keys = [k for k in sorted(sgg) if k[1] == label and k in gt]
+        pairs = [(decision(sgg[k]), decision(gt[k]), frames[k[0]]) for k in keys]
+        ok = [a is not None and a == b for a, b, _ in pairs]
+        part = [sum(a is not None and b is not None and a[i] == b[i] for a, b, _ in pairs) for i in range(3)]
+        same = [o for o, (_, _, f) in zip(ok, pairs, strict=True) if f]
+        n = len(pairs)
+        print(f"| {label} | {n} | {sum(ok) / max(1, n):.2f} ({sum(ok)}/{n}) | {part[0]}/{n} | {part[1]}/{n} | "
+              f"{part[2]}/{n} | {sum(same) / max(1, len(same)):.2f} ({sum(same)}/{len(same)}) |")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -245,9 +323,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--sources", default="learned,geometric,fused")
     p.add_argument("--tau-det", type=float, default=0.5)
     p.add_argument("--json", action="store_true")
+    p = sub.add_parser("agree")
+    p.add_argument("sgg_run", type=Path)
+    p.add_argument("gt_run", type=Path)
+    p = sub.add_parser("latency")
+    p.add_argument("data", type=Path)
+    p.add_argument("--frames", type=int, default=8)
+    p.add_argument("--tau-det", type=float, default=0.5)
     args = ap.parse_args(argv)
     if args.cmd == "collect":
         return collect(args.run, args.data, args.limit)
+    if args.cmd == "agree":
+        return agree(args.sgg_run, args.gt_run)
+    if args.cmd == "latency":
+        return latency(args.data, args.frames, args.tau_det)
     if args.cmd == "calibrate":
         return calibrate(args.data, args.write, args.tau_det, args.label or args.data.name)
     return evaluate_sources(args.data, args.sources.split(","), args.tau_det, args.json)
