@@ -48,7 +48,10 @@ def test_missing_and_broken_bundles_raise_input_error(tmp_path: Path) -> None:
 def test_a_bundle_scene_declares_itself_ground_truth_and_plans_to_its_label(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """Issue #29: seed 42's 373 relations all score 1.0; the paper's K_rel = 100 cut occluded(42, 43)
-    among equal scores, and planning on the bundle's own ground truth answered cooperation no."""
+    among equal scores, and planning on the bundle's own ground truth answered cooperation no.
+    The plan reaches the label's task, target and the cooperation its FACTs state (Eq. 31, the label's
+    ``cooperation_occlusion``); the label's ``cooperation`` under the ``access`` rule adds a ray test
+    that no FACT states (docs/sim.md), so it is not what a plan on FACTs can reach."""
     from agrilogic.cli import main
     from agrilogic.scene import load_scene
 
@@ -68,4 +71,5 @@ def test_a_bundle_scene_declares_itself_ground_truth_and_plans_to_its_label(
         assert main(["plan", str(path), "--planner", planner, "--json"]) == 0
         plan = json.loads(capsys.readouterr().out)["plan"]
         assert (plan["task"], plan["target_id"], plan["cooperation"]) == (
-            label["task"], label["target_id"], label["cooperation"]), planner
+            label["task"], label["target_id"], label["cooperation_occlusion"]), planner
+        assert plan["cooperation"] is True, planner  # occluded(target, leaf) survived the gates
