@@ -13,6 +13,7 @@ gives NaN, which the caller reports as ``bad_depth``.
 
 from __future__ import annotations
 
+import io
 import struct
 import zlib
 from pathlib import Path
@@ -140,6 +141,10 @@ def _read_png16(data: bytes, where: str = "depth_image") -> NDArray[np.uint16]:
     if raw.size != height * (stride + 1):
         raise ValueError("PNG image data has the wrong size")
     rows = raw.reshape(height, stride + 1)
+    if np.any(rows[:, 0] >= 3):  # Average and Paeth undo byte by byte: Pillow's C decoder when it is installed
+        decoded = _pillow_png16(data, width, height)
+        if decoded is not None:
+            return decoded
     out = np.zeros((height, stride), dtype=np.uint8)
     prev = np.zeros(stride, dtype=np.int32)
     for r in range(height):
@@ -157,6 +162,23 @@ def _read_png16(data: bytes, where: str = "depth_image") -> NDArray[np.uint16]:
         out[r] = cur
         prev = cur
     return out.view(">u2").astype(np.uint16)
+
+
+def _pillow_png16(data: bytes, width: int, height: int) -> NDArray[np.uint16] | None:
+    """The PNG decoded by Pillow (None when Pillow is not installed). Called only once the image data
+    inflated to exactly the size the header declares, so Pillow never holds more than that; the
+    pure-numpy decoder below stays for installs without it (a 4096 x 4096 Paeth-filtered PNG takes it
+    minutes, Pillow about a second: BENCHMARKS.md, "The largest accepted image")."""
+    try:
+        from PIL import Image
+    except ImportError:
+        return None
+    with Image.open(io.BytesIO(data)) as im:
+        im.load()
+        arr = np.asarray(im)
+    if arr.shape != (height, width):
+        raise ValueError(f"PNG decodes to shape {arr.shape}, not ({height}, {width})")
+    return arr.astype(np.uint16)
 
 
 def _undo_sub(line: NDArray[np.int32], prev: NDArray[np.int32], kind: int) -> NDArray[np.int32]:

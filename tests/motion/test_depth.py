@@ -55,6 +55,19 @@ def test_png16_round_trip_in_millimetres(tmp_path: Path, filters: tuple[int, ...
     assert np.allclose(depth, mm / 1000.0)
 
 
+@pytest.mark.parametrize("filters", [(3,), (4,), (0, 1, 2, 3, 4)])
+def test_the_numpy_decoder_and_pillows_agree(tmp_path: Path, filters: tuple[int, ...],
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    from motion import depth as depth_module
+
+    mm = np.random.default_rng(4).integers(0, 65535, size=(6, 11)).astype(np.uint16)
+    write_png16(tmp_path / "d.png", mm, filters)
+    with_pillow = load_depth_image(tmp_path / "d.png")
+    monkeypatch.setattr(depth_module, "_pillow_png16", lambda *_args: None)  # an install without Pillow
+    assert np.array_equal(load_depth_image(tmp_path / "d.png"), with_pillow)
+    assert np.allclose(with_pillow, mm / 1000.0)
+
+
 def test_npy_in_metres(tmp_path: Path) -> None:
     np.save(tmp_path / "d.npy", np.full((4, 5), 0.6))
     assert np.allclose(load_depth_image(tmp_path / "d.npy"), 0.6)
