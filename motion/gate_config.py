@@ -44,7 +44,7 @@ class GateConfig:
         intrinsics: camera intrinsics used when the scene's camera block omits them.
         tried_pushes: (object id, push candidate name) pairs already executed in this trial
             (the closed loop's revisions, agrilogic/sim/push_loop.py): a push of that object
-            screens those directions after every other one.
+            screens those directions, with their start and length variants, after every other one.
     """
 
     delta_app_m: float = DELTA_APP_M

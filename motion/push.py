@@ -65,6 +65,14 @@ from motion.wrist import DEFAULT_TOOL_RADIUS_M, tool_radius_m, wrist_radius_m
 BLADE_TOOL_RADIUS_MAX_M = 0.05
 
 
+def direction_family(name: str) -> str:
+    """A candidate's direction without its start and length variants (``side_away_blade_long``
+    -> ``side_away``): a closed-loop revision tries another family first."""
+    for suffix in ("_long", "_sweep", "_blade"):
+        name = name.replace(suffix, "")
+    return name
+
+
 def hold_clearance_m(robot: RobotModel, side: str) -> float:
     """The least distance [m] of ``side``'s holding TCP from the other arm's approach axis:
     the two wrist radii plus :data:`~motion.clearing.HOLD_MARGIN_M` (0.17 m for the RB-Y1,
@@ -252,8 +260,10 @@ def screen_push(ctx: Context, step: int, arm: str, side: str, object_id: int,
                                 edge_clearance_m(ctx.robot, side))
         cands = with_tilts(ctx, cands, tool_radius_m(ctx.robot, side))
         if ctx.tried_pushes:  # a closed-loop revision: the directions that did not clear go last
-            cands = (tuple(c for c in cands if (object_id, c.name) not in ctx.tried_pushes)
-                     + tuple(c for c in cands if (object_id, c.name) in ctx.tried_pushes))
+            tried = {(o, direction_family(n)) for o, n in ctx.tried_pushes}
+            old = [(object_id, direction_family(c.name)) in tried for c in cands]
+            cands = (tuple(c for c, o in zip(cands, old, strict=True) if not o)
+                     + tuple(c for c, o in zip(cands, old, strict=True) if o))
         directions = sum(c.orientation == "camera" for c in cands)  # those screened, untilted
     except ValueError as exc:
         return base(violations=(violation(

@@ -94,15 +94,17 @@ def test_push_start_skips_directions_and_reports_when_none_is_left(gate: Feasibi
 
 def test_directions_already_pushed_are_screened_last(gate: FeasibilityGate) -> None:
     """GateConfig.tried_pushes (the closed loop's revisions): a push of the same leaf keeps
-    another direction first; a push of another object is unaffected."""
+    another direction family first; a push of another object is unaffected."""
+    from motion.push import direction_family
     scene, plan = _case()
     clearing = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False))
     first = clearing.screen(plan, scene).actions[0].push_candidate
     leaf = plan["actions"][0]["object_id"]
     again = dataclasses.replace(clearing, config=dataclasses.replace(clearing.config,
                                                                     tried_pushes=((leaf, first),)))
-    rep = again.screen(plan, scene)
-    assert rep.feasible and rep.actions[0].push_candidate != first
+    push = again.screen(plan, scene).actions[0]  # (the approach may then fail from its hold)
+    assert push.feasible and direction_family(push.push_candidate) != direction_family(first)
+    assert direction_family("side_away_blade_long") == "side_away" == direction_family("side_away_sweep")
     other = dataclasses.replace(clearing, config=dataclasses.replace(clearing.config,
                                                                     tried_pushes=((leaf + 1000, first),)))
     assert other.screen(plan, scene).actions[0].push_candidate == first
