@@ -115,9 +115,9 @@ fi
 if $A --help | grep -q " sim "; then
     export MUJOCO_GL=${MUJOCO_GL:-egl}
     step 0 "The simulated greenhouse renders a seeded canopy with its ground-truth scene graph and label." \
-        $A sim scene --seed 0 --scenario ripe_leaf_occluded --out "$OUT/bundle" --width 640 --height 360
+        $A sim scene --seed 2 --scenario ripe_leaf_occluded --out "$OUT/bundle" --width 640 --height 360
     step 0 "The solver planner with the motion gate plans on the ground-truth graph (the plan goes to a file)." \
-        plan_json "$OUT/bundle/scene.json" "$OUT/plan.json" --planner asp --k-rel 1000 --feasibility
+        plan_json "$OUT/bundle/scene.json" "$OUT/plan.json" --planner asp --feasibility
     step 0 "The robot executes that plan in MuJoCo: push the leaf, then approach the fruit." \
         $A sim run "$OUT/bundle" "$OUT/plan.json"
     step 0 "An animation of the trial." $A sim view "$OUT/bundle" --out "$OUT/trial.gif"
@@ -126,7 +126,9 @@ if $A --help | grep -q " sim "; then
             $A sgg predict "$OUT/bundle/rgb.png" --out "$OUT/predicted.json"
         step 0 "The solver planner plans on the predicted graph (the plan goes to a file)." \
             plan_json "$OUT/predicted.json" "$OUT/plan_predicted.json" --planner asp
-        step 0 "The robot executes the plan made from pixels in the same simulated canopy." \
+        # seed 2: the same decision as on the ground truth, but the predicted leaf's box puts the push's
+        # pre-contact pose out of the left arm's reach (ik_unreachable), so the gate aborts the trial
+        step 1 "The robot is given the plan made from pixels: the motion gate aborts it before anything moves (the push on the predicted leaf is out of the left arm's reach)." \
             $A sim run "$OUT/bundle" "$OUT/plan_predicted.json" --scene "$OUT/predicted.json"
         # the two decisions side by side: planned on the ground-truth graph and on the predicted one, the
         # predicted target matched to the ground-truth object it shows (box IoU >= 0.5, as a campaign does)
