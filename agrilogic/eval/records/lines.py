@@ -46,7 +46,8 @@ def parse_record(line: str | bytes, where: str) -> dict[str, Any]:
     Raises:
         InputError: ``where: problem`` for text that is not UTF-8, nesting deeper than
             :data:`agrilogic.jsonio.MAX_DEPTH`, malformed JSON, NaN or Infinity, an integer of
-            more than 4,300 digits, or a value that is not a trial record (the schema's message).
+            more than 4,300 digits, a lone surrogate (``"\\ud800"``: no report could write it), or a
+            value that is not a trial record (the schema's message).
     """
     if isinstance(line, bytes):
         try:
@@ -66,6 +67,11 @@ def parse_record(line: str | bytes, where: str) -> dict[str, Any]:
         raise InputError(where, "not JSON (nested too deeply)") from None
     if not isinstance(raw, dict):
         raise InputError(where, f"not a trial record (a JSON {type(raw).__name__}, not an object)")
+    if "\\ud" in line.lower():  # only a \u escape makes a lone surrogate (the text itself is UTF-8)
+        for path, item in jsonio.walk(raw, ""):
+            if isinstance(item, str) and any("\ud800" <= ch <= "\udfff" for ch in item):
+                raise InputError(where, f"not a trial record ({path.lstrip('.') or 'a string'} holds a lone "
+                                        "surrogate, which cannot be written out as UTF-8)")
     try:
         record_validator()(raw)
     except fastjsonschema.JsonSchemaException as exc:

@@ -57,13 +57,21 @@ def truth_target(value: Any, truth: Mapping[str, str] | None = None) -> str | No
     return str(value) if truth is None else truth.get(str(value), f"false:{value}")
 
 
-def truth_ids(raw: Mapping[str, Any]) -> dict[str, str] | None:
-    """Perceived id -> ground-truth id, from the record's perceived graph (None: planned on the truth)."""
+def truth_ids(raw: Mapping[str, Any], where: str = "<record>") -> dict[str, str] | None:
+    """Perceived id -> ground-truth id, from the record's perceived graph (None: planned on the truth).
+
+    Raises:
+        InputError: the perceived graph is not a scene graph (a hand-edited log: objects that are not
+            a list of objects with integer ids).
+    """
     predicted = (raw.get("scene") or {}).get("predicted")
     if not predicted:
         return None
-    return {str(o["id"]): f"false:{o['id']}" if o.get("gt_id") is None else str(o["gt_id"])
-            for o in predicted.get("objects", [])}
+    objects = predicted.get("objects", []) if isinstance(predicted, Mapping) else None
+    if not isinstance(objects, list) or not all(isinstance(o, Mapping) and isinstance(o.get("id"), int)
+                                                and not isinstance(o.get("id"), bool) for o in objects):
+        raise InputError(f"{where}:scene.predicted", "not a scene graph (a list of objects with integer ids)")
+    return {str(o["id"]): f"false:{o['id']}" if o.get("gt_id") is None else str(o["gt_id"]) for o in objects}
 
 
 def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRecord:
@@ -76,7 +84,7 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
     baseline = raw.get("baseline")
     evidence = raw.get("occlusion_evidence") or _evidence_from_facts(raw)
     confidence = raw.get("confidence")  # absent in records of runs without --confidence
-    truth = truth_ids(raw)  # the planners saw perceived ids; the reference names ground-truth ones
+    truth = truth_ids(raw, where)  # the planners saw perceived ids; the reference names ground-truth ones
     try:
         return TrialRecord(
             trial_id=str(raw["trial_id"]),

@@ -7,13 +7,15 @@ campaign wrote them); a plain per-trial table has none, and the header says so.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from agrilogic import jsonio
+from agrilogic.errors import InputError
 from agrilogic.eval.campaign.definition import CONFIG_NAME
 from agrilogic.eval.metrics.wilson import with_interval
+from agrilogic.eval.records.labels import shown
 from agrilogic.eval.report.tables import Report
 
 #: The summary's five lines: (label, ((name, metric key), ...)).
@@ -43,8 +45,8 @@ def campaign_settings(run_dir: Path | None) -> dict[str, Any] | None:
     if run_dir is None or not (run_dir / CONFIG_NAME).is_file():
         return None
     try:
-        data = json.loads((run_dir / CONFIG_NAME).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        data = jsonio.read(run_dir / CONFIG_NAME, CONFIG_NAME)  # bounded like every JSON input
+    except InputError:
         return None
     return data if isinstance(data, dict) else None
 
@@ -55,7 +57,7 @@ def settings_markdown(run_dir: Path | None, source: str) -> list[str]:
     if config is None:
         return ["## Settings", "", f"The trials come from `{source}`, a per-trial table or log without a "
                 "`campaign.json`: the settings that produced them are not recorded here.", ""]
-    rows = [f"- `{key}`: {value}" for key, value in _flat(config)]
+    rows = [shown(f"- `{key}`: {value}") for key, value in _flat(config)]  # data: escaped, never raw
     return ["## Settings", "", f"The options of this run (`{CONFIG_NAME}` of the run folder), which decide its "
             "trials:", "", *rows, ""]
 

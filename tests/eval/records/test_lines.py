@@ -59,3 +59,12 @@ def test_a_record_holding_a_line_separator_stays_one_line(tmp_path: Path) -> Non
     path.write_text(json.dumps(raw, ensure_ascii=False) + "\n", encoding="utf-8")
     ((n, back),) = read_records(path)
     assert n == 1 and back["attempts"][0]["raw"] == "a\u2028b\u0085c\x1cd"
+
+
+def test_a_lone_surrogate_is_refused_and_a_surrogate_pair_is_not() -> None:
+    raw = record()
+    raw["config"]["label"] = "\ud800"
+    with pytest.raises(InputError, match=r"^x:2: not a trial record \(config.label holds a lone surrogate"):
+        parse_record(json.dumps(raw), "x:2")
+    raw["config"]["label"] = "rules \U0001f600"  # written as the pair \ud83d\ude00: one character, kept
+    assert parse_record(json.dumps(raw), "x:2")["config"]["label"] == "rules \U0001f600"

@@ -253,3 +253,11 @@ def test_strip_timing_keeps_simulated_time() -> None:
     rec = {"timing": {"total_s": 1}, "execution": {"exec_time_s": 2.0},
            "attempts": [{"latency_s": 0.1, "generation_s": 0.1, "raw": "x"}]}
     assert strip_timing(rec) == {"execution": {"exec_time_s": 2.0}, "attempts": [{"raw": "x"}]}
+
+
+@pytest.mark.parametrize("objects", [[{"class": "fruit"}], "x", [{"id": "1"}], [1]])
+def test_a_perceived_graph_without_object_ids_is_one_line(objects: Any) -> None:
+    raw = first_record()
+    raw["scene"] = {**(raw.get("scene") or {}), "predicted": {"objects": objects, "relations": []}}
+    with pytest.raises(InputError, match=r"^r:7:scene.predicted: not a scene graph"):
+        record_from_json(raw, "r:7")

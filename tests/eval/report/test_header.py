@@ -42,3 +42,12 @@ def test_report_md_starts_with_the_settings_and_the_summary(tmp_path: Path) -> N
     heads = [line for line in md.splitlines() if line.startswith("## ")]
     assert heads[:2] == ["## Settings", "## Summary"]
     assert md.index("## Summary") < md.index("95% CI") < md.index(heads[2])
+
+
+def test_a_hostile_campaign_json_is_shown_escaped_or_not_at_all(tmp_path: Path) -> None:
+    (tmp_path / "campaign.json").write_text(json.dumps({"seed": "\ud800\x1b[31m", "trials": 1}))
+    text = "\n".join(settings_markdown(tmp_path, "run"))
+    assert "- `seed`: \\ud800\\x1b[31m" in text
+    text.encode("utf-8")  # a report can write it
+    (tmp_path / "campaign.json").write_text("[" * 100 + "]" * 100)
+    assert "not recorded" in "\n".join(settings_markdown(tmp_path, "run"))
