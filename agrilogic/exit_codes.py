@@ -14,7 +14,9 @@ import io
 import os
 import sys
 import traceback
+import warnings
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from agrilogic.errors import AgrilogicError, one_line
 
@@ -177,4 +179,16 @@ def run_parser(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> i
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse already printed its usage line
         return int(exc.code or 0)
-    return run_command(lambda: args.func(args))
+    saved = warnings.formatwarning
+    warnings.formatwarning = _one_line_warning  # a library's warning (torch, torchvision) is one line too
+    try:
+        return run_command(lambda: args.func(args))
+    finally:
+        warnings.formatwarning = saved
+
+
+def _one_line_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                      line: str | None = None) -> str:
+    """A Python warning as ``agrilogic: warning: CATEGORY: MESSAGE (FILE:LINE)`` on one line (Python's own
+    format adds the source line below, and a library's message may span several)."""
+    return f"agrilogic: warning: {category.__name__}: {one_line(str(message))} ({Path(filename).name}:{lineno})\n"

@@ -196,3 +196,15 @@ def test_sim_run_with_a_file_where_its_trial_folder_belongs_is_one_line(tmp_path
                       "--arms", "proxy"], capture_output=True, text=True)
     assert res.returncode == 2, res.stderr
     assert res.stderr.count("\n") == 1 and res.stderr.startswith("agrilogic: error: ") and "trial" in res.stderr
+
+
+def test_a_librarys_warning_is_one_line_while_a_command_runs() -> None:
+    code = ("import argparse, warnings\nfrom agrilogic.exit_codes import run_parser\n"
+            "p = argparse.ArgumentParser(prog='t')\nsub = p.add_subparsers(dest='c', required=True)\n"
+            "def warn(args):\n    warnings.warn('first line\\nsecond line\\n  third', UserWarning)\n    return 0\n"
+            "sub.add_parser('go').set_defaults(func=warn)\nbefore = warnings.formatwarning\n"
+            "assert run_parser(p, ['go']) == 0 and warnings.formatwarning is before\n")
+    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert res.stderr.count("\n") == 1, res.stderr
+    assert res.stderr.startswith("agrilogic: warning: UserWarning: first line second line third (<string>:"), res.stderr
