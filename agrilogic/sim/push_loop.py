@@ -81,6 +81,7 @@ class PushRecord:
     predicted_clearance: float | None
     contact_steps: int  # sim steps with the arm touching the occluder on the straight segment
     contact_path_steps: int  # ... on the path to the pre-contact pose
+    contact_peak_n: float  # the largest normal force of those contacts, path and segment [N]
     occluder_displacement_m: float | None
     visible_fraction_before: float | None
     visible_fraction_after: float | None
@@ -105,6 +106,7 @@ class PushRecord:
                 "predicted_clearance": self.predicted_clearance,
                 "contact_occluder": self.contact_steps > 0, "contact_occluder_steps": self.contact_steps,
                 "contact_occluder_path": self.contact_path_steps > 0,
+                "contact_occluder_peak_n": round(self.contact_peak_n, 4),
                 "occluder_displacement_m": r(self.occluder_displacement_m),
                 "visible_fraction_before": r(self.visible_fraction_before),
                 "visible_fraction_after": r(self.visible_fraction_after),
@@ -204,7 +206,7 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
             before = check_access(sim, approach_p, int(target_part)) \
                 if fruit and approach_p is not None else None
             centre0 = _centre(ex.data, geoms)
-            ex.watch, ex.touch_steps = (side, geoms), 0
+            ex.watch, ex.touch_steps, ex.touch_peak_n = (side, geoms), 0, 0.0
         lag, dev = ex.follow(side, stop_at_waypoints(np.asarray(res.path.waypoints), v, acc_max))
         goal = res.goals[-1].goal.pose
         path_touch = ex.touch_steps
@@ -233,7 +235,8 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
             c1 = _centre(ex.data, geoms)
             moved = None if centre0 is None or c1 is None else float(np.linalg.norm(c1 - centre0))
             look = PushRecord(k, int(res.object_id), side, res.push_candidate, res.orientation,
-                              getattr(res, "predicted_clearance", None), seg_touch, path_touch, moved,
+                              getattr(res, "predicted_clearance", None), seg_touch, path_touch,
+                              ex.touch_peak_n, moved,
                               vf, vf_after, before, after, revision)
             out.pushes.append(look)
             vf = vf_after

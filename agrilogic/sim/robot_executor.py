@@ -68,6 +68,7 @@ class RobotExecutor:
         # occluder, agrilogic/sim/push_loop.py); touch_steps is the count since it was set
         self.watch: tuple[str, frozenset[int]] | None = None
         self.touch_steps = 0
+        self.touch_peak_n = 0.0  # the largest normal force [N] of such a contact since it was set
         self.events: list[SafetyEvent] = []
         self.frames: list[np.ndarray] = []
         self._next_frame = 0.0
@@ -112,9 +113,10 @@ class RobotExecutor:
                 continue
             arm_g, other = (g1, g2) if s1 is not None else (g2, g1)
             side = s1 or s2
-            if self.watch is not None and side == self.watch[0] and other in self.watch[1] and not touched:
+            if self.watch is not None and side == self.watch[0] and other in self.watch[1]:
                 mj.mj_contactForce(m, d, k, self._force)  # a touch: a contact with a normal force
-                touched = bool(self._force[0] > 1e-6)
+                touched = touched or bool(self._force[0] > 1e-6)
+                self.touch_peak_n = max(self.touch_peak_n, float(self._force[0]))
             if side is None or other not in self.rigid_part:
                 continue
             part = self.rigid_part[other]

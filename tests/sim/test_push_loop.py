@@ -78,6 +78,7 @@ def test_every_push_is_measured_contact_displacement_and_access(arms: Arms) -> N
     assert not out.aborted and len(out.pushes) == 1, out.to_json()
     p = out.pushes[0]
     assert p["contact_occluder"] is True and p["contact_occluder_steps"] > 0
+    assert p["contact_occluder_peak_n"] > 0.01
     assert p["occluder_displacement_m"] > 0.02
     assert p["visible_fraction_after"] > p["visible_fraction_before"]
     assert p["access_rays_total"] == 9 and p["access_rays_blocked_before"] > 0
@@ -92,6 +93,7 @@ def test_a_push_that_never_touches_the_leaf_is_recorded_as_such(arms: Arms) -> N
     p = out.pushes[0]
     assert all(a.reached for a in out.actions)
     assert p["contact_occluder"] is False and p["contact_occluder_steps"] == 0
+    assert p["contact_occluder_peak_n"] == 0.0
     assert p["contact_occluder_path"] is False and p["occluder_displacement_m"] < 0.001
     assert p["visible_fraction_after"] == p["visible_fraction_before"]
     assert p["access_rays_blocked_after"] == p["access_rays_blocked_before"] > 0
