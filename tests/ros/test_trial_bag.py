@@ -85,3 +85,23 @@ def test_campaign_bag_writes_each_trial_as_recordings(tmp_path: Path, read_back:
     image = decoded["/camera/color/image_raw"]
     assert (image.width, image.height, image.encoding) == (160, 90, "rgb8")
     assert "bag" not in json.loads((run / "campaign.json").read_text())["trial"]  # output only, not the trial
+
+
+def test_an_executed_trial_carries_the_joints(tmp_path: Path, read_back: Callable[[Path], list[Any]]) -> None:
+    pytest.importorskip("mujoco")
+    pytest.importorskip("pinocchio")
+    run = tmp_path / "run"
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "OMP_NUM_THREADS": "1"}
+    done = subprocess.run([sys.executable, "-m", "agrilogic", "campaign", "--trials", "1", "--planner", "rules",
+                           "--mix", "ripe_leaf_occluded=1", "--width", "160", "--height", "90", "--out", str(run),
+                           "--no-progress", "--bag"], capture_output=True, text=True, env=env, timeout=900, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    (record,) = [json.loads(line) for line in (run / "trials.jsonl").read_text().splitlines()]
+    assert record["execution"]["executed"], record["execution"]
+    messages = read_back(run / "trials" / record["config"]["pair"] / "bag" / "rules")
+    counts = Counter(topic for topic, _, _ in messages)
+    assert counts["/joint_states"] == counts["/tf"] > 10
+    static = {tf.child_frame_id for topic, _, msg in messages if topic == "/tf_static" for tf in msg.transforms}
+    assert {"camera_color_optical_frame", "link_torso_5"} <= static
+    verdict = next(json.loads(msg.data) for topic, _, msg in messages if topic == "/agrilogic/verdict")
+    assert verdict["outcome"] == record["execution"]["outcome"]

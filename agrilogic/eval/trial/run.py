@@ -47,6 +47,7 @@ from agrilogic.eval.trial.spec import (
 from agrilogic.facts import build_facts
 from agrilogic.gates import GateConfig
 from agrilogic.planners.rules import RulePlanner
+from agrilogic.ros.trial_bag import joints_while
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.execute import ExecConfig, execute_plan
 from agrilogic.sim.gl import check_mujoco_gl
@@ -219,6 +220,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                     else {int(o["id"]) for o in predicted["objects"] if "gt_id" in o})
         reference = _reference(sim.labels)
         records = []
+        joints: dict[str, Any] = {}  # --bag: each planner's arm joints while its plan ran
         for pspec in planners:
             t_planner = time.perf_counter()
             modules = shared.copy()
@@ -271,7 +273,9 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                              "effect": None, "safety_events": [], "skipped": True}
             else:
                 loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, plan)
-                execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules, loop)
+                with joints_while(sim, cfg.bag) as recorder:  # --bag: the arms' joints while the plan runs
+                    execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules, loop)
+                joints[pspec.label] = recorder
             evidence_target = (plan["target_id"] if plan is not None and plan["cooperation"]
                                else reference["target_id"])
             config = {**pspec.to_json(), "perception": cfg.perception, "mix": cfg.mix,
@@ -317,7 +321,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             from agrilogic.ros.trial_bag import write_trial_bags
 
             write_trial_bags(image_path.parent, sim.obs.rgb, sim.obs.depth_m, gt_graph["camera"], scene_json,
-                             admitted.to_asp(), records)
+                             admitted.to_asp(), records, joints)
         return records
     finally:
         sim.close()
