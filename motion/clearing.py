@@ -47,7 +47,18 @@ import numpy as np
 from motion.camera import FloatArray, frozen_array
 from motion.primitives import Goal, Pose, displaced_point, push_direction
 
-PUSH_DIRECTIONS = ("clearing", "paper")  # the gate's push_direction setting
+# The gate's push_direction setting: clearing (today's order: edge starts, carried pushes, blade
+# starts, sweeps, each by predicted clearance), paper (Eq. 27), ranked (every clearing candidate by
+# its calibrated clearance, :func:`calibrated_clearance`).
+PUSH_DIRECTIONS = ("clearing", "paper", "ranked")
+# Measured Δ visible fraction per unit of predicted clearance, by direction family and start
+# (edge or inside the blade), from the logged pushes of `campaign --trials 100 --seed 13 --planner
+# asp --perception gt --arms robot`, embedded arm (BENCHMARKS.md "The closed loop after a push"):
+# away edge starts 6 pushes (0.26 measured / 0.63 predicted), side_away 4 (-0.02 / 0.95),
+# blade starts 3 (0.01 / 1.0); up and up_away from the same campaign's first 48 trials before
+# the planting changed (2 each). Families without a logged push keep 0.2.
+CLEARANCE_CALIBRATION = {"away": 0.42, "up": 0.19, "up_away": 0.24, "side_away": 0.0, "blade": 0.02}
+CALIBRATION_DEFAULT = 0.2
 FRONT_STANDOFF_M = 0.02  # δ_front: the clearing push runs this far in front of p_occ [m]
 # The pushing gripper's radius plus 5 mm (the embedded gripper capsule is 0.04 m): how far
 # beyond the occluder box's edge the clearing push starts [m].
@@ -258,3 +269,14 @@ def hold_clear(cand: PushCandidate, p_tar_base: FloatArray, z_base: FloatArray,
     end = Goal("push_end", Pose(cand.end.pose.R, displaced_point(cand.end.pose.p, d, t)))
     return PushCandidate(f"{cand.name}_long", cand.v_dir, cand.precontact, end, gain,
                          cand.avoid_leaf)
+
+
+def calibrated_clearance(name: str, predicted: float) -> float:
+    """The predicted clearance of candidate ``name`` scaled by its family's measured gain
+    (:data:`CLEARANCE_CALIBRATION`; a start inside the blade counts as ``blade``)."""
+    if np.isnan(predicted):
+        return 0.0
+    if "_blade" in name:
+        return CLEARANCE_CALIBRATION["blade"] * predicted
+    base = name.replace("_long", "").replace("_sweep", "")
+    return CLEARANCE_CALIBRATION.get(base, CALIBRATION_DEFAULT) * predicted

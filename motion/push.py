@@ -29,6 +29,7 @@ from motion.clearing import (
     PushCandidate,
     axis_distance_m,
     box_in_view_plane,
+    calibrated_clearance,
     clearing_candidates,
     hold_clear,
     paper_candidate,
@@ -136,6 +137,10 @@ def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alph
             centre))
     if not out:
         raise ValueError("no direction perpendicular to the approach axis")
+    if ctx.push_direction == "ranked":  # every candidate by its calibrated clearance (ties: the order above)
+        order = sorted(range(len(out)), key=lambda k: (-round(calibrated_clearance(
+            out[k].name, out[k].predicted_clearance), 6), k))
+        out = tuple(out[k] for k in order)
     return out
 
 

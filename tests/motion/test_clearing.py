@@ -131,3 +131,15 @@ def test_hold_clear_keeps_far_holds_carries_near_ones_further_and_caps_the_push(
     assert held.predicted_clearance >= predicted_clearance(t_box, o_box, 0.0, 0.08)
     # the extension (≈0.078 m) on top of α = 0.08 m exceeds a 0.15-m cap: no candidate
     assert hold_clear(near, TAR, Z, 0.17, 0.08, t_box, o_box, max_alpha_m=0.15) is None
+
+
+def test_calibrated_clearance_scales_by_the_measured_family_gain() -> None:
+    from motion.clearing import CALIBRATION_DEFAULT, CLEARANCE_CALIBRATION, PUSH_DIRECTIONS, calibrated_clearance
+
+    assert PUSH_DIRECTIONS == ("clearing", "paper", "ranked")
+    assert calibrated_clearance("away", 0.5) == CLEARANCE_CALIBRATION["away"] * 0.5
+    assert calibrated_clearance("away_long", 0.5) == calibrated_clearance("away", 0.5)
+    assert calibrated_clearance("up_away_blade_long", 1.0) == CLEARANCE_CALIBRATION["blade"]
+    assert calibrated_clearance("side_away", 0.95) < calibrated_clearance("away", 0.63)  # the logged order
+    assert calibrated_clearance("down", 1.0) == CALIBRATION_DEFAULT
+    assert calibrated_clearance("paper", float("nan")) == 0.0

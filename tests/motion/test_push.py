@@ -92,6 +92,20 @@ def test_push_start_skips_directions_and_reports_when_none_is_left(gate: Feasibi
     assert "no push direction" in none[0].violations[0].message
 
 
+def test_ranked_keeps_the_candidate_with_the_best_calibrated_clearance_first(gate: FeasibilityGate) -> None:
+    from motion.clearing import calibrated_clearance
+
+    scene, plan = _case()
+    ranked = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False,
+                                                                 push_direction="ranked"))
+    push = ranked.screen(plan, scene).actions[0]
+    clearing = dataclasses.replace(ranked, config=dataclasses.replace(ranked.config, push_direction="clearing"))
+    today = clearing.screen(plan, scene).actions[0]
+    assert push.feasible and today.feasible
+    assert calibrated_clearance(push.push_candidate, push.predicted_clearance) >= \
+        calibrated_clearance(today.push_candidate, today.predicted_clearance)
+
+
 def test_directions_already_pushed_are_screened_last(gate: FeasibilityGate) -> None:
     """GateConfig.tried_pushes (the closed loop's revisions): a push of the same leaf keeps
     another direction family first; a push of another object is unaffected."""

@@ -80,9 +80,10 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "proxy: the kinematic fingertip proxy, screened by its reach check")
     g.add_argument("--robot", default=None, metavar="PATH",
                    help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
-    g.add_argument("--push-direction", choices=("clearing", "paper"), default="clearing",
+    g.add_argument("--push-direction", choices=("clearing", "paper", "ranked"), default="clearing",
                    help="push geometry of the motion gate: clearing (default; the occluder is "
-                        "moved out of the line of sight, motion/clearing.py) or paper (Eq. 27)")
+                        "moved out of the line of sight, motion/clearing.py), paper (Eq. 27) or ranked (every clearing "
+                        "candidate by its predicted clearance calibrated on logged pushes, motion/clearing.py)")
     g.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     g.add_argument("--loop", choices=("single", "closed"), default="single",
                    help="single (default): the paper's protocol, one plan executed open loop; closed: after "
