@@ -7,7 +7,9 @@ success rules agree on an approach alone), so this re-runs with ``--loop closed`
 (resumable: trials already in it are kept). ``--check N`` also re-runs the first N copied trials
 and fails when one differs from its copy apart from the protocol fields and timing.
 
-Usage: python benchmarks/closed_loop_pairs.py SINGLE_RUN OUT [--max-pushes N] [--check N]
+``--push-direction D`` also sets the gate's push geometry (e.g. ``ranked``) for the re-run trials.
+
+Usage: python benchmarks/closed_loop_pairs.py SINGLE_RUN OUT [--max-pushes N] [--check N] [--push-direction D]
 """
 
 from __future__ import annotations
@@ -59,6 +61,8 @@ def main(argv: list[str]) -> int:
     max_pushes = int(argv[argv.index("--max-pushes") + 1]) if "--max-pushes" in argv else 3
     check = int(argv[argv.index("--check") + 1]) if "--check" in argv else 0
     tc, planners = _closed_config(single, max_pushes)
+    if "--push-direction" in argv:
+        tc = dataclasses.replace(tc, push_direction=argv[argv.index("--push-direction") + 1])
     out.mkdir(parents=True, exist_ok=True)
     log = out / "trials.jsonl"
     done = {json.loads(x)["trial_id"] for x in log.read_text().splitlines() if x.strip()} if log.exists() else set()
