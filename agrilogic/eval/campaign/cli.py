@@ -71,7 +71,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
     g.add_argument("--out", default=None, metavar="DIR", help="run directory (required)")
     g.add_argument("--bag", action="store_true",
                    help="also write each trial as ROS 2 recordings, DIR/trials/<pair>/bag/<planner>/: the "
-                        "observation and that planner's decision topics (docs/ros.md; the 'ros' extra)")
+                        "observation, the arms' joints while the plan ran and that planner's decision topics "
+                        "(docs/ros.md; the 'ros' extra)")
     g = p.add_argument_group("simulation")
     g.add_argument("--width", type=int, default=320, help="camera image width [px] (default 320)")
     g.add_argument("--height", type=int, default=180, help="camera image height [px] (default 180)")
