@@ -55,7 +55,7 @@ def test_every_registered_handler_resolves_to_a_callable() -> None:
             "campaign", "campaign sweep", "campaign replay", "campaign operating-point", "sim scene", "sim run",
             "sim view", "bag info", "bag plan",
             "sgg train", "sgg eval", "sgg predict", "sgg import", "sgg export", "sgg eval-coco",
-            "sgg perturb"} == set(found)
+            "sgg perturb", "sgg seal"} == set(found)
     for command, func in found.items():
         assert isinstance(func, Lazy), f"{command}: registered eagerly ({func!r})"
         try:

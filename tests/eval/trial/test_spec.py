@@ -24,6 +24,10 @@ def test_a_missing_checkpoint_is_one_clean_line(tmp_path: Path) -> None:
     with pytest.raises(InputError) as exc:
         resolve_checkpoint(str(tmp_path / "no-such-model"))
     line = exc.value.one_line()
+    assert "\n" not in line and "no model folder at this path" in line
+    with pytest.raises(InputError) as exc:  # a bare name: no shipped model, no training run of that name
+        resolve_checkpoint("no-such-model-name-here")
+    line = exc.value.one_line()
     assert "\n" not in line and "no model folder" in line and "agrilogic sgg train" in line
     (tmp_path / "m").mkdir()
     with pytest.raises(InputError, match="config.json"):
@@ -32,6 +36,7 @@ def test_a_missing_checkpoint_is_one_clean_line(tmp_path: Path) -> None:
 
 def test_tau_det_defaults_to_the_models_operating_point_under_sgg_else_table_1(tmp_path: Path) -> None:
     from agrilogic.eval.trial.spec import default_tau_det
+    from perception.digest import write_digest
     from perception.shipped import DEFAULT_MODEL, SHIPPED_DIR, operating_tau_det
 
     assert default_tau_det("gt") == default_tau_det("noise:paper_sgdet") == 0.05
@@ -41,6 +46,8 @@ def test_tau_det_defaults_to_the_models_operating_point_under_sgg_else_table_1(t
     plain.mkdir()
     (plain / "config.json").write_text('{"train": {}}')
     (plain / "checkpoint.pt").write_bytes(b"")
+    write_digest(plain)  # a folder given by path is checked against its digest.json
     assert default_tau_det(f"sgg:{plain}") == 0.05
     (plain / "config.json").write_text('{"train": {}, "operating_point": {"tau_det": 0.3}}')
+    write_digest(plain)
     assert default_tau_det(f"sgg:{plain}") == 0.3
