@@ -127,13 +127,15 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--out", help="write the scene here (default: standard output)")
     p.add_argument("--scene-id", metavar="ID", help="the predicted scene's id (default: the sim bundle's scene_id "
                                                     "when IMAGE is a bundle's rgb.png, else the image's file stem)")
-    p.add_argument("--relations", choices=("learned", "geometric", "fused"), default="learned",
-                   help="where the relations come from: learned (the model's head, RGB only; default), geometric "
-                        "(the predicted boxes and the aligned depth image) or fused (both, calibrated on "
-                        "validation seeds); geometric and fused need --depth and --camera")
+    p.add_argument("--relations", choices=("learned", "geometric", "fused"), default=None,
+                   help="where the relations come from: learned (the model's head, RGB only), geometric (the "
+                        "predicted boxes and the aligned depth image) or fused (both, calibrated on validation "
+                        "trials); geometric and fused need the depth image. Default: fused when there is one "
+                        "(--depth and --camera, or IMAGE is a sim bundle's rgb.png beside its depth.npy and "
+                        "scene.json), else learned; docs/perception.md")
     p.add_argument("--depth", metavar="FILE",
                    help="the depth image aligned with IMAGE: .npy in metres or 16-bit .png in millimetres "
-                        "(a sim bundle's depth.npy)")
+                        "(default for a sim bundle's rgb.png: its depth.npy)")
     p.add_argument("--camera", metavar="FILE",
                    help="JSON with the intrinsics fx, fy, cx, cy [px]: a scene with a camera block (a sim "
                         "bundle's scene.json) or a bare object")

@@ -26,7 +26,7 @@ from perception.evaluate import EvalConfig, evaluate, recall_table, table6
 from perception.graph import ground_truth, prediction_from_scene
 from perception.image_io import checked_header
 from perception.noise import perturb_scene, preset, scale_relations
-from perception.relations import DepthView, check_source, load_camera, load_depth
+from perception.relations import DepthView, check_source, load_camera, load_depth, resolve_source
 from perception.shipped import model_tau_det, resolve_model
 
 #: The largest ``scene.json`` beside an ``rgb.png`` read for its scene id [bytes].
@@ -127,10 +127,19 @@ def bundle_scene_id(image: Path) -> str | None:
 
 
 def _depth_view(args: argparse.Namespace) -> DepthView | None:
-    """The aligned depth image and intrinsics of ``sgg predict`` (None: neither given)."""
+    """The aligned depth image and intrinsics of ``sgg predict``: ``--depth`` and ``--camera``, or,
+    with neither, a sim bundle's ``depth.npy`` and ``scene.json`` beside its ``rgb.png`` unless
+    ``--relations learned`` (None: no depth image). Sets ``args.relations`` when it was not given
+    (:func:`perception.relations.source.resolve_source`)."""
     if (args.depth is None) != (args.camera is None):
         raise InputError("--depth", "--depth and --camera go together")
-    view = None if args.depth is None else DepthView.from_camera(load_depth(args.depth), load_camera(args.camera))
+    depth, camera = args.depth, args.camera
+    image = Path(args.image)
+    if depth is None and args.relations != "learned" and bundle_scene_id(image) is not None \
+            and (image.parent / "depth.npy").is_file():
+        depth, camera = image.parent / "depth.npy", image.parent / "scene.json"
+    view = None if depth is None else DepthView.from_camera(load_depth(depth), load_camera(camera))
+    args.relations = resolve_source(args.relations, view is not None)
     check_source(args.relations, view)
     return view
 

@@ -6,6 +6,7 @@ geometry"). :func:`apply_source` is the entry point; numpy only, no torch.
 """
 
 from perception.relations.depth import DepthView, load_camera, load_depth
-from perception.relations.source import DEFAULT_SOURCE, SOURCES, apply_source, check_source
+from perception.relations.source import DEFAULT_SOURCE, SOURCES, apply_source, check_source, resolve_source
 
-__all__ = ["DEFAULT_SOURCE", "SOURCES", "DepthView", "apply_source", "check_source", "load_camera", "load_depth"]
+__all__ = ["DEFAULT_SOURCE", "SOURCES", "DepthView", "apply_source", "check_source", "load_camera", "load_depth",
+           "resolve_source"]

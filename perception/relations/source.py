@@ -26,8 +26,17 @@ from perception.relations.fused import FusedWeights, features, fused_probabiliti
 from perception.relations.geometric import DEFAULT_CONFIG, GeometricConfig, first_held, holds, relation_evidence
 
 SOURCES = ("learned", "geometric", "fused")
-#: What ``sgg predict`` and ``campaign --perception sgg`` use when no ``--relations`` is given.
-DEFAULT_SOURCE = "learned"
+#: What ``sgg predict`` (given a depth image) and ``campaign --perception sgg`` use when no
+#: ``--relations`` is given: chosen on the validation trials (docs/perception.md, "Relations from geometry").
+DEFAULT_SOURCE = "fused"
+
+
+def resolve_source(requested: str | None, has_depth: bool) -> str:
+    """``requested``, or with none: :data:`DEFAULT_SOURCE` when an aligned depth image is at hand,
+    else ``learned`` (the RGB-only head, which needs none)."""
+    if requested is not None:
+        return requested
+    return DEFAULT_SOURCE if has_depth else "learned"
 
 
 def check_source(source: str, view: DepthView | None) -> None:

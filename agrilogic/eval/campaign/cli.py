@@ -64,10 +64,11 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                             "its relation errors); sgg: the shipped simulated-canopy model (sim-motifs, SGDet from "
                             "the rendered image); sgg:CHECKPOINT: any trained model folder or name (default "
                             f"{'sgg' if validation else 'gt'})")
-        g.add_argument("--relations", choices=("learned", "geometric", "fused"), default="learned",
+        g.add_argument("--relations", choices=("learned", "geometric", "fused"), default=None,
                        help="under --perception sgg, where the relations come from: learned (the model's head, "
-                            "RGB only; default), geometric (the predicted boxes and the rendered depth image) or "
-                            "fused (both, calibrated on validation seeds); docs/perception.md")
+                            "RGB only; the runs made before this option), geometric (the predicted boxes and the "
+                            "rendered depth image) or fused (both, calibrated on validation trials; the "
+                            "default); docs/perception.md")
     g.add_argument("--out", default=None, metavar="DIR", help="run directory (required)")
     g.add_argument("--bag", action="store_true",
                    help="also write each trial as ROS 2 recordings, DIR/trials/<pair>/bag/<planner>/: the "

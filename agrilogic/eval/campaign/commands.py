@@ -25,6 +25,7 @@ from agrilogic.eval.replay.summary import replay_run, to_markdown
 from agrilogic.eval.replay.trust import Trust
 from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, default_tau_det, parse_perception
 from agrilogic.planners.llm_options import check_sampling, check_threads, check_url
+from perception.relations.source import resolve_source
 
 
 def _planners(args: argparse.Namespace) -> tuple[PlannerSpec, ...]:
@@ -80,8 +81,10 @@ def _loop(args: argparse.Namespace, perception: str) -> dict[str, Any]:
 
 
 def _relations(args: argparse.Namespace, perception: str) -> str:
-    relations = str(getattr(args, "relations", "learned"))
-    if relations != "learned" and parse_perception(perception)[0] != "sgg":
+    """--relations: given, or under sgg the shipped default (perception/relations/source.py), else learned."""
+    sgg = parse_perception(perception)[0] == "sgg"
+    relations = resolve_source(getattr(args, "relations", None), sgg)
+    if relations != "learned" and not sgg:
         raise InputError("--relations", f"{relations} relations replace a scene-graph model's: give --perception "
                                         f"sgg or sgg:MODEL, got {perception!r}")
     return relations

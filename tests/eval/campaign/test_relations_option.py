@@ -26,12 +26,14 @@ def _campaign(tmp_path: Path, *argv: str) -> TrialConfig:
     return campaign_from_args(parser.parse_args(["campaign", "--out", str(tmp_path / "c"), *argv])).trial
 
 
-def test_relations_default_to_learned_and_leave_the_trial_definition_as_before(tmp_path: Path) -> None:
+def test_sgg_relations_default_to_fused_and_learned_leaves_the_trial_definition_as_before(tmp_path: Path) -> None:
     trial = _campaign(tmp_path, "--perception", "sgg")
-    assert trial.relations == "learned"
-    assert "relations" not in trial.to_json()  # runs made before the option resume unchanged
-    fused = _campaign(tmp_path, "--perception", "sgg", "--relations", "fused")
-    assert fused.relations == "fused" and fused.to_json()["relations"] == "fused"
+    assert trial.relations == "fused" and trial.to_json()["relations"] == "fused"  # the shipped default
+    learned = _campaign(tmp_path, "--perception", "sgg", "--relations", "learned")
+    assert learned.relations == "learned"
+    assert "relations" not in learned.to_json()  # runs made before the option resume unchanged
+    assert _campaign(tmp_path, "--perception", "gt").relations == "learned"  # no model, no relation source
+    assert "relations" not in _campaign(tmp_path, "--perception", "noise:paper_sgdet").to_json()
 
 
 def test_depth_relations_need_a_scene_graph_model(tmp_path: Path) -> None:

@@ -55,14 +55,37 @@ def test_predict_with_each_source_on_a_rendered_bundle(tmp_path: Path) -> None:
     out = {}
     for source in ("default", "learned", "geometric", "fused"):
         extra = [] if source == "default" else ["--relations", source]
-        if source in ("geometric", "fused"):
+        if source == "geometric":  # given explicitly; fused finds the bundle's own
             extra += ["--depth", str(b / "depth.npy"), "--camera", str(b / "scene.json")]
         res = _agrilogic("sgg", "predict", b / "rgb.png", "--out", tmp_path / f"{source}.json", *extra)
         assert res.returncode == 0, res.stderr[-2000:]
         out[source] = (tmp_path / f"{source}.json").read_bytes()
-    assert out["learned"] == out["default"]  # learned stays what it was, byte for byte
+    assert out["fused"] == out["default"]  # a bundle's rgb.png: its depth.npy and scene.json, fused
+    assert "relations" not in json.loads(out["learned"])["perception"]  # learned: what it was before the option
     geo, fused = json.loads(out["geometric"]), json.loads(out["fused"])
     assert geo["perception"]["relations"] == "geometric" and fused["perception"]["relations"] == "fused"
     assert geo["objects"] == json.loads(out["learned"])["objects"]  # the same detections, other relations
     assert geo["relations"] != json.loads(out["learned"])["relations"]
     assert _agrilogic("plan", tmp_path / "fused.json").returncode in (0, 1)  # a plan came out, no error
+
+
+def test_the_default_source_follows_the_depth_image(tmp_path: Path) -> None:
+    import argparse
+
+    from perception.commands import _depth_view
+
+    def args(image: Path, **kw: object) -> argparse.Namespace:
+        return argparse.Namespace(**{"image": str(image), "depth": None, "camera": None, "relations": None, **kw})
+
+    plain = args(tmp_path / "photo.png")
+    assert _depth_view(plain) is None and plain.relations == "learned"  # no depth image: the RGB-only head
+    bundle = tmp_path / "b"
+    bundle.mkdir()
+    np.save(bundle / "depth.npy", np.ones((4, 6)))
+    (bundle / "scene.json").write_text(json.dumps({"scene_id": "sim-1", "sim": {}, "camera": {
+        "fx": 5.0, "fy": 5.0, "cx": 3.0, "cy": 2.0}}), encoding="utf-8")
+    found = args(bundle / "rgb.png")
+    view = _depth_view(found)
+    assert found.relations == "fused" and view is not None and view.shape == (4, 6)  # the bundle's own depth
+    kept = args(bundle / "rgb.png", relations="learned")
+    assert _depth_view(kept) is None and kept.relations == "learned"  # learned stays reproducible
