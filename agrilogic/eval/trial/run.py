@@ -30,6 +30,7 @@ from agrilogic.errors import InputError
 from agrilogic.eval.records.log import occluded_by_flexible
 from agrilogic.eval.records.log_writer import disk_errors
 from agrilogic.eval.trial.confidence import assess, planner_group
+from agrilogic.eval.trial.counterfactual import add_no_push
 from agrilogic.eval.trial.observe import observe, perceive
 from agrilogic.eval.trial.plan import errors_of, plan_asp, plan_llm, plan_rules, violation_json
 from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier, sgg_predictor
@@ -146,6 +147,11 @@ def _reference(labels: Mapping[str, Any]) -> dict[str, Any]:
     target = labels.get("target_id")
     return {"task": str(labels["task"]), "cooperation": bool(labels["cooperation"]),
             "target_id": None if target is None else int(target), "rule": str(labels.get("rule", "")),
+            # the cooperation label (agrilogic/sim/labels.py): "access" (the approach alone has no
+            # access), with the older "occlusion" reading beside it; records without it: "occlusion"
+            "cooperation_rule": str(labels.get("cooperation_rule", "occlusion")),
+            "cooperation_occlusion": bool(labels.get("cooperation_occlusion", labels["cooperation"])),
+            "approach_access": labels.get("approach_access"),
             "matches_scenario": bool(labels.get("matches_scenario", True)),
             # Section 4.2 feasibility (agrilogic/sim/labels.py): did the reference plan pass
             # the motion gate, after how many ranked candidates and canopy re-draws
@@ -276,6 +282,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 with joints_while(sim, cfg.bag) as recorder:  # --bag: the arms' joints while the plan runs
                     execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules, loop)
                 joints[pspec.label] = recorder
+                # the approach alone, in a copy of the scene (agrilogic/eval/trial/counterfactual.py)
+                execution = add_no_push(execution, sim, plan, scene_json, screening, exec_config, modules)
             evidence_target = (plan["target_id"] if plan is not None and plan["cooperation"]
                                else reference["target_id"])
             config = {**pspec.to_json(), "perception": cfg.perception, "mix": cfg.mix,
