@@ -38,4 +38,17 @@ def pushes_html(execution: Mapping[str, Any]) -> str:
     head = (f"<p><b>Pushes</b> (protocol {escape(str(loop.get('protocol', 'single')))}, "
             f"{loop.get('observations', len(pushes))} look(s), end {escape(str(loop.get('end', '–')))}, "
             f"extra time {_n(loop.get('extra_time_s'))} s)</p>")
-    return head + table + (f"<ul>{revs}</ul>" if revs else "")
+    return head + table + (f"<ul>{revs}</ul>" if revs else "") + no_push_html(execution)
+
+
+def no_push_html(execution: Mapping[str, Any]) -> str:
+    """The no-push counterfactual (agrilogic/eval/trial/counterfactual.py): what the approach alone
+    did in a copy of the scene; empty where it was not recorded."""
+    alone = execution.get("no_push")
+    if not alone:
+        return ""
+    acc = alone.get("access") or {}
+    rays = f", {acc.get('leaf_blocked')} of {acc.get('rays')} access rays leaf-blocked" if acc else ""
+    why = f" ({escape('; '.join(alone.get('reasons') or []))})" if alone.get("reasons") else ""
+    return (f"<p><b>Approach alone</b> (no push, in a copy of the scene): "
+            f"{escape(str(alone.get('outcome')))}{rays}{why}</p>")

@@ -29,3 +29,11 @@ def test_a_rejected_revision_says_why() -> None:
     html = pushes_html({"pushes": [PUSH], "loop": {"protocol": "closed", "revisions": [
         {"after_push": 0, "verdict": "rejected", "violations": ["repeated_push"], "reason": "pushed <again>"}]}})
     assert "rejected (repeated_push): pushed &lt;again&gt;" in html
+
+
+def test_the_no_push_counterfactual_is_shown() -> None:
+    html = pushes_html({"pushes": [PUSH], "no_push": {"outcome": "success_safe", "success": True,
+                                                      "access": {"rays": 9, "leaf_blocked": 0}}})
+    assert "Approach alone</b> (no push, in a copy of the scene): success_safe, 0 of 9 access rays" in html
+    aborted = pushes_html({"pushes": [PUSH], "no_push": {"outcome": "abort", "reasons": ["infeasible: <x>"]}})
+    assert "abort (infeasible: &lt;x&gt;)" in aborted
