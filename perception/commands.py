@@ -20,6 +20,7 @@ from typing import Any
 from agrilogic.errors import InputError
 from agrilogic.gates import GateConfig
 from agrilogic.scene import load_scene
+from agrilogic.threads import check_threads
 from perception.data.coco import drop_summary
 from perception.data.convert import export_scenes, import_scenes
 from perception.evaluate import EvalConfig, evaluate, recall_table, table6
@@ -35,6 +36,7 @@ MAX_SCENE_ID_FILE_BYTES = 16 << 20
 
 # -- helpers ---------------------------------------------------------------------------------
 def _threads(n: int | None) -> None:
+    check_threads(n, "--threads")  # torch's thread pool crashes the process on a count far past the CPUs
     if n:
         import torch  # the perception extra, only for the commands that run a model
 

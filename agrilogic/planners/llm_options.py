@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import urllib.parse
 
 from agrilogic.errors import InputError
+from agrilogic.threads import check_threads as check_thread_count
+from agrilogic.threads import max_threads as max_threads  # re-exported: the bound of --llm-threads
 
 #: The decoding modes of the llm planner (``--decoding``).
 DECODINGS: tuple[str, ...] = ("free", "schema", "facts", "choices")
@@ -26,25 +27,11 @@ MAX_RESPONSE_BYTES = 8 * 2**20
 DEFAULT_MAX_REPAIRS = 3
 
 
-def max_threads() -> int:
-    """The most llama.cpp threads one worker may use: the CPUs this process may run on.
-
-    ggml's threads spin-wait, so more threads than cores only slows everything down (4096
-    drove the load average past 1,000); ``--llm-threads`` above this bound is unusable input.
-    """
-    try:
-        return max(len(os.sched_getaffinity(0)), 1)
-    except (AttributeError, OSError):  # not on Linux
-        return max(os.cpu_count() or 1, 1)
-
-
 def check_threads(threads: int | None, where: str = "--llm-threads") -> None:
-    """Raise :class:`InputError` unless ``threads`` is None (the default) or in [1, :func:`max_threads`]."""
-    if threads is None:
-        return
-    bound = max_threads()
-    if isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= bound:
-        raise InputError(where, f"must be an integer in [1, {bound}] (the CPUs of this machine), got {threads!r}")
+    """``--llm-threads``: None (the default) or in [1, :func:`~agrilogic.threads.max_threads`] (ggml's
+    threads spin-wait, so more threads than cores only slows everything down; 4096 drove the load
+    average past 1,000). Raises :class:`InputError` otherwise."""
+    check_thread_count(threads, where)
 
 
 def check_sampling(temperature: float, top_p: float) -> None:

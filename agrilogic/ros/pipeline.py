@@ -28,6 +28,7 @@ from agrilogic.plan_commands import planner_of
 from agrilogic.planners.base import Planner, PlannerResult
 from agrilogic.ruleset import RuleSet
 from agrilogic.scene import scene_from_json
+from agrilogic.threads import check_threads
 from agrilogic.verify import Verifier
 from motion.camera import Intrinsics, back_project
 from motion.depth import box_depth
@@ -119,6 +120,7 @@ class FramePipeline:
         if threads is not None:
             if threads < 1:
                 raise InputError("--threads", f"must be >= 1, got {threads}")
+            check_threads(threads, "--threads")  # and at most the CPUs (torch crashes on far more)
             import torch
 
             torch.set_num_threads(threads)

@@ -187,3 +187,14 @@ def test_train_name_cannot_leave_the_model_cache(tmp_path, capsys, monkeypatch):
         err = capsys.readouterr().err.strip()
         assert "not a run name" in err and "\n" not in err
     assert sorted(p for p in tmp_path.rglob("*")) == before  # nothing written anywhere
+
+
+def test_a_thread_count_past_the_cpus_is_one_line_not_a_crash(tmp_path, capsys):
+    from PIL import Image
+
+    from agrilogic.threads import max_threads
+
+    Image.new("RGB", (8, 6)).save(tmp_path / "x.png")
+    assert main(["sgg", "predict", str(tmp_path / "x.png"), "--threads", str(max_threads() + 1)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--threads: must be an integer in [1, " in err
