@@ -34,7 +34,8 @@ def _add_model_options(p: argparse.ArgumentParser) -> None:
                    help="a training run folder, a shipped model's name (sim-motifs, the default: trained on "
                         "the project's simulated canopies) or a run NAME under ~/.cache/agrilogic/models/")
     p.add_argument("--weights", metavar="FILE", help="user weights (.pt state dict) loaded over the checkpoint")
-    p.add_argument("--threads", type=int, default=None, help="torch CPU threads (default: torch's choice)")
+    p.add_argument("--threads", type=int, default=None,
+                   help="torch CPU threads, at most the CPUs of this machine (default: torch's choice)")
     p.add_argument("--device", default="cpu", help="cpu (default), cuda, cuda:N or auto")
 
 
@@ -92,7 +93,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
     p.add_argument("--all-splits", action="store_true", help="train on every sample (no held-out split)")
     p.add_argument("--no-resume", action="store_true", help="start over even if a checkpoint exists")
     p.add_argument("--weights", metavar="FILE", help="initial weights (.pt) for a fresh run")
-    p.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    p.add_argument("--threads", type=int, default=None, help="torch CPU threads, at most the CPUs of this machine")
     p.add_argument("--device", default="auto", help="auto (CUDA when available; default), cpu, cuda, cuda:N")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=Lazy(_commands, "cmd_train"))
@@ -115,7 +116,7 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
                    help="count predicates absent from the split as recall 0 in mR (SGG-Benchmark)")
     p.add_argument("--plus-one", action="store_true", help="maskrcnn-benchmark's inclusive-pixel IoU")
     p.add_argument("--json", action="store_true", help="print the full report as JSON")
-    p.add_argument("--threads", type=int, default=None)
+    p.add_argument("--threads", type=int, default=None, help="torch CPU threads, at most the CPUs of this machine")
     p.add_argument("--device", default="cpu", help="cpu (default), cuda, cuda:N or auto")
     p.set_defaults(func=Lazy(_commands, "cmd_eval"))
 
