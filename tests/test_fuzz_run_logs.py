@@ -26,6 +26,8 @@ import json
 import os
 import random
 import shutil
+import subprocess
+import sys
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -37,6 +39,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from agrilogic.cli import main  # noqa: E402
 from agrilogic.exit_codes import run_command  # noqa: E402
 
+ROOT = Path(__file__).resolve().parents[1]
 DOCUMENTS = 520
 #: Text a whole log line becomes.
 HOSTILE_LINES: list[bytes] = [
@@ -180,20 +183,26 @@ def _snapshot(root: Path, run: Path) -> dict[str, tuple[int, int]]:
     return out
 
 
+#: The base run: one trial, rules and asp (the same options in the subprocess and for the resume).
+CAMPAIGN_ARGV = ["campaign", "--trials", "1", "--planner", "rules,asp", "--perception", "noise:mild", "--mix",
+                 "ripe_leaf_occluded=1,ripe_free=1", "--width", "160", "--height", "90", "--arms", "proxy",
+                 "--seed", "5", "--no-progress"]
+
+
 @pytest.fixture(scope="module")
 def base_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Any, dict[tuple[str, str], dict[str, Any]]]:
-    """One small real run (one trial, rules and asp), its campaign, and its records by (pair, label)."""
+    """One small real run, its campaign, and its records by (pair, label). The run renders in a subprocess:
+    no MuJoCo EGL context in this process (torchvision, imported by a later test, crashes after one)."""
     pytest.importorskip("mujoco")
-    from agrilogic.eval.campaign.definition import Campaign
-    from agrilogic.eval.campaign.runner import run_campaign
+    from agrilogic.cli import build_parser
+    from agrilogic.eval.campaign.commands import campaign_from_args
     from agrilogic.eval.records.log_writer import TrialLog, record_key
-    from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
 
-    campaign = Campaign(1, (PlannerSpec("rules"), PlannerSpec("asp")),
-                        TrialConfig(perception="noise:mild", mix="ripe_leaf_occluded=1,ripe_free=1", width=160,
-                                    height=90, arms="proxy"), seed=5)
     out = tmp_path_factory.mktemp("fuzz_base") / "run"
-    run_campaign(campaign, out, progress=False)
+    made = subprocess.run([sys.executable, "-m", "agrilogic", *CAMPAIGN_ARGV, "--out", str(out)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600, env={**os.environ, "MUJOCO_GL": "egl"})
+    assert made.returncode == 0, made.stderr
+    campaign = campaign_from_args(build_parser().parse_args([*CAMPAIGN_ARGV, "--out", str(out)]))
     records = {record_key(r): r for r in TrialLog(out / "trials.jsonl").records()}
     assert len(records) == 2
     return out, campaign, records
