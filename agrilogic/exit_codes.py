@@ -17,6 +17,7 @@ import traceback
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from agrilogic.errors import AgrilogicError, one_line
 
@@ -152,7 +153,7 @@ def _internal(exc: BaseException) -> int:
     return INTERNAL
 
 
-def _usage_error(parser: argparse.ArgumentParser, message: str) -> None:
+def _usage_error(parser: argparse.ArgumentParser, message: str) -> NoReturn:
     """argparse's ``error``, on one line: ``PROG: error: MESSAGE`` and exit 2, without the usage block
     argparse prints first (``--help`` shows it)."""
     parser.exit(USAGE, f"{parser.prog}: error: {one_line(message)}\n")

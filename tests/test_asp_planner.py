@@ -356,7 +356,7 @@ def _push_arguments(space: PlanSpace) -> set[int]:
 
 
 def _softened(tmp_path: Path, code: str) -> RuleSet:
-    """The packaged rules with check ``code`` turned from an error into a warning (--rules override)."""
+    """The packaged rules with check ``code`` turned from an error into a warning (--replace-rules)."""
     for name in ("precondition.lp", "fact.lp", "sequence.lp"):
         text = (ROOT / "asp" / "verify" / name).read_text()
         head = f"violation_kind({code}, "
@@ -366,7 +366,7 @@ def _softened(tmp_path: Path, code: str) -> RuleSet:
             kind = text[start:end].replace(", error,", ", warning,", 1)
             assert kind != text[start:end]
             (tmp_path / name).write_text(text[:start] + kind + text[end:])
-            return RuleSet.load([tmp_path / name])
+            return RuleSet.load(replace=[f"verify/{name}={tmp_path / name}"])
     raise AssertionError(f"no check {code}")
 
 

@@ -146,7 +146,8 @@ def part_geoms(sim: Any, part: int) -> frozenset[int]:
 def _centre(data: Any, geoms: frozenset[int]) -> np.ndarray | None:
     if not geoms:
         return None
-    return np.mean([np.asarray(data.geom_xpos[g]) for g in sorted(geoms)], axis=0)
+    centre: np.ndarray = np.mean([np.asarray(data.geom_xpos[g]) for g in sorted(geoms)], axis=0)
+    return centre
 
 
 def _approach_p(actions: Sequence[Any], target: Any) -> np.ndarray | None:
@@ -188,9 +189,10 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
     push; under ``closed`` revise until the view is clear (module docstring)."""
     out = LoopResult()
     target = plan.get("target_id")
-    actions, planned = list(report.actions), [dict(a) for a in plan["actions"]]  # type: ignore[union-attr]
+    actions, planned = list(report.actions), [dict(a) for a in plan["actions"]]
     approach_p = _approach_p(actions, target)
-    fruit = target_part is not None and sim.canopy.part(int(target_part)).kind == "fruit"
+    part = -1 if target_part is None else int(target_part)
+    fruit = target_part is not None and sim.canopy.part(part).kind == "fruit"
     vf = visible_fraction(sim.graph, target_part)
     v, acc_max = config.joint_speed_rad_s, config.joint_accel_rad_s2
     revision, k = 0, 0
@@ -203,7 +205,7 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
         if push:
             geoms = part_geoms(sim, next((int(o["sim_part"]) for o in sim.graph["objects"]
                                           if int(o["id"]) == int(res.object_id)), 0))
-            before = check_access(sim, approach_p, int(target_part)) \
+            before = check_access(sim, approach_p, part) \
                 if fruit and approach_p is not None else None
             centre0 = _centre(ex.data, geoms)
             ex.watch, ex.touch_steps, ex.touch_peak_n = (side, geoms), 0, 0.0
@@ -230,7 +232,7 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
             wait_for_rest(ex._step, ex.data, leaf_dofs(ex.model), config)
             _, graph = sim.reobserve()
             out.observations += 1
-            after = check_access(sim, approach_p, int(target_part)) if fruit and approach_p is not None else None
+            after = check_access(sim, approach_p, part) if fruit and approach_p is not None else None
             vf_after = visible_fraction(graph, target_part)
             c1 = _centre(ex.data, geoms)
             moved = None if centre0 is None or c1 is None else float(np.linalg.norm(c1 - centre0))

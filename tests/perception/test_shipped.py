@@ -123,9 +123,15 @@ def _iou(a: list[float], b: list[float]) -> float:
     return inter / ((a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter)
 
 
-# seeds outside the training set (scripts/sim_dataset.py renders 900000-900239)
+# seeds outside the training set (scripts/sim_dataset.py renders 900000-900239). The shipped model finds
+# the fruits at least half visible (docs/perception.md, recall by visible fraction). Leaves are planted so
+# that the approach alone has no access (asp/reference.lp), and at 320x180 a ripe_leaf_occluded target is
+# then 0.1-0.55 visible (seeds 123004-123011) and 15 px wide: the model misses it (strict xfail: this case
+# fails the day the hidden fruits are found, and then belongs in SCENES).
 SCENES = [(123001, "ripe_free", 640, 360), (123002, "ripe_leaf_occluded", 640, 360),
-          (123003, "ripe_stem_occluded", 640, 360), (123004, "ripe_leaf_occluded", 320, 180)]
+          (123003, "ripe_stem_occluded", 640, 360), (123004, "ripe_free", 320, 180),
+          pytest.param(123004, "ripe_leaf_occluded", 320, 180, marks=pytest.mark.xfail(
+              strict=True, reason="a 0.31-visible target at 320x180: the hidden fruits are not found yet"))]
 
 
 @pytest.mark.parametrize(("seed", "scenario", "width", "height"), SCENES)

@@ -131,11 +131,11 @@ def protocol_rows(raws: Sequence[Mapping[str, Any]]) -> tuple[ProtocolRow, ...]:
     for name in sorted({protocol(r) for r in raws}, key=lambda p: (p != "single", p)):
         mine = [r for r in raws if protocol(r) == name]
         coop = [r for r in mine if _cooperative(r)]
-        loops = [(r["execution"] or {}).get("loop") for r in coop if (r.get("execution") or {}).get("loop")]
+        loops: list[Mapping[str, Any]] = [lp for lp in ((r.get("execution") or {}).get("loop") for r in coop) if lp]
         times = [float(r["execution"]["exec_time_s"]) for r in coop
                  if (r.get("execution") or {}).get("executed") and r["execution"].get("exec_time_s") is not None]
         out.append(ProtocolRow(
-            name, len(mine), len(coop), sum(bool(r["execution"].get("success")) for r in coop),
+            name, len(mine), len(coop), sum(1 for r in coop if (r.get("execution") or {}).get("success")),
             sum(len(_pushes(r)) for r in coop), sum(int(lp.get("observations") or 0) for lp in loops),
             len(loops), float(np.mean([float(lp.get("extra_time_s") or 0.0) for lp in loops])) if loops
             else float("nan"), float(np.mean(times)) if times else float("nan"),

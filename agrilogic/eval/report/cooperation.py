@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, cast
 
 from agrilogic.eval.metrics.cooperation import (
     ACCESS_LABEL,
@@ -51,8 +51,8 @@ def _named(groups: Groups, header: Sequence[str], rows_of: Any) -> list[str]:
 
 def _one(raws: Sequence[Mapping[str, Any]] | Groups) -> Groups:
     if raws and isinstance(raws[0], tuple):
-        return raws  # type: ignore[return-value]
-    return (("", raws),)  # type: ignore[list-item]
+        return cast(Groups, raws)
+    return (("", cast(Sequence[Mapping[str, Any]], raws)),)
 
 
 def protocol_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str]:
