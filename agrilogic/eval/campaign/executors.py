@@ -28,6 +28,7 @@ from typing import Any
 from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.eval.trial.run import run_trial
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec
+from agrilogic.threads import max_threads
 
 EXECUTORS = ("local", "ray")
 
@@ -207,10 +208,15 @@ def make_executor(kind: str = "local", jobs: int = 1, ray_address: str | None = 
     """``local`` (serial for ``jobs == 1``, else worker processes) or ``ray``."""
     if jobs < 1:
         raise InputError("--jobs", f"must be >= 1, got {jobs}")
+    if kind not in EXECUTORS:
+        raise InputError("--executor", f"unknown executor {kind!r} (expected one of: {', '.join(EXECUTORS)})")
+    if (kind == "local" or ray_address is None) and jobs > max_threads():
+        # workers on this machine (~280 MB each): more than its CPUs only slows the campaign and can exhaust
+        # memory (--jobs 100000 started one worker per trial); a Ray cluster (--ray-address) may have more
+        raise InputError("--jobs", f"at most {max_threads()} on this machine (its CPUs), got {jobs}; a Ray "
+                                   "cluster given by --ray-address may take more")
     if kind == "ray":
         return RayExecutor(jobs, ray_address)
-    if kind != "local":
-        raise InputError("--executor", f"unknown executor {kind!r} (expected one of: {', '.join(EXECUTORS)})")
     return SerialExecutor() if jobs == 1 else LocalExecutor(jobs)
 
 

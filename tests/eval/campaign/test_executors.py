@@ -111,3 +111,14 @@ def test_an_unwritable_run_directory_is_one_line_in_the_campaign_and_in_a_worker
         finally:
             executor.close()
     assert "\n" not in err.value.one_line() and str(run / "trials") in err.value.one_line()
+
+
+def test_more_local_workers_than_cpus_is_one_line(monkeypatch: Any) -> None:
+    from agrilogic.eval.campaign import executors
+
+    monkeypatch.setattr(executors, "max_threads", lambda: 2)
+    with pytest.raises(InputError, match=r"at most 2 on this machine .its CPUs., got 100000"):
+        make_executor("local", 100000)
+    with pytest.raises(InputError, match="at most 2"):
+        make_executor("ray", 3)  # a local Ray instance runs on this machine too
+    assert isinstance(make_executor("local", 2), executors.LocalExecutor)
