@@ -22,7 +22,10 @@ from agrilogic.eval.records.log import strip_timing  # noqa: E402
 from agrilogic.eval.records.log_writer import LOG_NAME  # noqa: E402
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig  # noqa: E402
 
-CLOSED = Campaign(1, (PlannerSpec("asp"),), TrialConfig(mix="ripe_leaf_occluded=1", loop="closed"), seed=13)
+# Seed 14: the first canopy drawn is kept at the default cart stop (no re-draw, no cart stops
+# tried: about 4 s a run where seed 13 took about 100 s), and the loop is really closed: the
+# first look is still blocked, so two revisions are verified and screened before max_pushes.
+CLOSED = Campaign(1, (PlannerSpec("asp"),), TrialConfig(mix="ripe_leaf_occluded=1", loop="closed"), seed=14)
 
 
 def _lines(run: Path) -> list[str]:
@@ -48,5 +51,7 @@ def test_a_campaign_stopped_between_a_push_and_its_look_resumes(tmp_path: Path,
     run_campaign(CLOSED, tmp_path / "stopped", progress=False)
     run_campaign(CLOSED, tmp_path / "whole", progress=False)
     resumed, whole = (json.loads(_lines(tmp_path / n)[0]) for n in ("stopped", "whole"))
-    assert resumed["execution"]["pushes"] and resumed["execution"]["loop"]["protocol"] == "closed"
+    loop = resumed["execution"]["loop"]
+    assert loop["protocol"] == "closed" and len(resumed["execution"]["pushes"]) == loop["max_pushes"]
+    assert [r["verdict"] for r in loop["revisions"]] == ["accepted"] * (loop["max_pushes"] - 1)
     assert strip_timing(resumed) == strip_timing(whole)
