@@ -138,8 +138,31 @@ class FramePipeline:
             from agrilogic.gate_args import gate_from_args  # the motion extra, only when asked
 
             self.gate = gate_from_args(args)
-        callback = self.gate.as_callback() if (self.gate is not None and args.feasibility) else None
+        self._screened: tuple[Any, Any, Any] | None = None  # (plan, scene, the gate's report) screened last
+        callback = self._feasibility if (self.gate is not None and args.feasibility) else None
         self.planner: Planner = planner_of(args, self.rules, self.verifier, callback)
+
+    def screen(self, plan: Any, scene: Any) -> Any:
+        """The motion gate's report of ``plan`` in ``scene``. The gate is deterministic (seeded),
+        so the plan the planner's feasibility callback screened last is not screened again for
+        the frame's motion block: its report is reused (the same plan and scene objects).
+
+        Raises:
+            CameraError, DepthError: the scene's camera block or a depth source is malformed.
+        """
+        last = self._screened
+        if last is not None and last[0] is plan and last[1] is scene:
+            return last[2]
+        report = self.gate.screen_plan(plan, scene)
+        self._screened = (plan, scene, report)
+        return report
+
+    def _feasibility(self, plan: Any, scene: Any) -> tuple[Any, ...]:
+        """The planners' feasibility callback (motion/feasibility.py ``as_callback``), remembering the report."""
+        try:
+            return self.screen(plan, scene).violations
+        except InputError:  # the gate's own answer for a scene it cannot screen: one violation
+            return self.gate.as_callback()(plan, scene)
 
     def predict(self, frame: Frame) -> dict[str, Any]:
         """The admitted scene of the frame's colour image: ``sgg predict``'s own Predictor on the
@@ -163,12 +186,15 @@ def plan_frame(pipeline: FramePipeline, frame: Frame) -> FrameDecision:
     result = pipeline.planner.plan(facts)
     result = confidence.apply(confidence.ConfidenceConfig(pipeline.args.confidence), pipeline.rules, facts, result)
     t2 = time.perf_counter()
-    motion = None
+    motion, screening_ms = None, None
     if pipeline.gate is not None and result.plan is not None:
-        report = pipeline.gate.screen_plan(result.plan, facts.scene)
+        report = pipeline.screen(result.plan, facts.scene)  # with --feasibility, the planner's screening
+        screening_ms = float(report.total_ms)
         camera = frame.camera.T_base_camera or pipeline.gate.robot.T_base_head_camera
         motion = {**report.to_json(), "T_base_camera": np.asarray(camera, dtype=float).round(6).tolist(),
             "joint_names": {a.side: list(a.joint_names) for a in pipeline.gate.robot.arms}}
     t3 = time.perf_counter()
-    timings = {"perception": (t1 - t0) * 1e3, "planning": (t2 - t1) * 1e3, "motion": (t3 - t2) * 1e3}
+    # motion: the gate's own screening time (also where the planner's screening is reused)
+    timings = {"perception": (t1 - t0) * 1e3, "planning": (t2 - t1) * 1e3,
+               "motion": screening_ms if screening_ms is not None else (t3 - t2) * 1e3}
     return FrameDecision(frame.stamp_ns, frame.camera.frame_id, scene, facts, result, motion, timings)

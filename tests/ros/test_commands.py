@@ -79,7 +79,9 @@ def test_an_interrupted_run_resumes_without_losing_or_redoing_frames(
     import agrilogic.ros.pipeline as pipeline
 
     bag, out = _two_frame_bag(trial, tmp_path / "two"), tmp_path / "out"
-    argv = ["bag", "plan", str(bag), "--out", str(out), "--feasibility"]
+    # the camera-facing orientation only: the same decision and verdict (infeasible) as the default
+    # tilts, found without their exhaustive search (about 1.5 s a frame instead of 13 s)
+    argv = ["bag", "plan", str(bag), "--out", str(out), "--feasibility", "--tool-tilts", "none"]
     real, calls = pipeline.plan_frame, []
 
     def interrupted_at_the_second(p: Any, frame: Any) -> Any:
@@ -94,6 +96,10 @@ def test_an_interrupted_run_resumes_without_losing_or_redoing_frames(
     assert capsys.readouterr().err.startswith("bag plan: frame 1/2 at 0.000 s: ")  # a log: one line per frame
     calls.clear()
     monkeypatch.setattr(pipeline, "plan_frame", lambda p, f: calls.append(f.scene_id) or real(p, f))
+    from motion.feasibility import FeasibilityGate
+
+    screen, screens = FeasibilityGate.screen_plan, []
+    monkeypatch.setattr(FeasibilityGate, "screen_plan", lambda *a, **k: screens.append(1) or screen(*a, **k))
 
     class Terminal(io.StringIO):
         def isatty(self) -> bool:
@@ -103,6 +109,7 @@ def test_an_interrupted_run_resumes_without_losing_or_redoing_frames(
     monkeypatch.setattr("sys.stderr", terminal)
     assert main(argv) == 0
     assert calls == ["frame-000001"]  # only the frame that was not decided yet
+    assert screens == [1]  # the planner's --feasibility screening is the frame's motion block: not redone
     err = terminal.getvalue()
     assert "resuming: 1 of 2 frames already decided" in err
     assert "\r\033[Kbag plan: frame 2/2 at 0.100 s: " in err and err.endswith("frames/s)\n")  # redrawn in place
