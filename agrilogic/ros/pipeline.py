@@ -160,9 +160,9 @@ class FramePipeline:
     def _feasibility(self, plan: Any, scene: Any) -> tuple[Any, ...]:
         """The planners' feasibility callback (motion/feasibility.py ``as_callback``), remembering the report."""
         try:
-            return self.screen(plan, scene).violations
+            return tuple(self.screen(plan, scene).violations)
         except InputError:  # the gate's own answer for a scene it cannot screen: one violation
-            return self.gate.as_callback()(plan, scene)
+            return tuple(self.gate.as_callback()(plan, scene))
 
     def predict(self, frame: Frame) -> dict[str, Any]:
         """The admitted scene of the frame's colour image: ``sgg predict``'s own Predictor on the
