@@ -49,7 +49,10 @@ def test_local_processes_match_serial(serial: dict[str, Any]) -> None:
     assert run_all(LocalExecutor(2)) == serial
 
 
-def test_make_executor() -> None:
+def test_make_executor(monkeypatch: pytest.MonkeyPatch) -> None:
+    from agrilogic.eval.campaign import executors
+
+    monkeypatch.setattr(executors, "max_threads", lambda: 4)  # a 4-CPU machine
     assert isinstance(make_executor("local", 1), SerialExecutor)
     assert isinstance(make_executor("local", 3), LocalExecutor)
     for kind, jobs in (("local", 0), ("slurm", 1)):
