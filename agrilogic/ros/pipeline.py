@@ -52,6 +52,11 @@ class CameraModel:
     def k(self) -> tuple[float, float, float, float]:
         return (self.fx, self.fy, self.cx, self.cy)
 
+    @property
+    def intrinsics(self) -> Intrinsics:
+        """The motion layer's pinhole model of this camera (checked there: a positive image size)."""
+        return Intrinsics(self.width, self.height, self.fx, self.fy, self.cx, self.cy)
+
     def to_scene(self) -> dict[str, Any]:
         """The scene's ``camera`` block (motion/camera.py:camera_from_scene reads it)."""
         out: dict[str, Any] = {"width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy,
@@ -97,7 +102,7 @@ class FrameDecision:
 def place_objects(scene: dict[str, Any], depth_m: np.ndarray, camera: CameraModel) -> dict[str, Any]:
     """Give every object of ``scene`` (changed in place, returned) its depth and ``center_3d`` in the
     optical frame [m] from the depth image; an object with no depth reading keeps none."""
-    k = Intrinsics(width=camera.width, height=camera.height, fx=camera.fx, fy=camera.fy, cx=camera.cx, cy=camera.cy)
+    k = camera.intrinsics
     scene["camera"] = camera.to_scene()
     for obj in scene.get("objects", []):
         x1, y1, x2, y2 = (float(v) for v in obj["bbox"])
