@@ -146,11 +146,10 @@ def _facts(scene: dict[str, object]) -> Any:
 
 def _loop(args: argparse.Namespace, scene: dict[str, object], plan: dict[str, object]) -> Any:
     """--loop/--max-pushes: the closed loop's revisions are verified on the scene's FACTs."""
-    from agrilogic.sim.revise import loop_config  # the trial's reviser, only with --loop
+    from agrilogic.sim.revise import check_max_pushes, loop_config  # the trial's reviser, only with --loop
 
     loop, max_pushes = str(getattr(args, "loop", "single")), int(getattr(args, "max_pushes", 3))
-    if not 1 <= max_pushes <= 5:
-        raise InputError("--max-pushes", f"must be in 1..5 (a plan holds at most 6 actions), got {max_pushes}")
+    check_max_pushes(max_pushes)
     if loop == "closed" and args.arms != "robot":
         raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
     return loop_config(loop, max_pushes, (), (), _facts(scene), plan)

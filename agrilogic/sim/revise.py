@@ -15,12 +15,24 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.ruleset import RuleSet
 from agrilogic.sim.push_loop import LoopConfig, Revision
 from agrilogic.verify import Verifier
 
 REVISION_CONSTANT = "max_pushes_per_object"
+
+
+#: --max-pushes lies in 1..MAX_PUSHES: a plan holds at most 6 actions, one of them the approach.
+MAX_PUSHES = 5
+
+
+def check_max_pushes(max_pushes: int) -> None:
+    """``--max-pushes`` of ``sim run`` and ``campaign``: one line (InputError) outside 1..MAX_PUSHES."""
+    if not 1 <= max_pushes <= MAX_PUSHES:
+        raise InputError("--max-pushes", f"must be in 1..{MAX_PUSHES} (a plan holds at most 6 actions), "
+                                         f"got {max_pushes}")
 
 
 def revision_verifier(rules: Sequence[str], constants: Sequence[str], max_pushes: int) -> Verifier:

@@ -64,3 +64,14 @@ def test_loop_config_has_a_reviser_only_when_closed(facts) -> None:  # type: ign
     assert loop_config("single", 3, (), (), facts, PLAN).reviser is None
     closed = loop_config("closed", 2, (), (), facts, PLAN)
     assert closed.protocol == "closed" and closed.max_pushes == 2 and closed.reviser is not None
+
+
+def test_max_pushes_bound_is_one_line() -> None:
+    from agrilogic.errors import InputError
+    from agrilogic.sim.revise import MAX_PUSHES, check_max_pushes
+
+    check_max_pushes(1)
+    check_max_pushes(MAX_PUSHES)
+    for bad in (0, MAX_PUSHES + 1):
+        with pytest.raises(InputError, match=rf"--max-pushes: must be in 1..{MAX_PUSHES} .* got {bad}"):
+            check_max_pushes(bad)

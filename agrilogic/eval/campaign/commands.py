@@ -25,6 +25,7 @@ from agrilogic.eval.replay.summary import replay_run, to_markdown
 from agrilogic.eval.replay.trust import Trust
 from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, default_tau_det, parse_perception
 from agrilogic.planners.llm_options import check_sampling, check_threads, check_url
+from agrilogic.sim.revise import check_max_pushes
 from perception.relations.source import resolve_source
 
 
@@ -70,8 +71,7 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
 def _loop(args: argparse.Namespace, perception: str) -> dict[str, Any]:
     """--loop and --max-pushes (agrilogic/sim/push_loop.py); the closed loop looks with ground truth only."""
     loop, max_pushes = str(getattr(args, "loop", "single")), int(getattr(args, "max_pushes", 3))
-    if not 1 <= max_pushes <= 5:
-        raise InputError("--max-pushes", f"must be in 1..5 (a plan holds at most 6 actions), got {max_pushes}")
+    check_max_pushes(max_pushes)
     if loop == "closed" and perception != "gt":
         raise InputError("--loop closed", "the look after a push measures with ground truth only; give "
                          "--perception gt (re-observing with a scene-graph model is not built yet)")
