@@ -177,7 +177,7 @@ def test_a_usage_error_is_one_line_without_the_usage_block(cli: Any, argv: list[
 
 @pytest.mark.parametrize("exc", [FileExistsError(errno.EEXIST, "File exists", "/run/trial"),
                                  NotADirectoryError(errno.ENOTDIR, "Not a directory", "/run/file/x"),
-                                 PermissionError(errno.EACCES, "Permission denied", "/root/x")])
+                                 PermissionError(errno.EACCES, "Permission denied", "/srv/private/x")])
 def test_a_path_the_file_system_refuses_is_one_line(exc: OSError, capsys: pytest.CaptureFixture[str]) -> None:
     assert run_command(lambda: _raise(exc)) == 2
     assert capsys.readouterr().err == f"agrilogic: error: '{exc.filename}': cannot use this path ({exc.strerror})\n"
