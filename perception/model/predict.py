@@ -75,15 +75,18 @@ class Predictor:
     gates: GateConfig = GateConfig()
     name: str = "model"
 
-    def raw(self, image: torch.Tensor, mode: str = "sgdet", gt: dict[str, torch.Tensor] | None = None
-            ) -> dict[str, np.ndarray]:
-        return self.model.predict([image], mode, [gt] if gt is not None else None)[0]
+    def raw(self, image: torch.Tensor, mode: str = "sgdet", gt: dict[str, torch.Tensor] | None = None,
+            gated: bool = False) -> dict[str, np.ndarray]:
+        """The model's prediction; ``gated``: relations only between objects the node gate will admit
+        (s_i >= tau_det), all that :meth:`scene` keeps, at a third of the relation head's cost."""
+        floor = self.gates.tau_det if gated else None
+        return self.model.predict([image], mode, [gt] if gt is not None else None, pair_score_floor=floor)[0]
 
     def scene(self, image_path: str | Path, scene_id: str | None = None) -> dict[str, Any]:
         """The admitted scene (SGDet) of one image, as core-format JSON."""
         path = Path(image_path)
         image = load_image(path)
-        pred = as_prediction(self.raw(image, "sgdet"), scene_id or path.stem)
+        pred = as_prediction(self.raw(image, "sgdet", gated=True), scene_id or path.stem)
         raw = scene_json(pred, default_vocab(), image=str(path))
         raw["width"], raw["height"] = int(image.shape[-1]), int(image.shape[-2])
         onto = Ontology.load()

@@ -180,8 +180,18 @@ class SceneGraphModel(nn.Module):
     # -- inference -------------------------------------------------------------------------
     @torch.no_grad()
     def predict(self, images: list[torch.Tensor], mode: str = "sgdet",
-                gt: list[dict[str, torch.Tensor]] | None = None) -> list[dict[str, np.ndarray]]:
-        """Per image: boxes (px, original frame), labels (0-based), scores, pairs, rel_scores (P, |R|), colours."""
+                gt: list[dict[str, torch.Tensor]] | None = None,
+                pair_score_floor: float | None = None) -> list[dict[str, np.ndarray]]:
+        """Per image: boxes (px, original frame), labels (0-based), scores, pairs, rel_scores (P, |R|), colours.
+
+        ``pair_score_floor``: score only the ordered pairs whose two objects both score at least
+        this much (None: every pair, as the evaluation protocol wants). Given the admission gate's
+        tau_det it changes nothing the gate lets through, since a relation with an object below
+        tau_det is dropped as dangling (:func:`agrilogic.gates.admit`), while the relation head,
+        which costs per pair, sees about a third of the pairs of a 640x360 canopy
+        (BENCHMARKS.md, "bag plan throughput"). Object context (Eqs. 11-12) still runs over every
+        detection, so the scores it does compute are those of the full prediction.
+        """
         if mode not in MODES:
             raise InputError("mode", f"unknown mode {mode!r} (expected one of: {', '.join(MODES)})")
         if mode != "sgdet" and gt is None:
@@ -207,14 +217,15 @@ class SceneGraphModel(nn.Module):
             start += n
             res = self._image(k, b, feats[sl], cls_logits[sl], sizes[k], features, mode,
                               gt[k]["labels"].to(device) if gt is not None else None,
-                              dets[k] if mode == "sgdet" else None)
+                              dets[k] if mode == "sgdet" else None, pair_score_floor)
             res["boxes"] = (b / _scale(sizes[k], originals[k]).to(device)).cpu().numpy().astype(np.float64)
             out.append(res)
         return out
 
     def _image(self, k: int, boxes: torch.Tensor, feats: torch.Tensor, cls_logits: torch.Tensor,
                size: tuple[int, int], features: dict[str, torch.Tensor], mode: str,
-               gt_labels: torch.Tensor | None, det: dict[str, torch.Tensor] | None) -> dict[str, np.ndarray]:
+               gt_labels: torch.Tensor | None, det: dict[str, torch.Tensor] | None,
+               pair_score_floor: float | None = None) -> dict[str, np.ndarray]:
         n = len(boxes)
         n_r = self.config.num_predicates
         if n == 0:
@@ -234,6 +245,9 @@ class SceneGraphModel(nn.Module):
         ar = torch.arange(n, device=boxes.device)
         ii, jj = torch.meshgrid(ar, ar, indexing="ij")
         keep = ii != jj
+        if pair_score_floor is not None:  # a margin below the floor: the gate compares rounded scores
+            active = scores >= pair_score_floor - _FLOOR_MARGIN
+            keep = keep & active[ii] & active[jj]
         pairs = torch.stack([ii[keep], jj[keep]], dim=1)
         pairs = self._candidates(pairs, labels, scores)
         if self.config.relations and len(pairs):
@@ -257,6 +271,11 @@ class SceneGraphModel(nn.Module):
         prior = scores[pairs[:, 0]] * scores[pairs[:, 1]] * F.softmax(beta, dim=1)[:, 1:].max(dim=1).values
         keep = torch.argsort(prior, descending=True, stable=True)[:limit]
         return pairs[torch.sort(keep).values]
+
+
+#: How far below ``pair_score_floor`` an object still takes part in pairs: the gate reads its score
+#: rounded to 6 decimals (perception.graph.scene_json), so pairs are scored for a superset of it.
+_FLOOR_MARGIN = 1e-5
 
 
 def relation_weights(counts: np.ndarray, balance: float) -> torch.Tensor:

@@ -34,7 +34,7 @@ def predict_scene(predictor: Predictor, image_path: str | Path, scene_id: str | 
         return predictor.scene(image_path, scene_id=scene_id)
     path = Path(image_path)
     image = load_image(path)
-    pred = as_prediction(predictor.raw(image, "sgdet"), scene_id or path.stem)
+    pred = as_prediction(predictor.raw(image, "sgdet", gated=True), scene_id or path.stem)
     pred = apply_source(pred, relations, view, predictor.gates.tau_det,
                         image_hw=(int(image.shape[-2]), int(image.shape[-1])))
     raw = scene_json(pred, default_vocab(), image=str(path))

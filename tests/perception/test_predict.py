@@ -84,3 +84,32 @@ def test_relation_candidates_are_capped(run):
     image = torch.rand(3, 96, 128)
     out = model.predict([image], "sgdet")[0]
     assert len(out["pairs"]) <= 3 and out["rel_scores"].shape == (len(out["pairs"]), 4)
+
+
+def test_gated_pairs_change_nothing_the_gate_admits(run, monkeypatch):
+    """Relations scored only between objects at or above tau_det (Predictor.raw(gated=True)): fewer
+    pairs reach the head, and the admitted scene is the one of the full prediction."""
+    model, _ = load_model(run / "run")
+    images = sorted((run / "data").glob("*.png"))
+    from perception.model.tensors import load_image
+
+    for image in images:
+        full = model.predict([load_image(image)], "sgdet")[0]
+        if len(full["scores"]) < 4:
+            continue
+        tau = float(np.median(full["scores"]))  # about half the objects below the node gate
+        predictor = Predictor(model, GateConfig(tau_det=tau, k_rel=10_000), name="p")
+        gated = predictor.raw(load_image(image), "sgdet", gated=True)
+        scores = gated["scores"]
+        assert 0 < len(gated["pairs"]) < len(full["pairs"])
+        assert all(scores[i] >= tau - 1e-5 and scores[j] >= tau - 1e-5 for i, j in gated["pairs"])
+        fast = predictor.scene(image)
+        real_raw = Predictor.raw
+        monkeypatch.setattr(Predictor, "raw", lambda self, im, mode="sgdet", gt=None, gated=False:
+                            real_raw(self, im, mode, gt, False))
+        slow = predictor.scene(image)
+        monkeypatch.undo()
+        fast.pop("perception"), slow.pop("perception")
+        assert fast == slow and fast["relations"]
+        return
+    pytest.skip("no image with four detections")
