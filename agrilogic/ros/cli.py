@@ -71,6 +71,10 @@ def add_bag_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParse
                           f"[s] (default {DEFAULT_TOLERANCE_S:g}, half a frame at 30 Hz)")
     p.add_argument("--checkpoint", default=None, metavar="MODEL",
                    help="scene-graph model folder or name (default: the shipped sim-motifs)")
+    p.add_argument("--relations", choices=("learned", "geometric", "fused"), default="fused",
+                   help="where the relations come from: fused (default: the model's head and the frame's aligned "
+                        "depth image, calibrated on validation trials, as sgg predict with a depth image), "
+                        "learned (the head alone, RGB only) or geometric (boxes and depth alone)")
     p.add_argument("--copy-inputs", action="store_true",
                    help="copy every topic of BAG into OUT, so one file replays everything")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")

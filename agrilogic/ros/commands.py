@@ -56,7 +56,7 @@ def cmd_bag_info(args: argparse.Namespace) -> int:
 def _options(args: argparse.Namespace, bag: Path, sc: Scan) -> dict[str, Any]:
     """What the partial results depend on: a resumed run must have the same."""
     keep = ("planner", "checkpoint", "tau_det", "k_rel", "rules", "const", "confidence", "alternatives",
-            "feasibility", "robot", "motion_seed", "tool_tilts", "tolerance", "at", "every")
+            "feasibility", "robot", "motion_seed", "tool_tilts", "tolerance", "at", "every", "relations")
     opts = {k: getattr(args, k, None) for k in keep}
     opts["tool_tilts"] = list(opts["tool_tilts"]) if opts["tool_tilts"] is not None else None
     return {"format": "agrilogic.bag.run/1", "bag": str(bag.resolve()), "topics": dict(sc.topics),

@@ -170,14 +170,21 @@ class FramePipeline:
             return tuple(self.gate.as_callback()(plan, scene))
 
     def predict(self, frame: Frame) -> dict[str, Any]:
-        """The admitted scene of the frame's colour image: ``sgg predict``'s own Predictor on the
-        image written losslessly (PNG), so both read exactly the same pixels."""
+        """The admitted scene of the frame's colour image: ``sgg predict``'s own Predictor and relation
+        source (``--relations``; the depth-based ones read the frame's aligned depth image and the
+        colour camera's intrinsics) on the image written losslessly (PNG), so both read exactly the
+        same pixels."""
         from PIL import Image
 
+        from perception.relations.depth import DepthView
+        from perception.relations.scene import predict_scene
+
+        relations = getattr(self.args, "relations", None) or "fused"
+        view = None if relations == "learned" else DepthView(frame.depth_m, *frame.camera.k)
         with tempfile.TemporaryDirectory(prefix="agrilogic-frame-") as tmp:
             path = Path(tmp) / f"{frame.scene_id}.png"
             Image.fromarray(frame.rgb).save(path, format="PNG", compress_level=1)
-            scene = self.predictor.scene(path, frame.scene_id)
+            scene = predict_scene(self.predictor, path, frame.scene_id, relations, view)
         scene["image"] = f"{frame.scene_id}.png"
         return scene
 

@@ -104,9 +104,8 @@ def test_gated_pairs_change_nothing_the_gate_admits(run, monkeypatch):
         assert 0 < len(gated["pairs"]) < len(full["pairs"])
         assert all(scores[i] >= tau - 1e-5 and scores[j] >= tau - 1e-5 for i, j in gated["pairs"])
         fast = predictor.scene(image)
-        real_raw = Predictor.raw
-        monkeypatch.setattr(Predictor, "raw", lambda self, im, mode="sgdet", gt=None, gated=False:
-                            real_raw(self, im, mode, gt, False))
+        monkeypatch.setattr(Predictor, "raw", lambda self, im, mode="sgdet", gt=None, gated=False, real=Predictor.raw:
+                            real(self, im, mode, gt, False))
         slow = predictor.scene(image)
         monkeypatch.undo()
         fast.pop("perception"), slow.pop("perception")

@@ -46,7 +46,10 @@ def test_round_trip_decides_as_sgg_predict_and_plan_on_the_same_frame(
     source = Counter(topic for topic, _, _ in read_back(trial.bag))
     assert counts == {**source, **dict.fromkeys(DECISION_TYPES, 1)}
     scene = json.loads(decoded["/agrilogic/scene_graph"].data)
-    assert [o["class"] for o in scene["objects"]] == [o["class"] for o in json.loads(pred.read_text())["objects"]]
+    predicted = json.loads(pred.read_text())
+    assert [o["class"] for o in scene["objects"]] == [o["class"] for o in predicted["objects"]]
+    # both read the aligned depth image: the fused relation source (the bag's depth in mm, the bundle's in m)
+    assert scene["perception"]["relations"] == predicted["perception"]["relations"] == "fused"
     sphere = next(mk for mk in decoded["/agrilogic/markers"].markers if mk.ns == "objects")
     placed = {o["id"]: o for o in scene["objects"]}[sphere.id]
     assert sphere.header.frame_id == "camera_color_optical_frame"
@@ -58,6 +61,20 @@ def test_round_trip_decides_as_sgg_predict_and_plan_on_the_same_frame(
     summary = [json.loads(line) for line in (out / "frames.jsonl").read_text().splitlines()]
     assert len(summary) == 1 and summary[0]["decision"]["task"] == reference["plan"]["task"]
     assert summary[0]["valid"] == reference["verification"]["valid"]
+
+
+def test_relations_learned_reads_no_depth_and_decides_as_sgg_predict_learned(trial: Any, tmp_path: Path,
+        read_back: Callable[[Path], list[tuple[str, int, Any]]]) -> None:
+    out = tmp_path / "learned"
+    assert main(["bag", "plan", str(trial.bag), "--out", str(out), "--relations", "learned", "--quiet"]) == 0
+    pred = tmp_path / "pred.json"
+    assert main(["sgg", "predict", str(trial.bundle / "rgb.png"), "--relations", "learned", "--out", str(pred)]) == 0
+    decoded = {topic: msg for topic, _, msg in read_back(out)}
+    scene = json.loads(decoded["/agrilogic/scene_graph"].data)
+    predicted = json.loads(pred.read_text())
+    assert scene["perception"] == predicted["perception"] and "relations" not in scene["perception"]  # RGB only
+    key = [(r["subject"], r["predicate"], r["object"]) for r in predicted["relations"]]
+    assert [(r["subject"], r["predicate"], r["object"]) for r in scene["relations"]] == key
 
 
 def _two_frame_bag(trial: Any, path: Path) -> Path:
