@@ -52,13 +52,19 @@ from motion.primitives import Goal, Pose, displaced_point, push_direction
 # its calibrated clearance, :func:`calibrated_clearance`).
 PUSH_DIRECTIONS = ("clearing", "paper", "ranked")
 # Measured Δ visible fraction per unit of predicted clearance, by direction family and start
-# (edge or inside the blade), from the logged pushes of `campaign --trials 100 --seed 13 --planner
-# asp --perception gt --arms robot`, embedded arm (BENCHMARKS.md "The closed loop after a push"):
-# away edge starts 6 pushes (0.26 measured / 0.63 predicted), side_away 4 (-0.02 / 0.95),
-# blade starts 3 (0.01 / 1.0); up and up_away from the same campaign's first 48 trials before
-# the planting changed (2 each). Families without a logged push keep 0.2.
-CLEARANCE_CALIBRATION = {"away": 0.42, "up": 0.19, "up_away": 0.24, "side_away": 0.0, "blade": 0.02}
+# (``<family>`` beside the leaf's edge, ``<family>_blade`` inside its box: the ``*_blade`` and
+# ``*_sweep`` candidates), fitted through the origin on the 69 distinct pushes logged by the
+# seed-13 campaigns of issue #26 (embedded arm, gt, asp; `python benchmarks/clearance_calibration.py
+# runs/...`, BENCHMARKS.md "The closed loop after a push"): the edge starts of away, up and up_away
+# moved the leaf in 21 of 23 pushes; side_away and the blade starts of side_away and up_away in 4 of 28.
+# Families without a logged push keep CALIBRATION_DEFAULT.
+CLEARANCE_CALIBRATION = {"away": 0.29, "away_blade": 0.15, "side_away": 0.03, "side_away_blade": 0.0,
+                         "up": 0.32, "up_away": 0.53, "up_away_blade": 0.04, "up_blade": 0.24}
 CALIBRATION_DEFAULT = 0.2
+# The least calibrated clearance (a predicted gain in visible fraction) for which a push is
+# "predicted to clear": under ``ranked`` the gate tries the other arm as pusher when the kept
+# push of the present one is below it (motion/feasibility.py).
+CLEARS_MIN = 0.05
 FRONT_STANDOFF_M = 0.02  # δ_front: the clearing push runs this far in front of p_occ [m]
 # The pushing gripper's radius plus 5 mm (the embedded gripper capsule is 0.04 m): how far
 # beyond the occluder box's edge the clearing push starts [m].
@@ -271,12 +277,23 @@ def hold_clear(cand: PushCandidate, p_tar_base: FloatArray, z_base: FloatArray,
                          cand.avoid_leaf)
 
 
+def calibration_key(name: str) -> str:
+    """A candidate's key in :data:`CLEARANCE_CALIBRATION`: its direction family, ``_blade`` for a
+    start inside the leaf's box (``side_away_blade_long`` and ``side_away_sweep`` -> ``side_away_blade``)."""
+    base = name
+    for suffix in ("_long", "_sweep", "_blade"):
+        base = base.replace(suffix, "")
+    return f"{base}_blade" if ("_blade" in name or "_sweep" in name) else base
+
+
 def calibrated_clearance(name: str, predicted: float) -> float:
-    """The predicted clearance of candidate ``name`` scaled by its family's measured gain
-    (:data:`CLEARANCE_CALIBRATION`; a start inside the blade counts as ``blade``)."""
+    """The predicted clearance of candidate ``name`` scaled by its family's and start's measured
+    gain (:data:`CLEARANCE_CALIBRATION`): the predicted gain in the target's visible fraction."""
     if np.isnan(predicted):
         return 0.0
-    if "_blade" in name:
-        return CLEARANCE_CALIBRATION["blade"] * predicted
-    base = name.replace("_long", "").replace("_sweep", "")
-    return CLEARANCE_CALIBRATION.get(base, CALIBRATION_DEFAULT) * predicted
+    return CLEARANCE_CALIBRATION.get(calibration_key(name), CALIBRATION_DEFAULT) * predicted
+
+
+def predicted_to_clear(name: str, predicted: float) -> bool:
+    """Whether candidate ``name`` is predicted to clear the view (:data:`CLEARS_MIN`)."""
+    return calibrated_clearance(name, predicted) >= CLEARS_MIN

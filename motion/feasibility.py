@@ -28,10 +28,11 @@ from agrilogic.plan import Action, Plan
 from agrilogic.scene import Scene
 from agrilogic.violation import Violation
 from motion.camera import FloatArray, camera_from_scene
+from motion.clearing import CLEARS_MIN, calibrated_clearance
 from motion.collision import CollisionWorld, leaf_obstacles, obstacles_from_scene
 from motion.gate_config import GateConfig
 from motion.primitives import camera_facing_rotation
-from motion.push import screen_push
+from motion.push import direction_family, screen_push
 from motion.report import FeasibilityReport
 from motion.robot import RobotConfig, RobotModel, load_robot
 from motion.scene3d import SceneGeometry, reconstruct, reconstruct_scene
@@ -146,10 +147,33 @@ class FeasibilityGate:
             alt = self._screen_all(geometry, q0, actions, target, other)
             if not any(v.is_error for v in alt[1]):
                 (results, violations), primary, mirrored = alt, other, True
+        elif cfg.push_direction == "ranked" and cfg.clearing_pusher and \
+                self._clearance(results) is not None and not any(v.is_error for v in violations):
+            # the kept push is predicted not to clear: the other arm as pusher (GateConfig.clearing_pusher)
+            other = "left" if primary == "right" else "right"
+            alt = self._screen_all(geometry, q0, actions, target, other)
+            if not any(v.is_error for v in alt[1]) and \
+                    (self._clearance(alt[0]) is None or self._clearance(alt[0]) > self._clearance(results)):
+                (results, violations), primary, mirrored = alt, other, True
         return FeasibilityReport(
             scene_id, robot.name, robot.source, self.seed,
             geometry.camera.source, tuple(results), (*warnings, *violations),
             (time.perf_counter() - t0) * 1e3, primary, mirrored)
+
+    def _clearance(self, results: tuple[ActionResult, ...]) -> float | None:
+        """The least calibrated clearance of the kept pushes when one of them is predicted not to
+        clear (a direction family already tried on that leaf counts 0), else None."""
+        tried = {(o, direction_family(n)) for o, n in self.config.tried_pushes}
+        worst: float | None = None
+        for r in results:
+            if r.primitive != "push" or r.push_candidate is None:
+                continue
+            gain = 0.0 if (r.object_id, direction_family(r.push_candidate)) in tried else \
+                calibrated_clearance(r.push_candidate, float("nan") if r.predicted_clearance is None
+                                     else r.predicted_clearance)
+            if gain < CLEARS_MIN:
+                worst = gain if worst is None else min(worst, gain)
+        return worst
 
     def _screen_all(self, geometry: SceneGeometry, q0: FloatArray, actions: list[Any],
                     target: Any, primary_side: str

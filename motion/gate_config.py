@@ -45,6 +45,11 @@ class GateConfig:
         tried_pushes: (object id, push candidate name) pairs already executed in this trial
             (the closed loop's revisions, agrilogic/sim/push_loop.py): a push of that object
             screens those directions, with their start and length variants, after every other one.
+        clearing_pusher: ``ranked`` only: when a push the gate keeps is predicted not to clear the
+            view (motion/clearing.py ``predicted_to_clear``; a direction family in
+            ``tried_pushes`` never is), the plan is screened again with the other arm as pusher
+            (roles swapped, also with ``mirror_roles`` off) and that screening is kept where it is
+            feasible and its pushes are predicted to clear more (motion/feasibility.py).
     """
 
     delta_app_m: float = DELTA_APP_M
@@ -63,6 +68,7 @@ class GateConfig:
     planning: PlanningConfig = field(default_factory=PlanningConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)
     tried_pushes: tuple[tuple[int, str], ...] = ()
+    clearing_pusher: bool = True
 
     def __post_init__(self) -> None:
         if self.push_direction not in PUSH_DIRECTIONS:

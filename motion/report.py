@@ -30,7 +30,7 @@ class FeasibilityReport:
     violations: tuple[Violation, ...]
     total_ms: float
     primary_side: str = "right"  # the physical arm (right/left) that played ``primary``
-    mirrored: bool = False  # the roles were swapped because the configured ones failed
+    mirrored: bool = False  # the roles were swapped: the configured ones failed, or (ranked) to push with the other arm
 
     @property
     def sides(self) -> dict[str, str]:

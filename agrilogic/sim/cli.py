@@ -65,6 +65,10 @@ def add_sim_parser(
                         "(--arms robot only)")
     p.add_argument("--max-pushes", type=int, default=3, metavar="N",
                    help="closed loop: the most pushes, the planned one included (1..5, default 3)")
+    p.add_argument("--at-max-pushes", choices=("stop", "approach"), default="stop",
+                   help="closed loop, after --max-pushes pushes without a clear view: stop (default) before "
+                        "the approach, or approach anyway (the gate screened it; the outcome says "
+                        "approached_uncleared)")
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "

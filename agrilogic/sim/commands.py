@@ -152,7 +152,7 @@ def _loop(args: argparse.Namespace, scene: dict[str, object], plan: dict[str, ob
     check_max_pushes(max_pushes)
     if loop == "closed" and args.arms != "robot":
         raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
-    return loop_config(loop, max_pushes, (), (), _facts(scene), plan)
+    return loop_config(loop, max_pushes, (), (), _facts(scene), plan, str(getattr(args, "at_max_pushes", "stop")))
 
 
 def _verify(scene: dict[str, object], plan: dict[str, object]) -> Outcome | None:

@@ -13,8 +13,10 @@ open loop. ``closed``: when the look finds a leaf on an access ray, the trial's
 :class:`Reviser` proposes a revision, the whole sequence so far plus one more push and the
 approach, verified by clingo with the rules in ``asp/``; an accepted revision's remaining
 actions are screened by the motion gate from the arms' present joint positions on the new
-look's geometry, and only then does an arm move. A rejected or infeasible revision, or
-``max_pushes`` pushes without a clear view, ends the trial before the approach.
+look's geometry, and only then does an arm move; under ``ranked`` that screening may give the
+push to the other arm (``GateConfig.clearing_pusher``), and the arms swap roles. A rejected or
+infeasible revision ends the trial before the approach; so do ``max_pushes`` pushes without a
+clear view, unless ``at_max_pushes`` is ``approach``: then the screened approach runs anyway.
 """
 
 from __future__ import annotations
@@ -36,6 +38,10 @@ from agrilogic.sim.robot_executor import SIDES, RobotExecutor
 from agrilogic.sim.track import along_line, stop_at_waypoints
 
 PROTOCOLS = ("single", "closed")
+# What the closed loop does at --max-pushes pushes without a clear view: stop before the approach
+# (the default: approach only when clear), or approach anyway (the gate screened that approach from
+# the arms' present joints; the record says ``approached_uncleared``).
+AT_MAX_PUSHES = ("stop", "approach")
 # Three pushes in all (the planned one and two revisions): the gate's best direction, then a
 # re-push or a second occluder from the new look; each push and look costs about 2-4 s of
 # simulated time, against the paper's 9.8 s cooperative mean.
@@ -62,11 +68,13 @@ class Reviser(Protocol):
 
 @dataclass(frozen=True)
 class LoopConfig:
-    """The protocol (``single`` | ``closed``), the most pushes in all, and the reviser."""
+    """The protocol (``single`` | ``closed``), the most pushes in all, the reviser, and what
+    happens at ``max_pushes`` without a clear view (:data:`AT_MAX_PUSHES`)."""
 
     protocol: str = "single"
     max_pushes: int = DEFAULT_MAX_PUSHES
     reviser: Reviser | None = field(default=None, compare=False, repr=False)
+    at_max_pushes: str = "stop"
 
 
 @dataclass(frozen=True)
@@ -131,11 +139,15 @@ class LoopResult:
     extra_time_s: float = 0.0
     end: str = "no_push"
     reasons: list[str] = field(default_factory=list)
+    approached_uncleared: bool = False
 
     def loop_json(self, loop: LoopConfig) -> dict[str, Any]:
-        return {"protocol": loop.protocol, "max_pushes": loop.max_pushes,
-                "observations": self.observations, "revisions": list(self.revisions),
-                "extra_time_s": round(self.extra_time_s, 3), "end": self.end}
+        out = {"protocol": loop.protocol, "max_pushes": loop.max_pushes,
+               "observations": self.observations, "revisions": list(self.revisions),
+               "extra_time_s": round(self.extra_time_s, 3), "end": self.end}
+        if loop.at_max_pushes != "stop":  # records from before the option keep their fields
+            out.update(at_max_pushes=loop.at_max_pushes, approached_uncleared=self.approached_uncleared)
+        return out
 
 
 def part_geoms(sim: Any, part: int) -> frozenset[int]:
@@ -196,6 +208,7 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
     vf = visible_fraction(sim.graph, target_part)
     v, acc_max = config.joint_speed_rad_s, config.joint_accel_rad_s2
     revision, k = 0, 0
+    primary = report.primary_side  # a revision may give the push to the other arm (clearing_pusher)
     t_revision: float | None = None
     while k < len(actions):
         res = actions[k]
@@ -256,13 +269,22 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
         # closed loop: the view is not clear -> revise, verify, screen, or stop here
         if len(out.pushes) >= loop.max_pushes:
             out.end = "max_pushes"
+            if loop.at_max_pushes == "approach" and not any(a.primitive == "push" for a in actions[k:]):
+                out.approached_uncleared = True  # the screened approach runs without a clear look
+                continue
             out.reasons.append(f"the view of the target was still blocked after {len(out.pushes)} pushes "
                                f"(--max-pushes {loop.max_pushes}); the primary arm did not approach")
             break
-        step = _revise(sim, ex, gate, report, loop, out, graph, look)
+        step = _revise(sim, ex, gate, primary, loop, out, graph, look)
         if step is None:
             break
         rep2, remainder = step
+        if rep2.primary_side != primary:  # the other arm pushes now, this one approaches
+            primary = rep2.primary_side
+            other = "left" if primary == "right" else "right"
+            ex.arm_name = {primary: "primary", other: "secondary"}
+            ex.exempt = {(r.side, part) for r in rep2.actions
+                         if r.primitive == "approach" and r.object_id == target}
         actions, planned = actions[:k] + list(rep2.actions), planned[:k] + remainder
         approach_p = _approach_p(rep2.actions, target)
         revision += 1
@@ -270,7 +292,7 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
     return out
 
 
-def _revise(sim: Any, ex: RobotExecutor, gate: Any, report: Any, loop: LoopConfig, out: LoopResult,
+def _revise(sim: Any, ex: RobotExecutor, gate: Any, primary: str, loop: LoopConfig, out: LoopResult,
             graph: Mapping[str, Any], look: PushRecord) -> tuple[Any, list[dict[str, Any]]] | None:
     """One revision: proposed and verified by the reviser, then screened from the present
     joint positions; None (with the trial's reason) when it is rejected or infeasible."""
@@ -294,7 +316,7 @@ def _revise(sim: Any, ex: RobotExecutor, gate: Any, report: Any, loop: LoopConfi
     try:
         tried = [(p.object_id, p.direction) for p in out.pushes if p.direction]
         rep2 = screen_from(gate, {**dict(rev.plan), "actions": remainder}, graph, _q_now(gate, ex),
-                           report.primary_side, tried)
+                           primary, tried)
         errors = [f"{v.code}: {v.message}" for v in rep2.violations if v.is_error]
     except AgrilogicError as exc:
         rep2, errors = None, [exc.one_line()]
@@ -306,4 +328,6 @@ def _revise(sim: Any, ex: RobotExecutor, gate: Any, report: Any, loop: LoopConfi
         out.reasons.append(f"revision {len(out.revisions)} is infeasible for the motion gate: {errors[0]}")
         return None
     entry["verdict"] = "accepted"
+    entry["pusher_side"] = next((r.side for r in rep2.actions if r.primitive == "push"), None)
+    entry["pusher_switched"] = rep2.primary_side != primary
     return rep2, remainder

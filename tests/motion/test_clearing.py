@@ -133,13 +133,32 @@ def test_hold_clear_keeps_far_holds_carries_near_ones_further_and_caps_the_push(
     assert hold_clear(near, TAR, Z, 0.17, 0.08, t_box, o_box, max_alpha_m=0.15) is None
 
 
-def test_calibrated_clearance_scales_by_the_measured_family_gain() -> None:
-    from motion.clearing import CALIBRATION_DEFAULT, CLEARANCE_CALIBRATION, PUSH_DIRECTIONS, calibrated_clearance
+def test_calibrated_clearance_scales_by_the_measured_family_and_start_gain() -> None:
+    from motion.clearing import (
+        CALIBRATION_DEFAULT,
+        CLEARANCE_CALIBRATION,
+        PUSH_DIRECTIONS,
+        calibrated_clearance,
+        calibration_key,
+    )
 
     assert PUSH_DIRECTIONS == ("clearing", "paper", "ranked")
     assert calibrated_clearance("away", 0.5) == CLEARANCE_CALIBRATION["away"] * 0.5
     assert calibrated_clearance("away_long", 0.5) == calibrated_clearance("away", 0.5)
-    assert calibrated_clearance("up_away_blade_long", 1.0) == CLEARANCE_CALIBRATION["blade"]
-    assert calibrated_clearance("side_away", 0.95) < calibrated_clearance("away", 0.63)  # the logged order
+    assert calibration_key("up_away_blade_long") == "up_away_blade" == calibration_key("up_away_sweep")
+    assert calibrated_clearance("up_away_blade_long", 1.0) == CLEARANCE_CALIBRATION["up_away_blade"]
+    assert calibrated_clearance("away_sweep", 1.0) == CLEARANCE_CALIBRATION["away_blade"]
+    # the logged order: an edge start away or up beats any sideways or up_away blade start
+    for good in ("away", "up", "up_away"):
+        for bad in ("side_away", "side_away_blade", "up_away_blade", "side_away_sweep"):
+            assert calibrated_clearance(good, 0.6) > calibrated_clearance(bad, 1.0), (good, bad)
     assert calibrated_clearance("down", 1.0) == CALIBRATION_DEFAULT
     assert calibrated_clearance("paper", float("nan")) == 0.0
+
+
+def test_pushes_that_never_moved_the_leaf_are_predicted_not_to_clear() -> None:
+    from motion.clearing import predicted_to_clear
+
+    assert predicted_to_clear("away", 0.6) and predicted_to_clear("up_away_long", 0.5)
+    assert not predicted_to_clear("side_away", 1.0) and not predicted_to_clear("side_away_blade_long", 1.0)
+    assert not predicted_to_clear("up_away_blade", 1.0) and not predicted_to_clear("paper", float("nan"))

@@ -106,6 +106,33 @@ def test_ranked_keeps_the_candidate_with_the_best_calibrated_clearance_first(gat
         calibrated_clearance(today.push_candidate, today.predicted_clearance)
 
 
+def test_ranked_gives_the_push_to_the_other_arm_when_the_kept_one_is_predicted_not_to_clear(
+        gate: FeasibilityGate, monkeypatch: pytest.MonkeyPatch) -> None:
+    """GateConfig.clearing_pusher: the kept push's direction made to predict no gain (as side_away
+    does), the plan is screened with the roles swapped and kept there; under clearing it is not."""
+    import motion.feasibility as feasibility
+    from motion.clearing import calibrated_clearance
+
+    scene, plan = _case()
+    ranked = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False,
+                                                                 push_direction="ranked"))
+    base = ranked.screen(plan, scene)
+    kept = base.actions[0].push_candidate
+    assert base.feasible and not base.mirrored and kept is not None
+
+    def never_clears(name: str, predicted: float) -> float:
+        return 0.0 if name == kept else max(0.1, calibrated_clearance(name, predicted))
+
+    monkeypatch.setattr(feasibility, "calibrated_clearance", never_clears)
+    switched = ranked.screen(plan, scene)
+    assert switched.feasible and switched.mirrored and switched.primary_side != base.primary_side
+    assert switched.actions[0].side != base.actions[0].side
+    off = dataclasses.replace(ranked, config=dataclasses.replace(ranked.config, clearing_pusher=False))
+    assert off.screen(plan, scene).primary_side == base.primary_side
+    today = dataclasses.replace(ranked, config=dataclasses.replace(ranked.config, push_direction="clearing"))
+    assert not today.screen(plan, scene).mirrored
+
+
 def test_directions_already_pushed_are_screened_last(gate: FeasibilityGate) -> None:
     """GateConfig.tried_pushes (the closed loop's revisions): a push of the same leaf keeps
     another direction family first; a push of another object is unaffected."""

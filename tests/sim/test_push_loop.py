@@ -172,3 +172,20 @@ def test_max_pushes_ends_the_trial_before_the_approach(arms: Arms) -> None:
     out = _run(arms, _plan, _closed(revision_verifier((), (), 1), max_pushes=1))
     assert out.loop["end"] == "max_pushes" and [a.primitive for a in out.actions] == ["push"]
     assert not out.success
+
+
+def test_at_max_pushes_approach_runs_the_screened_approach_and_says_it_was_uncleared(arms: Arms) -> None:
+    """--at-max-pushes approach: the hand scene's push leaves the rays blocked; at --max-pushes 1
+    the primary arm approaches anyway, and the record says so (the default stops: test above)."""
+    def make(sim: Any, plan: dict[str, Any]) -> LoopConfig:
+        return LoopConfig("closed", 1, ClingoReviser(revision_verifier((), (), 1), _facts(sim), plan),
+                          at_max_pushes="approach")
+
+    out = _run(arms, _plan, make)
+    assert [a.primitive for a in out.actions] == ["push", "approach"], out.to_json()
+    assert out.loop["end"] == "max_pushes" and out.loop["approached_uncleared"] is True
+    assert out.loop["at_max_pushes"] == "approach" and out.loop["revisions"] == []
+    assert not out.loop_reasons and out.access is not None
+    assert out.success_approach_access_rule == (all(a.reached for a in out.actions) and out.access.clear)
+    stop = _run(arms, _plan, _closed(revision_verifier((), (), 1), max_pushes=1))
+    assert "approached_uncleared" not in stop.loop and "at_max_pushes" not in stop.loop

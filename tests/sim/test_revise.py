@@ -64,6 +64,8 @@ def test_loop_config_has_a_reviser_only_when_closed(facts) -> None:  # type: ign
     assert loop_config("single", 3, (), (), facts, PLAN).reviser is None
     closed = loop_config("closed", 2, (), (), facts, PLAN)
     assert closed.protocol == "closed" and closed.max_pushes == 2 and closed.reviser is not None
+    assert closed.at_max_pushes == "stop"
+    assert loop_config("closed", 2, (), (), facts, PLAN, "approach").at_max_pushes == "approach"
 
 
 def test_max_pushes_bound_is_one_line() -> None:

@@ -77,7 +77,7 @@ def _loop(args: argparse.Namespace, perception: str) -> dict[str, Any]:
                          "--perception gt (re-observing with a scene-graph model is not built yet)")
     if loop == "closed" and getattr(args, "arms", "robot") != "robot":
         raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
-    return {"loop": loop, "max_pushes": max_pushes}
+    return {"loop": loop, "max_pushes": max_pushes, "at_max_pushes": str(getattr(args, "at_max_pushes", "stop"))}
 
 
 def _relations(args: argparse.Namespace, perception: str) -> str:

@@ -278,7 +278,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
                              "effect": None, "safety_events": [], "skipped": True}
             else:
-                loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, plan)
+                loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, plan,
+                                   cfg.at_max_pushes)
                 with joints_while(sim, cfg.bag) as recorder:  # --bag: the arms' joints while the plan runs
                     execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules, loop)
                 joints[pspec.label] = recorder
@@ -295,6 +296,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                       "width": cfg.width, "height": cfg.height, "execute": cfg.execute,
                       "confidence": cfg.confidence, "push_direction": cfg.push_direction,
                       "loop": cfg.loop, "max_pushes": cfg.max_pushes,
+                      **({"at_max_pushes": cfg.at_max_pushes} if cfg.at_max_pushes != "stop" else {}),
                       "tool_tilts_deg": arms and list(arms.gate.config.tool_tilts_deg),
                       "variant": int(gt_graph["sim"]["variant"])}
             record: dict[str, Any] = {

@@ -67,6 +67,7 @@ class TrialConfig:
     relations: str = "learned"  # learned | geometric | fused, under sgg (perception/relations)
     loop: str = "single"  # single (the paper's) | closed: a look after every push (agrilogic/sim/push_loop.py)
     max_pushes: int = 3  # closed loop: the most pushes in a trial (push_loop.DEFAULT_MAX_PUSHES)
+    at_max_pushes: str = "stop"  # closed loop, at max_pushes without a clear view: stop | approach (push_loop.py)
     bag: bool = False  # also write the trial as ROS 2 recordings (agrilogic/ros/trial_bag.py); output only
 
     @property
@@ -86,6 +87,8 @@ class TrialConfig:
             del out["relations"]
         if self.loop == "single":  # likewise runs from before --loop (max_pushes only acts when closed)
             del out["loop"], out["max_pushes"]
+        if self.at_max_pushes == "stop":  # likewise runs from before --at-max-pushes
+            del out["at_max_pushes"]
         out["constants"], out["rules"] = list(self.constants), list(self.rules)
         out["gates"] = self.gates
         return out

@@ -42,3 +42,10 @@ def test_unusable_loop_options_are_one_line(tmp_path: Path, argv: tuple[str, ...
     with pytest.raises(InputError) as exc:
         _trial(tmp_path, *argv)
     assert exc.value.where == where and "\n" not in exc.value.one_line()
+
+
+def test_at_max_pushes_reaches_the_trial_and_its_default_keeps_the_run_definition(tmp_path: Path) -> None:
+    trial = _trial(tmp_path, "--loop", "closed")
+    assert trial.at_max_pushes == "stop" and "at_max_pushes" not in trial.to_json()
+    trial = _trial(tmp_path, "--loop", "closed", "--at-max-pushes", "approach")
+    assert trial.at_max_pushes == "approach" and trial.to_json()["at_max_pushes"] == "approach"
