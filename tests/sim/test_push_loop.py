@@ -189,3 +189,32 @@ def test_at_max_pushes_approach_runs_the_screened_approach_and_says_it_was_uncle
     assert out.success_approach_access_rule == (all(a.reached for a in out.actions) and out.access.clear)
     stop = _run(arms, _plan, _closed(revision_verifier((), (), 1), max_pushes=1))
     assert "approached_uncleared" not in stop.loop and "at_max_pushes" not in stop.loop
+
+
+def test_a_revision_may_give_the_push_to_the_other_arm_and_the_arms_swap_roles(
+        arms: Arms, monkeypatch: pytest.MonkeyPatch) -> None:
+    """ranked + GateConfig.clearing_pusher in a revision: the left arm's next push made to predict no
+    gain, the revision is screened with the right arm as pusher; it pushes while the left arm holds,
+    then the left arm approaches (the hand scene: every push misses its leaf, test above; the
+    approach runs at --max-pushes 2 with --at-max-pushes approach)."""
+    import dataclasses
+
+    from motion.feasibility import FeasibilityGate
+
+    def clearance(self: Any, results: Any) -> float | None:  # only a revision's left push is poor
+        left = any(r.primitive == "push" and r.side == "left" for r in results)
+        return 0.0 if left and self.config.tried_pushes else None
+
+    monkeypatch.setattr(FeasibilityGate, "_clearance", clearance)
+    gate = dataclasses.replace(arms.gate, config=dataclasses.replace(arms.gate.config, push_direction="ranked"))
+    sim = scene_from_canopy(hand_scene("leaf"), 160, 90, arms="robot", robot=arms.mjcf)
+    try:
+        plan = _plan(sim)
+        out = execute_plan(sim, plan, gate=gate, loop=LoopConfig(
+            "closed", 2, ClingoReviser(revision_verifier((), (), 2), _facts(sim), plan), at_max_pushes="approach"))
+    finally:
+        sim.close()
+    rev = out.loop["revisions"]
+    assert rev and rev[0]["verdict"] == "accepted" and rev[0]["pusher_switched"] is True, out.to_json()
+    assert [p["side"] for p in out.pushes] == ["left", "right"]
+    assert [(a.primitive, a.side) for a in out.actions][-1] == ("approach", "left")
