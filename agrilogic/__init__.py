@@ -6,8 +6,11 @@ The public API, stage by stage (data flows one way):
 - :func:`build_facts` / :class:`FactSet`     g(.), Eq. (19), behind the admission gates
 - :class:`RuleSet`                           the rules in asp/ (the one definition of validity)
 - :class:`Verifier` / :class:`CheckResult`   Ver(.): schema, FACT, precondition, sequence
-- :class:`RulePlanner`                       Algorithm 1
 - :func:`explain`                            explanations for people
+
+The planners are imported from their own modules (Algorithm 1:
+``from agrilogic.planners.rules import RulePlanner``): ``motion/`` and ``perception/`` import
+``agrilogic.scene``, which runs this file, and must not load a planner with it.
 """
 
 from agrilogic.errors import AgrilogicError
@@ -16,7 +19,6 @@ from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
-from agrilogic.planners.rules import RulePlanner
 from agrilogic.ruleset import RuleSet
 from agrilogic.scene import Scene, load_scene, scene_from_json
 from agrilogic.verify import CheckResult, Verifier
@@ -24,7 +26,6 @@ from agrilogic.violation import Violation
 
 __version__ = "0.1.0"
 __all__ = [
-    "AgrilogicError", "CheckResult", "FactSet", "GateConfig", "Ontology", "Plan", "RulePlanner",
-    "RuleSet", "Scene", "Verifier", "Violation", "build_facts", "explain", "load_scene",
-    "scene_from_json",
+    "AgrilogicError", "CheckResult", "FactSet", "GateConfig", "Ontology", "Plan", "RuleSet", "Scene",
+    "Verifier", "Violation", "build_facts", "explain", "load_scene", "scene_from_json",
 ]

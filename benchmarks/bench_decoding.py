@@ -16,10 +16,11 @@ import sys
 import time
 from pathlib import Path
 
-from agrilogic import RulePlanner, RuleSet, Verifier, build_facts, load_scene
+from agrilogic import RuleSet, Verifier, build_facts, load_scene
 from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.llm.llama_backend import LlamaCppBackend
 from agrilogic.planners.llm.planner import LLMOptions, LLMPlanner
+from agrilogic.planners.rules import RulePlanner
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 DEFAULT_SCENES = "fig4_leaf_occlusion,harvest_rigid_stem,prune_foliage,thin_cluster,idle_nothing"
