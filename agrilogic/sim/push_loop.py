@@ -7,6 +7,9 @@ the occluder moved (its geoms' mean centre, at rest after the push against just 
 and the target's visible fraction and access rays (:mod:`agrilogic.sim.access`) from the
 approach pose of the screened plan, before and after. After each push the scene is rendered
 again from the same camera (the look, RGB-D and ground truth) while the pushing arm holds.
+Under a perception model the look is the robot's own (``LoopConfig.look``,
+agrilogic/eval/trial/look.py): the model on the new frame decides whether the view is clear
+and what a revision pushes; the simulator's measurement is recorded beside it.
 
 ``single`` (the paper's protocol, the default): the measurements change nothing, the plan runs
 open loop. ``closed``: when the look finds a leaf on an access ray, the trial's
@@ -67,6 +70,26 @@ class Reviser(Protocol):
 
 
 @dataclass(frozen=True)
+class Seen:
+    """The robot's own look after a push (a :class:`Looker`'s answer): whether the view of the
+    target is clear, the objects in its way (the plan's ids, the most in the way first), the scene
+    graph a revision is screened on (the plan's ids; None: the look's ground truth) and what was
+    seen (the push record's ``seen``)."""
+
+    clear: bool
+    blocking: tuple[int, ...] = ()
+    graph: Mapping[str, Any] | None = None
+    record: Mapping[str, Any] = field(default_factory=dict)
+
+
+class Looker(Protocol):
+    """The robot's look at the frame rendered after push ``push`` (0-based), given that frame
+    (``obs``) and its ground truth (``graph``): agrilogic/eval/trial/look.py under a perception model."""
+
+    def __call__(self, obs: Any, graph: Mapping[str, Any], push: int) -> Seen: ...
+
+
+@dataclass(frozen=True)
 class LoopConfig:
     """The protocol (``single`` | ``closed``), the most pushes in all, the reviser, and what
     happens at ``max_pushes`` without a clear view (:data:`AT_MAX_PUSHES`)."""
@@ -75,6 +98,8 @@ class LoopConfig:
     max_pushes: int = DEFAULT_MAX_PUSHES
     reviser: Reviser | None = field(default=None, compare=False, repr=False)
     at_max_pushes: str = "stop"
+    # the robot's own look (a perception model); None: the simulator's access rays decide
+    look: Looker | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -96,11 +121,17 @@ class PushRecord:
     access_before: AccessCheck | None
     access_after: AccessCheck | None
     revision: int
+    seen: Seen | None = None  # the robot's own look (LoopConfig.look), beside the simulator's measurement
 
     @property
     def clear_after(self) -> bool:
-        """The look's verdict: no leaf on an access ray (True where none was cast)."""
+        """The simulator's verdict: no leaf on an access ray (True where none was cast)."""
         return self.access_after is None or self.access_after.clear
+
+    @property
+    def verdict_clear(self) -> bool:
+        """What the loop acts on: the robot's own look where it has one, else the simulator's."""
+        return self.seen.clear if self.seen is not None else self.clear_after
 
     def to_json(self) -> dict[str, Any]:
         def blocked(a: AccessCheck | None) -> int | None:
@@ -109,7 +140,7 @@ class PushRecord:
         def r(x: float | None) -> float | None:
             return None if x is None else round(float(x), 4)
 
-        return {"index": self.index, "object_id": self.object_id, "arm": "secondary", "side": self.side,
+        out = {"index": self.index, "object_id": self.object_id, "arm": "secondary", "side": self.side,
                 "direction": self.direction, "orientation": self.orientation,
                 "predicted_clearance": self.predicted_clearance,
                 "contact_occluder": self.contact_steps > 0, "contact_occluder_steps": self.contact_steps,
@@ -124,6 +155,9 @@ class PushRecord:
                 "access_rays_clear_before": None if self.access_before is None else self.access_before.clear,
                 "access_rays_clear_after": None if self.access_after is None else self.access_after.clear,
                 "clear_after": self.clear_after, "revision": self.revision}
+        if self.seen is not None:  # records of looks by the simulator alone keep their fields
+            out["seen"] = dict(self.seen.record)
+        return out
 
 
 @dataclass
@@ -243,7 +277,7 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
         look = None
         if push:
             wait_for_rest(ex._step, ex.data, leaf_dofs(ex.model), config)
-            _, graph = sim.reobserve()
+            obs, graph = sim.reobserve()
             out.observations += 1
             after = check_access(sim, approach_p, part) if fruit and approach_p is not None else None
             vf_after = visible_fraction(graph, target_part)
@@ -253,6 +287,8 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
                               getattr(res, "predicted_clearance", None), seg_touch, path_touch,
                               ex.touch_peak_n, moved,
                               vf, vf_after, before, after, revision)
+            if loop.look is not None:  # the robot's own look decides (agrilogic/eval/trial/look.py)
+                look = dataclasses.replace(look, seen=loop.look(obs, graph, len(out.pushes)))
             out.pushes.append(look)
             vf = vf_after
             if t_revision is not None:
@@ -263,7 +299,7 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
             float(ex.data.time), rot, lag, dev, side, res.orientation, res.push_candidate))
         out.executed.append(planned[k])
         k += 1
-        if look is None or loop.protocol != "closed" or look.clear_after:
+        if look is None or loop.protocol != "closed" or look.verdict_clear:
             out.end = "clear" if look is not None else out.end
             continue
         # closed loop: the view is not clear -> revise, verify, screen, or stop here
@@ -304,7 +340,11 @@ def _revise(sim: Any, ex: RobotExecutor, gate: Any, primary: str, loop: LoopConf
         out.end = "revision_rejected"
         out.reasons.append(entry["reason"])
         return None
-    rev = loop.reviser(tuple(out.executed), _blocking_objects(look.access_after, graph), graph)
+    if look.seen is not None:  # the robot's look: what it saw in the way, on its own scene graph
+        blocking, graph = list(look.seen.blocking), look.seen.graph or graph
+    else:
+        blocking = _blocking_objects(look.access_after, graph)
+    rev = loop.reviser(tuple(out.executed), blocking, graph)
     entry.update(plan=None if rev.plan is None else dict(rev.plan), verified=rev.verified,
                  violations=list(rev.violations), reason=rev.reason)
     if not rev.verified or rev.plan is None:

@@ -91,7 +91,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                    help="single (default): the paper's protocol, one plan executed open loop; closed: after "
                         "every push the scene is rendered again and, while a leaf blocks the access rays, the "
                         "plan is revised (verified by clingo, screened by the motion gate) before the approach "
-                        "(needs --perception gt and --arms robot)")
+                        "(needs --arms robot; the look is the simulator's access rays under --perception gt, the "
+                        "scene-graph model on the new image under --perception sgg)")
     g.add_argument("--max-pushes", type=int, default=3, metavar="N",
                    help="closed loop: the most pushes in a trial, the planned one included (1..5, default 3)")
     g.add_argument("--at-max-pushes", choices=("stop", "approach"), default="stop",
@@ -124,6 +125,10 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "decision rests on an occluded relation scored below the band (-c confidence_band=500, "
                         "permille) is not executed, the trial's outcome is re-observe; conservative = the asp "
                         "planner first avoids such decisions (not with the rules planner)")
+    g.add_argument("--second-view", action="store_true",
+                   help="with --confidence: instead of withholding such a decision, look again (the camera "
+                        "moved 0.12 m sideways, rendered again, perceived the same way), fuse the two scene "
+                        "graphs by 3-D position and plan on the fused FACTs; still uncertain: re-observe")
     g = p.add_argument_group("llm planner")
     g.add_argument("--decoding", action="append", default=None, choices=DECODINGS,
                    help="decoding mode(s) of the llm planner; repeat for several (each is its own planner "

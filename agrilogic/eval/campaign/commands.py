@@ -64,20 +64,33 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
                         push_direction=args.push_direction, tool_tilts_deg=args.tool_tilts,
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence,
+                        second_view=_second_view(args, perception),
                         relations=_relations(args, perception), **_loop(args, perception), bag=_bag(args))
     return Campaign(args.trials, _planners(args), trial, args.seed)
 
 
 def _loop(args: argparse.Namespace, perception: str) -> dict[str, Any]:
-    """--loop and --max-pushes (agrilogic/sim/push_loop.py); the closed loop looks with ground truth only."""
+    """--loop and --max-pushes (agrilogic/sim/push_loop.py); the closed loop looks with ground truth (the
+    simulator's access rays) or with the scene-graph model on the new image (agrilogic/eval/trial/look.py)."""
     loop, max_pushes = str(getattr(args, "loop", "single")), int(getattr(args, "max_pushes", 3))
     check_max_pushes(max_pushes)
-    if loop == "closed" and perception != "gt":
-        raise InputError("--loop closed", "the look after a push measures with ground truth only; give "
-                         "--perception gt (re-observing with a scene-graph model is not built yet)")
+    if loop == "closed" and parse_perception(perception)[0] == "noise":
+        raise InputError("--loop closed", "the look after a push is the simulator's (--perception gt) or the "
+                         f"scene-graph model's on the new image (--perception sgg), got {perception!r}")
     if loop == "closed" and getattr(args, "arms", "robot") != "robot":
         raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
     return {"loop": loop, "max_pushes": max_pushes, "at_max_pushes": str(getattr(args, "at_max_pushes", "stop"))}
+
+
+def _second_view(args: argparse.Namespace, perception: str) -> bool:
+    """--second-view (agrilogic/eval/trial/second_view.py): needs --confidence and a perception that can err."""
+    on = bool(getattr(args, "second_view", False))
+    if on and getattr(args, "confidence", "off") == "off":
+        raise InputError("--second-view", "the second view is taken when a decision rests on an uncertain FACT: "
+                                          "give --confidence reobserve (or conservative)")
+    if on and parse_perception(perception)[0] == "gt":
+        raise InputError("--second-view", "ground truth is never uncertain: give --perception sgg (or noise:PRESET)")
+    return on
 
 
 def _relations(args: argparse.Namespace, perception: str) -> str:

@@ -7,15 +7,11 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from agrilogic.errors import InputError
-from agrilogic.eval.trial.resources import sgg_predictor
-from agrilogic.eval.trial.spec import TrialConfig, TrialSpec, parse_perception
+from agrilogic.eval.trial.observe_view import perceive_frame
+from agrilogic.eval.trial.spec import TrialConfig, TrialSpec
 from agrilogic.sim.bundle import build_scene
 from agrilogic.sim.canopy import get_scenario
-from agrilogic.sim.perceived import ground_perceived
 from agrilogic.sim.placement import park_cart
-from perception.noise import perturb_scene, preset, scale_relations
-from perception.relations.depth import DepthView
 
 
 # ---------------------------------------------------------------------------------------------
@@ -104,27 +100,8 @@ def perceive(cfg: TrialConfig, spec: TrialSpec, sim: Any, image_path: Path | Non
     Objects are placed from the rendered depth image (box median), so the motion layer and
     the executor act on what was perceived, not on the truth.
     """
-    kind, arg, scale = parse_perception(cfg.perception)
-    if kind == "gt":
-        return None
-    gt = sim.graph
-    if kind == "noise":
-        model = preset(str(arg))
-        if scale != 1.0:
-            model = scale_relations(model, scale)
-        raw = perturb_scene(gt, model, spec.seed).to_json()
-    else:
-        if image_path is None:
-            raise InputError("--perception", "sgg perception needs the trial image on disk")
-        predictor = sgg_predictor(str(arg), cfg.gates)
-        if cfg.relations == "learned":
-            raw = predictor.scene(image_path, scene_id=str(gt["scene_id"]))
-        else:  # relations from the boxes and the rendered depth image, as a robot's RGB-D camera gives
-            from perception.relations.scene import predict_scene  # imports torch (the perception extra)
-
-            view = DepthView.from_camera(sim.obs.depth_m, gt["camera"])
-            raw = predict_scene(predictor, image_path, str(gt["scene_id"]), cfg.relations, view)
-        raw.pop("depth_image", None)
-    return ground_perceived(raw, gt, sim.obs.depth_m, by_id=kind == "noise")
+    # the trial's first frame; a later view (a look after a push, a second view) goes the same
+    # way (agrilogic/eval/trial/observe_view.py)
+    return perceive_frame(cfg, spec.seed, sim.graph, sim.obs.depth_m, image_path)
 
 

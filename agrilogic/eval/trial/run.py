@@ -26,15 +26,16 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.atomic import write_atomic
-from agrilogic.errors import InputError
 from agrilogic.eval.records.log import occluded_by_flexible
 from agrilogic.eval.records.log_writer import disk_errors
-from agrilogic.eval.trial.confidence import assess, planner_group
 from agrilogic.eval.trial.counterfactual import add_no_push
+from agrilogic.eval.trial.decide import decide
+from agrilogic.eval.trial.decide import validity_flags as validity_flags  # re-exported (tests import it here)
+from agrilogic.eval.trial.look import PerceivedLook
 from agrilogic.eval.trial.observe import observe, perceive
-from agrilogic.eval.trial.plan import errors_of, plan_asp, plan_llm, plan_rules, violation_json
 from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier, sgg_predictor
 from agrilogic.eval.trial.screening import Screening
+from agrilogic.eval.trial.second_view import SecondView, take_second_view
 from agrilogic.eval.trial.spec import (
     GT_K_REL,
     SCHEMA_VERSION,
@@ -59,17 +60,6 @@ from agrilogic.sim.revise import loop_config
 # ---------------------------------------------------------------------------------------------
 # Flags, evidence, execution
 # ---------------------------------------------------------------------------------------------
-def validity_flags(final: Any, hallucination: bool) -> dict[str, bool]:
-    """PSR, FnE, CAS of the final candidate, and the trial-level hallucination flag."""
-    if final is None or final.plan is None:
-        return {"psr": False, "fne": False, "cas": False, "hallucination": bool(hallucination)}
-    schema_ok = not errors_of(final, "schema")
-    return {"psr": schema_ok and not errors_of(final, "precondition"),
-            "fne": schema_ok and not errors_of(final, "feasibility"),
-            "cas": schema_ok and not errors_of(final, "sequence"),
-            "hallucination": bool(hallucination or final.hallucination)}
-
-
 def _reset(sim: Any) -> None:
     """Back to the state the scene was observed in (fresh MjData, arms at home)."""
     import mujoco  # optional (the sim extra): a trial only resets a scene it has rendered
@@ -195,8 +185,10 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
     try:
         image_rel: str | None = None
         image_path: Path | None = None
+        folder: Path | None = None  # the trial's folder: its images (the first view, later looks)
+        folder_rel: str | None = None
         if run_dir is not None:
-            folder = Path(run_dir) / TRIALS_DIR / spec.pair_id
+            folder, folder_rel = Path(run_dir) / TRIALS_DIR / spec.pair_id, f"{TRIALS_DIR}/{spec.pair_id}"
             image_path = folder / "rgb.png"
             with disk_errors(folder, "write the trial's image"):  # a read-only or full run directory: one line
                 folder.mkdir(parents=True, exist_ok=True)
@@ -225,41 +217,32 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         real_ids = ({int(o["id"]) for o in gt_graph["objects"]} if predicted is None
                     else {int(o["id"]) for o in predicted["objects"] if "gt_id" in o})
         reference = _reference(sim.labels)
+        first_view = (scene_json, admitted, admitted_atoms, real_ids)
+        second: SecondView | None = None  # --second-view (agrilogic/eval/trial/second_view.py)
         records = []
         joints: dict[str, Any] = {}  # --bag: each planner's arm joints while its plan ran
         for pspec in planners:
             t_planner = time.perf_counter()
             modules = shared.copy()
-            gate = dataclasses.replace(arms.gate, seed=spec.seed) if arms is not None else None
-            screening = Screening(gate, scene_json, exec_config)
-            if pspec.name == "rules":
-                decision = plan_rules(admitted, rules, verifier, screening, modules)
-            elif pspec.name == "asp":
-                decision = plan_asp(admitted, rules, verifier, screening, scene_json, modules,
-                                    planner_group(cfg.confidence, "asp"))
-            elif pspec.name == "llm":
-                decision = plan_llm(admitted, verifier, pspec, spec.seed, screening, scene_json, modules)
-            else:
-                raise InputError("--planner", f"unknown planner {pspec.name!r}")
-            plan = decision.plan
-            feasibility: dict[str, Any] = {"checked": False, "feasible": None, "steps": [], "violations": []}
-            if plan is not None:
-                found = screening.violations(plan)
-                feasibility = {"checked": True, "feasible": not any(v.is_error for v in found),
-                               "steps": screening.steps(plan), "violations": [violation_json(v) for v in found],
-                               "screener": "robot" if screening.gate is not None else "proxy"}
-            flags = validity_flags(decision.final, decision.hallucination)
-            candidate = decision.attempts[-1]["parse"]["plan"] if decision.attempts else None
-            if plan is None and candidate is not None and flags["fne"]:
-                # the logic gate stopped this candidate before the motion layer saw it: screen it
-                # now, so FnE says whether it was executable rather than that nobody looked
-                flags["fne"] = not any(v.is_error for v in screening.violations(candidate))
-            if screening.calls:
-                modules.add("feasibility", screening.seconds, calls=screening.calls)
-            conf = None
-            if cfg.confidence != "off":
-                with modules.timed("confidence"):
-                    conf = assess(cfg.confidence, pspec.name, rules, admitted, plan, feasibility["feasible"] is True)
+            scene_json, admitted, admitted_atoms, real_ids = first_view
+            made = decide(pspec, cfg, spec.seed, admitted, scene_json, rules, verifier, exec_config, arms, modules)
+            second_json: dict[str, Any] | None = None
+            if cfg.second_view and made.confidence is not None and made.confidence.withheld:
+                # --second-view: look again from an offset camera, fuse the two graphs, plan again
+                first_conf = made.confidence
+                with modules.timed("second_view"):
+                    if second is None:  # once per trial, of the scene as observed
+                        _reset(sim)
+                        second = take_second_view(sim, cfg, spec.seed, scene_json, first_conf.uncertain_facts,
+                                                  folder, folder_rel)
+                    scene_json, admitted, real_ids = dict(second.scene), second.admitted, set(second.real_ids)
+                    admitted_atoms = list(admitted.atoms())
+                    made = decide(pspec, cfg, spec.seed, admitted, scene_json, rules, verifier, exec_config, arms,
+                                  modules)
+                second_json = {**second.to_json(), "first": first_conf.to_json(),
+                               "outcome": None if made.confidence is None else made.confidence.outcome}
+            screening, decision, feasibility, flags = made.screening, made.decision, made.feasibility, made.flags
+            conf, plan = made.confidence, made.plan
             execution: dict[str, Any]
             if plan is None:
                 stage = (decision.failure or {}).get("stage")
@@ -280,6 +263,10 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             else:
                 loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, plan,
                                    cfg.at_max_pushes)
+                if cfg.loop == "closed" and kind == "sgg" and isinstance(plan.get("target_id"), int):
+                    # the robot's own look after a push: the model on the new frame (agrilogic/eval/trial/look.py)
+                    loop = dataclasses.replace(loop, look=PerceivedLook(cfg, spec.seed, scene_json, plan["target_id"],
+                                                                        rules, folder, pspec.label, folder_rel))
                 with joints_while(sim, cfg.bag) as recorder:  # --bag: the arms' joints while the plan runs
                     execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules, loop)
                 joints[pspec.label] = recorder
@@ -319,6 +306,9 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             }
             if conf is not None:
                 record["confidence"] = conf.to_json()
+            if second_json is not None:  # planned on the fused scene: its ids are the plan's
+                record["second_view"] = second_json
+                record["scene"]["predicted"] = scene_json
             if evidence_target is not None:
                 record["occlusion_evidence"] = {
                     "ground_truth": occluded_by_flexible(gt_atoms, int(evidence_target), rules),
@@ -330,8 +320,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         if cfg.bag and image_path is not None:  # --bag: the trial as ROS 2 recordings, trials/<pair>/bag/
             from agrilogic.ros.trial_bag import write_trial_bags
 
-            write_trial_bags(image_path.parent, sim.obs.rgb, sim.obs.depth_m, gt_graph["camera"], scene_json,
-                             admitted.to_asp(), records, joints)
+            write_trial_bags(image_path.parent, sim.obs.rgb, sim.obs.depth_m, gt_graph["camera"], first_view[0],
+                             first_view[1].to_asp(), records, joints)
         return records
     finally:
         sim.close()

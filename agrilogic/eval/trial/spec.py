@@ -62,6 +62,7 @@ class TrialConfig:
     rules: tuple[str, ...] = ()
     max_variants: int = 16
     confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial.confidence)
+    second_view: bool = False  # a withheld decision looks again and plans on both views (trial/second_view.py)
     push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
     tool_tilts_deg: tuple[float, ...] | None = None  # None: the gate's default (motion/tilt.py)
     relations: str = "learned"  # learned | geometric | fused, under sgg (perception/relations)
@@ -85,6 +86,8 @@ class TrialConfig:
         del out["bag"]  # where the trial is also written, not what it is: no part of the campaign's definition
         if self.relations == "learned":  # runs from before the option define their trials as before
             del out["relations"]
+        if not self.second_view:  # likewise runs from before --second-view
+            del out["second_view"]
         if self.loop == "single":  # likewise runs from before --loop (max_pushes only acts when closed)
             del out["loop"], out["max_pushes"]
         if self.at_max_pushes == "stop":  # likewise runs from before --at-max-pushes

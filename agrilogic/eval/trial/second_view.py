@@ -1,0 +1,108 @@
+"""A second view when a decision rests on an uncertain FACT (``campaign --second-view``).
+
+With ``--confidence reobserve`` (or ``conservative``) a plan whose decision rests on an uncertain
+critical FACT (an ``occluded`` relation of its target scored below ``confidence_band``,
+asp/confidence.lp) is withheld: the trial's outcome is ``re-observe``. With ``--second-view`` the
+robot looks again instead: the camera moves :data:`OFFSET_M` sideways along its image x axis (a
+small torso or cart shift; the base frame B stays where it was), the scene is rendered again and
+perceived with the trial's perception (:mod:`agrilogic.eval.trial.observe_view`), the two scene
+graphs are fused by 3-D position (:func:`perception.views.fuse.fuse_views`: the first view's ids
+and camera, the larger score, the second view's objects and relations added), and the planner
+plans again on the fused FACTs. The side is the one that uncovers the target: the camera moves
+towards the target's side of the uncertain occluder in the first image (the nearer leaf then
+shifts away from the target in the second image). A decision that still rests on an uncertain
+FACT is withheld (``re-observe``), as without the second view.
+
+The second view is taken once per trial (all planners share it) and only when some planner's
+decision is withheld; the record's ``second_view`` block says what it saw, what the fusion
+matched and added, and what it cost.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from agrilogic.eval.trial.observe_view import View, look
+from agrilogic.eval.trial.spec import TrialConfig
+from agrilogic.facts import FactSet, build_facts
+from agrilogic.gates import GateConfig
+from agrilogic.scene import scene_from_json
+from perception.views.fuse import Fusion, fuse_views
+
+#: How far the camera moves for the second view [m], along its image x axis.
+OFFSET_M = 0.12
+IMAGE_NAME = "rgb-second.png"
+
+
+@dataclass(frozen=True)
+class SecondView:
+    """The second view and the fused scene the planners plan on again.
+
+    Attributes:
+        view: the second view (its frame, ground truth and perceived graph).
+        fusion: the fused scene and what matched, what was added.
+        admitted: the fused scene's admitted FACTs (the trial's gates).
+        real_ids: fused ids of objects with a simulated part behind them (not false detections).
+        seconds: wall time of the render, perception, fusion and FACTs [s].
+    """
+
+    view: View
+    fusion: Fusion
+    admitted: FactSet
+    real_ids: frozenset[int]
+    seconds: float
+
+    @property
+    def scene(self) -> Mapping[str, Any]:
+        return self.fusion.scene
+
+    def to_json(self) -> dict[str, Any]:
+        return {**self.view.to_json(), "fusion": self.fusion.to_json(), "seconds": round(self.seconds, 4),
+                "objects_fused": len(self.scene["objects"]), "relations_fused": len(self.scene["relations"])}
+
+
+def camera_offset(scene: Mapping[str, Any], uncertain: Sequence[str]) -> tuple[float, float, float]:
+    """The second camera's offset [m] (optical frame): towards the target's side of the first
+    uncertain occluder (``rel(T,occluded,J)``) in the first image; +x when there is none."""
+    boxes = {int(o["id"]): o["bbox"] for o in scene["objects"]}
+    for fact in uncertain:
+        inner = fact.removeprefix("rel(").removesuffix(")").split(",")
+        if len(inner) == 3 and inner[1] == "occluded":
+            t, j = (int(x) for x in (inner[0], inner[2]))
+            if t in boxes and j in boxes:
+                u_t, u_j = (0.5 * (boxes[i][0] + boxes[i][2]) for i in (t, j))
+                return (OFFSET_M if u_t >= u_j else -OFFSET_M, 0.0, 0.0)
+    return (OFFSET_M, 0.0, 0.0)
+
+
+def take_second_view(sim: Any, cfg: TrialConfig, seed: int, scene: Mapping[str, Any], uncertain: Sequence[str],
+                     folder: Path | None = None, rel: str | None = None) -> SecondView:
+    """Render and perceive the second view of ``sim`` (as observed: call before any arm moves) and
+    fuse it into ``scene`` (the first view's perceived scene)."""
+    t0 = time.perf_counter()
+    offset = camera_offset(scene, uncertain)
+    view = look(sim, cfg, seed, None if folder is None else folder / IMAGE_NAME,
+                None if rel is None else f"{rel}/{IMAGE_NAME}", offset)
+    fusion = fuse_views(scene, view.graph)
+    fused = fusion.scene
+    # an added object's gt_id names the second view's ground truth: name the first view's instead
+    # (the reference's), by the simulated part behind it; none when the first view did not see it
+    first_gt = {int(o["sim_part"]): int(o["id"]) for o in sim.graph["objects"]}
+    added = {n for _, n in fusion.added}
+    for o in fused["objects"]:
+        if int(o["id"]) in added:
+            part = o.get("sim_part")
+            o.pop("gt_id", None)
+            if part is not None and int(part) in first_gt:
+                o["gt_id"] = first_gt[int(part)]
+    admitted = build_facts(scene_from_json(dict(fused), str(fused["scene_id"])),
+                           GateConfig(cfg.tau_det, cfg.effective_k_rel))
+    real = frozenset(int(o["id"]) for o in fused["objects"] if o.get("sim_part") is not None)
+    return SecondView(view, fusion, admitted, real, time.perf_counter() - t0)
+
+
+__all__ = ["IMAGE_NAME", "OFFSET_M", "SecondView", "camera_offset", "take_second_view"]
