@@ -32,9 +32,14 @@ import math
 import re
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any, BinaryIO, TypeAlias
 
 from agrilogic.errors import InputError
+
+#: Any value a JSON document can hold, as :func:`json.loads` builds it (NaN and Infinity are floats).
+JsonValue: TypeAlias = "None | bool | int | float | str | list[JsonValue] | dict[str, JsonValue]"
+#: A JSON object.
+JsonObject: TypeAlias = "dict[str, JsonValue]"
 
 #: Deepest nesting of arrays and objects a document may have [levels].
 MAX_DEPTH = 32

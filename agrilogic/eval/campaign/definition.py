@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TypedDict
 
 from agrilogic.errors import InputError
 from agrilogic.eval.trial.confidence import check_modes
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec, parse_perception, resolve_checkpoint
+from agrilogic.jsonio import JsonObject
 from agrilogic.planners.llm import LLMOptions
 from agrilogic.sim.canopy import scenario_mix
 from agrilogic.sim.render import check_resolution
@@ -25,6 +26,13 @@ CONFIG_NAME = "campaign.json"
 CAMPAIGN_VERSION = 1
 #: Seeds of consecutive trials: seed * SEED_STRIDE + index.
 SEED_STRIDE = 100_000
+
+
+class DefiningJson(TypedDict):
+    """The options that decide what a campaign's trials are (``campaign.json``; a resume must match them)."""
+
+    seed: int
+    trial: JsonObject
 
 
 @dataclass(frozen=True)
@@ -47,7 +55,7 @@ class Campaign:
         if len(set(labels)) != len(labels):
             raise InputError("--planner", f"the same planner twice: {', '.join(labels)}")
 
-    def defining(self) -> dict[str, Any]:
+    def defining(self) -> DefiningJson:
         """The options that decide what the trials are (must match when resuming)."""
         return {"seed": self.seed, "trial": self.trial.to_json()}
 

@@ -20,14 +20,16 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
-from typing import Any
+from types import ModuleType
+from typing import Protocol
 
 from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.eval.trial.run import run_trial
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec
+from agrilogic.jsonio import JsonObject
 from agrilogic.threads import max_threads
 
 EXECUTORS = ("local", "ray")
@@ -43,6 +45,21 @@ class Work:
     run_dir: str | None
 
 
+#: The records one trial wrote (one per planner), as the runner builds them: checked against the
+#: schema by the campaign before they reach the log (:func:`agrilogic.eval.campaign.runner.validate_record`).
+Records = list[JsonObject]
+
+
+class Executor(Protocol):
+    """What runs a campaign's work items: :class:`SerialExecutor`, :class:`LocalExecutor`, :class:`RayExecutor`."""
+
+    name: str
+    jobs: int
+
+    def run(self, items: Sequence[Work]) -> Iterator[tuple[Work, Records]]: ...
+
+    def close(self) -> None: ...
+
 class WorkerError(InputError):
     """A domain error raised in a worker, carried back to the campaign: ``where``, ``problem`` and
     ``exit_code`` survive pickling (an :class:`~agrilogic.errors.InputError` subclass's own
@@ -52,17 +69,17 @@ class WorkerError(InputError):
         super().__init__(where, problem)
         self.exit_code = exit_code
 
-    def __reduce__(self) -> tuple[Any, ...]:
+    def __reduce__(self) -> tuple[Callable[[str, str, int], WorkerError], tuple[str, str, int]]:
         return (WorkerError, (self.where, self.problem, self.exit_code))
 
 
-def run_work(work: Work) -> list[dict[str, Any]]:
+def run_work(work: Work) -> Records:
     """Run one work item (what every executor calls)."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     return run_trial(work.spec, work.config, work.planners, work.run_dir)
 
 
-def run_work_carried(work: Work) -> list[dict[str, Any]]:
+def run_work_carried(work: Work) -> Records:
     """:func:`run_work` in a worker process or Ray task.
 
     Raises:
@@ -81,7 +98,7 @@ class SerialExecutor:
     name = "serial"
     jobs = 1
 
-    def run(self, items: Sequence[Work]) -> Iterator[tuple[Work, list[dict[str, Any]]]]:
+    def run(self, items: Sequence[Work]) -> Iterator[tuple[Work, Records]]:
         for item in items:
             yield item, run_work(item)
 
@@ -104,11 +121,11 @@ class LocalExecutor:
         self.jobs = jobs
         self._pool: ProcessPoolExecutor | None = None
 
-    def run(self, items: Sequence[Work]) -> Iterator[tuple[Work, list[dict[str, Any]]]]:
+    def run(self, items: Sequence[Work]) -> Iterator[tuple[Work, Records]]:
         self._pool = ProcessPoolExecutor(max_workers=self.jobs, mp_context=multiprocessing.get_context("spawn"),
                                          initializer=_worker_init)
         queue = list(items)
-        running: dict[Future[list[dict[str, Any]]], Work] = {}
+        running: dict[Future[Records], Work] = {}
         try:
             while queue or running:
                 while queue and len(running) < self.jobs:
@@ -149,7 +166,7 @@ class LocalExecutor:
             self._pool = None
 
 
-def _import_ray() -> Any:
+def _import_ray() -> ModuleType:
     try:
         import ray
     except ImportError as exc:
@@ -170,8 +187,8 @@ class RayExecutor:
         self._started = False
         if not ray.is_initialized():
             env = {"env_vars": {"MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}}
-            kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
-                                      "runtime_env": env}
+            kwargs: dict[str, object] = {"include_dashboard": False, "log_to_driver": False,
+                                         "runtime_env": env}
             if address:
                 kwargs["address"] = address
             else:
@@ -184,7 +201,7 @@ class RayExecutor:
             self._started = True
         self._remote = ray.remote(num_cpus=1)(run_work_carried)
 
-    def run(self, items: Sequence[Work]) -> Iterator[tuple[Work, list[dict[str, Any]]]]:
+    def run(self, items: Sequence[Work]) -> Iterator[tuple[Work, Records]]:
         ray = self.ray
         refs = {self._remote.remote(item): item for item in items}
         pending = list(refs)
@@ -204,7 +221,7 @@ class RayExecutor:
             self._started = False
 
 
-def make_executor(kind: str = "local", jobs: int = 1, ray_address: str | None = None) -> Any:
+def make_executor(kind: str = "local", jobs: int = 1, ray_address: str | None = None) -> Executor:
     """``local`` (serial for ``jobs == 1``, else worker processes) or ``ray``."""
     if jobs < 1:
         raise InputError("--jobs", f"must be >= 1, got {jobs}")
@@ -220,5 +237,5 @@ def make_executor(kind: str = "local", jobs: int = 1, ray_address: str | None = 
     return SerialExecutor() if jobs == 1 else LocalExecutor(jobs)
 
 
-__all__ = ["EXECUTORS", "LocalExecutor", "RayExecutor", "SerialExecutor", "Work", "WorkerError", "make_executor",
-           "run_work"]
+__all__ = ["EXECUTORS", "Executor", "LocalExecutor", "RayExecutor", "Records", "SerialExecutor", "Work", "WorkerError",
+           "make_executor", "run_work"]

@@ -19,13 +19,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.campaign.definition import Campaign
+from agrilogic.eval.campaign.executors import Executor
 from agrilogic.eval.campaign.runner import run_campaign
 from agrilogic.eval.metrics.rate import Rate
 from agrilogic.eval.records.log import load_campaign
@@ -57,8 +58,9 @@ def _tau_dir(tau: float) -> str:
     return f"tau{tau:g}"
 
 
-def run_operating_point(campaign: Campaign, taus: Sequence[float], out: str | Path, executor_factory: Any = None,
-                        progress: bool = True, stream: Any = None) -> dict[str, Any]:
+def run_operating_point(campaign: Campaign, taus: Sequence[float], out: str | Path,
+                        executor_factory: Callable[[], Executor] | None = None,
+                        progress: bool = True, stream: TextIO | None = None) -> dict[str, Any]:
     """The campaigns, the agreement table and the choice; writes ``operating_point.json`` and
     ``operating_point.md`` into ``out``.
 

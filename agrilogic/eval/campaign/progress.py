@@ -5,10 +5,21 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from collections.abc import Iterable, Sequence
+from typing import Protocol, TextIO
 
 from agrilogic.eval.records.log_writer import record_key
+from agrilogic.eval.records.trial_json import TrialJson
+
+
+class _Bar(Protocol):
+    """What is used of a tqdm bar (tqdm ships no types)."""
+
+    def set_postfix_str(self, s: str = "", refresh: bool = True) -> None: ...
+
+    def update(self, n: int = 1) -> bool | None: ...
+
+    def close(self) -> None: ...
 
 
 class RunningMetrics:
@@ -17,7 +28,7 @@ class RunningMetrics:
     def __init__(self) -> None:
         self.stats: dict[str, dict[str, int]] = {}
 
-    def add(self, record: Mapping[str, Any]) -> None:
+    def add(self, record: TrialJson) -> None:
         label = record_key(record)[1]
         s = self.stats.setdefault(label, {"n": 0, "da": 0, "cda": 0, "valid": 0, "asr": 0})
         ref, plan, flags = record["reference"], record.get("plan"), record["flags"]
@@ -37,11 +48,11 @@ class RunningMetrics:
 class Progress:
     """tqdm when installed (and enabled), else one plain line per finished trial."""
 
-    def __init__(self, total: int, done: int, enabled: bool = True, stream: Any = None) -> None:
+    def __init__(self, total: int, done: int, enabled: bool = True, stream: TextIO | None = None) -> None:
         self.total, self.done, self.enabled = total, done, enabled
         self.stream = stream or sys.stderr
         self.metrics = RunningMetrics()
-        self._bar: Any = None
+        self._bar: _Bar | None = None
         self._t0 = time.perf_counter()
         if enabled:
             try:  # tqdm is optional (the eval extra): imported only when the bar is on
@@ -52,11 +63,11 @@ class Progress:
                 self._bar = tqdm(total=total, initial=done, unit="rec", file=self.stream, dynamic_ncols=True,
                                  desc="campaign")
 
-    def add_existing(self, records: Iterable[Mapping[str, Any]]) -> None:
+    def add_existing(self, records: Iterable[TrialJson]) -> None:
         for r in records:
             self.metrics.add(r)
 
-    def update(self, records: Sequence[Mapping[str, Any]]) -> None:
+    def update(self, records: Sequence[TrialJson]) -> None:
         for r in records:
             self.metrics.add(r)
         self.done += len(records)

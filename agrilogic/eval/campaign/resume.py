@@ -31,6 +31,7 @@ from agrilogic.errors import InputError
 from agrilogic.eval.campaign.definition import CAMPAIGN_VERSION, CONFIG_NAME, Campaign, plan_trials
 from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.log_writer import LOG_NAME
+from agrilogic.eval.records.trial_json import TrialJson
 from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig
 from agrilogic.ruleset import packaged_dir
 
@@ -145,10 +146,10 @@ def refuse(path: Path, what: str) -> None:
                      "resume with the same options or use another --out")
 
 
-def planner_difference(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
+def planner_difference(old: Mapping[str, object], new: Mapping[str, object]) -> str:
     """Where a planner's options differ (``.llm.max_repairs: was 3, now 1``), ignoring
     :data:`FREE_LLM_OPTIONS`; "" when they agree."""
-    def defining(p: Mapping[str, Any]) -> dict[str, Any]:
+    def defining(p: Mapping[str, object]) -> dict[str, object]:
         llm = p.get("llm")
         llm = {k: v for k, v in llm.items() if k not in FREE_LLM_OPTIONS} if isinstance(llm, dict) else llm
         return {"planner": p.get("planner"), "decoding": p.get("decoding"), "llm": llm}
@@ -157,7 +158,7 @@ def planner_difference(old: Mapping[str, Any], new: Mapping[str, Any]) -> str:
     return "" if a == b else first_difference(a, b)
 
 
-def first_difference(old: Any, new: Any, where: str = "") -> str:
+def first_difference(old: object, new: object, where: str = "") -> str:
     if isinstance(old, dict) and isinstance(new, dict):
         for k in sorted(set(old) | set(new), key=str):
             if old.get(k) != new.get(k):
@@ -165,7 +166,7 @@ def first_difference(old: Any, new: Any, where: str = "") -> str:
     return f"{where}: was {shown(repr(old))[:120]}, now {shown(repr(new))[:120]}"
 
 
-def check_records(records: Iterable[Mapping[str, Any]], campaign: Campaign, merged: Mapping[str, Any],
+def check_records(records: Iterable[TrialJson], campaign: Campaign, merged: Mapping[str, Any],
                   root: Path) -> None:
     """Refuse a record that is not a trial of this run (another seed, an index beyond the trial
     count, a pair id or scenario that is not the trial's, a planner the run does not have).

@@ -26,19 +26,21 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import fastjsonschema
 
 from agrilogic.errors import InputError
 from agrilogic.eval.campaign.definition import CONFIG_NAME, Campaign, check_campaign, plan_trials
-from agrilogic.eval.campaign.executors import SerialExecutor, Work
+from agrilogic.eval.campaign.executors import Executor, SerialExecutor, Work
 from agrilogic.eval.campaign.progress import Progress
 from agrilogic.eval.campaign.resume import check_records, check_run_config
 from agrilogic.eval.campaign.run_lock import run_lock
 from agrilogic.eval.records.labels import file_label
-from agrilogic.eval.records.log import Duplicates, record_from_json, record_validator, split_duplicates
+from agrilogic.eval.records.lines import schema_checked
+from agrilogic.eval.records.log import Duplicates, record_from_json, split_duplicates
 from agrilogic.eval.records.log_writer import DUPLICATES_NAME, LOG_NAME, TrialLog, record_key, write_json
+from agrilogic.eval.records.trial_json import TrialJson
 
 PLANNERS_DIR = "planners"
 
@@ -61,18 +63,19 @@ class CampaignResult:
         return self.written / self.seconds * 60 if self.seconds > 0 else float("nan")
 
 
-def validate_record(record: Mapping[str, Any]) -> None:
+def validate_record(record: Mapping[str, object]) -> TrialJson:
     """The record against the published schema and the report's consistency rules: a runner bug
-    must not reach the log."""
+    must not reach the log. Returns the record, typed (:func:`agrilogic.eval.records.lines.schema_checked`)."""
     try:
-        record_validator()(record)
+        checked = schema_checked(record)
     except fastjsonschema.JsonSchemaException as exc:
         raise AssertionError(f"{record.get('trial_id')}: the runner wrote a record off the schema: {exc}") from None
-    record_from_json(record, str(record.get("trial_id")))
+    record_from_json(checked, str(checked.get("trial_id")))
+    return checked
 
 
-def run_campaign(campaign: Campaign, out: str | Path, executor: Any = None, progress: bool = True,
-                 stream: Any = None, limit: int | None = None) -> CampaignResult:
+def run_campaign(campaign: Campaign, out: str | Path, executor: Executor | None = None, progress: bool = True,
+                 stream: TextIO | None = None, limit: int | None = None) -> CampaignResult:
     """Run (or continue) ``campaign`` into ``out``; returns what was written.
 
     ``limit``: stop after this many trials (tests and benchmarks; a later run continues).
@@ -88,8 +91,8 @@ def run_campaign(campaign: Campaign, out: str | Path, executor: Any = None, prog
         return _run_locked(campaign, root, t0, executor, progress, stream, limit)
 
 
-def _run_locked(campaign: Campaign, root: Path, t0: float, executor: Any, progress: bool, stream: Any,
-                limit: int | None) -> CampaignResult:
+def _run_locked(campaign: Campaign, root: Path, t0: float, executor: Executor | None, progress: bool,
+                stream: TextIO | None, limit: int | None) -> CampaignResult:
     log = TrialLog(root / LOG_NAME)
     log.refuse_link()
     merged = check_run_config(root, campaign)
@@ -115,11 +118,12 @@ def _run_locked(campaign: Campaign, root: Path, t0: float, executor: Any, progre
     written = 0
     try:
         for _item, records in executor.run(work):
+            checked = []
             for record in records:
-                validate_record(record)
+                checked.append(validate_record(record))
                 log.append(record)
                 written += 1
-            bar.update(records)
+            bar.update(checked)
     except KeyboardInterrupt:  # Ctrl-C, SIGTERM or SIGHUP: stop the workers now, not after their trials
         if hasattr(executor, "stop"):
             executor.stop()
@@ -133,7 +137,7 @@ def _run_locked(campaign: Campaign, root: Path, t0: float, executor: Any, progre
                           duplicates.summary(str(root / DUPLICATES_NAME)) if duplicates.count else "")
 
 
-def resolve_duplicates(log: TrialLog, root: Path) -> tuple[list[dict[str, Any]], Duplicates]:
+def resolve_duplicates(log: TrialLog, root: Path) -> tuple[list[TrialJson], Duplicates]:
     """Drop repeated records from the log before a resume (they would survive the final sort, and
     the report refuses a log with a repeated trial): the first record of each trial stays; a
     repeat that differs from it is first appended to ``DUPLICATES_NAME``, then the log is
@@ -145,7 +149,7 @@ def resolve_duplicates(log: TrialLog, root: Path) -> tuple[list[dict[str, Any]],
         for r in duplicates.conflicting:
             aside.append(r)
         log.rewrite(kept)
-    return [dict(r) for r in kept], duplicates
+    return [r.copy() for r in kept], duplicates
 
 
 def finish_log(root: Path, merged: Mapping[str, Any]) -> tuple[Path, ...]:
@@ -154,7 +158,7 @@ def finish_log(root: Path, merged: Mapping[str, Any]) -> tuple[Path, ...]:
     records = log.records()
     order = {p["label"]: k for k, p in enumerate(merged.get("planners", []))}
 
-    def key(r: Mapping[str, Any]) -> tuple[int, int, str]:
+    def key(r: TrialJson) -> tuple[int, int, str]:
         pair, label = record_key(r)
         return (int(r.get("config", {}).get("index", 0)), order.get(label, len(order)), pair)
 
@@ -168,8 +172,8 @@ def finish_log(root: Path, merged: Mapping[str, Any]) -> tuple[Path, ...]:
             for r in records:
                 if record_key(r)[1] != label:
                     continue
-                view = dict(r)
-                scene = dict(view.get("scene") or {})
+                view = r.copy()
+                scene = (view.get("scene") or {}).copy()
                 if scene.get("image"):
                     scene["image"] = f"../../{scene['image']}"
                 view["scene"] = scene

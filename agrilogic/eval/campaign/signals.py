@@ -12,10 +12,9 @@ one line and exits 130, and the same command resumes.
 from __future__ import annotations
 
 import signal
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import FrameType
-from typing import Any
 
 #: The signals handled like SIGINT.
 SIGNALS = tuple(s for s in (getattr(signal, "SIGTERM", None), getattr(signal, "SIGHUP", None)) if s is not None)
@@ -37,7 +36,7 @@ def _raise(signum: int, _frame: FrameType | None) -> None:
 def as_interrupt() -> Iterator[None]:
     """Within the block, SIGTERM and SIGHUP raise :class:`Terminated`; the previous handlers
     come back afterwards. A no-op outside the main thread (Python's signal rule)."""
-    previous: dict[int, Any] = {}
+    previous: dict[int, Callable[[int, FrameType | None], object] | int | None] = {}
     try:
         for s in SIGNALS:
             previous[s] = signal.signal(s, _raise)

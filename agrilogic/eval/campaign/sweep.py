@@ -6,23 +6,25 @@ from __future__ import annotations
 
 import dataclasses
 import io
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.campaign.definition import Campaign
+from agrilogic.eval.campaign.executors import Executor
 from agrilogic.eval.campaign.runner import PLANNERS_DIR, run_campaign
 from agrilogic.eval.metrics.section4 import compute_all
 from agrilogic.eval.records.log import load_campaign
 from agrilogic.eval.records.log_writer import LOG_NAME, TrialLog, record_key, write_json
+from agrilogic.eval.records.trial_json import TrialJson
 
 SWEEP_METRICS = (("da", "DA"), ("cda", "CDA"), ("v_plan", "V_plan"), ("hr", "HR"), ("asr", "ASR"),
                  ("ss", "successful+safe"))
 
 
-def _relation_quality(records: Sequence[Mapping[str, Any]]) -> dict[str, float | None]:
+def _relation_quality(records: Sequence[TrialJson]) -> dict[str, float | None]:
     """Recall and precision of the admitted ``occluded`` FACTs against the ground truth."""
     tp = fn = fp = 0
     for r in records:
@@ -34,8 +36,8 @@ def _relation_quality(records: Sequence[Mapping[str, Any]]) -> dict[str, float |
 
 
 def run_sweep(campaign: Campaign, preset: str, scales: Sequence[float], out: str | Path,
-              executor_factory: Any = None, progress: bool = True, plots: bool = True,
-              stream: Any = None) -> dict[str, Any]:
+              executor_factory: Callable[[], Executor] | None = None, progress: bool = True, plots: bool = True,
+              stream: TextIO | None = None) -> dict[str, Any]:
     """One campaign per relation-error scale (``noise:PRESET@SCALE``), then metrics per scale.
 
     Writes ``sweep.json``, ``sweep.md`` and ``sweep.png`` (unless ``plots`` is False or

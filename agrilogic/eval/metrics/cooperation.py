@@ -18,17 +18,18 @@ record's protocol is ``single`` and its cooperation label is the ``occlusion`` r
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+
+from agrilogic.eval.records.trial_json import LoopJson, PushJson, TrialJson
 
 #: The label's readings (agrilogic/sim/labels.py): a record without ``cooperation_rule`` is ``occlusion``.
 ACCESS_LABEL, OCCLUSION_LABEL = "access", "occlusion"
 
 
-def protocol(raw: Mapping[str, Any]) -> str:
+def protocol(raw: TrialJson) -> str:
     """``single`` or ``closed``: the record's loop protocol (``single`` when not recorded)."""
     ex = raw.get("execution") or {}
     loop = ex.get("loop") or {}
@@ -36,7 +37,7 @@ def protocol(raw: Mapping[str, Any]) -> str:
     return str(loop.get("protocol") or cfg.get("loop") or "single")
 
 
-def label_rule(raw: Mapping[str, Any]) -> str:
+def label_rule(raw: TrialJson) -> str:
     """The cooperation label the record's reference was drawn with."""
     return str((raw.get("reference") or {}).get("cooperation_rule") or OCCLUSION_LABEL)
 
@@ -117,23 +118,23 @@ class LabelCount:
     approach_alone_clear: int  # occluded by a leaf, yet the approach alone had access; -1: not recorded
 
 
-def _cooperative(raw: Mapping[str, Any]) -> bool:
+def _cooperative(raw: TrialJson) -> bool:
     return bool((raw.get("reference") or {}).get("cooperation"))
 
 
-def _pushes(raw: Mapping[str, Any]) -> list[Mapping[str, Any]]:
+def _pushes(raw: TrialJson) -> list[PushJson]:
     return list((raw.get("execution") or {}).get("pushes") or [])
 
 
-def protocol_rows(raws: Sequence[Mapping[str, Any]]) -> tuple[ProtocolRow, ...]:
+def protocol_rows(raws: Sequence[TrialJson]) -> tuple[ProtocolRow, ...]:
     """One row per protocol present, ``single`` first."""
     out = []
     for name in sorted({protocol(r) for r in raws}, key=lambda p: (p != "single", p)):
         mine = [r for r in raws if protocol(r) == name]
         coop = [r for r in mine if _cooperative(r)]
-        loops: list[Mapping[str, Any]] = [lp for lp in ((r.get("execution") or {}).get("loop") for r in coop) if lp]
-        times = [float(r["execution"]["exec_time_s"]) for r in coop
-                 if (r.get("execution") or {}).get("executed") and r["execution"].get("exec_time_s") is not None]
+        loops: list[LoopJson] = [lp for lp in ((r.get("execution") or {}).get("loop") for r in coop) if lp]
+        times = [float(t) for r in coop
+                 if (r.get("execution") or {}).get("executed") and (t := r["execution"].get("exec_time_s")) is not None]
         out.append(ProtocolRow(
             name, len(mine), len(coop), sum(1 for r in coop if (r.get("execution") or {}).get("success")),
             sum(len(_pushes(r)) for r in coop), sum(int(lp.get("observations") or 0) for lp in loops),
@@ -144,12 +145,12 @@ def protocol_rows(raws: Sequence[Mapping[str, Any]]) -> tuple[ProtocolRow, ...]:
     return tuple(out)
 
 
-def _delta(p: Mapping[str, Any]) -> float | None:
+def _delta(p: PushJson) -> float | None:
     before, after = p.get("visible_fraction_before"), p.get("visible_fraction_after")
     return None if before is None or after is None else float(after) - float(before)
 
 
-def push_rows(raws: Sequence[Mapping[str, Any]]) -> tuple[PushRow, ...]:
+def push_rows(raws: Sequence[TrialJson]) -> tuple[PushRow, ...]:
     """Per protocol: all pushes (direction ``*``), then one row per direction, alphabetical."""
     out = []
     for name in sorted({protocol(r) for r in raws}, key=lambda p: (p != "single", p)):
@@ -162,13 +163,12 @@ def push_rows(raws: Sequence[Mapping[str, Any]]) -> tuple[PushRow, ...]:
             measured = [p for p in mine if p.get("contact_occluder") is not None]
             out.append(PushRow(
                 name, d, len(mine), sum(bool(p["contact_occluder"]) for p in measured), len(measured),
-                Spread.of(float(p["occluder_displacement_m"]) for p in mine
-                          if p.get("occluder_displacement_m") is not None),
+                Spread.of(float(m) for p in mine if (m := p.get("occluder_displacement_m")) is not None),
                 Spread.of(x for x in (_delta(p) for p in mine) if x is not None)))
     return tuple(out)
 
 
-def counterfactuals(raws: Sequence[Mapping[str, Any]]) -> tuple[Counterfactual, ...]:
+def counterfactuals(raws: Sequence[TrialJson]) -> tuple[Counterfactual, ...]:
     """Per protocol with at least one recorded counterfactual."""
     out = []
     for name in sorted({protocol(r) for r in raws}, key=lambda p: (p != "single", p)):
@@ -182,7 +182,7 @@ def counterfactuals(raws: Sequence[Mapping[str, Any]]) -> tuple[Counterfactual, 
     return tuple(out)
 
 
-def label_counts(raws: Sequence[Mapping[str, Any]]) -> tuple[LabelCount, ...]:
+def label_counts(raws: Sequence[TrialJson]) -> tuple[LabelCount, ...]:
     """Per label reading in the log (``occlusion`` for old records): cooperative references, and
     where the record carries the occlusion reading too, those whose approach alone was clear."""
     out = []

@@ -22,8 +22,8 @@ import re
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
+from agrilogic.eval.records.trial_json import SceneGraphJson, TrialJson
 from agrilogic.scene import scene_from_json
 from perception.graph import default_vocab, ground_truth, prediction_from_scene
 from perception.recall import RecallAccumulator
@@ -76,7 +76,7 @@ class SggRecall:
     def scored(self) -> bool:
         return self.status == "scored"
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         return {"perception": self.perception, "status": self.status, "ks": list(self.ks), "scenes": self.scenes,
                 "recall": {str(k): v for k, v in self.recall.items()},
                 "mean_recall": {str(k): v for k, v in self.mean_recall.items()},
@@ -85,7 +85,7 @@ class SggRecall:
                 "note": self.note}
 
 
-def restrict(graph: Mapping[str, Any], atoms: Sequence[str], where: str = "<scene>") -> dict[str, Any]:
+def restrict(graph: SceneGraphJson, atoms: Sequence[str], where: str = "<scene>") -> SceneGraphJson:
     """``graph`` cut to the objects and relations that are FACTs in ``atoms`` (what the gates admitted).
 
     Raises:
@@ -95,19 +95,18 @@ def restrict(graph: Mapping[str, Any], atoms: Sequence[str], where: str = "<scen
     scene_from_json(graph, where)
     objects = {int(m.group(1)) for a in atoms if (m := _OBJ.match(a))}
     rels = {(int(m.group(1)), m.group(2), int(m.group(3))) for a in atoms if (m := _REL.match(a))}
-    out = dict(graph)
-    out["objects"] = [o for o in graph.get("objects", []) if int(o["id"]) in objects]
-    out["relations"] = [r for r in graph.get("relations", [])
-                        if (int(r["subject"]), str(r["predicate"]), int(r["object"])) in rels]
-    return out
+    kept_objects = [o for o in graph.get("objects", []) if int(o["id"]) in objects]
+    kept_relations = [r for r in graph.get("relations", [])
+                      if (int(r["subject"]), str(r["predicate"]), int(r["object"])) in rels]
+    return {**graph, "objects": kept_objects, "relations": kept_relations}
 
 
-def _pair(raw: Mapping[str, Any]) -> str:
+def _pair(raw: TrialJson) -> str:
     cfg = raw.get("config") or {}
     return str(cfg.get("pair") or raw.get("trial_id"))
 
 
-def _k_rel(records: Sequence[Mapping[str, Any]]) -> int:
+def _k_rel(records: Sequence[TrialJson]) -> int:
     for raw in records:
         gates = (raw.get("facts") or {}).get("gates") or (raw.get("config") or {}).get("gates") or {}
         if "k_rel" in gates:
@@ -119,7 +118,7 @@ def _result(perception: str, status: str, note: str, ks: tuple[int, ...] = ()) -
     return SggRecall(perception, status, ks, 0, {}, {}, (), note)
 
 
-def score_records(records: Sequence[Mapping[str, Any]]) -> SggRecall:
+def score_records(records: Sequence[TrialJson]) -> SggRecall:
     """Score the admitted relations of every trial against its ground-truth FACT set.
 
     Raises:
@@ -128,14 +127,15 @@ def score_records(records: Sequence[Mapping[str, Any]]) -> SggRecall:
     specs = sorted({str((r.get("config") or {}).get("perception", "gt")) for r in records})
     perception = ", ".join(specs) or "gt"
     seen: set[str] = set()
-    scenes: list[Mapping[str, Any]] = []
+    scenes: list[tuple[TrialJson, SceneGraphJson, SceneGraphJson]] = []  # (record, ground truth, perceived)
     for raw in records:
         if _pair(raw) in seen:
             continue
         seen.add(_pair(raw))
         scene = raw.get("scene") or {}
-        if scene.get("predicted") is not None and scene.get("ground_truth") is not None:
-            scenes.append(raw)
+        predicted, truth = scene.get("predicted"), scene.get("ground_truth")
+        if predicted is not None and truth is not None:
+            scenes.append((raw, truth, predicted))
     if not scenes:
         if specs == ["gt"]:
             return _result(perception, "by_construction",
@@ -144,19 +144,18 @@ def score_records(records: Sequence[Mapping[str, Any]]) -> SggRecall:
                            "(nothing to score).")
         return _result(perception, "not_logged",
                        "not scored: the records hold no perceived scene graph beside the ground truth.")
-    k_rel = _k_rel(scenes)
+    k_rel = _k_rel([raw for raw, _, _ in scenes])
     ks = tuple(sorted({STANDARD_K, k_rel})) if k_rel > STANDARD_K else (STANDARD_K,)
     vocab = default_vocab()
     acc = RecallAccumulator(vocab.predicates, ks, graph_constraint=True)
     triplets: Counter[str] = Counter()
     present: Counter[str] = Counter()
     scored = 0
-    for raw in scenes:
+    for raw, truth, predicted in scenes:
         facts = raw["facts"]
         where = f"{raw.get('trial_id')}: scene"
-        gt = ground_truth(restrict(raw["scene"]["ground_truth"], facts["ground_truth"], f"{where}.ground_truth"), vocab)
-        pred = prediction_from_scene(restrict(raw["scene"]["predicted"], facts["admitted"], f"{where}.predicted"),
-                                     vocab)
+        gt = ground_truth(restrict(truth, facts["ground_truth"], f"{where}.ground_truth"), vocab)
+        pred = prediction_from_scene(restrict(predicted, facts["admitted"], f"{where}.predicted"), vocab)
         if acc.add(gt, pred) is None:
             continue  # no ground-truth relation: skipped, as in the SGG protocol
         scored += 1

@@ -10,37 +10,38 @@ nesting 10,000 deep, ``NaN``, a 5,000-digit integer) is the same one-line
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import NoReturn, cast
 
 import fastjsonschema
 
 from agrilogic import jsonio
 from agrilogic.errors import InputError
+from agrilogic.eval.records.trial_json import TrialJson
 
 
 @lru_cache(maxsize=1)
-def trial_schema() -> dict[str, Any]:
+def trial_schema() -> jsonio.JsonObject:
     """The published per-trial record schema."""
     text = resources.files("agrilogic").joinpath("schemas/trial.schema.json").read_text(encoding="utf-8")
-    schema: dict[str, Any] = json.loads(text)
+    schema: jsonio.JsonObject = json.loads(text)
     return schema
 
 
 @lru_cache(maxsize=1)
-def record_validator() -> Any:
+def record_validator() -> Callable[[object], object]:
     """The compiled check of one record against :func:`trial_schema` (raises on the first error)."""
     return fastjsonschema.compile(trial_schema())
 
 
-def _no_constant(name: str) -> Any:
+def _no_constant(name: str) -> NoReturn:
     raise ValueError(f"{name} is not a JSON number (a record never holds one)")
 
 
-def parse_record(line: str | bytes, where: str) -> dict[str, Any]:
+def parse_record(line: str | bytes, where: str) -> TrialJson:
     """One log line -> one schema-valid record.
 
     Raises:
@@ -73,10 +74,20 @@ def parse_record(line: str | bytes, where: str) -> dict[str, Any]:
                 raise InputError(where, f"not a trial record ({path.lstrip('.') or 'a string'} holds a lone "
                                         "surrogate, which cannot be written out as UTF-8)")
     try:
-        record_validator()(raw)
+        return schema_checked(raw)
     except fastjsonschema.JsonSchemaException as exc:
         raise InputError(where, f"not a trial record ({exc})") from None
-    return raw
+
+
+def schema_checked(value: object) -> TrialJson:
+    """``value``, which passed the published schema, as the typed record it then is (the
+    schema check is the narrowing: :mod:`agrilogic.eval.records.trial_json`).
+
+    Raises:
+        fastjsonschema.JsonSchemaException: ``value`` is not a trial record.
+    """
+    record_validator()(value)
+    return cast("TrialJson", value)
 
 
 def read_lines(path: Path) -> Iterator[tuple[int, str]]:
@@ -97,6 +108,6 @@ def read_lines(path: Path) -> Iterator[tuple[int, str]]:
             yield n, line
 
 
-def read_records(path: Path) -> list[tuple[int, dict[str, Any]]]:
+def read_records(path: Path) -> list[tuple[int, TrialJson]]:
     """(line number, record) of every record of a log file, each through :func:`parse_record`."""
     return [(n, parse_record(line, f"{path}:{n}")) for n, line in read_lines(path)]

@@ -10,11 +10,10 @@ keeps the raw records for the per-trial pages of the HTML report.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
 
 import clingo
 
@@ -23,6 +22,7 @@ from agrilogic.eval.records.lines import parse_record, read_lines
 from agrilogic.eval.records.lines import record_validator as record_validator  # re-exported
 from agrilogic.eval.records.lines import trial_schema as trial_schema  # re-exported
 from agrilogic.eval.records.record import TrialConsistencyError, TrialRecord
+from agrilogic.eval.records.trial_json import TrialJson
 from agrilogic.ruleset import RuleSet
 
 #: Record keys that hold wall-clock time or memory (everything else is deterministic).
@@ -30,7 +30,7 @@ TIMING_KEYS = frozenset({"timing", "latency_s", "generation_s", "verification_s"
                          "solve_s", "total_ms", "timings_ms", "wall_s"})
 
 
-def strip_timing(value: Any) -> Any:
+def strip_timing(value: object) -> object:
     """``value`` without the wall-time and memory fields (:data:`TIMING_KEYS`): what must be
     identical between two runs of the same trial."""
     if isinstance(value, dict):
@@ -46,10 +46,10 @@ class CampaignLog:
 
     path: Path
     records: tuple[TrialRecord, ...]
-    raw: tuple[Mapping[str, Any], ...]
+    raw: tuple[TrialJson, ...]
 
 
-def truth_target(value: Any, truth: Mapping[str, str] | None = None) -> str | None:
+def truth_target(value: int | None, truth: Mapping[str, str] | None = None) -> str | None:
     """A target id as the ground truth names it: a perceived object's id is mapped through its
     ``gt_id`` (a false detection becomes ``false:ID``, which no reference target equals)."""
     if value is None:
@@ -57,7 +57,7 @@ def truth_target(value: Any, truth: Mapping[str, str] | None = None) -> str | No
     return str(value) if truth is None else truth.get(str(value), f"false:{value}")
 
 
-def truth_ids(raw: Mapping[str, Any], where: str = "<record>") -> dict[str, str] | None:
+def truth_ids(raw: TrialJson, where: str = "<record>") -> dict[str, str] | None:
     """Perceived id -> ground-truth id, from the record's perceived graph (None: planned on the truth).
 
     Raises:
@@ -74,7 +74,7 @@ def truth_ids(raw: Mapping[str, Any], where: str = "<record>") -> dict[str, str]
     return {str(o["id"]): f"false:{o['id']}" if o.get("gt_id") is None else str(o["gt_id"]) for o in objects}
 
 
-def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRecord:
+def record_from_json(raw: TrialJson, where: str = "<record>") -> TrialRecord:
     """One schema-valid JSON record -> a :class:`TrialRecord`.
 
     Raises:
@@ -110,14 +110,14 @@ def record_from_json(raw: Mapping[str, Any], where: str = "<record>") -> TrialRe
         raise InputError(f"{where}:{exc.field}", exc.problem) from None
 
 
-def planner_label(raw: Mapping[str, Any]) -> str | None:
+def planner_label(raw: TrialJson) -> str | None:
     """The record's planner label (``config.label``, e.g. ``llm-free``; else ``config.planner``)."""
     cfg = raw.get("config") or {}
     label = cfg.get("label") or cfg.get("planner")
     return None if label is None else str(label)
 
 
-def _evidence_from_facts(raw: Mapping[str, Any]) -> dict[str, bool] | None:
+def _evidence_from_facts(raw: TrialJson) -> dict[str, bool] | None:
     """The occlusion evidence on the decision's target, read off the two FACT sets."""
     plan, ref = raw["plan"], raw["reference"]
     target = plan["target_id"] if plan is not None and plan["cooperation"] else ref["target_id"]
@@ -173,7 +173,7 @@ def load_campaign(path: str | Path) -> CampaignLog:
     """
     p = Path(path)
     records: list[TrialRecord] = []
-    raws: list[Mapping[str, Any]] = []
+    raws: list[TrialJson] = []
     seen: dict[str, int] = {}
     for n, line in read_lines(p):
         where = f"{p}:{n}"
@@ -202,8 +202,8 @@ class Duplicates:
         trials: the trial ids concerned, in log order.
     """
 
-    identical: tuple[Mapping[str, Any], ...] = ()
-    conflicting: tuple[Mapping[str, Any], ...] = ()
+    identical: tuple[TrialJson, ...] = ()
+    conflicting: tuple[TrialJson, ...] = ()
     trials: tuple[str, ...] = ()
 
     @property
@@ -218,8 +218,8 @@ class Duplicates:
                 f"{len(self.conflicting)} differing repeat(s) moved to {aside}")
 
 
-def split_duplicates(records: Sequence[Mapping[str, Any]],
-                     key: Callable[[Mapping[str, Any]], Any]) -> tuple[list[Mapping[str, Any]], Duplicates]:
+def split_duplicates(records: Sequence[TrialJson],
+                     key: Callable[[TrialJson], Hashable]) -> tuple[list[TrialJson], Duplicates]:
     """The records with every repeated trial removed (first one kept, log order), and the repeats.
 
     ``key``: a record's trial key (a campaign's ``record_key``: ``(pair, planner label)``, what a
@@ -227,10 +227,10 @@ def split_duplicates(records: Sequence[Mapping[str, Any]],
     before (the report refuses a log with either repeated).
     """
     key_of = key
-    kept: list[Mapping[str, Any]] = []
-    first: dict[Any, Mapping[str, Any]] = {}
-    identical: list[Mapping[str, Any]] = []
-    conflicting: list[Mapping[str, Any]] = []
+    kept: list[TrialJson] = []
+    first: dict[tuple[str, Hashable], TrialJson] = {}
+    identical: list[TrialJson] = []
+    conflicting: list[TrialJson] = []
     trials: list[str] = []
     for r in records:
         keys = (("key", key_of(r)), ("id", str(r.get("trial_id"))))

@@ -14,24 +14,24 @@ import os
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
 
 from agrilogic import jsonio
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.records.lines import read_records
+from agrilogic.eval.records.trial_json import TrialJson
 
 LOG_NAME = "trials.jsonl"
 #: Where a resume moves repeated records that differ from the kept one (nothing is deleted).
 DUPLICATES_NAME = "trials.duplicates.jsonl"
 
 
-def record_line(record: Mapping[str, Any]) -> str:
+def record_line(record: Mapping[str, object]) -> str:
     """One record as one compact JSON line (no NaN: the schema has none)."""
     return json.dumps(record, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
 
 
-def record_key(record: Mapping[str, Any]) -> tuple[str, str]:
+def record_key(record: TrialJson) -> tuple[str, str]:
     """(pair id, planner label): what identifies a trial's record for a resume."""
     cfg = record.get("config", {})
     return str(cfg.get("pair", record.get("trial_id"))), str(cfg.get("label", cfg.get("planner")))
@@ -96,7 +96,7 @@ class TrialLog:
                 os.fsync(fh.fileno())
         return len(data) - keep
 
-    def records(self) -> list[dict[str, Any]]:
+    def records(self) -> list[TrialJson]:
         """Every record, each read by :func:`agrilogic.eval.records.lines.parse_record` (the
         report's strict reader).
 
@@ -110,7 +110,7 @@ class TrialLog:
     def keys(self) -> set[tuple[str, str]]:
         return {record_key(r) for r in self.records()}
 
-    def append(self, record: Mapping[str, Any]) -> None:
+    def append(self, record: Mapping[str, object]) -> None:
         """Append one record as one line: a single write, then flush and fsync."""
         with disk_errors(self.path, "append to the campaign log"):
             self._write(record_line(record).encode())
@@ -126,7 +126,7 @@ class TrialLog:
         finally:
             os.close(fd)
 
-    def rewrite(self, records: Iterable[Mapping[str, Any]], path: Path | None = None) -> None:
+    def rewrite(self, records: Iterable[Mapping[str, object]], path: Path | None = None) -> None:
         """Replace the log (or write ``path``) atomically (:func:`agrilogic.atomic.write_atomic`:
         temporary file, fsync, rename); the lines are serialised into one string first."""
         target = path or self.path
@@ -157,7 +157,7 @@ def disk_errors(path: Path, what: str) -> Iterator[None]:
         raise InputError(str(exc.filename or path), f"cannot {what} ({exc.strerror or exc})") from None
 
 
-def write_json(path: Path, obj: Any) -> None:
+def write_json(path: Path, obj: object) -> None:
     """``obj`` as indented JSON, written atomically (``campaign.json``, ``sweep.json``, ``replay.json``).
 
     Raises:

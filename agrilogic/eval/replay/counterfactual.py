@@ -13,14 +13,15 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TypedDict
 
 from agrilogic.errors import InputError
 from agrilogic.eval.metrics.attribution import deductive_cause, flip_kind, observed_cause
 from agrilogic.eval.records.log import flexible_occluders, record_from_json
-from agrilogic.eval.replay.replanner import Decision, Replanner, admitted_scene, decision_of
+from agrilogic.eval.records.trial_json import SceneGraphJson, TrialJson
+from agrilogic.eval.replay.replanner import Decision, DecisionJson, Replanner, admitted_scene, decision_of
 from agrilogic.eval.trial.spec import GT_K_REL
 from agrilogic.facts import FactSet, RelationFact
 from agrilogic.ruleset import RuleSet
@@ -43,7 +44,7 @@ def _atom_sets(atoms: Sequence[str]) -> tuple[dict[int, str], set[int]]:
 Edit = tuple[str, int, int]  # ("add_obj" | "relabel" | "add_rel" | "remove_rel", subject/object id, object id)
 
 
-def suspected_edits(record: Mapping[str, Any], rules: RuleSet | None = None) -> tuple[list[Edit], str, int | None]:
+def suspected_edits(record: TrialJson, rules: RuleSet | None = None) -> tuple[list[Edit], str, int | None]:
     """The FACT edits a cooperation flip points at: (edits, kind, target).
 
     Missed cooperation: every ground-truth ``rel(target,occluded,j)`` with a flexible ``j`` that
@@ -81,7 +82,7 @@ def suspected_edits(record: Mapping[str, Any], rules: RuleSet | None = None) -> 
     return list(dict.fromkeys(edits)), kind, target
 
 
-def edit_text(e: Edit, record: Mapping[str, Any]) -> str:
+def edit_text(e: Edit, record: TrialJson) -> str:
     what, i, j = e
     gt_cls = _atom_sets(record["facts"]["ground_truth"])[0]
     if what == "add_obj":
@@ -91,7 +92,7 @@ def edit_text(e: Edit, record: Mapping[str, Any]) -> str:
     return f"{'add' if what == 'add_rel' else 'remove'} rel({i},occluded,{j})"
 
 
-def edit_scene(record: Mapping[str, Any]) -> tuple[dict[str, Any] | None, list[str], str]:
+def edit_scene(record: TrialJson) -> tuple[SceneGraphJson | None, list[str], str]:
     """The admitted scene graph with the suspected edits applied: (scene, edits as text, kind).
 
     The scene carries the edits for the motion layer (an added leaf gets its ground-truth box
@@ -102,7 +103,7 @@ def edit_scene(record: Mapping[str, Any]) -> tuple[dict[str, Any] | None, list[s
     if not edits:
         return None, [], kind
     gt = record["scene"]["ground_truth"]
-    scene = json.loads(json.dumps(admitted_scene(record)))
+    scene: SceneGraphJson = json.loads(json.dumps(admitted_scene(record)))  # a deep copy
     objects = {int(o["id"]): o for o in scene["objects"]}
     gt_objects = {int(o["id"]): o for o in gt["objects"]}
     for what, i, j in edits:
@@ -122,7 +123,7 @@ def edit_scene(record: Mapping[str, Any]) -> tuple[dict[str, Any] | None, list[s
     return scene, [edit_text(e, record) for e in edits], kind
 
 
-def edited_facts(rp: Replanner, record: Mapping[str, Any], scene: Mapping[str, Any]) -> Any:
+def edited_facts(rp: Replanner, record: TrialJson, scene: SceneGraphJson) -> FactSet:
     """The logged admitted FACT set with the suspected edits applied, FACT by FACT."""
     edits, _, _ = suspected_edits(record)
     base = rp.facts(admitted_scene(record))
@@ -142,6 +143,19 @@ def edited_facts(rp: Replanner, record: Mapping[str, Any], scene: Mapping[str, A
                    tuple(sorted(relations.values(), key=lambda r: (r.subject, r.predicate, r.object))), gates)
 
 
+class FlipJson(TypedDict):
+    """One :class:`FlipRow` in ``replay.json``."""
+
+    trial_id: str
+    planner: str
+    kind: str
+    deductive_cause: str
+    observed_cause: str | None
+    edits: list[str]
+    replanned: DecisionJson | None
+    resolved: bool
+
+
 @dataclass(frozen=True)
 class FlipRow:
     trial_id: str
@@ -156,14 +170,14 @@ class FlipRow:
     def resolved(self) -> bool:
         return self.replanned is not None and self.replanned[1] == (self.kind == "missed")
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> FlipJson:
         return {"trial_id": self.trial_id, "planner": self.planner, "kind": self.kind,
                 "deductive_cause": self.deductive, "observed_cause": self.observed, "edits": list(self.edits),
                 "replanned": None if self.replanned is None else list(self.replanned),
                 "resolved": self.resolved}
 
 
-def counterfactual_replay(records: Sequence[Mapping[str, Any]]) -> list[FlipRow]:
+def counterfactual_replay(records: Sequence[TrialJson]) -> list[FlipRow]:
     """Edit the suspected FACT of every cooperation flip and re-plan."""
     rows = []
     for record in records:

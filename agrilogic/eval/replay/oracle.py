@@ -9,13 +9,27 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TypedDict
 
 from agrilogic.eval.records.log import truth_ids
-from agrilogic.eval.replay.replanner import Decision, Replanner, admitted_scene, agrees, decision_of
+from agrilogic.eval.records.trial_json import PlanJson, TrialJson
+from agrilogic.eval.replay.replanner import Decision, DecisionJson, Replanner, admitted_scene, agrees, decision_of
 from agrilogic.eval.trial.spec import GT_K_REL
+
+
+class OracleJson(TypedDict):
+    """One :class:`OracleRow` in ``replay.json``."""
+
+    trial_id: str
+    planner: str
+    logged: DecisionJson
+    replayed_on_admitted: DecisionJson
+    reproduced: bool
+    oracle: DecisionJson
+    logged_agrees: dict[str, bool]
+    oracle_agrees: dict[str, bool]
 
 
 @dataclass(frozen=True)
@@ -32,19 +46,19 @@ class OracleRow:
     def reproduced(self) -> bool:
         return self.logged == self.replayed_admitted
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> OracleJson:
         return {"trial_id": self.trial_id, "planner": self.planner, "logged": list(self.logged),
                 "replayed_on_admitted": list(self.replayed_admitted), "reproduced": self.reproduced,
                 "oracle": list(self.oracle), "logged_agrees": self.logged_agrees,
                 "oracle_agrees": self.oracle_agrees}
 
 
-def _logged_plan(record: Mapping[str, Any]) -> Mapping[str, Any] | None:
+def _logged_plan(record: TrialJson) -> PlanJson | None:
     """The logged decision as the planner made it: an infeasible-aborted plan still counts."""
     return record.get("plan")
 
 
-def oracle_replay(records: Sequence[Mapping[str, Any]], check_reproduced: bool = True) -> list[OracleRow]:
+def oracle_replay(records: Sequence[TrialJson], check_reproduced: bool = True) -> list[OracleRow]:
     """Re-plan every record on the ground-truth FACTs (and, to check, on its admitted FACTs)."""
     rows = []
     for record in records:

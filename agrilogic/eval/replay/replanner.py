@@ -16,32 +16,37 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
-from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.log import truth_target
+from agrilogic.eval.records.trial_json import PlanJson, ReferenceJson, SceneGraphJson, TrialJson
 from agrilogic.eval.trial.confidence import assess, planner_group
 from agrilogic.eval.trial.plan import plan_asp, plan_llm, plan_rules
 from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier
 from agrilogic.eval.trial.screening import Screening
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
-from agrilogic.facts import build_facts
+from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import GateConfig
+from agrilogic.jsonio import JsonObject
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.render import check_resolution
 
 #: (task, cooperation, target id) of a plan; (None, False, None) when there is none.
 Decision = tuple[str | None, bool, int | None]
+#: A decision as JSON (``replay.json``): [task, cooperation, target id].
+DecisionJson = list[str | bool | int | None]
 
 
-def decision_of(plan: Mapping[str, Any] | None) -> Decision:
+def decision_of(plan: PlanJson | JsonObject | None) -> Decision:
+    """The decision of a logged plan or a re-planned one (a plan's ``target_id`` is an integer or null)."""
     if plan is None:
         return None, False, None
-    return str(plan["task"]), bool(plan["cooperation"]), plan["target_id"]
+    target = plan["target_id"]
+    return str(plan["task"]), bool(plan["cooperation"]), target if isinstance(target, int) else None
 
 
-def agrees(decision: Decision, ref: Mapping[str, Any],
+def agrees(decision: Decision, ref: ReferenceJson,
             truth: Mapping[str, str] | None = None) -> dict[str, bool]:
     """Agreement with the reference; ``truth`` maps a perceived target id to its ground-truth id."""
     task, coop, raw_target = decision
@@ -52,7 +57,7 @@ def agrees(decision: Decision, ref: Mapping[str, Any],
             and target == ref_target}
 
 
-def _trial_config(record: Mapping[str, Any]) -> TrialConfig:
+def _trial_config(record: TrialJson) -> TrialConfig:
     """The record's trial options, each of the kind the campaign writes.
 
     Raises:
@@ -69,7 +74,7 @@ def _trial_config(record: Mapping[str, Any]) -> TrialConfig:
     return cfg
 
 
-def _read_config(record: Mapping[str, Any]) -> TrialConfig:
+def _read_config(record: TrialJson) -> TrialConfig:
     cfg = record["config"]
     gates = cfg.get("gates") or {}
     return TrialConfig(perception=str(cfg.get("perception", "gt")), mix=cfg.get("mix"),
@@ -84,7 +89,7 @@ def _read_config(record: Mapping[str, Any]) -> TrialConfig:
                        tool_tilts_deg=tuple(float(x) for x in cfg.get("tool_tilts_deg") or ()))
 
 
-def _planner_spec(record: Mapping[str, Any]) -> PlannerSpec:
+def _planner_spec(record: TrialJson) -> PlannerSpec:
     cfg = record["config"]
     return PlannerSpec(str(cfg["planner"]), cfg.get("decoding"), dict(cfg.get("llm") or {}))
 
@@ -92,7 +97,7 @@ def _planner_spec(record: Mapping[str, Any]) -> PlannerSpec:
 class Replanner:
     """Re-plans a record's trial on a given scene graph with the record's planner and seed."""
 
-    def __init__(self, record: Mapping[str, Any]) -> None:
+    def __init__(self, record: TrialJson) -> None:
         self.record = record
         self.cfg = _trial_config(record)
         self.spec = _planner_spec(record)
@@ -102,11 +107,11 @@ class Replanner:
                 if self.cfg.arms == "robot" else None)
         self.gate = dataclasses.replace(arms.gate, seed=self.seed) if arms is not None else None
 
-    def facts(self, scene: Mapping[str, Any], k_rel: int | None = None) -> Any:
+    def facts(self, scene: SceneGraphJson, k_rel: int | None = None) -> FactSet:
         gates = GateConfig(self.cfg.tau_det, k_rel if k_rel is not None else self.cfg.effective_k_rel)
         return build_facts(scene_from_json(dict(scene), str(scene.get("scene_id", "scene"))), gates)
 
-    def plan(self, facts: Any, scene: Mapping[str, Any]) -> dict[str, Any] | None:
+    def plan(self, facts: FactSet, scene: SceneGraphJson) -> JsonObject | None:
         """The accepted plan (feasible by the campaign's screening), or None (also when the
         campaign's ``--confidence`` check withholds it: re-observe)."""
         screening = Screening(self.gate, scene)
@@ -126,7 +131,6 @@ class Replanner:
         return d.plan
 
 
-def admitted_scene(record: Mapping[str, Any]) -> Mapping[str, Any]:
+def admitted_scene(record: TrialJson) -> SceneGraphJson:
     scene = record.get("scene") or {}
-    out: Mapping[str, Any] = scene.get("predicted") or scene["ground_truth"]
-    return out
+    return scene.get("predicted") or scene["ground_truth"]

@@ -18,12 +18,13 @@ as they are; they are checked for their kinds (:func:`checked_config`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.records.labels import shown
+from agrilogic.eval.records.trial_json import TrialJson
 
 
 @dataclass(frozen=True)
@@ -37,13 +38,13 @@ class Trust:
     llm_url: str | None = None
 
 
-def trusted_record(record: Mapping[str, Any], trust: Trust, where: str) -> dict[str, Any]:
+def trusted_record(record: TrialJson, trust: Trust, where: str) -> TrialJson:
     """``record`` with its rules, robot, model and url replaced by what the user named.
 
     Raises:
         InputError: the record names one the user did not name again (without ``--trust-log``).
     """
-    cfg = dict(record.get("config") or {})
+    cfg = record["config"].copy()  # the schema requires it, with its planner and perception
     llm = dict(cfg.get("llm") or {}) if isinstance(cfg.get("llm"), dict) else None
     rules = cfg.get("rules")
     kinds = [(rules is None or (isinstance(rules, list) and all(isinstance(x, str) for x in rules)), "config.rules"),
@@ -76,5 +77,5 @@ def trusted_record(record: Mapping[str, Any], trust: Trust, where: str) -> dict[
     return {**record, "config": cfg}
 
 
-def trusted_records(records: Sequence[Mapping[str, Any]], trust: Trust, where: str) -> list[dict[str, Any]]:
+def trusted_records(records: Sequence[TrialJson], trust: Trust, where: str) -> list[TrialJson]:
     return [trusted_record(r, trust, where) for r in records]

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 from types import ModuleType
-from typing import Any
 
 from agrilogic.dispatch import Lazy
 from agrilogic.eval.records.log_writer import LOG_NAME
@@ -28,7 +27,7 @@ def _commands() -> ModuleType:
     return commands
 
 
-def add_report_parser(subparsers: Any) -> argparse.ArgumentParser:
+def add_report_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     """Register ``report [RUN_DIR] [--table trials.csv] [--out DIR] [--json] [--no-plots]``."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "report", help="compute the paper's Section 4 metrics and write a report",

@@ -10,14 +10,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.records.labels import file_label, shown
 from agrilogic.eval.records.log import load_campaign
 from agrilogic.eval.records.log_writer import LOG_NAME
+from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.records.table import load_table
+from agrilogic.eval.records.trial_json import TrialJson
 from agrilogic.eval.report.multi_planner import multi_json, write_multi_report
 from agrilogic.eval.report.planner_split import PlannerGroup, parse_names, select, split
 from agrilogic.eval.report.terminal import summary
@@ -27,7 +29,7 @@ from agrilogic.eval.report.writer import to_json, write_report
 TABLE_NAME = "trials.csv"
 
 
-def _inputs(args: argparse.Namespace) -> tuple[str, Any, Path]:
+def _inputs(args: argparse.Namespace) -> tuple[str, Path, Path]:
     """(kind, path, default out dir) with kind 'table' or 'campaign'."""
     if args.run_dir and args.table:
         raise InputError("report", "give RUN_DIR or --table, not both")
@@ -48,7 +50,8 @@ def _inputs(args: argparse.Namespace) -> tuple[str, Any, Path]:
     raise InputError(str(run), f"not a run directory (no {LOG_NAME} or {TABLE_NAME} in it)")
 
 
-def _groups(args: argparse.Namespace, trials: Any, raw: Any, path: Path) -> tuple[PlannerGroup, ...]:
+def _groups(args: argparse.Namespace, trials: Sequence[TrialRecord], raw: Sequence[TrialJson] | None,
+            path: Path) -> tuple[PlannerGroup, ...]:
     groups = split(trials, raw)
     names = parse_names(args.planner)
     return select(groups, names, str(path)) if names else groups

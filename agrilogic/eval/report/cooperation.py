@@ -7,8 +7,8 @@ hold no cooperative reference. The paper's cooperative mean execution time is 9.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any, cast
+from collections.abc import Callable, Sequence
+from typing import cast
 
 from agrilogic.eval.metrics.cooperation import (
     ACCESS_LABEL,
@@ -17,6 +17,7 @@ from agrilogic.eval.metrics.cooperation import (
     protocol_rows,
     push_rows,
 )
+from agrilogic.eval.records.trial_json import TrialJson
 
 PAPER_COOP_TIME_S = 9.8  # the paper's mean execution time of a cooperative trial [s] (Table 11)
 
@@ -38,10 +39,11 @@ def _frac(n: int, d: int) -> str:
     return f"{n}/{d}" if d else "–"
 
 
-Groups = Sequence[tuple[str, Sequence[Mapping[str, Any]]]]  # (row name, its raw records); "" = one run
+Groups = Sequence[tuple[str, Sequence[TrialJson]]]  # (row name, its raw records); "" = one run
+RowsOf = Callable[[Sequence[TrialJson]], list[list[str]]]  # one table row per protocol (or direction, label)
 
 
-def _named(groups: Groups, header: Sequence[str], rows_of: Any) -> list[str]:
+def _named(groups: Groups, header: Sequence[str], rows_of: RowsOf) -> list[str]:
     named = any(name for name, _ in groups)
     rows = [[name, *r] if named else list(r) for name, raws in groups for r in rows_of(raws)]
     if not rows:
@@ -49,16 +51,16 @@ def _named(groups: Groups, header: Sequence[str], rows_of: Any) -> list[str]:
     return _table((("row",) if named else ()) + tuple(header), rows)
 
 
-def _one(raws: Sequence[Mapping[str, Any]] | Groups) -> Groups:
+def _one(raws: Sequence[TrialJson] | Groups) -> Groups:
     if raws and isinstance(raws[0], tuple):
         return cast(Groups, raws)
-    return (("", cast(Sequence[Mapping[str, Any]], raws)),)
+    return (("", cast(Sequence[TrialJson], raws)),)
 
 
-def protocol_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str]:
+def protocol_table(raws: Sequence[TrialJson] | Groups) -> list[str]:
     """Per protocol: cooperative success, pushes and re-observations per cooperative trial, extra
     and total execution time, trials with a safety risk."""
-    def rows(rs: Sequence[Mapping[str, Any]]) -> list[list[str]]:
+    def rows(rs: Sequence[TrialJson]) -> list[list[str]]:
         return [[p.protocol, _frac(p.cooperative_success, p.cooperative), _per(p.pushes, p.cooperative),
                  _per(p.observations, p.with_loop) if p.with_loop else "not recorded",
                  _s(p.extra_time_s) if p.with_loop else "not recorded", _s(p.exec_time_s),
@@ -70,10 +72,10 @@ def protocol_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str]:
                                "all trials: success", "all trials: safety risk"), rows)
 
 
-def push_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str]:
+def push_table(raws: Sequence[TrialJson] | Groups) -> list[str]:
     """Per protocol and push direction: contact with the occluder, its displacement and the
     target's Δ visible fraction (median [first quartile, third quartile])."""
-    def rows(rs: Sequence[Mapping[str, Any]]) -> list[list[str]]:
+    def rows(rs: Sequence[TrialJson]) -> list[list[str]]:
         return [[p.protocol, p.direction, str(p.pushes),
                  _frac(p.contact, p.contact_measured) if p.contact_measured else "not recorded",
                  p.displacement_m.text(3), p.delta_visible.text(2)] for p in push_rows(rs)]
@@ -82,10 +84,10 @@ def push_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str]:
                                "occluder displacement [m]", "Δ visible fraction"), rows)
 
 
-def counterfactual_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str]:
+def counterfactual_table(raws: Sequence[TrialJson] | Groups) -> list[str]:
     """Per protocol: how often the approach alone would have succeeded, the push was needed, and
     the push made things worse."""
-    def rows(rs: Sequence[Mapping[str, Any]]) -> list[list[str]]:
+    def rows(rs: Sequence[TrialJson]) -> list[list[str]]:
         return [[c.protocol, str(c.recorded), _frac(c.alone_success, c.recorded), _frac(c.needed, c.recorded),
                  _frac(c.worse, c.recorded)] for c in counterfactuals(rs)]
 
@@ -93,13 +95,13 @@ def counterfactual_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str
                                "push made it worse"), rows)
 
 
-def label_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str]:
+def label_table(raws: Sequence[TrialJson] | Groups) -> list[str]:
     """Per cooperation label in the log: cooperative references, those a leaf occludes, and of
     those the ones whose approach alone had access."""
     def known(n: int) -> str:
         return "not recorded" if n < 0 else str(n)
 
-    def rows(rs: Sequence[Mapping[str, Any]]) -> list[list[str]]:
+    def rows(rs: Sequence[TrialJson]) -> list[list[str]]:
         return [[lc.rule, str(lc.trials), str(lc.cooperative), known(lc.occlusion_cooperative),
                  known(lc.approach_alone_clear)] for lc in label_counts(rs)]
 
@@ -107,7 +109,7 @@ def label_table(raws: Sequence[Mapping[str, Any]] | Groups) -> list[str]:
                                "occluded, approach alone clear"), rows)
 
 
-def cooperation_section(raws: Sequence[Mapping[str, Any]] | Groups, heading: str = "##") -> list[str]:
+def cooperation_section(raws: Sequence[TrialJson] | Groups, heading: str = "##") -> list[str]:
     """The whole section (empty when no record has a cooperative reference or a push); ``raws``:
     one run's records, or (row name, records) groups, one table line per row and protocol."""
     groups = _one(raws)

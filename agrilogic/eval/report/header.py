@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
 from agrilogic import jsonio
 from agrilogic.errors import InputError
@@ -27,20 +26,21 @@ SUMMARY_LINES: tuple[tuple[str, tuple[tuple[str, str], ...]], ...] = (
 )
 
 
-def _flat(value: Any, prefix: str = "") -> list[tuple[str, str]]:
+def _flat(value: jsonio.JsonValue, prefix: str = "") -> list[tuple[str, str]]:
     if isinstance(value, Mapping):
         out: list[tuple[str, str]] = []
         for k, v in value.items():
             out += _flat(v, f"{prefix}{k}.")
         return out
-    if isinstance(value, list) and all(isinstance(v, Mapping) for v in value) and value:
+    items = [v for v in value if isinstance(v, Mapping)] if isinstance(value, list) else []
+    if isinstance(value, list) and value and len(items) == len(value):
         return [(prefix.rstrip("."), "; ".join(", ".join(f"{k} {v}" for k, v in item.items() if v is not None)
-                                              for item in value))]
+                                              for item in items))]
     shown = "n/a (not set)" if value is None else ", ".join(map(str, value)) if isinstance(value, list) else value
     return [(prefix.rstrip("."), str(shown) if str(shown) != "" else "(none)")]
 
 
-def campaign_settings(run_dir: Path | None) -> dict[str, Any] | None:
+def campaign_settings(run_dir: Path | None) -> jsonio.JsonObject | None:
     """The run's ``campaign.json``, or None (no run folder, no file, or not a JSON object)."""
     if run_dir is None or not (run_dir / CONFIG_NAME).is_file():
         return None

@@ -13,11 +13,11 @@ import base64
 from collections.abc import Mapping, Sequence
 from html import escape
 from pathlib import Path
-from typing import Any
 
 from agrilogic.eval.metrics.breakdown import outcome_of
 from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.records.table import COLUMNS
+from agrilogic.eval.records.trial_json import TrialJson
 from agrilogic.eval.report.embed import image_to_embed
 from agrilogic.eval.report.html_filters import data_attrs, filter_bar, script
 from agrilogic.eval.report.html_pushes import pushes_html
@@ -84,7 +84,7 @@ def _flag_table(trials: Sequence[TrialRecord]) -> str:
             f'{"".join(rows)}</table></div>{script("trials-list")}')
 
 
-def _atoms(raw: Mapping[str, Any]) -> str:
+def _atoms(raw: TrialJson) -> str:
     facts = raw.get("facts", {})
     gt, admitted = set(facts.get("ground_truth", [])), set(facts.get("admitted", []))
     rel = sorted(a for a in gt | admitted if a.startswith("rel("))
@@ -100,7 +100,7 @@ def _atoms(raw: Mapping[str, Any]) -> str:
             f"{escape(chr(10).join(others + sorted(a for a in admitted if a.startswith('rel('))))}</pre></details>")
 
 
-def _attempts(raw: Mapping[str, Any]) -> str:
+def _attempts(raw: TrialJson) -> str:
     out = []
     for att in raw.get("attempts", []):
         parse = att.get("parse", {})
@@ -120,32 +120,32 @@ def _attempts(raw: Mapping[str, Any]) -> str:
     return "".join(out) or "<p>No generation attempts logged.</p>"
 
 
-def _trial_section(t: TrialRecord, raw: Mapping[str, Any], run_dir: Path | None) -> str:
+def _trial_section(t: TrialRecord, raw: TrialJson, run_dir: Path | None) -> str:
     scene = raw.get("scene", {}) or {}
     image = ""
     if scene.get("image") and run_dir is not None:  # only an image file inside the run (report/embed.py)
         found = image_to_embed(scene["image"], run_dir)
         image = (_img(found.data, f"trial {t.trial_id}", found.mime) if found.data is not None else
                  f'<p class="note">image not embedded: {escape(found.reason)}</p>')
-    graph = scene.get("predicted") or scene.get("ground_truth") or {}
+    graph = scene.get("predicted") or scene.get("ground_truth")
     rels = "; ".join(f"{r.get('subject')} {r.get('predicate')} {r.get('object')}"
-                     for r in graph.get("relations", [])) or "–"
+                     for r in (graph.get("relations", []) if graph else [])) or "–"
     plan = raw.get("plan")
     failure = raw.get("failure")
-    conf = raw.get("confidence") or {}
+    conf = raw.get("confidence")
     ex = raw.get("execution", {})
     events = ", ".join(f"{e.get('kind')} at {e.get('t_s')} s" for e in ex.get("safety_events", [])) or "none"
     if plan:
         decision = (f"plan: {escape(str(plan.get('task')))} target {escape(str(plan.get('target_id')))}, "
                     f"cooperation {plan.get('cooperation')}")
-    elif conf.get("outcome") == "re-observe":
-        cand = conf.get("candidate_plan") or {}
+    elif conf and conf.get("outcome") == "re-observe":
+        cand: Mapping[str, object] = conf.get("candidate_plan") or {}
         decision = (f"re-observe (--confidence {escape(str(conf.get('mode')))}): the candidate "
                     f"{escape(str(cand.get('task')))} target {escape(str(cand.get('target_id')))} rests on "
                     f"uncertain FACTs {escape(', '.join(conf.get('uncertain_facts') or []))}")
     else:
-        decision = (f"no plan ({escape(str((failure or {}).get('stage')))}: "
-                    f"{escape(str((failure or {}).get('message')))})")
+        stage, message = (failure.get("stage"), failure.get("message")) if failure else (None, None)
+        decision = f"no plan ({escape(str(stage))}: {escape(str(message))})"
     return (f'<details id="trial-{escape(t.trial_id)}"{data_attrs(t)}><summary>{escape(t.trial_id)} — '
             f"{escape(t.task_ref)} — {escape(outcome_of(t))}{' — DA' if t.decision_agrees else ''}</summary>"
             f"{image}<p>Reference: {escape(t.task_ref)} target {escape(str(t.target_ref))}, cooperation "
@@ -162,7 +162,7 @@ def plots_html(images: Mapping[str, bytes]) -> str:
                    "</figcaption></figure>" for name, png in images.items())
 
 
-def trials_html(trials: Sequence[TrialRecord], raw: Sequence[Mapping[str, Any]] | None = None,
+def trials_html(trials: Sequence[TrialRecord], raw: Sequence[TrialJson] | None = None,
                 run_dir: Path | None = None, heading: str = "Trials", anchor: str = "trials") -> str:
     """The per-trial part: a section per campaign record, or one row of flags per table row."""
     if raw is not None:
@@ -190,7 +190,7 @@ def intro(n: int, not_measured: str | None) -> str:
 
 
 def to_html(report: Report, tables: Sequence[Table], images: Mapping[str, bytes], trials: Sequence[TrialRecord],
-            raw: Sequence[Mapping[str, Any]] | None = None, run_dir: Path | None = None) -> str:
+            raw: Sequence[TrialJson] | None = None, run_dir: Path | None = None) -> str:
     """The complete page (no external files: styles inline, images as data URIs)."""
     return page(report.source, intro(report.n, report.not_measured) + plots_html(images)
                 + "".join(table_html(t) for t in tables) + trials_html(trials, raw, run_dir))

@@ -3,16 +3,16 @@ loop's looks and revisions (the record fields of agrilogic/sim/push_loop.py)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from html import escape
-from typing import Any
+
+from agrilogic.eval.records.trial_json import ExecutionJson
 
 
-def _n(x: Any, fmt: str = "{:.2f}") -> str:
+def _n(x: float | None, fmt: str = "{:.2f}") -> str:
     return "–" if x is None else fmt.format(x)
 
 
-def pushes_html(execution: Mapping[str, Any]) -> str:
+def pushes_html(execution: ExecutionJson) -> str:
     """One row per push and one line per revision; empty for a record without pushes (old logs)."""
     pushes = execution.get("pushes") or []
     loop = execution.get("loop") or {}
@@ -41,7 +41,7 @@ def pushes_html(execution: Mapping[str, Any]) -> str:
     return head + table + (f"<ul>{revs}</ul>" if revs else "") + no_push_html(execution)
 
 
-def no_push_html(execution: Mapping[str, Any]) -> str:
+def no_push_html(execution: ExecutionJson) -> str:
     """The no-push counterfactual (agrilogic/eval/trial/counterfactual.py): what the approach alone
     did in a copy of the scene; empty where it was not recorded."""
     alone = execution.get("no_push")

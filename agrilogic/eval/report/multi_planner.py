@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from html import escape
 from pathlib import Path
-from typing import Any
 
+from agrilogic import jsonio
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.metrics import section4 as metrics
@@ -112,7 +112,7 @@ def write_multi_report(groups: Sequence[PlannerGroup], out_dir: str | Path, sour
                     f"{n} trials of {len(sections)} planners ({', '.join(s.label for s in sections)}), "
                     "reported per planner.", "", table_markdown(comparison),
                     *(_section_markdown(s) for s in sections)])
-    data: dict[str, Any] = {
+    data: dict[str, object] = {
         "report_version": REPORT_VERSION, "source": source, "n": n,
         "planners": [s.label for s in sections], "comparison": table_json(comparison),
         "by_planner": {s.label: to_json(s.report, s.tables) for s in sections},
@@ -139,7 +139,7 @@ def write_multi_report(groups: Sequence[PlannerGroup], out_dir: str | Path, sour
                             tuple(out / name for name in images), skipped)
 
 
-def multi_json(files: MultiReportFiles) -> dict[str, Any]:
+def multi_json(files: MultiReportFiles) -> jsonio.JsonObject:
     """The JSON written to report.json, read back."""
-    data: dict[str, Any] = json.loads(files.json.read_text(encoding="utf-8"))
+    data: jsonio.JsonObject = json.loads(files.json.read_text(encoding="utf-8"))
     return data

@@ -10,13 +10,13 @@ in one line.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.record import TrialRecord
+from agrilogic.eval.records.trial_json import TrialJson
 
 
 @dataclass(frozen=True)
@@ -25,14 +25,14 @@ class PlannerGroup:
 
     label: str | None
     trials: tuple[TrialRecord, ...]
-    raw: tuple[Mapping[str, Any], ...] | None
+    raw: tuple[TrialJson, ...] | None
 
     @property
     def name(self) -> str:
         return self.label or "all trials"
 
 
-def split(trials: Sequence[TrialRecord], raw: Sequence[Mapping[str, Any]] | None = None) -> tuple[PlannerGroup, ...]:
+def split(trials: Sequence[TrialRecord], raw: Sequence[TrialJson] | None = None) -> tuple[PlannerGroup, ...]:
     """The trials grouped by planner label, in first-appearance order (one group when unlabelled).
 
     Raises:

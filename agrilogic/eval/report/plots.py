@@ -13,9 +13,9 @@ Needs the ``eval`` extra (``pip install agrilogic[eval]``).
 from __future__ import annotations
 
 import io
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
 
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
@@ -32,13 +32,13 @@ BAR = "#4a78b0"
 _PAPER_RATE = {p.key: p for p in PUBLISHED if ":" not in p.key and p.unit in ("rate", "s")}
 
 
-def _figure(width_in: float, height_in: float) -> Any:
+def _figure(width_in: float, height_in: float) -> Figure:
     fig = Figure(figsize=(width_in, height_in), dpi=110, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
 
 
-def _png(fig: Any) -> bytes:
+def _png(fig: Figure) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
     return buf.getvalue()
@@ -51,7 +51,7 @@ def _paper_value(key: str) -> float | None:
     return float(pub.printed.split()[0])
 
 
-def _label(ax: Any, x: float, height: float, text: str, inside: bool) -> None:
+def _label(ax: Axes, x: float, height: float, text: str, inside: bool) -> None:
     """A count on its bar: inside near the top (white), or above a short bar."""
     if inside:
         ax.text(x, height * 0.97, text, ha="center", va="top", fontsize=7, color="white")
@@ -59,12 +59,12 @@ def _label(ax: Any, x: float, height: float, text: str, inside: bool) -> None:
         ax.text(x, height, text, ha="center", va="bottom", fontsize=7)
 
 
-def _not_measured(ax: Any, x: float, what: NotMeasured, y: float = 0.5) -> None:
+def _not_measured(ax: Axes, x: float, what: NotMeasured, y: float = 0.5) -> None:
     ax.text(x, y, f"not measured\n({what.reason})", ha="center", va="center", fontsize=7, color="#666",
             rotation=90)
 
 
-def _rate_bars(ax: Any, title: str, bars: Sequence[tuple[str, Rate | NotMeasured, float | None]]) -> None:
+def _rate_bars(ax: Axes, title: str, bars: Sequence[tuple[str, Rate | NotMeasured, float | None]]) -> None:
     xs = range(len(bars))
     values = [b[1].rate if isinstance(b[1], Rate) and b[1].denominator else 0.0 for b in bars]
     ax.bar(xs, values, color=BAR, width=0.6)
@@ -135,7 +135,7 @@ def fig9(report: Report) -> bytes:
 
 
 #: The strip's rows: label and indicator.
-STRIP_ROWS: tuple[tuple[str, Any], ...] = (
+STRIP_ROWS: tuple[tuple[str, Callable[[TrialRecord], bool | None]], ...] = (
     ("PSR", lambda t: t.psr), ("FnE", lambda t: t.fne), ("CAS", lambda t: t.cas),
     ("no HR", lambda t: not t.hallucination), ("TPA", lambda t: t.task_agrees),
     ("CDA", lambda t: t.coop_agrees), ("TSA", lambda t: t.target_agrees), ("DA", lambda t: t.decision_agrees),

@@ -8,7 +8,7 @@ comparison with the published numbers.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,6 +18,7 @@ from agrilogic.eval.metrics.attribution import CAUSES, KINDS, Attribution, attri
 from agrilogic.eval.metrics.measured import NotMeasured, execution_reason
 from agrilogic.eval.metrics.rate import Rate, Trials, Value
 from agrilogic.eval.metrics.sgg_recall import SggRecall, score_records
+from agrilogic.eval.records.trial_json import TrialJson
 from agrilogic.eval.report.versus import ComparisonRow, compare, matched
 
 
@@ -52,7 +53,7 @@ class Report:
     sgg: SggRecall | None = None
 
 
-def build_report(trials: Trials, source: str, raw: Sequence[Mapping[str, Any]] | None = None) -> Report:
+def build_report(trials: Trials, source: str, raw: Sequence[TrialJson] | None = None) -> Report:
     """Compute every metric and table of the report (``raw``: the campaign's JSON records, for the
     scene-graph recall)."""
     memo: dict[str, Any] = {"all": metrics.compute_all(trials), "by_task": breakdown.by_task(trials),

@@ -8,14 +8,14 @@ reader never sees half a report.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.records.record import TrialRecord
+from agrilogic.eval.records.trial_json import TrialJson
 from agrilogic.eval.report.cooperation import cooperation_section
 from agrilogic.eval.report.header import settings_markdown, summary_markdown
 from agrilogic.eval.report.html import caption, to_html
@@ -87,7 +87,7 @@ def to_markdown(report: Report, tables: Sequence[Table], plots: Sequence[str] = 
     return "\n".join(parts)
 
 
-def to_json(report: Report, tables: Sequence[Table]) -> dict[str, Any]:
+def to_json(report: Report, tables: Sequence[Table]) -> dict[str, object]:
     """Machine-readable report: every metric with its counts, and every table's cells."""
     a = report.attribution
     return {
@@ -112,7 +112,7 @@ def to_json(report: Report, tables: Sequence[Table]) -> dict[str, Any]:
     }
 
 
-def table_json(t: Table) -> dict[str, Any]:
+def table_json(t: Table) -> dict[str, object]:
     return {"title": t.title, "header": list(t.header), "rows": [list(r) for r in t.rows], "note": t.note}
 
 
@@ -145,7 +145,7 @@ def draw(report: Report, trials: Sequence[TrialRecord], plots: bool, prefix: str
 
 
 def write_report(trials: Sequence[TrialRecord], out_dir: str | Path, source: str,
-                 raw: Sequence[Mapping[str, Any]] | None = None, run_dir: Path | None = None,
+                 raw: Sequence[TrialJson] | None = None, run_dir: Path | None = None,
                  plots: bool = True) -> ReportFiles:
     """Write report.md, report.json, the PNG plots and report.html into ``out_dir``.
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 from types import ModuleType
-from typing import Any
 
 from agrilogic.dispatch import Lazy
 
@@ -29,7 +28,7 @@ def _commands() -> ModuleType:
     return commands
 
 
-def add_results_parser(subparsers: Any) -> argparse.ArgumentParser:
+def add_results_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     """Register ``results [--quick] [--out DIR] [--only ROW] [--no-run] ...``."""
     p: argparse.ArgumentParser = subparsers.add_parser(
         "results", help="run the results campaigns and write RESULTS.md beside the paper's tables",

@@ -9,19 +9,19 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.records.log import load_campaign
-from agrilogic.eval.replay.summary import replay_run
+from agrilogic.eval.records.trial_json import TrialJson
+from agrilogic.eval.replay.summary import PlannerReplayJson, ReplayJson, replay_run
 from agrilogic.eval.report.planner_split import PlannerGroup, split
 from agrilogic.eval.report.tables import Report
 from agrilogic.eval.report.writer import write_report
-from agrilogic.eval.results.rows import Row, invocations, robot_missing
+from agrilogic.eval.results.rows import InvocationJson, Row, invocations, robot_missing
 
 #: Artefacts copied next to RESULTS.md per row, then every other PNG report.md links (small text and PNG
 #: only, each at most MAX_ARTEFACT_BYTES; report.html embeds every trial's image and stays behind).
@@ -48,11 +48,11 @@ class RowResult:
     row: Row
     status: str
     report: Report | None = None
-    replay: dict[str, Any] | None = None
-    runs: tuple[dict[str, Any], ...] = ()
+    replay: PlannerReplayJson | None = None
+    runs: tuple[InvocationJson, ...] = ()
     trials_wall_s: float = 0.0
     artefacts: tuple[str, ...] = ()
-    raw: tuple[Mapping[str, Any], ...] = field(default=(), repr=False, compare=False)
+    raw: tuple[TrialJson, ...] = field(default=(), repr=False, compare=False)
 
     @property
     def measured(self) -> bool:
@@ -70,15 +70,15 @@ def _group(folder: Path, label: str, cache: dict[Path, tuple[PlannerGroup, ...]]
     return next((g for g in cache[folder] if g.label == label), None)
 
 
-def _replay(folder: Path, row: Row, n: int) -> dict[str, Any] | None:
+def _replay(folder: Path, row: Row, n: int) -> PlannerReplayJson | None:
     """The row's replay summary, run once per record count (cached as ``replay-LABEL/replay.json``)."""
     target = folder / f"replay-{row.label}"
     cached = target / "replay.json"
     if cached.is_file():
-        data: dict[str, Any] = json.loads(cached.read_text(encoding="utf-8"))
+        data: ReplayJson = json.loads(cached.read_text(encoding="utf-8"))  # written below
         part = data.get("planners", {}).get(row.label)
         if part is not None and part.get("flips_n_records") == n and part.get("oracle_run") == row.oracle:
-            return dict(part)
+            return part.copy()
     try:
         summary = replay_run(folder, target, oracle=row.oracle, counterfactual=True, planners=[row.label])
     except InputError:
@@ -88,7 +88,7 @@ def _replay(folder: Path, row: Row, n: int) -> dict[str, Any] | None:
         return None
     part["flips_n_records"], part["oracle_run"] = n, row.oracle
     write_atomic(cached, json.dumps({**summary, "planners": {row.label: part}}, indent=1) + "\n")
-    return dict(part)
+    return part.copy()
 
 
 def _copy(src_dir: Path, dest_dir: Path, page_dir: Path) -> tuple[str, ...]:

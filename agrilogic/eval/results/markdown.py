@@ -17,10 +17,11 @@ from typing import Any
 from agrilogic.eval.metrics.paper import PUBLISHED
 from agrilogic.eval.metrics.rate import Rate
 from agrilogic.eval.metrics.wilson import with_interval
+from agrilogic.eval.replay.summary import PlannerReplayJson
 from agrilogic.eval.report.cooperation import cooperation_section
 from agrilogic.eval.report.readings import reading_rows, verdict_text
 from agrilogic.eval.results.collect import RowResult
-from agrilogic.eval.results.rows import Settings
+from agrilogic.eval.results.rows import InvocationJson, Settings
 from perception.evaluate import PAPER_TABLE6
 
 #: The comparison groups, by the start of a published number's source.
@@ -104,8 +105,8 @@ def runs_table(results: Sequence[RowResult]) -> list[str]:
     """One line per row: command, N, wall time, machine, commit, status."""
     rows = []
     for r in results:
-        last = r.runs[-1] if r.runs else {}
-        m = last.get("machine") or {}
+        last: InvocationJson = r.runs[-1] if r.runs else {}
+        m: Mapping[str, object] = last.get("machine") or {}
         campaign_wall = sum(float(x.get("wall_s", 0.0)) for x in r.runs)
         n = f"{r.report.n} / {r.row.trials}" if r.report else f"0 / {r.row.trials}"
         wall = (f"{_wall(r.trials_wall_s)} (trials); campaign {_wall(campaign_wall)}" if r.report else "–")
@@ -153,6 +154,13 @@ def _published_rows(results: Sequence[RowResult]) -> list[str]:
     return out
 
 
+def _logged_and_oracle(rp: PlannerReplayJson, key: str) -> tuple[list[int], list[int]]:
+    """The replay's [agreeing, N] pairs of one reading (``decision`` or ``cooperation``), logged and oracle."""
+    if key == "decision":
+        return rp["logged_decision"], rp["oracle_decision"]
+    return rp["logged_cooperation"], rp["oracle_cooperation"]
+
+
 def _extra_rows(results: Sequence[RowResult]) -> list[str]:
     done = [r for r in results if r.report is not None]
     if not done:
@@ -167,7 +175,7 @@ def _extra_rows(results: Sequence[RowResult]) -> list[str]:
             if rp is None or not rp.get("oracle_run"):
                 line.append("not run" if rp is None else "oracle off for this row (docs/evaluation.md)")
             else:
-                (a, n), (b, _) = rp[f"logged_{key}"], rp[f"oracle_{key}"]
+                (a, n), (b, _) = _logged_and_oracle(rp, key)
                 line.append(f"{a}/{n} → {b}/{n} ({b - a:+d})")
         rows.append(line)
     line = ["Counterfactual replay: flips resolved by editing the suspected occluded FACT", "–"]

@@ -19,7 +19,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 RBY1_URDF = "../shared/robots/rby1a/model.urdf"
 RUNS_NAME = "results-runs.jsonl"
@@ -148,7 +148,27 @@ def robot_missing(row: Row) -> str | None:
     return None
 
 
-def machine() -> dict[str, Any]:
+class MachineJson(TypedDict):
+    """The machine a campaign ran on (no host names, no paths)."""
+
+    cores: int
+    cpu: str
+    python: str
+
+
+class InvocationJson(TypedDict, total=False):
+    """One logged invocation of a row's campaign (a line of ``results-runs.jsonl``)."""
+
+    command: str
+    wall_s: float
+    exit: int | None
+    started_utc: str
+    machine: MachineJson
+    commit: str
+    tail: list[str]
+
+
+def machine() -> MachineJson:
     """Cores and CPU model of this machine (no host names, no paths)."""
     model = platform.processor() or platform.machine()
     try:
@@ -190,7 +210,7 @@ def shown_command(argv: Sequence[str], out: Path) -> str:
     return "agrilogic " + " ".join(shlex.quote(a) if a.startswith("OUT/") is False else a for a in parts)
 
 
-def run_campaign_of(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> dict[str, Any]:
+def run_campaign_of(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> InvocationJson:
     """Run or resume the row's campaign; returns (and logs) the invocation's record."""
     argv = campaign_argv(row, rows, out, s)
     folder = out / row.campaign
@@ -204,9 +224,10 @@ def run_campaign_of(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> di
     except KeyboardInterrupt:  # the campaign got the same SIGINT: let it finish its last record, then log
         interrupted = True
         text, _ = proc.communicate()
-    entry = {"command": shown_command(argv, out), "wall_s": round(time.time() - start, 1), "exit": proc.returncode,
-             "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(start)), "machine": machine(),
-             "commit": git_commit(), "tail": (text or "").strip().splitlines()[-3:]}
+    entry: InvocationJson = {
+        "command": shown_command(argv, out), "wall_s": round(time.time() - start, 1), "exit": proc.returncode,
+        "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(start)), "machine": machine(),
+        "commit": git_commit(), "tail": (text or "").strip().splitlines()[-3:]}
     with open(folder / RUNS_NAME, "a", encoding="utf-8") as fh:
         fh.write(json.dumps(entry) + "\n")
     if interrupted:
@@ -214,7 +235,7 @@ def run_campaign_of(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> di
     return entry
 
 
-def invocations(folder: Path) -> list[dict[str, Any]]:
+def invocations(folder: Path) -> list[InvocationJson]:
     """Every logged invocation of a campaign folder (oldest first; none when it never ran)."""
     path = folder / RUNS_NAME
     if not path.is_file():
