@@ -8,12 +8,14 @@ once per session.
 
 from __future__ import annotations
 
+import importlib.abc
 import importlib.util
 import io
 import json
 import re
 import sys
 from collections.abc import Callable, Iterable, Sequence
+from importlib.machinery import ModuleSpec
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -35,19 +37,23 @@ GOLDEN = Path(__file__).resolve().parent / "golden"
 ASP = ROOT / "asp"
 
 
-def _register_solver_oracle() -> None:
-    """Make tests/solver_oracle.py importable as ``solver_oracle`` (``--import-mode=importlib``
-    cannot import a sibling file by name; this conftest is imported before every test module)."""
-    if "solver_oracle" in sys.modules:
-        return
-    spec = importlib.util.spec_from_file_location("solver_oracle", Path(__file__).with_name("solver_oracle.py"))
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["solver_oracle"] = module
-    spec.loader.exec_module(module)
+#: Helper modules beside this file that tests import by name: tests/NAME.py is ``import NAME``.
+HELPERS = ("solver_oracle", "hand_canopy")
 
 
-_register_solver_oracle()
+class _Helpers(importlib.abc.MetaPathFinder):
+    """Finds :data:`HELPERS` (``--import-mode=importlib`` cannot import a sibling file by name;
+    this conftest is imported before every test module). A helper is loaded when first imported,
+    so the simulator's ``hand_canopy`` costs nothing to the tests that never use it."""
+
+    def find_spec(self, fullname: str, path: object = None, target: object = None) -> ModuleSpec | None:
+        if fullname not in HELPERS:
+            return None
+        return importlib.util.spec_from_file_location(fullname, Path(__file__).with_name(f"{fullname}.py"))
+
+
+if not any(isinstance(f, _Helpers) for f in sys.meta_path):
+    sys.meta_path.append(_Helpers())
 
 
 # ---------------------------------------------------------------------------

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.sim.access import push_succeeded, surface_points
 from agrilogic.sim.bundle import scene_from_canopy
 from agrilogic.sim.execute import execute_plan
-from agrilogic.sim.fixtures import hand_scene
 
 pytest.importorskip("pinocchio")
 pytest.importorskip("ompl")

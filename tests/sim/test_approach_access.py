@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.sim.approach_access import approach_alone, approach_point_m
 from agrilogic.sim.bundle import scene_from_canopy
-from agrilogic.sim.fixtures import hand_scene
 
 
 def test_approach_point_is_eq_26_in_front_of_the_target_along_the_optical_axis() -> None:

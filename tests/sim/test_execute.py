@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.sim.bundle import scene_from_canopy
 from agrilogic.sim.executable import points_b
 from agrilogic.sim.execute import Executor, execute_plan
-from agrilogic.sim.fixtures import hand_scene
 from motion.primitives import displaced_point, push_direction
 
 

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from hand_canopy import hand_scene  # registered by tests/conftest.py
+
 from agrilogic.sim.bundle import scene_from_canopy
-from agrilogic.sim.fixtures import hand_scene
 
 
 def _triples(graph: dict) -> set[tuple[str, str, str]]:

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.sim.bundle import generate_scene, scene_from_canopy
-from agrilogic.sim.fixtures import hand_scene
 
 
 @pytest.mark.parametrize(("plate", "colour", "expected"), [

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hand_canopy import HAND_FRUIT_B, hand_scene  # registered by tests/conftest.py
 
 from agrilogic.sim.canopy import place_canopy
-from agrilogic.sim.fixtures import HAND_FRUIT_B, hand_scene
 from agrilogic.sim.placement import (
     DEPTH_MAX_M,
     LATERAL_MAX_M,

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.eval.trial.spec import GT_K_REL
 from agrilogic.facts import build_facts
@@ -14,7 +15,6 @@ from agrilogic.gates import GateConfig
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.bundle import build_scene, scene_from_canopy
 from agrilogic.sim.execute import execute_plan
-from agrilogic.sim.fixtures import hand_scene
 from agrilogic.sim.push_loop import LoopConfig, part_geoms
 from agrilogic.sim.revise import ClingoReviser, revision_verifier
 from agrilogic.verify import Verifier

@@ -7,9 +7,9 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from hand_canopy import HAND_FRUIT_B, hand_scene  # registered by tests/conftest.py
 
 from agrilogic.errors import InputError
-from agrilogic.sim.fixtures import HAND_FRUIT_B, hand_scene
 from agrilogic.sim.mjcf import compile_scene
 from agrilogic.sim.render import SceneRenderer, check_resolution, d435i_intrinsics, project
 from motion.camera import back_project

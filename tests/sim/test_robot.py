@@ -7,11 +7,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.errors import InputError
 from agrilogic.sim.bundle import build_scene, scene_from_canopy
 from agrilogic.sim.execute import ExecConfig, execute_plan
-from agrilogic.sim.fixtures import hand_scene
 from agrilogic.sim.rig import HEAD_T_BASE_CAMERA, T_BASE_CAMERA
 from agrilogic.sim.track import along_line, stop_at_waypoints
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.sim.bundle import scene_from_canopy
 from agrilogic.sim.execute import ExecConfig
-from agrilogic.sim.fixtures import hand_scene
 from agrilogic.sim.track import stop_at_waypoints
 
 pytest.importorskip("pinocchio")

@@ -5,11 +5,12 @@ from __future__ import annotations
 
 from typing import Any
 
+from hand_canopy import hand_scene  # registered by tests/conftest.py
+
 from agrilogic.eval.trial.counterfactual import add_no_push, no_push_counterfactual, no_push_plan
 from agrilogic.eval.trial.resources import Modules
 from agrilogic.sim.bundle import scene_from_canopy
 from agrilogic.sim.execute import ExecConfig
-from agrilogic.sim.fixtures import hand_scene
 
 
 def _plan(target: int, leaf: int | None) -> dict[str, Any]:

@@ -1,4 +1,8 @@
-"""Hand-built tiny canopies with known geometry (tests, docs, debugging)."""
+"""Hand-built tiny canopies with known geometry, for the simulator's tests.
+
+Test-only: tests/conftest.py makes it importable as ``hand_canopy`` (``from hand_canopy import
+hand_scene``), as ``--import-mode=importlib`` cannot import a sibling file by name.
+"""
 
 from __future__ import annotations
 
