@@ -9,8 +9,14 @@ Reads the ``execution.pushes`` and ``execution.loop`` fields of each campaign's 
    touched the occluder, occluder displacement and Δ visible fraction (median [quartiles]),
    access clear after;
 3. the gate's predicted clearance (motion/clearing.py) against the measured Δ visible fraction:
-   mean error, mean absolute error and Pearson r per family;
+   mean error, mean absolute error and Pearson r per family, and the same errors of the calibrated
+   prediction (``calibrated_clearance``, what ``--push-direction ranked`` ranks by);
 4. ``--per-trial``: every reference-cooperative trial of the first two campaigns side by side.
+
+A trial run with ``--at-max-pushes approach`` whose primary arm approached without a clear look
+(``execution.loop.approached_uncleared``) is marked ``U``; the "coop. success, stop at max" column
+counts the cooperative successes without those (what ``--at-max-pushes stop`` would have scored: the
+same trial up to the last push, then no approach).
 
 Usage: python benchmarks/push_outcomes.py RUN_DIR [RUN_DIR ...] [--per-trial]
 """
@@ -23,6 +29,8 @@ import statistics
 import sys
 from pathlib import Path
 from typing import Any
+
+from motion.clearing import calibrated_clearance
 
 
 def _records(run: Path) -> list[dict[str, Any]]:
@@ -59,6 +67,7 @@ def campaign_row(run: Path, recs: list[dict[str, Any]]) -> str:
     extra = [float(lp.get("extra_time_s", 0.0)) for lp in loops if lp]
     protocol = next((str(lp["protocol"]) for lp in loops if lp.get("protocol")), "single")
     ok = sum(bool(e.get("success")) for e in ex)
+    ok_stop = sum(bool(e.get("success")) and not (e.get("loop") or {}).get("approached_uncleared") for e in ex)
     ok_all = sum(bool(r["execution"].get("success")) for r in recs)
     safe_all = sum(r["execution"].get("outcome") == "success_safe" for r in recs)
     risk = sum(r["execution"].get("outcome") == "success_with_safety_risk" for r in recs)
@@ -66,7 +75,7 @@ def campaign_row(run: Path, recs: list[dict[str, Any]]) -> str:
     non_ok = sum(bool(r["execution"].get("success")) for r in non)
     mean_extra = statistics.mean(extra) if extra else 0.0
     return (f"| `{run.name}` | {protocol} | {len(recs)} | {ok_all} ({safe_all} safe, {risk} risk) | "
-            f"{non_ok} / {len(non)} | **{ok} / {len(coop)}** | {len(pushed)} | "
+            f"{non_ok} / {len(non)} | **{ok} / {len(coop)}** | {ok_stop} / {len(coop)} | {len(pushed)} | "
             f"{n_push / max(1, len(coop)):.2f} | {looks / max(1, len(coop)):.2f} | {revs} | {mean_extra:.2f} | "
             f"{', '.join(f'{k} {v}' for k, v in sorted(ends.items())) or '–'} |")
 
@@ -81,7 +90,8 @@ def push_tables(runs: list[tuple[Path, list[dict[str, Any]]]]) -> list[str]:
     out = ["| campaign | direction | pushes | touched | displacement [m] median | Δ visible fraction "
            "median [q1, q3] | access clear after |", "|---|---|---|---|---|---|---|"]
     cal = ["| campaign | direction | pushes with a prediction | predicted clearance mean | measured Δ mean | "
-           "mean error (pred − meas) | mean abs. error | Pearson r |", "|---|---|---|---|---|---|---|---|"]
+           "mean error (pred − meas) | mean abs. error | Pearson r | calibrated mean | calibrated: mean error | "
+           "calibrated: mean abs. error |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for run, recs in runs:
         fam: dict[str, list[dict[str, Any]]] = collections.defaultdict(list)
         for r in recs:
@@ -97,16 +107,21 @@ def push_tables(runs: list[tuple[Path, list[dict[str, Any]]]]) -> list[str]:
             clear = sum(bool(p.get("clear_after")) for p in ps)
             out.append(f"| `{run.name}` | {name} | {len(ps)} | {touched} | "
                        f"{statistics.median(disp) if disp else float('nan'):.3f} | {_q(dv)} | {clear} |")
+            kept = [p for p in ps if p.get("predicted_clearance") is not None
+                    and p.get("visible_fraction_after") is not None and p.get("visible_fraction_before") is not None]
             pairs = [(float(p["predicted_clearance"]), p["visible_fraction_after"] - p["visible_fraction_before"])
-                     for p in ps if p.get("predicted_clearance") is not None
-                     and p.get("visible_fraction_after") is not None and p.get("visible_fraction_before") is not None]
+                     for p in kept]
+            cals = [calibrated_clearance(str(p["direction"]), float(p["predicted_clearance"])) for p in kept]
             if pairs:
                 pr, me = [a for a, _ in pairs], [b for _, b in pairs]
                 err = [a - b for a, b in pairs]
+                cerr = [c - b for c, b in zip(cals, me, strict=True)]
                 r_ = _pearson(pr, me)
                 cal.append(f"| `{run.name}` | {name} | {len(pairs)} | {statistics.mean(pr):.3f} | "
                            f"{statistics.mean(me):+.3f} | {statistics.mean(err):+.3f} | "
-                           f"{statistics.mean(abs(e) for e in err):.3f} | {'–' if r_ is None else f'{r_:+.2f}'} |")
+                           f"{statistics.mean(abs(e) for e in err):.3f} | {'–' if r_ is None else f'{r_:+.2f}'} | "
+                           f"{statistics.mean(cals):.3f} | {statistics.mean(cerr):+.3f} | "
+                           f"{statistics.mean(abs(e) for e in cerr):.3f} |")
     return [*out, "", *cal]
 
 
@@ -126,7 +141,8 @@ def per_trial(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> list[str]:
             ps = "; ".join(f"{p.get('direction')} {p['visible_fraction_after'] - p['visible_fraction_before']:+.2f} "
                            f"{'T' if p.get('contact_occluder') else '-'}{'C' if p.get('clear_after') else 'B'}"
                            for p in e.get("pushes") or [] if p.get("visible_fraction_after") is not None)
-            return f"{e.get('outcome') or e.get('abort_reason')} ({ps or 'no push'})"
+            u = " U" if (e.get("loop") or {}).get("approached_uncleared") else ""
+            return f"{e.get('outcome') or e.get('abort_reason')}{u} ({ps or 'no push'})"
         end = ((o or {}).get("execution", {}).get("loop") or {}).get("end", "–")
         out.append(f"| {r['trial_id']} | {r['config']['scenario']} | {desc(r)} | {desc(o)} | {end} |")
     return out
@@ -135,9 +151,10 @@ def per_trial(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> list[str]:
 def main(argv: list[str]) -> None:
     runs = [Path(a) for a in argv if not a.startswith("--")]
     loaded = [(run, _records(run)) for run in runs]
-    print("| campaign | protocol | N | success | non-coop. success | **coop. success** | coop. with a push | "
-          "pushes / coop. trial | looks / coop. trial | revisions | extra time / trial [s] | loop ends |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| campaign | protocol | N | success | non-coop. success | **coop. success** | coop. success, stop at max "
+          "| coop. with a push | pushes / coop. trial | looks / coop. trial | revisions | extra time / trial [s] "
+          "| loop ends |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for run, recs in loaded:
         print(campaign_row(run, recs))
     print()
