@@ -152,9 +152,10 @@ class FeasibilityGate:
             # the kept push is predicted not to clear: the other arm as pusher (GateConfig.clearing_pusher)
             other = "left" if primary == "right" else "right"
             alt = self._screen_all(geometry, q0, actions, target, other)
-            if not any(v.is_error for v in alt[1]) and \
-                    (self._clearance(alt[0]) is None or self._clearance(alt[0]) > self._clearance(results)):
-                (results, violations), primary, mirrored = alt, other, True
+            if not any(v.is_error for v in alt[1]):
+                alt_clearance, kept_clearance = self._clearance(alt[0]), self._clearance(results)
+                if alt_clearance is None or (kept_clearance is not None and alt_clearance > kept_clearance):
+                    (results, violations), primary, mirrored = alt, other, True
         return FeasibilityReport(
             scene_id, robot.name, robot.source, self.seed,
             geometry.camera.source, tuple(results), (*warnings, *violations),
