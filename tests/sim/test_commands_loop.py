@@ -51,3 +51,13 @@ def test_sim_run_closed_loop_needs_the_robot_and_a_sane_bound(tmp_path: Path) ->
         _run(["sim", "run", str(out), str(plan), "--arms", "proxy", "--loop", "closed"])
     with pytest.raises(InputError, match="1..5"):
         _run(["sim", "run", str(out), str(plan), "--max-pushes", "9"])
+
+
+@pytest.mark.skipif(not HAS_MOTION, reason="the robot arms need the motion extra")
+def test_sim_run_at_max_pushes_approach_approaches_after_the_last_push(tmp_path: Path) -> None:
+    out, plan = _bundle_and_plan(tmp_path)  # seed 8: the first push leaves the target hidden
+    _run(["sim", "run", str(out), str(plan), "--json", "--no-record", "--loop", "closed", "--max-pushes", "1",
+          "--at-max-pushes", "approach"])
+    outcome = json.loads((out / "trial" / "outcome.json").read_text())
+    assert outcome["loop"]["end"] == "max_pushes" and outcome["loop"]["approached_uncleared"] is True
+    assert [a["primitive"] for a in outcome["actions"]] == ["push", "approach"]
