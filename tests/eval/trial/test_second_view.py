@@ -1,0 +1,84 @@
+"""A second view when unsure (agrilogic/eval/trial/second_view.py and observe_view.py): the camera moves,
+the scene is rendered again and perceived, the graphs are fused and the planner plans on the fused FACTs."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+pytest.importorskip("mujoco")
+
+from hand_canopy import hand_scene  # noqa: E402 (registered by tests/conftest.py)
+
+import agrilogic.eval.trial.decide as decide_module  # noqa: E402
+from agrilogic.eval.records.log import record_from_json, record_validator  # noqa: E402
+from agrilogic.eval.trial.confidence import ConfidenceOutcome  # noqa: E402
+from agrilogic.eval.trial.observe_view import render_view  # noqa: E402
+from agrilogic.eval.trial.run import run_trial  # noqa: E402
+from agrilogic.eval.trial.second_view import IMAGE_NAME, OFFSET_M, camera_offset  # noqa: E402
+from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec  # noqa: E402
+from agrilogic.sim.bundle import scene_from_canopy  # noqa: E402
+
+
+def _boxed(u_target: float, u_leaf: float) -> dict[str, Any]:
+    return {"objects": [{"id": 1, "class": "fruit", "bbox": [u_target - 5, 10, u_target + 5, 20]},
+                        {"id": 2, "class": "leaf", "bbox": [u_leaf - 8, 8, u_leaf + 8, 22]}]}
+
+
+def test_the_camera_moves_towards_the_targets_side_of_the_uncertain_leaf() -> None:
+    assert camera_offset(_boxed(100, 80), ["rel(1,occluded,2)"]) == (OFFSET_M, 0.0, 0.0)
+    assert camera_offset(_boxed(60, 80), ["rel(1,occluded,2)"]) == (-OFFSET_M, 0.0, 0.0)
+    assert camera_offset(_boxed(60, 80), []) == (OFFSET_M, 0.0, 0.0)
+
+
+def test_an_offset_view_is_rendered_from_the_moved_camera_which_is_put_back() -> None:
+    sim = scene_from_canopy(hand_scene("leaf"), 160, 90)
+    try:
+        t0 = np.asarray(sim.graph["camera"]["T_base_camera"])
+        obs, graph = render_view(sim, (0.1, 0.0, 0.0))
+        t1 = np.asarray(graph["camera"]["T_base_camera"])
+        assert np.allclose(t1[:3, :3], t0[:3, :3], atol=1e-6)
+        assert np.allclose(t1[:3, 3], t0[:3, 3] + 0.1 * t0[:3, 0], atol=1e-5)  # 0.1 m along the image x axis
+        assert not np.array_equal(obs.rgb, sim.obs.rgb)
+        assert np.allclose(sim.renderer.T_base_camera(sim.data), t0, atol=1e-5)  # the camera is back
+        again, _ = render_view(sim)
+        assert np.array_equal(again.rgb, sim.obs.rgb)
+    finally:
+        sim.close()
+
+
+def test_a_withheld_decision_takes_a_second_view_and_plans_on_the_fused_scene(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The first confidence check is made to withhold the plan; the second view is then taken,
+    fused and planned on, and the record says so (a record that validates and reads back)."""
+    real = decide_module.assess
+    calls: list[Any] = []
+
+    def withhold_once(mode: str, planner: str, rules: Any, facts: Any, plan: Any, feasible: bool) -> Any:
+        calls.append(facts)
+        if len(calls) == 1 and plan is not None:
+            return ConfidenceOutcome(mode, "standard", "re-observe", ("rel(0,occluded,1)",), dict(plan))
+        return real(mode, planner, rules, facts, plan, feasible)
+
+    monkeypatch.setattr(decide_module, "assess", withhold_once)
+    cfg = TrialConfig(perception="noise:mild", arms="proxy", width=160, height=90, confidence="reobserve",
+                      second_view=True)
+    (r,) = run_trial(TrialSpec(0, "t0000", 7, "ripe_leaf_occluded"), cfg, [PlannerSpec("rules")], tmp_path)
+    record_validator()(r)
+    record_from_json(r)
+    sv = r["second_view"]
+    assert len(calls) == 2  # planned again, on the fused FACTs
+    assert sv["first"]["outcome"] == "re-observe" and sv["outcome"] == r["confidence"]["outcome"]
+    assert abs(sv["offset_m"][0]) == OFFSET_M and sv["source"] == "error_model"
+    assert sv["image"] is None and not (tmp_path / "trials" / "t0000" / IMAGE_NAME).exists()  # noise: no image
+    fused_ids = {o["id"] for o in r["scene"]["predicted"]["objects"]}
+    assert {m["first"] for m in sv["fusion"]["matched"]} <= fused_ids
+    assert {a["fused"] for a in sv["fusion"]["added"]} <= fused_ids
+    assert "second_view" in r["timing"]["modules"]
+    assert TrialConfig(second_view=False).to_json() == TrialConfig().to_json()
+    assert TrialConfig(second_view=True).to_json()["second_view"] is True
