@@ -150,7 +150,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         f"HTTP request, whose response is capped at {MAX_RESPONSE_BYTES // 2**20} MiB; a timeout is "
                         "a failed attempt and makes a run non-reproducible")
     g = p.add_argument_group("running")
-    g.add_argument("--jobs", type=int, default=1, metavar="K", help="trials in parallel (default 1; at most the CPUs of this machine, unless --ray-address names a "
+    g.add_argument("--jobs", type=int, default=1, metavar="K",
+                   help="trials in parallel (default 1; at most the CPUs of this machine, unless --ray-address names a "
                         "cluster)")
     g.add_argument("--executor", choices=("local", "ray"), default="local",
                    help="local: worker processes on this machine (default); ray: Ray tasks (pip install ray)")
