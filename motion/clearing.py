@@ -297,3 +297,12 @@ def calibrated_clearance(name: str, predicted: float) -> float:
 def predicted_to_clear(name: str, predicted: float) -> bool:
     """Whether candidate ``name`` is predicted to clear the view (:data:`CLEARS_MIN`)."""
     return calibrated_clearance(name, predicted) >= CLEARS_MIN
+
+
+def clearance_tier(name: str, predicted: float) -> int:
+    """``ranked``'s first sort key: 0 an edge start predicted to clear, 1 a start inside the blade
+    predicted to clear, 2 a push predicted not to clear. The logged edge starts of away, up and
+    up_away moved the leaf in 21 of 23 pushes, the blade starts in 8 of 35, whatever their gain."""
+    if not predicted_to_clear(name, predicted):
+        return 2
+    return 1 if calibration_key(name).endswith("_blade") else 0

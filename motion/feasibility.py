@@ -28,7 +28,7 @@ from agrilogic.plan import Action, Plan
 from agrilogic.scene import Scene
 from agrilogic.violation import Violation
 from motion.camera import FloatArray, camera_from_scene
-from motion.clearing import CLEARS_MIN, calibrated_clearance
+from motion.clearing import CLEARS_MIN, calibrated_clearance, clearance_tier
 from motion.collision import CollisionWorld, leaf_obstacles, obstacles_from_scene
 from motion.gate_config import GateConfig
 from motion.primitives import camera_facing_rotation
@@ -162,18 +162,22 @@ class FeasibilityGate:
             (time.perf_counter() - t0) * 1e3, primary, mirrored)
 
     def _clearance(self, results: tuple[ActionResult, ...]) -> float | None:
-        """The least calibrated clearance of the kept pushes when one of them is predicted not to
-        clear (a direction family already tried on that leaf counts 0), else None."""
+        """How well the kept pushes are predicted to clear, the worst of them, higher is better: its
+        calibrated clearance minus its tier (motion/clearing.py ``clearance_tier``; a direction
+        family already tried on that leaf is tier 2 with clearance 0); None when every kept push
+        is an edge start predicted to clear (tier 0: nothing for the other arm to improve)."""
         tried = {(o, direction_family(n)) for o, n in self.config.tried_pushes}
         worst: float | None = None
         for r in results:
             if r.primitive != "push" or r.push_candidate is None:
                 continue
-            gain = 0.0 if (r.object_id, direction_family(r.push_candidate)) in tried else \
-                calibrated_clearance(r.push_candidate, float("nan") if r.predicted_clearance is None
-                                     else r.predicted_clearance)
-            if gain < CLEARS_MIN:
-                worst = gain if worst is None else min(worst, gain)
+            pred = float("nan") if r.predicted_clearance is None else r.predicted_clearance
+            gain, tier = calibrated_clearance(r.push_candidate, pred), clearance_tier(r.push_candidate, pred)
+            if (r.object_id, direction_family(r.push_candidate)) in tried:
+                gain, tier = 0.0, 2
+            if tier > 0 or gain < CLEARS_MIN:
+                score = gain - tier
+                worst = score if worst is None else min(worst, score)
         return worst
 
     def _screen_all(self, geometry: SceneGeometry, q0: FloatArray, actions: list[Any],

@@ -30,6 +30,7 @@ from motion.clearing import (
     axis_distance_m,
     box_in_view_plane,
     calibrated_clearance,
+    clearance_tier,
     clearing_candidates,
     hold_clear,
     paper_candidate,
@@ -137,9 +138,10 @@ def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alph
             centre))
     if not out:
         raise ValueError("no direction perpendicular to the approach axis")
-    if ctx.push_direction == "ranked":  # every candidate by its calibrated clearance (ties: the order above)
-        order = sorted(range(len(out)), key=lambda k: (-round(calibrated_clearance(
-            out[k].name, out[k].predicted_clearance), 6), k))
+    if ctx.push_direction == "ranked":  # by tier, then calibrated clearance (ties: the order above)
+        order = sorted(range(len(out)), key=lambda k: (
+            clearance_tier(out[k].name, out[k].predicted_clearance),
+            -round(calibrated_clearance(out[k].name, out[k].predicted_clearance), 6), k))
         out = tuple(out[k] for k in order)
     return out
 

@@ -162,3 +162,11 @@ def test_pushes_that_never_moved_the_leaf_are_predicted_not_to_clear() -> None:
     assert predicted_to_clear("away", 0.6) and predicted_to_clear("up_away_long", 0.5)
     assert not predicted_to_clear("side_away", 1.0) and not predicted_to_clear("side_away_blade_long", 1.0)
     assert not predicted_to_clear("up_away_blade", 1.0) and not predicted_to_clear("paper", float("nan"))
+
+
+def test_ranked_tiers_put_edge_starts_that_clear_before_blade_starts_and_those_before_the_rest() -> None:
+    from motion.clearing import clearance_tier
+
+    assert clearance_tier("away", 0.6) == 0 == clearance_tier("up_long", 0.5)
+    assert clearance_tier("up_blade", 1.0) == 1 == clearance_tier("away_sweep", 1.0)  # a higher gain than away's
+    assert clearance_tier("side_away", 1.0) == 2 == clearance_tier("up_away_blade_long", 1.0)

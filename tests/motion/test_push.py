@@ -93,7 +93,7 @@ def test_push_start_skips_directions_and_reports_when_none_is_left(gate: Feasibi
 
 
 def test_ranked_keeps_the_candidate_with_the_best_calibrated_clearance_first(gate: FeasibilityGate) -> None:
-    from motion.clearing import calibrated_clearance
+    from motion.clearing import calibrated_clearance, clearance_tier
 
     scene, plan = _case()
     ranked = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False,
@@ -102,8 +102,12 @@ def test_ranked_keeps_the_candidate_with_the_best_calibrated_clearance_first(gat
     clearing = dataclasses.replace(ranked, config=dataclasses.replace(ranked.config, push_direction="clearing"))
     today = clearing.screen(plan, scene).actions[0]
     assert push.feasible and today.feasible
-    assert calibrated_clearance(push.push_candidate, push.predicted_clearance) >= \
-        calibrated_clearance(today.push_candidate, today.predicted_clearance)
+
+    def rank(r: Any) -> tuple[int, float]:
+        return (clearance_tier(r.push_candidate, r.predicted_clearance),
+                -calibrated_clearance(r.push_candidate, r.predicted_clearance))
+
+    assert rank(push) <= rank(today)
 
 
 def test_ranked_gives_the_push_to_the_other_arm_when_the_kept_one_is_predicted_not_to_clear(
