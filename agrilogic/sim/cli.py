@@ -56,7 +56,8 @@ def add_sim_parser(
                    help="seed of the feasibility gate's planner (default 0)")
     p.add_argument("--push-direction", choices=("clearing", "paper", "ranked"), default="clearing",
                    help="push geometry: clearing (default, motion/clearing.py), paper (Eq. 27) or ranked "
-                        "(by the calibrated predicted clearance)")
+                        "(by the calibrated predicted clearance, edge starts first; the other arm pushes when that "
+                        "is better)")
     p.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     p.add_argument("--loop", choices=("single", "closed"), default="single",
                    help="single (default): the plan runs open loop; closed: after every push the scene is "
