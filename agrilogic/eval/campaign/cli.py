@@ -6,6 +6,7 @@
                        [--perception gt|noise:PRESET[@SCALE]|sgg[:CHECKPOINT]] [--mix paper|NAME=COUNT,...]
                        [--seed S] --out DIR [--jobs K] [--executor local|ray] [--width W --height H]
                        [--arms robot|proxy] [--no-execute] [--confidence off|reobserve|conservative]
+                       [--second-view] [--loop single|closed] [--max-pushes N]
     agrilogic campaign sweep --preset PRESET --scales 0,0.5,1,1.5,2 --planner ... --out DIR
     agrilogic campaign replay RUN_DIR [--no-oracle] [--no-counterfactual] [--out DIR]
     agrilogic campaign operating-point --perception sgg[:MODEL] [--taus S,S,...] [--write] --out DIR
