@@ -11,7 +11,7 @@ examples/ files, a few handler-level errors) run in a scratch folder whose ``exa
 tree's, so paths print the same for both trees.
 
 Run:  .venv/bin/python benchmarks/cli_capture.py --tree TREE --out FILE [--parser MODULE:FUNCTION]
-      e.g. git worktree add /tmp/before <commit>; capture --tree /tmp/before and --tree . ; diff the files
+      e.g. git worktree add --detach ../before <commit>; capture --tree ../before and --tree . ; diff the files
 """
 
 from __future__ import annotations

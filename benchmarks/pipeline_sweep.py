@@ -10,8 +10,8 @@ interpreter and ``PYTHONPATH=<tree>`` (benchmarks/tree_env.py also maps ``agrilo
 by record without timings (benchmarks/records_diff.py); so are A's first two (the campaign's own
 determinism). Prints a Markdown table: medians, B/A.
 
-Run:  git worktree add /tmp/before <commit>
-      nice -n 10 .venv/bin/python benchmarks/pipeline_sweep.py --a /tmp/before --b . [--startups 10]
+Run:  git worktree add --detach ../before <commit>
+      nice -n 10 .venv/bin/python benchmarks/pipeline_sweep.py --a ../before --b . [--startups 10]
       [--checks 10] [--campaigns 2] [--trials 5] [--planner rules,asp] [--no-execute]
       [--campaign-arg=--arms=proxy ...] [--out DIR]
 """
