@@ -2,13 +2,14 @@
 
 Issue #30 ("measured before and after on the same machine, runs alternated"): CLI start-up
 (``python -m agrilogic --help``), verifier latency (``agrilogic check`` on an examples/ scene and
-plan, whole process), a small campaign's wall time per trial, and the peak resident memory of each
-process (``os.wait4``: the child and its waited-for descendants). Each tree runs with the same
-interpreter and ``PYTHONPATH=<tree>`` (benchmarks/tree_env.py also maps ``agrilogic.asp`` and the other
+plan, as a whole process and per call of ``agrilogic.cli.main`` inside one process), a small
+campaign's wall time per trial, and the peak resident memory of each process (``os.wait4``: the
+child and its waited-for descendants). Each tree runs with the same interpreter and
+``PYTHONPATH=<tree>`` (benchmarks/tree_env.py also maps ``agrilogic.asp`` and the other
 ``package-dir`` packages into the tree, and checks where every package loads from). One warm-up
-``--help`` per tree first (the bytecode cache). The first campaign of each tree is then compared record
-by record without timings (benchmarks/records_diff.py); so are A's first two (the campaign's own
-determinism). Prints a Markdown table: medians, B/A.
+``--help`` per tree first (the bytecode cache). The first campaign of each tree is then compared
+record by record without timings (benchmarks/records_diff.py); so are each tree's first two (the
+campaign's own determinism). Prints a Markdown table: medians, B/A.
 
 Run:  git worktree add --detach ../before <commit>
       nice -n 10 .venv/bin/python benchmarks/pipeline_sweep.py --a ../before --b . [--startups 10]
@@ -19,6 +20,7 @@ Run:  git worktree add --detach ../before <commit>
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import statistics
@@ -37,6 +39,23 @@ from tree_env import check_tree, tree_env, write_boot  # benchmarks/tree_env.py
 
 SCENE = "examples/fig4_leaf_occlusion.json"
 PLAN = "examples/fig4_leaf_occlusion.plan.json"
+
+#: The verifier's latency inside one process: ``agrilogic.cli.main(["check", SCENE, PLAN])`` called
+#: ``argv[1]`` + 1 times, the first (which loads the modules) left out; writes ``argv[2]`` (JSON).
+INPROC = f"""
+import contextlib, io, json, sys, time
+from agrilogic.cli import main
+calls, out = int(sys.argv[1]), sys.argv[2]
+times, codes = [], set()
+for _ in range(calls + 1):
+    sink = io.StringIO()
+    with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+        t0 = time.perf_counter()
+        codes.add(main(["check", "{SCENE}", "{PLAN}"]))
+        times.append(time.perf_counter() - t0)
+with open(out, "w") as f:
+    json.dump({{"s": times[1:], "codes": sorted(codes)}}, f)
+"""
 
 
 @dataclass(frozen=True)
@@ -120,12 +139,30 @@ def _series(python: str, sides: Sequence[Side], argv_of: Sequence[str] | Callabl
     return out
 
 
+def _inproc(python: str, sides: Sequence[Side], repeats: int, calls: int, timeout_s: float,
+            scratch: Path) -> dict[str, list[float]]:
+    """Per process (alternated A B A B), the median seconds of one in-process ``check`` call (:data:`INPROC`)."""
+    out: dict[str, list[float]] = {s.label: [] for s in sides}
+    for i, side in alternate(sides, repeats):
+        result = scratch / f"inproc_{side.label}{i}.json"
+        sample = measure([python, "-c", INPROC, str(calls), str(result)], side.env, side.cwd, timeout_s)
+        if sample.returncode != 0:
+            raise RuntimeError(f"in-process check in {side.tree} failed (exit {sample.returncode})")
+        data = json.loads(result.read_text())
+        out[side.label].append(statistics.median(data["s"]))
+        print(f"  check in-process {side.label} #{i}: {1000 * out[side.label][-1]:.2f} ms, "
+              f"exit codes {data['codes']}", file=sys.stderr)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="pipeline_sweep.py", description=__doc__.splitlines()[0])
     ap.add_argument("--a", type=Path, required=True, help="tree A (before), e.g. a git worktree")
     ap.add_argument("--b", type=Path, required=True, help="tree B (after)")
     ap.add_argument("--startups", type=int, default=10, help="--help runs per tree (default 10)")
     ap.add_argument("--checks", type=int, default=10, help="check runs per tree (default 10)")
+    ap.add_argument("--calls", type=int, default=50,
+                    help="in-process check calls per process, one process per --checks run (default 50)")
     ap.add_argument("--campaigns", type=int, default=2, help="campaign runs per tree (default 2)")
     ap.add_argument("--trials", type=int, default=5, help="trials per campaign (default 5)")
     ap.add_argument("--planner", default="rules,asp", help="campaign --planner (default rules,asp)")
@@ -157,6 +194,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         t0 = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
         helps = _series(python, sides, ["--help"], args.startups, args.timeout, "--help")
         checks = _series(python, sides, ["check", SCENE, PLAN], args.checks, args.timeout, "check")
+        inproc = _inproc(python, sides, args.checks, args.calls, args.timeout, Path(tmp))
         camp_extra = ["--no-execute"] if args.no_execute else []
 
         def campaign_argv(side: Side, i: int) -> list[str]:
@@ -175,6 +213,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         rows = [
             ("CLI start-up `--help` [s]", *wall(helps), "{:.3f}"),
             ("`check` fig4, whole process [s]", *wall(checks), "{:.3f}"),
+            (f"`check` fig4 in-process, per call [ms] (median of {args.calls})",
+             [1000 * x for x in inproc["A"]], [1000 * x for x in inproc["B"]], "{:.2f}"),
             (f"campaign wall per trial [s] ({args.trials} trials x {args.planner})", *wall(camps, args.trials),
              "{:.2f}"),
             ("peak RSS `--help` [MiB]", *mib(helps), "{:.0f}"),

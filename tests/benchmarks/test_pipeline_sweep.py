@@ -11,6 +11,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 
 import pipeline_sweep as ps  # noqa: E402
+import tree_env  # noqa: E402
 
 
 def _side(label: str, tmp_path: Path) -> ps.Side:
@@ -51,3 +52,13 @@ def test_a_non_empty_out_folder_is_refused(tmp_path: Path, capsys: pytest.Captur
         ps.main(["--a", ".", "--b", ".", "--out", str(tmp_path)])
     assert exc.value.code == 2
     assert "not empty" in capsys.readouterr().err
+
+
+def test_in_process_check_times_the_projects_verifier(tmp_path: Path) -> None:
+    root = Path(__file__).resolve().parents[2]
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    (cwd / "examples").symlink_to(root / "examples")
+    side = ps.Side("A", root, tree_env.tree_env(root, tree_env.write_boot(tmp_path / "boot")), cwd)
+    got = ps._inproc(sys.executable, [side], repeats=1, calls=2, timeout_s=300, scratch=tmp_path)
+    assert list(got) == ["A"] and len(got["A"]) == 1 and 0 < got["A"][0] < 60
