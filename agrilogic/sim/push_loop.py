@@ -181,6 +181,10 @@ class LoopResult:
                "extra_time_s": round(self.extra_time_s, 3), "end": self.end}
         if loop.at_max_pushes != "stop":  # records from before the option keep their fields
             out.update(at_max_pushes=loop.at_max_pushes, approached_uncleared=self.approached_uncleared)
+        if loop.look is not None:  # the robot's own look decided; how often the simulator's agreed
+            seen = [p for p in self.pushes if p.seen is not None]
+            out.update(look="robot", looks_agreeing_with_simulator=sum(p.seen.clear == p.clear_after
+                                                                       for p in seen if p.seen is not None))
         return out
 
 

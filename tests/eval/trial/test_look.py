@@ -97,6 +97,7 @@ def test_the_look_under_sgg_runs_the_model_on_the_new_frame(arms: Arms, monkeypa
     assert seen["source"] == "model" and seen["target_seen"] is True and seen["clear"] is True
     assert seen["flexible_occluders"] == [] and out.pushes[0]["clear_after"] is True  # robot and simulator agree
     assert out.loop["end"] == "clear" and [a.primitive for a in out.actions] == ["push", "approach"]
+    assert out.loop["look"] == "robot" and out.loop["looks_agreeing_with_simulator"] == 1
 
 
 def test_the_robots_verdict_decides_not_the_simulators(arms: Arms, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -107,4 +108,5 @@ def test_the_robots_verdict_decides_not_the_simulators(arms: Arms, monkeypatch: 
     assert p["clear_after"] is True  # the simulator's measurement
     assert p["seen"]["target_seen"] is False and p["seen"]["clear"] is False  # the robot's look
     assert out.loop["end"] != "clear" and out.loop["revisions"]
+    assert out.loop["looks_agreeing_with_simulator"] < len(out.pushes)
     assert "approach" not in [a.primitive for a in out.actions] and not out.success
