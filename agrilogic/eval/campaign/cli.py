@@ -87,7 +87,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                    help="push geometry of the motion gate: clearing (default; the occluder is "
                         "moved out of the line of sight, motion/clearing.py), paper (Eq. 27) or ranked (every clearing "
                         "candidate by its predicted clearance calibrated on logged pushes, edge starts first, and the "
-                        "other arm pushes when the kept push is not an edge start predicted to clear; motion/clearing.py)")
+                        "other arm pushes when the kept push is not an edge start predicted to clear; "
+                        "motion/clearing.py)")
     g.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     g.add_argument("--loop", choices=("single", "closed"), default="single",
                    help="single (default): the paper's protocol, one plan executed open loop; closed: after "
