@@ -10,13 +10,19 @@ otherwise shows ``image not embedded: REASON`` in the trial's section and goes o
 * it is a regular file of at most :data:`MAX_IMAGE_BYTES` (checked before reading; the read
   itself stops at the bound);
 * its first bytes are a PNG or JPEG signature (the campaign writes PNG).
+
+The same checks hold for every image a record names: the trial's image (``scene.image``), the
+robot's look after a push (``execution.pushes[].seen.image``) and the second view
+(``second_view.image``); :func:`image_html` is the one way the page shows any of them.
 """
 
 from __future__ import annotations
 
+import base64
 import os
 import stat
 from dataclasses import dataclass
+from html import escape
 from pathlib import Path
 
 #: Largest image file report.html embeds [bytes]; a campaign's 320 x 180 PNG is about 100 KB.
@@ -79,3 +85,17 @@ def image_to_embed(name: object, log_dir: Path, root: Path | None = None) -> Emb
     if mime is None:
         return Embedded(reason="not a PNG or JPEG image")
     return Embedded(data, mime)
+
+
+def img_tag(data: bytes, alt: str, mime: str = "image/png") -> str:
+    """An ``<img>`` with ``data`` inline as a data URI (the page references no file)."""
+    return f'<img alt="{escape(alt)}" src="data:{mime};base64,{base64.b64encode(data).decode("ascii")}">'
+
+
+def image_html(name: object, log_dir: Path, alt: str, what: str = "image", root: Path | None = None) -> str:
+    """The image a record names, embedded when :func:`image_to_embed` allows it, else the line
+    ``WHAT not embedded: REASON``."""
+    found = image_to_embed(name, log_dir, root)
+    if found.data is not None:
+        return img_tag(found.data, alt, found.mime)
+    return f'<p class="note">{escape(what)} not embedded: {escape(found.reason)}</p>'

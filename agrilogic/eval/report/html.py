@@ -9,7 +9,6 @@ each trial is one row of flags.
 
 from __future__ import annotations
 
-import base64
 from collections.abc import Mapping, Sequence
 from html import escape
 from pathlib import Path
@@ -18,8 +17,9 @@ from agrilogic.eval.metrics.breakdown import outcome_of
 from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.records.table import COLUMNS
 from agrilogic.eval.records.trial_json import TrialJson
-from agrilogic.eval.report.embed import image_to_embed
+from agrilogic.eval.report.embed import image_html, img_tag
 from agrilogic.eval.report.html_filters import data_attrs, filter_bar, script
+from agrilogic.eval.report.html_looks import second_view_html, second_view_on
 from agrilogic.eval.report.html_pushes import pushes_html
 from agrilogic.eval.report.tables import Report, Table
 
@@ -45,10 +45,6 @@ padding:.5em;font-size:.8em;max-height:20em;overflow:auto} details{margin:.4em 0
 summary{cursor:pointer;font-weight:600} .missing{color:#b03a2e} .false{color:#a66d00} .ok{color:#2e7d32}
 .filters{background:#f7f7f7;padding:.5em;border:1px solid #ddd} .filters label{margin-right:1em}
 """
-
-
-def _img(data: bytes, alt: str, mime: str = "image/png") -> str:
-    return f'<img alt="{escape(alt)}" src="data:{mime};base64,{base64.b64encode(data).decode("ascii")}">'
 
 
 def table_html(t: Table) -> str:
@@ -120,13 +116,11 @@ def _attempts(raw: TrialJson) -> str:
     return "".join(out) or "<p>No generation attempts logged.</p>"
 
 
-def _trial_section(t: TrialRecord, raw: TrialJson, run_dir: Path | None) -> str:
+def _trial_section(t: TrialRecord, raw: TrialJson, run_dir: Path | None, second_view: bool = False) -> str:
     scene = raw.get("scene", {}) or {}
     image = ""
     if scene.get("image") and run_dir is not None:  # only an image file inside the run (report/embed.py)
-        found = image_to_embed(scene["image"], run_dir)
-        image = (_img(found.data, f"trial {t.trial_id}", found.mime) if found.data is not None else
-                 f'<p class="note">image not embedded: {escape(found.reason)}</p>')
+        image = image_html(scene["image"], run_dir, f"trial {t.trial_id}")
     graph = scene.get("predicted") or scene.get("ground_truth")
     rels = "; ".join(f"{r.get('subject')} {r.get('predicate')} {r.get('object')}"
                      for r in (graph.get("relations", []) if graph else [])) or "–"
@@ -149,16 +143,17 @@ def _trial_section(t: TrialRecord, raw: TrialJson, run_dir: Path | None) -> str:
     return (f'<details id="trial-{escape(t.trial_id)}"{data_attrs(t)}><summary>{escape(t.trial_id)} — '
             f"{escape(t.task_ref)} — {escape(outcome_of(t))}{' — DA' if t.decision_agrees else ''}</summary>"
             f"{image}<p>Reference: {escape(t.task_ref)} target {escape(str(t.target_ref))}, cooperation "
-            f"{t.coop_ref}. {decision}.</p><p><b>Scene graph relations</b>: {escape(rels)}</p>{_atoms(raw)}"
+            f"{t.coop_ref}. {decision}.</p>{second_view_html(raw, run_dir, second_view)}"
+            f"<p><b>Scene graph relations</b>: {escape(rels)}</p>{_atoms(raw)}"
             f"<p><b>Attempts</b></p>{_attempts(raw)}"
             f"<p><b>Outcome</b>: {escape(outcome_of(t))}; executed {t.executed}, success {t.success}, "
             f"time {t.exec_time_s} s, safety events: {escape(events)}. Flags: PSR {t.psr}, FnE {t.fne}, "
-            f"CAS {t.cas}, HR {t.hallucination}.</p>{pushes_html(ex)}</details>")
+            f"CAS {t.cas}, HR {t.hallucination}.</p>{pushes_html(ex, run_dir)}</details>")
 
 
 def plots_html(images: Mapping[str, bytes]) -> str:
     """Every plot as an embedded figure with its caption."""
-    return "".join(f"<figure>{_img(png, name)}<figcaption class='note'>{escape(caption(name))}"
+    return "".join(f"<figure>{img_tag(png, name)}<figcaption class='note'>{escape(caption(name))}"
                    "</figcaption></figure>" for name, png in images.items())
 
 
@@ -166,9 +161,9 @@ def trials_html(trials: Sequence[TrialRecord], raw: Sequence[TrialJson] | None =
                 run_dir: Path | None = None, heading: str = "Trials", anchor: str = "trials") -> str:
     """The per-trial part: a section per campaign record, or one row of flags per table row."""
     if raw is not None:
-        box = f"{anchor}-list"
+        box, second = f"{anchor}-list", second_view_on(run_dir)  # --second-view: say where none was taken
         return (f'<h2 id="{escape(anchor)}">{escape(heading)}</h2><div id="{escape(box)}">{filter_bar(trials)}'
-                + "".join(_trial_section(t, r, run_dir) for t, r in zip(trials, raw, strict=True))
+                + "".join(_trial_section(t, r, run_dir, second) for t, r in zip(trials, raw, strict=True))
                 + f"</div>{script(box)}")
     return _flag_table(trials)
 

@@ -1,19 +1,24 @@
-"""The per-trial viewer's push part: every executed push as measured in MuJoCo and the closed
-loop's looks and revisions (the record fields of agrilogic/sim/push_loop.py)."""
+"""The per-trial viewer's push part: every executed push as measured in MuJoCo, the closed
+loop's looks and revisions (the record fields of agrilogic/sim/push_loop.py) and, under a
+perception model, what the robot's own look saw (agrilogic/eval/report/html_looks.py)."""
 
 from __future__ import annotations
 
 from html import escape
+from pathlib import Path
 
 from agrilogic.eval.records.trial_json import ExecutionJson
+from agrilogic.eval.report.html_looks import looks_html
 
 
 def _n(x: float | None, fmt: str = "{:.2f}") -> str:
     return "–" if x is None else fmt.format(x)
 
 
-def pushes_html(execution: ExecutionJson) -> str:
-    """One row per push and one line per revision; empty for a record without pushes (old logs)."""
+def pushes_html(execution: ExecutionJson, log_dir: Path | None = None) -> str:
+    """One row per push and one line per revision, then the robot's looks where they were recorded
+    (:mod:`agrilogic.eval.report.html_looks`; their images from ``log_dir``, the log's folder);
+    empty for a record without pushes (old logs)."""
     pushes = execution.get("pushes") or []
     loop = execution.get("loop") or {}
     if not pushes and not loop.get("revisions"):
@@ -38,7 +43,8 @@ def pushes_html(execution: ExecutionJson) -> str:
     head = (f"<p><b>Pushes</b> (protocol {escape(str(loop.get('protocol', 'single')))}, "
             f"{loop.get('observations', len(pushes))} look(s), end {escape(str(loop.get('end', '–')))}, "
             f"extra time {_n(loop.get('extra_time_s'))} s)</p>")
-    return head + table + (f"<ul>{revs}</ul>" if revs else "") + no_push_html(execution)
+    return (head + table + (f"<ul>{revs}</ul>" if revs else "") + looks_html(execution, log_dir)
+            + no_push_html(execution))
 
 
 def no_push_html(execution: ExecutionJson) -> str:
