@@ -67,7 +67,7 @@ def looks_html(execution: ExecutionJson, log_dir: Path | None = None) -> str:
     for p, s in looked:
         sim_clear, robot_clear = bool(p.get("clear_after")), bool(s.get("clear"))
         agreeing += sim_clear == robot_clear
-        target = (f"seen (matched within {_n(s.get('target_match_m'), '{:.3f}')} m)" if s.get("target_seen")
+        target = (f"seen (matched within {_n(s.get('target_match_m'), '{:.4f}')} m)" if s.get("target_seen")
                   else "not seen")
         occluders = ", ".join(map(str, _seq(s.get("flexible_occluders")))) or "none"
         rows.append(
@@ -85,11 +85,10 @@ def looks_html(execution: ExecutionJson, log_dir: Path | None = None) -> str:
                                    "look image"))
     count = loop.get("looks_agreeing_with_simulator")
     count = count if isinstance(count, int) and not isinstance(count, bool) else agreeing
-    decided = ("the robot's look decided whether the view was clear" if loop.get("look") == "robot"
-               else "recorded beside the simulator's measurement")
-    first = looked[0][1]
+    first = looked[0][1]  # a push record has ``seen`` only where the robot's look decided (push_loop.py)
     head = (f"<p><b>The robot's looks</b> (perception {_text(first.get('perception', '–'))}, "
-            f"{_text(first.get('source', '–'))}): {decided}; the simulator's access rays agreed on "
+            f"{_text(first.get('source', '–'))}): the robot's look decided whether the view was clear; "
+            "the simulator's access rays agreed on "
             f"{count} of {len(looked)} look(s).</p>")
     table = ("<table><tr><th>after action</th><th>simulator (access rays)</th><th>robot's look</th><th>target</th>"
              "<th>flexible occluders seen</th><th>objects detected</th><th>robot vs simulator</th>"
@@ -115,16 +114,27 @@ def _decision(p: object) -> tuple[object, ...]:
     return (m.get("task"), m.get("target_id"), m.get("cooperation")) if m else ()
 
 
-def _fusion(fusion: Mapping[str, object]) -> str:
+def _fusion(fusion: Mapping[str, object]) -> tuple[str, str]:
+    """What the fusion did (counts, the added and dropped ids) and the matches, folded away."""
     matched = [_map(m) for m in _seq(fusion.get("matched"))]
     added = [_map(a) for a in _seq(fusion.get("added"))]
-    dropped = _seq(fusion.get("dropped"))
+    dropped = ", ".join(map(str, _seq(fusion.get("dropped"))))
     pairs = ", ".join(f"{_text(m.get('second'))} → {_text(m.get('first'))} ({_n(m.get('distance_m'), '{:.3f}')} m)"
                       for m in matched)
     new = ", ".join(f"{_text(a.get('second'))} → new id {_text(a.get('fused'))}" for a in added)
-    return (f"{len(matched)} object(s) matched to the first view's{': ' + pairs if pairs else ''}; "
-            f"{len(added)} added{': ' + new if new else ''}; {len(dropped)} dropped (outside the first image)"
-            f"{': ' + escape(', '.join(map(str, dropped))) if dropped else ''}")
+    text = (f"{len(matched)} object(s) matched to the first view's, {len(added)} added"
+            f"{' (' + new + ')' if new else ''}, {len(_seq(fusion.get('dropped')))} dropped outside the first "
+            f"image{' (' + escape(dropped) + ')' if dropped else ''}")
+    folded = (f"<details><summary>Matched objects (second view → first view)</summary><p>{pairs}</p></details>"
+              if pairs else "")
+    return text, folded
+
+
+def _fused_scores(record: Mapping[str, object], facts: Sequence[object]) -> str:
+    """The score each uncertain ``rel(S,P,O)`` has in the fused scene (``scene.predicted``)."""
+    relations = [_map(r) for r in _seq(_map(_map(record.get("scene")).get("predicted")).get("relations"))]
+    score = {f"rel({r.get('subject')},{r.get('predicate')},{r.get('object')})": r.get("score") for r in relations}
+    return ", ".join(f"{escape(str(f))} {_n(score.get(str(f)), '{:.3f}')}" for f in facts)
 
 
 def second_view_html(raw: TrialJson, log_dir: Path | None = None, enabled: bool = False) -> str:
@@ -138,6 +148,7 @@ def second_view_html(raw: TrialJson, log_dir: Path | None = None, enabled: bool 
     offset = ", ".join(_n(x, "{:+.3f}") for x in _seq(sv.get("offset_m")))
     first = _map(sv.get("first"))
     uncertain = ", ".join(map(str, _seq(first.get("uncertain_facts")))) or "–"
+    scores = _fused_scores(record, _seq(first.get("uncertain_facts")))
     outcome = sv.get("outcome")
     conf = _map(record.get("confidence"))
     now = record.get("plan") or (conf.get("candidate_plan") if outcome == "re-observe" else None)
@@ -148,11 +159,12 @@ def second_view_html(raw: TrialJson, log_dir: Path | None = None, enabled: bool 
         image = _figure(sv.get("image"), log_dir, "second view", f"The second view ({_text(sv.get('image'))}).",
                         "second view image")
     words = OUTCOME_WORDS.get(outcome if isinstance(outcome, str) else None, _text(outcome))
+    fused, folded = _fusion(_map(sv.get("fusion")))
     return (f"<p><b>Second view</b>: taken, the camera moved ({offset}) m along its x, y, z axes; "
-            f"{_text(sv.get('source', '–'))} saw {_n(sv.get('objects'), '{}')} object(s). Fusion: "
-            f"{_fusion(_map(sv.get('fusion')))}; the fused scene has {_n(sv.get('objects_fused'), '{}')} objects "
-            f"and {_n(sv.get('relations_fused'), '{}')} relations.</p>"
+            f"{_text(sv.get('source', '–'))} saw {_n(sv.get('objects'), '{}')} object(s); the fused scene has "
+            f"{_n(sv.get('objects_fused'), '{}')} objects and {_n(sv.get('relations_fused'), '{}')} relations. "
+            f"Fusion: {fused}.</p>{folded}"
             f"<p>First view: {_text(first.get('outcome', '–'))}, the candidate {_plan_words(before)} rested on "
-            f"uncertain FACTs {escape(uncertain)}. After fusion: {words}; {_plan_words(now)} "
-            f"({changed}). Time: render {_n(sv.get('render_s'))} s, perception {_n(sv.get('perceive_s'))} s, "
-            f"{_n(sv.get('seconds'))} s in all.</p>{image}")
+            f"uncertain FACTs {escape(uncertain)}. After fusion: {words}; {_plan_words(now)} ({changed})"
+            f"{'; scores in the fused scene: ' + scores if scores else ''}. Time: render {_n(sv.get('render_s'))} s, "
+            f"perception {_n(sv.get('perceive_s'))} s, {_n(sv.get('seconds'))} s in all.</p>{image}")

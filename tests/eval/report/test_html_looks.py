@@ -73,7 +73,7 @@ def test_each_look_is_shown_beside_the_simulators_measurement(run: Path) -> None
            "clear; the simulator's access rays agreed on 1 of 2 look(s)." in html
     first, second = html.split("<tr><td>")[-2:]  # the looks table's two rows (after the pushes table's)
     assert "clear: 0 of 9 access rays leaf-blocked, visible fraction 0.90" in first
-    assert "<td>not clear</td><td>seen (matched within 0.012 m)</td><td>7</td><td>6</td>" in first
+    assert "<td>not clear</td><td>seen (matched within 0.0123 m)</td><td>7</td><td>6</td>" in first
     assert '<td class="no">disagree</td><td>0.81</td>' in first
     assert "<td>clear</td>" in second and "<td>none</td>" in second and '<td class="yes">agree</td>' in second
     assert html.count(f"data:image/png;base64,{B64}") == 1  # the first look's image; the second has none
@@ -115,15 +115,18 @@ def test_old_records_show_nothing_new(run: Path) -> None:
 def test_the_second_view_shows_what_changed(run: Path) -> None:
     (run / "trials" / "t1" / "rgb-second.png").write_bytes(PNG)
     raw = {"trial_id": "t1", "second_view": SECOND, "confidence": {"mode": "reobserve", "outcome": "plan"},
-           "plan": {"task": "harvest", "target_id": 3, "cooperation": True, "actions": []}}
+           "plan": {"task": "harvest", "target_id": 3, "cooperation": True, "actions": []},
+           "scene": {"predicted": {"objects": [], "relations": [  # the fused scene, in the first view's ids
+               {"subject": 3, "predicate": "occluded", "object": 7, "score": 0.9132}]}}}
     html = second_view_html(raw, run)
     assert "Second view</b>: taken, the camera moved (+0.120, +0.000, +0.000) m" in html
     assert "model saw 7 object(s)" in html
-    assert "1 object(s) matched to the first view's: 4 → 3 (0.011 m); 1 added: 5 → new id 12; " \
-           "1 dropped (outside the first image): 9; the fused scene has 8 objects and 11 relations" in html
+    assert "the fused scene has 8 objects and 11 relations. Fusion: 1 object(s) matched to the first view's, " \
+           "1 added (5 → new id 12), 1 dropped outside the first image (9).</p>" in html
+    assert "<summary>Matched objects (second view → first view)</summary><p>4 → 3 (0.011 m)</p>" in html
     assert "First view: re-observe, the candidate harvest target 3, cooperation False rested on uncertain " \
            "FACTs rel(3,occluded,7). After fusion: released (it rests on no uncertain FACT); harvest target 3, " \
-           "cooperation True (a changed decision)" in html
+           "cooperation True (a changed decision); scores in the fused scene: rel(3,occluded,7) 0.913." in html
     assert "render 0.20 s, perception 0.70 s, 1.05 s in all" in html and B64 in html
 
 
@@ -132,8 +135,8 @@ def test_a_second_view_that_still_withholds_keeps_the_decision(run: Path) -> Non
     raw = {"trial_id": "t1", "plan": None, "second_view": {**SECOND, "outcome": "re-observe", "image": "/etc/passwd"},
            "confidence": {"mode": "reobserve", "outcome": "re-observe", "candidate_plan": cand}}
     html = second_view_html(raw, run)
-    assert "After fusion: still withheld (re-observe); harvest target 3, cooperation False (the same decision)" \
-           in html
+    assert "After fusion: still withheld (re-observe); harvest target 3, cooperation False (the same decision); " \
+           "scores in the fused scene: rel(3,occluded,7) –." in html
     assert "second view image not embedded: outside the run directory" in html
 
 
