@@ -21,7 +21,13 @@ from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.scene import GROUND_TRUTH_KEY
 from agrilogic.sim.approach_access import approach_alone
-from agrilogic.sim.canopy import Canopy, generate_canopy, get_scenario, place_canopy
+from agrilogic.sim.canopy import (
+    Canopy,
+    UnplantableDraw,
+    generate_canopy,
+    get_scenario,
+    place_canopy,
+)
 from agrilogic.sim.ground_truth import GTConfig, graph_block, graph_records, observe_scene
 from agrilogic.sim.labels import RuleSheet, reference_labels
 from agrilogic.sim.mjcf import CompiledScene, compile_scene
@@ -124,18 +130,27 @@ def generate_scene(seed: int, scenario: str, width: int = 1280, height: int = 72
                    sheet: RuleSheet = DEFAULT_SHEET) -> SimScene:
     """The first variant (0, 1, ...) whose reference labels match the scenario's intent.
 
-    Deterministic per (seed, scenario). If none of ``max_variants`` matches, the last
-    is returned with ``labels["matches_scenario"] = False``.
+    Deterministic per (seed, scenario). A variant whose row leaves no room for the planted
+    situation (:class:`~agrilogic.sim.canopy.UnplantableDraw`) is skipped; if none of
+    ``max_variants`` matches, the last planted one is returned with
+    ``labels["matches_scenario"] = False``, and UnplantableDraw is raised if none could be planted.
     """
     intended = get_scenario(scenario).intended
+    check_resolution(width, height)
     scene: SimScene | None = None
     for variant in range(max(1, max_variants)):
+        try:
+            canopy = generate_canopy(seed, scenario, variant=variant)
+        except UnplantableDraw:
+            continue  # this draw has no room for the planted situation: the next variant
         if scene is not None:
             scene.close()
-        scene = build_scene(seed, scenario, width, height, variant, gt_config, sheet)
+        scene = scene_from_canopy(canopy, width, height, gt_config, sheet)
         if (scene.labels["task"], scene.labels["cooperation"]) == intended:
             break
-    assert scene is not None
+    if scene is None:
+        raise UnplantableDraw(f"none of the {max(1, max_variants)} canopy variants leaves room "
+                              "for the scenario's planted situation", f"{scenario} seed {seed}")
     scene.labels["matches_scenario"] = (scene.labels["task"],
                                         scene.labels["cooperation"]) == intended
     scene.labels["intended"] = {"task": intended[0], "cooperation": intended[1]}

@@ -22,7 +22,7 @@ from agrilogic.sim.plants import (
     Part,
     PlantBuilder,
 )
-from agrilogic.sim.situations import plant_situation
+from agrilogic.sim.situations import UnplantableDraw, plant_situation
 
 __all__ = [
     "Canopy",
@@ -33,6 +33,7 @@ __all__ = [
     "Part",
     "SCENARIOS",
     "Scenario",
+    "UnplantableDraw",
     "generate_canopy",
     "place_canopy",
     "scenario_mix",
@@ -187,7 +188,9 @@ def generate_canopy(
 
     Deterministic: the same arguments give the same parts, bit for bit. ``variant``
     draws another canopy for the same seed (bundles use it to hit the intended labels).
-    Raises InputError for an unknown scenario or impossible densities.
+    Raises InputError for an unknown scenario or impossible densities, and
+    :class:`UnplantableDraw` (naming the draw) when this variant's row leaves no room for the
+    scenario's planted situation (a few in a thousand draws): callers draw the next variant.
     """
     preset = get_scenario(scenario)
     dens = densities if densities is not None else preset.densities
@@ -196,7 +199,10 @@ def generate_canopy(
     light = (lighting or LightingRange()).sample(rng)
     builder = PlantBuilder(rng, dens)
     builder.build_row()
-    target = plant_situation(builder, preset.plant)
+    try:
+        target = plant_situation(builder, preset.plant)
+    except UnplantableDraw as exc:
+        raise UnplantableDraw(exc.problem, f"{scenario} seed {seed} variant {variant}") from None
     return Canopy(seed=int(seed), scenario=scenario, parts=builder.parts(), lighting=light,
                   planted_target=target, variant=int(variant))
 

@@ -3,6 +3,10 @@
 Each function adds (or recolours) organs so that one part becomes the intended
 reference target: a ripe fruit in the open, behind a leaf or behind a stem; a dense
 unripe cluster, optionally behind a leaf; a leaf hidden behind another leaf.
+
+A draw whose row leaves no room for the planted truss raises :class:`UnplantableDraw`: the
+densities are fine, the draw is not; the variant loops (``generate_scene``, a trial's
+``observe``) then draw the next canopy variant.
 """
 
 from __future__ import annotations
@@ -11,8 +15,25 @@ from dataclasses import replace
 
 import numpy as np
 
-from agrilogic.errors import InputError
+from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.sim.plants import CAMERA_POS_B, CANOPY_Z0_M, FRUIT_RGBA, Geom, PlantBuilder
+
+
+class UnplantableDraw(AgrilogicError):
+    """A canopy draw (seed, variant) whose row leaves no room for the scenario's planted situation.
+
+    Not bad input: the same seed's next variant is drawn instead. Attributes: ``problem`` (what
+    could not be planted) and ``where`` (the draw: scenario, seed, variant; "" inside the builder).
+    """
+
+    def __init__(self, problem: str, where: str = "") -> None:
+        self.problem = problem
+        self.where = where
+        super().__init__(f"{where}: {problem}" if where else problem)
+
+
+# Heights (on the central plant) a planted truss is tried at before the draw is unplantable.
+TRUSS_TRIES = 20
 
 
 def _recolour(b: PlantBuilder, pid: int, colour: str) -> None:
@@ -37,12 +58,14 @@ def _central_plant(b: PlantBuilder) -> int:
 
 def _new_truss(b: PlantBuilder, n: int, gap: tuple[float, float], colours: list[str]) -> list[int]:
     plant = _central_plant(b)
-    for _ in range(20):
+    for _ in range(TRUSS_TRIES):
         ids = b.add_truss(plant, float(b.rng.uniform(0.34, 0.46)) + CANOPY_Z0_M, n, gap,
                          colours)
         if ids:
             return ids
-    raise InputError("densities", "no room left in the canopy to plant the scenario's truss")
+    # the row's own trusses fill the band in front of the central stem at every height tried
+    raise UnplantableDraw(f"no room on the central plant for the scenario's truss "
+                          f"({TRUSS_TRIES} heights tried)")
 
 
 # How far in front of the covered organ's surface (towards the camera) a planted leaf

@@ -73,3 +73,19 @@ def test_a_bundle_scene_declares_itself_ground_truth_and_plans_to_its_label(
         assert (plan["task"], plan["target_id"], plan["cooperation"]) == (
             label["task"], label["target_id"], label["cooperation_occlusion"]), planner
         assert plan["cooperation"] is True, planner  # occluded(target, leaf) survived the gates
+
+
+def test_a_variant_with_no_room_for_the_planted_truss_is_skipped_not_an_error() -> None:
+    """ripe_leaf_occluded seed 182: variant 0's row leaves no room for the planted ripe fruit;
+    ``sim scene --seed 182`` stopped with "densities: no room left ..." (exit 2) before. The
+    label search skips that draw and keeps variant 1; with no other variant to draw the
+    generator says which draws could not be planted."""
+    from agrilogic.sim.canopy import UnplantableDraw
+
+    sim = generate_scene(182, "ripe_leaf_occluded", 160, 90)
+    try:
+        assert sim.canopy.variant == 1 and sim.labels["matches_scenario"] is True
+    finally:
+        sim.close()
+    with pytest.raises(UnplantableDraw, match=r"^ripe_leaf_occluded seed 182: none of the 1 "):
+        generate_scene(182, "ripe_leaf_occluded", 160, 90, max_variants=1)

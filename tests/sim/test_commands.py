@@ -75,6 +75,16 @@ def test_bad_input_raises_input_error(tmp_path: Path) -> None:
         _run(["sim", "run", str(tmp_path / "none"), str(tmp_path / "p.json")])
 
 
+def test_scene_skips_a_draw_with_no_room_for_the_planted_truss(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Seed 182's variant 0 cannot be planted: ``sim scene`` writes variant 1 (exit 0), where it
+    stopped with "densities: no room left in the canopy ..." (exit 2) before."""
+    assert _run(["sim", "scene", "--seed", "182", "--scenario", "ripe_leaf_occluded", "--out",
+                 str(tmp_path / "b"), "--width", "160", "--height", "90"]) == 0
+    assert "ripe_leaf_occluded variant 1: task=harvest" in capsys.readouterr().out
+    assert json.loads((tmp_path / "b" / "scene.json").read_text())["sim"]["variant"] == 1
+
+
 def test_an_invalid_plan_is_never_executed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out, plan = _bundle_and_plan(tmp_path)
     good = json.loads(plan.read_text())

@@ -10,7 +10,7 @@ from typing import Any
 from agrilogic.eval.trial.observe_view import perceive_frame
 from agrilogic.eval.trial.spec import TrialConfig, TrialSpec
 from agrilogic.sim.bundle import build_scene
-from agrilogic.sim.canopy import get_scenario
+from agrilogic.sim.canopy import UnplantableDraw, generate_canopy, get_scenario
 from agrilogic.sim.placement import park_cart
 
 
@@ -23,7 +23,9 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     candidate fails the gate at the default cart stop, the cart stops of
     agrilogic/sim/placement.py are tried first (kept: the first stop where that candidate
     passes); else the default stop is kept if a later candidate passes, and the canopy is
-    re-drawn if none does. ``labels["redraws"]`` counts the variants drawn before it,
+    re-drawn if none does; a variant whose row leaves no room for the scenario's planted
+    situation (:class:`~agrilogic.sim.canopy.UnplantableDraw`) is re-drawn too, before it is
+    rendered. ``labels["redraws"]`` counts the variants drawn before it,
     ``labels["placements_tried"]`` the cart stops tried over all variants, and
     ``labels["draws"]`` says for every variant drawn why it was not kept (:func:`why_not`,
     "" for the kept one) and lists the cart stops tried for it."""
@@ -43,6 +45,10 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     scene, infeasible, placements = None, 0, 0
     draws: list[dict[str, Any]] = []
     for variant in range(max(1, cfg.max_variants)):
+        unplantable = why_unplantable(spec, variant)
+        if unplantable:
+            draws.append({"variant": variant, "why": unplantable, "stops": []})
+            continue
         if scene is not None:
             infeasible += scene.labels.get("reference_feasible") is False
             scene.close()
@@ -71,13 +77,27 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
         if kept:
             draw["why"] = ""
             break
-    assert scene is not None
+    if scene is None:
+        raise UnplantableDraw(f"none of the {max(1, cfg.max_variants)} canopy variants leaves "
+                              "room for the scenario's planted situation",
+                              f"{spec.scenario} seed {spec.seed}")
     scene.labels["matches_scenario"] = matches(scene)
     scene.labels["redraws"] = int(scene.canopy.variant)
     scene.labels["redraws_infeasible"] = int(infeasible)
     scene.labels["placements_tried"] = int(placements)
     scene.labels["draws"] = draws
     return scene
+
+
+def why_unplantable(spec: TrialSpec, variant: int) -> str:
+    """Why the canopy variant cannot be the trial's scene before it is rendered: "unplantable:
+    ..." when its row leaves no room for the scenario's planted situation (the generator's
+    :class:`~agrilogic.sim.canopy.UnplantableDraw`, a few draws in a thousand), else ""."""
+    try:
+        generate_canopy(spec.seed, spec.scenario, variant=variant)  # ~10 ms, no rendering
+    except UnplantableDraw as exc:
+        return f"unplantable: {exc.problem}"
+    return ""
 
 
 def why_not(labels: Mapping[str, Any], intended: tuple[str, bool]) -> str:

@@ -66,3 +66,18 @@ def test_every_draw_and_cart_stop_says_why_it_was_not_kept() -> None:
     kept = {k: v for k, v in last["stops"][-1].items() if k not in ("kept", "why")}
     assert kept == ref["placement"]
     assert ref["placements_tried"] == sum(len(d["stops"]) for d in ref["draws"])
+
+
+def test_a_draw_with_no_room_for_the_planted_situation_is_re_drawn_and_recorded() -> None:
+    """ripe_leaf_occluded seed 182, proxy arms: variant 0 cannot be planted (the row's trusses
+    fill the central plant's band); the trial draws variant 1 instead of aborting its campaign
+    (campaign seed 13's trial 29 stopped on such a draw with "densities: no room left ...")."""
+    (r,) = run_trial(spec("ripe_leaf_occluded", seed=182), PROXY_GT, [PlannerSpec("rules")])
+    record_validator()(r)
+    ref = r["reference"]
+    assert ref["redraws"] == 1 and ref["redraws_infeasible"] == 0
+    first, kept = ref["draws"]
+    assert first["variant"] == 0 and first["stops"] == []
+    assert first["why"].startswith("unplantable: no room on the central plant")
+    assert kept == {"variant": 1, "why": "", "stops": []}
+    assert r["scene"]["ground_truth"]["sim"]["variant"] == 1
