@@ -30,6 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     from agrilogic.sim.bundle import build_scene, write_bundle
     from agrilogic.sim.canopy import SCENARIOS, get_scenario
     from agrilogic.sim.robot_exec import load_arms
+    from agrilogic.sim.situations import UnplantableDraw
 
     arms = load_arms(None, 0)
     names = sorted(SCENARIOS)
@@ -47,11 +48,17 @@ def main(argv: list[str] | None = None) -> int:
         for variant in range(16):  # the first variant whose labels match the scenario, as campaigns do
             if scene is not None:
                 scene.close()
-            scene = build_scene(seed, scenario, width, height, variant, arms="proxy" if small else "robot",
-                                robot=None if small else arms.mjcf)
+                scene = None
+            try:
+                scene = build_scene(seed, scenario, width, height, variant, arms="proxy" if small else "robot",
+                                    robot=None if small else arms.mjcf)
+            except UnplantableDraw:  # no room for the scenario's truss on this draw: the next, as a trial does
+                continue
             if (scene.labels["task"], scene.labels["cooperation"]) == intended:
                 break
-        assert scene is not None
+        if scene is None:
+            print(f"sim_dataset: error: seed {seed} {scenario}: no canopy variant could be planted", file=sys.stderr)
+            return 2
         try:
             write_bundle(scene, target)
         finally:
