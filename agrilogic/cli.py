@@ -21,6 +21,7 @@ from agrilogic.eval.campaign.cli import add_campaign_parser
 from agrilogic.eval.report.cli import add_report_parser
 from agrilogic.eval.results.cli import add_results_parser
 from agrilogic.exit_codes import EPILOG, run_parser
+from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.planners.llm_options import add_llm_arguments
 from agrilogic.ros.cli import add_bag_parser
 from agrilogic.sim.cli import add_sim_parser
@@ -28,8 +29,6 @@ from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S
 from agrilogic.tilt_arg import HELP as TILTS_HELP
 from agrilogic.tilt_arg import tool_tilts
 from perception.cli import add_sgg_parser
-
-PLANNERS = ("rules", "asp", "llm")
 
 
 def _commands() -> ModuleType:
@@ -129,7 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run a planner on the scene's FACTs; the plan is always verified.",
                        epilog=EPILOG)
     _common(p)
-    p.add_argument("--planner", choices=PLANNERS, default="rules",
+    p.add_argument("--planner", choices=PLANNER_NAMES, default="rules",
                    help="rules: Algorithm 1 (default)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     add_planner_arguments(p)

@@ -18,6 +18,10 @@ from agrilogic.scene import Scene
 from agrilogic.verify import CheckResult
 from agrilogic.violation import Violation
 
+#: The planners by name, in the order every CLI lists them: the one list the CLI, `bag plan`, the
+#: campaign and its resume check against.
+PLANNER_NAMES = ("rules", "asp", "llm")
+
 #: (plan, admitted scene) -> feasibility violations; empty when every primitive is feasible.
 FeasibilityCallback = Callable[[Plan, Scene], tuple[Violation, ...]]
 

@@ -11,9 +11,8 @@ from collections.abc import Callable
 from types import ModuleType
 
 from agrilogic.dispatch import Lazy
+from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.ros.matching import DEFAULT_TOLERANCE_S
-
-PLANNERS = ("rules", "asp", "llm")
 
 EPILOG = ("Exit codes: 0 done, 1 (plan: never; the verdicts are in OUT), 2 unusable input (one line naming the "
           "topic or file), 3 internal error, 130 interrupted (bag plan keeps OUT.partial/ for the next run).")
@@ -81,7 +80,7 @@ def add_bag_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParse
     p.add_argument("--threads", type=int, default=None, metavar="N",
                    help="torch CPU threads for the scene-graph model (default: torch's choice, one per core; "
                         "on a busy machine 1 wastes less CPU)")
-    p.add_argument("--planner", choices=PLANNERS, default="rules", help="rules: Algorithm 1 (default)")
+    p.add_argument("--planner", choices=PLANNER_NAMES, default="rules", help="rules: Algorithm 1 (default)")
     add_plan_options(p)
     # the scenes come from the model, as with 'sgg predict': its own operating point unless --tau-det is given
     p.set_defaults(tau_det=None, func=Lazy(_commands, "cmd_bag_plan"))

@@ -23,7 +23,8 @@ from agrilogic.eval.campaign.sweep import run_sweep, sweep_markdown
 from agrilogic.eval.records.labels import shown_lines
 from agrilogic.eval.replay.summary import replay_run, to_markdown
 from agrilogic.eval.replay.trust import Trust
-from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig, default_tau_det, parse_perception
+from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, default_tau_det, parse_perception
+from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.planners.llm_options import check_sampling, check_threads, check_url
 from agrilogic.sim.revise import check_max_pushes
 from perception.relations.source import resolve_source

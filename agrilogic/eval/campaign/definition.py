@@ -18,6 +18,7 @@ from agrilogic.errors import InputError
 from agrilogic.eval.trial.confidence import check_modes
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec, parse_perception, resolve_checkpoint
 from agrilogic.jsonio import JsonObject
+from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.planners.llm import LLMOptions
 from agrilogic.sim.canopy import scenario_mix
 from agrilogic.sim.render import check_resolution
@@ -110,7 +111,7 @@ def check_campaign(campaign: Campaign) -> None:
     check_resolution(campaign.trial.width, campaign.trial.height)
     check_modes(campaign.trial.confidence, (p.name for p in campaign.planners))
     for p in campaign.planners:
-        if p.name not in ("rules", "asp", "llm"):
+        if p.name not in PLANNER_NAMES:
             raise InputError("--planner", f"unknown planner {p.name!r} (expected rules, asp or llm)")
         if p.name == "llm":
             opts = {k: v for k, v in p.llm.items() if k in {f.name for f in dataclasses.fields(LLMOptions)}}

@@ -32,7 +32,8 @@ from agrilogic.eval.campaign.definition import CAMPAIGN_VERSION, CONFIG_NAME, Ca
 from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.log_writer import LOG_NAME
 from agrilogic.eval.records.trial_json import TrialJson
-from agrilogic.eval.trial.spec import PLANNER_NAMES, PlannerSpec, TrialConfig
+from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
+from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.ruleset import packaged_dir
 
 #: llm options that may change between runs of one directory (a resource, not a definition).

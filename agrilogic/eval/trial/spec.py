@@ -22,7 +22,6 @@ TRIALS_DIR = "trials"
 #: K_rel used for ground-truth graphs: they score every relation 1.0 and often carry more
 #: than 100 relations, so the paper's K_rel = 100 would cut true relations at random.
 GT_K_REL = 1_000_000
-PLANNER_NAMES = ("rules", "asp", "llm")
 
 
 # ---------------------------------------------------------------------------------------------
