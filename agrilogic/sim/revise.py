@@ -13,8 +13,10 @@ FACTs. No rule is re-stated here.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from functools import lru_cache
 from typing import Any
 
+from agrilogic import consts
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.ruleset import RuleSet
@@ -24,14 +26,19 @@ from agrilogic.verify import Verifier
 REVISION_CONSTANT = "max_pushes_per_object"
 
 
-#: --max-pushes lies in 1..MAX_PUSHES: a plan holds at most 6 actions, one of them the approach.
-MAX_PUSHES = 5
+@lru_cache(maxsize=1)
+def plan_actions_bound() -> int:
+    """The most actions a plan holds: ``max_actions`` of the packaged rules (asp/domain.lp)."""
+    known = consts.definitions((f.display, f.statements) for f in RuleSet.load().files)
+    return int(known["max_actions"].default)
 
 
 def check_max_pushes(max_pushes: int) -> None:
-    """``--max-pushes`` of ``sim run`` and ``campaign``: one line (InputError) outside 1..MAX_PUSHES."""
-    if not 1 <= max_pushes <= MAX_PUSHES:
-        raise InputError("--max-pushes", f"must be in 1..{MAX_PUSHES} (a plan holds at most 6 actions), "
+    """``--max-pushes`` of ``sim run`` and ``campaign``: one line (InputError) outside 1..N, N the
+    plan's action bound less the approach (:func:`plan_actions_bound`)."""
+    most = plan_actions_bound()
+    if not 1 <= max_pushes <= most - 1:
+        raise InputError("--max-pushes", f"must be in 1..{most - 1} (a plan holds at most {most} actions), "
                                          f"got {max_pushes}")
 
 

@@ -70,7 +70,9 @@ def test_loop_config_has_a_reviser_only_when_closed(facts) -> None:  # type: ign
 
 def test_max_pushes_bound_is_one_line() -> None:
     from agrilogic.errors import InputError
-    from agrilogic.sim.revise import MAX_PUSHES, check_max_pushes
+    from agrilogic.sim.revise import check_max_pushes, plan_actions_bound
+
+    MAX_PUSHES = plan_actions_bound() - 1  # noqa: N806 (asp/domain.lp max_actions, less the approach)
 
     check_max_pushes(1)
     check_max_pushes(MAX_PUSHES)
