@@ -16,16 +16,16 @@ The planners are imported from their own modules (Algorithm 1:
 from agrilogic.errors import AgrilogicError
 from agrilogic.explain import explain
 from agrilogic.facts import FactSet, build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import Scene, load_scene, scene_from_json
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import CheckResult, Verifier
 from agrilogic.violation import Violation
 
 __version__ = "0.1.0"
 __all__ = [
-    "AgrilogicError", "CheckResult", "FactSet", "GateConfig", "Ontology", "Plan", "RuleSet", "Scene",
+    "AgrilogicError", "CheckResult", "FactSet", "AdmissionConfig", "Ontology", "Plan", "RuleSet", "Scene",
     "Verifier", "Violation", "build_facts", "explain", "load_scene", "scene_from_json",
 ]

@@ -13,7 +13,7 @@ from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.plan import Plan
 from agrilogic.planners.base import OUTCOME_PLAN, OUTCOME_REOBSERVE, PlannerResult
-from agrilogic.ruleset import RuleSet
+from agrilogic.solver.ruleset import RuleSet
 
 MODES = ("off", "conservative", "reobserve")
 

@@ -14,15 +14,15 @@ import clingo
 
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
-from agrilogic.grounding import Grounded
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
 from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.planners.solved import plan_from_symbols
-from agrilogic.ruleset import RuleSet
+from agrilogic.solver.grounding import Grounded
+from agrilogic.solver.ruleset import RuleSet
+from agrilogic.solver.vocabulary import vocabulary_program
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
-from agrilogic.vocabulary import vocabulary_program
 from agrilogic.why import WhyAnswer, why
 
 

@@ -1,7 +1,7 @@
 """Typed exceptions: one root, one subclass per stage, each carrying its diagnostics.
 
 Every command line turns an :class:`AgrilogicError` into one line on stderr and its
-``exit_code`` (2) through :func:`agrilogic.exit_codes.run_command`; nothing here is ever shown
+``exit_code`` (2) through :func:`agrilogic.cli.exit_codes.run_command`; nothing here is ever shown
 as a traceback.
 """
 

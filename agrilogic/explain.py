@@ -10,8 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from agrilogic.check_docs import CheckInfo
 from agrilogic.facts import FactSet
+from agrilogic.solver.check_docs import CheckInfo
 from agrilogic.verify import CheckResult, Verifier
 from agrilogic.violation import CATEGORIES, Violation
 

@@ -18,7 +18,7 @@ from typing import Any
 
 from clingo import ast
 
-from agrilogic.gates import GateConfig, GateReport, admit
+from agrilogic.gates import AdmissionConfig, GateReport, admit
 from agrilogic.ontology import Ontology
 from agrilogic.scene import Scene, check_scene_id
 
@@ -154,7 +154,7 @@ def _object_fact(obj: Any, onto: Ontology) -> ObjectFact:
     return ObjectFact(obj.id, obj.cls, tuple(sorted(attrs)), _permille(obj.score), box)  # type: ignore[arg-type]
 
 
-def build_facts(scene: Scene, gates: GateConfig | None = None, onto: Ontology | None = None) -> FactSet:
+def build_facts(scene: Scene, gates: AdmissionConfig | None = None, onto: Ontology | None = None) -> FactSet:
     """g(.): admit the scene through the gates, then re-encode it as FACTs (Eq. 19)."""
     onto = onto or Ontology.load()
     report = admit(scene, gates, onto.relations)

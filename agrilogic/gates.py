@@ -6,7 +6,7 @@ s_ij = s_i * s_j * s_rel (Eq. 15). Ties at the K_rel cut go to the predicate ear
 the ontology's order (occluded, attached_to, near, in_front_of), then to the lower
 (subject, object). A scene that declares itself ground truth (``"ground_truth": true``,
 as a simulator bundle's scene.json does) keeps every relation unless K_rel is given
-(:meth:`GateConfig.for_scene`). The gate never edits g(.) itself; it only decides what
+(:meth:`AdmissionConfig.for_scene`). The gate never edits g(.) itself; it only decides what
 g(.) sees, and reports what it dropped.
 """
 
@@ -23,7 +23,7 @@ PAPER_K_REL = 100
 
 
 @dataclass(frozen=True)
-class GateConfig:
+class AdmissionConfig:
     """Gate thresholds. Defaults follow the paper's Table 1 operating point."""
 
     tau_det: float = 0.05
@@ -36,7 +36,7 @@ class GateConfig:
             raise InputError("gates", f"k_rel must be >= 0, got {self.k_rel}")
 
     @classmethod
-    def for_scene(cls, scene: Scene, tau_det: float = 0.05, k_rel: int | None = None) -> GateConfig:
+    def for_scene(cls, scene: Scene, tau_det: float = 0.05, k_rel: int | None = None) -> AdmissionConfig:
         """The gates for ``scene``: ``k_rel`` when given; else every relation of a scene that
         declares itself ground truth (its relations all score 1.0, so a cut would fall among
         equal scores), and the paper's K_rel = 100 (Table 1) for any other scene."""
@@ -63,7 +63,7 @@ class GateReport:
 
     scene: Scene
     dropped: tuple[Dropped, ...]
-    config: GateConfig
+    config: AdmissionConfig
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -77,7 +77,7 @@ def _triplet(rel: Relation) -> tuple[int, str, int]:
     return (rel.subject, rel.predicate, rel.object)
 
 
-def admit(scene: Scene, config: GateConfig | None = None, predicate_order: tuple[str, ...] = ()) -> GateReport:
+def admit(scene: Scene, config: AdmissionConfig | None = None, predicate_order: tuple[str, ...] = ()) -> GateReport:
     """Apply the node and edge gates.
 
     Ties are broken deterministically: for one pair, the predicate earlier in
@@ -86,7 +86,7 @@ def admit(scene: Scene, config: GateConfig | None = None, predicate_order: tuple
     rules read, goes before ``in_front_of``, which none does), then the lower
     (subject, object).
     """
-    config = config or GateConfig()
+    config = config or AdmissionConfig()
     dropped: list[Dropped] = []
     kept_objects = []
     for obj in scene.objects:

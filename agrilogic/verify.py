@@ -16,13 +16,13 @@ from typing import Any
 
 import clingo
 
-from agrilogic.check_docs import CheckInfo
 from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
-from agrilogic.ruleset import RuleSet
+from agrilogic.solver.check_docs import CheckInfo
+from agrilogic.solver.ruleset import RuleSet
+from agrilogic.solver.vocabulary import vocabulary_program
 from agrilogic.violation import Violation
-from agrilogic.vocabulary import vocabulary_program
 
 _INT = re.compile(r"-?\d+")
 

@@ -26,10 +26,10 @@ from agrilogic.planners.asp import AspPlanner, PlanSpace, preferences
 from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.planners.solved import plan_from_symbols
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import ID_MAX, ID_MIN
+from agrilogic.solver.ruleset import RuleSet
+from agrilogic.solver.vocabulary import vocabulary_program
 from agrilogic.verify import Verifier
-from agrilogic.vocabulary import vocabulary_program
 
 
 class Solvers(Protocol):

@@ -19,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from scenes import FIG4_PLAN, synthetic_scene  # noqa: E402
 
-from agrilogic import GateConfig, Verifier, build_facts, scene_from_json  # noqa: E402
+from agrilogic import AdmissionConfig, Verifier, build_facts, scene_from_json  # noqa: E402
 
 
 def _median_ms(fn, repeats: int) -> tuple[float, float, float]:
@@ -43,7 +43,7 @@ def main() -> int:
     print("|---:|---:|---:|---:|---:|---:|---:|")
     base = None
     for n in args.sizes:
-        facts = build_facts(scene_from_json(synthetic_scene(n, n)), GateConfig(k_rel=10 * n))
+        facts = build_facts(scene_from_json(synthetic_scene(n, n)), AdmissionConfig(k_rel=10 * n))
         result = verifier.check(facts, FIG4_PLAN)
         assert result.valid, result.to_json()
         repeats = max(10, args.repeats * 100 // max(n, 100))

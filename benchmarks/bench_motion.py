@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 from motion.collision import CollisionWorld, Obstacle, obstacles_from_scene  # noqa: E402
 from motion.embedded import embedded_urdf  # noqa: E402
 from motion.feasibility import FeasibilityGate  # noqa: E402
-from motion.gate_config import GateConfig  # noqa: E402
+from motion.gate_config import MotionGateConfig  # noqa: E402
 from motion.ik import IKConfig, build_ik, solve_ik  # noqa: E402
 from motion.planning import PlanningConfig, plan_joint_path  # noqa: E402
 from motion.primitives import Pose  # noqa: E402
@@ -119,7 +119,7 @@ def bench_model(robot: RobotModel, repeat: int) -> list[tuple[str, str]]:
                  stats(t_pl)))
     # Whole-plan feasibility on the example scenes, with the tilted tools (the default) and
     # with the camera-facing orientation only (--tool-tilts none), alternated in one run.
-    paper = FeasibilityGate(robot, seed=0, config=GateConfig(tool_tilts_deg=()))
+    paper = FeasibilityGate(robot, seed=0, config=MotionGateConfig(tool_tilts_deg=()))
     all_times: dict[str, list[float]] = {"tilts": [], "none": []}
     for name in EXAMPLES:
         sc = json.loads((ROOT / "examples" / f"{name}.json").read_text())

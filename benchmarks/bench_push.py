@@ -59,7 +59,7 @@ def main() -> None:
 
     from agrilogic.sim.bundle import build_scene, generate_scene
     from agrilogic.sim.execute import execute_plan
-    from agrilogic.sim.robot_exec import load_arms
+    from agrilogic.sim.robot_plan import load_arms
 
     arms = load_arms(args.robot)
     directions = args.directions.split(",")

@@ -4,7 +4,7 @@ For each N, N small ``.lp`` files (one fact each) in a temporary folder, given a
 folder: ``RuleSet.load([folder])`` timed in-process (wall and process CPU), then one verifier
 check of Fig. 4's plan with those rules. An N above ``rule_sources.MAX_USER_FILES`` is refused in
 one line: the time to that refusal is what is timed. ``--before FILE`` also times a ``ruleset.py``
-of another commit (``git show 5234f55:agrilogic/ruleset.py > FILE``), imported beside today's
+of another commit (``git show 5234f55:agrilogic/solver/ruleset.py > FILE``), imported beside today's
 package (same parser, same clingo), for comparison.
 
 Run:  .venv/bin/python benchmarks/bench_rules_loading.py [--sizes 10 100 1000 10000]
@@ -30,9 +30,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import cpu_name  # noqa: E402
 from scenes import FIG4_PLAN  # noqa: E402
 
-from agrilogic import GateConfig, RuleSet, Verifier, build_facts, scene_from_json  # noqa: E402
+from agrilogic import AdmissionConfig, RuleSet, Verifier, build_facts, scene_from_json  # noqa: E402
 from agrilogic.errors import RulesError  # noqa: E402
-from agrilogic.rule_sources import MAX_USER_FILES  # noqa: E402
+from agrilogic.solver.rule_sources import MAX_USER_FILES  # noqa: E402
 
 FIG4 = Path(__file__).resolve().parents[1] / "examples" / "fig4_leaf_occlusion.json"
 
@@ -55,8 +55,7 @@ def _old_loader(path: Path) -> Callable[..., Any]:
 
 
 def _lifted(extra: list[Path]) -> RuleSet:
-    from agrilogic import rule_sources
-
+    from agrilogic.solver import rule_sources
     saved = rule_sources.MAX_USER_FILES
     rule_sources.MAX_USER_FILES = 10**9
     try:
@@ -83,7 +82,7 @@ def main() -> int:
                     help="also time today's code at these N with MAX_USER_FILES raised past them (in this process "
                          "only): the growth of the loading itself, bound aside")
     args = ap.parse_args()
-    facts = build_facts(scene_from_json(json.loads(FIG4.read_text(encoding="utf-8")), str(FIG4)), GateConfig())
+    facts = build_facts(scene_from_json(json.loads(FIG4.read_text(encoding="utf-8")), str(FIG4)), AdmissionConfig())
     print(f"# rules loading, {cpu_name()}, {platform.machine()} python {platform.python_version()}, "
           f"load {os.getloadavg()[0]:.2f}, MAX_USER_FILES {MAX_USER_FILES}")
     print("| code | user files | load: wall s | load: CPU s | outcome | one check with them: ms |")

@@ -26,14 +26,14 @@ def main() -> None:
     args = ap.parse_args()
     import torch  # before MuJoCo's EGL context (importing torchvision after it segfaults)
 
-    from agrilogic.gates import GateConfig
+    from agrilogic.gates import AdmissionConfig
     from perception.model.predict import Predictor, load_model
     from perception.shipped import resolve_model
 
     torch.set_num_threads(args.threads)
     path = resolve_model(args.checkpoint)
     model, _ = load_model(path)
-    predictor = Predictor(model, GateConfig(), name=path.name)
+    predictor = Predictor(model, AdmissionConfig(), name=path.name)
     os.environ.setdefault("MUJOCO_GL", "egl")
     from machine import cpu_name
 

@@ -43,7 +43,7 @@ def main() -> None:
 
     from agrilogic.sim.bundle import build_scene, generate_scene
     from agrilogic.sim.execute import execute_plan
-    from agrilogic.sim.robot_exec import load_arms
+    from agrilogic.sim.robot_plan import load_arms
 
     build_scene(0, "ripe_free", 64, 36).close()  # import + first-context warm-up
     cold, warm = [], []

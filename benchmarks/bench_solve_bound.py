@@ -1,6 +1,6 @@
 """Benchmark: what the --solve-timeout bound costs normal planning (asp plan and check latency).
 
-Each grounding and solve runs on the bound's worker thread (agrilogic/solve_bound.py); with
+Each grounding and solve runs on the bound's worker thread (agrilogic/solver/solve_bound.py); with
 ``solve_timeout_s=None`` the same calls run directly, as before the bound existed. The two are
 timed interleaved (A, B, A, B ...) on the same FACT sets, in-process, rules loaded once each.
 Run:  .venv/bin/python benchmarks/bench_solve_bound.py [--repeats 30] [--sizes 10 100 1000]
@@ -22,9 +22,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import cpu_name  # noqa: E402
 from scenes import FIG4_PLAN, synthetic_scene  # noqa: E402
 
-from agrilogic import GateConfig, RuleSet, Verifier, build_facts, scene_from_json  # noqa: E402
+from agrilogic import AdmissionConfig, RuleSet, Verifier, build_facts, scene_from_json  # noqa: E402
 from agrilogic.planners.asp import AspPlanner  # noqa: E402
-from agrilogic.solve_bound import DEFAULT_SOLVE_TIMEOUT_S  # noqa: E402
+from agrilogic.solver.solve_bound import DEFAULT_SOLVE_TIMEOUT_S  # noqa: E402
 
 
 def paired(a: Callable[[], object], b: Callable[[], object], repeats: int,
@@ -60,7 +60,7 @@ def main() -> int:
           "check, bounded | ratio |")
     print("|---:|---:|---:|---:|---:|---:|---:|---:|")
     for n in args.sizes:
-        facts = build_facts(scene_from_json(synthetic_scene(n, n)), GateConfig(k_rel=10 * n))
+        facts = build_facts(scene_from_json(synthetic_scene(n, n)), AdmissionConfig(k_rel=10 * n))
         assert p_bound.plan(facts).accepted and p_plain.plan(facts).accepted
         reps = args.repeats if n <= 100 else max(3, args.repeats // 5)
         pa, pb = paired(lambda f=facts: p_plain.plan(f), lambda f=facts: p_bound.plan(f), reps, clock)

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from scenes import synthetic_scene  # noqa: E402
 
-from agrilogic import GateConfig, RuleSet, Verifier, build_facts, explain, scene_from_json  # noqa: E402
+from agrilogic import AdmissionConfig, RuleSet, Verifier, build_facts, explain, scene_from_json  # noqa: E402
 from agrilogic.diagnose import Diagnoser  # noqa: E402
 from agrilogic.planners.asp import AspPlanner  # noqa: E402
 
@@ -54,7 +54,7 @@ def main() -> int:
     print("| objects | relations | asp plan | explain | explain --minimal | explain --fix |")
     print("|---:|---:|---:|---:|---:|---:|")
     for n in args.sizes:
-        facts = build_facts(scene_from_json(synthetic_scene(n, n)), GateConfig(k_rel=10 * n))
+        facts = build_facts(scene_from_json(synthetic_scene(n, n)), AdmissionConfig(k_rel=10 * n))
         assert planner.plan(facts).accepted
         reps = args.repeats if n <= 100 else max(3, args.repeats // 5)
         t_plan = _median_ms(lambda f=facts: planner.plan(f), reps)

@@ -67,8 +67,8 @@ def main(argv: list[str] | None = None) -> int:
     from agrilogic.errors import InputError
     from agrilogic.eval.trial.observe import observe
     from agrilogic.eval.trial.spec import TrialConfig, TrialSpec
-    from agrilogic.sim.robot_exec import load_arms
-    from motion.gate_config import GateConfig
+    from agrilogic.sim.robot_plan import load_arms
+    from motion.gate_config import MotionGateConfig
     from motion.robot import RobotConfig
 
     path = args.run / "trials.jsonl"
@@ -82,9 +82,9 @@ def main(argv: list[str] | None = None) -> int:
             raise ValueError(f"--torso: give {len(RobotConfig().torso_rad)} angles (torso_0..5), got {len(torso)}")
         first = records[0]["config"]
         tilts = (_floats(args.tool_tilts, "--tool-tilts") if args.tool_tilts else
-                 tuple(first.get("tool_tilts_deg") or GateConfig().tool_tilts_deg))
+                 tuple(first.get("tool_tilts_deg") or MotionGateConfig().tool_tilts_deg))
         # the gate as the campaign set it up (agrilogic/eval/trial/resources.py:robot_arms)
-        gate_cfg = dataclasses.replace(GateConfig(robot=RobotConfig(torso_rad=torso)),
+        gate_cfg = dataclasses.replace(MotionGateConfig(robot=RobotConfig(torso_rad=torso)),
                                        push_direction=str(first.get("push_direction") or "clearing"),
                                        tool_tilts_deg=tilts)
         arms = load_arms(args.robot, 0, gate_cfg)

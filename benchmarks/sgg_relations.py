@@ -233,7 +233,7 @@ def latency(data: Path, frames: int, tau_det: float) -> int:
     """SGDet + gates per image with each relation source: wall and process CPU time [s], one torch thread."""
     import torch
 
-    from agrilogic.gates import GateConfig
+    from agrilogic.gates import AdmissionConfig
     from perception.model.predict import Predictor, load_model
     from perception.relations.depth import DepthView
     from perception.relations.scene import predict_scene
@@ -242,7 +242,7 @@ def latency(data: Path, frames: int, tau_det: float) -> int:
     torch.set_num_threads(1)
     model_dir = resolve_model(None)
     model, _ = load_model(model_dir)
-    predictor = Predictor(model, GateConfig(tau_det=tau_det), name=model_dir.name)  # the campaign's gates
+    predictor = Predictor(model, AdmissionConfig(tau_det=tau_det), name=model_dir.name)  # the campaign's gates
     folders = sorted(p for p in data.iterdir() if (p / "raw.npz").is_file())[:frames]
     rows: dict[str, list[tuple[float, float]]] = {s: [] for s in ("learned", "geometric", "fused")}
     for folder in folders:

@@ -80,7 +80,7 @@ def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: 
     from agrilogic.eval.records.log import truth_ids, truth_target
     from agrilogic.eval.replay.replanner import Replanner
     from agrilogic.facts import build_facts
-    from agrilogic.gates import GateConfig, admit
+    from agrilogic.gates import AdmissionConfig, admit
     from agrilogic.ontology import Ontology
     from agrilogic.scene import scene_from_json
     from agrilogic.sim.perceived import ground_perceived
@@ -100,7 +100,7 @@ def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: 
                 row = json.loads(line)
                 done[(row["pair"], row["source"], row["planner"])] = row
     onto, vocab = Ontology.load(), default_vocab()
-    gates = GateConfig(tau_det, k_rel)
+    gates = AdmissionConfig(tau_det, k_rel)
 
     def decision(plan: dict[str, Any] | None, truth: dict[str, str] | None) -> list[Any] | None:
         if plan is None:

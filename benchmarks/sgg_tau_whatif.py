@@ -28,7 +28,7 @@ from whatif_table import Rows, print_agreement
 from agrilogic.eval.records.log import truth_ids
 from agrilogic.eval.replay.replanner import Replanner, agrees, decision_of
 from agrilogic.facts import build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
 
 
@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
         rp, ref, truth = Replanner(rec), rec["reference"], truth_ids(rec)
         scene = scene_from_json(dict(pred), str(pred.get("scene_id", "scene")))
         for tau in taus:
-            facts = build_facts(scene, GateConfig(tau, rp.cfg.effective_k_rel))
+            facts = build_facts(scene, AdmissionConfig(tau, rp.cfg.effective_k_rel))
             got = agrees(decision_of(rp.plan(facts, pred)), ref, truth)
             rows.setdefault((label, f"{tau:g}"), []).append((str(ref["task"]), got))
     print_agreement(rows, "τ_det")

@@ -29,7 +29,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from agrilogic.sim.bundle import build_scene, write_bundle
     from agrilogic.sim.canopy import SCENARIOS, get_scenario
-    from agrilogic.sim.robot_exec import load_arms
+    from agrilogic.sim.robot_plan import load_arms
     from agrilogic.sim.situations import UnplantableDraw
 
     arms = load_arms(None, 0)

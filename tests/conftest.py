@@ -24,10 +24,10 @@ import pytest
 
 from agrilogic.cli import main
 from agrilogic.facts import FactSet, build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import scene_from_json
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import CheckResult, Verifier
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -134,7 +134,7 @@ def plan(
 
 
 def facts_of(raw: dict[str, Any], tau_det: float = 0.05, k_rel: int = 100) -> FactSet:
-    return build_facts(scene_from_json(raw, "<test>"), GateConfig(tau_det=tau_det, k_rel=k_rel))
+    return build_facts(scene_from_json(raw, "<test>"), AdmissionConfig(tau_det=tau_det, k_rel=k_rel))
 
 
 def codes(result: CheckResult) -> set[str]:

@@ -32,7 +32,7 @@ from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
 from agrilogic.facts import FactSet, build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.ontology import Ontology
 from agrilogic.scene import scene_from_json
 
@@ -67,7 +67,7 @@ SETTINGS = settings(
 # Scenes
 # ---------------------------------------------------------------------------
 def facts_of(raw: dict[str, Any]) -> FactSet:
-    return build_facts(scene_from_json(raw, "<oracle>"), GateConfig())
+    return build_facts(scene_from_json(raw, "<oracle>"), AdmissionConfig())
 
 
 @dataclass(frozen=True)

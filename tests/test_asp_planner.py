@@ -20,8 +20,8 @@ from agrilogic.plan import Plan
 from agrilogic.planners.asp import AspPlanner, PlanSpace
 from agrilogic.planners.base import SolvedPlan
 from agrilogic.planners.solved import decision_key
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import Scene
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
 

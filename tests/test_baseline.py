@@ -13,8 +13,8 @@ import pytest
 from agrilogic.errors import SceneError
 from agrilogic.facts import build_facts
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene
+from agrilogic.solver.ruleset import RuleSet
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -15,12 +15,12 @@ from agrilogic import confidence
 from agrilogic.confidence import ConfidenceConfig, uncertain_facts
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet, build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.plan import Plan
 from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene, scene_from_json
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,11 +30,11 @@ SCENES = sorted(p for p in EX.glob("*.json") if not p.name.endswith(".plan.json"
 
 
 def _facts(path: Path) -> FactSet:
-    return build_facts(load_scene(str(path)), GateConfig())
+    return build_facts(load_scene(str(path)), AdmissionConfig())
 
 
 def _facts_raw(raw: dict[str, Any]) -> FactSet:
-    return build_facts(scene_from_json(raw, "<test>"), GateConfig())
+    return build_facts(scene_from_json(raw, "<test>"), AdmissionConfig())
 
 
 def _harvest(target: int, occluder: int) -> dict[str, Any]:

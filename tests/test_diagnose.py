@@ -20,7 +20,7 @@ from agrilogic.diagnose import Claim, Diagnoser, MinimalCore, claims_of, diff
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.plan import Plan
-from agrilogic.ruleset import RuleSet
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 ROOT = Path(__file__).resolve().parents[1]

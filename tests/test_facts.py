@@ -14,7 +14,7 @@ import clingo
 import pytest
 
 from agrilogic.facts import build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import load_scene, scene_from_json
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -193,7 +193,7 @@ def _all_formats(facts: object) -> tuple[str, str, str]:
 @pytest.mark.parametrize("path", [*EXAMPLE_SCENES, GATED], ids=lambda p: p.stem)
 def test_shuffled_input_gives_byte_identical_output(path: Path) -> None:
     raw = json.loads(path.read_text())
-    gates = GateConfig(k_rel=2) if path == GATED else GateConfig()
+    gates = AdmissionConfig(k_rel=2) if path == GATED else AdmissionConfig()
     want = _all_formats(build_facts(scene_from_json(raw, str(path)), gates))
     rng = random.Random(7)
     for _ in range(5):

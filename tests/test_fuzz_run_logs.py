@@ -37,7 +37,7 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from agrilogic.cli import main  # noqa: E402
-from agrilogic.exit_codes import run_command  # noqa: E402
+from agrilogic.cli.exit_codes import run_command  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCUMENTS = 520

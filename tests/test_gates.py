@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.gates import GateConfig, admit
+from agrilogic.gates import AdmissionConfig, admit
 from agrilogic.ontology import Ontology
 from agrilogic.scene import scene_from_json
 
@@ -15,7 +15,7 @@ ORDER = Ontology.load().relations
 
 
 def _admit(raw: dict, **cfg: float) -> object:
-    return admit(scene_from_json(raw), GateConfig(**cfg), ORDER)  # type: ignore[arg-type]
+    return admit(scene_from_json(raw), AdmissionConfig(**cfg), ORDER)  # type: ignore[arg-type]
 
 
 def _triplets(report: object) -> list[tuple[int, str, int]]:
@@ -27,8 +27,8 @@ def _dropped(report: object) -> set[tuple[str, tuple, str]]:
 
 
 def test_defaults_are_the_papers() -> None:
-    assert GateConfig().tau_det == 0.05
-    assert GateConfig().k_rel == 100
+    assert AdmissionConfig().tau_det == 0.05
+    assert AdmissionConfig().k_rel == 100
 
 
 def test_tau_det_drops_objects_and_their_relations(b: SimpleNamespace) -> None:
@@ -157,13 +157,13 @@ def test_a_ground_truth_scene_keeps_every_relation_unless_k_rel_is_given(b: Simp
     plain = scene_from_json(b.scene(objs, rels))
     truth = scene_from_json({**b.scene(objs, rels), "ground_truth": True})
     assert not plain.ground_truth and truth.ground_truth
-    assert GateConfig.for_scene(plain) == GateConfig(0.05, 100)
-    assert GateConfig.for_scene(truth) == GateConfig(0.05, 150)
-    assert GateConfig.for_scene(truth, 0.2, 7) == GateConfig(0.2, 7)  # an explicit K_rel is honoured
-    assert len(admit(truth, GateConfig.for_scene(truth), ORDER).scene.relations) == 150
-    assert len(admit(plain, GateConfig.for_scene(plain), ORDER).scene.relations) == 100
+    assert AdmissionConfig.for_scene(plain) == AdmissionConfig(0.05, 100)
+    assert AdmissionConfig.for_scene(truth) == AdmissionConfig(0.05, 150)
+    assert AdmissionConfig.for_scene(truth, 0.2, 7) == AdmissionConfig(0.2, 7)  # an explicit K_rel is honoured
+    assert len(admit(truth, AdmissionConfig.for_scene(truth), ORDER).scene.relations) == 150
+    assert len(admit(plain, AdmissionConfig.for_scene(plain), ORDER).scene.relations) == 100
     small = scene_from_json({**b.scene(objs[:2], rels[:1]), "ground_truth": True})
-    assert GateConfig.for_scene(small).k_rel == 100
+    assert AdmissionConfig.for_scene(small).k_rel == 100
 
 
 def test_report_json_and_order_independence(b: SimpleNamespace) -> None:
@@ -201,4 +201,4 @@ def test_gate_keeps_scene_extras(b: SimpleNamespace) -> None:
 @pytest.mark.parametrize(("tau", "k"), [(-0.1, 100), (1.5, 100), (0.05, -1)])
 def test_bad_gate_config(tau: float, k: int) -> None:
     with pytest.raises(InputError):
-        GateConfig(tau_det=tau, k_rel=k)
+        AdmissionConfig(tau_det=tau, k_rel=k)

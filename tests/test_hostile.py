@@ -223,7 +223,7 @@ def test_rules_that_would_be_silently_idle_are_refused(cli: Cli, tmp_path: Path,
 
 def test_a_rules_folder_past_the_file_bound_is_one_line(cli: Cli, tmp_path: Path) -> None:
     """Issue #31 item 9: 10,000 rule files took 248 s, outside --solve-timeout."""
-    from agrilogic.rule_sources import MAX_USER_FILES
+    from agrilogic.solver.rule_sources import MAX_USER_FILES
 
     for i in range(MAX_USER_FILES + 1):
         (tmp_path / f"r{i}.lp").write_text("", encoding="utf-8")

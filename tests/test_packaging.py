@@ -196,7 +196,7 @@ def test_installed_wheel_works_outside_the_checkout(wheel: Path, tmp_path: Path)
     assert proc.returncode == 0, proc.stderr
     code = (
         "import agrilogic, json, pathlib, sys\n"
-        "from agrilogic.ruleset import packaged_dir, RuleSet\n"
+        "from agrilogic.solver.ruleset import packaged_dir, RuleSet\n"
         "from agrilogic.ontology import Ontology\n"
         "assert pathlib.Path(agrilogic.__file__).resolve().is_relative_to(pathlib.Path(sys.argv[1]).resolve())\n"
         "assert pathlib.Path(str(packaged_dir())).resolve().is_relative_to(pathlib.Path(sys.argv[1]).resolve())\n"

@@ -19,8 +19,8 @@ from agrilogic.planners.base import (
     SolvedPlan,
 )
 from agrilogic.planners.rules import RulePlanner
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import CheckResult
 from agrilogic.violation import Violation
 

@@ -17,8 +17,8 @@ from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
 from agrilogic.planners.solved import decision_key, exclusion_constraint, plan_from_symbols
-from agrilogic.ruleset import RuleSet
-from agrilogic.vocabulary import vocabulary_program
+from agrilogic.solver.ruleset import RuleSet
+from agrilogic.solver.vocabulary import vocabulary_program
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_PUSH = clingo.Function("default_push_mm", [clingo.Number(80)])

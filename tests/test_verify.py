@@ -14,8 +14,8 @@ import pytest
 
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.plan import Action, Plan
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import load_scene, read_json
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import CheckResult, Verifier
 from agrilogic.violation import Violation
 

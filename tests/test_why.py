@@ -17,7 +17,7 @@ from agrilogic.diagnose import Diagnoser
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.plan import Plan
-from agrilogic.ruleset import RuleSet
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 from agrilogic.why import WhyAnswer, why
 

@@ -18,15 +18,15 @@ import clingo
 
 from agrilogic.errors import RulesError
 from agrilogic.facts import FactSet
-from agrilogic.grounding import Grounded
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
 from agrilogic.planners.base import FeasibilityCallback, PlannerResult, Replan, SolvedPlan
 from agrilogic.planners.solved import decision_key, exclusion_constraint, plan_from_symbols
-from agrilogic.ruleset import RuleSet
+from agrilogic.solver.grounding import Grounded
+from agrilogic.solver.ruleset import RuleSet
+from agrilogic.solver.vocabulary import vocabulary_program
 from agrilogic.verify import Verifier
 from agrilogic.violation import Violation
-from agrilogic.vocabulary import vocabulary_program
 
 
 def preferences(shown: list[clingo.Symbol]) -> dict[int, str]:

@@ -14,7 +14,7 @@ from agrilogic.errors import RulesError
 from agrilogic.facts import FactSet
 from agrilogic.plan import Action, Plan
 from agrilogic.planners.base import BaselineTrace, FeasibilityCallback, PlannerResult
-from agrilogic.ruleset import RuleSet
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 

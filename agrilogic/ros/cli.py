@@ -10,7 +10,7 @@ import argparse
 from collections.abc import Callable
 from types import ModuleType
 
-from agrilogic.dispatch import Lazy
+from agrilogic.cli.dispatch import Lazy
 from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.ros.matching import DEFAULT_TOLERANCE_S
 
@@ -36,7 +36,7 @@ def _topics(p: argparse.ArgumentParser) -> None:
 def add_bag_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
                    add_plan_options: Callable[[argparse.ArgumentParser], None]) -> argparse.ArgumentParser:
     """Register ``bag info|plan``; ``add_plan_options`` adds the options ``agrilogic plan`` has
-    (rules, gates, planner, motion: agrilogic/cli.py), so both commands take the same ones."""
+    (rules, gates, planner, motion: agrilogic/cli/parser.py), so both commands take the same ones."""
     bag = subparsers.add_parser("bag", help="ROS 2 recordings (rosbag2 / MCAP): inspect one, plan on every frame",
                                 description="Read a rosbag2 (MCAP or sqlite3) or ROS 1 recording of an RGB-D "
                                             "camera; write every decision back as a ROS 2 recording "

@@ -5,7 +5,7 @@ would call from its synchronised image callback (docs/ros.md, "A live node"): sc
 prediction with the model ``sgg predict`` uses (the same :class:`perception.model.predict.Predictor`),
 every object placed in the camera's optical frame from the depth image (Eq. 24 back-projected,
 motion/depth.py:box_depth), the FACTs (Eq. 19), the plan from the planner ``plan`` dispatches
-(:func:`agrilogic.plan_commands.planner_of`, with all of its options), the verifier's verdict
+(:func:`agrilogic.cli.plan_commands.planner_of`, with all of its options), the verifier's verdict
 and, with ``--feasibility`` or ``--robot``, the motion gate's screening of the plan.
 """
 
@@ -20,14 +20,15 @@ from typing import Any
 
 import numpy as np
 
-from agrilogic import commands, confidence
+from agrilogic import confidence
+from agrilogic.cli import commands
+from agrilogic.cli.plan_commands import planner_of
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet, build_facts
-from agrilogic.gates import GateConfig
-from agrilogic.plan_commands import planner_of
+from agrilogic.gates import AdmissionConfig
 from agrilogic.planners.base import Planner, PlannerResult
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import scene_from_json
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.threads import check_threads
 from agrilogic.verify import Verifier
 from motion.camera import Intrinsics, back_project
@@ -134,13 +135,13 @@ class FramePipeline:
         model, _ = load_model(run, getattr(args, "weights", None), "cpu")
         tau = args.tau_det if args.tau_det is not None else model_tau_det(run)
         # a predicted scene is no ground truth: the paper's K_rel (Table 1) unless --k-rel is given
-        self.gates = GateConfig(tau, GateConfig().k_rel if args.k_rel is None else args.k_rel)
+        self.gates = AdmissionConfig(tau, AdmissionConfig().k_rel if args.k_rel is None else args.k_rel)
         self.predictor = Predictor(model, self.gates, name=run.name)
         self.rules: RuleSet = commands.rules_of(args)
         self.verifier = Verifier(self.rules)
         self.gate: Any = None
         if args.feasibility or args.robot:
-            from agrilogic.gate_args import gate_from_args  # the motion extra, only when asked
+            from agrilogic.cli.gate_args import gate_from_args  # the motion extra, only when asked
 
             self.gate = gate_from_args(args)
         self._screened: tuple[Any, Any, Any] | None = None  # (plan, scene, the gate's report) screened last

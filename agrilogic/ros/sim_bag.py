@@ -170,13 +170,13 @@ def trial_decision(scene: Mapping[str, Any], plan: Mapping[str, Any], outcome: M
     """The decision topics' content for a simulated trial: the scene and plan it ran, the
     verifier's verdict (asp/verify/*.lp) on them, and the execution's outcome."""
     from agrilogic.facts import build_facts
-    from agrilogic.gates import GateConfig
+    from agrilogic.gates import AdmissionConfig
     from agrilogic.scene import scene_from_json
     from agrilogic.verify import Verifier
 
     relations = scene.get("relations") or []
     # a ground-truth graph scores every relation 1.0: keep them all, as sim run's own check does
-    facts = build_facts(scene_from_json(dict(scene), "scene.json"), GateConfig(k_rel=max(100, len(relations))))
+    facts = build_facts(scene_from_json(dict(scene), "scene.json"), AdmissionConfig(k_rel=max(100, len(relations))))
     check = Verifier().check(facts, dict(plan))
     return {"stamp_ns": START_NS, "frame_id": t.OPTICAL_FRAME, "scene": dict(scene), "facts": facts.to_json(),
             "facts_asp": facts.to_asp(), "result": {"planner": "given", "plan": dict(plan),

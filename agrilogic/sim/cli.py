@@ -10,9 +10,9 @@ from __future__ import annotations
 import argparse
 from types import ModuleType
 
-from agrilogic.dispatch import Lazy
-from agrilogic.tilt_arg import HELP as TILTS_HELP
-from agrilogic.tilt_arg import tool_tilts
+from agrilogic.cli.dispatch import Lazy
+from agrilogic.cli.tilt_arg import HELP as TILTS_HELP
+from agrilogic.cli.tilt_arg import tool_tilts
 
 
 def _commands() -> ModuleType:

@@ -21,7 +21,7 @@ import numpy as np
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.facts import build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import load_scene, scene_from_json
 from agrilogic.sim.bundle import Bundle, generate_scene, read_bundle, rebuild_scene, write_bundle
 from agrilogic.sim.canopy import get_scenario
@@ -29,7 +29,7 @@ from agrilogic.sim.execute import execute_plan
 from agrilogic.sim.gl import check_mujoco_gl
 from agrilogic.sim.outcome import ExecConfig, Outcome, failure_reasons
 from agrilogic.sim.perceived import ground_perceived
-from agrilogic.sim.robot_exec import load_arms
+from agrilogic.sim.robot_plan import load_arms
 from agrilogic.verify import Verifier
 
 TRIAL_DIR = "trial"
@@ -141,7 +141,7 @@ def _facts(scene: dict[str, object]) -> Any:
     # ground-truth graphs score every relation 1.0: keep them all (K_rel as large as the graph)
     relations = scene.get("relations") or []
     return build_facts(scene_from_json(dict(scene), "scene.json"),
-                       GateConfig(k_rel=max(100, len(relations))))  # type: ignore[arg-type]
+                       AdmissionConfig(k_rel=max(100, len(relations))))  # type: ignore[arg-type]
 
 
 def _loop(args: argparse.Namespace, scene: dict[str, object], plan: dict[str, object]) -> Any:

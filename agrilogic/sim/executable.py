@@ -26,10 +26,10 @@ import numpy as np
 from agrilogic.errors import RulesError
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Action, Plan
-from agrilogic.ruleset import RuleSet
 from agrilogic.sim.ground_truth import graph_block, graph_records
 from agrilogic.sim.outcome import ExecConfig
-from agrilogic.vocabulary import vocabulary_program
+from agrilogic.solver.ruleset import RuleSet
+from agrilogic.solver.vocabulary import vocabulary_program
 
 # The robot's shoulder height (embedded model, torso upright) for the proxy's reach sphere.
 SHOULDER_B = {"primary": np.array([0.0, -0.22, 1.37]), "secondary": np.array([0.0, 0.22, 1.37])}

@@ -2,7 +2,7 @@
 
 Two kinds of arms (``ExecConfig``/``sim run --arms``):
 
-* ``robot`` (default, :mod:`agrilogic.sim.robot_exec`): the motion layer's robot model
+* ``robot`` (default, :mod:`agrilogic.sim.robot_plan`): the motion layer's robot model
   (embedded dual 7-DoF arms or the RB-Y1 URDF) stands on the cart at B's origin. The plan
   is first screened by ``motion.feasibility.FeasibilityGate``; an infeasible plan aborts
   with reason ``infeasible``. A feasible one is executed by tracking the gate's joint
@@ -36,7 +36,7 @@ from agrilogic.sim.mjcf import TOOL_HOME_B
 from agrilogic.sim.outcome import ActionResult, ExecConfig, Outcome, SafetyEvent
 from agrilogic.sim.push_loop import LoopConfig
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
-from agrilogic.sim.robot_exec import PlanScreen, execute_robot_plan
+from agrilogic.sim.robot_plan import PlanScreen, execute_robot_plan
 from motion.primitives import displaced_point, push_direction
 
 __all__ = ["ExecConfig", "Executor", "Outcome", "execute_plan"]  # the values: agrilogic/sim/outcome.py

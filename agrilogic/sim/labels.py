@@ -41,11 +41,11 @@ import clingo
 import numpy as np
 
 from agrilogic.ontology import Ontology
-from agrilogic.ruleset import packaged_dir
 from agrilogic.sim.access import AccessCheck
 from agrilogic.sim.canopy import Canopy
 from agrilogic.sim.executable import default_push_m
 from agrilogic.sim.ground_truth import graph_records
+from agrilogic.solver.ruleset import packaged_dir
 
 SHEET_FILES = ("agronomy.lp", "reference.lp")
 MAX_SCREENED = 8  # candidates screened by the gate at most, in rank order

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from agrilogic.ruleset import RuleSet
 from agrilogic.sim.access import CLOSED_RULE, SUCCESS_RULE, AccessCheck, push_succeeded
+from agrilogic.solver.ruleset import RuleSet
 
 
 @dataclass(frozen=True)

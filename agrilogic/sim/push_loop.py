@@ -17,7 +17,7 @@ open loop. ``closed``: when the look finds a leaf on an access ray, the trial's
 approach, verified by clingo with the rules in ``asp/``; an accepted revision's remaining
 actions are screened by the motion gate from the arms' present joint positions on the new
 look's geometry, and only then does an arm move; under ``ranked`` that screening may give the
-push to the other arm (``GateConfig.clearing_pusher``), and the arms swap roles. A rejected or
+push to the other arm (``MotionGateConfig.clearing_pusher``), and the arms swap roles. A rejected or
 infeasible revision ends the trial before the approach; so do ``max_pushes`` pushes without a
 clear view, unless ``at_max_pushes`` is ``approach``: then the screened approach runs anyway.
 """
@@ -37,7 +37,7 @@ from agrilogic.sim.access import AccessCheck, check_access
 from agrilogic.sim.executable import visible_fraction
 from agrilogic.sim.outcome import ActionResult, ExecConfig
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
-from agrilogic.sim.robot_executor import SIDES, RobotExecutor
+from agrilogic.sim.robot_servo import SIDES, RobotServo
 from agrilogic.sim.track import along_line, stop_at_waypoints
 
 PROTOCOLS = ("single", "closed")
@@ -225,7 +225,7 @@ def _blocking_objects(acc: AccessCheck | None, graph: Mapping[str, Any]) -> list
     return [by_part[p] for p, _ in acc.leaf_hits if p in by_part]
 
 
-def _q_now(gate: Any, ex: RobotExecutor) -> np.ndarray:
+def _q_now(gate: Any, ex: RobotServo) -> np.ndarray:
     robot = gate.robot
     q = np.array(robot.q_home, dtype=np.float64)
     for s in SIDES:
@@ -233,7 +233,7 @@ def _q_now(gate: Any, ex: RobotExecutor) -> np.ndarray:
     return q
 
 
-def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mapping[str, Any],
+def run_actions(sim: Any, ex: RobotServo, gate: Any, report: Any, plan: Mapping[str, Any],
                 config: ExecConfig, loop: LoopConfig, target_part: int | None) -> LoopResult:
     """Execute ``report``'s actions (the gate's screening of ``plan``) with a look after every
     push; under ``closed`` revise until the view is clear (module docstring)."""
@@ -332,7 +332,7 @@ def run_actions(sim: Any, ex: RobotExecutor, gate: Any, report: Any, plan: Mappi
     return out
 
 
-def _revise(sim: Any, ex: RobotExecutor, gate: Any, primary: str, loop: LoopConfig, out: LoopResult,
+def _revise(sim: Any, ex: RobotServo, gate: Any, primary: str, loop: LoopConfig, out: LoopResult,
             graph: Mapping[str, Any], look: PushRecord) -> tuple[Any, list[dict[str, Any]]] | None:
     """One revision: proposed and verified by the reviser, then screened from the present
     joint positions; None (with the trial's reason) when it is rejected or infeasible."""

@@ -16,11 +16,11 @@ from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from typing import Any
 
-from agrilogic import consts
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
-from agrilogic.ruleset import RuleSet
 from agrilogic.sim.push_loop import LoopConfig, Revision
+from agrilogic.solver import consts
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 REVISION_CONSTANT = "max_pushes_per_object"

@@ -6,12 +6,12 @@ import pytest
 
 from motion import feasibility
 from motion.collision import SAFETY_MARGIN_M
-from motion.gate_config import GateConfig
+from motion.gate_config import MotionGateConfig
 from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M
 
 
 def test_defaults_are_the_papers() -> None:
-    cfg = GateConfig()
+    cfg = MotionGateConfig()
     assert (cfg.delta_app_m, cfg.default_displacement_m, cfg.precontact_m) == (DELTA_APP_M, ALPHA_M, PRECONTACT_M)
     assert cfg.safety_margin_m == SAFETY_MARGIN_M
     assert cfg.push_direction == "clearing" and cfg.mirror_roles and cfg.sweep_from_view_ray
@@ -20,9 +20,9 @@ def test_defaults_are_the_papers() -> None:
 
 def test_an_unknown_push_direction_is_refused() -> None:
     with pytest.raises(ValueError, match="push_direction must be one of"):
-        GateConfig(push_direction="sideways")
-    assert GateConfig(push_direction="paper").push_direction == "paper"
+        MotionGateConfig(push_direction="sideways")
+    assert MotionGateConfig(push_direction="paper").push_direction == "paper"
 
 
 def test_the_gate_module_re_exports_it() -> None:
-    assert feasibility.GateConfig is GateConfig
+    assert feasibility.MotionGateConfig is MotionGateConfig

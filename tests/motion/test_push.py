@@ -61,10 +61,10 @@ def test_eq27_precontact_touches_the_target_and_the_clearing_push_does_not(
 
 
 def test_unknown_push_direction_is_refused() -> None:
-    from motion.feasibility import GateConfig
+    from motion.feasibility import MotionGateConfig
 
     with pytest.raises(ValueError, match="push_direction"):
-        GateConfig(push_direction="sideways")
+        MotionGateConfig(push_direction="sideways")
 
 
 def test_push_start_skips_directions_and_reports_when_none_is_left(gate: FeasibilityGate) -> None:
@@ -112,7 +112,7 @@ def test_ranked_keeps_the_candidate_with_the_best_calibrated_clearance_first(gat
 
 def test_ranked_gives_the_push_to_the_other_arm_when_the_kept_one_is_predicted_not_to_clear(
         gate: FeasibilityGate, monkeypatch: pytest.MonkeyPatch) -> None:
-    """GateConfig.clearing_pusher: the kept push's direction made to predict no gain (as side_away
+    """MotionGateConfig.clearing_pusher: the kept push's direction made to predict no gain (as side_away
     does), the plan is screened with the roles swapped and kept there; under clearing it is not."""
     import motion.feasibility as feasibility
     from motion.clearing import calibrated_clearance
@@ -138,7 +138,7 @@ def test_ranked_gives_the_push_to_the_other_arm_when_the_kept_one_is_predicted_n
 
 
 def test_directions_already_pushed_are_screened_last(gate: FeasibilityGate) -> None:
-    """GateConfig.tried_pushes (the closed loop's revisions): a push of the same leaf keeps
+    """MotionGateConfig.tried_pushes (the closed loop's revisions): a push of the same leaf keeps
     another direction family first; a push of another object is unaffected."""
     from motion.push import direction_family
     scene, plan = _case()

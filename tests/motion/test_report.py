@@ -18,12 +18,12 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 def reports():  # noqa: ANN201
     from motion.embedded import embedded_urdf
     from motion.feasibility import FeasibilityGate
-    from motion.gate_config import GateConfig
+    from motion.gate_config import MotionGateConfig
     from motion.robot import build_robot
 
     # the camera-facing tool orientation only (Eq. 26), so the stem blocks the approach
     gate = FeasibilityGate(build_robot(embedded_urdf(), "embedded"), seed=0,
-                           config=GateConfig(tool_tilts_deg=()))
+                           config=MotionGateConfig(tool_tilts_deg=()))
     out = {}
     for name in ("reach_occluded_fruit", "reach_stem_blocked"):
         scene = json.loads((EXAMPLES / f"{name}.json").read_text())

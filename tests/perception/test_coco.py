@@ -105,7 +105,7 @@ def test_the_import_command_says_how_many_annotations_it_dropped(tmp_path, capsy
     {"ann": {"id": [3]}}, {"image": {"id": [1]}},
 ])
 def test_coco_values_of_the_wrong_type_are_one_line(tmp_path, change):
-    from agrilogic.exit_codes import run_command
+    from agrilogic.cli.exit_codes import run_command
 
     doc = _instances([{"id": 1, "image_id": 1, "category_id": 1, "bbox": [0, 0, 10, 10]}], placeholder=False)
     if "ann" in change:

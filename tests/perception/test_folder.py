@@ -11,8 +11,8 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
+from agrilogic.cli.exit_codes import run_command  # noqa: E402
 from agrilogic.errors import InputError  # noqa: E402
-from agrilogic.exit_codes import run_command  # noqa: E402
 from perception.digest import DIGEST, write_digest  # noqa: E402
 from perception.model.folder import model_config, open_model_folder  # noqa: E402
 from perception.model.predict import load_model  # noqa: E402

@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from agrilogic.exit_codes import run_command
+from agrilogic.cli.exit_codes import run_command
 from motion.depth import load_depth_image
 from perception.image_io import read_rgb
 

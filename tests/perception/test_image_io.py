@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from agrilogic.exit_codes import run_command
+from agrilogic.cli.exit_codes import run_command
 from perception.image_io import (
     MAX_IMAGE_PIXELS,
     ImageBoundsError,

@@ -11,7 +11,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from agrilogic.errors import InputError  # noqa: E402
-from agrilogic.gates import GateConfig  # noqa: E402
+from agrilogic.gates import AdmissionConfig  # noqa: E402
 from agrilogic.scene import scene_from_json  # noqa: E402
 from perception.data.scenes import load_samples  # noqa: E402
 from perception.data.synthetic import CanopySpec, write_canopies  # noqa: E402
@@ -35,7 +35,7 @@ def run(tmp_path_factory):
 
 def test_predict_gives_a_valid_core_scene(run):
     model, meta = load_model(run / "run")
-    predictor = Predictor(model, GateConfig(tau_det=0.05, k_rel=5), name="p")
+    predictor = Predictor(model, AdmissionConfig(tau_det=0.05, k_rel=5), name="p")
     image = sorted((run / "data").glob("*.png"))[0]
     scene = predictor.scene(image)
     checked = scene_from_json(json.loads(json.dumps(scene)))
@@ -98,7 +98,7 @@ def test_gated_pairs_change_nothing_the_gate_admits(run, monkeypatch):
         if len(full["scores"]) < 4:
             continue
         tau = float(np.median(full["scores"]))  # about half the objects below the node gate
-        predictor = Predictor(model, GateConfig(tau_det=tau, k_rel=10_000), name="p")
+        predictor = Predictor(model, AdmissionConfig(tau_det=tau, k_rel=10_000), name="p")
         gated = predictor.raw(load_image(image), "sgdet", gated=True)
         scores = gated["scores"]
         assert 0 < len(gated["pairs"]) < len(full["pairs"])

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
 from perception.data.sggbench import read_custom_prediction, resized_size, write_custom_prediction
 from perception.data.synthetic import draw_canopy
@@ -28,7 +28,7 @@ def test_sgg_benchmark_predictions_round_trip_and_gates(tmp_path):
     assert pred["bbox"][0] == pytest.approx([v * 5 for v in scene.objects[1].bbox_px])
     assert pred["bbox_scores"][-1] == 0.01
     (back,) = read_custom_prediction(tmp_path / "custom_prediction.json", tmp_path / "custom_data_info.json",
-                                     image_size=(160, 120), gates=GateConfig(tau_det=0.05, k_rel=100))
+                                     image_size=(160, 120), gates=AdmissionConfig(tau_det=0.05, k_rel=100))
     assert len(back.objects) == len(scene.objects) - 1
     kept_ids = {o.id for o in scene.objects[1:]}
     expected = [o for o in scene.objects if o.id in kept_ids]
@@ -37,7 +37,7 @@ def test_sgg_benchmark_predictions_round_trip_and_gates(tmp_path):
     n_rel = sum(1 for r in scene.relations if r.subject in kept_ids and r.object in kept_ids)
     assert len(back.relations) <= n_rel
     (top,) = read_custom_prediction(tmp_path / "custom_prediction.json", tmp_path / "custom_data_info.json",
-                                    image_size=(160, 120), gates=GateConfig(k_rel=3))
+                                    image_size=(160, 120), gates=AdmissionConfig(k_rel=3))
     assert len(top.relations) == 3
     with pytest.raises(InputError, match="image size"):
         read_custom_prediction(tmp_path / "custom_prediction.json", tmp_path / "custom_data_info.json")

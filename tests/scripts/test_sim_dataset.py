@@ -34,7 +34,7 @@ class _Scene:
 
 def _fake(monkeypatch: pytest.MonkeyPatch, unplantable: set[int]) -> tuple[list[int], list[_Scene]]:
     import agrilogic.sim.bundle as bundle
-    import agrilogic.sim.robot_exec as robot_exec
+    import agrilogic.sim.robot_plan as robot_plan
     from agrilogic.sim.canopy import SCENARIOS, get_scenario
 
     intended = get_scenario(sorted(SCENARIOS)[0]).intended
@@ -53,7 +53,7 @@ def _fake(monkeypatch: pytest.MonkeyPatch, unplantable: set[int]) -> tuple[list[
 
     monkeypatch.setattr(bundle, "build_scene", build_scene)
     monkeypatch.setattr(bundle, "write_bundle", write_bundle)
-    monkeypatch.setattr(robot_exec, "load_arms", lambda *a, **k: SimpleNamespace(mjcf=None))
+    monkeypatch.setattr(robot_plan, "load_arms", lambda *a, **k: SimpleNamespace(mjcf=None))
     return tried, written
 
 

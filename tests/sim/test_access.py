@@ -13,7 +13,7 @@ from agrilogic.sim.execute import execute_plan
 pytest.importorskip("pinocchio")
 pytest.importorskip("ompl")
 
-from agrilogic.sim.robot_exec import Arms, load_arms  # noqa: E402
+from agrilogic.sim.robot_plan import Arms, load_arms  # noqa: E402
 
 
 @pytest.fixture(scope="module")

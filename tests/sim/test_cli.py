@@ -7,7 +7,7 @@ import argparse
 
 import pytest
 
-from agrilogic.dispatch import Lazy
+from agrilogic.cli.dispatch import Lazy
 from agrilogic.sim.cli import add_sim_parser
 
 

@@ -76,8 +76,8 @@ def test_a_push_on_the_target_is_found_by_the_verifiers_rule() -> None:
 
 
 def test_the_default_push_is_the_one_of_asp_domain() -> None:
-    from agrilogic.ruleset import RuleSet
     from agrilogic.sim.executable import default_push_m
+    from agrilogic.solver.ruleset import RuleSet
 
     assert default_push_m() == pytest.approx(0.08)  # #const push_displacement_mm = 80
     assert default_push_m(RuleSet.load(consts=("push_displacement_mm=50",))) == pytest.approx(0.05)
@@ -99,7 +99,7 @@ def test_malformed_actions_are_reasons_not_crashes() -> None:
 
 
 def test_the_simulator_asks_the_rules_the_plan_was_verified_with(tmp_path) -> None:
-    from agrilogic.ruleset import RuleSet, packaged_dir
+    from agrilogic.solver.ruleset import RuleSet, packaged_dir
 
     packaged = (packaged_dir() / "verify" / "precondition.lp").read_text(encoding="utf-8")
     start = packaged.index("% A push never acts on the target itself.")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from agrilogic.exit_codes import run_command
+from agrilogic.cli.exit_codes import run_command
 from agrilogic.sim.gl import MujocoGLError, check_mujoco_gl, valid_backends
 
 

@@ -78,7 +78,7 @@ def test_feasibility_aware_label_takes_the_next_candidate_when_the_first_is_out_
 
 
 def test_rule_sheet_is_the_lp_file_and_shares_cluster_min_with_algorithm_1() -> None:
-    from agrilogic.ruleset import packaged_dir
+    from agrilogic.solver.ruleset import packaged_dir
 
     sheet = (packaged_dir() / "reference.lp").read_text()
     agronomy = (packaged_dir() / "agronomy.lp").read_text()

@@ -53,7 +53,7 @@ def test_after_the_anchors_the_cart_rolls_along_the_rail_nearest_stops_first() -
 def test_a_target_out_of_reach_at_the_default_stop_is_reachable_from_the_parked_cart() -> None:
     pytest.importorskip("pinocchio")
     from agrilogic.sim.bundle import scene_from_canopy
-    from agrilogic.sim.robot_exec import load_arms
+    from agrilogic.sim.robot_plan import load_arms
 
     arms = load_arms(None)  # the embedded dual-arm model
     shift = 0.88 - float(HAND_FRUIT_B[0])  # the fruit 0.88 m ahead: its approach pose too far

@@ -11,7 +11,7 @@ from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.eval.trial.spec import GT_K_REL
 from agrilogic.facts import build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.bundle import build_scene, scene_from_canopy
 from agrilogic.sim.execute import execute_plan
@@ -22,7 +22,7 @@ from agrilogic.verify import Verifier
 pytest.importorskip("pinocchio")
 pytest.importorskip("ompl")
 
-from agrilogic.sim.robot_exec import Arms, load_arms  # noqa: E402
+from agrilogic.sim.robot_plan import Arms, load_arms  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +44,7 @@ def _plan(sim: Any, displacement: float | None = None) -> dict[str, Any]:
 
 
 def _facts(sim: Any) -> Any:
-    return build_facts(scene_from_json(sim.graph, str(sim.graph["scene_id"])), GateConfig(k_rel=GT_K_REL))
+    return build_facts(scene_from_json(sim.graph, str(sim.graph["scene_id"])), AdmissionConfig(k_rel=GT_K_REL))
 
 
 def _run(arms: Arms, plan_of: Any, loop: Any = None, ghost: bool = False, hook: Any = None,
@@ -193,7 +193,7 @@ def test_at_max_pushes_approach_runs_the_screened_approach_and_says_it_was_uncle
 
 def test_a_revision_may_give_the_push_to_the_other_arm_and_the_arms_swap_roles(
         arms: Arms, monkeypatch: pytest.MonkeyPatch) -> None:
-    """ranked + GateConfig.clearing_pusher in a revision: the left arm's next push made to predict no
+    """ranked + AdmissionConfig.clearing_pusher in a revision: the left arm's next push made to predict no
     gain, the revision is screened with the right arm as pusher; it pushes while the left arm holds,
     then the left arm approaches (the hand scene: every push misses its leaf, test above; the
     approach runs at --max-pushes 2 with --at-max-pushes approach)."""

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from agrilogic.facts import build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.revise import ClingoReviser, loop_config, revision_verifier
 from agrilogic.verify import Verifier
@@ -23,7 +23,7 @@ PLAN = {"task": "harvest", "target_id": 1, "cooperation": True,
 @pytest.fixture(scope="module")
 def facts():  # type: ignore[no-untyped-def]
     raw = json.loads(FIG4.read_text())
-    return build_facts(scene_from_json(raw, str(raw["scene_id"])), GateConfig())
+    return build_facts(scene_from_json(raw, str(raw["scene_id"])), AdmissionConfig())
 
 
 def test_a_second_push_of_one_leaf_needs_the_revision_constant(facts) -> None:  # type: ignore[no-untyped-def]

@@ -18,7 +18,7 @@ from agrilogic.sim.track import along_line, stop_at_waypoints
 pytest.importorskip("pinocchio")
 pytest.importorskip("ompl")
 
-from agrilogic.sim.robot_exec import Arms, load_arms  # noqa: E402
+from agrilogic.sim.robot_plan import Arms, load_arms  # noqa: E402
 
 RBY1 = Path(__file__).resolve().parents[3] / "shared" / "robots" / "rby1a" / "model.urdf"
 # A generated scene whose literal cooperative plan (push the leaf with the secondary arm,
@@ -89,11 +89,11 @@ def test_embedded_robot_in_mujoco_has_the_gates_kinematics(arms: Arms) -> None:
 def test_a_torso_posture_reaches_the_gate_and_the_mujoco_body(arms: Arms) -> None:
     """``load_arms(config=...)``: the gate holds the torso there and MuJoCo locks it there too,
     so the TCPs still agree; the shoulders are lower than upright (benchmarks/reference_whatif.py)."""
-    from motion.gate_config import GateConfig
+    from motion.gate_config import MotionGateConfig
     from motion.robot import RobotConfig
 
     squat = (0.0, 0.54, -1.08, 0.54, 0.0, 0.0)
-    low = load_arms(None, 0, GateConfig(robot=RobotConfig(torso_rad=squat)))
+    low = load_arms(None, 0, MotionGateConfig(robot=RobotConfig(torso_rad=squat)))
     assert low.gate.robot.config.torso_rad == squat
     _check_kinematics(low)
     import pinocchio as pin

@@ -21,11 +21,11 @@ import argparse
 from types import ModuleType
 from typing import Any
 
+from agrilogic.cli.dispatch import Lazy
+from agrilogic.cli.tilt_arg import HELP as TILTS_HELP
+from agrilogic.cli.tilt_arg import tool_tilts
 from agrilogic.confidence import MODES as CONFIDENCE_MODES
-from agrilogic.dispatch import Lazy
 from agrilogic.planners.llm_options import DECODINGS, DEFAULT_MAX_REPAIRS, DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES
-from agrilogic.tilt_arg import HELP as TILTS_HELP
-from agrilogic.tilt_arg import tool_tilts
 
 EPILOG = ("Writes OUT/trials.jsonl (one record per trial and planner, schema "
           "agrilogic/schemas/trial.schema.json), OUT/campaign.json and OUT/trials/<id>/rgb.png. "

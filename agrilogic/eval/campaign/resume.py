@@ -34,7 +34,7 @@ from agrilogic.eval.records.log_writer import LOG_NAME
 from agrilogic.eval.records.trial_json import TrialJson
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
 from agrilogic.planners.base import PLANNER_NAMES
-from agrilogic.ruleset import packaged_dir
+from agrilogic.solver.ruleset import packaged_dir
 
 #: llm options that may change between runs of one directory (a resource, not a definition).
 FREE_LLM_OPTIONS = frozenset({"n_threads"})

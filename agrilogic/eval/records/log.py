@@ -23,7 +23,7 @@ from agrilogic.eval.records.lines import record_validator as record_validator  #
 from agrilogic.eval.records.lines import trial_schema as trial_schema  # re-exported
 from agrilogic.eval.records.record import TrialConsistencyError, TrialRecord
 from agrilogic.eval.records.trial_json import TrialJson
-from agrilogic.ruleset import RuleSet
+from agrilogic.solver.ruleset import RuleSet
 
 #: Record keys that hold wall-clock time or memory (everything else is deterministic).
 TIMING_KEYS = frozenset({"timing", "latency_s", "generation_s", "verification_s", "screening_ms",

@@ -24,8 +24,8 @@ from agrilogic.eval.records.trial_json import SceneGraphJson, TrialJson
 from agrilogic.eval.replay.replanner import Decision, DecisionJson, Replanner, admitted_scene, decision_of
 from agrilogic.eval.trial.spec import GT_K_REL
 from agrilogic.facts import FactSet, RelationFact
-from agrilogic.ruleset import RuleSet
 from agrilogic.scene import scene_from_json
+from agrilogic.solver.ruleset import RuleSet
 
 
 def _atom_sets(atoms: Sequence[str]) -> tuple[dict[int, str], set[int]]:

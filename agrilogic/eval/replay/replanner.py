@@ -21,13 +21,13 @@ from agrilogic.errors import InputError
 from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.log import truth_target
 from agrilogic.eval.records.trial_json import PlanJson, ReferenceJson, SceneGraphJson, TrialJson
-from agrilogic.eval.trial.confidence import assess, planner_group
-from agrilogic.eval.trial.plan import plan_asp, plan_llm, plan_rules
+from agrilogic.eval.trial.motion_check import Screening
+from agrilogic.eval.trial.planning import plan_asp, plan_llm, plan_rules
 from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier
-from agrilogic.eval.trial.screening import Screening
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
+from agrilogic.eval.trial.withhold import assess, planner_group
 from agrilogic.facts import FactSet, build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.jsonio import JsonObject
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.render import check_resolution
@@ -108,7 +108,7 @@ class Replanner:
         self.gate = dataclasses.replace(arms.gate, seed=self.seed) if arms is not None else None
 
     def facts(self, scene: SceneGraphJson, k_rel: int | None = None) -> FactSet:
-        gates = GateConfig(self.cfg.tau_det, k_rel if k_rel is not None else self.cfg.effective_k_rel)
+        gates = AdmissionConfig(self.cfg.tau_det, k_rel if k_rel is not None else self.cfg.effective_k_rel)
         return build_facts(scene_from_json(dict(scene), str(scene.get("scene_id", "scene"))), gates)
 
     def plan(self, facts: FactSet, scene: SceneGraphJson) -> JsonObject | None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from types import ModuleType
 
-from agrilogic.dispatch import Lazy
+from agrilogic.cli.dispatch import Lazy
 from agrilogic.eval.records.log_writer import LOG_NAME
 from agrilogic.eval.records.table import COLUMNS
 

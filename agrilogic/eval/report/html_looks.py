@@ -26,7 +26,7 @@ from agrilogic.eval.records.trial_json import ExecutionJson, TrialJson
 from agrilogic.eval.report.embed import image_html, run_root
 from agrilogic.eval.report.header import campaign_settings
 
-#: The confidence check's outcome after fusion, in words (agrilogic/eval/trial/confidence.py).
+#: The confidence check's outcome after fusion, in words (agrilogic/eval/trial/withhold.py).
 OUTCOME_WORDS = {"plan": "released (it rests on no uncertain FACT)", "re-observe": "still withheld (re-observe)",
                  None: "not checked (no plan would have been executed)"}
 

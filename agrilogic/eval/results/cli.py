@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 from types import ModuleType
 
-from agrilogic.dispatch import Lazy
+from agrilogic.cli.dispatch import Lazy
 
 EPILOG = ("Runs the campaigns of the selected rows one after another with fixed seeds (a row already complete "
           "in --out is skipped by the campaign runner itself, a partial one resumed), replays each row, then "

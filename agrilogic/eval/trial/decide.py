@@ -13,11 +13,11 @@ from dataclasses import dataclass
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.eval.trial.confidence import ConfidenceOutcome, assess, planner_group
-from agrilogic.eval.trial.plan import Decision, errors_of, plan_asp, plan_llm, plan_rules, violation_json
+from agrilogic.eval.trial.motion_check import Screening
+from agrilogic.eval.trial.planning import Decision, errors_of, plan_asp, plan_llm, plan_rules, violation_json
 from agrilogic.eval.trial.resources import Modules
-from agrilogic.eval.trial.screening import Screening
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
+from agrilogic.eval.trial.withhold import ConfidenceOutcome, assess, planner_group
 
 
 @dataclass(frozen=True)

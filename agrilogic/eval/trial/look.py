@@ -24,10 +24,10 @@ from agrilogic.eval.records.log import flexible_occluders
 from agrilogic.eval.trial.observe_view import perceive_view
 from agrilogic.eval.trial.spec import TrialConfig
 from agrilogic.facts import build_facts
-from agrilogic.gates import GateConfig
-from agrilogic.ruleset import RuleSet
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.push_loop import Seen
+from agrilogic.solver.ruleset import RuleSet
 from perception.views.fuse import align_view, with_unseen
 
 
@@ -58,7 +58,7 @@ class PerceivedLook:
         aligned, matches = align_view(self.scene, view.graph)
         hit = next(((d, j) for j, (i, d) in matches.items() if i == self.target), None)
         facts = build_facts(scene_from_json(aligned, str(aligned.get("scene_id", "look"))),
-                            GateConfig(self.cfg.tau_det, self.cfg.effective_k_rel))
+                            AdmissionConfig(self.cfg.tau_det, self.cfg.effective_k_rel))
         score = {(int(r["subject"]), int(r["object"])): float(r.get("score", 1.0))
                  for r in aligned["relations"] if r["predicate"] == "occluded"}
         occluders = sorted((j for i, j in flexible_occluders(list(facts.atoms()), self.rules) if i == self.target),

@@ -13,10 +13,10 @@ from contextlib import contextmanager
 from typing import Any
 
 from agrilogic.eval.trial.spec import TrialConfig, resolve_checkpoint
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.planners.llm import LLMOptions, make_backend
-from agrilogic.ruleset import RuleSet
-from agrilogic.sim.robot_exec import load_arms
+from agrilogic.sim.robot_plan import load_arms
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 # ---------------------------------------------------------------------------------------------
@@ -71,7 +71,7 @@ def sgg_predictor(checkpoint: str, gates: Mapping[str, Any]) -> Any:
 
         path = resolve_checkpoint(checkpoint)
         model, _ = load_model(path)
-        return Predictor(model, GateConfig(gates["tau_det"], gates["k_rel"]), name=path.name)
+        return Predictor(model, AdmissionConfig(gates["tau_det"], gates["k_rel"]), name=path.name)
 
     return _cached(("sgg", checkpoint, tuple(sorted(gates.items()))), make)
 

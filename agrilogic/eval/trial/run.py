@@ -32,9 +32,9 @@ from agrilogic.eval.trial.counterfactual import add_no_push
 from agrilogic.eval.trial.decide import decide
 from agrilogic.eval.trial.decide import validity_flags as validity_flags  # re-exported (tests import it here)
 from agrilogic.eval.trial.look import PerceivedLook
+from agrilogic.eval.trial.motion_check import Screening
 from agrilogic.eval.trial.observe import observe, perceive
 from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier, sgg_predictor
-from agrilogic.eval.trial.screening import Screening
 from agrilogic.eval.trial.second_view import SecondView, take_second_view
 from agrilogic.eval.trial.spec import (
     GT_K_REL,
@@ -47,7 +47,7 @@ from agrilogic.eval.trial.spec import (
     trial_id,
 )
 from agrilogic.facts import build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.ros.trial_bag import joints_while
 from agrilogic.scene import scene_from_json
@@ -205,10 +205,11 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         rules, verifier = rules_and_verifier(cfg)
         exec_config = ExecConfig(rules=rules)  # the simulator asks the rules the plans are verified with
         with shared.timed("facts"):
-            gt_facts = build_facts(scene_from_json(gt_graph, str(gt_graph["scene_id"])), GateConfig(k_rel=GT_K_REL))
+            gt_facts = build_facts(scene_from_json(gt_graph, str(gt_graph["scene_id"])),
+                                   AdmissionConfig(k_rel=GT_K_REL))
             scene_json = predicted if predicted is not None else gt_graph
             admitted = build_facts(scene_from_json(scene_json, str(scene_json["scene_id"])),
-                                   GateConfig(cfg.tau_det, cfg.effective_k_rel))
+                                   AdmissionConfig(cfg.tau_det, cfg.effective_k_rel))
         with shared.timed("baseline"):
             trace, baseline_plan = RulePlanner(rules, verifier).decide(admitted)
         baseline = {"planner": "rules", "task": trace.task, "cooperation": bool(baseline_plan.cooperation),

@@ -29,7 +29,7 @@ from typing import Any
 from agrilogic.eval.trial.observe_view import View, look
 from agrilogic.eval.trial.spec import TrialConfig
 from agrilogic.facts import FactSet, build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
 from perception.views.fuse import Fusion, fuse_views
 
@@ -100,7 +100,7 @@ def take_second_view(sim: Any, cfg: TrialConfig, seed: int, scene: Mapping[str, 
             if part is not None and int(part) in first_gt:
                 o["gt_id"] = first_gt[int(part)]
     admitted = build_facts(scene_from_json(dict(fused), str(fused["scene_id"])),
-                           GateConfig(cfg.tau_det, cfg.effective_k_rel))
+                           AdmissionConfig(cfg.tau_det, cfg.effective_k_rel))
     real = frozenset(int(o["id"]) for o in fused["objects"] if o.get("sim_part") is not None)
     return SecondView(view, fusion, admitted, real, time.perf_counter() - t0)
 

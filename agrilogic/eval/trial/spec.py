@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from perception.noise import PRESETS
 from perception.shipped import DEFAULT_MODEL, model_tau_det, resolve_model
 
@@ -60,7 +60,7 @@ class TrialConfig:
     constants: tuple[str, ...] = ()
     rules: tuple[str, ...] = ()
     max_variants: int = 16
-    confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial.confidence)
+    confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial.withhold)
     second_view: bool = False  # a withheld decision looks again and plans on both views (trial/second_view.py)
     push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
     tool_tilts_deg: tuple[float, ...] | None = None  # None: the gate's default (motion/tilt.py)
@@ -147,7 +147,7 @@ def default_tau_det(perception: str) -> float:
         InputError: a bad perception spec or model folder.
     """
     kind, arg, _ = parse_perception(perception)
-    return model_tau_det(resolve_checkpoint(str(arg))) if kind == "sgg" else GateConfig().tau_det
+    return model_tau_det(resolve_checkpoint(str(arg))) if kind == "sgg" else AdmissionConfig().tau_det
 
 
 def resolve_checkpoint(spec: str) -> Path:

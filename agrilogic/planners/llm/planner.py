@@ -32,8 +32,8 @@ from agrilogic.planners.llm_options import (
     check_threads,
     check_url,
 )
-from agrilogic.ruleset import RuleSet
 from agrilogic.schemas import plan_schema
+from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
 

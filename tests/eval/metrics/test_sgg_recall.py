@@ -9,7 +9,7 @@ import pytest
 
 from agrilogic.eval.metrics.sgg_recall import restrict, score_records
 from agrilogic.facts import build_facts
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
 from perception.evaluate import evaluate
 from perception.graph import ground_truth, prediction_from_scene
@@ -34,9 +34,9 @@ def graph(scene_id: str, relations: list[dict[str, Any]],
 def record(pair: str, gt: dict[str, Any], predicted: dict[str, Any] | None, label: str = "rules",
            perception: str = "noise:mild") -> dict[str, Any]:
     """A record the way run_trial fills it: both graphs and both FACT sets through the gates."""
-    truth = build_facts(scene_from_json(gt, gt["scene_id"]), GateConfig(k_rel=1_000_000))
+    truth = build_facts(scene_from_json(gt, gt["scene_id"]), AdmissionConfig(k_rel=1_000_000))
     seen = predicted if predicted is not None else gt
-    admitted = build_facts(scene_from_json(seen, seen["scene_id"]), GateConfig())
+    admitted = build_facts(scene_from_json(seen, seen["scene_id"]), AdmissionConfig())
     return {"trial_id": f"{pair}-{label}", "config": {"pair": pair, "label": label, "perception": perception},
             "scene": {"scene_id": gt["scene_id"], "ground_truth": gt, "predicted": predicted},
             "facts": {"ground_truth": list(truth.atoms()), "admitted": list(admitted.atoms()),

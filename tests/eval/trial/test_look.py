@@ -20,14 +20,14 @@ import agrilogic.eval.trial.observe_view as observe_view  # noqa: E402
 from agrilogic.eval.trial.look import PerceivedLook  # noqa: E402
 from agrilogic.eval.trial.spec import GT_K_REL, TrialConfig  # noqa: E402
 from agrilogic.facts import build_facts  # noqa: E402
-from agrilogic.gates import GateConfig  # noqa: E402
-from agrilogic.ruleset import RuleSet  # noqa: E402
+from agrilogic.gates import AdmissionConfig  # noqa: E402
 from agrilogic.scene import scene_from_json  # noqa: E402
 from agrilogic.sim.bundle import build_scene  # noqa: E402
 from agrilogic.sim.execute import execute_plan  # noqa: E402
 from agrilogic.sim.push_loop import LoopConfig  # noqa: E402
 from agrilogic.sim.revise import ClingoReviser, revision_verifier  # noqa: E402
-from agrilogic.sim.robot_exec import Arms, load_arms  # noqa: E402
+from agrilogic.sim.robot_plan import Arms, load_arms  # noqa: E402
+from agrilogic.solver.ruleset import RuleSet  # noqa: E402
 
 CORE_OBJECT = ("id", "class", "bbox", "score", "attributes")
 
@@ -78,7 +78,7 @@ def _run(arms: Arms, monkeypatch: pytest.MonkeyPatch, blind: bool = False) -> tu
         plan = {"task": "harvest", "target_id": target, "cooperation": True,
                 "actions": [{"primitive": "push", "arm": "secondary", "object_id": lab["flexible_occluders"][0]},
                             {"primitive": "approach", "arm": "primary", "object_id": target}]}
-        facts = build_facts(scene_from_json(sim.graph, "s"), GateConfig(k_rel=GT_K_REL))
+        facts = build_facts(scene_from_json(sim.graph, "s"), AdmissionConfig(k_rel=GT_K_REL))
         cfg = TrialConfig(perception="sgg", width=320, height=180, k_rel=GT_K_REL)
         look = PerceivedLook(cfg, 5, sim.graph, target, RuleSet.load())
         loop = LoopConfig("closed", 2, ClingoReviser(revision_verifier((), (), 2), facts, plan), look=look)

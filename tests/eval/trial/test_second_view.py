@@ -17,11 +17,11 @@ from hand_canopy import hand_scene  # noqa: E402 (registered by tests/conftest.p
 
 import agrilogic.eval.trial.decide as decide_module  # noqa: E402
 from agrilogic.eval.records.log import record_from_json, record_validator  # noqa: E402
-from agrilogic.eval.trial.confidence import ConfidenceOutcome  # noqa: E402
 from agrilogic.eval.trial.observe_view import render_view  # noqa: E402
 from agrilogic.eval.trial.run import run_trial  # noqa: E402
 from agrilogic.eval.trial.second_view import IMAGE_NAME, OFFSET_M, camera_offset  # noqa: E402
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec  # noqa: E402
+from agrilogic.eval.trial.withhold import ConfidenceOutcome  # noqa: E402
 from agrilogic.sim.bundle import scene_from_canopy  # noqa: E402
 
 
