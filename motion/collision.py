@@ -24,7 +24,7 @@ from motion.scene3d import SceneGeometry
 
 SAFETY_MARGIN_M = 0.01  # default inflation of every rigid plant shape [m]
 # Kept between a right-arm and a left-arm shape [m]: the simulator counts any contact between
-# the two arms as a safety risk (agrilogic/sim/robot_executor.py), and its servos lag the
+# the two arms as a safety risk (agrilogic/sim/robot_servo.py), and its servos lag the
 # gate's path by a few millimetres; without it a tilted approach grazed the holding or
 # resting arm at 0 N in 2 of 100 RB-Y1 trials (issue #14).
 ARM_ARM_MARGIN_M = 0.01

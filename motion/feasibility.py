@@ -30,7 +30,7 @@ from agrilogic.violation import Violation
 from motion.camera import FloatArray, camera_from_scene
 from motion.clearing import CLEARS_MIN, calibrated_clearance, clearance_tier
 from motion.collision import CollisionWorld, leaf_obstacles, obstacles_from_scene
-from motion.gate_config import GateConfig
+from motion.gate_config import MotionGateConfig
 from motion.primitives import camera_facing_rotation
 from motion.push import direction_family, screen_push
 from motion.report import FeasibilityReport
@@ -38,7 +38,7 @@ from motion.robot import RobotConfig, RobotModel, load_robot
 from motion.scene3d import SceneGeometry, reconstruct, reconstruct_scene
 from motion.screening import ActionResult, Context, screen_approach, violation
 
-__all__ = ["SCREENED_PRIMITIVES", "Callback", "FeasibilityGate", "FeasibilityReport", "GateConfig"]
+__all__ = ["SCREENED_PRIMITIVES", "Callback", "FeasibilityGate", "FeasibilityReport", "MotionGateConfig"]
 
 # What the planners call: (plan, admitted scene) -> violations (agrilogic.planners.base.FeasibilityCallback).
 Callback = Callable[[Plan, Scene], tuple[Violation, ...]]
@@ -57,25 +57,25 @@ class FeasibilityGate:
 
     robot: RobotModel
     seed: int = 0
-    config: GateConfig = field(default_factory=GateConfig)
+    config: MotionGateConfig = field(default_factory=MotionGateConfig)
     #: The decision vocabulary (primitives and arms a step may name), from the ontology.
     onto: Ontology = field(default_factory=Ontology.load)
 
     @classmethod
     def create(cls, robot: str | Path | None = None, seed: int = 0,
-               config: GateConfig | None = None, **overrides: Any) -> FeasibilityGate:
+               config: MotionGateConfig | None = None, **overrides: Any) -> FeasibilityGate:
         """Resolve the robot (``robot`` path, ``$AGRILOGIC_ROBOT``, robot_descriptions,
-        embedded) and build the gate. ``overrides`` are :class:`GateConfig` field names,
+        embedded) and build the gate. ``overrides`` are :class:`MotionGateConfig` field names,
         plus ``primary_side`` (``right``/``left``).
 
         Raises:
             RobotModelError, MotionDependencyError: the robot or a dependency is unusable.
             TypeError: an unknown override.
         """
-        cfg = config or GateConfig()
+        cfg = config or MotionGateConfig()
         if "primary_side" in overrides:
             cfg = replace(cfg, robot=replace(cfg.robot, primary_side=overrides.pop("primary_side")))
-        names = {f.name for f in fields(GateConfig)}
+        names = {f.name for f in fields(MotionGateConfig)}
         unknown = sorted(set(overrides) - names)
         if unknown:
             raise TypeError(f"unknown gate settings {unknown}; expected some of {sorted(names)}")
@@ -149,7 +149,7 @@ class FeasibilityGate:
                 (results, violations), primary, mirrored = alt, other, True
         elif cfg.push_direction == "ranked" and cfg.clearing_pusher and \
                 self._clearance(results) is not None and not any(v.is_error for v in violations):
-            # the kept push is predicted not to clear: the other arm as pusher (GateConfig.clearing_pusher)
+            # the kept push is predicted not to clear: the other arm as pusher (MotionGateConfig.clearing_pusher)
             other = "left" if primary == "right" else "right"
             alt = self._screen_all(geometry, q0, actions, target, other)
             if not any(v.is_error for v in alt[1]):

@@ -1,4 +1,4 @@
-"""The feasibility gate's settings (:class:`GateConfig`), each with its unit and the paper's default."""
+"""The feasibility gate's settings (:class:`MotionGateConfig`), each with its unit and the paper's default."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from motion.tilt import TOOL_TILTS_DEG
 
 
 @dataclass(frozen=True)
-class GateConfig:
+class MotionGateConfig:
     """Every setting of the gate, with its unit; defaults follow the paper and the RB-Y1.
 
     Attributes:

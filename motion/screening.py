@@ -85,7 +85,7 @@ class Context:
     # push step -> index of the first direction to screen (0-based); the gate sets it when a
     # later step failed after a push, to try that push's next feasible direction
     push_start: dict[int, int] = field(default_factory=dict)
-    # (object id, candidate name) pushes executed before (GateConfig.tried_pushes): screened last
+    # (object id, candidate name) pushes executed before (MotionGateConfig.tried_pushes): screened last
     tried_pushes: frozenset[tuple[int, str]] = frozenset()
 
 

@@ -20,7 +20,7 @@ from motion.camera import FloatArray, frozen_array
 from motion.clearing import view_plane_axes
 from motion.scene3d import ObjectGeometry, SceneGeometry
 
-# Tool-axis tilts [deg] screened after the camera-facing orientation fails (GateConfig).
+# Tool-axis tilts [deg] screened after the camera-facing orientation fails (MotionGateConfig).
 TOOL_TILTS_DEG = (15.0, 30.0)
 
 #: Where a tilted approach comes from, and the TCP-frame axis its tool axis turns about:

@@ -4,7 +4,7 @@
 handler in :mod:`perception.commands`, imported only when a sub-command runs (building the
 parser, at every ``agrilogic`` start-up, stays light). :func:`main` runs the same commands standalone
 (``python -m perception.cli sgg ...``) with the main CLI's error mapping
-(:func:`agrilogic.exit_codes.run_command`: bad input is one line on stderr, exit 2).
+(:func:`agrilogic.cli.exit_codes.run_command`: bad input is one line on stderr, exit 2).
 The torch-based commands import torch only when they run.
 """
 
@@ -14,8 +14,8 @@ import argparse
 from collections.abc import Sequence
 from types import ModuleType
 
-from agrilogic.dispatch import Lazy
-from agrilogic.exit_codes import run_parser
+from agrilogic.cli.dispatch import Lazy
+from agrilogic.cli.exit_codes import run_parser
 from perception.model.backbones import BACKBONES
 
 PROFILES = ("cpu", "paper", "tiny")

@@ -2,7 +2,7 @@
 
 The parser that routes to them is :mod:`perception.cli`, which imports this module only when a
 sub-command runs. Bad input raises :class:`agrilogic.errors.InputError`, which
-:func:`agrilogic.exit_codes.run_command` prints as one line (exit 2). ``train``, ``predict``,
+:func:`agrilogic.cli.exit_codes.run_command` prints as one line (exit 2). ``train``, ``predict``,
 ``eval --checkpoint`` and ``eval-coco`` need the ``perception`` extra: the modules of
 :mod:`perception.model` import torch, so they are imported only when one of these commands runs.
 """
@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import load_scene
 from agrilogic.threads import check_threads
 from perception.data.coco import drop_summary
@@ -155,7 +155,7 @@ def cmd_predict(args: argparse.Namespace) -> int:
 
     run = _run_dir(args.checkpoint)
     model, _ = load_model(run, args.weights, args.device)
-    gates = GateConfig(args.tau_det if args.tau_det is not None else model_tau_det(run), args.k_rel)
+    gates = AdmissionConfig(args.tau_det if args.tau_det is not None else model_tau_det(run), args.k_rel)
     scene_id = getattr(args, "scene_id", None) or bundle_scene_id(Path(args.image))
     scene = predict_scene(Predictor(model, gates, name=run.name), args.image, scene_id, args.relations, view)
     text = json.dumps(scene, indent=1) + "\n"

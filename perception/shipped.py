@@ -26,7 +26,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from agrilogic.errors import InputError
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from perception.digest import DIGEST, ModelFileError, read_digest, verify_files
 
 SHIPPED_DIR = Path(__file__).resolve().parent / "shipped"
@@ -154,7 +154,7 @@ def operating_tau_det(model: Path) -> float | None:
 def model_tau_det(model: Path) -> float:
     """The model's operating point (:func:`operating_tau_det`), else Table 1's tau_det (0.05)."""
     tau = operating_tau_det(model)
-    return GateConfig().tau_det if tau is None else tau
+    return AdmissionConfig().tau_det if tau is None else tau
 
 
 def resolve_model(spec: str | None) -> Path:

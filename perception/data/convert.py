@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from agrilogic.errors import InputError
-from agrilogic.gates import GateConfig
+from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import Scene
 from perception.data.coco import read_coco, write_coco
 from perception.data.laboro import read_laboro, write_laboro
@@ -40,7 +40,7 @@ def import_scenes(args: argparse.Namespace, dropped: dict[str, int] | None = Non
     pred = Path(args.input)
     info = Path(args.info) if args.info else pred.parent / "custom_data_info.json"
     return read_custom_prediction(pred, info, args.images, args.box_frame, _size(args.image_size),
-                                  gates=GateConfig(args.tau_det, args.k_rel))
+                                  gates=AdmissionConfig(args.tau_det, args.k_rel))
 
 
 def export_scenes(target: str, scenes: Sequence[Scene], out: str, relationships: str | None = None) -> Path:

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import InputError
-from agrilogic.gates import GateConfig, admit
+from agrilogic.gates import AdmissionConfig, admit
 from agrilogic.ontology import Ontology
 from agrilogic.scene import Scene, read_json, scene_from_json
 from perception.data.vocab_map import map_category, normalise_predicate
@@ -55,7 +55,7 @@ def _image_size(path: Path | None, given: tuple[int, int] | None, where: str) ->
 
 def read_custom_prediction(prediction: str | Path, info: str | Path, images_dir: str | Path | None = None,
                            box_frame: str = "resized", image_size: tuple[int, int] | None = None,
-                           min_size: int = 600, max_size: int = 1000, gates: GateConfig | None = None,
+                           min_size: int = 600, max_size: int = 1000, gates: AdmissionConfig | None = None,
                            category_map: Mapping[str, tuple[str, str | None]] | None = None,
                            onto: Ontology | None = None) -> list[Scene]:
     """Admitted core scenes, one per image index, in index order.
@@ -112,7 +112,7 @@ def read_custom_prediction(prediction: str | Path, info: str | Path, images_dir:
         if file is not None:
             raw["image"] = str(file)
         scene = scene_from_json(raw, where, onto)
-        scenes.append(admit(scene, gates or GateConfig(), onto.relations).scene)
+        scenes.append(admit(scene, gates or AdmissionConfig(), onto.relations).scene)
     return scenes
 
 

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 
 from agrilogic.errors import InputError
-from agrilogic.gates import GateConfig, admit
+from agrilogic.gates import AdmissionConfig, admit
 from agrilogic.ontology import Ontology
 from agrilogic.scene import scene_from_json
 from perception.graph import Prediction, default_vocab, scene_json
@@ -72,7 +72,7 @@ class Predictor:
     """A loaded model plus the gates; one image in, one admitted core scene out."""
 
     model: SceneGraphModel
-    gates: GateConfig = GateConfig()
+    gates: AdmissionConfig = AdmissionConfig()
     name: str = "model"
 
     def raw(self, image: torch.Tensor, mode: str = "sgdet", gt: dict[str, torch.Tensor] | None = None,
