@@ -14,9 +14,9 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import TypedDict
 
+from agrilogic.confidence import check_modes
 from agrilogic.errors import InputError
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec, parse_perception, resolve_checkpoint
-from agrilogic.eval.trial.withhold import check_modes
 from agrilogic.jsonio import JsonObject
 from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.planners.llm import LLMOptions

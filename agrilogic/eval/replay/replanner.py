@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 
+from agrilogic.confidence import assess, planner_group
 from agrilogic.errors import InputError
 from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.log import truth_target
@@ -25,7 +26,6 @@ from agrilogic.eval.trial.motion_check import Screening
 from agrilogic.eval.trial.planning import plan_asp, plan_llm, plan_rules
 from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
-from agrilogic.eval.trial.withhold import assess, planner_group
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import AdmissionConfig
 from agrilogic.jsonio import JsonObject
@@ -125,7 +125,7 @@ class Replanner:
             d = plan_llm(facts, self.verifier, self.spec, self.seed, screening, scene, modules)
         if d.plan is not None and mode != "off":
             feasible = not any(v.is_error for v in screening.violations(d.plan))
-            conf = assess(mode, self.spec.name, self.rules, facts, d.plan, feasible)
+            conf = assess(mode, self.spec.name, self.rules, facts, d.final.plan, feasible, d.plan)
             if conf is not None and conf.withheld:
                 return None
         return d.plan

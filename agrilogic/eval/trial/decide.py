@@ -12,12 +12,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from agrilogic.confidence import ConfidenceOutcome, assess, planner_group
 from agrilogic.errors import InputError
 from agrilogic.eval.trial.motion_check import Screening
 from agrilogic.eval.trial.planning import Decision, errors_of, plan_asp, plan_llm, plan_rules, violation_json
 from agrilogic.eval.trial.resources import Modules
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
-from agrilogic.eval.trial.withhold import ConfidenceOutcome, assess, planner_group
 
 
 @dataclass(frozen=True)
@@ -86,7 +86,8 @@ def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: Any, scene
     conf = None
     if cfg.confidence != "off":
         with modules.timed("confidence"):
-            conf = assess(cfg.confidence, pspec.name, rules, admitted, plan, feasibility["feasible"] is True)
+            typed = decision.final.plan if plan is not None else None  # the verifier's typed plan
+            conf = assess(cfg.confidence, pspec.name, rules, admitted, typed, feasibility["feasible"] is True, plan)
     return Decided(screening, decision, feasibility, flags, conf)
 
 

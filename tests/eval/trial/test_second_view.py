@@ -16,12 +16,12 @@ pytest.importorskip("mujoco")
 from hand_canopy import hand_scene  # noqa: E402 (registered by tests/conftest.py)
 
 import agrilogic.eval.trial.decide as decide_module  # noqa: E402
+from agrilogic.confidence import ConfidenceOutcome  # noqa: E402
 from agrilogic.eval.records.log import record_from_json, record_validator  # noqa: E402
 from agrilogic.eval.trial.observe_view import render_view  # noqa: E402
 from agrilogic.eval.trial.run import run_trial  # noqa: E402
 from agrilogic.eval.trial.second_view import IMAGE_NAME, OFFSET_M, camera_offset  # noqa: E402
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec  # noqa: E402
-from agrilogic.eval.trial.withhold import ConfidenceOutcome  # noqa: E402
 from agrilogic.sim.bundle import scene_from_canopy  # noqa: E402
 
 
@@ -59,11 +59,12 @@ def test_a_withheld_decision_takes_a_second_view_and_plans_on_the_fused_scene(
     real = decide_module.assess
     calls: list[Any] = []
 
-    def withhold_once(mode: str, planner: str, rules: Any, facts: Any, plan: Any, feasible: bool) -> Any:
+    def withhold_once(mode: str, planner: str, rules: Any, facts: Any, plan: Any, feasible: bool,
+                      written: Any = None) -> Any:
         calls.append(facts)
         if len(calls) == 1 and plan is not None:
-            return ConfidenceOutcome(mode, "standard", "re-observe", ("rel(0,occluded,1)",), dict(plan))
-        return real(mode, planner, rules, facts, plan, feasible)
+            return ConfidenceOutcome(mode, "standard", "re-observe", ("rel(0,occluded,1)",), plan.to_json())
+        return real(mode, planner, rules, facts, plan, feasible, written)
 
     monkeypatch.setattr(decide_module, "assess", withhold_once)
     cfg = TrialConfig(perception="noise:mild", arms="proxy", width=160, height=90, confidence="reobserve",

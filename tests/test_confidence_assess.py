@@ -1,24 +1,25 @@
-"""Confidence-aware FACTs in campaigns: the same confidence.lp check as 'agrilogic plan --confidence'."""
+"""Confidence-aware FACTs in campaigns (agrilogic.confidence.assess): the same policy module and
+confidence.lp check as 'agrilogic plan --confidence'."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
 
 import pytest
 
+from agrilogic.confidence import REOBSERVE, assess, check_modes, planner_group
 from agrilogic.errors import InputError
-from agrilogic.eval.trial.withhold import REOBSERVE, assess, check_modes, planner_group
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import AdmissionConfig
+from agrilogic.plan import Plan
 from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.scene import scene_from_json
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
-ROOT = Path(__file__).resolve().parents[3]
+ROOT = Path(__file__).resolve().parents[1]
 RULES = RuleSet.load()
 
 
@@ -28,9 +29,9 @@ def uncertain_scene() -> FactSet:
     return build_facts(scene_from_json(raw, "uncertain"), AdmissionConfig())
 
 
-def rule_plan(facts: FactSet) -> dict[str, Any]:
+def rule_plan(facts: FactSet) -> Plan:
     _, plan = RulePlanner(RULES, Verifier(RULES)).decide(facts)
-    return plan.to_json()  # decide() gives a typed Plan; the trial record keeps its JSON
+    return plan  # typed: no Plan.from_json of a dict in the check
 
 
 def test_off_checks_nothing() -> None:
@@ -43,8 +44,8 @@ def test_a_plan_resting_on_an_uncertain_fact_is_withheld() -> None:
     plan = rule_plan(facts)
     out = assess("reobserve", "rules", RULES, facts, plan, True)
     assert out is not None and out.withheld and out.outcome == REOBSERVE
-    assert out.uncertain_facts == ("rel(1,occluded,2)",) and out.candidate_plan == plan
-    assert out.to_json()["candidate_plan"]["target_id"] == plan["target_id"]
+    assert out.uncertain_facts == ("rel(1,occluded,2)",) and out.candidate_plan == plan.to_json()
+    assert out.to_json()["candidate_plan"]["target_id"] == plan.target_id
     assert out.planning == "standard"
 
 
@@ -66,13 +67,13 @@ def test_only_a_plan_that_would_be_executed_is_checked() -> None:
 def test_conservative_planning_avoids_the_uncertain_decision() -> None:
     facts = uncertain_scene()
     verifier = Verifier(RULES)
-    standard = AspPlanner(RULES, verifier, group=planner_group("reobserve", "asp")).plan(facts).plan_json
-    careful = AspPlanner(RULES, verifier, group=planner_group("conservative", "asp")).plan(facts).plan_json
+    standard = AspPlanner(RULES, verifier, group=planner_group("reobserve", "asp")).plan(facts).plan
+    careful = AspPlanner(RULES, verifier, group=planner_group("conservative", "asp")).plan(facts).plan
     assert standard is not None and careful is not None
     assert assess("reobserve", "asp", RULES, facts, standard, True).withheld  # type: ignore[union-attr]
     out = assess("conservative", "asp", RULES, facts, careful, True)
     assert out is not None and out.outcome == "plan" and out.planning == "conservative"
-    assert careful["target_id"] != standard["target_id"]
+    assert careful.target_id != standard.target_id
 
 
 def test_groups_and_refusals() -> None:
@@ -84,3 +85,11 @@ def test_groups_and_refusals() -> None:
         check_modes("conservative", ["rules", "asp"])
     with pytest.raises(InputError, match="unknown mode"):
         check_modes("sometimes", ["asp"])
+
+
+def test_the_record_keeps_the_plan_as_written() -> None:
+    facts = uncertain_scene()
+    plan = rule_plan(facts)
+    written = {"task": plan.task, **plan.to_json()}  # e.g. the language model's key order
+    out = assess("reobserve", "llm", RULES, facts, plan, True, written)
+    assert out is not None and out.candidate_plan == written and list(out.to_json()["candidate_plan"]) == list(written)
