@@ -11,9 +11,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import clingo
+from clingo import ast
 
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
+from agrilogic.jsonio import JsonObject, JsonValue
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
 from agrilogic.planners.base import FeasibilityCallback
@@ -84,12 +86,13 @@ def _claimed(plan: Plan) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _typed(plan_json: Plan | Any) -> Plan:
+def _typed(plan_json: object) -> Plan:
     if isinstance(plan_json, Plan):
         return plan_json
     bad = schema_violations(plan_json)
     if bad:
         raise InputError("plan", f"the plan fails its JSON Schema ({bad[0].message}); fix that first")
+    assert isinstance(plan_json, dict)  # the schema admits only an object
     return Plan.from_json(plan_json)
 
 
@@ -100,7 +103,7 @@ class MinimalCore:
     claims: tuple[Claim, ...]
     violations: tuple[Violation, ...]  # the checks that rule the set out (unavoidable under it)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return {"core": [c.label for c in self.claims], "atoms": [str(c.atom) for c in self.claims],
                 "violations": [v.to_json() for v in self.violations]}
 
@@ -113,10 +116,10 @@ class Diagnoser:
         self.onto = onto or Ontology.load()
         self.verifier = Verifier(self.rules, self.onto)
 
-    def _statements(self, facts: FactSet) -> tuple[Any, ...]:
+    def _statements(self, facts: FactSet) -> tuple[ast.AST, ...]:
         return facts.statements + vocabulary_program(self.onto)
 
-    def minimal_core(self, facts: FactSet, plan_json: Plan | Any) -> MinimalCore | None:
+    def minimal_core(self, facts: FactSet, plan_json: object) -> MinimalCore | None:
         """None when the plan (typed, or parsed JSON) is valid; else a subset-minimal core
         (deletion-based shrinking)."""
         plan = _typed(plan_json)
@@ -161,7 +164,7 @@ class Diagnoser:
         shown, _ = models[-1]
         return self.verifier.check_plan(facts, plan_from_symbols(shown)).errors
 
-    def nearest_fix(self, facts: FactSet, plan_json: Plan | Any) -> dict[str, Any]:
+    def nearest_fix(self, facts: FactSet, plan_json: object) -> JsonObject:
         """The valid plan with the smallest weighted edit from the candidate (typed, or parsed
         JSON) (fix.lp), as JSON: ``fix`` (the plan), ``cost`` and the ``diff`` to show."""
         plan = _typed(plan_json)
@@ -197,9 +200,9 @@ def _orig(plan: Plan) -> str:
     return "\n".join(lines) + "\n"
 
 
-def diff(old: dict[str, Any], new: dict[str, Any]) -> list[dict[str, Any]]:
+def diff(old: dict[str, Any], new: dict[str, Any]) -> list[JsonValue]:
     """Field-by-field changes from one plan to another (for display)."""
-    out: list[dict[str, Any]] = []
+    out: list[JsonValue] = []
     for key in ("task", "target_id", "cooperation"):
         if old.get(key) != new.get(key):
             out.append({"field": key, "from": old.get(key), "to": new.get(key)})

@@ -8,9 +8,9 @@ This module only looks FACTs up and lays the answer out.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 from agrilogic.facts import FactSet
+from agrilogic.jsonio import JsonObject, JsonValue
 from agrilogic.solver.check_docs import CheckInfo
 from agrilogic.verify import CheckResult, Verifier
 from agrilogic.violation import CATEGORIES, Violation
@@ -24,7 +24,7 @@ class ExplainedViolation:
     present_fact: str | None  # the FACT that triggered the check, when F holds it
     object_facts: tuple[str, ...]  # everything F says about the objects involved
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         out = self.violation.to_json()
         out.update(rule_text=self.rule_text, missing_fact=self.missing_fact,
                    triggering_fact=self.present_fact, object_facts=list(self.object_facts))
@@ -37,15 +37,15 @@ class Explanation:
     result: CheckResult
     items: tuple[ExplainedViolation, ...]
 
-    def to_json(self) -> dict[str, Any]:
-        groups: dict[str, list[dict[str, Any]]] = {}
+    def to_json(self) -> JsonObject:
+        groups: dict[str, list[JsonValue]] = {}
         for item in self.items:
             groups.setdefault(item.violation.category, []).append(item.to_json())
         return {
             "scene_id": self.scene_id,
             "valid": self.result.valid,
             "hallucination": self.result.hallucination,
-            "categories": groups,
+            "categories": {category: items for category, items in groups.items()},
             "support": [{"claim": c, "fact": f} for c, f in self.result.support],
         }
 
@@ -95,7 +95,7 @@ def _object_facts(facts: FactSet, ids: tuple[int, ...]) -> tuple[str, ...]:
     return tuple(out)
 
 
-def explain(verifier: Verifier, facts: FactSet, plan: Any, result: CheckResult | None = None) -> Explanation:
+def explain(verifier: Verifier, facts: FactSet, plan: object, result: CheckResult | None = None) -> Explanation:
     """Check ``plan`` (unless a result is given) and explain every violation."""
     result = result or verifier.check(facts, plan)
     atoms = set(facts.atoms())

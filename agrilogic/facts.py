@@ -14,13 +14,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
 
 from clingo import ast
 
 from agrilogic.gates import AdmissionConfig, GateReport, admit
+from agrilogic.jsonio import JsonObject
 from agrilogic.ontology import Ontology
-from agrilogic.scene import Scene, check_scene_id
+from agrilogic.scene import Scene, SceneObject, check_scene_id
 
 
 def _permille(score: float) -> int:
@@ -85,7 +85,7 @@ class FactSet:
         return tuple(out)
 
     @cached_property
-    def statements(self) -> tuple[Any, ...]:
+    def statements(self) -> tuple[ast.AST, ...]:
         """The FACT program parsed once into clingo AST statements (cheap to add to each solve).
 
         Only the atoms are parsed: no text of the scene (its id, its extras) is part of the program.
@@ -118,7 +118,7 @@ class FactSet:
             lines.append(f"{predicate}: {pairs}")
         return "\n".join(lines) + "\n"
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return {
             "scene_id": self.scene_id,
             "objects": [
@@ -135,14 +135,14 @@ class FactSet:
         }
 
 
-def parse_program(text: str) -> tuple[Any, ...]:
+def parse_program(text: str) -> tuple[ast.AST, ...]:
     """Parse ASP text into AST statements."""
-    out: list[Any] = []
+    out: list[ast.AST] = []
     ast.parse_string(text, out.append)
     return tuple(out)
 
 
-def _object_fact(obj: Any, onto: Ontology) -> ObjectFact:
+def _object_fact(obj: SceneObject, onto: Ontology) -> ObjectFact:
     attrs = set(obj.attributes)
     attrs.add(onto.rigidity(obj.cls))  # Eq. (17)
     for token in obj.attributes:

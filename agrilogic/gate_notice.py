@@ -43,8 +43,8 @@ def dropped_reads(verifier: Verifier, scene: Scene, facts: FactSet, plan: Plan |
     (``scene`` is the scene before the gates); empty without a plan or without such drops."""
     if plan is None:
         return ()
-    reasons = {tuple(d.item): d.reason for d in facts.gates.dropped
-               if d.kind == "relation" and d.reason in RESTORABLE}
+    reasons = {d.item: d.reason for d in facts.gates.dropped
+               if len(d.item) == 3 and d.kind == "relation" and d.reason in RESTORABLE}  # a relation's triplet
     if not reasons:
         return ()
     permille = {(r.subject, r.predicate, r.object): int(round(r.score * 1000)) for r in scene.relations}

@@ -13,9 +13,9 @@ g(.) sees, and reports what it dropped.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
 
 from agrilogic.errors import InputError
+from agrilogic.jsonio import JsonObject
 from agrilogic.scene import Relation, Scene
 
 #: K_rel of the paper's Table 1 operating point.
@@ -50,10 +50,10 @@ class Dropped:
     """One thing a gate refused, and why (``below_tau_det``, ``dangling``, ``pair_duplicate``, ``over_k_rel``)."""
 
     kind: str
-    item: tuple[Any, ...]
+    item: tuple[int] | tuple[int, str, int]  # an object's id, or a relation's triplet
     reason: str
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return {"kind": self.kind, "item": list(self.item), "reason": self.reason}
 
 
@@ -65,7 +65,7 @@ class GateReport:
     dropped: tuple[Dropped, ...]
     config: AdmissionConfig
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return {
             "tau_det": self.config.tau_det,
             "k_rel": self.config.k_rel,

@@ -141,20 +141,20 @@ def _shown(p: Path) -> str:
     return text if len(text) <= 300 else text[:200] + " ... " + text[-40:]
 
 
-def key_path(where: str, key: Any) -> str:
+def key_path(where: str, key: object) -> str:
     """``where.key`` for a plain key, else ``where['...']`` with the key ASCII-escaped (one line, always)."""
     if isinstance(key, str) and key.isascii() and key.isidentifier():
         return f"{where}.{key}"
     return f"{where}[{ascii(key)}]"
 
 
-def walk(value: Any, path: str = "", max_depth: int = MAX_DEPTH) -> Iterator[tuple[str, Any]]:
+def walk(value: object, path: str = "", max_depth: int = MAX_DEPTH) -> Iterator[tuple[str, object]]:
     """Every (path, item) of a parsed JSON value, each key too (as ``path (key)``), without recursing.
 
     Raises:
         InputError: the value is nested deeper than ``max_depth``.
     """
-    stack: list[tuple[str, Any, int]] = [(path, value, 0)]
+    stack: list[tuple[str, object, int]] = [(path, value, 0)]
     while stack:
         where, item, depth = stack.pop()
         yield where, item
@@ -169,14 +169,14 @@ def walk(value: Any, path: str = "", max_depth: int = MAX_DEPTH) -> Iterator[tup
             stack.extend((f"{where}[{k}]", sub, depth + 1) for k, sub in reversed(list(enumerate(item))))
 
 
-def non_finite(value: Any) -> str | None:
+def non_finite(value: object) -> str | None:
     """'NaN' / 'Infinity' / '-Infinity' for a non-finite float, else None."""
     if isinstance(value, float) and not math.isfinite(value):
         return "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
     return None
 
 
-def check_value(value: Any, where: str, max_depth: int = MAX_DEPTH) -> None:
+def check_value(value: object, where: str, max_depth: int = MAX_DEPTH) -> None:
     """Check an in-process JSON value: depth bound, and no string or key that :func:`bad_text` refuses.
 
     Raises:

@@ -10,7 +10,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
 import yaml
 
@@ -21,7 +20,7 @@ def _default_path() -> Path:
     return Path(str(resources.files("agrilogic.ontology_data").joinpath("greenhouse.yaml")))
 
 
-def _tokens(raw: Any, key: str) -> tuple[str, ...]:
+def _tokens(raw: object, key: str) -> tuple[str, ...]:
     if not isinstance(raw, list) or not raw or not all(isinstance(t, str) for t in raw):
         raise OntologyError(f"ontology: '{key}' must be a non-empty list of strings")
     return tuple(raw)

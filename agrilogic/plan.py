@@ -8,6 +8,7 @@ atoms that the clingo verifier checks against the FACTs.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -131,12 +132,12 @@ def _validator(onto: Ontology) -> jsonschema.protocols.Validator:
 
 
 @lru_cache(maxsize=4)
-def _fast_check(onto: Ontology) -> Any:
+def _fast_check(onto: Ontology) -> Callable[[object], object]:
     """A compiled validator of the same schema: a fast yes/no before the detailed pass."""
     return fastjsonschema.compile(plan_schema(onto))
 
 
-def _json_path(path: Any) -> str:
+def _json_path(path: Iterable[str | int]) -> str:
     out = "plan"
     for part in path:
         out += f"[{part}]" if isinstance(part, int) else f".{part}"
@@ -154,7 +155,7 @@ def _value_violation(where: str, problem: str) -> Violation:
                      rule=VALUE_RULE, step=int(m.group(1)) + 1 if m else None)
 
 
-def value_violations(raw: Any) -> tuple[tuple[Violation, ...], bool]:
+def value_violations(raw: object) -> tuple[tuple[Violation, ...], bool]:
     """What JSON Schema cannot see: NaN (it passes every range test), a string with a NUL, a
     control character or a lone surrogate, and nesting deeper than :data:`agrilogic.jsonio.MAX_DEPTH`.
 

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import Any, TypeGuard, TypeVar
 
 from agrilogic import jsonio
 from agrilogic.errors import InputError, SceneError
@@ -37,7 +37,10 @@ SCENE_ID_MAX = 128
 _SCENE_ID = re.compile(rf"[A-Za-z0-9_][A-Za-z0-9_.:+-]{{0,{SCENE_ID_MAX - 1}}}")
 
 
-def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
+_V = TypeVar("_V")
+
+
+def _frozen(mapping: Mapping[str, _V]) -> Mapping[str, _V]:
     return MappingProxyType(dict(mapping))
 
 
@@ -100,7 +103,7 @@ class Scene:
         return out
 
 
-def check_scene_id(scene_id: Any, where: str) -> str:
+def check_scene_id(scene_id: object, where: str) -> str:
     """``scene_id`` when it is 1-128 characters of :data:`SCENE_ID_CHARS`, not starting with . : + -.
 
     Raises:
@@ -123,22 +126,22 @@ def scene_id_from_name(name: str) -> str:
     return cleaned or "scene"
 
 
-def _is_int(value: Any) -> bool:
+def _is_int(value: object) -> TypeGuard[int]:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
-def _is_number(value: Any) -> bool:
+def _is_number(value: object) -> TypeGuard[int | float]:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
-def _score(raw: Mapping[str, Any], where: str) -> float:
+def _score(raw: Mapping[str, object], where: str) -> float:
     value = raw.get("score", 1.0)
     if not _is_number(value) or not 0.0 <= value <= 1.0:  # NaN and huge integers fail the range test
         raise SceneError(where, f"score must be a number in [0, 1], got {_short(value)}")
     return float(value)
 
 
-def _bbox(raw: Any, where: str) -> tuple[float, float, float, float]:
+def _bbox(raw: object, where: str) -> tuple[float, float, float, float]:
     if not isinstance(raw, list) or len(raw) != 4 or not all(_is_number(v) for v in raw):
         raise SceneError(where, f"bbox must be [x1, y1, x2, y2] numbers, got {raw!r}")
     if not all(math.isfinite(v) for v in raw if isinstance(v, float)):
@@ -153,12 +156,12 @@ def _bbox(raw: Any, where: str) -> tuple[float, float, float, float]:
     return (x1, y1, x2, y2)
 
 
-def _short(value: Any, limit: int = 80) -> str:
+def _short(value: object, limit: int = 80) -> str:
     text = repr(value)
     return text if len(text) <= limit else text[:limit] + "..."
 
 
-def _attributes(raw: Any, cls: str, onto: Ontology, where: str) -> tuple[str, ...]:
+def _attributes(raw: object, cls: str, onto: Ontology, where: str) -> tuple[str, ...]:
     if raw is None:
         return ()
     if not isinstance(raw, list):
@@ -183,7 +186,7 @@ def _attributes(raw: Any, cls: str, onto: Ontology, where: str) -> tuple[str, ..
     return tuple(dict.fromkeys(out))
 
 
-def _object(raw: Any, k: int, onto: Ontology, src: str) -> SceneObject:
+def _object(raw: object, k: int, onto: Ontology, src: str) -> SceneObject:
     where = f"{src}: objects[{k}]"
     if not isinstance(raw, dict):
         raise SceneError(where, "each object must be a JSON object")
@@ -201,7 +204,7 @@ def _object(raw: Any, k: int, onto: Ontology, src: str) -> SceneObject:
     )
 
 
-def _relation(raw: Any, k: int, ids: set[int], onto: Ontology, src: str) -> Relation:
+def _relation(raw: object, k: int, ids: set[int], onto: Ontology, src: str) -> Relation:
     where = f"{src}: relations[{k}]"
     if not isinstance(raw, dict):
         raise SceneError(where, "each relation must be a JSON object")
@@ -222,7 +225,7 @@ def _relation(raw: Any, k: int, ids: set[int], onto: Ontology, src: str) -> Rela
     return Relation(raw["subject"], pred, raw["object"], _score(raw, where))
 
 
-def scene_from_json(raw: Any, source: str = "<scene>", onto: Ontology | None = None) -> Scene:
+def scene_from_json(raw: object, source: str = "<scene>", onto: Ontology | None = None) -> Scene:
     """Check a parsed JSON value and build a :class:`Scene`.
 
     Every string and key is checked first (no NUL, control character or lone surrogate;

@@ -7,8 +7,7 @@ vocabulary has one source: ``ontology/greenhouse.yaml``.
 
 from __future__ import annotations
 
-from typing import Any
-
+from agrilogic.jsonio import JsonObject
 from agrilogic.ontology import Ontology
 
 DRAFT = "http://json-schema.org/draft-07/schema#"
@@ -18,11 +17,11 @@ MAX_ACTIONS_SCHEMA = 16
 MAX_EVIDENCE_SCHEMA = 32
 
 
-def plan_schema(onto: Ontology | None = None) -> dict[str, Any]:
+def plan_schema(onto: Ontology | None = None) -> JsonObject:
     """The decision schema pi^(s) = (tau, v*, kappa, A) of Eq. (21)."""
     onto = onto or Ontology.load()
-    object_id = {"type": "integer", "minimum": -(2**31), "maximum": 2**31 - 1}
-    action = {
+    object_id: JsonObject = {"type": "integer", "minimum": -(2**31), "maximum": 2**31 - 1}
+    action: JsonObject = {
         "type": "object",
         "additionalProperties": False,
         "required": ["primitive", "arm", "object_id"],
@@ -69,10 +68,10 @@ def plan_schema(onto: Ontology | None = None) -> dict[str, Any]:
     }
 
 
-def scene_schema(onto: Ontology | None = None) -> dict[str, Any]:
+def scene_schema(onto: Ontology | None = None) -> JsonObject:
     """The scene graph input. Extra keys are allowed and kept for later stages."""
     onto = onto or Ontology.load()
-    score = {"type": "number", "minimum": 0, "maximum": 1}
+    score: JsonObject = {"type": "number", "minimum": 0, "maximum": 1}
     return {
         "$schema": DRAFT,
         "$id": "https://agrilogic.dev/schemas/scene.schema.json",

@@ -12,11 +12,11 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import clingo
 
 from agrilogic.facts import FactSet
+from agrilogic.jsonio import JsonObject
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
 from agrilogic.solver.check_docs import CheckInfo
@@ -49,7 +49,7 @@ class CheckResult:
     def errors(self) -> tuple[Violation, ...]:
         return tuple(v for v in self.violations if v.is_error)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return {
             "valid": self.valid,
             "hallucination": self.hallucination,
@@ -104,7 +104,7 @@ class Verifier:
         self._vocab = vocabulary_program(self.onto)
         self._checks = self.rules.checks("verify")
 
-    def check(self, facts: FactSet, plan: Any, extra: Sequence[Violation] = ()) -> CheckResult:
+    def check(self, facts: FactSet, plan: object, extra: Sequence[Violation] = ()) -> CheckResult:
         """Verify a plan given as parsed JSON (any value: a non-object is a schema violation).
 
         Args:
@@ -117,6 +117,7 @@ class Verifier:
         schema = schema_violations(plan, self.onto)
         if schema:
             return self._result(schema + tuple(extra), (), None)
+        assert isinstance(plan, dict)  # the schema admits only an object
         return self._check_rules(facts, Plan.from_json(plan), extra)
 
     def check_plan(self, facts: FactSet, plan: Plan, extra: Sequence[Violation] = ()) -> CheckResult:

@@ -10,7 +10,9 @@ holds the violation. Longer text keeps its beginning and says how much was cut
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Literal
+
+from agrilogic.jsonio import JsonObject, JsonValue
 
 Category = Literal["schema", "fact", "precondition", "sequence", "feasibility"]
 Severity = Literal["error", "warning"]
@@ -49,7 +51,7 @@ class Violation:
     rule: str = ""
     step: int | None = None
     detail: str | None = None
-    extra: tuple[tuple[str, Any], ...] = field(default=())
+    extra: tuple[tuple[str, JsonValue], ...] = field(default=())
 
     def __post_init__(self) -> None:
         if not isinstance(self.message, str):  # rebuilt from a hand-edited record
@@ -68,8 +70,8 @@ class Violation:
     def is_error(self) -> bool:
         return self.severity == "error"
 
-    def to_json(self) -> dict[str, Any]:
-        out: dict[str, Any] = {
+    def to_json(self) -> JsonObject:
+        out: JsonObject = {
             "category": self.category,
             "severity": self.severity,
             "code": self.code,
@@ -86,7 +88,7 @@ class Violation:
         return out
 
 
-def _text(value: Any) -> str:
+def _text(value: object) -> str:
     """A detail that is not text (a record edited by hand), as bounded text, however deep it is."""
     try:
         return excerpt(repr(value))

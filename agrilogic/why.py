@@ -14,12 +14,13 @@ the best plan of the decision is screened by the motion gate.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import NotRequired, Protocol, TypedDict
 
 import clingo
 
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
+from agrilogic.jsonio import JsonObject
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
 from agrilogic.planners.asp import AspPlanner, PlanSpace, preferences
@@ -65,7 +66,7 @@ class Warrant:
     def met(self) -> bool:
         return self.have >= self.need
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return {"task": self.task, "counted": self.counted, "constant": self.constant or None,
                 "need": self.need, "have": self.have, "met": self.met, "rule": self.rule}
 
@@ -75,21 +76,38 @@ class Warrant:
                 f"{'warranted' if self.met else 'not warranted'}")
 
 
+class Decision(TypedDict):
+    """A decision (task, target) as JSON."""
+
+    task: str
+    target_id: int | None
+
+
+class Reason(TypedDict):
+    """One reason a decision is (not) chosen, as JSON: its kind, message and rule locations."""
+
+    kind: str
+    message: str
+    code: NotRequired[str]
+    priority: NotRequired[int]
+    rules: list[str]
+
+
 @dataclass(frozen=True)
 class WhyAnswer:
     """Why the planners do (not) choose a decision."""
 
-    decision: dict[str, Any]
+    decision: Decision
     chosen: bool  # the solver planner's optimum makes this decision
-    reasons: tuple[dict[str, Any], ...]  # each: kind, message, rule(s)
+    reasons: tuple[Reason, ...]  # each: kind, message, rule(s)
     best_plan: Plan | None  # the best plan that makes this decision, if any is valid
     planner_plan: Plan | None  # what the solver planner chooses
-    baseline_decision: dict[str, Any]  # what Algorithm 1 chooses
+    baseline_decision: Decision  # what Algorithm 1 chooses
     warrants: tuple[Warrant, ...] = ()  # the warrant conditions checked for this decision
     feasibility: bool = False  # the planner re-planned around the motion gate
     planner_failure: str | None = None  # why the solver planner has no plan, when it has none
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         return {"decision": self.decision, "chosen_by_asp_planner": self.chosen, "reasons": list(self.reasons),
                 "warrants": [w.to_json() for w in self.warrants], "feasibility": self.feasibility,
                 "best_plan_with_decision": None if self.best_plan is None else self.best_plan.to_json(),
@@ -150,7 +168,7 @@ def why(self: Solvers, facts: FactSet, task: str, target: int | None,
     assume.append((fn("cand_no_target"), True) if target is None else (fn("cand_target", [num(target)]), True))
     text = f"claimed_obj({target}).\n" if target is not None else ""
     trace, base_plan = RulePlanner(self.rules, self.verifier).decide(facts)
-    baseline = {"task": trace.task, "target_id": base_plan.target_id}
+    baseline: Decision = {"task": trace.task, "target_id": base_plan.target_id}
     space = PlanSpace(self.rules, facts, "planner", onto=self.onto)
     best, shown = space.best()
     prefs = preferences(shown)
@@ -162,12 +180,12 @@ def why(self: Solvers, facts: FactSet, task: str, target: int | None,
         planner_plan, best_cost, failure = gated.plan, gated.cost or (), gated.failure
     acting = tuple(t for t in self.onto.tasks if t != "idle")
     checked = warrants(self.rules, facts, (task,) if task in acting else acting)
-    decision = {"task": task, "target_id": target}
+    decision: Decision = {"task": task, "target_id": target}
     g = self.rules.control("why", facts.statements + vocabulary_program(self.onto), text)
     g.ground([("base", [])])
     g.ctl.assign_external(fn("relaxed"), True)
     models = g.models(assumptions=assume, optimal_only=True)
-    reasons: list[dict[str, Any]] = []
+    reasons: list[Reason] = []
 
     def answer(chosen: bool, plan: Plan | None) -> WhyAnswer:
         return WhyAnswer(decision, chosen, tuple(reasons), plan, planner_plan, baseline, checked,

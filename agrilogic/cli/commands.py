@@ -11,7 +11,6 @@ import argparse
 import json
 import sys
 from importlib import resources
-from typing import Any
 
 from agrilogic import jsonio
 from agrilogic.cli.plan_text import core_text, fix_text, verdict_line
@@ -20,6 +19,7 @@ from agrilogic.errors import InputError
 from agrilogic.explain import explain
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import AdmissionConfig
+from agrilogic.jsonio import JsonObject
 from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.scene import Scene, load_scene, read_json
 from agrilogic.solver.ruleset import RuleSet
@@ -28,7 +28,7 @@ from agrilogic.verify import Verifier
 from agrilogic.why import why
 
 
-def print_json(value: Any) -> None:
+def print_json(value: object) -> None:
     sys.stdout.write(json.dumps(value, indent=2, sort_keys=False) + "\n")
 
 
@@ -51,7 +51,8 @@ def rules_of(args: argparse.Namespace) -> RuleSet:
     return rules
 
 
-def read_plan(path: str) -> Any:
+def read_plan(path: str) -> object:
+    """The plan file (``-``: standard input) as parsed JSON, any value: the verifier checks its schema."""
     if path == "-":
         stream = getattr(sys.stdin, "buffer", None)
         try:  # at most jsonio.MAX_INPUT_BYTES: an endless pipe is refused, not read until memory runs out
@@ -113,7 +114,7 @@ def cmd_explain(args: argparse.Namespace) -> int:
     plan = read_plan(args.plan_file)
     explanation = explain(verifier, facts, plan)
     deep = args.minimal or args.fix
-    out: dict[str, Any] = explanation.to_json() if args.json and not deep else {}
+    out: JsonObject = explanation.to_json() if args.json and not deep else {}
     text = [explanation.to_text()]
     if args.minimal or args.fix:
         diag = Diagnoser(rules)
@@ -126,7 +127,7 @@ def cmd_explain(args: argparse.Namespace) -> int:
         if args.fix:
             fix = diag.nearest_fix(facts, typed) if typed is not None else None
             if fix is None:
-                fix_json: dict[str, Any] = {"fix": None, "cost": None, "diff": []}
+                fix_json: JsonObject = {"fix": None, "cost": None, "diff": []}
             else:
                 fix_json = fix
             out.update(fix_json)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 from types import ModuleType
-from typing import Any
 
 from agrilogic import confidence
 from agrilogic.cli.dispatch import Lazy
@@ -206,7 +205,7 @@ def add_plan_options(p: argparse.ArgumentParser) -> None:
     _motion_options(p)
 
 
-def add_extension_parsers(sub: Any) -> None:
+def add_extension_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Commands contributed by later stages: the evaluation report and campaign, scene-graph
     generation and the simulation (their handlers, and the optional extras torch and mujoco,
     load when one of them runs)."""

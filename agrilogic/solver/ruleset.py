@@ -25,7 +25,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
 import clingo
 from clingo import ast
@@ -82,7 +81,9 @@ class RuleSet:
     consts: tuple[str, ...] = ()
     #: bound on each grounding and each solve [s] (``--solve-timeout``); None = unbounded
     solve_timeout_s: float | None = DEFAULT_SOLVE_TIMEOUT_S
-    _cache: dict[tuple[str, str], Any] = field(default_factory=dict, compare=False, repr=False)
+    #: per group: the statements to ground, and the documented checks (filled on first use)
+    _programs: dict[str, tuple[ast.AST, ...]] = field(default_factory=dict, compare=False, repr=False)
+    _check_docs: dict[str, Mapping[str, CheckInfo]] = field(default_factory=dict, compare=False, repr=False)
 
     @staticmethod
     def load(
@@ -185,21 +186,20 @@ def _grounded_statements(rules: RuleSet, group: str) -> tuple[ast.AST, ...]:
     """The statements to ground. The verifier reads the ``violation_kind/4`` documentation
     facts statically (see :func:`_checks`), so its program leaves them out; the programs
     that search over plans need them (error_code/1 in generate.lp)."""
-    key = ("program", group)
-    if key not in rules._cache:
-        rules._cache[key] = tuple(
+    if group not in rules._programs:
+        rules._programs[group] = tuple(
             s for f in rules.program(group) for s in f.statements
             if group != "verify" or (head_name(s) or ("",))[0] != "violation_kind" or s.body
         )
-    return rules._cache[key]  # type: ignore[no-any-return]
+    return rules._programs[group]
 
 
 def _checks(rules: RuleSet, group: str) -> Mapping[str, CheckInfo]:
     """:func:`agrilogic.solver.check_docs.collect_checks` of a program, once per rule set."""
-    if ("checks", group) in rules._cache:
-        return rules._cache[("checks", group)]  # type: ignore[no-any-return]
+    if group in rules._check_docs:
+        return rules._check_docs[group]
     out = collect_checks(rules.program(group))
-    rules._cache[("checks", group)] = out
+    rules._check_docs[group] = out
     return out
 
 

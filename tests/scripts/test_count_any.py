@@ -35,6 +35,14 @@ BOUNDS = {
     "agrilogic/eval/results": 1,
     "agrilogic/eval/replay": 3,
     "agrilogic/eval/campaign": 17,
+    "agrilogic/cli": 1,  # explain --fix's text reads the fix's diff entries by key
+    "agrilogic/solver": 0,
+}
+
+#: The same for a folder's own modules, without its subfolders: ``agrilogic``'s top-level modules (parsed
+#: JSON from jsonio.loads, a plan's and a scene's JSON, the scene's extras, which later stages read by key).
+OWN_BOUNDS = {
+    "agrilogic": 16,
 }
 
 SOURCE = '''"""Any in a docstring is no use."""
@@ -71,5 +79,12 @@ def test_any_stays_within_its_bounds() -> None:
     counts = CA.count_tree(ROOT)
     over = {folder: (CA.total(counts, folder), bound) for folder, bound in BOUNDS.items()
             if CA.total(counts, folder) > bound}
+    assert not over, "more uses of Any than the bound (folder: (count, bound)); type the new value instead:\n" + \
+        "\n".join(f"  {folder}: {n} > {bound}" for folder, (n, bound) in over.items())
+
+
+def test_the_own_modules_of_a_folder_stay_within_their_bounds() -> None:
+    counts = CA.count_tree(ROOT)
+    over = {folder: (counts[folder], bound) for folder, bound in OWN_BOUNDS.items() if counts[folder] > bound}
     assert not over, "more uses of Any than the bound (folder: (count, bound)); type the new value instead:\n" + \
         "\n".join(f"  {folder}: {n} > {bound}" for folder, (n, bound) in over.items())
