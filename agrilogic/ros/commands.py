@@ -12,16 +12,69 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 from agrilogic.errors import InputError
+from agrilogic.jsonio import JsonObject
 from agrilogic.ros import topics as t
 from agrilogic.ros.frames import Scan, frame_key, load_frames, scan
 from agrilogic.ros.reader import Recording, open_recording
 from agrilogic.ros.writer import PartStore, check_new, write_recording
 
 SUMMARY_FORMAT = "agrilogic.bag.frame/1"
+
+
+class TopicJson(TypedDict):
+    """One topic of ``bag info --json``."""
+
+    name: str
+    type: str
+    count: int
+
+
+class BagInfoJson(TypedDict):
+    """``bag info --json``: the recording's span [s], its topics and the input topics chosen."""
+
+    path: str
+    start_s: float
+    end_s: float
+    duration_s: float
+    messages: int
+    topics: list[TopicJson]
+    inputs: dict[str, str | None]
+
+
+class DecisionJson(TypedDict):
+    """A frame's decision in its summary line."""
+
+    task: str | None
+    target_id: int | None
+    cooperation: bool | None
+
+
+class FrameSummaryJson(TypedDict):
+    """One line of ``OUT/frames.jsonl`` (:func:`_summary`)."""
+
+    format: str
+    frame: int
+    of: int
+    scene_id: str
+    stamp_ns: int
+    time_s: float
+    log_ns: int
+    objects: int
+    relations: int
+    planner: str | None
+    decision: DecisionJson | None
+    accepted: bool
+    valid: bool | None
+    outcome: str | None
+    failure: str | None
+    violations: list[str]
+    feasible: bool | None
+    timing_ms: dict[str, float]
 
 
 def _inputs(rec: Recording, args: argparse.Namespace, need: bool) -> dict[str, str | None]:
@@ -34,7 +87,7 @@ def cmd_bag_info(args: argparse.Namespace) -> int:
         topics = rec.topics()
         chosen = _inputs(rec, args, need=False)
         start, end = rec.start_ns, rec.end_ns
-    info: dict[str, Any] = {
+    info: BagInfoJson = {
             "path": str(args.bag), "start_s": start / 1e9, "end_s": end / 1e9, "duration_s": (end - start) / 1e9,
             "messages": sum(x.count for x in topics.values()),
             "topics": [{"name": x.name, "type": x.msgtype, "count": x.count} for x in topics.values()],
@@ -53,17 +106,18 @@ def cmd_bag_info(args: argparse.Namespace) -> int:
     return 0
 
 
-def _options(args: argparse.Namespace, bag: Path, sc: Scan) -> dict[str, Any]:
+def _options(args: argparse.Namespace, bag: Path, sc: Scan) -> JsonObject:
     """What the partial results depend on: a resumed run must have the same."""
     keep = ("planner", "checkpoint", "tau_det", "k_rel", "rules", "const", "confidence", "alternatives",
             "feasibility", "robot", "motion_seed", "tool_tilts", "tolerance", "at", "every", "relations")
     opts = {k: getattr(args, k, None) for k in keep}
     opts["tool_tilts"] = list(opts["tool_tilts"]) if opts["tool_tilts"] is not None else None
-    return {"format": "agrilogic.bag.run/1", "bag": str(bag.resolve()), "topics": dict(sc.topics),
-            "frames": len(sc.refs), "options": json.loads(json.dumps(opts, default=str))}
+    return {"format": "agrilogic.bag.run/1", "bag": str(bag.resolve()),
+            "topics": {role: topic for role, topic in sc.topics.items()}, "frames": len(sc.refs),
+            "options": json.loads(json.dumps(opts, default=str))}
 
 
-def _summary(number: int, total: int, ref_log_ns: int, start_ns: int, decision: dict[str, Any]) -> dict[str, Any]:
+def _summary(number: int, total: int, ref_log_ns: int, start_ns: int, decision: dict[str, Any]) -> FrameSummaryJson:
     """One line of OUT/frames.jsonl (the trial-record style: config, decision, verdict, timing)."""
     result, verdict = decision["result"], decision["verdict"]
     plan = result.get("plan") or {}
@@ -105,7 +159,7 @@ def cmd_bag_plan(args: argparse.Namespace) -> int:
                 store.put(frame_key(ref), {"log_ns": ref.rgb.log_ns, "summary": summary, "decision": decision})
                 if not args.quiet:
                     rate = n / max(1e-9, time.perf_counter() - t0)
-                    d = summary["decision"] or {}
+                    d: Mapping[str, object] = summary["decision"] or {}
                     # a terminal gets one line redrawn in place, a log one line per frame
                     tty = sys.stderr.isatty()
                     print(("\r\033[K" if tty else "") + f"bag plan: frame {ref.number + 1}/{len(sc.refs)} at "

@@ -17,12 +17,15 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from agrilogic.ros import messages as m
 from agrilogic.ros import topics as t
+
+if TYPE_CHECKING:
+    from rosbags.typesys.store import Msg
 
 #: Joint speed [rad/s] used to time a screened path's waypoints (agrilogic/sim/outcome.py's default).
 JOINT_SPEED_RAD_S = 1.0
@@ -49,7 +52,7 @@ def _size_m(obj: Mapping[str, Any], camera: Mapping[str, Any]) -> float:
     return max(0.005, min(x2 - x1, y2 - y1) * z / float(camera.get("fx", 1.0)))
 
 
-def object_markers(stamp: int, frame: str, scene: Mapping[str, Any]) -> list[Any]:
+def object_markers(stamp: int, frame: str, scene: Mapping[str, Any]) -> list[Msg]:
     out = [m.marker(stamp, frame, "", 0, "SPHERE", action="DELETEALL")]
     camera = scene.get("camera", {})
     placed = {int(o["id"]): o for o in scene.get("objects", []) if o.get("center_3d") is not None}
@@ -71,7 +74,7 @@ def object_markers(stamp: int, frame: str, scene: Mapping[str, Any]) -> list[Any
     return out
 
 
-def pose_markers(stamp: int, frame: str, motion: Mapping[str, Any] | None) -> list[Any]:
+def pose_markers(stamp: int, frame: str, motion: Mapping[str, Any] | None) -> list[Msg]:
     """The gate's goal poses as arrows along the tool axis, ending at the goal, in the optical frame."""
     if not motion:
         return []
@@ -89,7 +92,7 @@ def pose_markers(stamp: int, frame: str, motion: Mapping[str, Any] | None) -> li
     return out
 
 
-def box_marker(stamp: int, frame: str, scene: Mapping[str, Any]) -> Any:
+def box_marker(stamp: int, frame: str, scene: Mapping[str, Any]) -> Msg:
     pts: list[tuple[float, float]] = []
     cols: list[tuple[float, float, float, float]] = []
     for o in scene.get("objects", []):
@@ -117,7 +120,7 @@ def _timed(paths: Sequence[np.ndarray]) -> tuple[list[np.ndarray], list[float]]:
     return qs, times
 
 
-def trajectories(stamp: int, motion: Mapping[str, Any] | None) -> list[tuple[str, Any]]:
+def trajectories(stamp: int, motion: Mapping[str, Any] | None) -> list[tuple[str, Msg]]:
     """One JointTrajectory per arm that moves in a screened plan: its paths and push segments, in order."""
     if not motion:
         return []
@@ -134,12 +137,12 @@ def trajectories(stamp: int, motion: Mapping[str, Any] | None) -> list[tuple[str
     return out
 
 
-def decision_messages(decision: Mapping[str, Any]) -> list[tuple[str, Any]]:
+def decision_messages(decision: Mapping[str, Any]) -> list[tuple[str, Msg]]:
     """(topic, message) of every decision topic for one frame (module docstring)."""
     stamp, frame = int(decision["stamp_ns"]), str(decision["frame_id"])
     scene = decision["scene"]
 
-    def js(value: Any) -> Any:
+    def js(value: object) -> Msg:
         return m.string(json.dumps(value, sort_keys=False))
 
     out = [(t.OUT_SCENE, js(scene)),
@@ -152,7 +155,7 @@ def decision_messages(decision: Mapping[str, Any]) -> list[tuple[str, Any]]:
     return out + trajectories(stamp, decision.get("motion"))
 
 
-def _feasibility(motion: Mapping[str, Any] | None) -> Any:
+def _feasibility(motion: Mapping[str, Any] | None) -> dict[str, object] | None:
     if not motion:
         return None
     return {"feasible": motion.get("feasible"), "violations": motion.get("violations", [])}

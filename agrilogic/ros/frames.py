@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -76,7 +76,20 @@ def mismatch(topic: str, depth: tuple[int, int], colour: tuple[int, int]) -> Inp
                       "image's own intrinsics, sharing the colour camera's optical centre)")
 
 
-def camera_model(msg: Any, topic: str, size: tuple[int, int]) -> CameraModel:
+class _Header(Protocol):
+    frame_id: str
+
+
+class CameraInfoMessage(Protocol):
+    """A ``sensor_msgs/CameraInfo`` as a deserialiser builds it (read by attribute)."""
+
+    header: _Header
+    width: int
+    height: int
+    k: Sequence[float] | np.ndarray
+
+
+def camera_model(msg: CameraInfoMessage, topic: str, size: tuple[int, int]) -> CameraModel:
     """The pinhole model of a CameraInfo; its size must be the colour image's (0 x 0 = unset)."""
     k = [float(x) for x in msg.k]
     w, h = int(msg.width), int(msg.height)

@@ -10,11 +10,16 @@ by attribute, so any deserialised message object (rosbags, mcap-ros2-support, rc
 from __future__ import annotations
 
 import io
-from typing import Any
+from typing import TYPE_CHECKING, Literal, Protocol
 
 import numpy as np
+from numpy.typing import DTypeLike, NDArray
 
 from agrilogic.errors import InputError
+
+if TYPE_CHECKING:
+    from PIL.Image import Image
+    from typing_extensions import TypeIs
 
 COLOUR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8", "mono8")
 DEPTH_ENCODINGS = ("16UC1", "mono16", "32FC1")
@@ -24,11 +29,34 @@ _COMPRESSED_DEPTH_HEADER = 12
 _PNG = b"\x89PNG\r\n\x1a\n"
 
 
-def is_compressed(msg: Any) -> bool:
+class ImageMessage(Protocol):
+    """A ``sensor_msgs/Image`` as a deserialiser builds it (read by attribute; ``is_bigendian`` optional)."""
+
+    height: int
+    width: int
+    encoding: str
+    step: int
+    data: bytes | NDArray[np.uint8]
+
+
+class CompressedImageMessage(Protocol):
+    """A ``sensor_msgs/CompressedImage`` (read by attribute)."""
+
+    format: str
+    data: bytes | NDArray[np.uint8]
+
+
+#: Either image message.
+AnyImageMessage = ImageMessage | CompressedImageMessage
+#: The fields of a raw ``sensor_msgs/Image`` (:func:`colour_fields`, :func:`depth_fields`).
+ImageFields = dict[str, int | str | NDArray[np.uint8]]
+
+
+def is_compressed(msg: AnyImageMessage) -> TypeIs[CompressedImageMessage]:
     return hasattr(msg, "format") and not hasattr(msg, "encoding")
 
 
-def check_encoding(msg: Any, topic: str, depth: bool) -> None:
+def check_encoding(msg: AnyImageMessage, topic: str, depth: bool) -> None:
     """Raise InputError naming ``topic`` for an encoding this reader does not know."""
     if is_compressed(msg):
         fmt = str(msg.format).lower()
@@ -43,12 +71,12 @@ def check_encoding(msg: Any, topic: str, depth: bool) -> None:
         raise InputError(topic, f"unknown {kind} encoding {msg.encoding!r} (expected one of: {', '.join(known)})")
 
 
-def image_size(msg: Any) -> tuple[int, int] | None:
+def image_size(msg: AnyImageMessage) -> tuple[int, int] | None:
     """(width, height) of a raw image; None for a compressed one (known only once decoded)."""
     return None if is_compressed(msg) else (int(msg.width), int(msg.height))
 
 
-def _raw(msg: Any, topic: str, dtype: Any, channels: int) -> np.ndarray:
+def _raw(msg: ImageMessage, topic: str, dtype: DTypeLike, channels: int) -> np.ndarray:
     h, w = int(msg.height), int(msg.width)
     data = np.frombuffer(bytes(msg.data) if not isinstance(msg.data, np.ndarray) else msg.data.tobytes(),
                          dtype=np.uint8)
@@ -57,23 +85,24 @@ def _raw(msg: Any, topic: str, dtype: Any, channels: int) -> np.ndarray:
     if step < w * channels * itemsize or data.size < step * h:
         raise InputError(topic, f"image data of {data.size} bytes is too short for {w}x{h} at step {step}")
     rows = data[: step * h].reshape(h, step)[:, : w * channels * itemsize]
-    order = ">" if int(getattr(msg, "is_bigendian", 0)) else "<"
+    order: Literal[">", "<"] = ">" if int(getattr(msg, "is_bigendian", 0)) else "<"
     arr: np.ndarray = np.ascontiguousarray(rows).view(np.dtype(dtype).newbyteorder(order) if itemsize > 1 else dtype)
     return arr.reshape(h, w, channels) if channels > 1 else arr.reshape(h, w)
 
 
-def _pil(data: bytes, topic: str) -> Any:
-    from PIL import Image, UnidentifiedImageError  # the sim/perception extras bring pillow
+def _pil(data: bytes, topic: str) -> Image:
+    from PIL import Image as PilImage
+    from PIL import UnidentifiedImageError  # the sim/perception extras bring pillow
 
     try:
-        im = Image.open(io.BytesIO(data))
+        im = PilImage.open(io.BytesIO(data))
         im.load()
     except (UnidentifiedImageError, OSError) as exc:
         raise InputError(topic, f"cannot decode the compressed image ({exc})") from None
     return im
 
 
-def colour_array(msg: Any, topic: str) -> np.ndarray:
+def colour_array(msg: AnyImageMessage, topic: str) -> np.ndarray:
     """An RGB uint8 (H, W, 3) array of a colour image message."""
     check_encoding(msg, topic, depth=False)
     if is_compressed(msg):
@@ -85,7 +114,7 @@ def colour_array(msg: Any, topic: str) -> np.ndarray:
     return np.ascontiguousarray(rgb[:, :, ::-1] if msg.encoding.startswith("bgr") else rgb)
 
 
-def depth_array_m(msg: Any, topic: str) -> np.ndarray:
+def depth_array_m(msg: AnyImageMessage, topic: str) -> np.ndarray:
     """A float32 (H, W) depth image in metres (0 = no return) of a depth image message."""
     check_encoding(msg, topic, depth=True)
     if is_compressed(msg):
@@ -103,14 +132,14 @@ def depth_array_m(msg: Any, topic: str) -> np.ndarray:
     return (_raw(msg, topic, np.uint16, 1).astype(np.float32) / 1000.0).astype(np.float32)
 
 
-def colour_fields(rgb: np.ndarray) -> dict[str, Any]:
+def colour_fields(rgb: np.ndarray) -> ImageFields:
     """The fields of an ``rgb8`` sensor_msgs/Image of ``rgb`` (uint8, (H, W, 3))."""
     h, w = rgb.shape[:2]
     return {"height": h, "width": w, "encoding": "rgb8", "is_bigendian": 0, "step": 3 * w,
             "data": np.ascontiguousarray(rgb, dtype=np.uint8).reshape(-1)}
 
 
-def depth_fields(depth_m: np.ndarray, encoding: str = "16UC1") -> dict[str, Any]:
+def depth_fields(depth_m: np.ndarray, encoding: str = "16UC1") -> ImageFields:
     """The fields of a depth sensor_msgs/Image: ``16UC1`` [mm] (rounded, clipped to 65535) or ``32FC1`` [m]."""
     h, w = depth_m.shape
     if encoding == "32FC1":

@@ -16,7 +16,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, NotRequired, TypedDict
 
 import numpy as np
 
@@ -33,6 +33,25 @@ from agrilogic.threads import check_threads
 from agrilogic.verify import Verifier
 from motion.camera import Intrinsics, back_project
 from motion.depth import box_depth
+
+if TYPE_CHECKING:  # the motion gate loads only with --feasibility or --robot
+    from agrilogic.plan import Plan
+    from agrilogic.scene import Scene
+    from agrilogic.violation import Violation
+    from motion.feasibility import FeasibilityGate
+    from motion.report import FeasibilityReport
+
+
+class CameraJson(TypedDict):
+    """A scene's ``camera`` block (:meth:`CameraModel.to_scene`): intrinsics [px], the pose in the base [m]."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    T_base_camera: NotRequired[list[list[float]]]
 
 
 @dataclass(frozen=True)
@@ -58,9 +77,9 @@ class CameraModel:
         """The motion layer's pinhole model of this camera (checked there: a positive image size)."""
         return Intrinsics(self.width, self.height, self.fx, self.fy, self.cx, self.cy)
 
-    def to_scene(self) -> dict[str, Any]:
+    def to_scene(self) -> CameraJson:
         """The scene's ``camera`` block (motion/camera.py:camera_from_scene reads it)."""
-        out: dict[str, Any] = {"width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy,
+        out: CameraJson = {"width": self.width, "height": self.height, "fx": self.fx, "fy": self.fy,
                                "cx": self.cx, "cy": self.cy}
         if self.T_base_camera is not None:
             out["T_base_camera"] = [list(row) for row in self.T_base_camera]
@@ -139,16 +158,16 @@ class FramePipeline:
         self.predictor = Predictor(model, self.gates, name=run.name)
         self.rules: RuleSet = commands.rules_of(args)
         self.verifier = Verifier(self.rules)
-        self.gate: Any = None
+        self.gate: FeasibilityGate | None = None
         if args.feasibility or args.robot:
             from agrilogic.cli.gate_args import gate_from_args  # the motion extra, only when asked
 
             self.gate = gate_from_args(args)
-        self._screened: tuple[Any, Any, Any] | None = None  # (plan, scene, the gate's report) screened last
+        self._screened: tuple[Plan, Scene, FeasibilityReport] | None = None  # the last (plan, scene, report)
         callback = self._feasibility if (self.gate is not None and args.feasibility) else None
         self.planner: Planner = planner_of(args, self.rules, self.verifier, callback)
 
-    def screen(self, plan: Any, scene: Any) -> Any:
+    def screen(self, plan: Plan, scene: Scene) -> FeasibilityReport:
         """The motion gate's report of ``plan`` in ``scene``. The gate is deterministic (seeded),
         so the plan the planner's feasibility callback screened last is not screened again for
         the frame's motion block: its report is reused (the same plan and scene objects).
@@ -159,15 +178,17 @@ class FramePipeline:
         last = self._screened
         if last is not None and last[0] is plan and last[1] is scene:
             return last[2]
+        assert self.gate is not None  # screened only with a gate
         report = self.gate.screen_plan(plan, scene)
         self._screened = (plan, scene, report)
         return report
 
-    def _feasibility(self, plan: Any, scene: Any) -> tuple[Any, ...]:
+    def _feasibility(self, plan: Plan, scene: Scene) -> tuple[Violation, ...]:
         """The planners' feasibility callback (motion/feasibility.py ``as_callback``), remembering the report."""
         try:
             return tuple(self.screen(plan, scene).violations)
         except InputError:  # the gate's own answer for a scene it cannot screen: one violation
+            assert self.gate is not None  # the callback exists only with a gate
             return tuple(self.gate.as_callback()(plan, scene))
 
     def predict(self, frame: Frame) -> dict[str, Any]:

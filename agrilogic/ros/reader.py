@@ -10,13 +10,17 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from agrilogic.errors import InputError
 from agrilogic.ros.topics import TopicInfo
 
+if TYPE_CHECKING:
+    from rosbags.highlevel import AnyReader
+    from rosbags.interfaces import Connection
 
-def _rosbags() -> Any:
+
+def _rosbags() -> type[AnyReader]:
     try:
         from rosbags.highlevel import AnyReader
     except ImportError:
@@ -36,7 +40,7 @@ class Stamped:
 class Recording:
     """An open recording; use :func:`open_recording`. Times in nanoseconds."""
 
-    def __init__(self, reader: Any, path: Path) -> None:
+    def __init__(self, reader: AnyReader, path: Path) -> None:
         self._reader = reader
         self.path = path
 
@@ -62,11 +66,12 @@ class Recording:
             types.setdefault(c.topic, c.msgtype)
         return {t: TopicInfo(t, types[t], counts[t]) for t in sorted(counts)}
 
-    def _connections(self, topics: Sequence[str]) -> list[Any]:
+    def _connections(self, topics: Sequence[str]) -> list[Connection]:
         return [c for c in self._reader.connections if c.topic in topics]
 
     def messages(self, topics: Sequence[str]) -> Iterator[tuple[str, int, Any]]:
-        """(topic, log time [ns], deserialised message) of ``topics``, in log-time order."""
+        """(topic, log time [ns], deserialised message) of ``topics``, in log-time order. A message is
+        rosbags' object of its type, read by attribute (the readers' Protocols, agrilogic/ros/images.py)."""
         conns = self._connections(topics)
         if not conns:
             return
@@ -78,7 +83,7 @@ class Recording:
         except Exception as exc:  # the storage libraries raise their own types for damaged files
             raise InputError(str(self.path), f"damaged recording ({type(exc).__name__}: {exc})") from None
 
-    def raw_messages(self) -> Iterator[tuple[Any, int, bytes]]:
+    def raw_messages(self) -> Iterator[tuple[Connection, int, bytes]]:
         """(connection, log time [ns], raw bytes) of every message (``--copy-inputs``)."""
         try:
             yield from self._reader.messages()
@@ -86,13 +91,13 @@ class Recording:
             raise InputError(str(self.path), f"damaged recording ({type(exc).__name__}: {exc})") from None
 
     @property
-    def connections(self) -> list[Any]:
+    def connections(self) -> list[Connection]:
         return list(self._reader.connections)
 
-    def deserialize_raw(self, raw: bytes, conn: Any) -> Any:
+    def deserialize_raw(self, raw: bytes, conn: Connection) -> object:
         return self._deserialize(raw, conn)
 
-    def _deserialize(self, raw: bytes, conn: Any) -> Any:
+    def _deserialize(self, raw: bytes, conn: Connection) -> Any:
         try:
             return self._reader.deserialize(raw, conn.msgtype)
         except Exception as exc:

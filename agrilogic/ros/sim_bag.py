@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +24,11 @@ from agrilogic.ros import messages as m
 from agrilogic.ros import topics as t
 from agrilogic.ros.images import colour_fields, depth_fields
 from agrilogic.ros.writer import Item
+
+if TYPE_CHECKING:
+    from mujoco import MjData, MjModel
+
+    from agrilogic.sim.bundle import Bundle, SimScene
 
 START_NS = 1_767_225_600 * 10**9
 #: Simulated seconds between two /joint_states and /tf samples (50 Hz).
@@ -37,7 +42,7 @@ class JointRecorder:
     """Samples the robot's arm joints and bodies while MuJoCo steps (``mujoco.set_mjcb_control``:
     an observer that never writes a control, so the trial runs as it would without it)."""
 
-    sim: Any
+    sim: SimScene
     every_s: float = SAMPLE_EVERY_S
     names: tuple[str, ...] = ()
     samples: list[tuple[float, np.ndarray, dict[str, tuple[np.ndarray, np.ndarray]]]] = field(default_factory=list)
@@ -49,6 +54,7 @@ class JointRecorder:
 
         robot = self.sim.compiled.robot
         model = self.sim.compiled.model
+        assert isinstance(model, mujoco.MjModel)  # CompiledScene keeps it as an object
         self.names = tuple(n for side in ("left", "right") for n in robot.arm_joints[side]) if robot else ()
         self._qadr = np.array([model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n)]
                                for n in self.names], dtype=int)
@@ -57,12 +63,12 @@ class JointRecorder:
         self._root, self._fixed_ids = _robot_tree(model, set(bodies)) if robot else (-1, {})
         self._next = 0.0
 
-    def _in_base(self, data: Any, i: int) -> tuple[np.ndarray, np.ndarray]:
+    def _in_base(self, data: MjData, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Body ``i``'s pose (position [m], rotation) in the robot's base link (B)."""
         r0, p0 = np.array(data.xmat[self._root]).reshape(3, 3), np.array(data.xpos[self._root])
         return r0.T @ (np.array(data.xpos[i]) - p0), r0.T @ np.array(data.xmat[i]).reshape(3, 3)
 
-    def __call__(self, model: Any, data: Any) -> None:
+    def __call__(self, model: MjModel, data: MjData) -> None:
         if not self.names or data.time + 1e-9 < self._next:
             return
         self._next = data.time + self.every_s
@@ -100,7 +106,7 @@ def camera_items(stamp: int, rgb: np.ndarray, depth_m: np.ndarray, camera: Mappi
             (stamp, t.SIM_INFO, info)]
 
 
-def _robot_tree(model: Any, arm: set[str]) -> tuple[int, dict[str, int]]:
+def _robot_tree(model: MjModel, arm: set[str]) -> tuple[int, dict[str, int]]:
     """The robot's root body id and {name: id} of its other bodies outside ``arm`` (the fixed links)."""
     import mujoco
 
@@ -147,7 +153,7 @@ def overview_items(frames: Sequence[np.ndarray], every_s: float) -> list[Item]:
     return out
 
 
-def write_trial(out: Path, bundle: Any, scene: Mapping[str, Any], plan: Mapping[str, Any],
+def write_trial(out: Path, bundle: Bundle, scene: Mapping[str, Any], plan: Mapping[str, Any],
                 outcome: Mapping[str, Any], recorder: JointRecorder | None, frames: Sequence[np.ndarray],
                 frame_every_s: float, depth_encoding: str = "16UC1") -> Path:
     """Write the trial recording ``out`` (atomically; agrilogic/ros/writer.py): ``bundle``'s
@@ -157,6 +163,7 @@ def write_trial(out: Path, bundle: Any, scene: Mapping[str, Any], plan: Mapping[
 
     decision = trial_decision(scene, plan, outcome)
     camera = scene.get("camera") or bundle.scene["camera"]
+    assert isinstance(camera, Mapping)  # the bundle's scene.json holds its camera block
     items = camera_items(START_NS, bundle.rgb, bundle.depth_m, camera, depth_encoding)
     items += static_items(camera, recorder)
     items += [(START_NS, topic, msg) for topic, msg in decision_messages(decision)]

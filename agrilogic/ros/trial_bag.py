@@ -16,15 +16,21 @@ from __future__ import annotations
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from agrilogic.ros import topics as t
+
+if TYPE_CHECKING:
+    from agrilogic.ros.sim_bag import JointRecorder
+    from agrilogic.sim.bundle import SimScene
 
 BAG_DIR = "bag"
 
 
 @contextmanager
-def joints_while(sim: Any, on: bool) -> Iterator[Any]:
+def joints_while(sim: SimScene, on: bool) -> Iterator[JointRecorder | None]:
     """A :class:`~agrilogic.ros.sim_bag.JointRecorder` sampling the arms while the block runs;
     None when ``on`` is false or the scene has no robot arms (``--arms proxy``)."""
     if not on or getattr(sim.compiled, "robot", None) is None:
@@ -57,9 +63,9 @@ def record_decision(record: Mapping[str, Any], scene: Mapping[str, Any], facts_a
             "result": result, "verdict": verdict, "motion": None, "timings_ms": {}}
 
 
-def write_trial_bags(folder: Path, rgb: Any, depth_m: Any, camera: Mapping[str, Any], scene: Mapping[str, Any],
-                     facts_asp: str, records: Sequence[Mapping[str, Any]],
-                     joints: Mapping[str, Any] | None = None) -> list[Path]:
+def write_trial_bags(folder: Path, rgb: np.ndarray, depth_m: np.ndarray, camera: Mapping[str, Any],
+                     scene: Mapping[str, Any], facts_asp: str, records: Sequence[Mapping[str, Any]],
+                     joints: Mapping[str, JointRecorder | None] | None = None) -> list[Path]:
     """Write ``folder/bag/<label>/`` for each record (module docstring); returns the recordings' paths.
 
     ``rgb``/``depth_m``: the trial's observation; ``camera``: the scene's camera block (with

@@ -17,11 +17,15 @@ import shutil
 import tempfile
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.ros import messages
+
+if TYPE_CHECKING:
+    from rosbags.interfaces import Connection
+    from rosbags.typesys.store import Msg
 
 SUMMARY = "frames.jsonl"
 PART_FORMAT = "agrilogic.bag.part/1"
@@ -36,7 +40,7 @@ def check_new(out: Path) -> None:
 class PartStore:
     """``OUT.partial/``: the frames decided so far, one JSON file each, and the options they were decided with."""
 
-    def __init__(self, out: Path, options: Mapping[str, Any]) -> None:
+    def __init__(self, out: Path, options: Mapping[str, object]) -> None:
         self.root = out.with_name(out.name + ".partial")
         self.options = dict(options)
         run = self.root / "run.json"
@@ -65,7 +69,7 @@ class PartStore:
             return None
         return part if isinstance(part, dict) and part.get("format") == PART_FORMAT else None
 
-    def put(self, key: str, part: Mapping[str, Any]) -> None:
+    def put(self, key: str, part: Mapping[str, object]) -> None:
         write_atomic(self._path(key), json.dumps({"format": PART_FORMAT, **part}) + "\n")
 
     def remove(self) -> None:
@@ -73,11 +77,12 @@ class PartStore:
 
 
 #: One message to write: (log time [ns], topic, message value).
-Item = tuple[int, str, Any]
+Item = tuple[int, str, "Msg"]
 
 
-def write_recording(out: Path, items: Iterable[Item], summary: Sequence[Mapping[str, Any]] | None = None,
-                    copy: Iterator[tuple[Any, int, bytes]] | None = None, skip_topics: Sequence[str] = ()) -> Path:
+def write_recording(out: Path, items: Iterable[Item], summary: Sequence[Mapping[str, object]] | None = None,
+                    copy: Iterator[tuple[Connection, int, bytes]] | None = None,
+                    skip_topics: Sequence[str] = ()) -> Path:
     """Write ``items`` (sorted here by log time) as the rosbag2 recording ``out`` (MCAP storage),
     with ``copy``'s raw messages (connection, log time, CDR bytes; in log-time order) merged in,
     minus ``skip_topics``, and ``summary`` as ``out/frames.jsonl``. Atomic: ``out`` appears complete.
@@ -98,9 +103,9 @@ def write_recording(out: Path, items: Iterable[Item], summary: Sequence[Mapping[
         store = messages.typestore()
         ours = sorted(((int(ns), topic, messages.serialize(msg), msg.__msgtype__) for ns, topic, msg in items),
                       key=lambda x: (x[0], x[1]))
-        conns: dict[tuple[str, str], Any] = {}
+        conns: dict[tuple[str, str], Connection] = {}
         with Writer(inner, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-            def connection(topic: str, msgtype: str, source: Any = None) -> Any:
+            def connection(topic: str, msgtype: str, source: Connection | None = None) -> Connection:
                 if (topic, msgtype) not in conns:
                     if source is not None and source.msgdef is not None and source.digest:
                         conns[(topic, msgtype)] = writer.add_connection(

@@ -37,6 +37,7 @@ BOUNDS = {
     "agrilogic/eval/campaign": 17,
     "agrilogic/cli": 1,  # explain --fix's text reads the fix's diff entries by key
     "agrilogic/solver": 0,
+    "agrilogic/ros": 36,  # the scene, plan and motion JSON of a decision; a deserialised message
 }
 
 #: The same for a folder's own modules, without its subfolders: ``agrilogic``'s top-level modules (parsed
