@@ -24,6 +24,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from agrilogic.plan import Plan  # noqa: E402
+from agrilogic.scene import scene_from_json  # noqa: E402
 from motion.collision import CollisionWorld, Obstacle, obstacles_from_scene  # noqa: E402
 from motion.embedded import embedded_urdf  # noqa: E402
 from motion.feasibility import FeasibilityGate  # noqa: E402
@@ -122,11 +124,11 @@ def bench_model(robot: RobotModel, repeat: int) -> list[tuple[str, str]]:
     paper = FeasibilityGate(robot, seed=0, config=MotionGateConfig(tool_tilts_deg=()))
     all_times: dict[str, list[float]] = {"tilts": [], "none": []}
     for name in EXAMPLES:
-        sc = json.loads((ROOT / "examples" / f"{name}.json").read_text())
-        plan = json.loads((ROOT / "examples" / f"{name}.plan.json").read_text())
+        sc = scene_from_json(json.loads((ROOT / "examples" / f"{name}.json").read_text()))
+        plan = Plan.from_json(json.loads((ROOT / "examples" / f"{name}.plan.json").read_text()))
         for key, g in (("tilts", gate), ("none", paper)):
-            verdict = "feasible" if g.screen(plan, sc).feasible else "infeasible"
-            t = timed(functools.partial(g.screen, plan, sc), repeat)
+            verdict = "feasible" if g.screen_plan(plan, sc).feasible else "infeasible"
+            t = timed(functools.partial(g.screen_plan, plan, sc), repeat)
             all_times[key] += t
             tag = "" if key == "tilts" else ", --tool-tilts none"
             rows.append((f"whole-plan feasibility: {name} ({verdict}{tag})", stats(t)))

@@ -25,11 +25,15 @@ import dataclasses
 import json
 import os
 import statistics
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from agrilogic.plan import Plan
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
-def _plan(labels: dict) -> dict:
+def _plan(labels: dict) -> Plan:
     """The reference cooperative plan on the first flexible occluder (agrilogic.sim.labels)."""
     from agrilogic.sim.labels import reference_plan
 
@@ -58,6 +62,7 @@ def main() -> None:
     args = ap.parse_args()
 
     from agrilogic.sim.bundle import build_scene, generate_scene
+    from agrilogic.sim.executable import look_scene
     from agrilogic.sim.execute import execute_plan
     from agrilogic.sim.robot_plan import load_arms
 
@@ -78,7 +83,7 @@ def main() -> None:
                 tool_tilts_deg=() if "_fixed" in direction else arms.gate.config.tool_tilts_deg))
             sim = build_scene(seed, "ripe_leaf_occluded", args.width, args.height, variant,
                               arms="robot", robot=arms.mjcf)
-            report = gate.screen(plan, sim.graph)
+            report = gate.screen_plan(plan, look_scene(sim.graph))
             out = execute_plan(sim, plan, gate=gate)
             sim.close()
             push = report.actions[0]

@@ -20,11 +20,15 @@ import argparse
 import os
 import statistics
 import time
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from agrilogic.plan import Plan
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
-def _plan(labels: dict) -> dict:
+def _plan(labels: dict) -> Plan:
     """The reference cooperative plan on the first flexible occluder (agrilogic.sim.labels)."""
     from agrilogic.sim.labels import reference_plan
 

@@ -9,12 +9,16 @@ them into ``feasibility`` violations instead of letting them escape.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from agrilogic.errors import AgrilogicError, BackendError, InputError
 
 
 class CameraError(InputError):
     """The scene's ``camera`` block is malformed (shape, type or value of K or T_base_camera)."""
+
+    #: The feasibility violation code of a screening this error stops (:func:`unscreenable_code`).
+    code: ClassVar[str] = "bad_camera"
 
     def __init__(self, problem: str, where: str = "scene.camera") -> None:
         super().__init__(where, problem)
@@ -23,8 +27,16 @@ class CameraError(InputError):
 class DepthError(InputError):
     """A depth source is malformed or unreadable (depth image file, non-numeric depth)."""
 
+    code: ClassVar[str] = "bad_depth"
+
     def __init__(self, problem: str, where: str = "scene") -> None:
         super().__init__(where, problem)
+
+
+def unscreenable_code(exc: AgrilogicError) -> str:
+    """The violation code of an error that stops the screening of a whole scene: the error's own
+    ``code`` (``bad_camera`` / ``bad_depth``), ``bad_camera`` for any other."""
+    return exc.code if isinstance(exc, CameraError | DepthError) else CameraError.code
 
 
 class RobotModelError(BackendError):

@@ -7,22 +7,21 @@ A primitive that fails is rejected with ``feasibility`` violations, which the LL
 loop and the ASP re-planner consume. Usage::
 
     gate = FeasibilityGate.create(robot=None, seed=0)
-    report = gate.screen_plan(plan, scene)     # a typed Plan and admitted Scene
-    report = gate.screen(plan_json, scene_json)  # or the raw JSON documents (checked here)
+    report = gate.screen_plan(plan, scene)     # a typed Plan and an admitted Scene
     report.feasible, report.violations, report.to_json(), report.to_text()
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from agrilogic.errors import InputError
+from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Action, Plan
 from agrilogic.scene import Scene
@@ -30,15 +29,17 @@ from agrilogic.violation import Violation
 from motion.camera import FloatArray, camera_from_scene
 from motion.clearing import CLEARS_MIN, calibrated_clearance, clearance_tier
 from motion.collision import CollisionWorld, leaf_obstacles, obstacles_from_scene
+from motion.errors import unscreenable_code
 from motion.gate_config import MotionGateConfig
 from motion.primitives import camera_facing_rotation
 from motion.push import direction_family, screen_push
 from motion.report import FeasibilityReport
 from motion.robot import RobotConfig, RobotModel, load_robot
-from motion.scene3d import SceneGeometry, reconstruct, reconstruct_scene
+from motion.scene3d import SceneGeometry, reconstruct_scene
 from motion.screening import ActionResult, Context, screen_approach, violation
 
-__all__ = ["SCREENED_PRIMITIVES", "Callback", "FeasibilityGate", "FeasibilityReport", "MotionGateConfig"]
+__all__ = ["SCREENED_PRIMITIVES", "Callback", "FeasibilityGate", "FeasibilityReport", "MotionGateConfig",
+           "unscreenable"]
 
 # What the planners call: (plan, admitted scene) -> violations (agrilogic.planners.base.FeasibilityCallback).
 Callback = Callable[[Plan, Scene], tuple[Violation, ...]]
@@ -53,7 +54,7 @@ PUSH_BACKTRACKS = 3
 
 @dataclass(frozen=True, eq=False)
 class FeasibilityGate:
-    """A resolved robot model plus the settings; :meth:`screen` is deterministic per seed."""
+    """A resolved robot model plus the settings; :meth:`screen_plan` is deterministic per seed."""
 
     robot: RobotModel
     seed: int = 0
@@ -87,43 +88,27 @@ class FeasibilityGate:
 
         Input errors (a malformed camera or depth image) come back as one ``bad_camera`` /
         ``bad_depth`` violation instead of an exception, so the loop can keep going.
-        ``scene_dir``: where a relative ``depth_image`` path is resolved (see :meth:`screen`).
+        ``scene_dir``: where a relative ``depth_image`` path is resolved (see :meth:`screen_plan`).
         """
 
         def check(plan: Plan, scene: Scene) -> tuple[Violation, ...]:
             try:
                 return self.screen_plan(plan, scene, scene_dir=scene_dir).violations
             except InputError as exc:
-                code = "bad_depth" if "depth" in type(exc).__name__.lower() else "bad_camera"
-                return (violation(code, f"the scene cannot be screened: {exc.one_line()}",
-                                  None, (), "motion/feasibility.py:screen"),)
+                return (unscreenable(exc),)
 
         return check
 
-    def screen(self, plan: Mapping[str, Any], scene: Mapping[str, Any],
-               scene_dir: str | Path | None = None,
-               q_start: FloatArray | None = None) -> FeasibilityReport:
+    def screen_plan(self, plan: Plan, scene: Scene, scene_dir: str | Path | None = None,
+                    q_start: FloatArray | None = None) -> FeasibilityReport:
         """Screen every action of ``plan`` in ``scene``, in order, from ``q_start``.
 
         Args:
-            plan, scene: the plan and scene JSON documents (see docs/motion.md).
+            plan: the typed plan (not necessarily valid: an invalid one is screened all the same).
+            scene: the admitted scene; its extras hold the camera block and the depth keys
+                (``center_3d``, ``depth``, ``depth_image``; see docs/motion.md).
             scene_dir: where a relative ``depth_image`` path is resolved (default: cwd).
             q_start: the 14-DoF start configuration [rad]; default the model's home pose.
-
-        Raises:
-            CameraError, DepthError, SceneError: the camera, a depth source or an object
-                is malformed (one-line messages).
-        """
-        t0 = time.perf_counter()
-        camera = camera_from_scene(scene, self.robot.T_base_head_camera, self.config.intrinsics)
-        geometry = reconstruct(scene, camera, Path(scene_dir) if scene_dir else None)
-        sid = scene.get("scene_id")
-        return self._screen(geometry, list(plan.get("actions") or []), plan.get("target_id"),
-                            str(sid) if sid is not None else None, q_start, t0)
-
-    def screen_plan(self, plan: Plan, scene: Scene, scene_dir: str | Path | None = None,
-                    q_start: FloatArray | None = None) -> FeasibilityReport:
-        """:meth:`screen` for a typed plan and an admitted scene (no JSON in between).
 
         Raises:
             CameraError, DepthError: the scene's camera block or a depth source is malformed.
@@ -131,9 +116,9 @@ class FeasibilityGate:
         t0 = time.perf_counter()
         camera = camera_from_scene(scene.extras, self.robot.T_base_head_camera, self.config.intrinsics)
         geometry = reconstruct_scene(scene, camera, Path(scene_dir) if scene_dir else None)
-        return self._screen(geometry, list(plan.actions), plan.target_id, scene.scene_id, q_start, t0)
+        return self._screen(geometry, plan.actions, plan.target_id, scene.scene_id, q_start, t0)
 
-    def _screen(self, geometry: SceneGeometry, actions: list[Any], target: Any, scene_id: str | None,
+    def _screen(self, geometry: SceneGeometry, actions: Sequence[Action], target: int | None, scene_id: str,
                 q_start: FloatArray | None, t0: float) -> FeasibilityReport:
         cfg, robot = self.config, self.robot
         q0 = np.asarray(q_start if q_start is not None else robot.q_home, dtype=np.float64)
@@ -180,8 +165,8 @@ class FeasibilityGate:
                 worst = score if worst is None else min(worst, score)
         return worst
 
-    def _screen_all(self, geometry: SceneGeometry, q0: FloatArray, actions: list[Any],
-                    target: Any, primary_side: str
+    def _screen_all(self, geometry: SceneGeometry, q0: FloatArray, actions: Sequence[Action],
+                    target: int | None, primary_side: str
                     ) -> tuple[tuple[ActionResult, ...], tuple[Violation, ...]]:
         """Screen every action in order with ``primary_side`` as the primary arm.
 
@@ -205,8 +190,8 @@ class FeasibilityGate:
             return current
         return first
 
-    def _screen_once(self, geometry: SceneGeometry, q0: FloatArray, actions: list[Any],
-                     target: Any, primary_side: str, push_start: dict[int, int]
+    def _screen_once(self, geometry: SceneGeometry, q0: FloatArray, actions: Sequence[Action],
+                     target: int | None, primary_side: str, push_start: dict[int, int]
                      ) -> tuple[tuple[ActionResult, ...], tuple[Violation, ...]]:
         ctx = self._context(geometry, q0)
         ctx.push_start = dict(push_start)
@@ -238,38 +223,34 @@ class FeasibilityGate:
                        cfg.avoid_pushed_leaf, tool_tilts_deg=cfg.tool_tilts_deg,
                        tried_pushes=frozenset(cfg.tried_pushes))
 
-    def _screen_action(self, ctx: Context, step: int, action: Any,
+    def _screen_action(self, ctx: Context, step: int, action: Action,
                        target_id: int | None, roles: RobotConfig) -> ActionResult:
         cfg = self.config
-        if not isinstance(action, Mapping | Action):
-            return ActionResult(step, "?", "?", "?", None, violations=(violation(
-                "bad_action", f"step {step} is not an object", step, (), "motion/feasibility.py"),))
         primitive, arm, oid, alpha = _fields(action, cfg.default_displacement_m)
         try:
-            side = roles.side_of(str(arm))
+            side = roles.side_of(arm)
         except ValueError:
             side = "?"
         vocabulary = tuple(p for p in self.onto.primitives if p in SCREENED_PRIMITIVES)
-        if primitive not in vocabulary or arm not in self.onto.arms or side == "?" or not isinstance(oid, int):
-            got = dict(action) if isinstance(action, Mapping) else {"primitive": primitive, "arm": arm,
-                                                                    "object_id": oid}
-            return ActionResult(step, str(primitive), str(arm), side, None, violations=(violation(
+        if primitive not in vocabulary or arm not in self.onto.arms or side == "?":
+            got = {"primitive": primitive, "arm": arm, "object_id": oid}
+            return ActionResult(step, primitive, arm, side, None, violations=(violation(
                 "bad_action", f"step {step}: expected primitive {'|'.join(vocabulary)}, arm "
                 f"{'|'.join(self.onto.arms)} and an integer object_id, got {got}", step, (),
                 "motion/feasibility.py:screen"),))
         if primitive == "approach":
-            return screen_approach(ctx, step, str(arm), side, oid, cfg.delta_app_m)
-        if isinstance(alpha, bool) or not isinstance(alpha, int | float) or not alpha > 0:
-            return ActionResult(step, "push", str(arm), side, oid, violations=(violation(
+            return screen_approach(ctx, step, arm, side, oid, cfg.delta_app_m)
+        if not alpha > 0:  # NaN too
+            return ActionResult(step, "push", arm, side, oid, violations=(violation(
                 "bad_action", f"step {step}: push displacement must be a positive number of "
                 f"metres, got {alpha!r}", step, (oid,), "motion/feasibility.py:screen"),))
-        return screen_push(ctx, step, str(arm), side, oid, target_id, float(alpha),
+        return screen_push(ctx, step, arm, side, oid, target_id, alpha,
                            cfg.precontact_m, cfg.segment_step_m)
 
     @staticmethod
-    def _unplaced_warnings(geometry: SceneGeometry, actions: list[Any]) -> list[Violation]:
+    def _unplaced_warnings(geometry: SceneGeometry, actions: Sequence[Action]) -> list[Violation]:
         """Rigid objects no step names but that cannot be placed: warn, they are unchecked."""
-        named = {_fields(a, None)[2] for a in actions if isinstance(a, Mapping | Action)}
+        named = {a.object_id for a in actions}
         out = []
         for p in geometry.problems:
             if p.object_id in named or p.cls == "leaf":
@@ -281,11 +262,15 @@ class FeasibilityGate:
         return out
 
 
-def _fields(action: Mapping[str, Any] | Action, default_alpha_m: float | None) -> tuple[Any, Any, Any, Any]:
-    """(primitive, arm, object_id, push displacement [m]) of a raw or typed step; a step that
-    gives no displacement pushes by ``default_alpha_m`` (alpha of Eq. 28)."""
-    if isinstance(action, Action):
-        alpha = action.displacement_m if action.displacement_m is not None else default_alpha_m
-        return action.primitive, action.arm, action.object_id, alpha
-    return (action.get("primitive"), action.get("arm"), action.get("object_id"),
-            action.get("displacement", default_alpha_m))
+def _fields(action: Action, default_alpha_m: float) -> tuple[str, str, int, float]:
+    """(primitive, arm, object_id, push displacement [m]) of a step; a step that gives no
+    displacement pushes by ``default_alpha_m`` (alpha of Eq. 28)."""
+    alpha = action.displacement_m if action.displacement_m is not None else default_alpha_m
+    return action.primitive, action.arm, action.object_id, alpha
+
+
+def unscreenable(exc: AgrilogicError) -> Violation:
+    """The one violation of a scene the gate cannot screen at all (a malformed camera block or a
+    depth source): its code is the error's own (motion/errors.py ``unscreenable_code``)."""
+    return violation(unscreenable_code(exc), f"the scene cannot be screened: {exc.one_line()}",
+                     None, (), "motion/feasibility.py:screen")

@@ -70,12 +70,13 @@ class SimScene:
     def close(self) -> None:
         self.renderer.close()
 
-    def reobserve(self) -> tuple[Observation, dict[str, object]]:
-        """Render again from the current state and regenerate ground truth."""
+    def reobserve(self, scene_id: str | None = None) -> tuple[Observation, dict[str, object]]:
+        """Render again from the current state and regenerate ground truth, named ``scene_id``
+        (default: the scene's own; an execution names the scene the plan was made on)."""
         import mujoco
 
         mujoco.mj_forward(self.compiled.model, self.data)
-        return observe_scene(self.renderer, self.data, str(self.graph["scene_id"]),
+        return observe_scene(self.renderer, self.data, scene_id or str(self.graph["scene_id"]),
                              self.gt_config)
 
 

@@ -22,6 +22,7 @@ from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.facts import build_facts
 from agrilogic.gates import AdmissionConfig
+from agrilogic.plan import Plan
 from agrilogic.scene import load_scene, scene_from_json
 from agrilogic.sim.bundle import Bundle, generate_scene, read_bundle, rebuild_scene, write_bundle
 from agrilogic.sim.canopy import get_scenario
@@ -82,12 +83,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     if rejected is not None:
         _bag(args, bundle, scene, plan, rejected)
         return _report(args, rejected)
-    loop = _loop(args, scene, plan)
+    typed = Plan.from_json(plan)  # the verifier passed it, so it is schema-valid
+    admitted = scene_from_json(dict(scene), "scene.json")  # the plan's ids refer to it: the bundle's or the perceived
+    loop = _loop(args, scene, typed)
     arms = None
     if args.arms == "robot":
         arms = load_arms(args.robot, args.seed)
     sim = rebuild_scene(bundle, args.arms, arms.mjcf if arms else None)
-    sim.graph = scene  # the plan's ids refer to the bundle as written, or to the perceived scene
     try:
         if not args.no_record and not args.frame_every > 0:
             raise InputError("--frame-every", f"must be > 0 s, got {args.frame_every}")
@@ -102,9 +104,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             from agrilogic.ros.sim_bag import JointRecorder  # the ros extra, only with --bag
 
             with JointRecorder(sim) as recorder:
-                outcome = execute_plan(sim, plan, cfg, gate=gate, loop=loop)
+                outcome = execute_plan(sim, typed, cfg, gate=gate, loop=loop, scene=admitted)
         else:
-            recorder, outcome = None, execute_plan(sim, plan, cfg, gate=gate, loop=loop)
+            recorder, outcome = None, execute_plan(sim, typed, cfg, gate=gate, loop=loop, scene=admitted)
     finally:
         sim.close()
     _bag(args, bundle, scene, plan, outcome, recorder, cfg.frame_every_s)
@@ -144,7 +146,7 @@ def _facts(scene: dict[str, object]) -> Any:
                        AdmissionConfig(k_rel=max(100, len(relations))))  # type: ignore[arg-type]
 
 
-def _loop(args: argparse.Namespace, scene: dict[str, object], plan: dict[str, object]) -> Any:
+def _loop(args: argparse.Namespace, scene: dict[str, object], plan: Plan) -> Any:
     """--loop/--max-pushes: the closed loop's revisions are verified on the scene's FACTs."""
     from agrilogic.sim.revise import check_max_pushes, loop_config  # the trial's reviser, only with --loop
 

@@ -12,13 +12,17 @@ show its safety risk). It only refuses a plan it cannot turn into motions:
 * the proxy arms (``reach=True``) reach the object: a sphere of ``reach_radius_m`` around the
   shoulder (the robot's reach is the motion gate's).
 
-Each reason reads ``action <n>: ...`` (n from 0), the shape the trials' screening parses.
-A push that names no displacement gets :func:`default_push_m`, asp/domain.lp's.
+Each reason is an :class:`Unexecutable`: a code, the step (from 1) and a sentence that reads
+``action <n>: ...`` (n from 0). A push that names no displacement gets :func:`default_push_m`,
+asp/domain.lp's. The scene is the admitted :class:`~agrilogic.scene.Scene` the plan's ids refer
+to: an object's centre is its ``center_3d`` extra, its simulated part ``sim_part`` and its visible
+fraction ``visible_fraction``; the camera is the scene's ``camera`` extra.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -26,7 +30,7 @@ import numpy as np
 from agrilogic.errors import RulesError
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Action, Plan
-from agrilogic.sim.ground_truth import graph_block, graph_records
+from agrilogic.scene import Scene, scene_from_json
 from agrilogic.sim.outcome import ExecConfig
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.solver.vocabulary import vocabulary_program
@@ -37,18 +41,38 @@ SHOULDER_B = {"primary": np.array([0.0, -0.22, 1.37]), "secondary": np.array([0.
 PUSH_ON_TARGET = "push_on_target"
 
 
-def points_b(scene: Mapping[str, object]) -> dict[int, np.ndarray]:
+@dataclass(frozen=True)
+class Unexecutable:
+    """Why the simulator cannot execute a plan.
+
+    Attributes:
+        code: ``no_actions``, ``unknown_primitive``, ``unknown_arm``, ``not_in_scene``,
+            ``push_without_target`` or ``out_of_reach`` (the proxy arms' reach sphere).
+        step: the action, from 1 (a :class:`~agrilogic.violation.Violation`'s step); None: the plan.
+        message: the sentence (``action <n>: ...``, n from 0).
+    """
+
+    code: str
+    step: int | None
+    message: str
+
+
+def look_scene(graph: Mapping[str, object]) -> Scene:
+    """A ground-truth scene graph the simulator rendered (agrilogic/sim/ground_truth.py) as a Scene."""
+    return scene_from_json(dict(graph), str(graph["scene_id"]))
+
+
+def points_b(scene: Scene) -> dict[int, np.ndarray]:
     """Object centres in the base frame, Eq. (25): p^B = T_BC p^C."""
-    t = np.asarray(graph_block(scene, "camera")["T_base_camera"], dtype=float)
-    return {int(o["id"]): t[:3, :3] @ np.asarray(o["center_3d"], float) + t[:3, 3]
-            for o in graph_records(scene, "objects")}
+    t = np.asarray(scene.extras["camera"]["T_base_camera"], dtype=float)
+    return {o.id: t[:3, :3] @ np.asarray(o.extras["center_3d"], float) + t[:3, 3] for o in scene.objects}
 
 
-def visible_fraction(graph: Mapping[str, object], part: int | None) -> float:
+def visible_fraction(scene: Scene, part: int | None) -> float:
     """The visible fraction of the scene object rendered from sim part ``part`` (0 if none)."""
-    for o in graph_records(graph, "objects"):
-        if o["sim_part"] == part:
-            return float(o["visible_fraction"])
+    for o in scene.objects:
+        if o.extras["sim_part"] == part:
+            return float(o.extras["visible_fraction"])
     return 0.0
 
 
@@ -89,55 +113,51 @@ def pushes_on_target(plan: Plan, rules: RuleSet | None = None,
                      and str(s.arguments[0]) == PUSH_ON_TARGET)
 
 
-def executable_reasons(plan: Mapping[str, object], cfg: ExecConfig, pts: Mapping[int, np.ndarray],
-                       reach: bool = True, onto: Ontology | None = None) -> list[str]:
+def executable_reasons(plan: Plan, cfg: ExecConfig, pts: Mapping[int, np.ndarray],
+                       reach: bool = True, onto: Ontology | None = None) -> list[Unexecutable]:
     """Why the simulator cannot execute ``plan`` (see the module docstring); [] = it can.
 
     Args:
-        plan: the core plan JSON (not necessarily valid).
+        plan: the plan (not necessarily valid).
         cfg: the execution parameters (``reach_radius_m`` of the proxy arms; ``rules``, the rules the
             plan was verified with).
         pts: object centres in B [m] (:func:`points_b`).
         reach: check the proxy arms' reach sphere (the robot's reach is the gate's).
     """
     onto = onto or _packaged()[1]
-    actions = plan.get("actions")
-    if not isinstance(actions, list) or not actions:
-        return ["plan has no actions to execute"]
-    target = plan.get("target_id")
-    on_target = _pushes_on_target(actions, target, pts, onto, cfg.rules)
-    reasons: list[str] = []
-    for n, a in enumerate(actions):
-        if not isinstance(a, dict):
-            reasons.append(f"action {n}: not an object")
+    if not plan.actions:
+        return [Unexecutable("no_actions", None, "plan has no actions to execute")]
+    target = plan.target_id
+    on_target = _pushes_on_target(plan.actions, target, pts, onto, cfg.rules)
+    reasons: list[Unexecutable] = []
+    for n, a in enumerate(plan.actions):
+        def why(code: str, text: str, n: int = n) -> None:
+            reasons.append(Unexecutable(code, n + 1, f"action {n}: {text}"))
+
+        if a.primitive not in onto.primitives:
+            why("unknown_primitive", f"unknown primitive {a.primitive!r}")
+        if a.arm not in onto.arms:
+            why("unknown_arm", f"unknown arm {a.arm!r}")
+        if a.object_id not in pts:
+            why("not_in_scene", f"object {a.object_id!r} is not in the scene")
             continue
-        prim, arm, oid = a.get("primitive"), a.get("arm"), a.get("object_id")
-        if prim not in onto.primitives:
-            reasons.append(f"action {n}: unknown primitive {prim!r}")
-        if arm not in onto.arms:
-            reasons.append(f"action {n}: unknown arm {arm!r}")
-        if not isinstance(oid, int) or oid not in pts:
-            reasons.append(f"action {n}: object {oid!r} is not in the scene")
-            continue
-        if prim == "push" and (not isinstance(target, int) or target not in pts or n in on_target):
-            reasons.append(f"action {n}: push needs a target_id other than the occluder")
-        if reach and arm in onto.arms and \
-                np.linalg.norm(pts[oid] - SHOULDER_B[str(arm)]) > cfg.reach_radius_m:
-            reasons.append(f"action {n}: object {oid} is out of the {arm} arm's reach")
+        if a.primitive == "push" and (target is None or target not in pts or n in on_target):
+            why("push_without_target", "push needs a target_id other than the occluder")
+        if reach and a.arm in onto.arms and \
+                np.linalg.norm(pts[a.object_id] - SHOULDER_B[a.arm]) > cfg.reach_radius_m:
+            why("out_of_reach", f"object {a.object_id} is out of the {a.arm} arm's reach")
     return reasons
 
 
-def _pushes_on_target(actions: list[object], target: object, pts: Mapping[int, np.ndarray],
+def _pushes_on_target(actions: Sequence[Action], target: int | None, pts: Mapping[int, np.ndarray],
                       onto: Ontology, rules: RuleSet | None) -> frozenset[int]:
     """The indices (from 0) of the pushes on ``target`` itself, by :func:`pushes_on_target`.
 
     Only the placed pushes and the target enter that rule, so the plan asked about holds just
     those (the task and the arms do not enter it: any token of the ontology stands in)."""
-    if not isinstance(target, int) or target not in pts:
+    if target is None or target not in pts:
         return frozenset()
-    pushes = [(n, a["object_id"]) for n, a in enumerate(actions) if isinstance(a, dict)
-              and a.get("primitive") == "push" and isinstance(a.get("object_id"), int)
-              and a["object_id"] in pts]
+    pushes = [(n, a.object_id) for n, a in enumerate(actions) if a.primitive == "push" and a.object_id in pts]
     if not pushes:
         return frozenset()
     asked = Plan(onto.tasks[0], target, True,

@@ -29,9 +29,10 @@ from collections.abc import Callable
 import numpy as np
 
 from agrilogic.errors import InputError
+from agrilogic.plan import Plan
+from agrilogic.scene import Scene
 from agrilogic.sim.bundle import SimScene
-from agrilogic.sim.executable import default_push_m, executable_reasons, points_b, visible_fraction
-from agrilogic.sim.ground_truth import graph_block, graph_records
+from agrilogic.sim.executable import default_push_m, executable_reasons, look_scene, points_b, visible_fraction
 from agrilogic.sim.mjcf import TOOL_HOME_B
 from agrilogic.sim.outcome import ActionResult, ExecConfig, Outcome, SafetyEvent
 from agrilogic.sim.push_loop import LoopConfig
@@ -129,10 +130,15 @@ class Executor:
                          foliage=False)
 
 
-def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = DEFAULT_CONFIG,
+def execute_plan(sim: SimScene, plan: Plan, config: ExecConfig = DEFAULT_CONFIG,
                  on_executor: Callable[[object], None] | None = None,
-                 gate: PlanScreen | None = None, loop: LoopConfig | None = None) -> Outcome:
-    """Execute ``plan`` (the core plan JSON) in ``sim``; see the module docstring.
+                 gate: PlanScreen | None = None, loop: LoopConfig | None = None,
+                 scene: Scene | None = None) -> Outcome:
+    """Execute ``plan`` in ``sim``; see the module docstring.
+
+    ``plan``: any plan, valid or not (the verifier's verdict is asked before; an invalid plan
+    runs all the same, so a push on a stem shows its safety risk). ``scene``: the scene the
+    plan's ids refer to (the perceived one in a trial); default ``sim``'s ground truth.
 
     ``loop``: the robot's protocol (single shot or the closed loop with a look after every
     push, :mod:`agrilogic.sim.push_loop`); the proxy runs single shot.
@@ -143,48 +149,45 @@ def execute_plan(sim: SimScene, plan: dict[str, object], config: ExecConfig = DE
     if sim.compiled.arms == "robot":
         if gate is None:
             raise InputError("execute", "robot arms need the feasibility gate of their model")
-        return execute_robot_plan(sim, plan, gate, config, on_executor, loop=loop)
-    scene = sim.graph
+        return execute_robot_plan(sim, plan, gate, config, on_executor, loop=loop, scene=scene)
+    scene = look_scene(sim.graph) if scene is None else scene
     pts = points_b(scene)
     reasons = executable_reasons(plan, config, pts)
     if reasons:
-        return Outcome("abort", False, False, True, tuple(reasons), (), (), 0.0, None, None,
-                       abort_code="invalid_plan")
+        return Outcome("abort", False, False, True, tuple(r.message for r in reasons), (), (), 0.0,
+                       None, None, abort_code="invalid_plan")
     ex = Executor(sim, config)
     if on_executor is not None:
         on_executor(ex)
-    objs = {int(o["id"]): o for o in graph_records(scene, "objects")}
-    target = plan.get("target_id")
-    target_part = objs[target]["sim_part"] if isinstance(target, int) and target in objs else None
+    objs = {o.id: o for o in scene.objects}
+    target = plan.target_id
+    target_part = objs[target].extras["sim_part"] if target is not None and target in objs else None
     ex._exempt = {int(target_part)} if target_part is not None else set()
-    z_b = np.asarray(graph_block(scene, "camera")["T_base_camera"])[:3, 2]
+    z_b = np.asarray(scene.extras["camera"]["T_base_camera"])[:3, 2]
     before = visible_fraction(scene, target_part)
     after: float | None = None
     results = []
     pushed = False
-    actions = plan["actions"]
-    if not isinstance(actions, list):  # unreachable: executable_reasons rejects such plans
-        raise InputError("plan", "plan has no actions to execute")
-    for n, a in enumerate(actions):
-        arm, oid = str(a["arm"]), int(a["object_id"])
-        if a["primitive"] == "approach":
+    for n, a in enumerate(plan.actions):
+        arm, oid = a.arm, a.object_id
+        if a.primitive == "approach":
             goal = pts[oid] - config.approach_offset_m * z_b  # Eq. (26)
             err = ex.move(arm, goal, config.transit_speed_m_s, foliage=False)
         else:
-            alpha = float(a.get("displacement", default_push_m(config.rules)))
+            alpha = a.displacement_m if a.displacement_m is not None else default_push_m(config.rules)
             if alpha <= 0:
                 raise InputError("plan", f"action {n}: displacement must be > 0, got {alpha}")
-            if not isinstance(target, int):  # unreachable: executable_reasons rejects such plans
+            if target is None:  # unreachable: executable_reasons rejects such plans
                 raise InputError("plan", f"action {n}: push needs a target_id")
-            v = push_direction(pts[oid], pts[int(target)])  # Eq. (27)
+            v = push_direction(pts[oid], pts[target])  # Eq. (27)
             goal = displaced_point(pts[oid], v, alpha)  # Eq. (28)
             ex.move(arm, pts[oid] - config.precontact_m * v, config.transit_speed_m_s, False)
             err = ex.move(arm, np.asarray(goal), config.contact_speed_m_s, foliage=True)
             wait_for_rest(ex._step, sim.data, leaf_dofs(sim.compiled.model), config)
-            _, graph = sim.reobserve()
-            after, pushed = visible_fraction(graph, target_part), True
+            _, graph = sim.reobserve(scene.scene_id)
+            after, pushed = visible_fraction(look_scene(graph), target_part), True
         gx, gy, gz = (float(x) for x in goal)
-        results.append(ActionResult(n, str(a["primitive"]), arm, oid, (gx, gy, gz),
+        results.append(ActionResult(n, a.primitive, arm, oid, (gx, gy, gz),
                                     err <= config.reach_tolerance_m, err,
                                     float(sim.data.time)))  # type: ignore[attr-defined]
     reached = all(r.reached for r in results)

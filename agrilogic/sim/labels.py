@@ -41,9 +41,10 @@ import clingo
 import numpy as np
 
 from agrilogic.ontology import Ontology
+from agrilogic.plan import Action, Plan
 from agrilogic.sim.access import AccessCheck
 from agrilogic.sim.canopy import Canopy
-from agrilogic.sim.executable import default_push_m
+from agrilogic.sim.executable import default_push_m, look_scene
 from agrilogic.sim.ground_truth import graph_records
 from agrilogic.solver.ruleset import packaged_dir
 
@@ -147,16 +148,13 @@ def _rule_text(task: str, count: int, consts: dict[str, int]) -> str:
             }.get(task, "R4 idle: no ripe fruit, light foliage, no dense cluster")
 
 
-def reference_plan(task: str, target: int, flexible: list[int]) -> dict[str, Any]:
+def reference_plan(task: str, target: int, flexible: list[int]) -> Plan:
     """The plan a reference decision stands for: push every flexible occluder in ``flexible``
     (those of a cooperative target; none otherwise) with the secondary arm (α of Eq. (28):
     asp/domain.lp's default push, 0.08 m), then approach the target with the primary arm."""
     alpha_m = default_push_m()
-    actions: list[dict[str, Any]] = [{"primitive": "push", "arm": "secondary", "object_id": j,
-                                      "displacement": alpha_m} for j in flexible]
-    actions.append({"primitive": "approach", "arm": "primary", "object_id": target})
-    return {"task": task, "target_id": target, "cooperation": bool(flexible),
-            "actions": actions}
+    pushes = tuple(Action("push", "secondary", j, alpha_m) for j in flexible)
+    return Plan(task, target, bool(flexible), (*pushes, Action("approach", "primary", target)))
 
 
 def reference_labels(graph: dict[str, object], canopy: Canopy,
@@ -183,10 +181,11 @@ def reference_labels(graph: dict[str, object], canopy: Canopy,
     tried, codes = 0, []
     if gate is not None and ranked:
         feasible = False
+        scene = look_scene(graph)
         for cand in ranked[:MAX_SCREENED]:
             tried += 1
             pushed = occluding(cand, "flexible") if cand in coop else []
-            report = gate.screen(reference_plan(task, cand, pushed), graph)
+            report = gate.screen_plan(reference_plan(task, cand, pushed), scene)
             if report.feasible:
                 target, feasible = cand, True
                 break

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from agrilogic.plan import Action
 from agrilogic.sim.access import CLOSED_RULE, SUCCESS_RULE, AccessCheck, push_succeeded
 from agrilogic.solver.ruleset import RuleSet
 
@@ -106,7 +107,7 @@ class Outcome:
     pushes: tuple[dict[str, object], ...] = ()  # robot: one record per executed push (push_loop.py)
     loop: dict[str, object] | None = None  # robot: the protocol, looks and revisions (push_loop.py)
     loop_reasons: tuple[str, ...] = ()  # robot, closed loop: why it stopped before the approach
-    executed_actions: tuple[dict[str, object], ...] = ()  # robot: the plan actions that ran, in order
+    executed_actions: tuple[Action, ...] = ()  # robot: the plan actions that ran, in order
 
     def to_json(self) -> dict[str, object]:
         def r(x: float | None, n: int) -> float | None:

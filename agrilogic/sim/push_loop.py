@@ -33,12 +33,17 @@ from typing import Any, Protocol
 import numpy as np
 
 from agrilogic.errors import AgrilogicError
+from agrilogic.plan import Action, Plan
+from agrilogic.scene import Scene
 from agrilogic.sim.access import AccessCheck, check_access
-from agrilogic.sim.executable import visible_fraction
+from agrilogic.sim.executable import look_scene, visible_fraction
 from agrilogic.sim.outcome import ActionResult, ExecConfig
+from agrilogic.sim.plan_screen import PlanScreen, screen_from
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
 from agrilogic.sim.robot_servo import SIDES, RobotServo
 from agrilogic.sim.track import along_line, stop_at_waypoints
+from motion.camera import FloatArray
+from motion.report import FeasibilityReport
 
 PROTOCOLS = ("single", "closed")
 # What the closed loop does at --max-pushes pushes without a clear view: stop before the approach
@@ -55,7 +60,7 @@ DEFAULT_MAX_PUSHES = 3
 class Revision:
     """A proposed revision: the cumulative plan, clingo's verdict and its error codes."""
 
-    plan: Mapping[str, Any] | None
+    plan: Plan | None
     verified: bool
     violations: tuple[str, ...] = ()
     reason: str | None = None
@@ -63,22 +68,21 @@ class Revision:
 
 class Reviser(Protocol):
     """Proposes and verifies a revision from the actions executed so far, the objects whose
-    leaves block access rays (most rays first) and the new look's scene graph."""
+    leaves block access rays (most rays first) and the new look's scene."""
 
-    def __call__(self, executed: Sequence[Mapping[str, Any]], blocking: Sequence[int],
-                 graph: Mapping[str, Any]) -> Revision: ...
+    def __call__(self, executed: Sequence[Action], blocking: Sequence[int], scene: Scene) -> Revision: ...
 
 
 @dataclass(frozen=True)
 class Seen:
     """The robot's own look after a push (a :class:`Looker`'s answer): whether the view of the
     target is clear, the objects in its way (the plan's ids, the most in the way first), the scene
-    graph a revision is screened on (the plan's ids; None: the look's ground truth) and what was
+    a revision is screened on (the plan's ids; None: the look's ground truth) and what was
     seen (the push record's ``seen``)."""
 
     clear: bool
     blocking: tuple[int, ...] = ()
-    graph: Mapping[str, Any] | None = None
+    graph: Scene | None = None
     record: Mapping[str, Any] = field(default_factory=dict)
 
 
@@ -168,7 +172,7 @@ class LoopResult:
     pushes: list[PushRecord] = field(default_factory=list)
     access: AccessCheck | None = None
     revisions: list[dict[str, Any]] = field(default_factory=list)
-    executed: list[dict[str, Any]] = field(default_factory=list)
+    executed: list[Action] = field(default_factory=list)
     observations: int = 0
     extra_time_s: float = 0.0
     end: str = "no_push"
@@ -207,25 +211,14 @@ def _approach_p(actions: Sequence[Any], target: Any) -> np.ndarray | None:
     return None
 
 
-def screen_from(gate: Any, plan: Mapping[str, Any], scene: Mapping[str, Any], q_start: np.ndarray,
-                primary_side: str, tried: Sequence[tuple[int, str]] = ()) -> Any:
-    """The motion gate's report for ``plan`` from ``q_start``, the roles kept (no mirroring);
-    ``tried``: (object id, direction) pushes already executed, screened after the others."""
-    raw = getattr(gate, "gate", None) or gate  # a trial's Screening wraps the gate
-    cfg = raw.config
-    fixed = dataclasses.replace(cfg, mirror_roles=False, tried_pushes=tuple(tried),
-                                robot=dataclasses.replace(cfg.robot, primary_side=primary_side))
-    return dataclasses.replace(raw, config=fixed).screen(plan, scene, q_start=q_start)
-
-
-def _blocking_objects(acc: AccessCheck | None, graph: Mapping[str, Any]) -> list[int]:
+def _blocking_objects(acc: AccessCheck | None, scene: Scene) -> list[int]:
     if acc is None:
         return []
-    by_part = {int(o["sim_part"]): int(o["id"]) for o in graph["objects"] if o.get("sim_part")}
+    by_part = {int(o.extras["sim_part"]): o.id for o in scene.objects if o.extras.get("sim_part")}
     return [by_part[p] for p, _ in acc.leaf_hits if p in by_part]
 
 
-def _q_now(gate: Any, ex: RobotServo) -> np.ndarray:
+def _q_now(gate: PlanScreen, ex: RobotServo) -> FloatArray:
     robot = gate.robot
     q = np.array(robot.q_home, dtype=np.float64)
     for s in SIDES:
@@ -233,17 +226,18 @@ def _q_now(gate: Any, ex: RobotServo) -> np.ndarray:
     return q
 
 
-def run_actions(sim: Any, ex: RobotServo, gate: Any, report: Any, plan: Mapping[str, Any],
-                config: ExecConfig, loop: LoopConfig, target_part: int | None) -> LoopResult:
-    """Execute ``report``'s actions (the gate's screening of ``plan``) with a look after every
-    push; under ``closed`` revise until the view is clear (module docstring)."""
+def run_actions(sim: Any, ex: RobotServo, gate: PlanScreen, report: FeasibilityReport, plan: Plan,
+                config: ExecConfig, loop: LoopConfig, target_part: int | None, scene: Scene) -> LoopResult:
+    """Execute ``report``'s actions (the gate's screening of ``plan`` on ``scene``, the scene the
+    plan's ids refer to) with a look after every push; under ``closed`` revise until the view is
+    clear (module docstring)."""
     out = LoopResult()
-    target = plan.get("target_id")
-    actions, planned = list(report.actions), [dict(a) for a in plan["actions"]]
+    target = plan.target_id
+    actions, planned = list(report.actions), list(plan.actions)
     approach_p = _approach_p(actions, target)
     part = -1 if target_part is None else int(target_part)
     fruit = target_part is not None and sim.canopy.part(part).kind == "fruit"
-    vf = visible_fraction(sim.graph, target_part)
+    vf = visible_fraction(scene, target_part)
     v, acc_max = config.joint_speed_rad_s, config.joint_accel_rad_s2
     revision, k = 0, 0
     primary = report.primary_side  # a revision may give the push to the other arm (clearing_pusher)
@@ -251,11 +245,12 @@ def run_actions(sim: Any, ex: RobotServo, gate: Any, report: Any, plan: Mapping[
     while k < len(actions):
         res = actions[k]
         side = res.side
-        assert res.path is not None  # a feasible action always has its path
+        oid = res.object_id
+        assert res.path is not None and oid is not None  # a feasible action always has its path and object
         push = res.primitive == "push"
         if push:
-            geoms = part_geoms(sim, next((int(o["sim_part"]) for o in sim.graph["objects"]
-                                          if int(o["id"]) == int(res.object_id)), 0))
+            geoms = part_geoms(sim, next((int(o.extras["sim_part"]) for o in scene.objects
+                                          if o.id == oid), 0))
             before = check_access(sim, approach_p, part) \
                 if fruit and approach_p is not None else None
             centre0 = _centre(ex.data, geoms)
@@ -281,13 +276,14 @@ def run_actions(sim: Any, ex: RobotServo, gate: Any, report: Any, plan: Mapping[
         look = None
         if push:
             wait_for_rest(ex._step, ex.data, leaf_dofs(ex.model), config)
-            obs, graph = sim.reobserve()
+            obs, graph = sim.reobserve(scene.scene_id)
+            seen = look_scene(graph)
             out.observations += 1
             after = check_access(sim, approach_p, part) if fruit and approach_p is not None else None
-            vf_after = visible_fraction(graph, target_part)
+            vf_after = visible_fraction(seen, target_part)
             c1 = _centre(ex.data, geoms)
             moved = None if centre0 is None or c1 is None else float(np.linalg.norm(c1 - centre0))
-            look = PushRecord(k, int(res.object_id), side, res.push_candidate, res.orientation,
+            look = PushRecord(k, oid, side, res.push_candidate, res.orientation,
                               getattr(res, "predicted_clearance", None), seg_touch, path_touch,
                               ex.touch_peak_n, moved,
                               vf, vf_after, before, after, revision)
@@ -299,7 +295,7 @@ def run_actions(sim: Any, ex: RobotServo, gate: Any, report: Any, plan: Mapping[
                 out.extra_time_s += float(ex.data.time) - t_revision
         p_goal = (float(goal.p[0]), float(goal.p[1]), float(goal.p[2]))
         out.results.append(ActionResult(
-            k, res.primitive, res.arm, int(res.object_id), p_goal, err <= config.reach_tolerance_m, err,
+            k, res.primitive, res.arm, oid, p_goal, err <= config.reach_tolerance_m, err,
             float(ex.data.time), rot, lag, dev, side, res.orientation, res.push_candidate))
         out.executed.append(planned[k])
         k += 1
@@ -315,7 +311,7 @@ def run_actions(sim: Any, ex: RobotServo, gate: Any, report: Any, plan: Mapping[
             out.reasons.append(f"the view of the target was still blocked after {len(out.pushes)} pushes "
                                f"(--max-pushes {loop.max_pushes}); the primary arm did not approach")
             break
-        step = _revise(sim, ex, gate, primary, loop, out, graph, look)
+        step = _revise(ex, gate, primary, loop, out, seen, look)
         if step is None:
             break
         rep2, remainder = step
@@ -332,8 +328,8 @@ def run_actions(sim: Any, ex: RobotServo, gate: Any, report: Any, plan: Mapping[
     return out
 
 
-def _revise(sim: Any, ex: RobotServo, gate: Any, primary: str, loop: LoopConfig, out: LoopResult,
-            graph: Mapping[str, Any], look: PushRecord) -> tuple[Any, list[dict[str, Any]]] | None:
+def _revise(ex: RobotServo, gate: PlanScreen, primary: str, loop: LoopConfig, out: LoopResult,
+            seen: Scene, look: PushRecord) -> tuple[FeasibilityReport, list[Action]] | None:
     """One revision: proposed and verified by the reviser, then screened from the present
     joint positions; None (with the trial's reason) when it is rejected or infeasible."""
     entry: dict[str, Any] = {"after_push": look.index, "plan": None, "verdict": "rejected", "verified": False,
@@ -345,25 +341,25 @@ def _revise(sim: Any, ex: RobotServo, gate: Any, primary: str, loop: LoopConfig,
         out.reasons.append(entry["reason"])
         return None
     if look.seen is not None:  # the robot's look: what it saw in the way, on its own scene graph
-        blocking, graph = list(look.seen.blocking), look.seen.graph or graph
+        blocking, seen = list(look.seen.blocking), look.seen.graph or seen
     else:
-        blocking = _blocking_objects(look.access_after, graph)
-    rev = loop.reviser(tuple(out.executed), blocking, graph)
-    entry.update(plan=None if rev.plan is None else dict(rev.plan), verified=rev.verified,
+        blocking = _blocking_objects(look.access_after, seen)
+    rev = loop.reviser(tuple(out.executed), blocking, seen)
+    entry.update(plan=None if rev.plan is None else revision_json(rev.plan), verified=rev.verified,
                  violations=list(rev.violations), reason=rev.reason)
     if not rev.verified or rev.plan is None:
         out.end = "revision_rejected"
         out.reasons.append(f"revision {len(out.revisions)} rejected by the verifier: {rev.reason}")
         return None
-    remainder = [dict(a) for a in rev.plan["actions"]][len(out.executed):]
+    remainder = list(rev.plan.actions[len(out.executed):])
     t0 = time.perf_counter()
     try:
         tried = [(p.object_id, p.direction) for p in out.pushes if p.direction]
-        rep2 = screen_from(gate, {**dict(rev.plan), "actions": remainder}, graph, _q_now(gate, ex),
-                           primary, tried)
+        rep2 = screen_from(gate, dataclasses.replace(rev.plan, actions=tuple(remainder)), seen,
+                           _q_now(gate, ex), primary, tried)
         errors = [f"{v.code}: {v.message}" for v in rep2.violations if v.is_error]
     except AgrilogicError as exc:
-        rep2, errors = None, [exc.one_line()]
+        errors = [exc.one_line()]
     entry["screening_ms"] = round((time.perf_counter() - t0) * 1e3, 1)
     entry["screened"] = not errors
     if errors:
@@ -372,6 +368,14 @@ def _revise(sim: Any, ex: RobotServo, gate: Any, primary: str, loop: LoopConfig,
         out.reasons.append(f"revision {len(out.revisions)} is infeasible for the motion gate: {errors[0]}")
         return None
     entry["verdict"] = "accepted"
+    assert rep2 is not None  # screened without errors
     entry["pusher_side"] = next((r.side for r in rep2.actions if r.primitive == "push"), None)
     entry["pusher_switched"] = rep2.primary_side != primary
     return rep2, remainder
+
+
+def revision_json(plan: Plan) -> dict[str, Any]:
+    """A revision as its record has it: the plan's JSON without ``evidence`` (a revision states none)."""
+    out = plan.to_json()
+    del out["evidence"]
+    return out

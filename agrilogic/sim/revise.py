@@ -12,12 +12,13 @@ FACTs. No rule is re-stated here.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from functools import lru_cache
-from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
+from agrilogic.plan import Action, Plan
+from agrilogic.scene import Scene
 from agrilogic.sim.push_loop import LoopConfig, Revision
 from agrilogic.solver import consts
 from agrilogic.solver.ruleset import RuleSet
@@ -52,33 +53,35 @@ def revision_verifier(rules: Sequence[str], constants: Sequence[str], max_pushes
 class ClingoReviser:
     """Proposes revisions of ``plan`` and asks ``verifier`` (clingo) about each."""
 
-    def __init__(self, verifier: Verifier, facts: FactSet, plan: Mapping[str, Any]) -> None:
+    def __init__(self, verifier: Verifier, facts: FactSet, plan: Plan) -> None:
         self.verifier, self.facts, self.plan = verifier, facts, plan
 
-    def candidates(self, executed: Sequence[Mapping[str, Any]], blocking: Sequence[int]) -> list[int]:
+    def candidates(self, executed: Sequence[Action], blocking: Sequence[int]) -> list[int]:
         """The objects a revision may push, in the order they are tried."""
-        pushed = [int(a["object_id"]) for a in executed if a.get("primitive") == "push"]
+        pushed = [a.object_id for a in executed if a.primitive == "push"]
         out: list[int] = []
         for oid in [*blocking, *reversed(pushed)]:
             if oid not in out:
                 out.append(int(oid))
         return out
 
-    def cumulative(self, executed: Sequence[Mapping[str, Any]], object_id: int) -> dict[str, Any]:
-        target = self.plan.get("target_id")
-        push: dict[str, Any] = {"primitive": "push", "arm": "secondary", "object_id": int(object_id)}
+    def cumulative(self, executed: Sequence[Action], object_id: int, target_id: int) -> Plan:
+        """The executed actions, one more push on ``object_id`` and the approach on ``target_id``."""
+        displacement_m = None
         for a in executed:  # a leaf pushed again keeps its push's displacement
-            if a.get("primitive") == "push" and a.get("object_id") == object_id and "displacement" in a:
-                push["displacement"] = a["displacement"]
-        return {"task": self.plan["task"], "target_id": target, "cooperation": True,
-                "actions": [*(dict(a) for a in executed), push,
-                            {"primitive": "approach", "arm": "primary", "object_id": target}]}
+            if a.primitive == "push" and a.object_id == object_id and a.displacement_m is not None:
+                displacement_m = a.displacement_m
+        push = Action("push", "secondary", int(object_id), displacement_m)
+        return Plan(self.plan.task, target_id, True,
+                    (*executed, push, Action("approach", "primary", target_id)))
 
-    def __call__(self, executed: Sequence[Mapping[str, Any]], blocking: Sequence[int],
-                 graph: Mapping[str, Any]) -> Revision:
+    def __call__(self, executed: Sequence[Action], blocking: Sequence[int], scene: Scene) -> Revision:
         first: Revision | None = None
+        target = self.plan.target_id
         for oid in self.candidates(executed, blocking):
-            plan = self.cumulative(executed, oid)
+            if target is None:  # a plan that pushed has a target (agrilogic/sim/executable.py)
+                break
+            plan = self.cumulative(executed, oid, target)
             check = self.verifier.check(self.facts, plan)
             errors = [v for v in check.violations if v.is_error]
             rev = Revision(plan, check.valid, tuple(v.code for v in errors),
@@ -91,7 +94,7 @@ class ClingoReviser:
 
 
 def loop_config(protocol: str, max_pushes: int, rules: Sequence[str], constants: Sequence[str],
-                facts: FactSet, plan: Mapping[str, Any], at_max_pushes: str = "stop") -> LoopConfig:
+                facts: FactSet, plan: Plan, at_max_pushes: str = "stop") -> LoopConfig:
     """The execution's loop settings for one plan (a reviser only for ``closed``)."""
     if protocol != "closed":
         return LoopConfig(protocol, max_pushes, at_max_pushes=at_max_pushes)

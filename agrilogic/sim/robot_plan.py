@@ -2,7 +2,7 @@
 
 0. A plan the simulator cannot execute (:mod:`agrilogic.sim.executable`; the proxy's
    reach sphere aside) aborts with ``abort_code="invalid_plan"`` before the gate.
-1. The plan is screened by ``motion.feasibility.FeasibilityGate`` on the scene JSON
+1. The plan is screened by ``motion.feasibility.FeasibilityGate`` on the admitted scene
    (the vision-derived geometry, ``T_base_camera`` in the robot's base frame = B). Any
    error-severity violation aborts the trial with ``abort_code="infeasible"``; the
    reasons are the gate's messages.
@@ -29,38 +29,27 @@ goal pose position after ``settle_s``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol, cast
+from typing import Any
 
 from agrilogic.errors import InputError
+from agrilogic.plan import Plan
+from agrilogic.scene import Scene
 from agrilogic.sim.access import CLOSED_RULE, SUCCESS_RULE, push_succeeded
 from agrilogic.sim.bundle import SimScene
-from agrilogic.sim.executable import executable_reasons, points_b, visible_fraction
+from agrilogic.sim.executable import executable_reasons, look_scene, points_b, visible_fraction
 from agrilogic.sim.outcome import ExecConfig, Outcome
+from agrilogic.sim.plan_screen import PlanScreen
 from agrilogic.sim.push_loop import LoopConfig, run_actions
 from agrilogic.sim.robot_mjcf import RobotMJCF, build_robot_mjcf, urdf_text_for
 from agrilogic.sim.robot_servo import SIDES, RobotServo
 from motion.errors import MotionDependencyError, RobotModelError
 from motion.feasibility import FeasibilityGate
 from motion.gate_config import MotionGateConfig
-from motion.report import FeasibilityReport
-from motion.robot import RobotModel
 
-
-class PlanScreen(Protocol):
-    """What the robot executor asks of the motion gate: the robot model and one screening of a plan.
-
-    :class:`motion.feasibility.FeasibilityGate` is one; the trials' ``Screening`` wraps it so the
-    execution reuses the verdict the planner already got instead of screening again.
-    """
-
-    @property
-    def robot(self) -> RobotModel: ...
-
-    def screen(self, plan: Mapping[str, Any], scene: Mapping[str, Any],
-               scene_dir: str | Path | None = None) -> FeasibilityReport: ...
+__all__ = ["Arms", "PlanScreen", "execute_robot_plan", "load_arms"]  # PlanScreen: agrilogic/sim/plan_screen.py
 
 
 @dataclass(frozen=True)
@@ -100,18 +89,20 @@ def _abort(reasons: list[str], code: str, label: str, **extra: Any) -> Outcome:
                    mode="robot", abort_code=code, robot=label, **extra)
 
 
-def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: PlanScreen,
+def execute_robot_plan(sim: SimScene, plan: Plan, gate: PlanScreen,
                        config: ExecConfig | None = None,
                        on_executor: Callable[[RobotServo], None] | None = None,
-                       scene_dir: str | Path | None = None, loop: LoopConfig | None = None) -> Outcome:
-    """Screen ``plan`` with ``gate`` on ``sim.graph`` and execute it with the robot."""
+                       scene_dir: str | Path | None = None, loop: LoopConfig | None = None,
+                       scene: Scene | None = None) -> Outcome:
+    """Screen ``plan`` with ``gate`` on ``scene`` (the scene its ids refer to; default ``sim``'s
+    ground truth) and execute it with the robot."""
     config = config or ExecConfig()
-    scene = sim.graph
+    scene = look_scene(sim.graph) if scene is None else scene
     label = f"{gate.robot.name} ({gate.robot.source})"
     reasons = executable_reasons(plan, config, points_b(scene), reach=False)
     if reasons:
-        return _abort(reasons, "invalid_plan", label)
-    report = gate.screen(plan, scene, scene_dir=scene_dir)
+        return _abort([r.message for r in reasons], "invalid_plan", label)
+    report = gate.screen_plan(plan, scene, scene_dir=scene_dir)
     errors = [v for v in report.violations if v.is_error]
     if errors:
         return _abort([f"infeasible: {v.code}: {v.message}" for v in errors], "infeasible",
@@ -121,16 +112,16 @@ def execute_robot_plan(sim: SimScene, plan: dict[str, object], gate: PlanScreen,
     ex = RobotServo(sim, config, primary)
     if on_executor is not None:
         on_executor(ex)
-    objs: dict[int, Any] = {int(o["id"]): o for o in cast(list[Any], scene["objects"])}
-    target = plan.get("target_id")
-    target_part = objs[target]["sim_part"] if isinstance(target, int) and target in objs else None
+    objs = {o.id: o for o in scene.objects}
+    target = plan.target_id
+    target_part = objs[target].extras["sim_part"] if target is not None and target in objs else None
     if target_part is not None:
         ex.exempt = {(r.side, int(target_part)) for r in report.actions
                      if r.primitive == "approach" and r.object_id == target}
     for s in SIDES:
         ex.foliage(s, True)
     loop = loop or LoopConfig()
-    run = run_actions(sim, ex, gate, report, plan, config, loop, target_part)
+    run = run_actions(sim, ex, gate, report, plan, config, loop, target_part, scene)
     results, access = run.results, run.access
     before = visible_fraction(scene, target_part)
     after = run.pushes[-1].visible_fraction_after if run.pushes else None

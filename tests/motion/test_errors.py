@@ -11,6 +11,7 @@ from motion.errors import (
     MotionDependencyError,
     PlanningFailure,
     RobotModelError,
+    unscreenable_code,
 )
 
 
@@ -28,3 +29,13 @@ def test_ik_failure_carries_its_diagnostics() -> None:
     exc = IKFailure("joint_limits", 0.012, 0.1, (lv,))
     assert exc.limits[0].joint == "right_arm_1" and "12.0 mm" in str(exc)
     assert PlanningFailure("timeout", 1.0).reason == "timeout"
+
+
+def test_the_screening_error_kind_is_the_types_code_not_its_name() -> None:
+    class Unreadable(DepthError):  # no "depth" in the name: the kind still comes from the type
+        pass
+
+    assert (CameraError.code, DepthError.code) == ("bad_camera", "bad_depth")
+    assert unscreenable_code(Unreadable("no file")) == "bad_depth"
+    assert unscreenable_code(CameraError("K is not 3x3")) == "bad_camera"
+    assert unscreenable_code(InputError("scene", "other")) == "bad_camera"

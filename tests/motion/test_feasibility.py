@@ -14,7 +14,7 @@ import pytest
 from agrilogic.errors import InputError
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
-from agrilogic.scene import scene_from_json
+from agrilogic.scene import Scene, scene_from_json
 from agrilogic.violation import Violation
 from motion.errors import CameraError
 from motion.feasibility import SCREENED_PRIMITIVES, FeasibilityGate, FeasibilityReport
@@ -26,6 +26,11 @@ RBY1 = ROOT.parent / "shared" / "robots" / "rby1a" / "model.urdf"
 EXAMPLES = ROOT / "examples"
 MODELS = ["embedded", pytest.param("rby1a", marks=pytest.mark.skipif(
     not RBY1.is_file(), reason="../shared RB-Y1 URDF absent"))]
+
+
+def typed(plan: dict[str, Any], scene: dict[str, Any]) -> tuple[Plan, Scene]:
+    """A plan and a scene document as the gate takes them: a typed Plan and an admitted Scene."""
+    return Plan.from_json({"cooperation": False, **plan}), scene_from_json(scene)
 
 
 def load(name: str) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -52,7 +57,7 @@ def codes(report: FeasibilityReport) -> list[str]:
 
 def test_fig4_push_then_approach_is_feasible(gate: FeasibilityGate) -> None:
     scene, plan = load("reach_occluded_fruit")
-    report = gate.screen(plan, scene)
+    report = gate.screen_plan(*typed(plan, scene))
     assert report.feasible, report.to_text()
     push, approach = report.actions
     assert (push.side, approach.side) == ("left", "right")
@@ -66,7 +71,7 @@ def test_fig4_push_then_approach_is_feasible(gate: FeasibilityGate) -> None:
 
 
 def test_unreachable_target_is_out_of_workspace(gate: FeasibilityGate) -> None:
-    report = gate.screen(*reversed(load("reach_unreachable")))
+    report = gate.screen_plan(*typed(*reversed(load("reach_unreachable"))))
     assert codes(report) == ["out_of_workspace"]
     v = report.violations[0]
     assert (v.category, v.severity, v.step, v.objects) == ("feasibility", "error", 1, (1,))
@@ -80,7 +85,7 @@ def camera_only(gate: FeasibilityGate) -> FeasibilityGate:
 
 
 def test_rigid_stem_blocking_names_the_stem(gate: FeasibilityGate) -> None:
-    report = camera_only(gate).screen(*reversed(load("reach_stem_blocked")))
+    report = camera_only(gate).screen_plan(*typed(*reversed(load("reach_stem_blocked"))))
     assert codes(report) == ["collision_rigid"]
     v = report.violations[0]
     assert 2 in v.objects and "stem 2" in v.message and "step 1" in v.message
@@ -92,13 +97,13 @@ def test_a_tilted_tool_reaches_the_fruit_behind_the_stem(gate: FeasibilityGate) 
     """The camera-facing approach meets the stem; a tool axis tilted 15 or 30 degrees goes
     around it, and the report says which orientation was kept."""
     scene, plan = load("reach_stem_blocked")
-    report = gate.screen(plan, scene)
+    report = gate.screen_plan(*typed(plan, scene))
     if gate.robot.name.startswith("RBY1"):  # its 0.075-m wrist meets the stem at every tilt
         a = report.actions[0]
         assert codes(report) == ["collision_rigid"] and a.orientation is None
         assert a.orientations_tried == 9  # camera + 2 tilts x 4 sides, the camera's failure kept
         assert a.goals[0].goal.pose.R[:, 2] == pytest.approx(
-            camera_only(gate).screen(plan, scene).actions[0].goals[0].goal.pose.R[:, 2])
+            camera_only(gate).screen_plan(*typed(plan, scene)).actions[0].goals[0].goal.pose.R[:, 2])
         return
     assert report.feasible, report.to_text()
     a = report.actions[0]
@@ -106,7 +111,7 @@ def test_a_tilted_tool_reaches_the_fruit_behind_the_stem(gate: FeasibilityGate) 
     assert a.orientations_tried > 1
     tilt = float(a.orientation.split("_")[0].removeprefix("tilt"))
     z_tool = a.goals[0].goal.pose.R[:, 2]
-    z_cam = camera_only(gate).screen(plan, scene).actions[0].goals[0].goal.pose.R[:, 2]
+    z_cam = camera_only(gate).screen_plan(*typed(plan, scene)).actions[0].goals[0].goal.pose.R[:, 2]
     assert np.degrees(np.arccos(np.clip(z_tool @ z_cam, -1, 1))) == pytest.approx(tilt, abs=1e-6)
     assert report.to_json()["actions"][0]["orientation"] == a.orientation
     assert f"tool orientation {a.orientation}" in report.to_text()
@@ -115,8 +120,8 @@ def test_a_tilted_tool_reaches_the_fruit_behind_the_stem(gate: FeasibilityGate) 
 def test_a_feasible_camera_facing_pose_is_kept_untilted(gate: FeasibilityGate) -> None:
     scene, plan = load("reach_occluded_fruit")
     plan = {**plan, "cooperation": False, "actions": plan["actions"][1:]}  # the approach alone
-    assert camera_only(gate).screen(plan, scene).feasible
-    report = gate.screen(plan, scene)
+    assert camera_only(gate).screen_plan(*typed(plan, scene)).feasible
+    report = gate.screen_plan(*typed(plan, scene))
     assert report.feasible and report.actions[0].orientation == "camera"
     assert report.actions[0].orientations_tried == 1
 
@@ -132,12 +137,12 @@ def test_same_seed_gives_identical_reports(gate: FeasibilityGate) -> None:
         return out
 
     again = FeasibilityGate.create(robot=gate.robot.source.split(" ", 1)[1], seed=0)
-    assert stable(gate.screen(plan, scene)) == stable(again.screen(plan, scene))
+    assert stable(gate.screen_plan(*typed(plan, scene))) == stable(again.screen_plan(*typed(plan, scene)))
 
 
 def test_idle_plan_is_trivially_feasible(gate: FeasibilityGate) -> None:
     scene, _ = load("reach_occluded_fruit")
-    report = gate.screen({"task": "idle", "target_id": None, "actions": []}, scene)
+    report = gate.screen_plan(*typed({"task": "idle", "target_id": None, "actions": []}, scene))
     assert report.feasible and report.actions == ()
 
 
@@ -146,7 +151,7 @@ def test_bad_depth_becomes_a_step_violation(gate: FeasibilityGate) -> None:
     for bad in (None, 0.0, float("nan")):
         broken = copy.deepcopy(scene)
         broken["objects"][0]["depth"] = bad
-        report = gate.screen(plan, broken)
+        report = gate.screen_plan(*typed(plan, broken))
         assert "bad_depth" in codes(report)
         v = next(v for v in report.violations if v.code == "bad_depth")
         assert v.objects == (1,) and "fruit 1" in v.message
@@ -156,7 +161,7 @@ def test_unplaced_rigid_object_not_in_the_plan_is_a_warning(gate: FeasibilityGat
     scene, plan = load("reach_occluded_fruit")
     broken = copy.deepcopy(scene)
     del broken["objects"][2]["depth"]  # stem 3
-    report = gate.screen(plan, broken)
+    report = gate.screen_plan(*typed(plan, broken))
     assert report.feasible
     assert [(v.severity, v.code, v.objects) for v in report.violations] == [
         ("warning", "bad_depth", (3,))]
@@ -165,7 +170,7 @@ def test_unplaced_rigid_object_not_in_the_plan_is_a_warning(gate: FeasibilityGat
 def test_missing_camera_uses_the_head_link(gate: FeasibilityGate) -> None:
     scene, plan = load("reach_occluded_fruit")
     del scene["camera"]
-    report = gate.screen(plan, scene)
+    report = gate.screen_plan(*typed(plan, scene))
     assert report.camera_source == "head_link" and report.feasible
 
 
@@ -173,7 +178,7 @@ def test_malformed_camera_raises_and_the_callback_reports_it(gate: FeasibilityGa
     scene, plan = load("reach_occluded_fruit")
     scene["camera"]["T_base_camera"] = [[1, 0, 0]]
     with pytest.raises(CameraError) as info:
-        gate.screen(plan, scene)
+        gate.screen_plan(*typed(plan, scene))
     assert isinstance(info.value, InputError) and "\n" not in info.value.one_line()
     violations = gate.as_callback()(Plan.from_json(plan), scene_from_json(scene))
     assert [v.code for v in violations] == ["bad_camera"]
@@ -186,20 +191,19 @@ def test_callback_returns_the_violations(gate: FeasibilityGate) -> None:
     assert [v.code for v in check(Plan.from_json(plan), scene_from_json(scene))] == ["collision_rigid"]
 
 
-def _without_timings(report: FeasibilityReport) -> dict[str, Any]:
-    out = report.to_json()
-    out.pop("timings_ms")
-    for a in out["actions"]:
-        a.pop("timings_ms")
-    return out
+def test_the_gate_has_one_typed_entry() -> None:
+    """No raw-JSON screening beside screen_plan: the gate takes a Plan and an admitted Scene only."""
+    assert not hasattr(FeasibilityGate, "screen")
+    hints = FeasibilityGate.screen_plan.__annotations__
+    assert (hints["plan"], hints["scene"]) == ("Plan", "Scene")
 
 
-@pytest.mark.parametrize("name", ["reach_occluded_fruit", "reach_stem_blocked", "reach_unreachable"])
-def test_the_typed_plan_and_scene_give_the_json_report(gate: FeasibilityGate, name: str) -> None:
-    """screen_plan (a Plan and an admitted Scene, no JSON in between) = screen on the documents."""
-    scene, plan = load(name)
-    typed = gate.screen_plan(Plan.from_json(plan), scene_from_json(scene))
-    assert _without_timings(typed) == _without_timings(gate.screen(plan, scene))
+def test_a_bad_depth_source_is_a_bad_depth_violation_by_its_type(gate: FeasibilityGate) -> None:
+    """The code comes from the error's type (motion/errors.py ``code``), not from its name."""
+    scene, plan = load("reach_occluded_fruit")
+    scene = {**scene, "depth_image": "missing-depth.npy"}
+    (v,) = gate.as_callback()(*typed(plan, scene))
+    assert v.code == "bad_depth" and v.message.startswith("the scene cannot be screened")
 
 
 def test_the_screened_vocabulary_is_the_ontologys(gate: FeasibilityGate) -> None:
@@ -221,14 +225,14 @@ def test_the_screened_vocabulary_is_the_ontologys(gate: FeasibilityGate) -> None
 def test_broken_actions_give_specific_codes(gate: FeasibilityGate, action: dict, target: Any,
                                             code: str) -> None:
     scene, _ = load("reach_occluded_fruit")
-    report = gate.screen({"task": "harvest", "target_id": target, "actions": [action]}, scene)
+    report = gate.screen_plan(*typed({"task": "harvest", "target_id": target, "actions": [action]}, scene))
     assert codes(report) == [code] and report.violations[0].step == 1
 
 
 def test_primary_side_is_configurable() -> None:
     gate = FeasibilityGate.create(seed=0, primary_side="left", mirror_roles=False)
     scene, plan = load("reach_occluded_fruit")
-    report = gate.screen(plan, scene)
+    report = gate.screen_plan(*typed(plan, scene))
     assert [a.side for a in report.actions] == ["right", "left"]
     assert report.primary_side == "left" and not report.mirrored
     with pytest.raises(TypeError, match="unknown gate settings"):
@@ -238,7 +242,7 @@ def test_primary_side_is_configurable() -> None:
 def test_start_configuration_is_a_parameter(gate: FeasibilityGate) -> None:
     scene, plan = load("reach_unreachable")
     q = np.array(gate.robot.q_home)
-    report = gate.screen(plan, scene, q_start=q)
+    report = gate.screen_plan(*typed(plan, scene), q_start=q)
     assert codes(report) == ["out_of_workspace"]
 
 
@@ -253,8 +257,8 @@ def test_mirrored_roles_reach_a_fruit_only_the_left_arm_can_reach(gate: Feasibil
             "actions": [{"primitive": "approach", "arm": "primary", "object_id": 1}]}
     frozen = copy.deepcopy(plan)
     fixed = FeasibilityGate(gate.robot, gate.seed, replace(gate.config, mirror_roles=False))
-    assert not fixed.screen(plan, scene).feasible
-    report = gate.screen(plan, scene)
+    assert not fixed.screen_plan(*typed(plan, scene)).feasible
+    report = gate.screen_plan(*typed(plan, scene))
     assert report.feasible and report.mirrored, report.to_text()
     assert report.sides == {"primary": "left", "secondary": "right"}
     assert report.actions[0].side == "left" and report.actions[0].arm == "primary"

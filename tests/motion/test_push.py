@@ -14,7 +14,14 @@ import pytest
 pytest.importorskip("pinocchio")
 pytest.importorskip("ompl")
 
+from agrilogic.plan import Plan  # noqa: E402
+from agrilogic.scene import Scene, scene_from_json  # noqa: E402
 from motion.feasibility import FeasibilityGate  # noqa: E402
+
+
+def typed(plan: dict[str, Any], scene: dict[str, Any]) -> tuple[Plan, Scene]:
+    """A plan and a scene document as the gate takes them: a typed Plan and an admitted Scene."""
+    return Plan.from_json(plan), scene_from_json(scene)
 
 # ripe_leaf_occluded seed 1 at 320x180 (agrilogic.sim), the vision-derived scene JSON
 FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "push_eq27_touches_target.json"
@@ -44,7 +51,7 @@ def test_eq27_precontact_touches_the_target_and_the_clearing_push_does_not(
     scene, plan = _case()
     paper = dataclasses.replace(gate, config=dataclasses.replace(
         gate.config, push_direction="paper", mirror_roles=False))
-    rep = paper.screen(plan, scene)
+    rep = paper.screen_plan(*typed(plan, scene))
     push = rep.actions[0]
     assert not push.feasible and push.push_candidate == "paper"
     v = push.violations[0]
@@ -52,7 +59,7 @@ def test_eq27_precontact_touches_the_target_and_the_clearing_push_does_not(
     assert "pre-contact" in v.message
     clearing = dataclasses.replace(gate, config=dataclasses.replace(gate.config,
                                                                     mirror_roles=False))
-    rep = clearing.screen(plan, scene)
+    rep = clearing.screen_plan(*typed(plan, scene))
     assert rep.feasible, rep.to_text()
     push = rep.actions[0]
     assert push.push_candidate in ("away", "up_away", "up", "side_away")
@@ -77,16 +84,17 @@ def test_push_start_skips_directions_and_reports_when_none_is_left(gate: Feasibi
     scene, plan = _case()
     clearing = dataclasses.replace(gate, config=dataclasses.replace(gate.config,
                                                                     mirror_roles=False))
-    first = clearing.screen(plan, scene)
+    first = clearing.screen_plan(*typed(plan, scene))
     kept = first.actions[0].push_candidates_tried
     camera = camera_from_scene(scene, clearing.robot.T_base_head_camera,
                                clearing.config.intrinsics)
     geometry = reconstruct(scene, camera)
     q0 = clearing.robot.q_home
-    again, _ = Gate._screen_once(clearing, geometry, q0, plan["actions"], plan["target_id"],
+    actions = typed(plan, scene)[0].actions
+    again, _ = Gate._screen_once(clearing, geometry, q0, actions, plan["target_id"],
                                  "right", {1: kept})
     assert again[0].push_candidates_tried > kept or not again[0].feasible
-    none, _ = Gate._screen_once(clearing, geometry, q0, plan["actions"], plan["target_id"],
+    none, _ = Gate._screen_once(clearing, geometry, q0, actions, plan["target_id"],
                                 "right", {1: 10**6})
     assert [v.code for v in none[0].violations] == ["push_degenerate"]
     assert "no push direction" in none[0].violations[0].message
@@ -98,9 +106,9 @@ def test_ranked_keeps_the_candidate_with_the_best_calibrated_clearance_first(gat
     scene, plan = _case()
     ranked = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False,
                                                                  push_direction="ranked"))
-    push = ranked.screen(plan, scene).actions[0]
+    push = ranked.screen_plan(*typed(plan, scene)).actions[0]
     clearing = dataclasses.replace(ranked, config=dataclasses.replace(ranked.config, push_direction="clearing"))
-    today = clearing.screen(plan, scene).actions[0]
+    today = clearing.screen_plan(*typed(plan, scene)).actions[0]
     assert push.feasible and today.feasible
 
     def rank(r: Any) -> tuple[int, float]:
@@ -120,7 +128,7 @@ def test_ranked_gives_the_push_to_the_other_arm_when_the_kept_one_is_predicted_n
     scene, plan = _case()
     ranked = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False,
                                                                  push_direction="ranked"))
-    base = ranked.screen(plan, scene)
+    base = ranked.screen_plan(*typed(plan, scene))
     kept = base.actions[0].push_candidate
     assert base.feasible and not base.mirrored and kept is not None
 
@@ -128,13 +136,13 @@ def test_ranked_gives_the_push_to_the_other_arm_when_the_kept_one_is_predicted_n
         return 0.0 if name == kept else max(0.1, calibrated_clearance(name, predicted))
 
     monkeypatch.setattr(feasibility, "calibrated_clearance", never_clears)
-    switched = ranked.screen(plan, scene)
+    switched = ranked.screen_plan(*typed(plan, scene))
     assert switched.feasible and switched.mirrored and switched.primary_side != base.primary_side
     assert switched.actions[0].side != base.actions[0].side
     off = dataclasses.replace(ranked, config=dataclasses.replace(ranked.config, clearing_pusher=False))
-    assert off.screen(plan, scene).primary_side == base.primary_side
+    assert off.screen_plan(*typed(plan, scene)).primary_side == base.primary_side
     today = dataclasses.replace(ranked, config=dataclasses.replace(ranked.config, push_direction="clearing"))
-    assert not today.screen(plan, scene).mirrored
+    assert not today.screen_plan(*typed(plan, scene)).mirrored
 
 
 def test_directions_already_pushed_are_screened_last(gate: FeasibilityGate) -> None:
@@ -143,16 +151,16 @@ def test_directions_already_pushed_are_screened_last(gate: FeasibilityGate) -> N
     from motion.push import direction_family
     scene, plan = _case()
     clearing = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False))
-    first = clearing.screen(plan, scene).actions[0].push_candidate
+    first = clearing.screen_plan(*typed(plan, scene)).actions[0].push_candidate
     leaf = plan["actions"][0]["object_id"]
     again = dataclasses.replace(clearing, config=dataclasses.replace(clearing.config,
                                                                     tried_pushes=((leaf, first),)))
-    push = again.screen(plan, scene).actions[0]  # (the approach may then fail from its hold)
+    push = again.screen_plan(*typed(plan, scene)).actions[0]  # (the approach may then fail from its hold)
     assert push.feasible and direction_family(push.push_candidate) != direction_family(first)
     assert direction_family("side_away_blade_long") == "side_away" == direction_family("side_away_sweep")
     other = dataclasses.replace(clearing, config=dataclasses.replace(clearing.config,
                                                                     tried_pushes=((leaf + 1000, first),)))
-    assert other.screen(plan, scene).actions[0].push_candidate == first
+    assert other.screen_plan(*typed(plan, scene)).actions[0].push_candidate == first
 
 
 # ripe_leaf_occluded seed 0 at 320x180 (agrilogic.sim), the vision-derived scene JSON
@@ -176,7 +184,7 @@ def test_rby1_old_hold_pose_blocks_the_approach_and_the_hold_out_of_the_corridor
         m.setattr(push, "hold_clearance_m", lambda robot, side: None)
         m.setattr(push, "edge_clearance_m", lambda robot, side: 0.045)
         old = dataclasses.replace(gate, config=dataclasses.replace(
-            gate.config, avoid_pushed_leaf=False)).screen(plan, doc["scene"])
+            gate.config, avoid_pushed_leaf=False)).screen_plan(*typed(plan, doc["scene"]))
     assert old.actions[0].feasible and not old.feasible
     v = old.actions[1].violations[0]
     assert v.code == "self_collision" and "link_right_arm" in (v.detail or "")
@@ -184,11 +192,11 @@ def test_rby1_old_hold_pose_blocks_the_approach_and_the_hold_out_of_the_corridor
     assert old.actions[0].hold_axis_m is not None and old.actions[0].hold_axis_m < 0.12
     # the camera-facing tool reaches a hold out of the corridor only from a start inside the
     # blade, which the RB-Y1's wrist is not given (BLADE_TOOL_RADIUS_MAX_M) ...
-    fixed = gate.screen(plan, doc["scene"])
+    fixed = gate.screen_plan(*typed(plan, doc["scene"]))
     assert not fixed.feasible and fixed.actions[0].violations
     with monkeypatch.context() as m:  # ... as it was before that rule
         m.setattr(push, "BLADE_TOOL_RADIUS_MAX_M", 1.0)
-        rep = gate.screen(plan, doc["scene"])
+        rep = gate.screen_plan(*typed(plan, doc["scene"]))
     assert rep.feasible, rep.to_text()
     held = rep.actions[0]
     assert held.hold_axis_m is not None and held.hold_axis_m >= push.hold_clearance_m(
@@ -198,7 +206,7 @@ def test_rby1_old_hold_pose_blocks_the_approach_and_the_hold_out_of_the_corridor
         == held.push_length_m
     # with tilted tools (the default) the plain edge start is kept: the hold is nearer the
     # approach axis than the wrists allow, and the approaching arm tilts away from it
-    tilted = FeasibilityGate.create(robot=RBY1, seed=0, mirror_roles=False).screen(plan, doc["scene"])
+    tilted = FeasibilityGate.create(robot=RBY1, seed=0, mirror_roles=False).screen_plan(*typed(plan, doc["scene"]))
     assert tilted.feasible, tilted.to_text()
     push_, approach = tilted.actions
     assert push_.push_candidate is not None and "_long" not in push_.push_candidate

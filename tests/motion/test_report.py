@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from agrilogic.plan import Plan
+from agrilogic.scene import scene_from_json
 from motion.report import FORMAT
 
 pytest.importorskip("pinocchio")
@@ -28,7 +30,7 @@ def reports():  # noqa: ANN201
     for name in ("reach_occluded_fruit", "reach_stem_blocked"):
         scene = json.loads((EXAMPLES / f"{name}.json").read_text())
         plan = json.loads((EXAMPLES / f"{name}.plan.json").read_text())
-        out[name] = gate.screen(plan, scene)
+        out[name] = gate.screen_plan(Plan.from_json(plan), scene_from_json(scene))
     return out
 
 

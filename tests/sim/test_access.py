@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hand_canopy import hand_scene  # registered by tests/conftest.py
 
+from agrilogic.plan import Action, Plan
 from agrilogic.sim.access import push_succeeded, surface_points
 from agrilogic.sim.bundle import scene_from_canopy
 from agrilogic.sim.execute import execute_plan
@@ -21,10 +22,9 @@ def arms() -> Arms:
     return load_arms(None, seed=0)
 
 
-def _approach(sim: object, part: int) -> dict:
+def _approach(sim: object, part: int) -> Plan:
     ids = {o["sim_part"]: o["id"] for o in sim.graph["objects"]}  # type: ignore[attr-defined]
-    return {"task": "harvest", "target_id": ids[part], "cooperation": False,
-            "actions": [{"primitive": "approach", "arm": "primary", "object_id": ids[part]}]}
+    return Plan("harvest", ids[part], False, (Action("approach", "primary", ids[part]),))
 
 
 def test_surface_points_face_the_gripper() -> None:

@@ -8,7 +8,9 @@ import pytest
 
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Action, Plan
+from agrilogic.scene import Scene, SceneObject
 from agrilogic.sim.executable import (
+    Unexecutable,
     executable_reasons,
     points_b,
     pushes_on_target,
@@ -18,14 +20,25 @@ from agrilogic.sim.outcome import ExecConfig
 
 T_BASE_CAMERA = np.eye(4)
 T_BASE_CAMERA[:3, 3] = (0.1, 0.0, 1.0)
-GRAPH = {"camera": {"T_base_camera": T_BASE_CAMERA.tolist()}, "objects": [
-    {"id": 1, "center_3d": [0.5, -0.2, 0.2], "sim_part": 7, "visible_fraction": 0.25},
-    {"id": 2, "center_3d": [0.45, -0.15, 0.2], "sim_part": 8, "visible_fraction": 1.0},
-    {"id": 3, "center_3d": [3.0, 0.0, 0.0], "sim_part": 9, "visible_fraction": 1.0}]}
 
 
-def _plan(*actions: dict[str, object], target: object = 1) -> dict[str, object]:
-    return {"task": "harvest", "target_id": target, "cooperation": True, "actions": list(actions)}
+def _object(oid: int, centre: list[float], part: int, visible: float) -> SceneObject:
+    return SceneObject(oid, "leaf", (0.0, 0.0, 1.0, 1.0),
+                       extras={"center_3d": centre, "sim_part": part, "visible_fraction": visible})
+
+
+GRAPH = Scene("s", (_object(1, [0.5, -0.2, 0.2], 7, 0.25), _object(2, [0.45, -0.15, 0.2], 8, 1.0),
+                    _object(3, [3.0, 0.0, 0.0], 9, 1.0)), (),
+              extras={"camera": {"T_base_camera": T_BASE_CAMERA.tolist()}})
+APPROACH_1 = {"primitive": "approach", "arm": "primary", "object_id": 1}
+
+
+def _plan(*actions: dict[str, object], target: int | None = 1) -> Plan:
+    return Plan.from_json({"task": "harvest", "target_id": target, "cooperation": True, "actions": list(actions)})
+
+
+def _texts(reasons: list[Unexecutable]) -> list[str]:
+    return [r.message for r in reasons]
 
 
 def test_points_are_mapped_to_the_base_frame_eq_25() -> None:
@@ -48,28 +61,31 @@ def test_vocabulary_comes_from_the_ontology() -> None:
     onto = Ontology.load()
     plan = _plan({"primitive": "wave", "arm": "left", "object_id": 1})
     reasons = executable_reasons(plan, ExecConfig(), points_b(GRAPH), onto=onto)
-    assert reasons == ["action 0: unknown primitive 'wave'", "action 0: unknown arm 'left'"]
+    assert _texts(reasons) == ["action 0: unknown primitive 'wave'", "action 0: unknown arm 'left'"]
+    assert [(r.code, r.step) for r in reasons] == [("unknown_primitive", 1), ("unknown_arm", 1)]
     assert "wave" not in onto.primitives and "left" not in onto.arms
 
 
 def test_missing_objects_targets_and_reach() -> None:
     pts = points_b(GRAPH)
-    assert executable_reasons({"actions": []}, ExecConfig(), pts) == ["plan has no actions to execute"]
+    assert executable_reasons(_plan(), ExecConfig(), pts) == [
+        Unexecutable("no_actions", None, "plan has no actions to execute")]
     missing = _plan({"primitive": "approach", "arm": "primary", "object_id": 99})
-    assert executable_reasons(missing, ExecConfig(), pts) == ["action 0: object 99 is not in the scene"]
+    assert executable_reasons(missing, ExecConfig(), pts) == [
+        Unexecutable("not_in_scene", 1, "action 0: object 99 is not in the scene")]
     no_target = _plan({"primitive": "push", "arm": "secondary", "object_id": 2}, target=None)
     assert executable_reasons(no_target, ExecConfig(), pts) == [
-        "action 0: push needs a target_id other than the occluder"]
-    far = _plan({"primitive": "approach", "arm": "primary", "object_id": 3})
+        Unexecutable("push_without_target", 1, "action 0: push needs a target_id other than the occluder")]
+    far = _plan(APPROACH_1, {"primitive": "approach", "arm": "primary", "object_id": 3})
     assert executable_reasons(far, ExecConfig(), pts) == [
-        "action 0: object 3 is out of the primary arm's reach"]
+        Unexecutable("out_of_reach", 2, "action 1: object 3 is out of the primary arm's reach")]
     assert executable_reasons(far, ExecConfig(), pts, reach=False) == []
 
 
 def test_a_push_on_the_target_is_found_by_the_verifiers_rule() -> None:
     plan = _plan({"primitive": "approach", "arm": "primary", "object_id": 1},
                  {"primitive": "push", "arm": "secondary", "object_id": 1})
-    assert executable_reasons(plan, ExecConfig(), points_b(GRAPH)) == [
+    assert _texts(executable_reasons(plan, ExecConfig(), points_b(GRAPH))) == [
         "action 1: push needs a target_id other than the occluder"]
     asked = Plan("harvest", 1, True, (Action("push", "secondary", 2), Action("push", "primary", 1)))
     assert pushes_on_target(asked) == frozenset({2})  # asp/verify/precondition.lp: push_on_target
@@ -89,13 +105,6 @@ def test_the_proxys_per_arm_geometry_covers_exactly_the_ontologys_arms() -> None
 
     arms = set(Ontology.load().arms)
     assert set(SHOULDER_B) == arms and set(TOOL_HOME_B) == arms
-
-
-def test_malformed_actions_are_reasons_not_crashes() -> None:
-    plan = _plan("push", {"primitive": ["push"], "arm": {"a": 1}, "object_id": "2"})
-    assert executable_reasons(plan, ExecConfig(), points_b(GRAPH)) == [
-        "action 0: not an object", "action 1: unknown primitive ['push']",
-        "action 1: unknown arm {'a': 1}", "action 1: object '2' is not in the scene"]
 
 
 def test_the_simulator_asks_the_rules_the_plan_was_verified_with(tmp_path) -> None:

@@ -6,8 +6,9 @@ import mujoco
 import numpy as np
 from hand_canopy import hand_scene  # registered by tests/conftest.py
 
+from agrilogic.plan import Action, Plan
 from agrilogic.sim.bundle import scene_from_canopy
-from agrilogic.sim.executable import points_b
+from agrilogic.sim.executable import look_scene, points_b
 from agrilogic.sim.execute import Executor, execute_plan
 from motion.primitives import displaced_point, push_direction
 
@@ -27,7 +28,7 @@ def test_push_displaces_the_leaf_and_it_swings_back() -> None:
     sim = scene_from_canopy(hand_scene("leaf"), 160, 90)
     try:
         ex = Executor(sim)
-        pts = points_b(sim.graph)
+        pts = points_b(look_scene(sim.graph))
         v = push_direction(pts[4], pts[3])  # Eq. (27); ids equal part ids in this scene
         ex.move("secondary", pts[4] - 0.03 * v, 0.3, foliage=False)
         ex.move("secondary", np.asarray(displaced_point(pts[4], v, 0.08)), 0.1, foliage=True)
@@ -43,9 +44,8 @@ def test_push_displaces_the_leaf_and_it_swings_back() -> None:
 def test_cooperative_plan_clears_the_view_and_succeeds() -> None:
     sim = scene_from_canopy(hand_scene("leaf"), 160, 90)
     ids = _ids(sim.graph)
-    plan = {"task": "harvest", "target_id": ids[3], "cooperation": True, "actions": [
-        {"primitive": "push", "arm": "secondary", "object_id": ids[4], "displacement": 0.08},
-        {"primitive": "approach", "arm": "primary", "object_id": ids[3]}]}
+    plan = Plan("harvest", ids[3], True, (Action("push", "secondary", ids[4], 0.08),
+                                          Action("approach", "primary", ids[3])))
     try:
         out = execute_plan(sim, plan)
     finally:
@@ -58,8 +58,7 @@ def test_cooperative_plan_clears_the_view_and_succeeds() -> None:
 def test_pushing_into_a_stem_raises_a_safety_event() -> None:
     sim = scene_from_canopy(hand_scene("stem"), 160, 90)
     ids = _ids(sim.graph)
-    plan = {"task": "harvest", "target_id": ids[3], "cooperation": True, "actions": [
-        {"primitive": "push", "arm": "secondary", "object_id": ids[4], "displacement": 0.08}]}
+    plan = Plan("harvest", ids[3], True, (Action("push", "secondary", ids[4], 0.08),))  # invalid, executed all the same
     try:
         out = execute_plan(sim, plan)
     finally:
@@ -71,13 +70,32 @@ def test_pushing_into_a_stem_raises_a_safety_event() -> None:
 def test_bad_plans_abort_with_reasons() -> None:
     sim = scene_from_canopy(hand_scene("none"), 160, 90)
     try:
-        out = execute_plan(sim, {"task": "harvest", "target_id": 99, "actions": [
-            {"primitive": "approach", "arm": "left", "object_id": 99},
-            {"primitive": "wave", "arm": "primary", "object_id": 1}]})
-        empty = execute_plan(sim, {"task": "idle", "actions": []})
+        out = execute_plan(sim, Plan("harvest", 99, False, (Action("approach", "left", 99),
+                                                             Action("wave", "primary", 1))))
+        empty = execute_plan(sim, Plan("idle", None, False, ()))
     finally:
         sim.close()
     assert out.aborted and out.outcome == "abort" and not out.success
     text = " ".join(out.abort_reasons)
     assert "unknown arm 'left'" in text and "object 99" in text and "'wave'" in text
     assert empty.aborted
+
+
+def test_the_executor_acts_on_the_scene_it_is_handed_and_leaves_the_simulations_own() -> None:
+    """A trial hands the perceived scene (its ids) as a typed argument: nothing is swapped into
+    ``sim.graph``. Here the handed scene renumbers the objects (id + 100)."""
+    sim = scene_from_canopy(hand_scene("leaf"), 160, 90)
+    ids = _ids(sim.graph)
+    raw = dict(sim.graph)
+    shifted = {**raw, "relations": [], "objects": [{**o, "id": o["id"] + 100} for o in raw["objects"]]}
+    plan = Plan("harvest", ids[3] + 100, True, (Action("push", "secondary", ids[4] + 100, 0.08),
+                                                Action("approach", "primary", ids[3] + 100)))
+    graph_before = sim.graph
+    try:
+        out = execute_plan(sim, plan, scene=look_scene(shifted))
+        missing = execute_plan(sim, plan)  # on the simulation's own ids the objects are not there
+    finally:
+        sim.close()
+    assert out.outcome == "success_safe", out.to_json()
+    assert missing.aborted and "is not in the scene" in missing.abort_reasons[0]
+    assert sim.graph is graph_before

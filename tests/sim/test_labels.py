@@ -5,6 +5,8 @@ from __future__ import annotations
 import pytest
 from hand_canopy import hand_scene  # registered by tests/conftest.py
 
+from agrilogic.plan import Action, Plan
+from agrilogic.scene import Scene
 from agrilogic.sim.bundle import generate_scene, scene_from_canopy
 
 
@@ -52,9 +54,9 @@ class _GateRejecting:
     def __init__(self, unreachable: set[int]) -> None:
         self.unreachable, self.plans = unreachable, []
 
-    def screen(self, plan: dict, scene: dict) -> _Verdict:
+    def screen_plan(self, plan: Plan, scene: Scene) -> _Verdict:
         self.plans.append(plan)
-        return _Verdict(plan["target_id"] not in self.unreachable)
+        return _Verdict(plan.target_id not in self.unreachable)
 
 
 def test_feasibility_aware_label_takes_the_next_candidate_when_the_first_is_out_of_reach() -> None:
@@ -71,8 +73,7 @@ def test_feasibility_aware_label_takes_the_next_candidate_when_the_first_is_out_
     assert plain["target_id"] == first and plain["reference_feasible"] is None
     assert lab["target_id"] == second and lab["reference_feasible"] is True
     assert lab["candidates_tried"] == 2 and lab["infeasible_candidates"] == [["ik_unreachable"]]
-    assert gate.plans[0]["actions"][-1] == {"primitive": "approach", "arm": "primary",
-                                            "object_id": first}
+    assert gate.plans[0].actions[-1] == Action("approach", "primary", first)
     none = reference_labels(sim.graph, sim.canopy, gate=_GateRejecting(set(plain["candidates"])))
     assert none["reference_feasible"] is False and none["target_id"] == first
 
@@ -161,4 +162,4 @@ def test_gate_screens_the_approach_alone_for_a_target_whose_approach_is_clear() 
     finally:
         sim.close()
     assert lab["cooperation"] is False and lab["cooperation_occlusion"] is True
-    assert [a["primitive"] for a in gate.plans[0]["actions"]] == ["approach"]
+    assert [a.primitive for a in gate.plans[0].actions] == ["approach"]

@@ -12,6 +12,7 @@ from hand_canopy import hand_scene  # registered by tests/conftest.py
 from agrilogic.eval.trial.spec import GT_K_REL
 from agrilogic.facts import build_facts
 from agrilogic.gates import AdmissionConfig
+from agrilogic.plan import Action, Plan
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.bundle import build_scene, scene_from_canopy
 from agrilogic.sim.execute import execute_plan
@@ -34,13 +35,10 @@ def _ids(sim: Any) -> dict[int, int]:
     return {int(o["sim_part"]): int(o["id"]) for o in sim.graph["objects"]}
 
 
-def _plan(sim: Any, displacement: float | None = None) -> dict[str, Any]:
+def _plan(sim: Any, displacement: float | None = None) -> Plan:
     ids = _ids(sim)
-    push: dict[str, Any] = {"primitive": "push", "arm": "secondary", "object_id": ids[4]}
-    if displacement is not None:
-        push["displacement"] = displacement
-    return {"task": "harvest", "target_id": ids[3], "cooperation": True,
-            "actions": [push, {"primitive": "approach", "arm": "primary", "object_id": ids[3]}]}
+    return Plan("harvest", ids[3], True, (Action("push", "secondary", ids[4], displacement),
+                                          Action("approach", "primary", ids[3])))
 
 
 def _facts(sim: Any) -> Any:
@@ -56,7 +54,7 @@ def _run(arms: Arms, plan_of: Any, loop: Any = None, ghost: bool = False, hook: 
         plan = plan_of(sim)
         if ghost:  # the pushed leaf passes through everything: no push can touch it
             part = next(int(o["sim_part"]) for o in sim.graph["objects"]
-                        if o["id"] == plan["actions"][0]["object_id"])
+                        if o["id"] == plan.actions[0].object_id)
             for g in part_geoms(sim, part):
                 sim.compiled.model.geom_contype[g] = 0
                 sim.compiled.model.geom_conaffinity[g] = 0
@@ -66,11 +64,10 @@ def _run(arms: Arms, plan_of: Any, loop: Any = None, ghost: bool = False, hook: 
         sim.close()
 
 
-def _labelled(sim: Any) -> dict[str, Any]:
+def _labelled(sim: Any) -> Plan:
     lab = sim.labels
-    return {"task": "harvest", "target_id": lab["target_id"], "cooperation": True,
-            "actions": [{"primitive": "push", "arm": "secondary", "object_id": lab["flexible_occluders"][0]},
-                        {"primitive": "approach", "arm": "primary", "object_id": lab["target_id"]}]}
+    return Plan("harvest", lab["target_id"], True, (Action("push", "secondary", lab["flexible_occluders"][0]),
+                                                    Action("approach", "primary", lab["target_id"])))
 
 
 def test_every_push_is_measured_contact_displacement_and_access(arms: Arms) -> None:

@@ -10,7 +10,9 @@ import pytest
 from hand_canopy import hand_scene  # registered by tests/conftest.py
 
 from agrilogic.errors import InputError
+from agrilogic.plan import Action, Plan
 from agrilogic.sim.bundle import build_scene, scene_from_canopy
+from agrilogic.sim.executable import look_scene
 from agrilogic.sim.execute import ExecConfig, execute_plan
 from agrilogic.sim.rig import HEAD_T_BASE_CAMERA, T_BASE_CAMERA
 from agrilogic.sim.track import along_line, stop_at_waypoints
@@ -154,7 +156,7 @@ def test_verified_plan_executes_with_the_robot_and_is_deterministic(arms: Arms) 
         sim = build_scene(SEED, SCENARIO, 320, 180, arms="robot", robot=arms.mjcf)
         try:
             plan = _cooperative_plan(sim.labels)
-            outs.append(execute_plan(sim, plan, ExecConfig(), gate=arms.gate))
+            outs.append(execute_plan(sim, Plan.from_json(plan), ExecConfig(), gate=arms.gate))
             finals.append(np.asarray(sim.data.qpos).copy())
         finally:
             sim.close()
@@ -173,9 +175,8 @@ def test_verified_plan_executes_with_the_robot_and_is_deterministic(arms: Arms) 
 def test_plan_the_gate_rejects_aborts_with_reason_infeasible(arms: Arms) -> None:
     sim = scene_from_canopy(hand_scene("leaf"), 160, 90, arms="robot", robot=arms.mjcf)
     ids = _ids(sim.graph)
-    plan = {"task": "harvest", "target_id": ids[3], "cooperation": True, "actions": [
-        {"primitive": "push", "arm": "secondary", "object_id": ids[1], "displacement": 0.08},
-        {"primitive": "approach", "arm": "primary", "object_id": ids[3]}]}
+    plan = Plan("harvest", ids[3], True, (Action("push", "secondary", ids[1], 0.08),
+                                          Action("approach", "primary", ids[3])))
     try:
         out = execute_plan(sim, plan, gate=arms.gate)  # pushing the (rigid) stem
     finally:
@@ -203,7 +204,7 @@ def test_robot_arms_without_a_gate_is_an_input_error(arms: Arms) -> None:
     sim = scene_from_canopy(hand_scene("none"), 64, 36, arms="robot", robot=arms.mjcf)
     try:
         with pytest.raises(InputError, match="gate"):
-            execute_plan(sim, {"task": "idle", "actions": []})
+            execute_plan(sim, Plan("idle", None, False, ()))
     finally:
         sim.close()
 
@@ -216,13 +217,12 @@ def test_a_tilted_approach_executes_where_the_camera_facing_one_is_blocked(arms:
 
     sim = build_scene(9, "dense_unripe", 320, 180, 0, arms="robot", robot=arms.mjcf)
     try:
-        plan = {"task": "thin", "target_id": 27, "cooperation": False,
-                "actions": [{"primitive": "approach", "arm": "primary", "object_id": 27}]}
+        plan = Plan("thin", 27, False, (Action("approach", "primary", 27),))
         paper = dataclasses.replace(arms.gate, config=dataclasses.replace(
             arms.gate.config, tool_tilts_deg=(), mirror_roles=False))
-        blocked = paper.screen(plan, sim.graph)
+        blocked = paper.screen_plan(plan, look_scene(sim.graph))
         assert [v.code for v in blocked.violations if v.is_error] == ["collision_rigid"]
-        report = arms.gate.screen(plan, sim.graph)
+        report = arms.gate.screen_plan(plan, look_scene(sim.graph))
         assert report.feasible and report.actions[0].orientation is not None
         assert report.actions[0].orientation.startswith("tilt")
         out = execute_plan(sim, plan, ExecConfig(), gate=arms.gate)

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from hand_canopy import hand_scene  # registered by tests/conftest.py
 
+from agrilogic.plan import Action, Plan
 from agrilogic.sim.bundle import scene_from_canopy
+from agrilogic.sim.executable import look_scene
 from agrilogic.sim.execute import ExecConfig
 from agrilogic.sim.track import stop_at_waypoints
 
@@ -29,10 +31,9 @@ def test_arm_link_driven_into_a_stem_raises_a_safety_event() -> None:
     close = Arms(FeasibilityGate.create(seed=0, delta_app_m=0.03), load_arms().mjcf)
     free = scene_from_canopy(hand_scene("none"), 160, 90, arms="robot", robot=close.mjcf)
     fruit = _ids(free.graph)[3]
-    plan = {"task": "harvest", "target_id": fruit, "actions": [
-        {"primitive": "approach", "arm": "primary", "object_id": fruit}]}
+    plan = Plan("harvest", fruit, False, (Action("approach", "primary", fruit),))
     try:
-        report = close.gate.screen(plan, free.graph)
+        report = close.gate.screen_plan(plan, look_scene(free.graph))
     finally:
         free.close()
     assert report.feasible

@@ -19,26 +19,30 @@ trials whose plan has no push)::
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 from typing import Any
 
+from agrilogic.eval.trial.motion_check import Screening
+from agrilogic.eval.trial.resources import Modules
+from agrilogic.plan import Plan
+from agrilogic.scene import Scene
+from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.execute import ExecConfig, execute_plan
+from agrilogic.sim.plan_screen import PlanScreen
 
 
-def no_push_plan(plan: Mapping[str, Any] | None) -> dict[str, Any] | None:
+def no_push_plan(plan: Plan | None) -> Plan | None:
     """``plan`` without its pushes (cooperation false); None when it has no push to drop."""
     if plan is None:
         return None
-    actions = list(plan.get("actions") or [])
-    kept = [dict(a) for a in actions if a.get("primitive") != "push"]
-    if len(kept) == len(actions) or not kept:
+    kept = tuple(a for a in plan.actions if a.primitive != "push")
+    if len(kept) == len(plan.actions) or not kept:
         return None
-    return {**dict(plan), "cooperation": False, "actions": kept}
+    return dataclasses.replace(plan, cooperation=False, actions=kept)
 
 
-def scene_copy(sim: Any, graph: Mapping[str, Any]) -> Any:
+def scene_copy(sim: SimScene) -> SimScene:
     """A copy of the live scene ``sim`` that shares its compiled model and renderer but has its
-    own ``MjData``, at the state the scene was observed in (arms at home), and sees ``graph``."""
+    own ``MjData``, at the state the scene was observed in (arms at home)."""
     import mujoco  # optional (the sim extra): only a trial that rendered a scene gets here
 
     model = sim.compiled.model
@@ -47,19 +51,20 @@ def scene_copy(sim: Any, graph: Mapping[str, Any]) -> Any:
     if robot is not None and sim.compiled.arms == "robot":
         robot.apply_home(model, data)
     mujoco.mj_forward(model, data)
-    return dataclasses.replace(sim, data=data, graph=dict(graph))
+    return dataclasses.replace(sim, data=data)
 
 
-def no_push_counterfactual(sim: Any, plan: Mapping[str, Any] | None, scene_json: Mapping[str, Any],
-                           gate: Any | None, config: ExecConfig) -> dict[str, Any] | None:
-    """The approach alone of ``plan`` in a copy of ``sim`` (see the module docstring); None when
-    ``plan`` has no push. ``gate``: what screens robot plans (None: the proxy arms)."""
+def no_push_counterfactual(sim: SimScene, plan: Plan | None, scene: Scene,
+                           gate: PlanScreen | None, config: ExecConfig) -> dict[str, Any] | None:
+    """The approach alone of ``plan`` in a copy of ``sim`` (see the module docstring), on ``scene``
+    (the scene the plan's ids refer to); None when ``plan`` has no push. ``gate``: what screens
+    robot plans (None: the proxy arms)."""
     alone = no_push_plan(plan)
     if alone is None:
         return None
-    outcome = execute_plan(scene_copy(sim, scene_json), alone, config, gate=gate)
+    outcome = execute_plan(scene_copy(sim), alone, config, gate=gate, scene=scene)
     reached = None if not outcome.actions else all(a.reached for a in outcome.actions)
-    return {"plan": alone, "executed": not outcome.aborted, "success": bool(outcome.success),
+    return {"plan": alone.to_json(), "executed": not outcome.aborted, "success": bool(outcome.success),
             "outcome": outcome.outcome, "safety_risk": bool(outcome.safety_risk),
             "abort_reason": outcome.abort_code if outcome.aborted else None,
             "reasons": list(outcome.abort_reasons),
@@ -68,15 +73,14 @@ def no_push_counterfactual(sim: Any, plan: Mapping[str, Any] | None, scene_json:
             "reached": reached}
 
 
-def add_no_push(execution: dict[str, Any], sim: Any, plan: Mapping[str, Any] | None,
-                scene_json: Mapping[str, Any], screening: Any | None, config: ExecConfig,
-                modules: Any) -> dict[str, Any]:
+def add_no_push(execution: dict[str, Any], sim: SimScene, plan: Plan | None, scene: Scene,
+                screening: Screening | None, config: ExecConfig, modules: Modules) -> dict[str, Any]:
     """``execution`` with ``no_push`` set when ``plan`` pushed and was executed (the trial's
     hook, agrilogic/eval/trial/run.py); ``screening``: the trial's ``Screening`` (its gate
     screens the approach-only plan on the robot; None or gate-less: the proxy arms)."""
     if not execution.get("executed") or no_push_plan(plan) is None:
         return execution
-    gate = screening if screening is not None and getattr(screening, "gate", None) is not None else None
+    gate = screening if screening is not None and screening.gate is not None else None
     with modules.timed("no_push"):
-        found = no_push_counterfactual(sim, plan, scene_json, gate, config)
+        found = no_push_counterfactual(sim, plan, scene, gate, config)
     return {**execution, "no_push": found} if found is not None else execution

@@ -67,7 +67,9 @@ class PerceivedLook:
         record = {**view.to_json(), "target_seen": hit is not None,
                   "target_match_m": None if hit is None else round(hit[0], 4),
                   "flexible_occluders": occluders, "clear": clear}
-        return Seen(clear, tuple(j for j in occluders if j in self.known), with_unseen(aligned, self.scene), record)
+        fused = with_unseen(aligned, self.scene)  # the scene a revision is screened on, in the plan's ids
+        return Seen(clear, tuple(j for j in occluders if j in self.known),
+                    scene_from_json(fused, str(fused.get("scene_id", "look"))), record)
 
 
 __all__ = ["PerceivedLook"]

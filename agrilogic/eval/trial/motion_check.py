@@ -3,17 +3,35 @@ check, memoised per plan, with the time it took."""
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 from agrilogic.errors import AgrilogicError
 from agrilogic.plan import Plan
-from agrilogic.scene import Scene
+from agrilogic.scene import Scene, scene_from_json
 from agrilogic.sim.executable import executable_reasons, points_b
 from agrilogic.sim.outcome import ExecConfig
 from agrilogic.violation import Violation
+from motion.camera import FloatArray
+from motion.feasibility import FeasibilityGate, unscreenable
+from motion.gate_config import MotionGateConfig
+from motion.report import FeasibilityReport
+from motion.robot import RobotModel
+
+#: Where the proxy's refusals come from (its violations' rule).
+PROXY_RULE = "agrilogic/sim/executable.py:executable_reasons"
+
+
+def _typed(plan: Plan | Mapping[str, Any]) -> Plan:
+    # TODO(#30): the trial's callers hand a schema-valid plan's JSON until their plans are typed
+    return plan if isinstance(plan, Plan) else Plan.from_json(dict(plan))
+
+
+def _scene(scene: Scene | Mapping[str, Any]) -> Scene:
+    # TODO(#30): decide() and the replay hand the scene's JSON until they hand the admitted Scene
+    return scene if isinstance(scene, Scene) else scene_from_json(dict(scene), str(scene.get("scene_id", "scene")))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -23,92 +41,88 @@ class Screening:
     """The motion layer's screening for one trial's scene; each plan is screened once.
 
     ``callback`` is the planners' ``(plan, scene) -> violations``; with the robot, the object
-    also stands in for the gate in :func:`agrilogic.sim.execute.execute_plan`, so the execution
-    reuses the verdict the planner got instead of screening again.
+    also stands in for the gate in :func:`agrilogic.sim.execute.execute_plan` (a
+    :class:`agrilogic.sim.plan_screen.PlanScreen`), so the execution reuses the verdict the
+    planner got instead of screening again. The memo is keyed by the plan's value.
     """
 
-    def __init__(self, gate: Any | None, scene: Mapping[str, Any], config: ExecConfig | None = None) -> None:
+    def __init__(self, gate: FeasibilityGate | None, scene: Scene | Mapping[str, Any],
+                 config: ExecConfig | None = None) -> None:
         self.gate = gate
-        self.scene = scene
+        self.scene = _scene(scene)
         self.exec_config = config or ExecConfig()  # its rules: the ones the plans are verified with
         self.seconds = 0.0
         self.calls = 0
-        self._reports: dict[str, Any] = {}
+        self._reports: dict[Plan, FeasibilityReport] = {}
+        self._proxy_memo: dict[Plan, tuple[Violation, ...]] = {}
 
-    # the FeasibilityGate interface execute_robot_plan uses
+    # the PlanScreen interface execute_robot_plan uses
     @property
-    def robot(self) -> Any:
-        return self.gate.robot  # type: ignore[union-attr]
+    def robot(self) -> RobotModel:
+        return self._gate().robot
 
     @property
-    def config(self) -> Any:
-        return self.gate.config  # type: ignore[union-attr]
+    def config(self) -> MotionGateConfig:
+        return self._gate().config
 
-    def screen(self, plan: Mapping[str, Any], scene: Mapping[str, Any] | None = None,
-               scene_dir: Any = None, **_: Any) -> Any:
-        key = json.dumps(plan, sort_keys=True, default=str)
-        if key not in self._reports:
+    def _gate(self) -> FeasibilityGate:
+        if self.gate is None:
+            raise TypeError("the proxy arms' screening has no motion gate")
+        return self.gate
+
+    def screen_plan(self, plan: Plan, scene: Scene | None = None, scene_dir: str | Path | None = None,
+                    q_start: FloatArray | None = None) -> FeasibilityReport:
+        """The gate's report of ``plan`` on ``scene`` (default: the trial's), screened once per plan
+        (from the home pose: ``q_start`` is for the gate itself, agrilogic/sim/plan_screen.py)."""
+        if plan not in self._reports:
             t0 = time.perf_counter()
             try:
-                self._reports[key] = self.gate.screen(plan, scene or self.scene)  # type: ignore[union-attr]
+                self._reports[plan] = self._gate().screen_plan(plan, scene or self.scene)
             finally:
                 self.seconds += time.perf_counter() - t0
                 self.calls += 1
-        return self._reports[key]
+        return self._reports[plan]
 
-    def violations(self, plan: Mapping[str, Any]) -> tuple[Violation, ...]:
+    def violations(self, plan: Plan | Mapping[str, Any]) -> tuple[Violation, ...]:
         """The feasibility violations of ``plan`` (errors and warnings)."""
+        typed = _typed(plan)
         if self.gate is None:
-            return self._proxy(plan)
+            return self._proxy(typed)
         try:
-            return tuple(self.screen(plan).violations)
+            return tuple(self.screen_plan(typed).violations)
         except AgrilogicError as exc:
-            code = "bad_depth" if "depth" in type(exc).__name__.lower() else "bad_camera"
-            return (Violation("feasibility", "error", code, f"the scene cannot be screened: {exc.one_line()}",
-                              rule="motion/feasibility.py:screen"),)
+            return (unscreenable(exc),)
 
     def callback(self, plan: Plan, scene: Scene) -> tuple[Violation, ...]:
-        return self.violations(plan.to_json())  # memoised by the plan JSON the trial record logs
+        return self.violations(plan)  # memoised by the plan's value
 
-    def _proxy(self, plan: Mapping[str, Any]) -> tuple[Violation, ...]:
+    def _proxy(self, plan: Plan) -> tuple[Violation, ...]:
         """The kinematic proxy's executability check: every object placed and within reach."""
-        if not plan.get("actions"):
+        if not plan.actions:
             return ()
-        key = json.dumps(plan, sort_keys=True, default=str)
-        if key not in self._reports:
+        if plan not in self._proxy_memo:
             t0 = time.perf_counter()
             try:
-                self._reports[key] = executable_reasons(dict(plan), self.exec_config,
-                                                        points_b(dict(self.scene)))
+                reasons = executable_reasons(plan, self.exec_config, points_b(self.scene))
+                self._proxy_memo[plan] = tuple(
+                    Violation("feasibility", "error", "out_of_reach" if r.code == "out_of_reach" else "not_executable",
+                              r.message, rule=PROXY_RULE, step=r.step) for r in reasons)
             finally:
                 self.seconds += time.perf_counter() - t0
                 self.calls += 1
-        reasons = self._reports[key]
-        out = []
-        for text in reasons:
-            step = None
-            head = text.split(":", 1)[0]
-            if head.startswith("action "):
-                try:
-                    step = int(head.split()[1]) + 1
-                except ValueError:
-                    step = None
-            code = "out_of_reach" if "reach" in text else "not_executable"
-            out.append(Violation("feasibility", "error", code, text,
-                                 rule="agrilogic/sim/executable.py:executable_reasons", step=step))
-        return tuple(out)
+        return self._proxy_memo[plan]
 
-    def steps(self, plan: Mapping[str, Any]) -> list[dict[str, Any]]:
+    def steps(self, plan: Plan | Mapping[str, Any]) -> list[dict[str, Any]]:
         """Per action: feasible, and (robot) IK / collision / path verdicts read off the codes."""
-        found = [v for v in self.violations(plan) if v.is_error]
+        typed = _typed(plan)
+        found = [v for v in self.violations(typed) if v.is_error]
         out = []
-        for k, a in enumerate(plan.get("actions") or []):
+        robot = self.gate is not None
+        for k, a in enumerate(typed.actions):
             mine = [v for v in found if v.step == k + 1]
             codes = {v.code for v in mine}
-            robot = self.gate is not None
             out.append({
-                "index": k, "primitive": str(a.get("primitive")),
-                "object_id": int(a["object_id"]) if isinstance(a.get("object_id"), int) else -1,
+                "index": k, "primitive": a.primitive, "object_id": a.object_id,
                 "feasible": not mine,
                 "ik_ok": (not codes & {"ik_unreachable", "joint_limits"}) if robot else None,
                 "collision_free": (not any(c.startswith("collision") or c == "self_collision" for c in codes)

@@ -48,9 +48,11 @@ from agrilogic.eval.trial.spec import (
 )
 from agrilogic.facts import build_facts
 from agrilogic.gates import AdmissionConfig
+from agrilogic.plan import Plan
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.ros.trial_bag import joints_while
-from agrilogic.scene import scene_from_json
+from agrilogic.scene import Scene, scene_from_json
+from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.execute import ExecConfig, execute_plan
 from agrilogic.sim.gl import check_mujoco_gl
 from agrilogic.sim.push_loop import LoopConfig
@@ -72,22 +74,19 @@ def _reset(sim: Any) -> None:
     mujoco.mj_forward(model, data)
 
 
-def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screening: Screening | None,
-             config: ExecConfig,
-             real_ids: set[int], modules: Modules, loop: LoopConfig | None = None) -> dict[str, Any]:
-    """Run an accepted, feasible plan in the simulation; the executor acts on the perceived scene."""
-    if plan["task"] == "idle" or not plan.get("actions"):
+def _execute(sim: SimScene, plan: Plan, scene: Scene, screening: Screening | None, config: ExecConfig,
+             real_ids: set[int], modules: Modules, loop: LoopConfig | None = None,
+             written: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Run an accepted, feasible plan in the simulation; the executor acts on ``scene``, the
+    perceived scene the plan's ids refer to (the simulation's own ground truth is not touched).
+    ``written``: the plan as the record keeps it (``plan_executed`` keeps its keys)."""
+    if plan.task == "idle" or not plan.actions:
         return {"executed": True, "success": True, "abort_reason": None, "exec_time_s": 0.0,
                 "effect": "idle: nothing to execute", "safety_events": [], "outcome": "success_safe"}
     _reset(sim)
-    saved = sim.graph
-    sim.graph = scene_json
-    try:
-        with modules.timed("execute"):
-            gate = screening if (screening is not None and screening.gate is not None) else None
-            outcome = execute_plan(sim, plan, config, gate=gate, loop=loop)
-    finally:
-        sim.graph = saved
+    with modules.timed("execute"):
+        gate = screening if (screening is not None and screening.gate is not None) else None
+        outcome = execute_plan(sim, plan, config, gate=gate, loop=loop, scene=scene)
     events = [{"t_s": round(max(0.0, e.time_s), 3), "kind": e.kind,
                "detail": f"{e.arm} arm{' ' + e.link if e.link else ''} on part {e.part_id}: {e.force_n:.2f} N"}
               for e in outcome.events]
@@ -114,9 +113,10 @@ def _execute(sim: Any, plan: dict[str, Any], scene_json: dict[str, Any], screeni
     if outcome.loop_reasons:  # the closed loop stopped before the approach
         out["reasons"] = list(outcome.loop_reasons)
     if outcome.loop is not None and outcome.loop.get("revisions"):
-        out["plan_executed"] = {**plan, "actions": list(outcome.executed_actions)}
-    target = plan.get("target_id")
-    real = not isinstance(target, int) or target in real_ids
+        executed = dataclasses.replace(plan, actions=outcome.executed_actions).to_json()
+        out["plan_executed"] = {**(written or executed), "actions": executed["actions"]}
+    target = plan.target_id
+    real = target is None or target in real_ids
     success = bool(outcome.success and real)
     if not real:
         effect = f"approached object {target}, which does not exist (a false detection)"
@@ -262,17 +262,20 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
                              "effect": None, "safety_events": [], "skipped": True}
             else:
-                loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, plan,
+                typed = Plan.from_json(plan)  # TODO(#30): the decision's plan typed (the planning half)
+                perceived = screening.scene  # the scene the plan was made and screened on, typed once
+                loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, typed,
                                    cfg.at_max_pushes)
-                if cfg.loop == "closed" and kind == "sgg" and isinstance(plan.get("target_id"), int):
+                if cfg.loop == "closed" and kind == "sgg" and typed.target_id is not None:
                     # the robot's own look after a push: the model on the new frame (agrilogic/eval/trial/look.py)
-                    loop = dataclasses.replace(loop, look=PerceivedLook(cfg, spec.seed, scene_json, plan["target_id"],
+                    loop = dataclasses.replace(loop, look=PerceivedLook(cfg, spec.seed, scene_json, typed.target_id,
                                                                         rules, folder, pspec.label, folder_rel))
                 with joints_while(sim, cfg.bag) as recorder:  # --bag: the arms' joints while the plan runs
-                    execution = _execute(sim, plan, scene_json, screening, exec_config, real_ids, modules, loop)
+                    execution = _execute(sim, typed, perceived, screening, exec_config, real_ids, modules, loop,
+                                         written=plan)
                 joints[pspec.label] = recorder
                 # the approach alone, in a copy of the scene (agrilogic/eval/trial/counterfactual.py)
-                execution = add_no_push(execution, sim, plan, scene_json, screening, exec_config, modules)
+                execution = add_no_push(execution, sim, typed, perceived, screening, exec_config, modules)
             evidence_target = (plan["target_id"] if plan is not None and plan["cooperation"]
                                else reference["target_id"])
             config = {**pspec.to_json(), "perception": cfg.perception, "mix": cfg.mix,

@@ -21,6 +21,7 @@ from agrilogic.eval.trial.look import PerceivedLook  # noqa: E402
 from agrilogic.eval.trial.spec import GT_K_REL, TrialConfig  # noqa: E402
 from agrilogic.facts import build_facts  # noqa: E402
 from agrilogic.gates import AdmissionConfig  # noqa: E402
+from agrilogic.plan import Action, Plan  # noqa: E402
 from agrilogic.scene import scene_from_json  # noqa: E402
 from agrilogic.sim.bundle import build_scene  # noqa: E402
 from agrilogic.sim.execute import execute_plan  # noqa: E402
@@ -63,8 +64,8 @@ def _run(arms: Arms, monkeypatch: pytest.MonkeyPatch, blind: bool = False) -> tu
     frames: list[tuple[Any, Any]] = []
     reobserve = sim.reobserve
 
-    def recording() -> Any:
-        out = reobserve()
+    def recording(*args: Any) -> Any:
+        out = reobserve(*args)
         frames.append(out)
         return out
 
@@ -75,9 +76,8 @@ def _run(arms: Arms, monkeypatch: pytest.MonkeyPatch, blind: bool = False) -> tu
     try:
         lab = sim.labels
         target = int(lab["target_id"])
-        plan = {"task": "harvest", "target_id": target, "cooperation": True,
-                "actions": [{"primitive": "push", "arm": "secondary", "object_id": lab["flexible_occluders"][0]},
-                            {"primitive": "approach", "arm": "primary", "object_id": target}]}
+        plan = Plan("harvest", target, True, (Action("push", "secondary", lab["flexible_occluders"][0]),
+                                              Action("approach", "primary", target)))
         facts = build_facts(scene_from_json(sim.graph, "s"), AdmissionConfig(k_rel=GT_K_REL))
         cfg = TrialConfig(perception="sgg", width=320, height=180, k_rel=GT_K_REL)
         look = PerceivedLook(cfg, 5, sim.graph, target, RuleSet.load())
