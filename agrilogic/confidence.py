@@ -23,7 +23,7 @@ from typing import Any
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
 from agrilogic.plan import Plan
-from agrilogic.planners.base import OUTCOME_PLAN, OUTCOME_REOBSERVE, PlannerResult
+from agrilogic.planners.base import OUTCOME_PLAN, OUTCOME_REOBSERVE, PlannerResult, Withheld
 from agrilogic.solver.ruleset import RuleSet
 
 MODES = ("off", "conservative", "reobserve")
@@ -83,8 +83,8 @@ def apply(config: ConfidenceConfig, rules: RuleSet, facts: FactSet, result: Plan
     found = uncertain_facts(rules, facts, result.plan)
     if not found:
         return replace(result, outcome=OUTCOME_PLAN)
-    return replace(result, plan=None, verification=None, outcome=OUTCOME_REOBSERVE, uncertain_facts=found,
-                   candidate_plan=result.plan, candidate_written=result.written, written=None, failure=None)
+    return replace(result, plan=None, verification=None, outcome=OUTCOME_REOBSERVE,
+                   withheld=Withheld(found, result.plan, result.written), written=None, failure=None)
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from agrilogic.jsonio import JsonObject
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
 from agrilogic.planners.asp import AspPlanner, PlanSpace, preferences
-from agrilogic.planners.base import FeasibilityCallback
+from agrilogic.planners.base import FeasibilityCallback, SolverExtras
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.planners.solved import plan_from_symbols
 from agrilogic.scene import ID_MAX, ID_MIN
@@ -177,7 +177,8 @@ def why(self: Solvers, facts: FactSet, task: str, target: int | None,
     failure = None if best else "no valid plan exists for these FACTs and rules"
     if feasibility is not None:  # the planner's choice as plan --feasibility makes it
         gated = AspPlanner(self.rules, self.verifier, feasibility=feasibility).plan(facts)
-        planner_plan, best_cost, failure = gated.plan, gated.cost or (), gated.failure
+        solver = gated.extras if isinstance(gated.extras, SolverExtras) else None
+        planner_plan, best_cost, failure = gated.plan, (solver.cost if solver else None) or (), gated.failure
     acting = tuple(t for t in self.onto.tasks if t != "idle")
     checked = warrants(self.rules, facts, (task,) if task in acting else acting)
     decision: Decision = {"task": task, "target_id": target}

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from agrilogic import RuleSet, Verifier, build_facts, load_scene
 from agrilogic.planners.asp import AspPlanner
+from agrilogic.planners.base import LanguageModelExtras
 from agrilogic.planners.llm.llama_backend import LlamaCppBackend
 from agrilogic.planners.llm.planner import LLMOptions, LLMPlanner
 from agrilogic.planners.rules import RulePlanner
@@ -55,7 +56,7 @@ def main() -> int:
             got = _decision(result.plan_json)
             rows.setdefault(mode, []).append(
                 (result.accepted, bool(result.hallucination), got == ref_rules, got == ref_asp,
-                 elapsed, len(result.attempts or ())))
+                 elapsed, len(result.extras.attempts) if isinstance(result.extras, LanguageModelExtras) else 0))
             print(f"# {name:<22} {mode:<8} accepted={result.accepted!s:<5} halluc={result.hallucination!s:<5} "
                   f"decision={got} rules={ref_rules} {elapsed:.1f}s", file=sys.stderr, flush=True)
     n = len(args.scenes.split(","))

@@ -14,9 +14,13 @@ from agrilogic.planners.base import (
     OUTCOME_PLAN,
     OUTCOME_REOBSERVE,
     BaselineTrace,
+    LanguageModelExtras,
     PlannerResult,
     Replan,
+    RuleExtras,
     SolvedPlan,
+    SolverExtras,
+    Withheld,
 )
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.scene import load_scene
@@ -39,7 +43,8 @@ class Attempt:
 def test_the_rule_planner_writes_planner_plan_verification_trace() -> None:
     facts = build_facts(load_scene(ROOT / "examples" / "fig4_leaf_occlusion.json"))
     result = RulePlanner().plan(facts)
-    assert isinstance(result.plan, Plan) and isinstance(result.trace, BaselineTrace)
+    assert isinstance(result.plan, Plan) and isinstance(result.extras, RuleExtras)
+    assert isinstance(result.extras.trace, BaselineTrace) and not result.hallucination
     assert list(result.to_json()) == ["planner", "plan", "verification", "trace"]
     assert result.to_json()["plan"] == result.plan.to_json() == result.plan_json
 
@@ -49,7 +54,8 @@ def test_the_solver_planner_writes_its_keys_in_order() -> None:
     result = AspPlanner(alternatives=1).plan(facts)
     assert list(result.to_json()) == ["planner", "plan", "verification", "cost", "preferences", "alternatives",
                                       "replans", "solve_s"]
-    assert all(isinstance(a, SolvedPlan) for a in result.alternatives)
+    assert isinstance(result.extras, SolverExtras)
+    assert all(isinstance(a, SolvedPlan) for a in result.extras.alternatives)
     failed = AspPlanner(RuleSet.load(consts=["max_actions=0"])).plan(facts)
     assert list(failed.to_json()) == ["planner", "plan", "verification", "cost", "preferences", "alternatives",
                                       "replans", "failure", "solve_s"]
@@ -57,8 +63,9 @@ def test_the_solver_planner_writes_its_keys_in_order() -> None:
 
 
 def test_a_fallback_comes_after_the_replans() -> None:
-    result = PlannerResult("asp", PLAN, VALID, cost=(0, 1), preferences={"60": "x", "50": "y"},
-                           replans=(Replan(PLAN, (BLOCKED,)),), fallback="why", solve_s=0.5)
+    result = PlannerResult("asp", PLAN, VALID, extras=SolverExtras({"60": "x", "50": "y"}, (0, 1),
+                                                                   replans=(Replan(PLAN, (BLOCKED,)),),
+                                                                   fallback="why", solve_s=0.5))
     out = result.to_json()
     assert list(out)[-3:] == ["replans", "fallback", "solve_s"]
     assert out["replans"] == [{"plan": PLAN.to_json(), "violations": [BLOCKED.to_json()]}]
@@ -68,25 +75,28 @@ def test_the_language_model_planner_keeps_the_plan_as_written() -> None:
     written = {"target_id": 1, "task": "harvest", "cooperation": True,
                "actions": [{"primitive": "push", "arm": "secondary", "object_id": 2, "displacement": 0.08},
                            {"primitive": "approach", "arm": "primary", "object_id": 1}]}
-    result = PlannerResult("llm", PLAN, VALID, attempts=(Attempt(),), llm={"seed": 0}, repairs=0, written=written)
+    result = PlannerResult("llm", PLAN, VALID, extras=LanguageModelExtras((Attempt(),), llm={"seed": 0}),
+                           written=written)
     out = result.to_json()
     assert list(out) == ["planner", "plan", "verification", "hallucination", "failure", "repairs", "attempts", "llm"]
     assert out["plan"] is written and out["failure"] is None and out["attempts"] == [{"attempt": 0}]
     failed = replace(result, plan=None, written=None, failure="no valid plan after 4 attempt(s)")
     assert failed.to_json()["failure"] == {"reason": "no valid plan after 4 attempt(s)"}
     assert failed.to_json()["plan"] is None and not failed.accepted
+    flagged = replace(result, extras=LanguageModelExtras((), hallucination=True))
+    assert flagged.hallucination and flagged.to_json()["hallucination"] is True
 
 
 def test_the_confidence_outcome_comes_last() -> None:
-    rules = PlannerResult("rules", PLAN, VALID, trace=BaselineTrace("harvest", (1,), (), (2,), True))
+    rules = PlannerResult("rules", PLAN, VALID, extras=RuleExtras(BaselineTrace("harvest", (1,), (), (2,), True)))
     assert list(replace(rules, outcome=OUTCOME_PLAN).to_json())[-1] == "outcome"
     withheld = replace(rules, plan=None, verification=None, outcome=OUTCOME_REOBSERVE,
-                       uncertain_facts=("rel(1,occluded,2)",), candidate_plan=PLAN)
+                       withheld=Withheld(("rel(1,occluded,2)",), PLAN))
     out = withheld.to_json()
     assert list(out) == ["planner", "plan", "verification", "trace", "outcome", "uncertain_facts",
                          "candidate_plan", "failure"]
     assert out["candidate_plan"] == PLAN.to_json() and out["failure"] is None
-    llm = PlannerResult("llm", None, None, attempts=(), llm={}, outcome=OUTCOME_REOBSERVE, candidate_plan=PLAN,
-                        candidate_written={"as": "written"})
+    llm = PlannerResult("llm", None, None, extras=LanguageModelExtras(()), outcome=OUTCOME_REOBSERVE,
+                        withheld=Withheld((), PLAN, {"as": "written"}))
     assert list(llm.to_json()).index("failure") == 4, "the language model's failure key keeps its place"
     assert llm.to_json()["candidate_plan"] == {"as": "written"}

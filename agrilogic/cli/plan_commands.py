@@ -17,11 +17,10 @@ from agrilogic.cli.gate_args import gate_from_args
 from agrilogic.cli.plan_text import plan_text, verdict_line
 from agrilogic.errors import InputError
 from agrilogic.gate_notice import dropped_reads, notice_line
-from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.base import OUTCOME_REOBSERVE, FeasibilityCallback, Planner
-from agrilogic.planners.llm import LLMPlanner
+from agrilogic.planners.factory import PlannerConfig, make_planner
+from agrilogic.planners.llm import LLMOptions
 from agrilogic.planners.llm.cli_args import llm_options_from_args
-from agrilogic.planners.rules import RulePlanner
 from agrilogic.scene import load_scene
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
@@ -35,17 +34,12 @@ def _planner(args: argparse.Namespace, rules: RuleSet, verifier: Verifier) -> Pl
 
 def planner_of(args: argparse.Namespace, rules: RuleSet, verifier: Verifier,
                feasibility: FeasibilityCallback | None) -> Planner:
-    """The planner ``--planner`` names (and its options), screening with ``feasibility`` when given:
-    the one planner dispatch, shared by ``plan`` and ``bag plan`` (agrilogic/ros/pipeline.py)."""
-    if args.planner == "rules":
-        if args.confidence == "conservative":
-            raise InputError("--confidence", "conservative planning needs --planner asp "
-                             "(Algorithm 1 is fixed); use reobserve with the rule planner")
-        return RulePlanner(rules, verifier, feasibility=feasibility)
-    if args.planner == "asp":
-        group = "planner_conservative" if args.confidence == "conservative" else "planner"
-        return AspPlanner(rules, verifier, alternatives=args.alternatives, group=group, feasibility=feasibility)
-    return LLMPlanner(verifier=verifier, feasibility=feasibility, **llm_options_from_args(args))
+    """The planner ``--planner`` names (and its options), screening with ``feasibility`` when given,
+    for ``plan`` and ``bag plan`` (agrilogic/ros/pipeline.py); built by the one planner dispatch,
+    :func:`agrilogic.planners.factory.make_planner`."""
+    llm = LLMOptions(**llm_options_from_args(args)) if args.planner == "llm" else None
+    config = PlannerConfig(args.planner, args.confidence, alternatives=args.alternatives, llm=llm)
+    return make_planner(config, rules, verifier, feasibility)
 
 
 def cmd_plan(args: argparse.Namespace) -> int:

@@ -11,7 +11,13 @@ import json
 from typing import Any
 
 from agrilogic.diagnose import MinimalCore
-from agrilogic.planners.base import OUTCOME_REOBSERVE, PlannerResult
+from agrilogic.planners.base import (
+    OUTCOME_REOBSERVE,
+    LanguageModelExtras,
+    PlannerResult,
+    RuleExtras,
+    SolverExtras,
+)
 from agrilogic.verify import CheckResult
 
 
@@ -26,7 +32,7 @@ def plan_text(result: PlannerResult) -> str:
     plan = result.plan
     if plan is None and result.outcome == OUTCOME_REOBSERVE:
         lines.append("outcome: RE-OBSERVE: the decision rests on uncertain FACTs: "
-                     + ", ".join(result.uncertain_facts))
+                     + ", ".join(result.withheld.uncertain_facts if result.withheld else ()))
     elif plan is None:
         lines.append(f"no plan: {result.failure or 'planning failed'}")
     else:
@@ -38,29 +44,39 @@ def plan_text(result: PlannerResult) -> str:
     if result.verification is not None:
         lines.append(verdict_line(result.verification))
         lines.extend(f"  [{v.severity}] {v.code}: {v.message}" for v in result.verification.violations)
-    if result.cost is not None:
-        priorities = " > ".join(result.preferences or {})
-        lines.append(f"optimisation cost (priority {priorities}): {list(result.cost)}")
-    for k, alt in enumerate(result.alternatives, start=1):
-        p = alt.plan
-        acts = ", ".join(f"{a.primitive} {a.object_id}" for a in p.actions) or "no actions"
-        lines.append(f"  alternative {k}: {p.task} target {_target(p.target_id)} ({acts}), cost {list(alt.cost)}")
-    for r in result.replans:
-        lines.append(f"  re-planned after: {'; '.join(v.message for v in r.violations)}")
-    if result.attempts is not None and not result.accepted:
+    extras = result.extras
+    if isinstance(extras, SolverExtras):
+        lines.extend(_solver_lines(extras))
+    if isinstance(extras, LanguageModelExtras) and not result.accepted:
         lines.extend(attempt_lines(result))
-    trace = result.trace
-    if trace:
+    if isinstance(extras, RuleExtras):
+        trace = extras.trace
         lines.append(f"trace (Algorithm 1): task {trace.task}, V* = {list(trace.targets)}, "
                      f"V_rig = {list(trace.rigid_occluders)}, V_flex = {list(trace.flexible_occluders)}, "
                      f"c = {int(trace.cooperation)}")
     return "\n".join(lines) + "\n"
 
 
+def _solver_lines(extras: SolverExtras) -> list[str]:
+    """The solver planner's cost vector, its alternatives and what made it re-plan."""
+    lines = []
+    if extras.cost is not None:
+        priorities = " > ".join(extras.preferences)
+        lines.append(f"optimisation cost (priority {priorities}): {list(extras.cost)}")
+    for k, alt in enumerate(extras.alternatives, start=1):
+        p = alt.plan
+        acts = ", ".join(f"{a.primitive} {a.object_id}" for a in p.actions) or "no actions"
+        lines.append(f"  alternative {k}: {p.task} target {_target(p.target_id)} ({acts}), cost {list(alt.cost)}")
+    for r in extras.replans:
+        lines.append(f"  re-planned after: {'; '.join(v.message for v in r.violations)}")
+    return lines
+
+
 def attempt_lines(result: PlannerResult) -> list[str]:
     """A failed language-model decision: each attempt's first problem (what its repair was told first)."""
     lines = []
-    for k, attempt in enumerate(result.attempts or (), start=1):
+    attempts = result.extras.attempts if isinstance(result.extras, LanguageModelExtras) else ()
+    for k, attempt in enumerate(attempts, start=1):
         record = attempt.to_json()
         errors = [v for v in record.get("violations", []) if v.get("severity") == "error"]
         if record.get("parse_error"):

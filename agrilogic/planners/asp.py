@@ -20,7 +20,7 @@ from agrilogic.errors import RulesError
 from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan
-from agrilogic.planners.base import FeasibilityCallback, PlannerResult, Replan, SolvedPlan
+from agrilogic.planners.base import FeasibilityCallback, PlannerResult, Replan, SolvedPlan, SolverExtras
 from agrilogic.planners.solved import decision_key, exclusion_constraint, plan_from_symbols
 from agrilogic.solver.grounding import Grounded
 from agrilogic.solver.ruleset import RuleSet
@@ -135,14 +135,14 @@ class AspPlanner:
         if solved is None:
             reason = ("no feasible plan: every valid decision was rejected by the feasibility gate"
                       if replans else "no valid plan exists for these FACTs and rules")
-            return PlannerResult("asp", None, None, failure=reason, preferences=ranked, replans=tuple(replans),
-                                 solve_s=time.perf_counter() - t0)
+            return PlannerResult("asp", None, None, failure=reason, extras=SolverExtras(
+                ranked, replans=tuple(replans), solve_s=time.perf_counter() - t0))
         fallback = fallback_why(replans, solved.plan) if replans else None
         alternatives = tuple(self._alternatives(space, solved))
         solve_s = time.perf_counter() - t0
         check = self.verifier.check_plan(facts, solved.plan)
-        return PlannerResult("asp", solved.plan, check, cost=solved.cost, preferences=ranked,
-                             alternatives=alternatives, replans=tuple(replans), fallback=fallback, solve_s=solve_s)
+        return PlannerResult("asp", solved.plan, check, extras=SolverExtras(
+            ranked, solved.cost, alternatives, tuple(replans), fallback, solve_s))
 
     def _alternatives(self, space: PlanSpace, best: SolvedPlan) -> list[SolvedPlan]:
         out: list[SolvedPlan] = []

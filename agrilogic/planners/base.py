@@ -9,7 +9,7 @@ at the edges, by :meth:`PlannerResult.to_json` (the CLI's ``--json`` and the log
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from agrilogic.facts import FactSet
@@ -77,53 +77,132 @@ class Replan:
         return {"plan": self.plan.to_json(), "violations": [v.to_json() for v in self.violations]}
 
 
+class Extras(Protocol):
+    """What one planner adds to its result (:class:`RuleExtras`, :class:`SolverExtras`,
+    :class:`LanguageModelExtras`): its own JSON fields, written after ``verification``."""
+
+    @property
+    def hallucination(self) -> bool: ...
+
+    def json_fields(self, failure: str | None) -> dict[str, Any]: ...
+
+
+@dataclass(frozen=True)
+class RuleExtras:
+    """The rule planner's addition: its Algorithm 1 trace."""
+
+    trace: BaselineTrace
+
+    @property
+    def hallucination(self) -> bool:
+        return False
+
+    def json_fields(self, failure: str | None) -> dict[str, Any]:
+        return {"trace": self.trace.to_json()}
+
+
+@dataclass(frozen=True)
+class SolverExtras:
+    """The solver planner's addition.
+
+    Attributes:
+        preferences: its cost levels (priority -> what it prefers, highest first).
+        cost: the plan's cost vector (None without a plan).
+        alternatives: the next-best valid decisions (``--alternatives``).
+        replans: decisions the feasibility gate rejected, in order.
+        fallback: why the plan is not the most preferred decision (after replans).
+        solve_s: its wall time [s].
+    """
+
+    preferences: Mapping[str, str]
+    cost: tuple[int, ...] | None = None
+    alternatives: tuple[SolvedPlan, ...] = ()
+    replans: tuple[Replan, ...] = ()
+    fallback: str | None = None
+    solve_s: float | None = None
+
+    @property
+    def hallucination(self) -> bool:
+        return False
+
+    def json_fields(self, failure: str | None) -> dict[str, Any]:
+        out: dict[str, Any] = {"cost": None if self.cost is None else list(self.cost),
+                               "preferences": dict(self.preferences),
+                               "alternatives": [a.to_json() for a in self.alternatives],
+                               "replans": [r.to_json() for r in self.replans]}
+        if self.fallback:
+            out["fallback"] = self.fallback
+        if failure is not None:
+            out["failure"] = {"reason": failure}
+        out["solve_s"] = self.solve_s
+        return out
+
+
+@dataclass(frozen=True)
+class LanguageModelExtras:
+    """The language-model planner's addition.
+
+    Attributes:
+        attempts: its attempt records (:class:`agrilogic.planners.llm.loop.Attempt`), in order.
+        hallucination: the trial-level flag (any attempt cited a non-FACT).
+        repairs: how many repairs it made.
+        llm: its configuration, as recorded.
+    """
+
+    attempts: tuple[Record, ...]
+    hallucination: bool = False
+    repairs: int = 0
+    llm: Mapping[str, Any] = field(default_factory=dict)
+
+    def json_fields(self, failure: str | None) -> dict[str, Any]:
+        return {"hallucination": self.hallucination, "failure": None if failure is None else {"reason": failure},
+                "repairs": self.repairs, "attempts": [a.to_json() for a in self.attempts], "llm": dict(self.llm)}
+
+
+@dataclass(frozen=True)
+class Withheld:
+    """A confidence-aware run's withheld decision (outcome ``re-observe``): the uncertain FACTs it
+    rests on and the plan (``written``: as the language model wrote it, when it did)."""
+
+    uncertain_facts: tuple[str, ...]
+    plan: Plan | None
+    written: Any = None
+
+    def plan_json(self) -> Any:
+        return self.written if self.written is not None else (None if self.plan is None else self.plan.to_json())
+
+
 @dataclass(frozen=True)
 class PlannerResult:
     """A planner's answer: the plan (or None on a planning failure) and the verifier's verdict.
 
-    The optional fields are what a planner adds (None / empty when it adds nothing):
-
     Attributes:
         failure: why there is no plan (one line).
-        trace: the rule planner's Algorithm 1 trace.
-        cost, preferences: the solver planner's cost vector and its levels (priority -> what it
-            prefers, highest first); ``preferences`` is set exactly for the solver planner.
-        alternatives: the next-best valid decisions (``--alternatives``).
-        replans: decisions the feasibility gate rejected, in order.
-        fallback: why the plan is not the most preferred decision (after replans).
-        solve_s: the solver planner's wall time [s].
-        hallucination, repairs, attempts, llm: the language-model planner's trial-level flag,
-            repair count, attempt records and configuration; ``attempts`` is set exactly for it.
+        extras: what the planner adds (:class:`RuleExtras`, :class:`SolverExtras`,
+            :class:`LanguageModelExtras`).
         written: the accepted plan exactly as the language model wrote it (parsed JSON: key
             order, omitted defaults), so the logs keep the model's own answer.
-        outcome, uncertain_facts, candidate_plan: the confidence-aware outcome (``plan`` or
-            ``re-observe``), the uncertain FACTs the decision rests on and the withheld plan.
+        outcome: the confidence-aware outcome (``plan`` or ``re-observe``); None when not checked.
+        withheld: the decision withheld by the confidence check (outcome ``re-observe``).
     """
 
     planner: str
     plan: Plan | None
     verification: CheckResult | None
     failure: str | None = None
-    trace: BaselineTrace | None = None
-    cost: tuple[int, ...] | None = None
-    preferences: Mapping[str, str] | None = None
-    alternatives: tuple[SolvedPlan, ...] = ()
-    replans: tuple[Replan, ...] = ()
-    fallback: str | None = None
-    solve_s: float | None = None
-    hallucination: bool = False
-    repairs: int = 0
-    attempts: tuple[Record, ...] | None = None
-    llm: Mapping[str, Any] | None = None
+    extras: Extras | None = None
     written: Any = None
     outcome: str | None = None
-    uncertain_facts: tuple[str, ...] = ()
-    candidate_plan: Plan | None = None
-    candidate_written: Any = None
+    withheld: Withheld | None = None
 
     @property
     def accepted(self) -> bool:
         return self.plan is not None and self.verification is not None and self.verification.valid
+
+    @property
+    def hallucination(self) -> bool:
+        """The trial-level hallucination flag (the language-model planner's; False for the others)."""
+        return self.extras is not None and self.extras.hallucination
 
     @property
     def plan_json(self) -> Any:
@@ -139,31 +218,13 @@ class PlannerResult:
             "plan": self.plan_json,
             "verification": self.verification.to_json() if self.verification else None,
         }
-        failure = None if self.failure is None else {"reason": self.failure}
-        if self.trace is not None:
-            out["trace"] = self.trace.to_json()
-        if self.preferences is not None:
-            out["cost"] = None if self.cost is None else list(self.cost)
-            out["preferences"] = dict(self.preferences)
-            out["alternatives"] = [a.to_json() for a in self.alternatives]
-            out["replans"] = [r.to_json() for r in self.replans]
-            if self.fallback:
-                out["fallback"] = self.fallback
-            if failure is not None:
-                out["failure"] = failure
-            out["solve_s"] = self.solve_s
-        if self.attempts is not None:
-            out["hallucination"] = self.hallucination
-            out["failure"] = failure
-            out["repairs"] = self.repairs
-            out["attempts"] = [a.to_json() for a in self.attempts]
-            out["llm"] = dict(self.llm or {})
+        if self.extras is not None:
+            out.update(self.extras.json_fields(self.failure))
         if self.outcome is not None:
             out["outcome"] = self.outcome
         if self.outcome == OUTCOME_REOBSERVE:
-            out["uncertain_facts"] = list(self.uncertain_facts)
-            out["candidate_plan"] = self.candidate_written if self.candidate_written is not None else (
-                None if self.candidate_plan is None else self.candidate_plan.to_json())
+            out["uncertain_facts"] = list(self.withheld.uncertain_facts) if self.withheld else []
+            out["candidate_plan"] = self.withheld.plan_json() if self.withheld else None
             out["failure"] = None
         return out
 

@@ -13,7 +13,7 @@ import clingo
 from agrilogic.errors import RulesError
 from agrilogic.facts import FactSet
 from agrilogic.plan import Action, Plan
-from agrilogic.planners.base import BaselineTrace, FeasibilityCallback, PlannerResult
+from agrilogic.planners.base import BaselineTrace, FeasibilityCallback, PlannerResult, RuleExtras
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
@@ -69,11 +69,15 @@ class RulePlanner:
     def plan(self, facts: FactSet) -> PlannerResult:
         """Decide, verify once; with a feasibility callback, a valid plan is also screened and the
         gate's violations join the same verdict (Algorithm 1 is fixed: it cannot re-plan)."""
-        trace, plan = self.decide(facts)
+        return self.verified(facts, *self.decide(facts))
+
+    def verified(self, facts: FactSet, trace: BaselineTrace, plan: Plan) -> PlannerResult:
+        """:meth:`plan` for a decision :meth:`decide` already made on ``facts`` (a campaign trial
+        solves Algorithm 1 once, for its baseline, and reuses it)."""
         check = self.verifier.check_plan(facts, plan)
         if self.feasibility is not None and check.valid:
             check = self.verifier.merged(check, self.feasibility(plan, facts.scene))
-        return PlannerResult("rules", plan, check, trace=trace)
+        return PlannerResult("rules", plan, check, extras=RuleExtras(trace))
 
 
 def _push_displacement_m(shown: list[clingo.Symbol], rules: RuleSet) -> float:

@@ -7,7 +7,17 @@ import clingo
 from agrilogic.cli.plan_text import core_text, fix_text, plan_text, verdict_line
 from agrilogic.diagnose import Claim, MinimalCore
 from agrilogic.plan import Action, Plan
-from agrilogic.planners.base import OUTCOME_REOBSERVE, BaselineTrace, PlannerResult, Replan, SolvedPlan
+from agrilogic.planners.base import (
+    OUTCOME_REOBSERVE,
+    BaselineTrace,
+    LanguageModelExtras,
+    PlannerResult,
+    Replan,
+    RuleExtras,
+    SolvedPlan,
+    SolverExtras,
+    Withheld,
+)
 from agrilogic.verify import CheckResult
 from agrilogic.violation import Violation
 
@@ -19,8 +29,8 @@ BLOCKED = Violation("feasibility", "error", "collision_rigid", "blocked by stem 
 def test_a_solver_result_in_full() -> None:
     check = CheckResult(True, False, (WARN,))
     alt = SolvedPlan(Plan("harvest", 3, False, (Action("approach", "primary", 3),)), (0, 2))
-    result = PlannerResult("asp", PLAN, check, cost=(0, 1), preferences={"60": "a", "50": "b"}, alternatives=(alt,),
-                           replans=(Replan(PLAN, (BLOCKED,)),))
+    result = PlannerResult("asp", PLAN, check, extras=SolverExtras({"60": "a", "50": "b"}, (0, 1), (alt,),
+                                                                   (Replan(PLAN, (BLOCKED,)),)))
     assert plan_text(result) == (
         "planner: asp\n"
         "decision: harvest target 1, cooperation yes\n"
@@ -35,19 +45,20 @@ def test_a_solver_result_in_full() -> None:
 
 def test_a_rule_result_shows_its_trace_and_a_failure_its_reason() -> None:
     trace = BaselineTrace("harvest", (1, 4), (3,), (2,), True)
-    text = plan_text(PlannerResult("rules", PLAN, CheckResult(True, False, ()), trace=trace))
+    text = plan_text(PlannerResult("rules", PLAN, CheckResult(True, False, ()), extras=RuleExtras(trace)))
     assert text.endswith("trace (Algorithm 1): task harvest, V* = [1, 4], V_rig = [3], V_flex = [2], c = 1\n")
     failed = PlannerResult("asp", None, None, failure="no valid plan")
     assert plan_text(failed) == "planner: asp\nno plan: no valid plan\n"
     assert "no plan: planning failed" in plan_text(PlannerResult("llm", None, None))
-    withheld = PlannerResult("rules", None, None, outcome=OUTCOME_REOBSERVE, uncertain_facts=("rel(1,occluded,2)",))
+    withheld = PlannerResult("rules", None, None, outcome=OUTCOME_REOBSERVE,
+                             withheld=Withheld(("rel(1,occluded,2)",), PLAN))
     assert "outcome: RE-OBSERVE: the decision rests on uncertain FACTs: rel(1,occluded,2)" in plan_text(withheld)
 
 
 def test_an_idle_alternative_has_no_target_and_never_prints_none() -> None:
     idle = SolvedPlan(Plan("idle", None, False, ()), (1, 0))
-    text = plan_text(PlannerResult("asp", PLAN, CheckResult(True, False, ()), cost=(0, 1), preferences={"60": "a"},
-                                   alternatives=(idle,)))
+    text = plan_text(PlannerResult("asp", PLAN, CheckResult(True, False, ()),
+                                   extras=SolverExtras({"60": "a"}, (0, 1), (idle,))))
     assert "  alternative 1: idle target - (no actions), cost [1, 0]\n" in text and "None" not in text
 
 
@@ -79,11 +90,11 @@ def test_a_failed_llm_decision_lists_each_attempts_first_problem() -> None:
                 Attempt(1, "p", "{}", {}, None, CheckResult(False, True, (unknown, WARN))),
                 Attempt(2, "p", "{}", {}, None, CheckResult(False, False, (wrong, coop))))
     result = PlannerResult("llm", None, CheckResult(False, False, (wrong, coop)),
-                           failure="no valid plan after 2 repairs", attempts=attempts)
+                           failure="no valid plan after 2 repairs", extras=LanguageModelExtras(attempts))
     text = plan_text(result)
     assert text.endswith(
         "  attempt 1: not JSON: Expecting value\n"
         "  attempt 2: [fact/unknown_target] target_id 9 is not an object in the FACT set\n"
         "  attempt 3: [precondition/target_wrong_class] target 2 is a leaf (+1 more)\n"), text
-    accepted = PlannerResult("llm", PLAN, CheckResult(True, False, ()), attempts=attempts[:1])
+    accepted = PlannerResult("llm", PLAN, CheckResult(True, False, ()), extras=LanguageModelExtras(attempts[:1]))
     assert "attempt" not in plan_text(accepted)

@@ -128,6 +128,7 @@ def test_backend_faults_are_failed_attempts(check: Any, outputs: dict[str, str])
     assert errors[2].startswith("output over the length bound: stopped after 16 tokens")
     assert result.attempts[2].tokens_in == 500 and result.attempts[2].raw == truncated.text
     assert not result.hallucination
+    assert [a.parse_failure for a in result.attempts] == ["timeout", "unparsed", "length", None]
 
 
 def test_every_fault_gives_one_line_failure(check: Any) -> None:

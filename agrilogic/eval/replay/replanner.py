@@ -17,13 +17,13 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 
-from agrilogic.confidence import assess, planner_group
+from agrilogic.confidence import assess
 from agrilogic.errors import InputError
 from agrilogic.eval.records.labels import shown
 from agrilogic.eval.records.log import truth_target
 from agrilogic.eval.records.trial_json import PlanJson, ReferenceJson, SceneGraphJson, TrialJson
 from agrilogic.eval.trial.motion_check import Screening
-from agrilogic.eval.trial.planning import plan_asp, plan_llm, plan_rules
+from agrilogic.eval.trial.planning import plan_trial
 from agrilogic.eval.trial.resources import Modules, robot_arms, rules_and_verifier
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
 from agrilogic.facts import FactSet, build_facts
@@ -115,20 +115,14 @@ class Replanner:
         """The accepted plan (feasible by the campaign's screening), or None (also when the
         campaign's ``--confidence`` check withholds it: re-observe)."""
         screening = Screening(self.gate, scene)
-        modules = Modules()
         mode = self.cfg.confidence
-        if self.spec.name == "rules":
-            d = plan_rules(facts, self.rules, self.verifier, screening, modules)
-        elif self.spec.name == "asp":
-            d = plan_asp(facts, self.rules, self.verifier, screening, scene, modules, planner_group(mode, "asp"))
-        else:
-            d = plan_llm(facts, self.verifier, self.spec, self.seed, screening, scene, modules)
+        d = plan_trial(self.spec, mode, self.seed, facts, self.rules, self.verifier, screening, Modules())
         if d.plan is not None and mode != "off":
             feasible = not any(v.is_error for v in screening.violations(d.plan))
-            conf = assess(mode, self.spec.name, self.rules, facts, d.final.plan, feasible, d.plan)
+            conf = assess(mode, self.spec.name, self.rules, facts, d.plan, feasible, d.plan_json)
             if conf is not None and conf.withheld:
                 return None
-        return d.plan
+        return d.plan_json
 
 
 def admitted_scene(record: TrialJson) -> SceneGraphJson:

@@ -12,12 +12,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from agrilogic.confidence import ConfidenceOutcome, assess, planner_group
-from agrilogic.errors import InputError
+from agrilogic.confidence import ConfidenceOutcome, assess
 from agrilogic.eval.trial.motion_check import Screening
-from agrilogic.eval.trial.planning import Decision, errors_of, plan_asp, plan_llm, plan_rules, violation_json
+from agrilogic.eval.trial.planning import Decision, errors_of, plan_trial, violation_json
 from agrilogic.eval.trial.resources import Modules
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
+from agrilogic.facts import FactSet
+from agrilogic.plan import Plan
+from agrilogic.planners.base import BaselineTrace
+from agrilogic.sim.outcome import ExecConfig
+from agrilogic.solver.ruleset import RuleSet
+from agrilogic.verify import CheckResult, Verifier
 
 
 @dataclass(frozen=True)
@@ -39,11 +44,16 @@ class Decided:
     confidence: ConfidenceOutcome | None
 
     @property
-    def plan(self) -> dict[str, Any] | None:
+    def plan(self) -> Plan | None:
         return self.decision.plan
 
+    @property
+    def plan_json(self) -> dict[str, Any] | None:
+        """The accepted plan as the trial record keeps it (the language model's own JSON)."""
+        return self.decision.plan_json
 
-def validity_flags(final: Any, hallucination: bool) -> dict[str, bool]:
+
+def validity_flags(final: CheckResult | None, hallucination: bool) -> dict[str, bool]:
     """PSR, FnE, CAS of the final candidate, and the trial-level hallucination flag."""
     if final is None or final.plan is None:
         return {"psr": False, "fne": False, "cas": False, "hallucination": bool(hallucination)}
@@ -54,20 +64,14 @@ def validity_flags(final: Any, hallucination: bool) -> dict[str, bool]:
             "hallucination": bool(hallucination or final.hallucination)}
 
 
-def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: Any, scene_json: Mapping[str, Any],
-           rules: Any, verifier: Any, exec_config: Any, arms: Any | None, modules: Modules) -> Decided:
-    """Plan with ``pspec`` on ``admitted`` (``scene_json``: the geometry the gate screens on)."""
+def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: FactSet, scene_json: Mapping[str, Any],
+           rules: RuleSet, verifier: Verifier, exec_config: ExecConfig, arms: Any | None, modules: Modules,
+           baseline: tuple[BaselineTrace, Plan] | None = None) -> Decided:
+    """Plan with ``pspec`` on ``admitted`` (``scene_json``: the geometry the gate screens on);
+    ``baseline``: Algorithm 1's decision on ``admitted``, already solved (the rule planner reuses it)."""
     gate = dataclasses.replace(arms.gate, seed=seed) if arms is not None else None
     screening = Screening(gate, scene_json, exec_config)
-    if pspec.name == "rules":
-        decision = plan_rules(admitted, rules, verifier, screening, modules)
-    elif pspec.name == "asp":
-        decision = plan_asp(admitted, rules, verifier, screening, scene_json, modules,
-                            planner_group(cfg.confidence, "asp"))
-    elif pspec.name == "llm":
-        decision = plan_llm(admitted, verifier, pspec, seed, screening, scene_json, modules)
-    else:
-        raise InputError("--planner", f"unknown planner {pspec.name!r}")
+    decision = plan_trial(pspec, cfg.confidence, seed, admitted, rules, verifier, screening, modules, baseline)
     plan = decision.plan
     feasibility: dict[str, Any] = {"checked": False, "feasible": None, "steps": [], "violations": []}
     if plan is not None:
@@ -76,7 +80,8 @@ def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: Any, scene
                        "steps": screening.steps(plan), "violations": [violation_json(v) for v in found],
                        "screener": "robot" if screening.gate is not None else "proxy"}
     flags = validity_flags(decision.final, decision.hallucination)
-    candidate = decision.attempts[-1]["parse"]["plan"] if decision.attempts else None
+    last = decision.attempts[-1] if decision.attempts else None
+    candidate = last.check.plan if last is not None and last.stored_plan is not None and last.check else None
     if plan is None and candidate is not None and flags["fne"]:
         # the logic gate stopped this candidate before the motion layer saw it: screen it
         # now, so FnE says whether it was executable rather than that nobody looked
@@ -86,8 +91,8 @@ def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: Any, scene
     conf = None
     if cfg.confidence != "off":
         with modules.timed("confidence"):
-            typed = decision.final.plan if plan is not None else None  # the verifier's typed plan
-            conf = assess(cfg.confidence, pspec.name, rules, admitted, typed, feasibility["feasible"] is True, plan)
+            conf = assess(cfg.confidence, pspec.name, rules, admitted, plan, feasibility["feasible"] is True,
+                          decision.plan_json)
     return Decided(screening, decision, feasibility, flags, conf)
 
 

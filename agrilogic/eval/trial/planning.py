@@ -1,5 +1,8 @@
-"""Plan one trial with each planner (rules, asp, llm) on the same admitted FACTs, recording every
-attempt, its violations and the feasibility screening, in the trial record's shape."""
+"""Plan one trial with each planner (rules, asp, llm) on the same admitted FACTs: the planner
+:func:`agrilogic.planners.factory.make_planner` builds (the one ``agrilogic plan`` runs), its typed
+result read into a :class:`Decision` -- every attempt with its :class:`~agrilogic.violation.Violation`
+tuple, the accepted :class:`~agrilogic.plan.Plan` or a typed :class:`Failure` -- written as the
+trial record's JSON once, when the record is built."""
 
 from __future__ import annotations
 
@@ -7,120 +10,230 @@ import dataclasses
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 from agrilogic.eval.trial.motion_check import Screening
 from agrilogic.eval.trial.resources import MODEL_CACHE, Modules, llm_backend
 from agrilogic.eval.trial.spec import PlannerSpec
-from agrilogic.planners.asp import AspPlanner
-from agrilogic.planners.llm import LLMOptions, LLMPlanner
+from agrilogic.facts import FactSet
+from agrilogic.plan import Plan
+from agrilogic.planners.base import BaselineTrace, LanguageModelExtras, PlannerResult, RuleExtras, SolverExtras
+from agrilogic.planners.factory import PlannerConfig, make_planner
+from agrilogic.planners.llm import LLMOptions
+from agrilogic.planners.llm.loop import Attempt
 from agrilogic.planners.rules import RulePlanner
+from agrilogic.solver.ruleset import RuleSet
+from agrilogic.verify import CheckResult, Verifier
 from agrilogic.violation import Violation
 
+#: Where planning stopped without a plan (the record's ``failure.stage``).
+FailureStage = Literal["planner", "verify", "feasibility", "parse", "timeout", "repair_budget"]
+AttemptKind = Literal["generate", "repair"]
+#: The solver planner's re-plan, as its attempt record says it.
+REPLAN = "re-plan with the infeasible primitives forbidden"
 
-# ---------------------------------------------------------------------------------------------
-# Planning
-# ---------------------------------------------------------------------------------------------
+
 def violation_json(v: Violation) -> dict[str, Any]:
     out = v.to_json()
     out.setdefault("args", list(v.objects))
     return out
 
 
-def _violation_from_json(v: Mapping[str, Any]) -> Violation:
-    return Violation(v["category"], v["severity"], v["code"], v["message"], tuple(v.get("objects", ())),
-                     v.get("rule", ""), v.get("step"), v.get("detail"))
+@dataclass(frozen=True)
+class TrialAttempt:
+    """One attempt as the trial record logs it: the candidate, its verdict (None: nothing parsed).
+
+    ``candidate``: the parsed JSON candidate as stored (None when it did not parse or was too long
+    to repeat beside ``raw``); ``tokens``/``times_s``: the language model's (in, out) tokens and
+    (generation, verification) wall times.
+    """
+
+    index: int
+    kind: AttemptKind
+    candidate: Any
+    check: CheckResult | None
+    parse_error: str | None = None
+    prompt: str | None = None
+    raw: str | None = None
+    repair: str | None = None
+    latency_s: float = 0.0
+    tokens: tuple[int, int] | None = None
+    times_s: tuple[float, float] | None = None
+
+    @property
+    def violations(self) -> tuple[Violation, ...]:
+        return () if self.check is None else self.check.violations
+
+    @property
+    def stored_plan(self) -> dict[str, Any] | None:
+        return self.candidate if isinstance(self.candidate, dict) else None
+
+    def to_json(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "index": self.index, "kind": self.kind, "prompt": self.prompt, "raw": self.raw,
+            "parse": {"ok": self.parse_error is None, "plan": self.stored_plan, "error": self.parse_error},
+            "violations": [violation_json(v) for v in self.violations],
+            "hallucinated": bool(self.check is not None and self.check.hallucination),
+            "repair": self.repair, "latency_s": round(max(0.0, self.latency_s), 6)}
+        if self.tokens is not None:
+            out["tokens_in"], out["tokens_out"] = self.tokens
+        if self.times_s is not None:
+            out["generation_s"], out["verification_s"] = (round(t, 6) for t in self.times_s)
+        return out
 
 
-def _attempt(index: int, kind: str, prompt: str | None, raw: str | None, plan: Any, error: str | None,
-             check: Any, repair: str | None = None, latency_s: float = 0.0) -> dict[str, Any]:
-    return {"index": index, "kind": kind, "prompt": prompt, "raw": raw,
-            "parse": {"ok": error is None, "plan": plan if isinstance(plan, dict) else None, "error": error},
-            "violations": [] if check is None else [violation_json(v) for v in check.violations],
-            "hallucinated": bool(check is not None and check.hallucination),
-            "repair": repair, "latency_s": round(max(0.0, latency_s), 6)}
+@dataclass(frozen=True)
+class Failure:
+    """Why a planner gave no plan: the stage (typed, set where it is known) and one line."""
+
+    stage: FailureStage
+    message: str
+
+    def to_json(self) -> dict[str, str]:
+        return {"stage": self.stage, "message": self.message}
 
 
-@dataclass
+@dataclass(frozen=True)
 class Decision:
-    """What planning produced for one planner: attempts, the accepted plan or the failure."""
+    """What planning produced for one planner: attempts, the accepted plan or the failure.
 
-    attempts: list[dict[str, Any]]
-    plan: dict[str, Any] | None
-    failure: dict[str, str] | None
-    final: Any  # the final candidate's CheckResult (None: nothing parsed)
+    Attributes:
+        final: the final candidate's verdict (None: nothing parsed).
+        written: the accepted plan as the language model wrote it (the record keeps it so).
+        extra: the record's ``planner_extra``.
+    """
+
+    attempts: tuple[TrialAttempt, ...]
+    plan: Plan | None
+    failure: Failure | None
+    final: CheckResult | None
     hallucination: bool
-    extra: dict[str, Any] = field(default_factory=dict)
+    extra: Mapping[str, Any] = field(default_factory=dict)
+    written: Mapping[str, Any] | None = None
+
+    @property
+    def plan_json(self) -> dict[str, Any] | None:
+        """The accepted plan as the trial record keeps it."""
+        if self.plan is None:
+            return None
+        return dict(self.written) if self.written is not None else self.plan.to_json()
+
+    def attempts_json(self) -> list[dict[str, Any]]:
+        return [a.to_json() for a in self.attempts]
 
 
-def errors_of(check: Any, category: str) -> list[Violation]:
+def errors_of(check: CheckResult, category: str) -> list[Violation]:
     return [v for v in check.violations if v.is_error and v.category == category]
 
 
-def plan_rules(facts: Any, rules: Any, verifier: Any, screening: Screening | None,
-               modules: Modules) -> Decision:
-    """Algorithm 1, verified; then (not inside planning: the rule planner cannot re-plan) screened."""
-    planner = RulePlanner(rules, verifier)
+def plan_trial(pspec: PlannerSpec, mode: str, seed: int, facts: FactSet, rules: RuleSet, verifier: Verifier,
+               screening: Screening | None, modules: Modules,
+               baseline: tuple[BaselineTrace, Plan] | None = None) -> Decision:
+    """Plan with ``pspec`` (``mode``: the ``--confidence`` mode) on ``facts``, screening with the
+    motion gate inside the planner; ``baseline``: Algorithm 1's decision on these same FACTs,
+    already solved (the trial's baseline), which the rule planner verifies instead of solving again."""
+    config = PlannerConfig(pspec.name, mode, llm=_llm_options(pspec, seed) if pspec.name == "llm" else None,
+                           backend=PrefixCachedBackend(llm_backend(_llm_fields(pspec, seed)), facts.to_text())
+                           if pspec.name == "llm" else None)
+    planner = make_planner(config, rules, verifier, screening.callback if screening is not None else None)
+    before = screening.seconds if screening is not None else 0.0
     t0 = time.perf_counter()
-    trace, typed = planner.decide(facts)
-    plan = typed.to_json()  # the trial record keeps plan JSON
-    modules.add("plan", time.perf_counter() - t0)
-    with modules.timed("verify"):
-        check = verifier.check(facts, plan)
-    extra = {"trace": trace.to_json()}
-    attempts = [_attempt(0, "generate", None, None, plan, None, check, latency_s=time.perf_counter() - t0)]
-    if not check.valid:
+    if baseline is not None and isinstance(planner, RulePlanner):
+        result = planner.verified(facts, *baseline)
+    else:
+        result = planner.plan(facts)
+    elapsed = time.perf_counter() - t0
+    gate_s = (screening.seconds - before) if screening is not None else 0.0
+    extras = result.extras
+    if isinstance(extras, RuleExtras):
+        # Algorithm 1's solve, when the baseline's is reused, is the trial's "baseline" time
+        modules.add("plan", 0.0 if baseline is not None else elapsed - gate_s)
+        if baseline is not None:
+            modules.add("verify", elapsed - gate_s)
+        return _rules(result, extras, elapsed)
+    if isinstance(extras, SolverExtras):
+        modules.add("plan", elapsed - gate_s)
+        return _solver(result, extras, facts, verifier)
+    if isinstance(extras, LanguageModelExtras):
+        return _language_model(result, extras, gate_s, modules)
+    raise TypeError(f"planner {result.planner!r} gave no extras record")
+
+
+def _rules(result: PlannerResult, extras: RuleExtras, elapsed_s: float) -> Decision:
+    """Algorithm 1, verified, then screened (the rule planner cannot re-plan: the gate's
+    violations join its one verdict)."""
+    check, plan = result.verification, result.plan
+    assert check is not None and plan is not None  # the rule planner always decides and verifies
+    extra = {"trace": extras.trace.to_json()}
+    attempts = (TrialAttempt(0, "generate", plan.to_json(), check, latency_s=elapsed_s),)
+    rule_errors = [v for v in check.errors if v.category != "feasibility"]  # the gate ran only on a valid plan
+    if rule_errors:
         msg = "; ".join(v.message for v in check.errors) or "rejected"
-        return Decision(attempts, None, {"stage": "verify", "message": f"the rule plan is invalid: {msg}"},
-                        check, check.hallucination, extra)
-    if screening is not None:
-        found = screening.violations(plan)
-        if found:
-            check = verifier.merged(check, found)  # the gate's violations join the one verdict
-            attempts[0]["violations"] = [violation_json(v) for v in check.violations]
+        return Decision(attempts, None, Failure("verify", f"the rule plan is invalid: {msg}"), check,
+                        check.hallucination, extra)
     return Decision(attempts, plan, None, check, check.hallucination, extra)
 
 
-def plan_asp(facts: Any, rules: Any, verifier: Any, screening: Screening | None, scene_json: Mapping[str, Any],
-             modules: Modules, group: str = "planner") -> Decision:
-    """The solver planner; each motion-gate rejection is a logged re-plan ("repair") attempt.
-
-    ``group``: the rule group it plans with (``planner_conservative`` with ``--confidence conservative``).
-    """
-    callback = screening.callback if screening is not None else None
-    planner = AspPlanner(rules, verifier, feasibility=callback, group=group)
-    before = screening.seconds if screening is not None else 0.0
-    t0 = time.perf_counter()
-    result = planner.plan(facts)
-    total = time.perf_counter() - t0
-    gate_s = (screening.seconds - before) if screening is not None else 0.0
-    modules.add("plan", total - gate_s)
-    replans = [r.to_json() for r in result.replans]
-    attempts = []
-    for k, r in enumerate(replans):
-        check = verifier.check(facts, r["plan"], extra=[_violation_from_json(v) for v in r["violations"]])
-        attempts.append(_attempt(k, "generate" if k == 0 else "repair", None, None, r["plan"], None, check,
-                                 repair="re-plan with the infeasible primitives forbidden"))
-    extra: dict[str, Any] = {"cost": None if result.cost is None else list(result.cost),
-             "preferences": None if result.preferences is None else dict(result.preferences)}
-    if result.fallback:  # why the plan is not the most preferred decision
-        extra["fallback"] = result.fallback
+def _solver(result: PlannerResult, extras: SolverExtras, facts: FactSet, verifier: Verifier) -> Decision:
+    """The solver planner; each motion-gate rejection is a logged re-plan ("repair") attempt."""
+    attempts: list[TrialAttempt] = []
+    for k, r in enumerate(extras.replans):
+        # verified for the record: a valid-by-construction plan may still carry the checks' warnings
+        replanned = verifier.check_plan(facts, r.plan, extra=r.violations)
+        attempts.append(TrialAttempt(k, "generate" if k == 0 else "repair", r.plan.to_json(), replanned,
+                                     repair=REPLAN))
+    extra: dict[str, Any] = {"cost": None if extras.cost is None else list(extras.cost),
+                             "preferences": dict(extras.preferences)}
+    if extras.fallback:  # why the plan is not the most preferred decision
+        extra["fallback"] = extras.fallback
     if result.plan is None:
         reason = str(result.failure or "no plan")
-        stage = "feasibility" if replans else "planner"
-        final = None
-        if attempts:
-            last = replans[-1]
-            final = verifier.check(facts, last["plan"], extra=[_violation_from_json(v) for v in last["violations"]])
-        return Decision(attempts, None, {"stage": stage, "message": reason}, final,
+        final = attempts[-1].check if attempts else None
+        return Decision(tuple(attempts), None, Failure("feasibility" if attempts else "planner", reason), final,
                         bool(final is not None and final.hallucination), extra)
     check = result.verification
-    attempts.append(_attempt(len(attempts), "generate" if not attempts else "repair", None, None,
-                             result.plan_json, None, check))
+    attempts.append(TrialAttempt(len(attempts), "generate" if not attempts else "repair", result.plan_json, check))
     if check is None or not check.valid:
-        return Decision(attempts, None, {"stage": "verify", "message": "the solver's plan failed verification"},
-                        check, bool(check is not None and check.hallucination), extra)
-    return Decision(attempts, result.plan_json, None, check, check.hallucination, extra)
+        return Decision(tuple(attempts), None, Failure("verify", "the solver's plan failed verification"), check,
+                        bool(check is not None and check.hallucination), extra)
+    return Decision(tuple(attempts), result.plan, None, check, check.hallucination, extra)
+
+
+def _language_model(result: PlannerResult, extras: LanguageModelExtras, gate_s: float, modules: Modules) -> Decision:
+    """Algorithm 2 with the language model: every attempt with its prompt, answer and repair."""
+    loop = tuple(a for a in extras.attempts if isinstance(a, Attempt))
+    if len(loop) != len(extras.attempts):
+        raise TypeError("the language-model planner's attempts must be agrilogic.planners.llm.loop.Attempt")
+    n = len(loop)
+    attempts = []
+    for k, a in enumerate(loop):
+        repair = "\n".join(f"- {p}" for p in a.problems()) if k + 1 < n else None
+        attempts.append(TrialAttempt(k, "generate" if k == 0 else "repair", a.stored_plan, a.verification,
+                                     a.parse_error, a.prompt, a.raw, repair, a.generation_s + a.verification_s,
+                                     (a.tokens_in, a.tokens_out), (a.generation_s, a.verification_s)))
+    modules.add("plan", sum(a.generation_s for a in loop[:1]))
+    if n > 1:
+        modules.add("repair", sum(a.generation_s for a in loop[1:]), calls=n - 1)
+    modules.add("verify", max(0.0, sum(a.verification_s for a in loop) - gate_s), calls=n)
+    extra = {"repairs": extras.repairs, "tokens_out": sum(a.tokens_out for a in loop),
+             "tokens_in": sum(a.tokens_in for a in loop)}
+    if result.plan is not None:
+        return Decision(tuple(attempts), result.plan, None, result.verification, extras.hallucination, extra,
+                        result.written)
+    last = loop[-1] if loop else None
+    stage: FailureStage
+    if last is None:
+        stage = "planner"
+    elif last.parse_failure is not None:
+        stage = "timeout" if last.parse_failure == "timeout" else "parse"
+    elif last.verification is not None and last.verification.errors and all(
+            v.category == "feasibility" for v in last.verification.errors):
+        stage = "feasibility"
+    else:
+        stage = "repair_budget" if n > 1 else "verify"
+    final = last.verification if last is not None else None
+    return Decision(tuple(attempts), None, Failure(stage, result.failure or "no plan"), final,
+                    extras.hallucination, extra)
 
 
 class PrefixCachedBackend:
@@ -176,54 +289,12 @@ class PrefixCachedBackend:
             llm.load_state(state)
 
 
-def plan_llm(facts: Any, verifier: Any, spec: PlannerSpec, seed: int, screening: Screening | None,
-             scene_json: Mapping[str, Any], modules: Modules) -> Decision:
-    """Algorithm 2 with the language model; the KV cache is cleared first (determinism)."""
-    opts = {k: v for k, v in spec.llm.items() if k in {f.name for f in dataclasses.fields(LLMOptions)}}
-    opts.update(decoding=spec.decoding or "free", seed=int(seed), log_path=None)
-    backend = PrefixCachedBackend(llm_backend(opts), facts.to_text())
-    callback = screening.callback if screening is not None else None
-    planner = LLMPlanner(LLMOptions(**opts), backend=backend, verifier=verifier, feasibility=callback)
-    before = screening.seconds if screening is not None else 0.0
-    outcome = planner.decide(facts)
-    gate_s = (screening.seconds - before) if screening is not None else 0.0
-    attempts = []
-    n = len(outcome.attempts)
-    gen_first = gen_repair = verify_s = 0.0
-    for k, a in enumerate(outcome.attempts):
-        if k == 0:
-            gen_first += a.generation_s
-        else:
-            gen_repair += a.generation_s
-        verify_s += a.verification_s
-        nxt = outcome.attempts[k + 1].prompt if k + 1 < n else None
-        repair = None
-        if nxt is not None:
-            repair = "\n".join(f"- {p}" for p in a.problems())
-        d = _attempt(k, "generate" if k == 0 else "repair", a.prompt, a.raw, a.stored_plan, a.parse_error,
-                     a.verification, repair=repair, latency_s=a.generation_s + a.verification_s)
-        d["tokens_in"], d["tokens_out"] = a.tokens_in, a.tokens_out
-        d["generation_s"], d["verification_s"] = round(a.generation_s, 6), round(a.verification_s, 6)
-        attempts.append(d)
-    modules.add("plan", gen_first)
-    if n > 1:
-        modules.add("repair", gen_repair, calls=n - 1)
-    modules.add("verify", max(0.0, verify_s - gate_s), calls=n)
-    extra = {"repairs": outcome.repairs,
-             "tokens_out": sum(a.tokens_out for a in outcome.attempts),
-             "tokens_in": sum(a.tokens_in for a in outcome.attempts)}
-    if outcome.plan is not None:
-        return Decision(attempts, outcome.plan, None, outcome.verification, outcome.hallucination, extra)
-    last = outcome.attempts[-1] if outcome.attempts else None
-    if last is None:
-        stage = "planner"
-    elif last.parse_error is not None:
-        stage = "timeout" if "exceeded" in last.parse_error or "answer within" in last.parse_error else "parse"
-    elif last.verification is not None and last.verification.errors and all(
-            v.category == "feasibility" for v in last.verification.errors):
-        stage = "feasibility"
-    else:
-        stage = "repair_budget" if n > 1 else "verify"
-    final = last.verification if last is not None else None
-    return Decision(attempts, None, {"stage": stage, "message": outcome.failure or "no plan"}, final,
-                    outcome.hallucination, extra)
+def _llm_fields(pspec: PlannerSpec, seed: int) -> dict[str, Any]:
+    """The campaign's language-model options: the spec's, its decoding and the trial's seed, no log."""
+    opts = {k: v for k, v in pspec.llm.items() if k in {f.name for f in dataclasses.fields(LLMOptions)}}
+    opts.update(decoding=pspec.decoding or "free", seed=int(seed), log_path=None)
+    return opts
+
+
+def _llm_options(pspec: PlannerSpec, seed: int) -> LLMOptions:
+    return LLMOptions(**_llm_fields(pspec, seed))

@@ -226,7 +226,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             t_planner = time.perf_counter()
             modules = shared.copy()
             scene_json, admitted, admitted_atoms, real_ids = first_view
-            made = decide(pspec, cfg, spec.seed, admitted, scene_json, rules, verifier, exec_config, arms, modules)
+            made = decide(pspec, cfg, spec.seed, admitted, scene_json, rules, verifier, exec_config, arms, modules,
+                          baseline=(trace, baseline_plan))  # Algorithm 1 solved once per trial
             second_json: dict[str, Any] | None = None
             if cfg.second_view and made.confidence is not None and made.confidence.withheld:
                 # --second-view: look again from an offset camera, fuse the two graphs, plan again
@@ -243,10 +244,10 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 second_json = {**second.to_json(), "first": first_conf.to_json(),
                                "outcome": None if made.confidence is None else made.confidence.outcome}
             screening, decision, feasibility, flags = made.screening, made.decision, made.feasibility, made.flags
-            conf, plan = made.confidence, made.plan
+            conf, plan = made.confidence, made.plan_json  # the record's form (made.plan: the typed Plan)
             execution: dict[str, Any]
             if plan is None:
-                stage = (decision.failure or {}).get("stage")
+                stage = decision.failure.stage if decision.failure is not None else None
                 execution = {"executed": False, "success": False,
                              "abort_reason": "infeasible" if stage == "feasibility" else "invalid_plan",
                              "exec_time_s": None, "effect": None, "safety_events": []}
@@ -299,14 +300,14 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                           "ground_truth": gt_graph, "predicted": predicted},
                 "facts": {"ground_truth": gt_atoms, "admitted": admitted_atoms, "gates": admitted.gates.to_json()},
                 "reference": reference,
-                "attempts": decision.attempts,
+                "attempts": decision.attempts_json(),
                 "plan": plan,
-                "failure": decision.failure,
+                "failure": None if decision.failure is None else decision.failure.to_json(),
                 "feasibility": feasibility,
                 "execution": execution,
                 "flags": flags,
                 "baseline": baseline,
-                "planner_extra": decision.extra,
+                "planner_extra": dict(decision.extra),
             }
             if conf is not None:
                 record["confidence"] = conf.to_json()

@@ -18,12 +18,12 @@ import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 from agrilogic.errors import AgrilogicError, BackendError, printable
 from agrilogic.planners.base import FeasibilityCallback
 from agrilogic.planners.llm import strict_json
-from agrilogic.planners.llm.backend import Generation
+from agrilogic.planners.llm.backend import BackendTimeout, Generation
 from agrilogic.planners.llm.prompt import Feedback
 from agrilogic.planners.llm_options import DEFAULT_MAX_REPAIRS
 from agrilogic.scene import Scene
@@ -40,6 +40,10 @@ MAX_PROBLEMS = 16
 #: A parsed candidate is stored beside its raw text only when the raw text is at most this
 #: long [characters]; a longer one is stored once, as ``raw`` (a plan of 8 actions is ~700).
 MAX_STORED_PLAN_CHARS = 16 * 1024
+
+#: Why an attempt has no parsed candidate: the backend's deadline passed, another backend fault,
+#: output stopped by the token bound, or output that is not one usable JSON value.
+ParseFailure = Literal["timeout", "backend", "length", "unparsed"]
 
 #: (prompt, attempt index) -> Generation; raises BackendError on a fault.
 Generate = Callable[[str, int], Generation]
@@ -64,6 +68,7 @@ class Attempt:
         verification: the verdict (feasibility violations merged in), or None if not verified.
         tokens_in, tokens_out: prompt and generated tokens.
         generation_s, verification_s: wall time of the backend call / of verification [s].
+        parse_failure: the kind of ``parse_error`` (None when the candidate parsed).
     """
 
     index: int
@@ -76,6 +81,7 @@ class Attempt:
     tokens_out: int = 0
     generation_s: float = 0.0
     verification_s: float = 0.0
+    parse_failure: ParseFailure | None = None
 
     @property
     def accepted(self) -> bool:
@@ -263,14 +269,16 @@ def _attempt(
         gen = generate(prompt, index)
     except BackendError as exc:
         elapsed = time.perf_counter() - started
-        return Attempt(index, prompt, "", None, f"backend: {exc.one_line()}", None,
-                       generation_s=elapsed)
+        return Attempt(index, prompt, "", None, f"backend: {exc.one_line()}", None, generation_s=elapsed,
+                       parse_failure="timeout" if isinstance(exc, BackendTimeout) else "backend")
     plan, error = parse_candidate(gen.text)
+    kind: ParseFailure = "unparsed"
     if error is not None and gen.finish_reason == "length":
         error = f"output over the length bound: stopped after {gen.tokens_out} tokens ({error})"
+        kind = "length"
     if error is not None:
         return Attempt(index, prompt, gen.text, None, error, None, gen.tokens_in,
-                       gen.tokens_out, gen.generation_s)
+                       gen.tokens_out, gen.generation_s, parse_failure=kind)
     started = time.perf_counter()
     verdict = check(plan)
     if verdict.valid and feasibility is not None:

@@ -17,7 +17,7 @@ from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
 from agrilogic.planners.asp import AspPlanner
-from agrilogic.planners.base import FeasibilityCallback, PlannerResult
+from agrilogic.planners.base import FeasibilityCallback, LanguageModelExtras, PlannerResult
 from agrilogic.planners.llm.backend import Backend, Generation, GenerationRequest
 from agrilogic.planners.llm.grammar import build_grammar, choice_text, ontology_vocabulary
 from agrilogic.planners.llm.http_backend import HttpBackend
@@ -223,8 +223,8 @@ class LLMPlanner:
         accepted = outcome.verification.plan if outcome.plan is not None and outcome.verification else None
         result = PlannerResult(
             planner=self.name, plan=accepted, verification=outcome.verification, failure=outcome.failure,
-            hallucination=outcome.hallucination, repairs=outcome.repairs, attempts=outcome.attempts,
-            llm=self.config(), written=outcome.plan if accepted is not None else None,
+            extras=LanguageModelExtras(outcome.attempts, outcome.hallucination, outcome.repairs, self.config()),
+            written=outcome.plan if accepted is not None else None,
         )
         if self.options.log_path:
             self._log(facts, result)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -13,10 +14,17 @@ pytest.importorskip("mujoco")
 
 from agrilogic.eval.records.log import record_from_json, record_validator  # noqa: E402
 from agrilogic.eval.trial import planning as trial_plan  # noqa: E402
+from agrilogic.eval.trial.resources import Modules  # noqa: E402
 from agrilogic.eval.trial.run import run_trial  # noqa: E402
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec  # noqa: E402
-from agrilogic.planners.llm.backend import Generation  # noqa: E402
+from agrilogic.facts import build_facts  # noqa: E402
+from agrilogic.planners.llm.backend import BackendFault, BackendTimeout, Generation  # noqa: E402
+from agrilogic.planners.rules import RulePlanner  # noqa: E402
+from agrilogic.scene import load_scene  # noqa: E402
+from agrilogic.solver.ruleset import RuleSet  # noqa: E402
+from agrilogic.verify import Verifier  # noqa: E402
 
+ROOT = Path(__file__).resolve().parents[3]
 SMALL = {"width": 160, "height": 90}
 PROXY_GT = TrialConfig(perception="gt", arms="proxy", **SMALL)
 
@@ -73,3 +81,44 @@ def test_llm_planning_failure_is_an_invalid_plan_abort(monkeypatch: pytest.Monke
     t = record_from_json(r)
     assert t.task_pred is None and t.abort_reason == "invalid_plan"
 
+
+
+class FailingBackend:
+    """Every attempt fails in the backend with ``error``."""
+
+    name = "failing"
+
+    def __init__(self, error: Exception) -> None:
+        self.error = error
+
+    def generate(self, request: Any) -> Generation:
+        raise self.error
+
+
+@pytest.mark.parametrize(("error", "stage"), [
+    (BackendTimeout("llama.cpp generation exceeded 5 s"), "timeout"),
+    (BackendTimeout("http://x/v1: no complete answer within 5 s"), "timeout"),
+    # a fault whose text happens to say "exceeded" is no timeout: the stage is the attempt's typed kind
+    (BackendFault("the answer exceeded the 4 MB response bound"), "parse"),
+])
+def test_the_failure_stage_is_the_attempts_typed_kind(monkeypatch: pytest.MonkeyPatch, error: Exception,
+                                                     stage: str) -> None:
+    monkeypatch.setattr(trial_plan, "llm_backend", lambda options: FailingBackend(error))
+    rules = RuleSet.load()
+    facts = build_facts(load_scene(ROOT / "examples" / "fig4_leaf_occlusion.json"))
+    d = trial_plan.plan_trial(PlannerSpec("llm", "free", {"max_repairs": 0}), "off", 5, facts, rules,
+                              Verifier(rules), None, Modules())
+    assert d.plan is None and d.failure is not None and d.failure.stage == stage
+    assert d.attempts_json()[0]["parse"]["error"].startswith("backend: ")
+
+
+def test_the_rule_planner_reuses_the_trials_baseline(monkeypatch: pytest.MonkeyPatch) -> None:
+    rules = RuleSet.load()
+    facts = build_facts(load_scene(ROOT / "examples" / "fig4_leaf_occlusion.json"))
+    baseline = RulePlanner(rules, Verifier(rules)).decide(facts)
+    solved: list[object] = []
+    monkeypatch.setattr(RulePlanner, "decide", lambda self, f: solved.append(f))  # must not be called
+    d = trial_plan.plan_trial(PlannerSpec("rules"), "off", 5, facts, rules, Verifier(rules), None, Modules(),
+                              baseline)
+    assert not solved and d.plan == baseline[1] and d.extra == {"trace": baseline[0].to_json()}
+    assert [v.code for v in d.attempts[0].violations] == [v.code for v in d.final.violations]  # type: ignore[union-attr]
