@@ -12,14 +12,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.gates import AdmissionConfig
-from agrilogic.scene import load_scene
+from agrilogic.scene import Scene, load_scene
 from agrilogic.threads import check_threads
 from perception.data.coco import drop_summary
 from perception.data.convert import export_scenes, import_scenes
@@ -47,18 +46,18 @@ def _run_dir(spec: str | None) -> Path:
     return resolve_model(spec)
 
 
-def _scenes_in(folder: str) -> list[Any]:
+def _scenes_in(folder: str) -> list[Scene]:
     p = Path(folder)
     if not p.is_dir():
         raise InputError(folder, "not a folder of scene JSONs")
     return [load_scene(f) for f in sorted(p.glob("*.json"))]
 
 
-def _write_scenes(scenes: Sequence[Any], out: str) -> int:
+def _write_scenes(scenes: Sequence[Scene | Mapping[str, object]], out: str) -> int:
     d = Path(out)
     d.mkdir(parents=True, exist_ok=True)
     for s in scenes:
-        raw = s.to_json() if hasattr(s, "to_json") else s
+        raw = s.to_json() if isinstance(s, Scene) else s
         (d / f"{raw['scene_id']}.json").write_text(json.dumps(raw, indent=1) + "\n", encoding="utf-8")
     print(f"wrote {len(scenes)} scenes to {d}")
     return 0
@@ -93,7 +92,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
             raise InputError(args.pred_scenes, f"no prediction for scene {missing[0]!r}")
         reports = [evaluate([ground_truth(g) for g in gts], [prediction_from_scene(preds[g.scene_id]) for g in gts],
                             m, cfg) for m in modes]
-        out: dict[str, Any] = {r.mode: r.to_json() for r in reports}
+        out: dict[str, object] = {r.mode: r.to_json() for r in reports}
         text = table6(reports, label="scenes") + "\n\n" + recall_table(reports)
     else:
         if not (args.checkpoint and args.data):

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -79,7 +78,7 @@ class EvalReport:
             100 * self.attributes.recall[ka], 100 * self.attributes.mean_recall[ka])
         return (od, oca, 100 * self.relations.recall[k], 100 * self.relations.mean_recall[k], *attr)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         return {
             "mode": self.mode,
             "num_images": self.num_images,

@@ -60,7 +60,7 @@ def default_vocab() -> Vocab:
     return Vocab.from_ontology()
 
 
-def _boxes(raw: Any, n: int) -> np.ndarray:
+def _boxes(raw: object, n: int) -> np.ndarray:
     arr = np.asarray(raw, dtype=np.float64).reshape(n, 4) if n else np.zeros((0, 4))
     return arr
 
@@ -195,7 +195,7 @@ def ground_truth(scene: Scene | Mapping[str, Any], vocab: Vocab | None = None) -
     )
 
 
-def _ignore_regions(raw: Any, where: str, vocab: Vocab) -> list[tuple[int, list[float], bool]]:
+def _ignore_regions(raw: object, where: str, vocab: Vocab) -> list[tuple[int, list[float], bool]]:
     """A scene's ``ignore_regions`` (:func:`perception.data.coco.read_coco`) as (class, box, crowd)."""
     if not isinstance(raw, list):
         raise InputError(where, "ignore_regions must be a list")

@@ -26,11 +26,14 @@ import tokenize
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
 from agrilogic.errors import InputError
+
+if TYPE_CHECKING:
+    from PIL.Image import Image as PilImage
 
 #: The most pixels (width x height) an image may have: 4096 x 4096.
 MAX_IMAGE_PIXELS = 4096 * 4096
@@ -168,7 +171,7 @@ def read_header(path: str | Path, where: str | None = None) -> ImageHeader:
         return ImageHeader(int(im.size[0]), int(im.size[1]), str(im.format))
 
 
-def _pillow_open(p: Path, where: str) -> Any:
+def _pillow_open(p: Path, where: str) -> PilImage:
     from PIL import Image, UnidentifiedImageError
 
     try:

@@ -28,7 +28,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -41,7 +41,10 @@ Table = Mapping[str, float]
 Confusion = Mapping[str, Mapping[str, float]]
 
 
-def _ro(d: Mapping[str, Any]) -> Mapping[str, Any]:
+_V = TypeVar("_V")
+
+
+def _ro(d: Mapping[str, _V]) -> Mapping[str, _V]:
     return MappingProxyType(dict(d))
 
 

@@ -20,7 +20,6 @@ counts it as 0 and divides by |R|, which is what SGG-Benchmark's ``SGMeanRecall`
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
@@ -90,7 +89,7 @@ class RecallResult:
     absent: tuple[str, ...]
     graph_constraint: bool = True
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         return {
             "graph_constraint": self.graph_constraint,
             "num_images": self.num_images,

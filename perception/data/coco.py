@@ -24,12 +24,12 @@ from perception.data.vocab_map import map_category, normalise_predicate
 CategoryMap = Mapping[str, tuple[str, str | None]]
 
 
-def _attr_tokens(value: Any, onto: Ontology) -> list[str]:
+def _attr_tokens(value: object, onto: Ontology) -> list[str]:
     """Ontology input tokens (colours, ripeness) found in a tool's attribute value."""
     allowed = set(onto.input_attribute_tokens)
     found: list[str] = []
     if isinstance(value, Mapping):
-        items: Iterable[Any] = [v if isinstance(v, str) else k for k, v in value.items() if v]
+        items: Iterable[object] = [v if isinstance(v, str) else k for k, v in value.items() if v]
     elif isinstance(value, list):
         items = value
     elif isinstance(value, str):
@@ -43,11 +43,11 @@ def _attr_tokens(value: Any, onto: Ontology) -> list[str]:
     return found
 
 
-def _number(value: Any) -> TypeGuard[int | float]:
+def _number(value: object) -> TypeGuard[int | float]:
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def _box(ann: Mapping[str, Any], where: str) -> list[float] | None:
+def _box(ann: Mapping[str, object], where: str) -> list[float] | None:
     """[x1, y1, x2, y2] from ``bbox`` ([x, y, w, h]) or else the polygon ``segmentation``.
 
     None: an empty box (w or h <= 0) and no polygon of positive extent (the caller counts it).
@@ -79,7 +79,7 @@ def _box(ann: Mapping[str, Any], where: str) -> list[float] | None:
     return None
 
 
-def _flag(ann: Mapping[str, Any], key: str, where: str) -> bool:
+def _flag(ann: Mapping[str, object], key: str, where: str) -> bool:
     value = ann.get(key, 0)
     if value in (0, 1, False, True) and not isinstance(value, float):
         return bool(value)
@@ -96,14 +96,14 @@ def _records(raw: Mapping[str, Any], key: str, path: Path) -> list[Mapping[str, 
     return items
 
 
-def _key(value: Any, where: str) -> int | str:
+def _key(value: object, where: str) -> int | str:
     """An id or image_id: an integer or a string (COCO's are integers)."""
     if isinstance(value, int | str) and not isinstance(value, bool):
         return value
     raise InputError(where, f"an id must be an integer or a string, got {str(value)[:40]!r}")
 
 
-def _relationships(path: Path) -> list[tuple[Any, Any, str]]:
+def _relationships(path: Path) -> list[tuple[int | str, int | str, str]]:
     if not path.exists():
         return []
     raw = read_json(path, "relationships file")
@@ -169,12 +169,12 @@ def read_coco(instances: str | Path, relationships_dir: str | Path | None = None
     for reason in DROP_REASONS:
         counts.setdefault(reason, 0)
     ignore = {str(c) for c in ignore_categories}
-    cats: dict[Any, tuple[str, str | None] | None] = {}
+    cats: dict[int | str, tuple[str, str | None] | None] = {}
     for k, c in enumerate(_records(raw, "categories", path)):
         name = str(c.get("name", ""))
         cid = _key(c.get("id"), f"{path}: categories[{k}].id")
         cats[cid] = None if name in ignore else map_category(name, f"{path}: category {name!r}", category_map)
-    by_image: dict[Any, list[Mapping[str, Any]]] = {}
+    by_image: dict[int | str, list[Mapping[str, Any]]] = {}
     for k, ann in enumerate(_records(raw, "annotations", path)):
         _key(ann.get("id"), f"{path}: annotations[{k}].id")
         by_image.setdefault(_key(ann.get("image_id"), f"{path}: annotations[{k}].image_id"), []).append(ann)

@@ -18,7 +18,6 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.gates import AdmissionConfig, admit
@@ -107,7 +106,7 @@ def read_custom_prediction(prediction: str | Path, info: str | Path, images_dir:
                 relations.append({"subject": s, "predicate": mapped_p[0], "object": o, "score": float(score)})
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(where, f"malformed prediction entry ({exc})") from None
-        raw: dict[str, Any] = {"scene_id": file.stem if file else f"image-{idx}", "objects": objects,
+        raw: dict[str, object] = {"scene_id": file.stem if file else f"image-{idx}", "objects": objects,
                                "relations": relations}
         if file is not None:
             raw["image"] = str(file)
@@ -123,7 +122,7 @@ def write_custom_prediction(scenes: Iterable[Scene], out_dir: str | Path, box_fr
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     classes, predicates = [BACKGROUND, *onto.classes], [BACKGROUND, *onto.relations]
-    result: dict[str, Any] = {}
+    result: dict[str, object] = {}
     files = []
     for n, scene in enumerate(scenes):
         objs = sorted(scene.objects, key=lambda o: -o.score)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -40,6 +40,16 @@ class CanopySpec:
     near_px: float = 6.0
 
 
+class _Part(TypedDict):
+    """One painted part: its class, pixel mask, colour, parent part and attribute token."""
+
+    cls: str
+    mask: np.ndarray
+    rgb: tuple[int, int, int]
+    parent: int | None
+    attr: str | None
+
+
 def _mask(size: tuple[int, int], draw: Any) -> np.ndarray:
     img = Image.new("L", size, 0)
     draw(ImageDraw.Draw(img))
@@ -51,7 +61,7 @@ def draw_canopy(seed: int, spec: CanopySpec | None = None) -> tuple[Image.Image,
     spec = spec or CanopySpec()
     rng = np.random.default_rng(seed)
     w, h = spec.width, spec.height
-    parts: list[dict[str, Any]] = []  # painting order
+    parts: list[_Part] = []  # painting order
 
     def add(cls: str, mask: np.ndarray, colour: tuple[int, int, int], parent: int | None,
             attr: str | None = None) -> int:
@@ -88,7 +98,7 @@ def draw_canopy(seed: int, spec: CanopySpec | None = None) -> tuple[Image.Image,
     return _render(parts, spec, rng, seed)
 
 
-def _render(parts: list[dict[str, Any]], spec: CanopySpec, rng: np.random.Generator,
+def _render(parts: list[_Part], spec: CanopySpec, rng: np.random.Generator,
             seed: int) -> tuple[Image.Image, dict[str, Any]]:
     w, h = spec.width, spec.height
     rgb = np.full((h, w, 3), (70, 65, 55), dtype=np.float64) + rng.normal(0, 8, (h, w, 3))
@@ -109,8 +119,9 @@ def _render(parts: list[dict[str, Any]], spec: CanopySpec, rng: np.random.Genera
     rels: set[tuple[int, str, int]] = set()
     for i in keep:
         full = parts[i]["mask"]
-        if parts[i]["parent"] in ids:
-            rels.add((ids[i], "attached_to", ids[parts[i]["parent"]]))
+        parent = parts[i]["parent"]
+        if parent is not None and parent in ids:
+            rels.add((ids[i], "attached_to", ids[parent]))
         for j in keep:
             if j == i:
                 continue

@@ -64,7 +64,7 @@ def write_vg(scenes: Iterable[Scene], out_dir: str | Path, splits: Mapping[str, 
     last_box: list[int] = []
     first_rel: list[int] = []
     last_rel: list[int] = []
-    image_data: list[dict[str, Any]] = []
+    image_data: list[dict[str, object]] = []
     for n, scene in enumerate(scenes):
         w, h = _size(scene)
         scale = BOX_SCALE / max(w, h)

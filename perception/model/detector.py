@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
-from typing import Any
 
 import torch
 from torch import nn
@@ -28,6 +27,7 @@ from torchvision.models.detection.backbone_utils import mobilenet_backbone, resn
 from torchvision.models.detection.faster_rcnn import FastRCNNPredictor, TwoMLPHead
 
 from agrilogic.errors import InputError
+from agrilogic.jsonio import JsonObject
 from perception.model.backbones import BACKBONES
 from perception.model.efficientnet import IMAGE_MEAN, IMAGE_STD, EfficientNetFPN
 
@@ -84,7 +84,7 @@ class DetectorConfig:
         default = {"resnet50": (600, 1000), "efficientnet_lite0": (360, 640)}.get(self.backbone, (320, 640))
         return (self.min_size or default[0], self.max_size or default[1])
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return asdict(self)
 
 
@@ -101,7 +101,7 @@ def build_detector(config: DetectorConfig) -> FasterRCNN:
         body = resnet_fpn_backbone(backbone_name="resnet50", weights=None, norm_layer=_norm(config.norm, 32),
                                    trainable_layers=5)
         anchors = AnchorGenerator(((32,), (64,), (128,), (256,), (512,)), (ASPECT_RATIOS,) * 5)
-        extra: dict[str, Any] = {}
+        extra: dict[str, list[float] | int] = {}
     elif config.backbone == "efficientnet_lite0":
         body = EfficientNetFPN(config.fpn_channels, config.pretrained, config.frozen_blocks)
         # four levels (strides 8, 16, 32 and the pooled 64), two sizes each; 8:1 for the tall thin stems

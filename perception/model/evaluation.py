@@ -14,7 +14,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -34,8 +33,8 @@ class ModelEvaluation:
     baseline: tuple[EvalReport, ...]
     ceiling: EvalReport | None = None
 
-    def to_json(self) -> dict[str, Any]:
-        out = {"model": {r.mode: r.to_json() for r in self.reports},
+    def to_json(self) -> dict[str, object]:
+        out: dict[str, object] = {"model": {r.mode: r.to_json() for r in self.reports},
                "frequency_baseline": {r.mode: r.to_json() for r in self.baseline}}
         if self.ceiling is not None:
             out["ceiling"] = self.ceiling.to_json()
@@ -97,7 +96,7 @@ class CocoEvaluation:
     matched_fruits: int
     colour_confusion: dict[str, dict[str, int]]
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         return {"mAP50": self.map50, "num_images": self.num_images, "num_fruits": self.num_fruits,
                 "fruit_map50": self.map50,
                 "colour_accuracy": self.colour_accuracy, "matched_fruits": self.matched_fruits,

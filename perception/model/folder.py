@@ -15,11 +15,15 @@ import json
 import math
 from dataclasses import dataclass, fields, is_dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import torch
 
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
 from agrilogic.errors import InputError
+from agrilogic.jsonio import JsonObject
 from perception.digest import CHECKPOINT, CONFIG, MAX_CHECKPOINT_BYTES, MAX_CONFIG_BYTES, read_verified
 from perception.model.packing import is_packed, unpack_state
 from perception.model.sgg import ModelConfig
@@ -42,12 +46,12 @@ class ModelFolder:
     """
 
     folder: Path
-    meta: dict[str, Any]
+    meta: JsonObject
     config: ModelConfig
     state: dict[str, torch.Tensor] | None
 
 
-def _check_value(value: Any, annotation: str, where: str) -> None:
+def _check_value(value: object, annotation: str, where: str) -> None:
     kinds = {part.strip() for part in annotation.split("|")}
     if value is None and "None" in kinds:
         return
@@ -66,7 +70,7 @@ def _check_value(value: Any, annotation: str, where: str) -> None:
         raise InputError(where, f"{str(value)[:40]!r} is not a {annotation} in [0, {MAX_CONFIG_INT}]")
 
 
-def _check_fields(cls: Any, raw: Any, where: str) -> None:
+def _check_fields(cls: type[DataclassInstance], raw: object, where: str) -> None:
     if not isinstance(raw, dict):
         raise InputError(where, f"expected an object, got {type(raw).__name__}")
     known = {f.name: f for f in fields(cls)}
@@ -75,13 +79,13 @@ def _check_fields(cls: Any, raw: Any, where: str) -> None:
             raise InputError(where, f"unknown setting {str(key)[:40]!r} (known: {', '.join(known)})")
         f = known[key]
         nested = f.default_factory() if callable(f.default_factory) else None
-        if nested is not None and is_dataclass(nested):
+        if nested is not None and is_dataclass(nested) and not isinstance(nested, type):  # a config instance
             _check_fields(type(nested), value, f"{where}.{key}")
         else:
             _check_value(value, str(f.type), f"{where}.{key}")
 
 
-def model_config(meta: Any, where: str) -> ModelConfig:
+def model_config(meta: object, where: str) -> ModelConfig:
     """The network configuration of a parsed ``config.json`` (``train.model``), every field checked.
 
     Raises:
@@ -102,7 +106,7 @@ def model_config(meta: Any, where: str) -> ModelConfig:
         raise InputError(where, f"train.model: {first_line(exc)}") from None
 
 
-def model_state(content: Any, where: str) -> dict[str, torch.Tensor]:
+def model_state(content: object, where: str) -> dict[str, torch.Tensor]:
     """The float state dict inside a loaded checkpoint (a training run's, a bare one or a packed one).
 
     Raises:

@@ -19,12 +19,13 @@ Eq. (15), s_ij = s_i * s_j * max_r P(r), is applied by the evaluator and the gat
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
+
+from agrilogic.jsonio import JsonObject
 
 
 @dataclass(frozen=True)
@@ -48,7 +49,7 @@ class MotifsConfig:
     rect: int = 27
     rect_channels: int | None = None
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return asdict(self)
 
 

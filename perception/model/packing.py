@@ -10,7 +10,7 @@ unpacked file itself, so its numbers include that effect.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, TypedDict, TypeGuard
 
 import torch
 
@@ -18,9 +18,23 @@ FORMAT = "agrilogic-int8-rows-v1"
 MIN_QUANTIZED = 65536
 
 
-def pack_state(state: dict[str, torch.Tensor]) -> dict[str, Any]:
+class PackedTensor(TypedDict):
+    """A large floating tensor packed: int8 rows and their fp16 scales."""
+
+    int8: torch.Tensor
+    scale: torch.Tensor
+
+
+class PackedState(TypedDict):
+    """:func:`pack_state`'s output (``format``: :data:`FORMAT`)."""
+
+    format: str
+    model: dict[str, torch.Tensor | PackedTensor]
+
+
+def pack_state(state: dict[str, torch.Tensor]) -> PackedState:
     """The state dict in the packed form (see the module docstring)."""
-    out: dict[str, Any] = {}
+    out: dict[str, torch.Tensor | PackedTensor] = {}
     for key, value in state.items():
         if not value.is_floating_point():
             out[key] = value
@@ -34,7 +48,7 @@ def pack_state(state: dict[str, torch.Tensor]) -> dict[str, Any]:
     return {"format": FORMAT, "model": out}
 
 
-def is_packed(state: Any) -> bool:
+def is_packed(state: object) -> TypeGuard[dict[str, Any]]:
     return isinstance(state, dict) and state.get("format") == FORMAT
 
 

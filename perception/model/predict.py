@@ -20,6 +20,7 @@ import torch
 
 from agrilogic.errors import InputError
 from agrilogic.gates import AdmissionConfig, admit
+from agrilogic.jsonio import JsonObject
 from agrilogic.ontology import Ontology
 from agrilogic.scene import scene_from_json
 from perception.graph import Prediction, default_vocab, scene_json
@@ -32,7 +33,7 @@ CHECKPOINT, CONFIG = "checkpoint.pt", "config.json"
 
 
 def load_model(checkpoint: str | Path, weights: str | Path | None = None,
-               device: str = "cpu") -> tuple[SceneGraphModel, dict[str, Any]]:
+               device: str = "cpu") -> tuple[SceneGraphModel, JsonObject]:
     """The model of a model folder (``config.json`` + ``checkpoint.pt``), optionally re-weighted.
 
     The folder is opened by :func:`~perception.model.folder.open_model_folder` (digests checked,

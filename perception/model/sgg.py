@@ -19,7 +19,7 @@ no profile sets it.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
@@ -27,10 +27,14 @@ import torch.nn.functional as F
 from torch import nn
 
 from agrilogic.errors import InputError
+from agrilogic.jsonio import JsonObject
 from perception.boxes import union_box
 from perception.model.attributes import ColourHead, colour_loss
 from perception.model.detector import DetectorConfig, build_detector, feature_dim, pool_channels, roi_features, roi_pool
 from perception.model.motifs import MotifsConfig, ObjectContext, RelationHead
+
+if TYPE_CHECKING:
+    from torchvision.models.detection.image_list import ImageList
 
 MODES = ("predcls", "sgcls", "sgdet")
 
@@ -50,7 +54,7 @@ class ModelConfig:
     max_objects: int = 40
     rel_candidates: int | None = None
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return {"detector": self.detector.to_json(), "motifs": self.motifs.to_json(),
                 **{k: getattr(self, k) for k in ("num_predicates", "num_colours", "relations", "sgdet_labels",
                                                  "max_pairs", "max_fg_pairs", "max_objects", "rel_candidates")}}
@@ -86,7 +90,7 @@ class SceneGraphModel(nn.Module):
 
     # -- shared pieces ---------------------------------------------------------------------
     def _backbone(self, images: list[torch.Tensor], targets: list[dict[str, torch.Tensor]] | None = None
-                  ) -> tuple[Any, list[dict[str, torch.Tensor]] | None, dict[str, torch.Tensor]]:
+                  ) -> tuple[ImageList, list[dict[str, torch.Tensor]] | None, dict[str, torch.Tensor]]:
         images_t, targets_t = self.detector.transform(images, targets)
         return images_t, targets_t, self.detector.backbone(images_t.tensors)
 
@@ -107,16 +111,16 @@ class SceneGraphModel(nn.Module):
         assert targets_t is not None
         return self.losses_from(images_t, targets_t, features, targets, generator, train_detector)
 
-    def losses_cached(self, cached: dict[str, torch.Tensor], images_t: Any, targets_t: list[dict[str, torch.Tensor]],
-                      targets: list[dict[str, torch.Tensor]], generator: torch.Generator | None = None,
-                      train_detector: bool = True) -> dict[str, torch.Tensor]:
+    def losses_cached(self, cached: dict[str, torch.Tensor], images_t: ImageList,
+                      targets_t: list[dict[str, torch.Tensor]], targets: list[dict[str, torch.Tensor]],
+                      generator: torch.Generator | None = None, train_detector: bool = True) -> dict[str, torch.Tensor]:
         """:meth:`losses` from the frozen trunk's cached output (``perception.model.cache``)."""
         features = self.detector.backbone.from_cached(cached)
         return self.losses_from(images_t, targets_t, features, targets, generator, train_detector)
 
-    def losses_from(self, images_t: Any, targets_t: list[dict[str, torch.Tensor]], features: dict[str, torch.Tensor],
-                    targets: list[dict[str, torch.Tensor]], generator: torch.Generator | None = None,
-                    train_detector: bool = True) -> dict[str, torch.Tensor]:
+    def losses_from(self, images_t: ImageList, targets_t: list[dict[str, torch.Tensor]],
+                    features: dict[str, torch.Tensor], targets: list[dict[str, torch.Tensor]],
+                    generator: torch.Generator | None = None, train_detector: bool = True) -> dict[str, torch.Tensor]:
         """The losses of Eq. (10) and the heads, once the images went through the backbone."""
         out: dict[str, torch.Tensor] = {}
         if train_detector:

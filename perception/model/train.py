@@ -15,6 +15,7 @@ import io
 import json
 import random
 import sys
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -24,6 +25,7 @@ import torch
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
+from agrilogic.jsonio import JsonObject
 from perception.data.coco import drop_summary
 from perception.data.scenes import load_samples
 from perception.digest import DIGEST, MAX_CHECKPOINT_BYTES, read_bounded, read_digest, read_verified, write_digest
@@ -84,7 +86,7 @@ class TrainConfig:
     def directory(self) -> Path:
         return Path(self.out_dir).expanduser() if self.out_dir else default_dir(self.name)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         raw = asdict(self)
         raw["model"] = self.model.to_json()
         raw["lr_steps"] = list(self.lr_steps)
@@ -104,7 +106,7 @@ def seed_everything(seed: int) -> torch.Generator:
     return torch.Generator().manual_seed(seed)
 
 
-def _checkpoint_bytes(state: dict[str, Any]) -> bytes:
+def _checkpoint_bytes(state: Mapping[str, object]) -> bytes:
     """``torch.save`` into memory, so the checkpoint goes to disk through the one atomic write."""
     buf = io.BytesIO()
     torch.save(state, buf)
@@ -241,7 +243,7 @@ def read_checkpoint(ckpt: Path) -> dict[str, Any]:
     return state
 
 
-def _resume(ckpt: Path, model: SceneGraphModel, opt: torch.optim.Optimizer, sched: Any,
+def _resume(ckpt: Path, model: SceneGraphModel, opt: torch.optim.Optimizer, sched: torch.optim.lr_scheduler.LRScheduler,
             generator: torch.Generator, device: torch.device) -> int:
     """Put a run's last checkpoint back in place; returns its step."""
     state = read_checkpoint(ckpt)

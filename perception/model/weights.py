@@ -11,7 +11,6 @@ from __future__ import annotations
 import io
 import warnings
 from pathlib import Path
-from typing import Any
 
 import torch
 
@@ -27,7 +26,7 @@ def first_line(exc: BaseException, limit: int = 160) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def load_tensor_file(source: bytes | Path, where: str) -> Any:
+def load_tensor_file(source: bytes | Path, where: str) -> object:
     """A ``.pt`` file's content, loaded as data only (``weights_only=True``).
 
     Args:
@@ -62,7 +61,7 @@ def _torch_reason(exc: BaseException) -> str:
     return f"cannot read weights: not a readable torch file ({type(exc).__name__}: {reason})"
 
 
-def load_state_into(module: torch.nn.Module, state: Any, where: str, strict: bool = True) -> None:
+def load_state_into(module: torch.nn.Module, state: object, where: str, strict: bool = True) -> None:
     """``module.load_state_dict(state)``, a mismatch as one line (torch's message lists every key).
 
     Raises:

@@ -59,7 +59,7 @@ class DepthView:
         return int(h), int(w)
 
     @staticmethod
-    def from_camera(depth_m: Any, camera: Mapping[str, Any]) -> DepthView:
+    def from_camera(depth_m: np.ndarray, camera: Mapping[str, Any]) -> DepthView:
         """From a scene's ``camera`` block (``fx``, ``fy``, ``cx``, ``cy``; other keys ignored)."""
         try:
             return DepthView(depth_m, *(float(camera[k]) for k in ("fx", "fy", "cx", "cy")))

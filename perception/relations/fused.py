@@ -61,7 +61,7 @@ class FusedWeights:
             raise InputError(path.name, f"not a fused-relation weights file ({exc})") from None
         return FusedWeights(weights, threshold, thresholds)
 
-    def to_json(self, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    def to_json(self, extra: Mapping[str, object] | None = None) -> dict[str, Any]:
         out: dict[str, Any] = dict(extra or {})
         out["threshold"] = self.threshold
         out["predicates"] = {p: dict(zip(FEATURES, (round(x, 6) for x in w), strict=True))

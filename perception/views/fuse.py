@@ -28,15 +28,26 @@ import copy
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Any
+from typing import Any, NotRequired, TypedDict
 
 import numpy as np
+
+from agrilogic.jsonio import JsonObject
 
 #: The largest distance [m] between two views' centres of one object, by class: a fruit's centre
 #: moves little between views (its box median depth); a leaf's or a stem's box centre shifts with
 #: the part of it in view.
 MATCH_M: Mapping[str, float] = MappingProxyType({"fruit": 0.05, "pedicel": 0.03, "leaf": 0.08, "stem": 0.08})
 RELATION_KEYS = ("subject", "predicate", "object")
+
+
+class RelationJson(TypedDict):
+    """A relation of a scene's JSON as the fusion writes it (``score`` when the view gave one)."""
+
+    subject: int
+    predicate: str
+    object: int
+    score: NotRequired[float]
 
 
 @dataclass(frozen=True)
@@ -55,7 +66,7 @@ class Fusion:
     added: tuple[tuple[int, int], ...]
     dropped: tuple[int, ...]
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         """The provenance (not the scene): what matched, what was added, what was left out."""
         return {"matched": [{"second": s, "first": f, "distance_m": round(d, 4)} for s, f, d in self.matched],
                 "added": [{"second": s, "fused": f} for s, f in self.added], "dropped": list(self.dropped)}
@@ -105,15 +116,15 @@ def _names(first: Mapping[str, Any], second: Mapping[str, Any],
     return names
 
 
-def _relations(scene: Mapping[str, Any], names: Mapping[int, int] | None = None) -> list[dict[str, Any]]:
-    out = []
+def _relations(scene: Mapping[str, Any], names: Mapping[int, int] | None = None) -> list[RelationJson]:
+    out: list[RelationJson] = []
     for r in scene.get("relations") or []:
         s, o = int(r["subject"]), int(r["object"])
         if names is not None:
             if s not in names or o not in names:
                 continue
             s, o = names[s], names[o]
-        rel = {"subject": s, "predicate": str(r["predicate"]), "object": o}
+        rel: RelationJson = {"subject": s, "predicate": str(r["predicate"]), "object": o}
         if r.get("score") is not None:
             rel["score"] = float(r["score"])
         out.append(rel)
@@ -163,13 +174,13 @@ def moved_object(obj: Mapping[str, Any], src: Mapping[str, Any], dst: Mapping[st
     return out
 
 
-def _union(relations: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+def _union(relations: Sequence[RelationJson]) -> list[RelationJson]:
     """One relation per (subject, predicate, object), the larger score (none given = 1)."""
-    best: dict[tuple[Any, ...], dict[str, Any]] = {}
+    best: dict[tuple[int, str, int], RelationJson] = {}
     for r in relations:
-        key = tuple(r[k] for k in RELATION_KEYS)
+        key = (r["subject"], r["predicate"], r["object"])  # RELATION_KEYS
         if key not in best or float(r.get("score", 1.0)) > float(best[key].get("score", 1.0)):
-            best[key] = dict(r)
+            best[key] = r.copy()
     return list(best.values())
 
 
