@@ -28,7 +28,7 @@ from agrilogic.sim.canopy import (
     get_scenario,
     place_canopy,
 )
-from agrilogic.sim.ground_truth import GTConfig, graph_block, graph_records, observe_scene
+from agrilogic.sim.ground_truth import GroundTruthGraph, GTConfig, graph_block, graph_records, observe_scene
 from agrilogic.sim.labels import RuleSheet, reference_labels
 from agrilogic.sim.mjcf import CompiledScene, compile_scene
 from agrilogic.sim.preview import draw_preview
@@ -62,7 +62,7 @@ class SimScene:
     data: object
     renderer: SceneRenderer
     obs: Observation
-    graph: dict[str, object]
+    graph: GroundTruthGraph
     labels: dict[str, object]
     gt_config: GTConfig = field(default_factory=GTConfig)
     sheet: RuleSheet = field(default_factory=RuleSheet)
@@ -70,7 +70,7 @@ class SimScene:
     def close(self) -> None:
         self.renderer.close()
 
-    def reobserve(self, scene_id: str | None = None) -> tuple[Observation, dict[str, object]]:
+    def reobserve(self, scene_id: str | None = None) -> tuple[Observation, GroundTruthGraph]:
         """Render again from the current state and regenerate ground truth, named ``scene_id``
         (default: the scene's own; an execution names the scene the plan was made on)."""
         import mujoco
@@ -158,7 +158,7 @@ def generate_scene(seed: int, scenario: str, width: int = 1280, height: int = 72
     return scene
 
 
-def _gt_id_image(obs: Observation, graph: dict[str, object]) -> np.ndarray:
+def _gt_id_image(obs: Observation, graph: GroundTruthGraph) -> np.ndarray:
     lut = np.zeros(int(obs.instance.max()) + 1, dtype=np.int32)
     for o in graph_records(graph, "objects"):
         lut[int(o["sim_part"])] = int(o["id"])

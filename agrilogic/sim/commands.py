@@ -50,10 +50,10 @@ def cmd_scene(args: argparse.Namespace) -> int:
         scene.close()
     lab = scene.labels
     print(f"{out}: {scene.graph['scene_id']} {args.scenario} variant "
-          f"{scene.graph['sim']['variant']}: task={lab['task']} "  # type: ignore[index]
+          f"{scene.graph['sim']['variant']}: task={lab['task']} "
           f"cooperation={lab['cooperation']} target={lab['target_id']} "
-          f"({len(scene.graph['objects'])} objects, "  # type: ignore[arg-type]
-          f"{len(scene.graph['relations'])} relations)")  # type: ignore[arg-type]
+          f"({len(scene.graph['objects'])} objects, "
+          f"{len(scene.graph['relations'])} relations)")
     return 0
 
 

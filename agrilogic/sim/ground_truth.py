@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, NotRequired, TypedDict
 
 import numpy as np
 
@@ -99,6 +99,22 @@ def _surface_distance(a: np.ndarray, b: np.ndarray) -> float:
     return float(max(0.0, d.min()))
 
 
+class GroundTruthGraph(TypedDict):
+    """The simulator's ground-truth scene graph: the core scene format plus the simulator's extras
+    (per object ``depth``, ``center_3d``, ``visible_fraction``, ``hidden_by``, ``sim_part``, ``plant``),
+    as a bundle's scene.json and a trial record's ``scene.ground_truth`` keep it. Where a plan's scene
+    is handed on it is an admitted :class:`agrilogic.scene.Scene` (agrilogic/sim/executable.py
+    ``look_scene``)."""
+
+    scene_id: str
+    image: str
+    camera: dict[str, Any]
+    objects: list[dict[str, Any]]
+    relations: list[dict[str, Any]]
+    gt_config: dict[str, Any]
+    sim: NotRequired[dict[str, Any]]  # how to regenerate the scene (agrilogic/sim/bundle.py)
+
+
 def build_scene_graph(
     scene: CompiledScene,
     data: object,
@@ -107,7 +123,7 @@ def build_scene_graph(
     mask_scale: int,
     scene_id: str,
     config: GTConfig = GTConfig(),
-) -> dict[str, object]:
+) -> GroundTruthGraph:
     """The core-format scene dict (plus ``visible_fraction``/``sim_part`` extras)."""
     canopy = scene.canopy
     inst = obs.instance
@@ -192,7 +208,7 @@ def _dedupe(relations: list[dict[str, object]]) -> list[dict[str, object]]:
 
 
 def observe_scene(renderer: SceneRenderer, data: object, scene_id: str,
-                  config: GTConfig = GTConfig()) -> tuple[Observation, dict[str, object]]:
+                  config: GTConfig = GTConfig()) -> tuple[Observation, GroundTruthGraph]:
     """Render one frame and its ground-truth scene graph (re-observation uses this too)."""
     obs = renderer.observe(data)
     ids, counts = np.unique(obs.instance[obs.instance > 0], return_counts=True)

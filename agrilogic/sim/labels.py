@@ -69,7 +69,7 @@ def _area(bbox: Any) -> int:
     return (x2 - x1) * (y2 - y1)
 
 
-def sheet_facts(graph: dict[str, object], canopy: Canopy,
+def sheet_facts(graph: Mapping[str, object], canopy: Canopy,
                 access: Mapping[int, AccessCheck] | None = None) -> str:
     """The ground-truth inputs of asp/reference.lp, one fact per line, sorted; ``access``:
     the approach-alone ray test per fruit (ground-truth id), written as ``sheet_access``."""
@@ -157,7 +157,7 @@ def reference_plan(task: str, target: int, flexible: list[int]) -> Plan:
     return Plan(task, target, bool(flexible), (*pushes, Action("approach", "primary", target)))
 
 
-def reference_labels(graph: dict[str, object], canopy: Canopy,
+def reference_labels(graph: Mapping[str, object], canopy: Canopy,
                      sheet: RuleSheet = RuleSheet(), gate: Any | None = None,
                      access: Mapping[int, AccessCheck] | None = None) -> dict[str, object]:
     """Task, cooperation flag and reference target for a ground-truth scene graph.

@@ -7,6 +7,7 @@ has a thick white box. A side panel lists the labels and the occlusion facts.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -20,7 +21,7 @@ CLASS_RGB = {"fruit": (255, 90, 60), "leaf": (60, 220, 90), "stem": (80, 160, 25
              "pedicel": (200, 120, 255)}
 
 
-def draw_preview(rgb: np.ndarray, graph: dict[str, object], labels: dict[str, object]) -> PILImage:
+def draw_preview(rgb: np.ndarray, graph: Mapping[str, object], labels: dict[str, object]) -> PILImage:
     """A PIL image: the annotated frame plus a 260-px text panel on the right."""
     from PIL import Image, ImageDraw
 

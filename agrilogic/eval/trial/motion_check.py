@@ -24,11 +24,6 @@ from motion.robot import RobotModel
 PROXY_RULE = "agrilogic/sim/executable.py:executable_reasons"
 
 
-def _typed(plan: Plan | Mapping[str, Any]) -> Plan:
-    # TODO(#30): the trial's callers hand a schema-valid plan's JSON until their plans are typed
-    return plan if isinstance(plan, Plan) else Plan.from_json(dict(plan))
-
-
 def _scene(scene: Scene | Mapping[str, Any]) -> Scene:
     # TODO(#30): decide() and the replay hand the scene's JSON until they hand the admitted Scene
     return scene if isinstance(scene, Scene) else scene_from_json(dict(scene), str(scene.get("scene_id", "scene")))
@@ -83,13 +78,12 @@ class Screening:
                 self.calls += 1
         return self._reports[plan]
 
-    def violations(self, plan: Plan | Mapping[str, Any]) -> tuple[Violation, ...]:
+    def violations(self, plan: Plan) -> tuple[Violation, ...]:
         """The feasibility violations of ``plan`` (errors and warnings)."""
-        typed = _typed(plan)
         if self.gate is None:
-            return self._proxy(typed)
+            return self._proxy(plan)
         try:
-            return tuple(self.screen_plan(typed).violations)
+            return tuple(self.screen_plan(plan).violations)
         except AgrilogicError as exc:
             return (unscreenable(exc),)
 
@@ -112,13 +106,12 @@ class Screening:
                 self.calls += 1
         return self._proxy_memo[plan]
 
-    def steps(self, plan: Plan | Mapping[str, Any]) -> list[dict[str, Any]]:
+    def steps(self, plan: Plan) -> list[dict[str, Any]]:
         """Per action: feasible, and (robot) IK / collision / path verdicts read off the codes."""
-        typed = _typed(plan)
-        found = [v for v in self.violations(typed) if v.is_error]
+        found = [v for v in self.violations(plan) if v.is_error]
         out = []
         robot = self.gate is not None
-        for k, a in enumerate(typed.actions):
+        for k, a in enumerate(plan.actions):
             mine = [v for v in found if v.step == k + 1]
             codes = {v.code for v in mine}
             out.append({

@@ -263,7 +263,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 execution = {"executed": False, "success": False, "abort_reason": None, "exec_time_s": None,
                              "effect": None, "safety_events": [], "skipped": True}
             else:
-                typed = Plan.from_json(plan)  # TODO(#30): the decision's plan typed (the planning half)
+                typed = made.plan  # the verifier's typed plan (``plan``: the record's written form of it)
+                assert typed is not None  # a plan_json is always the form of a typed plan
                 perceived = screening.scene  # the scene the plan was made and screened on, typed once
                 loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, typed,
                                    cfg.at_max_pushes)
