@@ -15,7 +15,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any
 
 import numpy as np
 
@@ -144,7 +143,7 @@ class Prediction:
     rel_pairs: np.ndarray
     rel_scores: np.ndarray
     colour_scores: np.ndarray | None = None
-    extras: Mapping[str, Any] = field(default_factory=dict)
+    extras: Mapping[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         n = len(self.labels)
@@ -168,7 +167,7 @@ class Prediction:
             raise InputError(self.image_id, "a predicted pair refers to an object index out of range")
 
 
-def ground_truth(scene: Scene | Mapping[str, Any], vocab: Vocab | None = None) -> GroundTruth:
+def ground_truth(scene: Scene | Mapping[str, object], vocab: Vocab | None = None) -> GroundTruth:
     """A checked core scene (or its raw JSON) as a :class:`GroundTruth`."""
     vocab = vocab or default_vocab()
     if not isinstance(scene, Scene):
@@ -212,7 +211,7 @@ def _ignore_regions(raw: object, where: str, vocab: Vocab) -> list[tuple[int, li
     return out
 
 
-def prediction_from_scene(scene: Scene | Mapping[str, Any], vocab: Vocab | None = None) -> Prediction:
+def prediction_from_scene(scene: Scene | Mapping[str, object], vocab: Vocab | None = None) -> Prediction:
     """A core scene read as a prediction: one predicate per relation, colours one-hot."""
     vocab = vocab or default_vocab()
     if not isinstance(scene, Scene):
@@ -247,7 +246,7 @@ def scene_json(
     image: str | None = None,
     object_ids: tuple[int, ...] | None = None,
     min_rel_score: float = 0.0,
-) -> dict[str, Any]:
+) -> dict[str, object]:
     """A prediction as a raw core scene (before the gates): one predicate per pair, the argmax.
 
     Colour is the argmax of ``colour_scores`` and is given to fruit only (Eq. 16 applies to
@@ -275,7 +274,7 @@ def scene_json(
             continue
         relations.append({"subject": int(ids[s]), "predicate": vocab.predicates[p], "object": int(ids[o]),
                           "score": round(float(np.clip(row[p], 0.0, 1.0)), 6)})
-    out: dict[str, Any] = {"scene_id": pred.image_id}
+    out: dict[str, object] = {"scene_id": pred.image_id}
     if image is not None:
         out["image"] = image
     out["objects"] = objects

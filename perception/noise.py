@@ -97,7 +97,7 @@ def _confuse(rng: np.random.Generator, token: str, table: Confusion) -> str:
     return token
 
 
-def perturb(scene: Scene, model: ErrorModel, seed: int, onto: Ontology | None = None) -> dict[str, Any]:
+def perturb(scene: Scene, model: ErrorModel, seed: int, onto: Ontology | None = None) -> dict[str, object]:
     """One imperfect version of ``scene`` (a raw core scene; same seed, same output)."""
     onto = onto or Ontology.load()
     rng = np.random.default_rng(seed)
@@ -160,7 +160,7 @@ def perturb(scene: Scene, model: ErrorModel, seed: int, onto: Ontology | None = 
         del obj["_true"]
     # a perturbed scene is no longer ground truth, whatever its source declared
     extras = {k: v for k, v in scene.extras.items() if k != GROUND_TRUTH_KEY}
-    out: dict[str, Any] = {"scene_id": scene.scene_id, **extras}
+    out: dict[str, object] = {"scene_id": scene.scene_id, **extras}
     out["objects"] = out_objects
     out["relations"] = [{"subject": s, "predicate": p, "object": o, "score": round(v, 6)}
                         for (s, p, o), v in sorted(relations.items())]
@@ -168,7 +168,7 @@ def perturb(scene: Scene, model: ErrorModel, seed: int, onto: Ontology | None = 
     return out
 
 
-def perturb_scene(scene: Scene | Mapping[str, Any], model: ErrorModel | str, seed: int,
+def perturb_scene(scene: Scene | Mapping[str, object], model: ErrorModel | str, seed: int,
                   onto: Ontology | None = None) -> Scene:
     """:func:`perturb`, with the model given by preset name or value, checked as a core scene."""
     if isinstance(model, str):

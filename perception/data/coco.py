@@ -272,7 +272,7 @@ def write_coco(scenes: Iterable[Scene], instances: str | Path, relationships_dir
             next_id += 1
             x1, y1, x2, y2 = obj["bbox"]
             cat = _category_of(obj, cat_ids)
-            ann: dict[str, Any] = {"id": new_id[obj["id"]], "image_id": n, "category_id": cat,
+            ann: dict[str, object] = {"id": new_id[obj["id"]], "image_id": n, "category_id": cat,
                                    "bbox": [x1, y1, x2 - x1, y2 - y1], "area": (x2 - x1) * (y2 - y1),
                                    "iscrowd": 0, "segmentation": []}
             colour = [a for a in obj["attributes"] if onto.kind_of(a) == "colour"]

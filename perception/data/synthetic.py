@@ -56,7 +56,7 @@ def _mask(size: tuple[int, int], draw: Any) -> np.ndarray:
     return np.asarray(img) > 0
 
 
-def draw_canopy(seed: int, spec: CanopySpec | None = None) -> tuple[Image.Image, dict[str, Any]]:
+def draw_canopy(seed: int, spec: CanopySpec | None = None) -> tuple[Image.Image, dict[str, object]]:
     """One canopy image (RGB) and its ground-truth scene in the core format (no ``image`` key)."""
     spec = spec or CanopySpec()
     rng = np.random.default_rng(seed)
@@ -99,7 +99,7 @@ def draw_canopy(seed: int, spec: CanopySpec | None = None) -> tuple[Image.Image,
 
 
 def _render(parts: list[_Part], spec: CanopySpec, rng: np.random.Generator,
-            seed: int) -> tuple[Image.Image, dict[str, Any]]:
+            seed: int) -> tuple[Image.Image, dict[str, object]]:
     w, h = spec.width, spec.height
     rgb = np.full((h, w, 3), (70, 65, 55), dtype=np.float64) + rng.normal(0, 8, (h, w, 3))
     owner = np.full((h, w), -1, dtype=np.int64)

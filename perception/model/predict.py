@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import torch
@@ -83,7 +82,7 @@ class Predictor:
         floor = self.gates.tau_det if gated else None
         return self.model.predict([image], mode, [gt] if gt is not None else None, pair_score_floor=floor)[0]
 
-    def scene(self, image_path: str | Path, scene_id: str | None = None) -> dict[str, Any]:
+    def scene(self, image_path: str | Path, scene_id: str | None = None) -> dict[str, object]:
         """The admitted scene (SGDet) of one image, as core-format JSON."""
         path = Path(image_path)
         image = load_image(path)

@@ -38,7 +38,7 @@ BOUNDS = {
     "agrilogic/cli": 1,  # explain --fix's text reads the fix's diff entries by key
     "agrilogic/solver": 0,
     "agrilogic/ros": 36,  # the scene, plan and motion JSON of a decision; a deserialised message
-    "perception": 51,  # scene JSON read and written by key (views, noise, graph, datasets), untyped h5py
+    "perception": 39,  # scene JSON read and written by key (views, noise, datasets), untyped h5py
 }
 
 #: The same for a folder's own modules, without its subfolders: ``agrilogic``'s top-level modules (parsed
