@@ -80,7 +80,7 @@ class Plan:
     def to_json(self) -> dict[str, Any]:
         actions = []
         for a in self.actions:
-            act: dict[str, Any] = {"primitive": a.primitive, "arm": a.arm, "object_id": a.object_id}
+            act: dict[str, str | int | float] = {"primitive": a.primitive, "arm": a.arm, "object_id": a.object_id}
             if a.displacement_m is not None:
                 act["displacement"] = a.displacement_m
             actions.append(act)

@@ -90,7 +90,7 @@ class Scene:
 
     def to_json(self) -> dict[str, Any]:
         """The scene back as JSON (extras included), e.g. for later stages or logs."""
-        out: dict[str, Any] = {"scene_id": self.scene_id, **dict(self.extras)}
+        out: dict[str, object] = {"scene_id": self.scene_id, **dict(self.extras)}
         out["objects"] = [
             {"id": o.id, "class": o.cls, "bbox": list(o.bbox_px), "score": o.score,
              "attributes": list(o.attributes), **dict(o.extras)}

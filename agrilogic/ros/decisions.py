@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NotRequired, TypedDict
 
 import numpy as np
 
@@ -26,6 +26,8 @@ from agrilogic.ros import topics as t
 
 if TYPE_CHECKING:
     from rosbags.typesys.store import Msg
+
+    from agrilogic.ros.pipeline import CameraJson
 
 #: Joint speed [rad/s] used to time a screened path's waypoints (agrilogic/sim/outcome.py's default).
 JOINT_SPEED_RAD_S = 1.0
@@ -39,14 +41,39 @@ POSE_RGBA = {"approach": (0.1, 0.5, 1.0, 1.0), "push_precontact": (1.0, 0.2, 0.8
              "push_end": (0.6, 0.1, 0.6, 1.0)}
 
 
-def _rgba(obj: Mapping[str, Any]) -> tuple[float, float, float, float]:
+#: An object of a decision's scene JSON: the keys the markers read (the scene schema's, and the
+#: optical-frame centre [m] that agrilogic/ros/pipeline.py:place_objects gives a placed one).
+_ObjectJson = TypedDict("_ObjectJson", {"class": str, "bbox": list[float], "attributes": NotRequired[list[str]],
+                                        "center_3d": NotRequired[list[float]]})
+
+
+class _GoalJson(TypedDict):
+    """A goal pose of a screened action: its label, position [m] and rotation in the base frame B."""
+
+    label: str
+    p_base_m: list[float]
+    R_base: list[list[float]]
+
+
+class _ActionJson(TypedDict):
+    goals: NotRequired[list[_GoalJson]]
+
+
+class _MotionJson(TypedDict):
+    """The keys the pose markers read of a decision's ``motion`` block (agrilogic/ros/pipeline.py:plan_frame)."""
+
+    T_base_camera: list[list[float]]
+    actions: NotRequired[list[_ActionJson]]
+
+
+def _rgba(obj: _ObjectJson) -> tuple[float, float, float, float]:
     if obj.get("class") == "fruit" and "red" not in obj.get("attributes", []):
         return UNRIPE_RGBA
     rgba = CLASS_RGBA.get(str(obj.get("class")), (0.8, 0.8, 0.8, 0.8))
     return rgba
 
 
-def _size_m(obj: Mapping[str, Any], camera: Mapping[str, Any]) -> float:
+def _size_m(obj: _ObjectJson, camera: CameraJson) -> float:
     x1, y1, x2, y2 = (float(v) for v in obj["bbox"])
     z = float(obj["center_3d"][2])
     return max(0.005, min(x2 - x1, y2 - y1) * z / float(camera.get("fx", 1.0)))
@@ -74,7 +101,7 @@ def object_markers(stamp: int, frame: str, scene: Mapping[str, Any]) -> list[Msg
     return out
 
 
-def pose_markers(stamp: int, frame: str, motion: Mapping[str, Any] | None) -> list[Msg]:
+def pose_markers(stamp: int, frame: str, motion: _MotionJson | None) -> list[Msg]:
     """The gate's goal poses as arrows along the tool axis, ending at the goal, in the optical frame."""
     if not motion:
         return []
@@ -155,7 +182,7 @@ def decision_messages(decision: Mapping[str, Any]) -> list[tuple[str, Msg]]:
     return out + trajectories(stamp, decision.get("motion"))
 
 
-def _feasibility(motion: Mapping[str, Any] | None) -> dict[str, object] | None:
+def _feasibility(motion: Mapping[str, object] | None) -> dict[str, object] | None:
     if not motion:
         return None
     return {"feasible": motion.get("feasible"), "violations": motion.get("violations", [])}

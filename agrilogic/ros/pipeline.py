@@ -103,13 +103,13 @@ class FrameDecision:
 
     stamp_ns: int
     frame_id: str
-    scene: dict[str, Any]
+    scene: dict[str, object]
     facts: FactSet
     result: PlannerResult
-    motion: dict[str, Any] | None
+    motion: dict[str, object] | None
     timings_ms: dict[str, float]
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         """Everything the decision topics carry (agrilogic/ros/decisions.py builds them from this)."""
         verdict = self.result.verification.to_json() if self.result.verification else None
         return {"stamp_ns": self.stamp_ns, "frame_id": self.frame_id, "scene": self.scene,
@@ -119,7 +119,7 @@ class FrameDecision:
                 "motion": self.motion, "timings_ms": {k: round(v, 1) for k, v in self.timings_ms.items()}}
 
 
-def place_objects(scene: dict[str, Any], depth_m: np.ndarray, camera: CameraModel) -> dict[str, Any]:
+def place_objects(scene: dict[str, Any], depth_m: np.ndarray, camera: CameraModel) -> dict[str, object]:
     """Give every object of ``scene`` (changed in place, returned) its depth and ``center_3d`` in the
     optical frame [m] from the depth image; an object with no depth reading keeps none."""
     k = camera.intrinsics
@@ -191,7 +191,7 @@ class FramePipeline:
             assert self.gate is not None  # the callback exists only with a gate
             return tuple(self.gate.as_callback()(plan, scene))
 
-    def predict(self, frame: Frame) -> dict[str, Any]:
+    def predict(self, frame: Frame) -> dict[str, object]:
         """The admitted scene of the frame's colour image: ``sgg predict``'s own Predictor and relation
         source (``--relations``; the depth-based ones read the frame's aligned depth image and the
         colour camera's intrinsics) on the image written losslessly (PNG), so both read exactly the

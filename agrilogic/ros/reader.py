@@ -97,7 +97,7 @@ class Recording:
     def deserialize_raw(self, raw: bytes, conn: Connection) -> object:
         return self._deserialize(raw, conn)
 
-    def _deserialize(self, raw: bytes, conn: Connection) -> Any:
+    def _deserialize(self, raw: bytes, conn: Connection) -> object:
         try:
             return self._reader.deserialize(raw, conn.msgtype)
         except Exception as exc:

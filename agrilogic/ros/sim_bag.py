@@ -124,7 +124,7 @@ def _robot_tree(model: MjModel, arm: set[str]) -> tuple[int, dict[str, int]]:
     return root, fixed
 
 
-def static_items(camera: Mapping[str, Any], recorder: JointRecorder | None) -> list[Item]:
+def static_items(camera: Mapping[str, object], recorder: JointRecorder | None) -> list[Item]:
     """/tf_static: base_link -> the optical frame (the scene's T_base_camera), and -> every robot
     link that does not move (the URDF's links outside the arms, as simulated)."""
     tfs = [m.transform(START_NS, t.BASE_FRAME, t.OPTICAL_FRAME, np.asarray(camera["T_base_camera"], dtype=float))]
@@ -153,8 +153,8 @@ def overview_items(frames: Sequence[np.ndarray], every_s: float) -> list[Item]:
     return out
 
 
-def write_trial(out: Path, bundle: Bundle, scene: Mapping[str, Any], plan: Mapping[str, Any],
-                outcome: Mapping[str, Any], recorder: JointRecorder | None, frames: Sequence[np.ndarray],
+def write_trial(out: Path, bundle: Bundle, scene: Mapping[str, Any], plan: Mapping[str, object],
+                outcome: Mapping[str, object], recorder: JointRecorder | None, frames: Sequence[np.ndarray],
                 frame_every_s: float, depth_encoding: str = "16UC1") -> Path:
     """Write the trial recording ``out`` (atomically; agrilogic/ros/writer.py): ``bundle``'s
     observation, the trial's ``scene``, ``plan`` and ``outcome`` (JSON), the recorded joints."""
@@ -173,7 +173,8 @@ def write_trial(out: Path, bundle: Bundle, scene: Mapping[str, Any], plan: Mappi
     return write_recording(out, items)
 
 
-def trial_decision(scene: Mapping[str, Any], plan: Mapping[str, Any], outcome: Mapping[str, Any]) -> dict[str, Any]:
+def trial_decision(scene: Mapping[str, Any], plan: Mapping[str, object], outcome: Mapping[str, object]
+                   ) -> dict[str, object]:
     """The decision topics' content for a simulated trial: the scene and plan it ran, the
     verifier's verdict (asp/verify/*.lp) on them, and the execution's outcome."""
     from agrilogic.facts import build_facts

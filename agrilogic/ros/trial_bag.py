@@ -42,8 +42,8 @@ def joints_while(sim: SimScene, on: bool) -> Iterator[JointRecorder | None]:
         yield recorder
 
 
-def record_decision(record: Mapping[str, Any], scene: Mapping[str, Any], facts_asp: str,
-                    stamp_ns: int) -> dict[str, Any]:
+def record_decision(record: Mapping[str, Any], scene: Mapping[str, object], facts_asp: str,
+                    stamp_ns: int) -> dict[str, object]:
     """The decision topics' content of one trial record (agrilogic/schemas/trial.schema.json)."""
     attempts = list(record.get("attempts") or [])
     violations = list(attempts[-1].get("violations", [])) if attempts else []
@@ -64,7 +64,7 @@ def record_decision(record: Mapping[str, Any], scene: Mapping[str, Any], facts_a
 
 
 def write_trial_bags(folder: Path, rgb: np.ndarray, depth_m: np.ndarray, camera: Mapping[str, Any],
-                     scene: Mapping[str, Any], facts_asp: str, records: Sequence[Mapping[str, Any]],
+                     scene: Mapping[str, object], facts_asp: str, records: Sequence[Mapping[str, Any]],
                      joints: Mapping[str, JointRecorder | None] | None = None) -> list[Path]:
     """Write ``folder/bag/<label>/`` for each record (module docstring); returns the recordings' paths.
 

@@ -14,7 +14,7 @@ import json
 import math
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, TypeGuard
+from typing import Any, TypedDict, TypeGuard
 
 from agrilogic.errors import InputError
 from agrilogic.ontology import Ontology
@@ -22,6 +22,8 @@ from agrilogic.scene import Scene, read_json, scene_from_json
 from perception.data.vocab_map import map_category, normalise_predicate
 
 CategoryMap = Mapping[str, tuple[str, str | None]]
+#: The keys :func:`_category_of` reads of a scene's object (its JSON, :meth:`agrilogic.scene.Scene.to_json`).
+_CocoObject = TypedDict("_CocoObject", {"class": str, "attributes": list[str]})
 
 
 def _attr_tokens(value: object, onto: Ontology) -> list[str]:
@@ -86,7 +88,7 @@ def _flag(ann: Mapping[str, object], key: str, where: str) -> bool:
     raise InputError(where, f"{key} must be 0 or 1, got {str(value)[:40]!r}")
 
 
-def _records(raw: Mapping[str, Any], key: str, path: Path) -> list[Mapping[str, Any]]:
+def _records(raw: Mapping[str, object], key: str, path: Path) -> list[Mapping[str, Any]]:
     items = raw.get(key, [])
     if not isinstance(items, list):
         raise InputError(f"{path}: {key}", f"must be a list, got {type(items).__name__}")
@@ -207,7 +209,7 @@ def read_coco(instances: str | Path, relationships_dir: str | Path | None = None
                 attrs.insert(0, colour)
             if cls not in onto.ripeness_classes:
                 attrs = [a for a in attrs if onto.kind_of(a) != "ripeness"]
-            obj: dict[str, Any] = {"id": ann["id"], "class": cls, "bbox": box, "attributes": attrs}
+            obj: dict[str, object] = {"id": ann["id"], "class": cls, "bbox": box, "attributes": attrs}
             if "score" in ann:
                 obj["score"] = ann["score"]
             objects.append(obj)
@@ -232,7 +234,7 @@ def read_coco(instances: str | Path, relationships_dir: str | Path | None = None
     return scenes
 
 
-def _category_of(obj: Mapping[str, Any], categories: Mapping[tuple[str, str | None], int]) -> int:
+def _category_of(obj: _CocoObject, categories: Mapping[tuple[str, str | None], int]) -> int:
     colour = next((a for a in obj.get("attributes", []) if (obj["class"], a) in categories), None)
     return categories.get((obj["class"], colour), categories.get((obj["class"], None), 0))
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypedDict
+from typing import Protocol, TypedDict
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -50,7 +50,18 @@ class _Part(TypedDict):
     attr: str | None
 
 
-def _mask(size: tuple[int, int], draw: Any) -> np.ndarray:
+#: One drawn object of the scene's JSON.
+_DrawnObject = TypedDict("_DrawnObject", {"id": int, "class": str, "bbox": list[int], "score": float,
+                                          "attributes": list[str]})
+
+
+class _Paint(Protocol):
+    """Paints one part (value 1) on a mask's drawing context."""
+
+    def __call__(self, draw: ImageDraw.ImageDraw, /) -> None: ...
+
+
+def _mask(size: tuple[int, int], draw: _Paint) -> np.ndarray:
     img = Image.new("L", size, 0)
     draw(ImageDraw.Draw(img))
     return np.asarray(img) > 0
@@ -112,9 +123,10 @@ def _render(parts: list[_Part], spec: CanopySpec, rng: np.random.Generator,
     objects = []
     for k in keep:
         ys, xs = np.nonzero(visible[k])
-        obj: dict[str, Any] = {"id": ids[k], "class": parts[k]["cls"],
-                               "bbox": [int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1],
-                               "score": 1.0, "attributes": [parts[k]["attr"]] if parts[k]["attr"] else []}
+        attr = parts[k]["attr"]
+        obj: _DrawnObject = {"id": ids[k], "class": parts[k]["cls"],
+                             "bbox": [int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1],
+                             "score": 1.0, "attributes": [attr] if attr else []}
         objects.append(obj)
     rels: set[tuple[int, str, int]] = set()
     for i in keep:

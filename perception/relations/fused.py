@@ -25,7 +25,6 @@ import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -61,13 +60,14 @@ class FusedWeights:
             raise InputError(path.name, f"not a fused-relation weights file ({exc})") from None
         return FusedWeights(weights, threshold, thresholds)
 
-    def to_json(self, extra: Mapping[str, object] | None = None) -> dict[str, Any]:
-        out: dict[str, Any] = dict(extra or {})
+    def to_json(self, extra: Mapping[str, object] | None = None) -> dict[str, object]:
+        out: dict[str, object] = dict(extra or {})
         out["threshold"] = self.threshold
-        out["predicates"] = {p: dict(zip(FEATURES, (round(x, 6) for x in w), strict=True))
-                             for p, w in sorted(self.weights.items())}
+        predicates = {p: dict(zip(FEATURES, (round(x, 6) for x in w), strict=True))
+                      for p, w in sorted(self.weights.items())}
+        out["predicates"] = predicates
         for p, t in self.thresholds.items():
-            out["predicates"][p]["threshold"] = round(float(t), 6)
+            predicates[p]["threshold"] = round(float(t), 6)
         return out
 
 

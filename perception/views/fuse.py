@@ -144,7 +144,26 @@ def align_view(first: Mapping[str, Any], second: Mapping[str, Any],
     return out, matches
 
 
-def moved_object(obj: Mapping[str, Any], src: Mapping[str, Any], dst: Mapping[str, Any]) -> dict[str, Any] | None:
+class CameraJson(TypedDict):
+    """A view's ``camera`` block as the fusion reads it: intrinsics [px], its pose in B [4x4, m]."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    T_base_camera: list[list[float]]
+    width: NotRequired[int]
+    height: NotRequired[int]
+
+
+class PlacedObjectJson(TypedDict):
+    """The keys :func:`moved_object` reads of an object (its other keys are copied as they are)."""
+
+    bbox: list[float]
+    center_3d: list[float]
+
+
+def moved_object(obj: PlacedObjectJson, src: CameraJson, dst: CameraJson) -> dict[str, object] | None:
     """``obj`` of the view with camera ``src`` expressed in camera ``dst`` (both ``camera``
     blocks): centre and depth moved (Eq. 25 and its inverse), box corners back-projected at the
     object's depth (Eq. 24), moved and projected, clipped to ``dst``'s image. None when the centre
@@ -213,7 +232,7 @@ def fuse_views(first: Mapping[str, Any], second: Mapping[str, Any],
     return Fusion(fused, tuple((j, i, d) for j, (i, d) in sorted(matches.items())), tuple(added), tuple(dropped))
 
 
-def with_unseen(view: Mapping[str, Any], earlier: Mapping[str, Any]) -> dict[str, Any]:
+def with_unseen(view: Mapping[str, Any], earlier: Mapping[str, Any]) -> dict[str, object]:
     """``view`` (already under ``earlier``'s ids, :func:`align_view`) plus ``earlier``'s objects it
     does not hold, moved into its camera (:func:`moved_object`; kept as they were when they fall
     outside it), without relations."""

@@ -37,14 +37,14 @@ BOUNDS = {
     "agrilogic/eval/campaign": 17,
     "agrilogic/cli": 1,  # explain --fix's text reads the fix's diff entries by key
     "agrilogic/solver": 0,
-    "agrilogic/ros": 36,  # the scene, plan and motion JSON of a decision; a deserialised message
-    "perception": 39,  # scene JSON read and written by key (views, noise, datasets), untyped h5py
+    "agrilogic/ros": 16,  # the scene, plan and motion JSON of a decision; a deserialised message
+    "perception": 27,  # scene JSON read and written by key (views, noise, datasets), untyped h5py
 }
 
 #: The same for a folder's own modules, without its subfolders: ``agrilogic``'s top-level modules (parsed
 #: JSON from jsonio.loads, a plan's and a scene's JSON, the scene's extras, which later stages read by key).
 OWN_BOUNDS = {
-    "agrilogic": 16,
+    "agrilogic": 14,
 }
 
 SOURCE = '''"""Any in a docstring is no use."""
