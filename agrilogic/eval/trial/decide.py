@@ -21,6 +21,7 @@ from agrilogic.facts import FactSet
 from agrilogic.plan import Plan
 from agrilogic.planners.base import BaselineTrace
 from agrilogic.sim.outcome import ExecConfig
+from agrilogic.sim.robot_plan import Arms
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import CheckResult, Verifier
 
@@ -65,7 +66,7 @@ def validity_flags(final: CheckResult | None, hallucination: bool) -> dict[str, 
 
 
 def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: FactSet, scene_json: Mapping[str, Any],
-           rules: RuleSet, verifier: Verifier, exec_config: ExecConfig, arms: Any | None, modules: Modules,
+           rules: RuleSet, verifier: Verifier, exec_config: ExecConfig, arms: Arms | None, modules: Modules,
            baseline: tuple[BaselineTrace, Plan] | None = None) -> Decided:
     """Plan with ``pspec`` on ``admitted`` (``scene_json``: the geometry the gate screens on);
     ``baseline``: Algorithm 1's decision on ``admitted``, already solved (the rule planner reuses it)."""

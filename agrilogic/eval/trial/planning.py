@@ -16,10 +16,12 @@ from agrilogic.eval.trial.motion_check import Screening
 from agrilogic.eval.trial.resources import MODEL_CACHE, Modules, llm_backend
 from agrilogic.eval.trial.spec import PlannerSpec
 from agrilogic.facts import FactSet
+from agrilogic.jsonio import JsonValue
 from agrilogic.plan import Plan
 from agrilogic.planners.base import BaselineTrace, LanguageModelExtras, PlannerResult, RuleExtras, SolverExtras
 from agrilogic.planners.factory import PlannerConfig, make_planner
 from agrilogic.planners.llm import LLMOptions
+from agrilogic.planners.llm.backend import Backend, Generation, GenerationRequest
 from agrilogic.planners.llm.loop import Attempt
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.solver.ruleset import RuleSet
@@ -50,7 +52,7 @@ class TrialAttempt:
 
     index: int
     kind: AttemptKind
-    candidate: Any
+    candidate: JsonValue
     check: CheckResult | None
     parse_error: str | None = None
     prompt: str | None = None
@@ -132,9 +134,11 @@ def plan_trial(pspec: PlannerSpec, mode: str, seed: int, facts: FactSet, rules: 
     """Plan with ``pspec`` (``mode``: the ``--confidence`` mode) on ``facts``, screening with the
     motion gate inside the planner; ``baseline``: Algorithm 1's decision on these same FACTs,
     already solved (the trial's baseline), which the rule planner verifies instead of solving again."""
-    config = PlannerConfig(pspec.name, mode, llm=_llm_options(pspec, seed) if pspec.name == "llm" else None,
-                           backend=PrefixCachedBackend(llm_backend(_llm_fields(pspec, seed)), facts.to_text())
-                           if pspec.name == "llm" else None)
+    config = PlannerConfig(pspec.name, mode)
+    if pspec.name == "llm":  # its options and backend (the one process-wide model, a fixed start state)
+        fields = _llm_fields(pspec, seed)
+        config = dataclasses.replace(config, llm=LLMOptions(**fields),
+                                     backend=PrefixCachedBackend(llm_backend(fields), facts.to_text()))
     planner = make_planner(config, rules, verifier, screening.callback if screening is not None else None)
     before = screening.seconds if screening is not None else 0.0
     t0 = time.perf_counter()
@@ -247,7 +251,7 @@ class PrefixCachedBackend:
     it. Repairs of the same decision then reuse the cache as usual.
     """
 
-    def __init__(self, inner: Any, facts_text: str) -> None:
+    def __init__(self, inner: Backend, facts_text: str) -> None:
         self.inner = inner
         self.name = getattr(inner, "name", type(inner).__name__)
         self.model_path = getattr(inner, "model_path", None)
@@ -256,7 +260,7 @@ class PrefixCachedBackend:
         if hasattr(inner, "grammar"):
             self.grammar = inner.grammar
 
-    def generate(self, request: Any) -> Any:
+    def generate(self, request: GenerationRequest) -> Generation:
         if self._first:
             self._first = False
             self._restore(request.prompt)
@@ -268,10 +272,10 @@ class PrefixCachedBackend:
             return  # an HTTP backend: nothing local to reset
         llm.reset()
         cut = prompt.find(self.facts_text)
-        if cut <= 0 or not all(hasattr(llm, a) for a in ("save_state", "load_state", "eval")):
+        tokens = getattr(self.inner, "prompt_tokens", None)  # the in-process backend's tokenizer
+        if cut <= 0 or tokens is None or not all(hasattr(llm, a) for a in ("save_state", "load_state", "eval")):
             return
-        full = self.inner.prompt_tokens(prompt)
-        head = self.inner.prompt_tokens(prompt[:cut])
+        full, head = tokens(prompt), tokens(prompt[:cut])
         n = 0
         for a, b in zip(full, head, strict=False):
             if a != b:
@@ -294,7 +298,3 @@ def _llm_fields(pspec: PlannerSpec, seed: int) -> dict[str, Any]:
     opts = {k: v for k, v in pspec.llm.items() if k in {f.name for f in dataclasses.fields(LLMOptions)}}
     opts.update(decoding=pspec.decoding or "free", seed=int(seed), log_path=None)
     return opts
-
-
-def _llm_options(pspec: PlannerSpec, seed: int) -> LLMOptions:
-    return LLMOptions(**_llm_fields(pspec, seed))

@@ -15,7 +15,7 @@ from typing import Any
 from agrilogic.eval.trial.spec import TrialConfig, resolve_checkpoint
 from agrilogic.gates import AdmissionConfig
 from agrilogic.planners.llm import LLMOptions, make_backend
-from agrilogic.sim.robot_plan import load_arms
+from agrilogic.sim.robot_plan import Arms, load_arms
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
 
@@ -37,25 +37,27 @@ def clear_caches() -> None:
 
 
 def robot_arms(robot: str | None, push_direction: str = "clearing",
-               tool_tilts_deg: tuple[float, ...] | None = None) -> Any:
+               tool_tilts_deg: tuple[float, ...] | None = None) -> Arms:
     """The trial's robot, its gate set up as the campaign says (the reference sheet's
     gate and cart placement screen with the same settings as the planners' plans)."""
-    def make() -> Any:
-        arms = _cached(("arms", robot), lambda: load_arms(robot, 0))  # the model, loaded once
+    def make() -> Arms:
+        arms: Arms = _cached(("arms", robot), lambda: load_arms(robot, 0))  # the model, loaded once
         config = dataclasses.replace(arms.gate.config, push_direction=push_direction)
         if tool_tilts_deg is not None:
             config = dataclasses.replace(config, tool_tilts_deg=tuple(tool_tilts_deg))
         return dataclasses.replace(arms, gate=dataclasses.replace(arms.gate, config=config))
 
-    return _cached(("arms", robot, push_direction, tool_tilts_deg), make)
+    made: Arms = _cached(("arms", robot, push_direction, tool_tilts_deg), make)
+    return made
 
 
-def rules_and_verifier(cfg: TrialConfig) -> Any:
-    def make() -> Any:
+def rules_and_verifier(cfg: TrialConfig) -> tuple[RuleSet, Verifier]:
+    def make() -> tuple[RuleSet, Verifier]:
         rules = RuleSet.load(list(cfg.rules), list(cfg.constants))
         return rules, Verifier(rules)
 
-    return _cached(("rules", cfg.rules, cfg.constants), make)
+    made: tuple[RuleSet, Verifier] = _cached(("rules", cfg.rules, cfg.constants), make)
+    return made
 
 
 def llm_backend(options: Mapping[str, Any]) -> Any:
