@@ -1,5 +1,11 @@
 """A campaign's progress: tqdm when installed, else one plain line per finished trial, with the
-running DA, CDA, V_plan and ASR of every planner."""
+running DA, CDA, V_plan and ASR of every planner.
+
+The running rates count the :class:`~agrilogic.eval.records.record.TrialRecord` that the runner built
+when it checked the record (:func:`agrilogic.eval.campaign.runner.validate_record`): the indicators
+of Eqs. (34)-(35) and ASR as the report computes them, so a perceived target is compared by the
+ground-truth object it shows, as in the report.
+"""
 
 from __future__ import annotations
 
@@ -8,8 +14,7 @@ import time
 from collections.abc import Iterable, Sequence
 from typing import Protocol, TextIO
 
-from agrilogic.eval.records.log_writer import record_key
-from agrilogic.eval.records.trial_json import TrialJson
+from agrilogic.eval.records.record import TrialRecord
 
 
 class _Bar(Protocol):
@@ -28,17 +33,14 @@ class RunningMetrics:
     def __init__(self) -> None:
         self.stats: dict[str, dict[str, int]] = {}
 
-    def add(self, record: TrialJson) -> None:
-        label = record_key(record)[1]
+    def add(self, record: TrialRecord) -> None:
+        label = record.planner or "?"
         s = self.stats.setdefault(label, {"n": 0, "da": 0, "cda": 0, "valid": 0, "asr": 0})
-        ref, plan, flags = record["reference"], record.get("plan"), record["flags"]
-        coop = bool(plan and plan["cooperation"])
         s["n"] += 1
-        s["cda"] += coop == bool(ref["cooperation"])
-        s["da"] += bool(plan and plan["task"] == ref["task"] and coop == bool(ref["cooperation"])
-                        and plan["target_id"] == ref["target_id"])
-        s["valid"] += bool(flags["psr"] and flags["fne"] and flags["cas"])
-        s["asr"] += bool(record["execution"]["success"])
+        s["cda"] += record.coop_agrees
+        s["da"] += record.decision_agrees
+        s["valid"] += record.valid_plan
+        s["asr"] += record.success
 
     def text(self) -> str:
         return " | ".join(f"{label} DA {s['da']}/{s['n']} CDA {s['cda']}/{s['n']} V {s['valid']}/{s['n']} "
@@ -63,11 +65,11 @@ class Progress:
                 self._bar = tqdm(total=total, initial=done, unit="rec", file=self.stream, dynamic_ncols=True,
                                  desc="campaign")
 
-    def add_existing(self, records: Iterable[TrialJson]) -> None:
+    def add_existing(self, records: Iterable[TrialRecord]) -> None:
         for r in records:
             self.metrics.add(r)
 
-    def update(self, records: Sequence[TrialJson]) -> None:
+    def update(self, records: Sequence[TrialRecord]) -> None:
         for r in records:
             self.metrics.add(r)
         self.done += len(records)

@@ -40,6 +40,7 @@ from agrilogic.eval.records.labels import file_label
 from agrilogic.eval.records.lines import schema_checked
 from agrilogic.eval.records.log import Duplicates, record_from_json, split_duplicates
 from agrilogic.eval.records.log_writer import DUPLICATES_NAME, LOG_NAME, TrialLog, record_key, write_json
+from agrilogic.eval.records.record import TrialRecord
 from agrilogic.eval.records.trial_json import TrialJson
 
 PLANNERS_DIR = "planners"
@@ -63,15 +64,15 @@ class CampaignResult:
         return self.written / self.seconds * 60 if self.seconds > 0 else float("nan")
 
 
-def validate_record(record: Mapping[str, object]) -> TrialJson:
+def validate_record(record: Mapping[str, object]) -> tuple[TrialJson, TrialRecord]:
     """The record against the published schema and the report's consistency rules: a runner bug
-    must not reach the log. Returns the record, typed (:func:`agrilogic.eval.records.lines.schema_checked`)."""
+    must not reach the log. Returns the record, typed (:func:`agrilogic.eval.records.lines.schema_checked`),
+    and its :class:`TrialRecord` (what the running rates of the progress line count)."""
     try:
         checked = schema_checked(record)
     except fastjsonschema.JsonSchemaException as exc:
         raise AssertionError(f"{record.get('trial_id')}: the runner wrote a record off the schema: {exc}") from None
-    record_from_json(checked, str(checked.get("trial_id")))
-    return checked
+    return checked, record_from_json(checked, str(checked.get("trial_id")))
 
 
 def run_campaign(campaign: Campaign, out: str | Path, executor: Executor | None = None, progress: bool = True,
@@ -112,7 +113,7 @@ def _run_locked(campaign: Campaign, root: Path, t0: float, executor: Executor | 
     total = len(specs) * len(campaign.planners)
     skipped = sum(1 for s in specs for p in campaign.planners if (s.pair_id, p.label) in done)
     bar = Progress(total, skipped, enabled=progress, stream=stream)
-    bar.add_existing(r for r in existing if record_key(r) in
+    bar.add_existing(record_from_json(r, str(r.get("trial_id"))) for r in existing if record_key(r) in
                      {(s.pair_id, p.label) for s in specs for p in campaign.planners})
     executor = executor or SerialExecutor()
     written = 0
@@ -120,8 +121,9 @@ def _run_locked(campaign: Campaign, root: Path, t0: float, executor: Executor | 
         for _item, records in executor.run(work):
             checked = []
             for record in records:
-                checked.append(validate_record(record))
-                log.append(record)
+                typed, trial = validate_record(record)
+                log.append(typed)  # serialised once, here
+                checked.append(trial)
                 written += 1
             bar.update(checked)
     except KeyboardInterrupt:  # Ctrl-C, SIGTERM or SIGHUP: stop the workers now, not after their trials
