@@ -349,7 +349,6 @@ def test_the_tree_has_boundaries_to_check() -> None:
     assert ("motion.feasibility", "FeasibilityGate") in found
 
 
-@pytest.mark.xfail(strict=False, reason="#30 in progress")
 def test_no_dict_typed_plan_or_scene_crosses_eval_sim_motion() -> None:
     found = offenders(ROOT)
     assert not found, f"{len(found)} dict-typed plans or scenes cross a boundary:\n" + "\n".join(map(str, found))

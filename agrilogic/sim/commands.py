@@ -136,7 +136,7 @@ def _perceived(path: str, bundle: Bundle) -> dict[str, object]:
     """A perceived scene of the bundle's image, checked and grounded in the bundle's simulation."""
     checked = load_scene(path)  # one-line errors for a malformed scene
     raw = checked.to_json()
-    return ground_perceived(raw, bundle.scene, bundle.depth_m)
+    return dict(ground_perceived(raw, bundle.scene, bundle.depth_m))
 
 
 def _facts(scene: dict[str, object]) -> Any:

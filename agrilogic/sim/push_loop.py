@@ -37,8 +37,10 @@ from agrilogic.plan import Action, Plan
 from agrilogic.scene import Scene
 from agrilogic.sim.access import AccessCheck, check_access
 from agrilogic.sim.executable import look_scene, visible_fraction
+from agrilogic.sim.ground_truth import GroundTruthGraph
 from agrilogic.sim.outcome import ActionResult, ExecConfig
 from agrilogic.sim.plan_screen import PlanScreen, screen_from
+from agrilogic.sim.render import Observation
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
 from agrilogic.sim.robot_servo import SIDES, RobotServo
 from agrilogic.sim.track import along_line, stop_at_waypoints
@@ -90,7 +92,7 @@ class Looker(Protocol):
     """The robot's look at the frame rendered after push ``push`` (0-based), given that frame
     (``obs``) and its ground truth (``graph``): agrilogic/eval/trial/look.py under a perception model."""
 
-    def __call__(self, obs: Any, graph: Mapping[str, Any], push: int) -> Seen: ...
+    def __call__(self, obs: Observation, graph: GroundTruthGraph, push: int) -> Seen: ...
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,9 @@ from agrilogic.eval.trial.spec import TrialConfig
 from agrilogic.facts import build_facts
 from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
+from agrilogic.sim.ground_truth import GroundTruthGraph
 from agrilogic.sim.push_loop import Seen
+from agrilogic.sim.render import Observation
 from agrilogic.solver.ruleset import RuleSet
 from perception.views.fuse import align_view, with_unseen
 
@@ -50,7 +52,7 @@ class PerceivedLook:
         self.rules, self.folder, self.label, self.rel = rules, folder, label, rel
         self.known = {int(o["id"]) for o in scene["objects"]}
 
-    def __call__(self, obs: Any, graph: Mapping[str, Any], push: int) -> Seen:
+    def __call__(self, obs: Observation, graph: GroundTruthGraph, push: int) -> Seen:
         name = f"look-{self.label}-{push + 1}.png"
         path = None if self.folder is None else self.folder / name
         rel = None if self.rel is None else f"{self.rel}/{name}"

@@ -9,15 +9,17 @@ from typing import Any
 
 from agrilogic.eval.trial.observe_view import perceive_frame
 from agrilogic.eval.trial.spec import TrialConfig, TrialSpec
-from agrilogic.sim.bundle import build_scene
+from agrilogic.jsonio import JsonValue
+from agrilogic.sim.bundle import SimScene, build_scene
 from agrilogic.sim.canopy import UnplantableDraw, generate_canopy, get_scenario
 from agrilogic.sim.placement import park_cart
+from agrilogic.sim.robot_plan import Arms
 
 
 # ---------------------------------------------------------------------------------------------
 # Observation and perception
 # ---------------------------------------------------------------------------------------------
-def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
+def observe(spec: TrialSpec, cfg: TrialConfig, arms: Arms | None) -> SimScene:
     """The trial's live scene: the first canopy variant whose labels match the scenario and
     (with the robot) whose reference decision passes the motion gate. When the sheet's first
     candidate fails the gate at the default cart stop, the cart stops of
@@ -31,19 +33,19 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
     "" for the kept one) and lists the cart stops tried for it."""
     intended = get_scenario(spec.scenario).intended
 
-    def build(variant: int, placement_m: tuple[float, float] = (0.0, 0.0)) -> Any:
+    def build(variant: int, placement_m: tuple[float, float] = (0.0, 0.0)) -> SimScene:
         return build_scene(spec.seed, spec.scenario, cfg.width, cfg.height, variant,
                            arms=cfg.arms, robot=arms.mjcf if arms is not None else None,
                            gate=arms.gate if arms is not None else None, placement_m=placement_m)
 
-    def matches(s: Any) -> bool:
+    def matches(s: SimScene) -> bool:
         return (s.labels["task"], s.labels["cooperation"]) == intended
 
-    def why(s: Any) -> str:
+    def why(s: SimScene) -> str:
         return why_not(s.labels, intended)
 
     scene, infeasible, placements = None, 0, 0
-    draws: list[dict[str, Any]] = []
+    draws: list[dict[str, object]] = []
     for variant in range(max(1, cfg.max_variants)):
         unplantable = why_unplantable(spec, variant)
         if unplantable:
@@ -54,19 +56,19 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Any | None) -> Any:
             scene.close()
         scene = build(variant)
         kept = matches(scene) and scene.labels.get("reference_feasible") is not False
-        draw: dict[str, Any] = {"variant": variant, "why": why(scene), "stops": []}
+        draw: dict[str, object] = {"variant": variant, "why": why(scene), "stops": []}
         draws.append(draw)
         if matches(scene) and arms is not None and (
                 scene.labels.get("reference_feasible") is False
-                or int(scene.labels.get("candidates_tried", 1)) > 1):
+                or _count(scene.labels.get("candidates_tried", 1)) > 1):
             # the sheet's first candidate fails the gate here: park the cart for it
 
-            def at_stop(p: tuple[float, float], v: int = variant) -> Any:
+            def at_stop(p: tuple[float, float], v: int = variant) -> SimScene:
                 return build(v, p)
 
-            def first_feasible(s: Any) -> bool:
+            def first_feasible(s: SimScene) -> bool:
                 return matches(s) and s.labels.get("reference_feasible") is True and \
-                    int(s.labels.get("candidates_tried", 0)) == 1
+                    _count(s.labels.get("candidates_tried", 0)) == 1
 
             placed, stops = park_cart(scene, at_stop, first_feasible, arms.gate, why)
             placements += len(stops)
@@ -100,7 +102,7 @@ def why_unplantable(spec: TrialSpec, variant: int) -> str:
     return ""
 
 
-def why_not(labels: Mapping[str, Any], intended: tuple[str, bool]) -> str:
+def why_not(labels: Mapping[str, object], intended: tuple[str, bool]) -> str:
     """Why a drawn canopy (or one cart stop of it) is not kept as the trial's scene, from its
     labels: another scenario than ``intended`` (task, cooperation), or the rule sheet's first
     candidate failing the motion gate (its violation codes); "" when it would be kept as
@@ -108,13 +110,15 @@ def why_not(labels: Mapping[str, Any], intended: tuple[str, bool]) -> str:
     task, coop = str(labels["task"]), bool(labels["cooperation"])
     if (task, coop) != intended:
         return f"another scenario: {task}{' with' if coop else ' without'} cooperation"
-    if labels.get("reference_feasible") is not False and int(labels.get("candidates_tried", 0)) <= 1:
+    if labels.get("reference_feasible") is not False and _count(labels.get("candidates_tried", 0)) <= 1:
         return ""
-    codes = list((labels.get("infeasible_candidates") or [[]])[0])
+    infeasible = labels.get("infeasible_candidates") or [[]]
+    codes = [str(c) for c in _items(_items(infeasible)[0])]
     return "the first candidate fails the gate: " + (", ".join(codes) or "unknown")
 
 
-def perceive(cfg: TrialConfig, spec: TrialSpec, sim: Any, image_path: Path | None) -> dict[str, Any] | None:
+def perceive(cfg: TrialConfig, spec: TrialSpec, sim: SimScene, image_path: Path | None
+             ) -> dict[str, Any] | None:
     """The perception module's scene graph (None for ``gt``: the planner reads the ground truth).
 
     Objects are placed from the rendered depth image (box median), so the motion layer and
@@ -122,6 +126,22 @@ def perceive(cfg: TrialConfig, spec: TrialSpec, sim: Any, image_path: Path | Non
     """
     # the trial's first frame; a later view (a look after a push, a second view) goes the same
     # way (agrilogic/eval/trial/observe_view.py)
-    return perceive_frame(cfg, spec.seed, sim.graph, sim.obs.depth_m, image_path)
+    perceived = perceive_frame(cfg, spec.seed, sim.graph, sim.obs.depth_m, image_path)
+    # a shallow copy of the same keys, in their order: the trial (run.py) still reads the scene by key
+    return None if perceived is None else dict(perceived)
 
 
+
+
+def _count(value: object) -> int:
+    """A count among a scene's labels (an int; ``int`` of anything else, as the labels were read before)."""
+    if isinstance(value, bool | int | float | str):
+        return int(value)
+    raise TypeError(f"a label count must be a number, got {type(value).__name__}")
+
+
+def _items(value: object) -> list[JsonValue]:
+    """A list among a scene's labels (``infeasible_candidates``: the violation codes of each candidate)."""
+    if isinstance(value, list | tuple):
+        return list(value)
+    raise TypeError(f"a label list must be a list, got {type(value).__name__}")

@@ -21,10 +21,8 @@ from __future__ import annotations
 import io
 import tempfile
 import time
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -32,7 +30,10 @@ from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
 from agrilogic.eval.trial.resources import sgg_predictor
 from agrilogic.eval.trial.spec import TrialConfig, parse_perception
-from agrilogic.sim.perceived import ground_perceived
+from agrilogic.sim.bundle import SimScene
+from agrilogic.sim.ground_truth import GroundTruthGraph
+from agrilogic.sim.perceived import PerceivedScene, ground_perceived
+from agrilogic.sim.render import Observation
 from perception.noise import perturb_scene, preset, scale_relations
 from perception.relations.depth import DepthView
 
@@ -55,8 +56,8 @@ class View:
         perceive_s: wall time of the perception [s].
     """
 
-    perceived: Mapping[str, Any] | None
-    ground_truth: Mapping[str, Any]
+    perceived: PerceivedScene | None
+    ground_truth: GroundTruthGraph
     rgb: np.ndarray
     depth_m: np.ndarray
     perception: str
@@ -66,7 +67,7 @@ class View:
     perceive_s: float = 0.0
 
     @property
-    def graph(self) -> Mapping[str, Any]:
+    def graph(self) -> PerceivedScene | GroundTruthGraph:
         """What the robot acts on: the perceived scene, or the ground truth under ``gt``."""
         return self.perceived if self.perceived is not None else self.ground_truth
 
@@ -75,7 +76,7 @@ class View:
         """``ground_truth``, ``error_model`` or ``model``: where :attr:`graph` came from."""
         return SOURCES[parse_perception(self.perception)[0]]
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         """Where the view came from and what it cost (not the graphs)."""
         return {"perception": self.perception, "source": self.source,
                 "offset_m": [round(float(x), 4) for x in self.offset_m], "image": self.image,
@@ -83,12 +84,14 @@ class View:
                 "perceive_s": round(self.perceive_s, 4)}
 
 
-def render_view(sim: Any, offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> tuple[Any, dict[str, Any]]:
+def render_view(sim: SimScene, offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+                ) -> tuple[Observation, GroundTruthGraph]:
     """The frame (:class:`agrilogic.sim.render.Observation`) and ground truth of ``sim`` now, from the
     trial camera moved by ``offset_m`` [m] along its optical axes; the camera is put back after."""
     import mujoco  # the sim extra: only a trial that renders gets here
 
-    model, data = sim.compiled.model, sim.data
+    model: mujoco.MjModel = sim.compiled.model
+    data: mujoco.MjData = sim.data
     cam = int(sim.renderer.cam_id)
     saved = np.array(model.cam_pos[cam], dtype=np.float64)
     offset = np.asarray(offset_m, dtype=np.float64)
@@ -114,8 +117,8 @@ def write_png(path: Path, rgb: np.ndarray) -> None:
     write_atomic(path, png.getvalue())
 
 
-def perceive_frame(cfg: TrialConfig, seed: int, gt: Mapping[str, Any], depth_m: Any,
-                   image_path: Path | None) -> dict[str, Any] | None:
+def perceive_frame(cfg: TrialConfig, seed: int, gt: GroundTruthGraph, depth_m: np.ndarray,
+                   image_path: Path | None) -> PerceivedScene | None:
     """The trial's perception of one frame (module docstring): None under ``gt``.
 
     Raises:
@@ -144,7 +147,7 @@ def perceive_frame(cfg: TrialConfig, seed: int, gt: Mapping[str, Any], depth_m: 
     return ground_perceived(raw, gt, depth_m, by_id=kind == "noise")
 
 
-def perceive_view(cfg: TrialConfig, seed: int, obs: Any, gt: Mapping[str, Any], image_path: Path | None = None,
+def perceive_view(cfg: TrialConfig, seed: int, obs: Observation, gt: GroundTruthGraph, image_path: Path | None = None,
                   image_rel: str | None = None, offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0),
                   render_s: float = 0.0) -> View:
     """A rendered frame (``obs``, its ground truth ``gt``) perceived as the trial perceives.
@@ -164,7 +167,7 @@ def perceive_view(cfg: TrialConfig, seed: int, obs: Any, gt: Mapping[str, Any], 
                 image_rel if image_path is not None else None, render_s, time.perf_counter() - t0)
 
 
-def look(sim: Any, cfg: TrialConfig, seed: int, image_path: Path | None = None, image_rel: str | None = None,
+def look(sim: SimScene, cfg: TrialConfig, seed: int, image_path: Path | None = None, image_rel: str | None = None,
          offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> View:
     """Render ``sim`` now (:func:`render_view`) and perceive the frame (:func:`perceive_view`)."""
     t0 = time.perf_counter()
