@@ -27,12 +27,17 @@ a ``success_rule`` field were scored with it.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from agrilogic.ontology import Ontology
+from agrilogic.sim.canopy import Canopy
 from agrilogic.sim.collision_bits import TOOL_GROUP
+from agrilogic.sim.mjcf import CompiledScene
+
+if TYPE_CHECKING:
+    import mujoco  # the sim extra: imported where the simulation runs
 
 SUCCESS_RULE = "access"
 # The closed loop's rule (agrilogic/sim/push_loop.py): every action reached, the approach ran after
@@ -84,7 +89,7 @@ def surface_points(centre_m: np.ndarray, radius_m: float, towards_m: np.ndarray,
     return np.array([c + (radius_m - 0.001) * d for d in dirs])
 
 
-def access_rays(model: Any, data: Any, p_from_m: np.ndarray, target_geoms: set[int],
+def access_rays(model: mujoco.MjModel, data: mujoco.MjData, p_from_m: np.ndarray, target_geoms: set[int],
                 leaf_geoms: set[int], rigid_geoms: set[int], centre_m: np.ndarray,
                 radius_m: float, tool_group: int) -> AccessCheck:
     """Cast one ray per surface point from ``p_from_m`` (the TCP, in B = MuJoCo world) and
@@ -123,7 +128,20 @@ def push_succeeded(before: float | None, after: float | None, gain_min: float) -
     return after >= min(1.0, before + gain_min) - 1e-9
 
 
-def check_access(sim: Any, p_tcp_m: np.ndarray, target_part: int) -> AccessCheck | None:
+class LiveScene(Protocol):
+    """What :func:`check_access` reads of a live scene (a :class:`~agrilogic.sim.bundle.SimScene`)."""
+
+    @property
+    def canopy(self) -> Canopy: ...
+
+    @property
+    def compiled(self) -> CompiledScene: ...
+
+    @property
+    def data(self) -> mujoco.MjData: ...
+
+
+def check_access(sim: LiveScene, p_tcp_m: np.ndarray, target_part: int) -> AccessCheck | None:
     """:func:`access_rays` from the TCP to the target part of a live ``SimScene``; None when
     the target is not a fruit (a leaf is reached, not looked at)."""
     part = sim.canopy.part(target_part)

@@ -19,14 +19,18 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from agrilogic.sim.access import AccessCheck, check_access
 from agrilogic.sim.canopy import Canopy
 from agrilogic.sim.ground_truth import graph_block, graph_records
+from agrilogic.sim.mjcf import CompiledScene
 from motion.primitives import DELTA_APP_M
+
+if TYPE_CHECKING:
+    import mujoco  # the sim extra: imported where the simulation runs
 
 
 @dataclass(frozen=True)
@@ -34,8 +38,8 @@ class _Live:
     """What :func:`check_access` reads of a live scene (canopy, compiled model, MuJoCo data)."""
 
     canopy: Canopy
-    compiled: Any
-    data: Any
+    compiled: CompiledScene
+    data: mujoco.MjData
 
 
 def approach_point_m(graph: Mapping[str, Any], object_id: int,
@@ -53,7 +57,7 @@ def approach_point_m(graph: Mapping[str, Any], object_id: int,
     return p_tar - delta_app_m * t[:3, 2]  # Eq. (26): z^B, the optical axis in B
 
 
-def approach_alone(canopy: Canopy, compiled: Any, data: Any, graph: Mapping[str, Any],
+def approach_alone(canopy: Canopy, compiled: CompiledScene, data: mujoco.MjData, graph: Mapping[str, Any],
                    delta_app_m: float = DELTA_APP_M) -> dict[int, AccessCheck]:
     """The access-ray test from the approach pose, for every visible fruit of ``graph`` (keyed
     by its ground-truth id), on the current state of ``data`` (the canopy as drawn)."""

@@ -13,7 +13,7 @@ import json
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -35,6 +35,11 @@ from agrilogic.sim.preview import draw_preview
 from agrilogic.sim.render import Observation, SceneRenderer, check_resolution
 from agrilogic.sim.robot_mjcf import RobotMJCF
 from perception.image_io import load_npy_bounded, read_rgb
+
+if TYPE_CHECKING:
+    from PIL.Image import Image as PILImage
+
+    from motion.feasibility import FeasibilityGate
 
 BUNDLE_VERSION = 1
 DEFAULT_GT, DEFAULT_SHEET = GTConfig(), RuleSheet()  # frozen, so safe as defaults
@@ -83,7 +88,7 @@ class SimScene:
 def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
                       gt_config: GTConfig = DEFAULT_GT,
                       sheet: RuleSheet = DEFAULT_SHEET, arms: str = "proxy",
-                      robot: RobotMJCF | None = None, gate: Any | None = None) -> SimScene:
+                      robot: RobotMJCF | None = None, gate: FeasibilityGate | None = None) -> SimScene:
     """Compile, render and label any canopy (generated or hand-built).
 
     ``arms``: ``"proxy"`` (fingertip tools) or ``"robot"`` (``robot``'s arms, at home).
@@ -115,7 +120,7 @@ def scene_from_canopy(canopy: Canopy, width: int = 1280, height: int = 720,
 def build_scene(seed: int, scenario: str, width: int = 1280, height: int = 720,
                 variant: int = 0, gt_config: GTConfig = DEFAULT_GT,
                 sheet: RuleSheet = DEFAULT_SHEET, arms: str = "proxy",
-                robot: RobotMJCF | None = None, gate: Any | None = None,
+                robot: RobotMJCF | None = None, gate: FeasibilityGate | None = None,
                 placement_m: tuple[float, float] = (0.0, 0.0)) -> SimScene:
     """Generate, compile, render and label one canopy variant (no label search), seen
     from the cart stop ``placement_m`` (the row's shift in B [m], agrilogic/sim/placement.py)."""
@@ -190,7 +195,7 @@ def write_bundle(scene: SimScene, out_dir: str | os.PathLike[str]) -> Path:
     return out
 
 
-def _png(image: Any) -> bytes:
+def _png(image: PILImage) -> bytes:
     """A PIL image as PNG bytes (serialised in memory, then written atomically)."""
     buf = io.BytesIO()
     image.save(buf, format="PNG")

@@ -14,7 +14,7 @@ import dataclasses
 import io
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,6 +32,11 @@ from agrilogic.sim.outcome import ExecConfig, Outcome, failure_reasons
 from agrilogic.sim.perceived import ground_perceived
 from agrilogic.sim.robot_plan import load_arms
 from agrilogic.verify import Verifier
+
+if TYPE_CHECKING:
+    from agrilogic.facts import FactSet
+    from agrilogic.ros.sim_bag import JointRecorder
+    from agrilogic.sim.push_loop import LoopConfig
 
 TRIAL_DIR = "trial"
 
@@ -122,7 +127,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def _bag(args: argparse.Namespace, bundle: Bundle, scene: dict[str, object], plan: dict[str, object],
-         outcome: Outcome, recorder: Any = None, frame_every_s: float = 0.0) -> None:
+         outcome: Outcome, recorder: JointRecorder | None = None, frame_every_s: float = 0.0) -> None:
     """``--bag OUT``: the trial as a ROS 2 recording (agrilogic/ros/sim_bag.py)."""
     if not args.bag:
         return
@@ -139,14 +144,14 @@ def _perceived(path: str, bundle: Bundle) -> dict[str, object]:
     return dict(ground_perceived(raw, bundle.scene, bundle.depth_m))
 
 
-def _facts(scene: dict[str, object]) -> Any:
+def _facts(scene: dict[str, object]) -> FactSet:
     # ground-truth graphs score every relation 1.0: keep them all (K_rel as large as the graph)
     relations = scene.get("relations") or []
     return build_facts(scene_from_json(dict(scene), "scene.json"),
                        AdmissionConfig(k_rel=max(100, len(relations))))  # type: ignore[arg-type]
 
 
-def _loop(args: argparse.Namespace, scene: dict[str, object], plan: Plan) -> Any:
+def _loop(args: argparse.Namespace, scene: dict[str, object], plan: Plan) -> LoopConfig:
     """--loop/--max-pushes: the closed loop's revisions are verified on the scene's FACTs."""
     from agrilogic.sim.revise import check_max_pushes, loop_config  # the trial's reviser, only with --loop
 

@@ -33,9 +33,9 @@ labels carry both readings (``cooperation``, ``cooperation_occlusion``).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import clingo
 import numpy as np
@@ -47,6 +47,9 @@ from agrilogic.sim.canopy import Canopy
 from agrilogic.sim.executable import default_push_m, look_scene
 from agrilogic.sim.ground_truth import graph_records
 from agrilogic.solver.ruleset import packaged_dir
+
+if TYPE_CHECKING:
+    from motion.feasibility import FeasibilityGate
 
 SHEET_FILES = ("agronomy.lp", "reference.lp")
 MAX_SCREENED = 8  # candidates screened by the gate at most, in rank order
@@ -63,7 +66,7 @@ class RuleSheet:
     consts: tuple[tuple[str, int], ...] = field(default=())
 
 
-def _area(bbox: Any) -> int:
+def _area(bbox: Iterable[float | int | str]) -> int:
     """The box area in square pixels, rounded like box/5 of the FACTs (agrilogic/facts.py)."""
     x1, y1, x2, y2 = (int(round(float(v))) for v in bbox)
     return (x2 - x1) * (y2 - y1)
@@ -158,7 +161,7 @@ def reference_plan(task: str, target: int, flexible: list[int]) -> Plan:
 
 
 def reference_labels(graph: Mapping[str, object], canopy: Canopy,
-                     sheet: RuleSheet = RuleSheet(), gate: Any | None = None,
+                     sheet: RuleSheet = RuleSheet(), gate: FeasibilityGate | None = None,
                      access: Mapping[int, AccessCheck] | None = None) -> dict[str, object]:
     """Task, cooperation flag and reference target for a ground-truth scene graph.
 

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -49,6 +49,9 @@ from agrilogic.sim.plants import Geom
 from agrilogic.sim.rig import T_BASE_CAMERA
 from motion.primitives import camera_facing_rotation
 from motion.workspace import workspace_centre
+
+if TYPE_CHECKING:
+    from motion.feasibility import FeasibilityGate
 
 LATERAL_MAX_M = 0.30  # |dy|: the cart stops anywhere along the rail, within the 3-plant section
 DEPTH_MAX_M = 0.05  # |dx|: the rail fixes the distance to the row within a few centimetres
@@ -127,7 +130,7 @@ def part_centre_b(canopy: Canopy, part_id: int) -> np.ndarray:
 _CENTRES: dict[tuple[str, str, float], dict[str, np.ndarray]] = {}
 
 
-def arm_centres(gate: Any) -> dict[str, np.ndarray]:
+def arm_centres(gate: FeasibilityGate) -> dict[str, np.ndarray]:
     """Both arms' workspace centres for ``gate``'s robot and the sim camera's approach axis
     (motion/workspace.py; computed once per robot and process, about 10 s)."""
     key = (str(gate.robot.name), str(gate.robot.source), float(gate.config.roll_rad))
@@ -138,7 +141,7 @@ def arm_centres(gate: Any) -> dict[str, np.ndarray]:
     return _CENTRES[key]
 
 
-def offsets_for(scene: SimScene, gate: Any) -> tuple[CartOffset, ...]:
+def offsets_for(scene: SimScene, gate: FeasibilityGate) -> tuple[CartOffset, ...]:
     """The cart stops for ``scene``'s first reference candidate (none without a candidate)."""
     ranked: list[Any] = list(cast(list[Any], scene.labels.get("candidates") or []))
     if not ranked:
@@ -164,7 +167,7 @@ class StopOutcome:
 
 
 def park_cart(scene: SimScene, build: Callable[[tuple[float, float]], SimScene],
-              accept: Callable[[SimScene], bool], gate: Any,
+              accept: Callable[[SimScene], bool], gate: FeasibilityGate,
               why: Callable[[SimScene], str] | None = None
               ) -> tuple[SimScene | None, tuple[StopOutcome, ...]]:
     """Try :func:`offsets_for` in order: ``build(placement_m)`` re-observes and re-labels the

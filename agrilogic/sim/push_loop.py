@@ -28,7 +28,7 @@ import dataclasses
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -36,6 +36,7 @@ from agrilogic.errors import AgrilogicError
 from agrilogic.plan import Action, Plan
 from agrilogic.scene import Scene
 from agrilogic.sim.access import AccessCheck, check_access
+from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.executable import look_scene, visible_fraction
 from agrilogic.sim.ground_truth import GroundTruthGraph
 from agrilogic.sim.outcome import ActionResult, ExecConfig
@@ -46,6 +47,10 @@ from agrilogic.sim.robot_servo import SIDES, RobotServo
 from agrilogic.sim.track import along_line, stop_at_waypoints
 from motion.camera import FloatArray
 from motion.report import FeasibilityReport
+from motion.screening import ActionResult as MotionActionResult
+
+if TYPE_CHECKING:
+    import mujoco  # the sim extra: imported where the simulation runs
 
 PROTOCOLS = ("single", "closed")
 # What the closed loop does at --max-pushes pushes without a clear view: stop before the approach
@@ -85,7 +90,7 @@ class Seen:
     clear: bool
     blocking: tuple[int, ...] = ()
     graph: Scene | None = None
-    record: Mapping[str, Any] = field(default_factory=dict)
+    record: Mapping[str, object] = field(default_factory=dict)
 
 
 class Looker(Protocol):
@@ -139,14 +144,15 @@ class PushRecord:
         """What the loop acts on: the robot's own look where it has one, else the simulator's."""
         return self.seen.clear if self.seen is not None else self.clear_after
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         def blocked(a: AccessCheck | None) -> int | None:
             return None if a is None else a.leaf_blocked
 
         def r(x: float | None) -> float | None:
             return None if x is None else round(float(x), 4)
 
-        out = {"index": self.index, "object_id": self.object_id, "arm": "secondary", "side": self.side,
+        out: dict[str, object] = {
+                "index": self.index, "object_id": self.object_id, "arm": "secondary", "side": self.side,
                 "direction": self.direction, "orientation": self.orientation,
                 "predicted_clearance": self.predicted_clearance,
                 "contact_occluder": self.contact_steps > 0, "contact_occluder_steps": self.contact_steps,
@@ -173,7 +179,7 @@ class LoopResult:
     results: list[ActionResult] = field(default_factory=list)
     pushes: list[PushRecord] = field(default_factory=list)
     access: AccessCheck | None = None
-    revisions: list[dict[str, Any]] = field(default_factory=list)
+    revisions: list[dict[str, object]] = field(default_factory=list)
     executed: list[Action] = field(default_factory=list)
     observations: int = 0
     extra_time_s: float = 0.0
@@ -181,8 +187,8 @@ class LoopResult:
     reasons: list[str] = field(default_factory=list)
     approached_uncleared: bool = False
 
-    def loop_json(self, loop: LoopConfig) -> dict[str, Any]:
-        out = {"protocol": loop.protocol, "max_pushes": loop.max_pushes,
+    def loop_json(self, loop: LoopConfig) -> dict[str, object]:
+        out: dict[str, object] = {"protocol": loop.protocol, "max_pushes": loop.max_pushes,
                "observations": self.observations, "revisions": list(self.revisions),
                "extra_time_s": round(self.extra_time_s, 3), "end": self.end}
         if loop.at_max_pushes != "stop":  # records from before the option keep their fields
@@ -194,19 +200,19 @@ class LoopResult:
         return out
 
 
-def part_geoms(sim: Any, part: int) -> frozenset[int]:
+def part_geoms(sim: SimScene, part: int) -> frozenset[int]:
     """The MuJoCo geoms of canopy part ``part``."""
     return frozenset(g for g, p in enumerate(sim.compiled.geom_part[:-1]) if int(p) == part)
 
 
-def _centre(data: Any, geoms: frozenset[int]) -> np.ndarray | None:
+def _centre(data: mujoco.MjData, geoms: frozenset[int]) -> np.ndarray | None:
     if not geoms:
         return None
     centre: np.ndarray = np.mean([np.asarray(data.geom_xpos[g]) for g in sorted(geoms)], axis=0)
     return centre
 
 
-def _approach_p(actions: Sequence[Any], target: Any) -> np.ndarray | None:
+def _approach_p(actions: Sequence[MotionActionResult], target: int | None) -> np.ndarray | None:
     for res in actions:
         if res.primitive == "approach" and res.object_id == target and res.goals:
             return np.asarray(res.goals[-1].goal.pose.p, dtype=np.float64)
@@ -228,7 +234,7 @@ def _q_now(gate: PlanScreen, ex: RobotServo) -> FloatArray:
     return q
 
 
-def run_actions(sim: Any, ex: RobotServo, gate: PlanScreen, report: FeasibilityReport, plan: Plan,
+def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: FeasibilityReport, plan: Plan,
                 config: ExecConfig, loop: LoopConfig, target_part: int | None, scene: Scene) -> LoopResult:
     """Execute ``report``'s actions (the gate's screening of ``plan`` on ``scene``, the scene the
     plan's ids refer to) with a look after every push; under ``closed`` revise until the view is
@@ -334,13 +340,14 @@ def _revise(ex: RobotServo, gate: PlanScreen, primary: str, loop: LoopConfig, ou
             seen: Scene, look: PushRecord) -> tuple[FeasibilityReport, list[Action]] | None:
     """One revision: proposed and verified by the reviser, then screened from the present
     joint positions; None (with the trial's reason) when it is rejected or infeasible."""
-    entry: dict[str, Any] = {"after_push": look.index, "plan": None, "verdict": "rejected", "verified": False,
+    entry: dict[str, object] = {"after_push": look.index, "plan": None, "verdict": "rejected", "verified": False,
                              "violations": [], "screened": None, "reason": None}
     out.revisions.append(entry)
     if loop.reviser is None:
-        entry["reason"] = "no reviser: the closed loop needs the trial's verifier"
+        reason = "no reviser: the closed loop needs the trial's verifier"
+        entry["reason"] = reason
         out.end = "revision_rejected"
-        out.reasons.append(entry["reason"])
+        out.reasons.append(reason)
         return None
     if look.seen is not None:  # the robot's look: what it saw in the way, on its own scene graph
         blocking, seen = list(look.seen.blocking), look.seen.graph or seen
@@ -376,7 +383,7 @@ def _revise(ex: RobotServo, gate: PlanScreen, primary: str, loop: LoopConfig, ou
     return rep2, remainder
 
 
-def revision_json(plan: Plan) -> dict[str, Any]:
+def revision_json(plan: Plan) -> dict[str, object]:
     """A revision as its record has it: the plan's JSON without ``evidence`` (a revision states none)."""
     out = plan.to_json()
     del out["evidence"]

@@ -8,7 +8,7 @@ contact, is a safety event (:mod:`agrilogic.sim.robot_plan` runs the plan).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,6 +17,9 @@ from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.collision_bits import LEAF_BITS
 from agrilogic.sim.outcome import ExecConfig, SafetyEvent
 from agrilogic.sim.track import Trajectory
+
+if TYPE_CHECKING:
+    import mujoco  # the sim extra: imported where the simulation runs
 
 SIDES = ("left", "right")
 
@@ -31,10 +34,10 @@ class RobotServo:
         if robot is None:
             raise InputError("execute", "the scene was compiled without the robot")
         self._mj, self.sim, self.cfg, self.robot = mujoco, sim, config, robot
-        m: Any = sim.compiled.model
-        d: Any = sim.data
-        self.model: Any = m
-        self.data: Any = d
+        m: mujoco.MjModel = sim.compiled.model
+        d: mujoco.MjData = sim.data
+        self.model: mujoco.MjModel = m
+        self.data: mujoco.MjData = d
         self.arm_name = {primary_side: "primary",
                          ("left" if primary_side == "right" else "right"): "secondary"}
 
