@@ -10,17 +10,16 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from motion.errors import CameraError
 
 FloatArray = NDArray[np.float64]
 
 
-def frozen_array(values: Any, shape: tuple[int, ...] | None = None) -> FloatArray:
+def frozen_array(values: ArrayLike, shape: tuple[int, ...] | None = None) -> FloatArray:
     """A float64 copy of ``values`` that cannot be written to (optionally shape-checked)."""
     out = np.array(values, dtype=np.float64)
     if shape is not None and out.shape != shape:
@@ -113,7 +112,7 @@ class Camera:
         return self.to_base(back_project(u_px, v_px, depth_m, self.intrinsics))
 
 
-def _checked_transform(value: Any) -> FloatArray:
+def _checked_transform(value: object) -> FloatArray:
     try:
         T = np.array(value, dtype=np.float64)  # noqa: N806
     except (TypeError, ValueError) as exc:
@@ -132,7 +131,7 @@ def _checked_transform(value: Any) -> FloatArray:
     return T
 
 
-def _number(block: Mapping[str, Any], key: str, default: float) -> float:
+def _number(block: Mapping[str, object], key: str, default: float) -> float:
     value = block.get(key, default)
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise CameraError(f"camera.{key} must be a number, got {value!r}")
@@ -140,7 +139,7 @@ def _number(block: Mapping[str, Any], key: str, default: float) -> float:
 
 
 def camera_from_scene(
-    scene: Mapping[str, Any],
+    scene: Mapping[str, object],
     T_base_camera_default: FloatArray,  # noqa: N803
     default_intrinsics: Intrinsics = D435I_1280X720,
 ) -> Camera:

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -203,7 +202,7 @@ class Checker:
         """Every colliding pair at q, obstacle contacts first, in a stable order."""
         self._pin.computeCollisions(
             self._model, self._data, self.world.geom_model, self._gdata, q, False)
-        results: Any = self._gdata.collisionResults
+        results = self._gdata.collisionResults
         found = [Contact(*self.world._pairs[k]) for k in self._active
                  if results[k].isCollision()]
         return tuple(sorted(found, key=lambda c: (c.is_self, c.object_id or 0, c.robot_shape)))

@@ -8,7 +8,6 @@ points it along the optical axis z^B, so the arm approaches along the depth ray.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -40,7 +39,7 @@ class Pose:
         T[:3, :3], T[:3, 3] = self.R, self.p
         return frozen_array(T)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, list[float] | list[list[float]]]:
         return {"p_base_m": [round(float(x), 6) for x in self.p],
                 "R_base": [[round(float(x), 6) for x in row] for row in self.R]}
 

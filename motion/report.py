@@ -7,9 +7,9 @@ The JSON is versioned (``format``) and deterministic for a fixed seed except for
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from agrilogic.violation import Violation
 from motion.screening import ActionResult
@@ -43,20 +43,20 @@ class FeasibilityReport:
         """True when no violation of severity ``error`` was found."""
         return not any(v.is_error for v in self.violations)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         return report_json(self)
 
     def to_text(self) -> str:
         return report_text(self)
 
 
-def _r(values: Any) -> Any:
+def _r(values: ArrayLike) -> object:
     return np.round(np.asarray(values, dtype=np.float64), 6).tolist()
 
 
-def action_json(a: ActionResult) -> dict[str, Any]:
+def action_json(a: ActionResult) -> dict[str, object]:
     """One action's result: goals with joint solutions, path, push segment, timings."""
-    out: dict[str, Any] = {
+    out: dict[str, object] = {
         "step": a.step, "primitive": a.primitive, "arm": a.arm, "side": a.side,
         "object_id": a.object_id, "feasible": a.feasible,
         "goals": [{"label": g.label, **g.goal.pose.to_json(),
@@ -81,7 +81,7 @@ def action_json(a: ActionResult) -> dict[str, Any]:
     return out
 
 
-def report_json(report: FeasibilityReport) -> dict[str, Any]:
+def report_json(report: FeasibilityReport) -> dict[str, object]:
     """The whole report as a JSON-ready dict."""
     return {
         "format": FORMAT,
@@ -97,7 +97,7 @@ def report_json(report: FeasibilityReport) -> dict[str, Any]:
     }
 
 
-def _p(values: Any) -> str:
+def _p(values: ArrayLike) -> str:
     return "(" + ", ".join(f"{x:+.3f}" for x in np.asarray(values)) + ")"
 
 

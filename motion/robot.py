@@ -15,7 +15,8 @@ import os
 import socket
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,6 +26,10 @@ from motion.embedded import embedded_urdf
 from motion.errors import MotionDependencyError, RobotModelError
 from motion.selfcollision import DisabledPair, derive_disabled_pairs
 from motion.urdf import ShapeSpec, patch_urdf
+
+if TYPE_CHECKING:
+    import coal  # the motion extra: imported where a robot is loaded
+    import pinocchio as pin
 
 ENV_VAR = "AGRILOGIC_ROBOT"
 SIDES = ("left", "right")
@@ -92,8 +97,8 @@ class RobotModel:
 
     name: str
     source: str
-    model: Any
-    geom_model: Any
+    model: pin.Model
+    geom_model: pin.GeometryModel
     arms: tuple[Arm, Arm]
     q_home: FloatArray
     T_base_head_camera: FloatArray
@@ -114,7 +119,7 @@ class RobotModel:
         return frozen_array(self.model.upperPositionLimit)
 
 
-def _pin() -> tuple[Any, Any]:
+def _pin() -> tuple[ModuleType, ModuleType]:
     try:
         import coal
         import pinocchio as pin
@@ -123,7 +128,7 @@ def _pin() -> tuple[Any, Any]:
     return pin, coal
 
 
-def _shape(coal: Any, spec: ShapeSpec) -> Any:
+def _shape(coal: ModuleType, spec: ShapeSpec) -> coal.CollisionGeometry:
     if spec.kind == "capsule":
         return coal.Capsule(spec.dims_m[0], spec.dims_m[1])
     if spec.kind == "cylinder":

@@ -12,7 +12,6 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -103,7 +102,7 @@ class SceneGeometry:
 
 
 def reconstruct(
-    scene: Mapping[str, Any], camera: Camera, scene_dir: Path | None = None
+    scene: Mapping[str, object], camera: Camera, scene_dir: Path | None = None
 ) -> SceneGeometry:
     """Place every object of ``scene`` in the base frame (Eqs. 24-25).
 
@@ -142,7 +141,7 @@ def _geometry(camera: Camera, results: list[ObjectGeometry | ObjectProblem]) -> 
     return SceneGeometry(camera, placed, problems)
 
 
-def _depth_image(scene: Mapping[str, Any], camera: Camera, scene_dir: Path | None) -> FloatArray | None:
+def _depth_image(scene: Mapping[str, object], camera: Camera, scene_dir: Path | None) -> FloatArray | None:
     """The scene's ``depth_image`` (a path relative to ``scene_dir``), checked against the camera size."""
     if scene.get("depth_image") is None:
         return None
@@ -155,7 +154,7 @@ def _depth_image(scene: Mapping[str, Any], camera: Camera, scene_dir: Path | Non
     return image
 
 
-def _box(obj: Any, index: int) -> tuple[int, str, tuple[float, float, float, float]]:
+def _box(obj: object, index: int) -> tuple[int, str, tuple[float, float, float, float]]:
     """The id, class and box of a raw scene object (the JSON edge: checked here)."""
     where = f"scene.objects[{index}]"
     if not isinstance(obj, Mapping):
@@ -187,7 +186,7 @@ def beyond_image(segment: FloatArray, top: bool, bottom: bool) -> FloatArray:
 
 
 def _place(
-    oid: int, cls: str, bbox: tuple[float, float, float, float], obj: Mapping[str, Any], index: int,
+    oid: int, cls: str, bbox: tuple[float, float, float, float], obj: Mapping[str, object], index: int,
     camera: Camera, image: FloatArray | None,
 ) -> ObjectGeometry | ObjectProblem:
     """Place one checked box at its depth (``obj``: where its depth keys are read)."""

@@ -17,9 +17,12 @@ Every other pair of shapes is checked.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pinocchio as pin  # the motion extra: imported where a robot is loaded
 
 
 @dataclass(frozen=True)
@@ -34,7 +37,7 @@ class DisabledPair:
         return {"first": self.first, "second": self.second, "reason": self.reason}
 
 
-def _geometric_parent(full_model: Any, link: str, geometric: set[str]) -> str | None:
+def _geometric_parent(full_model: pin.Model, link: str, geometric: set[str]) -> str | None:
     """The nearest ancestor link of ``link`` that carries collision geometry, or None."""
     frame_id = int(full_model.getFrameId(link))
     while frame_id != 0:
@@ -46,7 +49,7 @@ def _geometric_parent(full_model: Any, link: str, geometric: set[str]) -> str | 
 
 
 def derive_disabled_pairs(
-    full_model: Any, reduced_model: Any, geom_model: Any, q_neutral: np.ndarray
+    full_model: pin.Model, reduced_model: pin.Model, geom_model: pin.GeometryModel, q_neutral: np.ndarray
 ) -> tuple[DisabledPair, ...]:
     """Derive the disabled pairs of ``geom_model`` (the reduced model's robot shapes).
 
