@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TypeVar, cast
+from typing import TypeVar, cast
 
 from agrilogic.eval.metrics import breakdown
 from agrilogic.eval.metrics import section4 as metrics
@@ -32,17 +32,17 @@ class ComparisonRow:
     match: bool | None
 
 
-def _once(memo: dict[str, Any] | None, name: str, make: Callable[[], T]) -> T:
+def _once(memo: dict[str, object] | None, name: str, make: Callable[[], T]) -> T:
     """``make()``, computed once per ``memo`` (each is a pass over every trial)."""
     if memo is None:
         return make()
     if name not in memo:
         memo[name] = make()
-    return memo[name]  # type: ignore[no-any-return]
+    return memo[name]  # type: ignore[return-value]  # memo[name] is what make() gave: a T
 
 
 def resolve(key: str, trials: Trials, attribution: Attribution | None = None,
-            memo: dict[str, Any] | None = None) -> Quantity:
+            memo: dict[str, object] | None = None) -> Quantity:
     """This run's value for a :class:`Published` key.
 
     ``memo``: a dict shared by the calls on the same trials, so that each table is computed once
@@ -121,7 +121,7 @@ def matches(pub: Published, value: Rate | Mean | int | float) -> bool:
     return x == x and f"{x:.{decimals}f}" == f"{number:.{decimals}f}"  # x == x: not NaN
 
 
-def compare(trials: Trials, memo: dict[str, Any] | None = None) -> tuple[ComparisonRow, ...]:
+def compare(trials: Trials, memo: dict[str, object] | None = None) -> tuple[ComparisonRow, ...]:
     """Every published number beside this run's, in the paper's order.
 
     ``memo``: tables already computed on these trials (keys ``all``, ``by_task``, ``rule``,

@@ -55,7 +55,7 @@ def scene_copy(sim: SimScene) -> SimScene:
 
 
 def no_push_counterfactual(sim: SimScene, plan: Plan | None, scene: Scene,
-                           gate: PlanScreen | None, config: ExecConfig) -> dict[str, Any] | None:
+                           gate: PlanScreen | None, config: ExecConfig) -> dict[str, object] | None:
     """The approach alone of ``plan`` in a copy of ``sim`` (see the module docstring), on ``scene``
     (the scene the plan's ids refer to); None when ``plan`` has no push. ``gate``: what screens
     robot plans (None: the proxy arms)."""

@@ -6,7 +6,6 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
 
 from agrilogic.errors import AgrilogicError
 from agrilogic.plan import Plan
@@ -24,7 +23,7 @@ from motion.robot import RobotModel
 PROXY_RULE = "agrilogic/sim/executable.py:executable_reasons"
 
 
-def _scene(scene: Scene | Mapping[str, Any]) -> Scene:
+def _scene(scene: Scene | Mapping[str, object]) -> Scene:
     # TODO(#30): decide() and the replay hand the scene's JSON until they hand the admitted Scene
     return scene if isinstance(scene, Scene) else scene_from_json(dict(scene), str(scene.get("scene_id", "scene")))
 
@@ -41,7 +40,7 @@ class Screening:
     planner got instead of screening again. The memo is keyed by the plan's value.
     """
 
-    def __init__(self, gate: FeasibilityGate | None, scene: Scene | Mapping[str, Any],
+    def __init__(self, gate: FeasibilityGate | None, scene: Scene | Mapping[str, object],
                  config: ExecConfig | None = None) -> None:
         self.gate = gate
         self.scene = _scene(scene)
@@ -106,7 +105,7 @@ class Screening:
                 self.calls += 1
         return self._proxy_memo[plan]
 
-    def steps(self, plan: Plan) -> list[dict[str, Any]]:
+    def steps(self, plan: Plan) -> list[dict[str, object]]:
         """Per action: feasible, and (robot) IK / collision / path verdicts read off the codes."""
         found = [v for v in self.violations(plan) if v.is_error]
         out = []

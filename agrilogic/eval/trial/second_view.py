@@ -31,6 +31,7 @@ from agrilogic.eval.trial.spec import TrialConfig
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
+from agrilogic.sim.bundle import SimScene
 from perception.views.fuse import Fusion, fuse_views
 
 #: How far the camera moves for the second view [m], along its image x axis.
@@ -60,7 +61,7 @@ class SecondView:
     def scene(self) -> Mapping[str, Any]:
         return self.fusion.scene
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> dict[str, object]:
         return {**self.view.to_json(), "fusion": self.fusion.to_json(), "seconds": round(self.seconds, 4),
                 "objects_fused": len(self.scene["objects"]), "relations_fused": len(self.scene["relations"])}
 
@@ -79,7 +80,7 @@ def camera_offset(scene: Mapping[str, Any], uncertain: Sequence[str]) -> tuple[f
     return (OFFSET_M, 0.0, 0.0)
 
 
-def take_second_view(sim: Any, cfg: TrialConfig, seed: int, scene: Mapping[str, Any], uncertain: Sequence[str],
+def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[str, Any], uncertain: Sequence[str],
                      folder: Path | None = None, rel: str | None = None) -> SecondView:
     """Render and perceive the second view of ``sim`` (as observed: call before any arm moves) and
     fuse it into ``scene`` (the first view's perceived scene)."""

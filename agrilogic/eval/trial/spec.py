@@ -13,6 +13,7 @@ from typing import Any
 
 from agrilogic.errors import InputError
 from agrilogic.gates import AdmissionConfig
+from agrilogic.jsonio import JsonObject
 from perception.noise import PRESETS
 from perception.shipped import DEFAULT_MODEL, model_tau_det, resolve_model
 
@@ -39,7 +40,7 @@ class PlannerSpec:
     def label(self) -> str:
         return self.name if self.name != "llm" else f"llm-{self.decoding or 'free'}"
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         return {"planner": self.name, "label": self.label, "decoding": self.decoding,
                 "llm": dict(self.llm) if self.name == "llm" else None}
 
@@ -71,7 +72,7 @@ class TrialConfig:
     bag: bool = False  # also write the trial as ROS 2 recordings (agrilogic/ros/trial_bag.py); output only
 
     @property
-    def gates(self) -> dict[str, Any]:
+    def gates(self) -> dict[str, float]:
         return {"tau_det": self.tau_det, "k_rel": self.effective_k_rel}
 
     @property
@@ -80,7 +81,7 @@ class TrialConfig:
             return self.k_rel
         return GT_K_REL if self.perception == "gt" else 100
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         out = dataclasses.asdict(self)
         del out["bag"]  # where the trial is also written, not what it is: no part of the campaign's definition
         if self.relations == "learned":  # runs from before the option define their trials as before
