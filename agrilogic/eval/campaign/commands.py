@@ -12,11 +12,11 @@ import argparse
 import os
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 from agrilogic.errors import InputError
 from agrilogic.eval.campaign.definition import Campaign
-from agrilogic.eval.campaign.executors import make_executor
+from agrilogic.eval.campaign.executors import Executor, make_executor
 from agrilogic.eval.campaign.runner import run_campaign
 from agrilogic.eval.campaign.signals import Terminated, as_interrupt
 from agrilogic.eval.campaign.sweep import run_sweep, sweep_markdown
@@ -70,7 +70,15 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
     return Campaign(args.trials, _planners(args), trial, args.seed)
 
 
-def _loop(args: argparse.Namespace, perception: str) -> dict[str, Any]:
+class _LoopOptions(TypedDict):
+    """The trial options of the push loop (:class:`~agrilogic.eval.trial.spec.TrialConfig`'s fields)."""
+
+    loop: str
+    max_pushes: int
+    at_max_pushes: str
+
+
+def _loop(args: argparse.Namespace, perception: str) -> _LoopOptions:
     """--loop and --max-pushes (agrilogic/sim/push_loop.py); the closed loop looks with ground truth (the
     simulator's access rays) or with the scene-graph model on the new image (agrilogic/eval/trial/look.py)."""
     loop, max_pushes = str(getattr(args, "loop", "single")), int(getattr(args, "max_pushes", 3))
@@ -112,7 +120,7 @@ def _bag(args: argparse.Namespace) -> bool:
     return bool(getattr(args, "bag", False))
 
 
-def _executor(args: argparse.Namespace) -> Any:
+def _executor(args: argparse.Namespace) -> Executor:
     return make_executor(args.executor, args.jobs, args.ray_address)
 
 
