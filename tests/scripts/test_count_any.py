@@ -28,16 +28,18 @@ CA = _load()
 #: The most uses of Any each folder (with its subfolders) may hold: the counts when set. ``agrilogic/eval``
 #: includes ``eval/trial``, which is not typed yet (the trial pipeline of issue #30).
 BOUNDS = {
-    "agrilogic/eval": 160,
+    "agrilogic/eval": 64,
     "agrilogic/eval/records": 0,
     "agrilogic/eval/metrics": 0,
-    "agrilogic/eval/report": 4,
+    "agrilogic/eval/report": 1,  # the report's memo of computed tables, each of its own kind
     "agrilogic/eval/results": 1,
     "agrilogic/eval/replay": 3,
-    "agrilogic/eval/campaign": 17,
+    "agrilogic/eval/campaign": 15,  # campaign.json and the sweep's and operating point's results, read by key
     "agrilogic/cli": 1,  # explain --fix's text reads the fix's diff entries by key
     "agrilogic/solver": 0,
     "agrilogic/ros": 16,  # the scene, plan and motion JSON of a decision; a deserialised message
+    "agrilogic/sim": 14,  # the ground-truth graph's blocks and records (read by key), a bundle's sim block
+    "motion": 2,  # the gate config's **overrides and a violation's **extra
     "perception": 27,  # scene JSON read and written by key (views, noise, datasets), untyped h5py
 }
 
