@@ -111,7 +111,7 @@ class GroundTruthGraph(TypedDict):
     camera: dict[str, Any]
     objects: list[dict[str, Any]]
     relations: list[dict[str, Any]]
-    gt_config: dict[str, Any]
+    gt_config: dict[str, float]  # the GTConfig thresholds it was built with
     sim: NotRequired[dict[str, Any]]  # how to regenerate the scene (agrilogic/sim/bundle.py)
 
 

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypedDict
 
 import clingo
 import numpy as np
@@ -107,7 +107,20 @@ def sheet_facts(graph: Mapping[str, object], canopy: Canopy,
     return "\n".join(sorted(out))
 
 
-def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> dict[str, Any]:
+class SheetSolution(TypedDict):
+    """What asp/reference.lp shows, read back: the task, its rule's count, the ranked candidates, the
+    cooperative ones (and those by occlusion alone), the sheet's constants and each candidate's occluders."""
+
+    task: str
+    count: int
+    ranked: list[int]
+    cooperative: set[int]
+    cooperative_occlusion: set[int]
+    consts: dict[str, int]
+    occluders: dict[int, list[tuple[int, str]]]
+
+
+def solve_sheet(facts: str, sheet: RuleSheet = RuleSheet()) -> SheetSolution:
     """Solve asp/reference.lp on ``facts``: task, rule text, ranked candidates, cooperation."""
     args = ["--warn=none", *(f"-c{k}={v}" for k, v in sheet.consts)]
     ctl = clingo.Control(args)

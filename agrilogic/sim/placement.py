@@ -36,9 +36,9 @@ default or of an earlier one is skipped. Deterministic: no random draw.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -141,9 +141,17 @@ def arm_centres(gate: FeasibilityGate) -> dict[str, np.ndarray]:
     return _CENTRES[key]
 
 
+def _candidates(labels: Mapping[str, object]) -> list[int]:
+    """The reference's ranked candidates: ``labels["candidates"]``, the ids agrilogic/sim/labels.py writes."""
+    found = labels.get("candidates") or []
+    if not isinstance(found, list):
+        raise TypeError(f"the labels' candidates must be a list, got {type(found).__name__}")
+    return [int(c) for c in found]
+
+
 def offsets_for(scene: SimScene, gate: FeasibilityGate) -> tuple[CartOffset, ...]:
     """The cart stops for ``scene``'s first reference candidate (none without a candidate)."""
-    ranked: list[Any] = list(cast(list[Any], scene.labels.get("candidates") or []))
+    ranked = _candidates(scene.labels)
     if not ranked:
         return ()
     part = {int(o["id"]): int(o["sim_part"]) for o in graph_records(scene.graph, "objects")}

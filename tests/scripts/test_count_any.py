@@ -38,7 +38,7 @@ BOUNDS = {
     "agrilogic/cli": 1,  # explain --fix's text reads the fix's diff entries by key
     "agrilogic/solver": 0,
     "agrilogic/ros": 16,  # the scene, plan and motion JSON of a decision; a deserialised message
-    "agrilogic/sim": 14,  # the ground-truth graph's blocks and records (read by key), a bundle's sim block
+    "agrilogic/sim": 10,  # the ground-truth graph's blocks and records (read by key), a bundle's sim block
     "motion": 2,  # the gate config's **overrides and a violation's **extra
     "perception": 27,  # scene JSON read and written by key (views, noise, datasets), untyped h5py
 }
