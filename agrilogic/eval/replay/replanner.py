@@ -114,7 +114,7 @@ class Replanner:
     def plan(self, facts: FactSet, scene: SceneGraphJson) -> JsonObject | None:
         """The accepted plan (feasible by the campaign's screening), or None (also when the
         campaign's ``--confidence`` check withholds it: re-observe)."""
-        screening = Screening(self.gate, scene)
+        screening = Screening(self.gate, scene_from_json(dict(scene), str(scene.get("scene_id", "scene"))))
         mode = self.cfg.confidence
         d = plan_trial(self.spec, mode, self.seed, facts, self.rules, self.verifier, screening, Modules())
         if d.plan is not None and mode != "off":

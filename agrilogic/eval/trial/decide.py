@@ -8,7 +8,6 @@ on the fused scene when a second view was taken (:mod:`agrilogic.eval.trial.seco
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,6 +19,7 @@ from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
 from agrilogic.facts import FactSet
 from agrilogic.plan import Plan
 from agrilogic.planners.base import BaselineTrace
+from agrilogic.scene import Scene
 from agrilogic.sim.outcome import ExecConfig
 from agrilogic.sim.robot_plan import Arms
 from agrilogic.solver.ruleset import RuleSet
@@ -65,13 +65,13 @@ def validity_flags(final: CheckResult | None, hallucination: bool) -> dict[str, 
             "hallucination": bool(hallucination or final.hallucination)}
 
 
-def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: FactSet, scene_json: Mapping[str, Any],
+def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: FactSet, scene: Scene,
            rules: RuleSet, verifier: Verifier, exec_config: ExecConfig, arms: Arms | None, modules: Modules,
            baseline: tuple[BaselineTrace, Plan] | None = None) -> Decided:
-    """Plan with ``pspec`` on ``admitted`` (``scene_json``: the geometry the gate screens on);
+    """Plan with ``pspec`` on ``admitted`` (``scene``: the scene it was admitted from, which the gate screens);
     ``baseline``: Algorithm 1's decision on ``admitted``, already solved (the rule planner reuses it)."""
     gate = dataclasses.replace(arms.gate, seed=seed) if arms is not None else None
-    screening = Screening(gate, scene_json, exec_config)
+    screening = Screening(gate, scene, exec_config)
     decision = plan_trial(pspec, cfg.confidence, seed, admitted, rules, verifier, screening, modules, baseline)
     plan = decision.plan
     feasibility: dict[str, Any] = {"checked": False, "feasible": None, "steps": [], "violations": []}

@@ -4,12 +4,11 @@ check, memoised per plan, with the time it took."""
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
 from pathlib import Path
 
 from agrilogic.errors import AgrilogicError
 from agrilogic.plan import Plan
-from agrilogic.scene import Scene, scene_from_json
+from agrilogic.scene import Scene
 from agrilogic.sim.executable import executable_reasons, points_b
 from agrilogic.sim.outcome import ExecConfig
 from agrilogic.violation import Violation
@@ -21,11 +20,6 @@ from motion.robot import RobotModel
 
 #: Where the proxy's refusals come from (its violations' rule).
 PROXY_RULE = "agrilogic/sim/executable.py:executable_reasons"
-
-
-def _scene(scene: Scene | Mapping[str, object]) -> Scene:
-    # TODO(#30): decide() and the replay hand the scene's JSON until they hand the admitted Scene
-    return scene if isinstance(scene, Scene) else scene_from_json(dict(scene), str(scene.get("scene_id", "scene")))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -40,10 +34,10 @@ class Screening:
     planner got instead of screening again. The memo is keyed by the plan's value.
     """
 
-    def __init__(self, gate: FeasibilityGate | None, scene: Scene | Mapping[str, object],
+    def __init__(self, gate: FeasibilityGate | None, scene: Scene,
                  config: ExecConfig | None = None) -> None:
         self.gate = gate
-        self.scene = _scene(scene)
+        self.scene = scene
         self.exec_config = config or ExecConfig()  # its rules: the ones the plans are verified with
         self.seconds = 0.0
         self.calls = 0

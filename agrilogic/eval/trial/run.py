@@ -208,8 +208,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             gt_facts = build_facts(scene_from_json(gt_graph, str(gt_graph["scene_id"])),
                                    AdmissionConfig(k_rel=GT_K_REL))
             scene_json = predicted if predicted is not None else gt_graph
-            admitted = build_facts(scene_from_json(scene_json, str(scene_json["scene_id"])),
-                                   AdmissionConfig(cfg.tau_det, cfg.effective_k_rel))
+            scene = scene_from_json(scene_json, str(scene_json["scene_id"]))  # the planners' scene, typed once
+            admitted = build_facts(scene, AdmissionConfig(cfg.tau_det, cfg.effective_k_rel))
         with shared.timed("baseline"):
             trace, baseline_plan = RulePlanner(rules, verifier).decide(admitted)
         baseline = {"planner": "rules", "task": trace.task, "cooperation": bool(baseline_plan.cooperation),
@@ -218,15 +218,15 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         real_ids = ({int(o["id"]) for o in gt_graph["objects"]} if predicted is None
                     else {int(o["id"]) for o in predicted["objects"] if "gt_id" in o})
         reference = _reference(sim.labels)
-        first_view = (scene_json, admitted, admitted_atoms, real_ids)
+        first_view = (scene_json, scene, admitted, admitted_atoms, real_ids)
         second: SecondView | None = None  # --second-view (agrilogic/eval/trial/second_view.py)
         records = []
         joints: dict[str, Any] = {}  # --bag: each planner's arm joints while its plan ran
         for pspec in planners:
             t_planner = time.perf_counter()
             modules = shared.copy()
-            scene_json, admitted, admitted_atoms, real_ids = first_view
-            made = decide(pspec, cfg, spec.seed, admitted, scene_json, rules, verifier, exec_config, arms, modules,
+            scene_json, scene, admitted, admitted_atoms, real_ids = first_view
+            made = decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config, arms, modules,
                           baseline=(trace, baseline_plan))  # Algorithm 1 solved once per trial
             second_json: dict[str, Any] | None = None
             if cfg.second_view and made.confidence is not None and made.confidence.withheld:
@@ -238,8 +238,9 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                         second = take_second_view(sim, cfg, spec.seed, scene_json, first_conf.uncertain_facts,
                                                   folder, folder_rel)
                     scene_json, admitted, real_ids = dict(second.scene), second.admitted, set(second.real_ids)
+                    scene = scene_from_json(scene_json, str(scene_json["scene_id"]))
                     admitted_atoms = list(admitted.atoms())
-                    made = decide(pspec, cfg, spec.seed, admitted, scene_json, rules, verifier, exec_config, arms,
+                    made = decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config, arms,
                                   modules)
                 second_json = {**second.to_json(), "first": first_conf.to_json(),
                                "outcome": None if made.confidence is None else made.confidence.outcome}
@@ -327,7 +328,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             from agrilogic.ros.trial_bag import write_trial_bags
 
             write_trial_bags(image_path.parent, sim.obs.rgb, sim.obs.depth_m, gt_graph["camera"], first_view[0],
-                             first_view[1].to_asp(), records, joints)
+                             first_view[2].to_asp(), records, joints)
         return records
     finally:
         sim.close()
