@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, TypeGuard, TypeVar
+from typing import Any, NotRequired, TypedDict, TypeGuard, TypeVar
 
 from agrilogic import jsonio
 from agrilogic.errors import InputError, SceneError
@@ -38,6 +38,19 @@ _SCENE_ID = re.compile(rf"[A-Za-z0-9_][A-Za-z0-9_.:+-]{{0,{SCENE_ID_MAX - 1}}}")
 
 
 _V = TypeVar("_V")
+
+
+class CameraJson(TypedDict):
+    """A scene's ``camera`` block (kept in :attr:`Scene.extras`): intrinsics [px] and the optical frame's
+    pose in the base B [4x4, m] (motion/camera.py:camera_from_scene reads and checks it)."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    width: NotRequired[int]
+    height: NotRequired[int]
+    T_base_camera: NotRequired[list[list[float]]]
 
 
 def _frozen(mapping: Mapping[str, _V]) -> Mapping[str, _V]:

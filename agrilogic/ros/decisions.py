@@ -27,7 +27,7 @@ from agrilogic.ros import topics as t
 if TYPE_CHECKING:
     from rosbags.typesys.store import Msg
 
-    from agrilogic.ros.pipeline import CameraJson
+    from agrilogic.scene import CameraJson
 
 #: Joint speed [rad/s] used to time a screened path's waypoints (agrilogic/sim/outcome.py's default).
 JOINT_SPEED_RAD_S = 1.0

@@ -16,7 +16,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NotRequired, TypedDict
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from agrilogic.errors import InputError
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import AdmissionConfig
 from agrilogic.planners.base import Planner, PlannerResult
-from agrilogic.scene import scene_from_json
+from agrilogic.scene import CameraJson, scene_from_json
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.threads import check_threads
 from agrilogic.verify import Verifier
@@ -40,18 +40,6 @@ if TYPE_CHECKING:  # the motion gate loads only with --feasibility or --robot
     from agrilogic.violation import Violation
     from motion.feasibility import FeasibilityGate
     from motion.report import FeasibilityReport
-
-
-class CameraJson(TypedDict):
-    """A scene's ``camera`` block (:meth:`CameraModel.to_scene`): intrinsics [px], the pose in the base [m]."""
-
-    width: int
-    height: int
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-    T_base_camera: NotRequired[list[list[float]]]
 
 
 @dataclass(frozen=True)

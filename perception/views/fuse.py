@@ -33,6 +33,7 @@ from typing import Any, NotRequired, TypedDict
 import numpy as np
 
 from agrilogic.jsonio import JsonObject
+from agrilogic.scene import CameraJson
 
 #: The largest distance [m] between two views' centres of one object, by class: a fruit's centre
 #: moves little between views (its box median depth); a leaf's or a stem's box centre shifts with
@@ -142,18 +143,6 @@ def align_view(first: Mapping[str, Any], second: Mapping[str, Any],
         o["id"] = names[int(o["id"])]
     out["relations"] = _relations(second, names)
     return out, matches
-
-
-class CameraJson(TypedDict):
-    """A view's ``camera`` block as the fusion reads it: intrinsics [px], its pose in B [4x4, m]."""
-
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-    T_base_camera: list[list[float]]
-    width: NotRequired[int]
-    height: NotRequired[int]
 
 
 class PlacedObjectJson(TypedDict):
