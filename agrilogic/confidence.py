@@ -16,13 +16,13 @@ What counts as uncertain, and which FACTs a decision rests on, is asp/confidence
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import NotRequired, TypedDict
 
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
-from agrilogic.plan import Plan
+from agrilogic.plan import Plan, PlanJson
 from agrilogic.planners.base import OUTCOME_PLAN, OUTCOME_REOBSERVE, PlannerResult, Withheld
 from agrilogic.solver.ruleset import RuleSet
 
@@ -87,6 +87,16 @@ def apply(config: ConfidenceConfig, rules: RuleSet, facts: FactSet, result: Plan
                    withheld=Withheld(found, result.plan, result.written), written=None, failure=None)
 
 
+class ConfidenceJson(TypedDict):
+    """A trial record's ``confidence`` block (:meth:`ConfidenceOutcome.to_json`)."""
+
+    mode: str
+    outcome: str | None
+    planning: NotRequired[str]
+    uncertain_facts: NotRequired[list[str]]
+    candidate_plan: NotRequired[PlanJson | None]
+
+
 @dataclass(frozen=True)
 class ConfidenceOutcome:
     """What the confidence check decided for one planner's trial.
@@ -104,20 +114,20 @@ class ConfidenceOutcome:
     planning: str
     outcome: str | None
     uncertain_facts: tuple[str, ...] = ()
-    candidate_plan: Mapping[str, Any] | None = None
+    candidate_plan: PlanJson | None = None
 
     @property
     def withheld(self) -> bool:
         return self.outcome == REOBSERVE
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> ConfidenceJson:
         return {"mode": self.mode, "planning": self.planning, "outcome": self.outcome,
                 "uncertain_facts": list(self.uncertain_facts),
-                "candidate_plan": None if self.candidate_plan is None else dict(self.candidate_plan)}
+                "candidate_plan": None if self.candidate_plan is None else PlanJson(**self.candidate_plan)}
 
 
 def assess(mode: str, planner: str, rules: RuleSet, facts: FactSet, plan: Plan | None, feasible: bool,
-           written: Mapping[str, Any] | None = None) -> ConfidenceOutcome | None:
+           written: PlanJson | None = None) -> ConfidenceOutcome | None:
     """The confidence check of a trial's plan (None when the mode is ``off``).
 
     Only a plan that would be executed is checked (``plan`` given and ``feasible``), so an
@@ -133,4 +143,5 @@ def assess(mode: str, planner: str, rules: RuleSet, facts: FactSet, plan: Plan |
     found = uncertain_facts(rules, facts, plan)
     if not found:
         return ConfidenceOutcome(mode, planning, OUTCOME_PLAN)
-    return ConfidenceOutcome(mode, planning, REOBSERVE, found, dict(written) if written is not None else plan.to_json())
+    candidate = PlanJson(**written) if written is not None else plan.to_json()
+    return ConfidenceOutcome(mode, planning, REOBSERVE, found, candidate)

@@ -7,6 +7,7 @@ and a decision is excluded exactly when asp/ says so.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,7 +16,7 @@ from clingo import ast
 
 from agrilogic.errors import InputError
 from agrilogic.facts import FactSet
-from agrilogic.jsonio import JsonObject, JsonValue
+from agrilogic.jsonio import JsonObject, JsonValue, as_object
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
 from agrilogic.planners.base import FeasibilityCallback
@@ -105,7 +106,7 @@ class MinimalCore:
 
     def to_json(self) -> JsonObject:
         return {"core": [c.label for c in self.claims], "atoms": [str(c.atom) for c in self.claims],
-                "violations": [v.to_json() for v in self.violations]}
+                "violations": [as_object(v.to_json()) for v in self.violations]}
 
 
 class Diagnoser:
@@ -179,7 +180,7 @@ class Diagnoser:
             same = (old.primitive, old.arm, old.object_id) == (new["primitive"], new["arm"], new["object_id"])
             if same and old.displacement_m is None:
                 new.pop("displacement", None)  # keep the candidate's own omission of the default
-        return {"fix": fix, "cost": cost[0] if cost else 0, "diff": diff(plan.to_json(), fix)}
+        return {"fix": as_object(fix), "cost": cost[0] if cost else 0, "diff": diff(plan.to_json(), fix)}
 
     def why(self, facts: FactSet, task: str, target: int | None,
             feasibility: FeasibilityCallback | None = None) -> WhyAnswer:
@@ -200,7 +201,7 @@ def _orig(plan: Plan) -> str:
     return "\n".join(lines) + "\n"
 
 
-def diff(old: dict[str, Any], new: dict[str, Any]) -> list[JsonValue]:
+def diff(old: Mapping[str, Any], new: Mapping[str, Any]) -> list[JsonValue]:
     """Field-by-field changes from one plan to another (for display)."""
     out: list[JsonValue] = []
     for key in ("task", "target_id", "cooperation"):

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from agrilogic.facts import FactSet
-from agrilogic.jsonio import JsonObject, JsonValue
+from agrilogic.jsonio import JsonObject, JsonValue, as_object
 from agrilogic.solver.check_docs import CheckInfo
 from agrilogic.verify import CheckResult, Verifier
 from agrilogic.violation import CATEGORIES, Violation
@@ -25,7 +25,7 @@ class ExplainedViolation:
     object_facts: tuple[str, ...]  # everything F says about the objects involved
 
     def to_json(self) -> JsonObject:
-        out = self.violation.to_json()
+        out = as_object(self.violation.to_json())
         out.update(rule_text=self.rule_text, missing_fact=self.missing_fact,
                    triggering_fact=self.present_fact, object_facts=list(self.object_facts))
         return out

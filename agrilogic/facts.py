@@ -18,7 +18,7 @@ from functools import cached_property
 from clingo import ast
 
 from agrilogic.gates import AdmissionConfig, GateReport, admit
-from agrilogic.jsonio import JsonObject
+from agrilogic.jsonio import JsonObject, as_object
 from agrilogic.ontology import Ontology
 from agrilogic.scene import Scene, SceneObject, check_scene_id
 
@@ -131,7 +131,7 @@ class FactSet:
                  "score_permille": r.score_permille}
                 for r in self.relations
             ],
-            "gates": self.gates.to_json(),
+            "gates": as_object(self.gates.to_json()),
         }
 
 

@@ -13,9 +13,9 @@ g(.) sees, and reports what it dropped.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TypedDict
 
 from agrilogic.errors import InputError
-from agrilogic.jsonio import JsonObject
 from agrilogic.scene import Relation, Scene
 
 #: K_rel of the paper's Table 1 operating point.
@@ -45,6 +45,25 @@ class AdmissionConfig:
         return cls(tau_det=tau_det, k_rel=k_rel)
 
 
+class DroppedJson(TypedDict):
+    kind: str
+    item: list[int | str]
+    reason: str
+
+
+class GatesJson(TypedDict, total=False):
+    """The admission gates: tau_det [score], K_rel [relations] (a trial record's ``config.gates``)."""
+
+    tau_det: float
+    k_rel: int
+
+
+class GateReportJson(GatesJson, total=False):
+    """A trial record's ``facts.gates``: the gates and what they dropped (:meth:`GateReport.to_json`)."""
+
+    dropped: list[DroppedJson]
+
+
 @dataclass(frozen=True)
 class Dropped:
     """One thing a gate refused, and why (``below_tau_det``, ``dangling``, ``pair_duplicate``, ``over_k_rel``)."""
@@ -53,7 +72,7 @@ class Dropped:
     item: tuple[int] | tuple[int, str, int]  # an object's id, or a relation's triplet
     reason: str
 
-    def to_json(self) -> JsonObject:
+    def to_json(self) -> DroppedJson:
         return {"kind": self.kind, "item": list(self.item), "reason": self.reason}
 
 
@@ -65,7 +84,7 @@ class GateReport:
     dropped: tuple[Dropped, ...]
     config: AdmissionConfig
 
-    def to_json(self) -> JsonObject:
+    def to_json(self) -> GateReportJson:
         return {
             "tau_det": self.config.tau_det,
             "k_rel": self.config.k_rel,

@@ -30,9 +30,9 @@ from __future__ import annotations
 import json
 import math
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
-from typing import Any, BinaryIO, TypeAlias
+from typing import Any, BinaryIO, TypeAlias, cast
 
 from agrilogic.errors import InputError
 
@@ -76,6 +76,13 @@ def bad_text(text: str) -> str | None:
     what = "a NUL character" if ch == "\x00" else (
         "a lone surrogate" if "\ud800" <= ch <= "\udfff" else "a control character")
     return f"contains {what} (U+{ord(ch):04X}) at position {m.start()}"
+
+
+def as_object(block: Mapping[str, object]) -> JsonObject:
+    """A typed JSON block (a ``TypedDict`` of JSON values: ``PlanJson``, ``ViolationJson`` ...) as the
+    plain :data:`JsonObject` that output taking any JSON holds (the same object, not a copy). mypy
+    never lets a ``TypedDict`` stand for ``dict[str, JsonValue]``, although every value is JSON."""
+    return cast("JsonObject", block)
 
 
 def loads(text: str | bytes, where: str, max_depth: int = MAX_DEPTH) -> Any:

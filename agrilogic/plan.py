@@ -11,7 +11,7 @@ import re
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
+from typing import Any, NotRequired, TypedDict
 
 import clingo
 import fastjsonschema
@@ -37,6 +37,32 @@ _SCHEMA_CODES = {
     "minimum": "out_of_range",
     "maximum": "out_of_range",
 }
+
+
+class ActionJson(TypedDict):
+    """One action as ``plan.schema.json`` writes it (``displacement`` [m]: a push's alpha, when given)."""
+
+    primitive: str
+    arm: str
+    object_id: int
+    displacement: NotRequired[float]
+
+
+class PlanEvidenceJson(TypedDict):
+    """The FACTs a plan claims to rely on: ``[id, attribute]`` and ``[subject, predicate, object]``."""
+
+    attributes: list[list[int | str]]
+    relations: list[list[int | str]]
+
+
+class PlanJson(TypedDict):
+    """A plan as ``plan.schema.json`` (:meth:`Plan.to_json`; a language model's schema-valid answer)."""
+
+    task: str
+    target_id: int | None
+    cooperation: bool
+    actions: list[ActionJson]
+    evidence: NotRequired[PlanEvidenceJson]
 
 
 @dataclass(frozen=True)
@@ -77,10 +103,10 @@ class Plan:
             evidence_relations=tuple((int(i), str(r), int(j)) for i, r, j in ev.get("relations", [])),
         )
 
-    def to_json(self) -> dict[str, Any]:
-        actions = []
+    def to_json(self) -> PlanJson:
+        actions: list[ActionJson] = []
         for a in self.actions:
-            act: dict[str, str | int | float] = {"primitive": a.primitive, "arm": a.arm, "object_id": a.object_id}
+            act: ActionJson = {"primitive": a.primitive, "arm": a.arm, "object_id": a.object_id}
             if a.displacement_m is not None:
                 act["displacement"] = a.displacement_m
             actions.append(act)

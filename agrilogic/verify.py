@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import clingo
 
 from agrilogic.facts import FactSet
-from agrilogic.jsonio import JsonObject
+from agrilogic.jsonio import JsonObject, as_object
 from agrilogic.ontology import Ontology
 from agrilogic.plan import Plan, schema_violations
 from agrilogic.solver.check_docs import CheckInfo
@@ -53,7 +53,7 @@ class CheckResult:
         return {
             "valid": self.valid,
             "hallucination": self.hallucination,
-            "violations": [v.to_json() for v in self.violations],
+            "violations": [as_object(v.to_json()) for v in self.violations],
         }
 
 

@@ -10,9 +10,9 @@ holds the violation. Longer text keeps its beginning and says how much was cut
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, NotRequired, TypedDict
 
-from agrilogic.jsonio import JsonObject, JsonValue
+from agrilogic.jsonio import JsonValue, as_object
 
 Category = Literal["schema", "fact", "precondition", "sequence", "feasibility"]
 Severity = Literal["error", "warning"]
@@ -26,6 +26,28 @@ def excerpt(text: str, limit: int = MAX_TEXT_CHARS) -> str:
     if len(text) <= limit:
         return text
     return f"{text[:limit]} ... ({len(text) - limit} more characters)"
+
+
+class ViolationJson(TypedDict):
+    """A violation as JSON (:meth:`Violation.to_json`; ``definitions.violation`` of the trial schema).
+
+    :meth:`Violation.to_json` always writes ``category``, ``severity``, ``code``, ``message``,
+    ``objects`` and ``rule``, then ``step`` and ``detail`` when set and the check's extras; the trial
+    schema requires only ``code`` and ``message``, so a record read back may lack the others.
+    ``args``: the objects again, as a trial record lists them; ``obstacle_id`` and
+    ``push_candidates_tried``: the motion gate's extras (motion/screening.py ``violation``)."""
+
+    code: str
+    message: str
+    category: NotRequired[str]
+    severity: NotRequired[str]
+    objects: NotRequired[list[int]]
+    rule: NotRequired[str]
+    step: NotRequired[int]
+    detail: NotRequired[str]
+    args: NotRequired[list[JsonValue]]
+    obstacle_id: NotRequired[JsonValue]
+    push_candidates_tried: NotRequired[JsonValue]
 
 
 @dataclass(frozen=True)
@@ -70,8 +92,8 @@ class Violation:
     def is_error(self) -> bool:
         return self.severity == "error"
 
-    def to_json(self) -> JsonObject:
-        out: JsonObject = {
+    def to_json(self) -> ViolationJson:
+        out: ViolationJson = {
             "category": self.category,
             "severity": self.severity,
             "code": self.code,
@@ -83,8 +105,10 @@ class Violation:
             out["step"] = self.step
         if self.detail is not None:
             out["detail"] = self.detail
-        for key, value in self.extra:
-            out[key] = value
+        if self.extra:  # keys a check adds (the motion gate's): not known here, so written untyped
+            extra = as_object(out)
+            for key, value in self.extra:
+                extra[key] = value
         return out
 
 

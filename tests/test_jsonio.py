@@ -180,3 +180,11 @@ def test_the_command_line_caps_stdin_and_files(cli: Any, monkeypatch: pytest.Mon
     if Path("/dev/zero").exists():
         res = cli("facts", "/dev/zero")
         assert res.rc == 2 and res.err.startswith("agrilogic: error: /dev/zero: more than 1 MiB")
+
+
+def test_as_object_is_the_typed_block_itself() -> None:
+    from agrilogic.plan import Plan
+
+    block = Plan("idle", None, False, ()).to_json()
+    widened = jsonio.as_object(block)
+    assert widened is block and json.loads(json.dumps(widened)) == block  # no copy, nothing changed

@@ -6,7 +6,8 @@ The subpackages are the campaign's own steps, each importing only the ones above
   read a run: the JSON Lines log (``log``, written by ``log_writer``) and the plain CSV table
   (``table``, read as bounded text by ``csv_text``).
 * ``trial`` — one closed-loop trial, in the order it runs: ``spec`` -> ``observe`` -> ``plan``
-  (+ ``screening``, ``confidence``) -> ``run`` (with ``resources``); out comes one record per planner.
+  (+ ``screening``, ``confidence``) -> ``run`` (with ``resources``, ``execution``); out comes one record per
+  planner, built typed by ``record_build`` (``records.trial_json.TrialJson``).
 * ``metrics`` — counts over records: ``rate`` (Rate, Mean), ``section4`` (every metric),
   ``measured`` (what a ``--no-execute`` run did not measure), ``breakdown``, ``attribution``,
   ``sgg_recall`` (the admitted relations' recall), ``paper`` (the published numbers).

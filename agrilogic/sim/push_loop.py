@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from agrilogic.errors import AgrilogicError
-from agrilogic.plan import Action, Plan
+from agrilogic.plan import Action, Plan, PlanJson
 from agrilogic.scene import Scene
 from agrilogic.sim.access import AccessCheck, check_access
 from agrilogic.sim.bundle import SimScene
@@ -383,7 +383,7 @@ def _revise(ex: RobotServo, gate: PlanScreen, primary: str, loop: LoopConfig, ou
     return rep2, remainder
 
 
-def revision_json(plan: Plan) -> dict[str, object]:
+def revision_json(plan: Plan) -> PlanJson:
     """A revision as its record has it: the plan's JSON without ``evidence`` (a revision states none)."""
     out = plan.to_json()
     del out["evidence"]

@@ -26,9 +26,9 @@ def _load() -> ModuleType:
 CA = _load()
 
 #: The most uses of Any each folder (with its subfolders) may hold: the counts when set. ``agrilogic/eval``
-#: includes ``eval/trial``, which is not typed yet (the trial pipeline of issue #30).
+#: includes ``eval/trial``, whose record is typed (TrialJson) but not yet every helper (issue #30).
 BOUNDS = {
-    "agrilogic/eval": 64,
+    "agrilogic/eval": 42,
     "agrilogic/eval/records": 0,
     "agrilogic/eval/metrics": 0,
     "agrilogic/eval/report": 1,  # the report's memo of computed tables, each of its own kind
@@ -46,7 +46,7 @@ BOUNDS = {
 #: The same for a folder's own modules, without its subfolders: ``agrilogic``'s top-level modules (parsed
 #: JSON from jsonio.loads, a plan's and a scene's JSON, the scene's extras, which later stages read by key).
 OWN_BOUNDS = {
-    "agrilogic": 14,
+    "agrilogic": 10,
 }
 
 SOURCE = '''"""Any in a docstring is no use."""

@@ -27,9 +27,9 @@ from types import ModuleType
 from typing import Protocol
 
 from agrilogic.errors import AgrilogicError, InputError
+from agrilogic.eval.records.trial_json import TrialJson
 from agrilogic.eval.trial.run import run_trial
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec
-from agrilogic.jsonio import JsonObject
 from agrilogic.threads import max_threads
 
 EXECUTORS = ("local", "ray")
@@ -47,7 +47,7 @@ class Work:
 
 #: The records one trial wrote (one per planner), as the runner builds them: checked against the
 #: schema by the campaign before they reach the log (:func:`agrilogic.eval.campaign.runner.validate_record`).
-Records = list[JsonObject]
+Records = list[TrialJson]
 
 
 class Executor(Protocol):

@@ -1,5 +1,13 @@
 """One campaign record (a line of ``trials.jsonl``) as typed dictionaries.
 
+The same types are what the campaign's runner builds (:mod:`agrilogic.eval.trial.record_build`) and
+what a schema-checked line reads as: one :class:`TrialJson`, written once. A block's type lives with
+the module that makes it: the plan's :class:`~agrilogic.plan.PlanJson`, a violation's
+:class:`~agrilogic.violation.ViolationJson`, the gates' :class:`~agrilogic.gates.GateReportJson`, the
+confidence check's :class:`~agrilogic.confidence.ConfidenceJson`; the ``execution`` block is in
+:mod:`agrilogic.eval.records.execution_json` and the ``scene`` and ``second_view`` blocks in
+:mod:`agrilogic.eval.records.scene_json` (all re-exported here).
+
 The published schema, ``agrilogic/schemas/trial.schema.json``, is the definition of a record;
 :func:`agrilogic.eval.records.lines.parse_record` and
 :func:`agrilogic.eval.records.lines.schema_checked` hand a record on as a :class:`TrialJson`
@@ -11,41 +19,46 @@ as the campaign's runner writes them (``agrilogic/eval/trial/run.py``,
 under ``config``. A hand-edited log can break those (the schema does not check them), which is
 why the readers of a received log (``agrilogic/eval/replay/trust.py``, the replanner) still
 check the kinds they rely on. A field that is optional, or absent in older records, is
-``NotRequired``; a value with no fixed shape here (a plan's action, a feasibility step) is a
-:data:`agrilogic.jsonio.JsonObject`.
+``NotRequired``; a value with no fixed shape here (a planner's ``planner_extra``, a second
+view's fusion) is a :data:`agrilogic.jsonio.JsonObject`.
 """
 
 from __future__ import annotations
 
-from typing import Literal, NotRequired, TypedDict
+from typing import NotRequired, TypedDict
 
+from agrilogic.confidence import ConfidenceJson
+from agrilogic.eval.records.execution_json import (
+    AccessJson,
+    BlockJson,
+    ExecActionJson,
+    ExecutionJson,
+    LoopJson,
+    NoPushJson,
+    OutcomeJson,
+    PushJson,
+    RanJson,
+    RevisionJson,
+    SafetyEventJson,
+)
+from agrilogic.eval.records.scene_json import (
+    ObjectJson,
+    RelationJson,
+    SceneGraphJson,
+    SceneJson,
+    SecondViewBlockJson,
+    SecondViewJson,
+    ViewJson,
+)
+from agrilogic.gates import GateReportJson, GatesJson
 from agrilogic.jsonio import JsonObject, JsonValue
-
-
-class ViolationJson(TypedDict):
-    """One violation (``definitions.violation``)."""
-
-    code: str
-    message: str
-    category: NotRequired[str]
-    severity: NotRequired[str]
-    rule: NotRequired[str]
-    args: NotRequired[list[JsonValue]]
-
-
-class PlanJson(TypedDict):
-    """A plan as ``plan.schema.json`` (``definitions.plan``)."""
-
-    task: str
-    target_id: int | None
-    cooperation: bool
-    actions: list[JsonObject]
-    evidence: NotRequired[JsonObject]
+from agrilogic.plan import PlanJson
+from agrilogic.violation import ViolationJson
 
 
 class ParseJson(TypedDict):
     ok: bool
-    plan: NotRequired[JsonObject | None]
+    plan: NotRequired[PlanJson | JsonObject | None]
     error: NotRequired[str | None]
 
 
@@ -61,19 +74,10 @@ class AttemptJson(TypedDict):
     hallucinated: NotRequired[bool]
     repair: NotRequired[str | None]
     latency_s: NotRequired[float]
-
-
-class GatesJson(TypedDict, total=False):
-    """The admission gates (``agrilogic/gates.py``): tau_det [score], K_rel [relations]."""
-
-    tau_det: float
-    k_rel: int
-
-
-class GateReportJson(GatesJson, total=False):
-    """``facts.gates``: the gates and what they dropped (``GateReport.to_json``)."""
-
-    dropped: list[JsonObject]
+    tokens_in: NotRequired[int]  # the language model's (agrilogic/eval/trial/planning.py)
+    tokens_out: NotRequired[int]
+    generation_s: NotRequired[float]
+    verification_s: NotRequired[float]
 
 
 class ConfigJson(TypedDict):
@@ -86,55 +90,25 @@ class ConfigJson(TypedDict):
     mix: NotRequired[str | None]
     max_repairs: NotRequired[int]
     gates: NotRequired[GatesJson]
-    constants: NotRequired[dict[str, JsonValue]]  # #const overrides
+    constants: NotRequired[dict[str, str]]  # #const overrides
     confidence: NotRequired[str]
     pair: NotRequired[str]
     index: NotRequired[int]
     scenario: NotRequired[str]
     loop: NotRequired[str]
+    max_pushes: NotRequired[int]
+    at_max_pushes: NotRequired[str]  # written only when not "stop"
     width: NotRequired[int]
     height: NotRequired[int]
+    execute: NotRequired[bool]
     arms: NotRequired[str]
+    robot: NotRequired[str | None]  # the robot's label (None: the proxy arms)
     robot_path: NotRequired[str | None]
     rules: NotRequired[list[str]]
     push_direction: NotRequired[str]
-    tool_tilts_deg: NotRequired[list[float]]
+    tool_tilts_deg: NotRequired[list[float] | None]
+    variant: NotRequired[int]  # the canopy variant drawn (agrilogic/eval/trial/observe.py)
     llm: NotRequired[JsonObject | None]  # the language model's options (agrilogic/eval/trial/spec.py)
-
-
-ObjectJson = TypedDict("ObjectJson", {
-    "id": int, "class": str, "bbox": list[float], "score": NotRequired[float],
-    "attributes": NotRequired[list[str]], "depth": NotRequired[float | None],
-    "center_3d": NotRequired[list[float] | None], "gt_id": NotRequired[int | None],
-})
-"""One object of a scene graph (``scene.schema.json``; ``gt_id``: a perceived object's ground-truth id)."""
-
-
-class RelationJson(TypedDict):
-    subject: int
-    predicate: str
-    object: int
-    score: NotRequired[float]
-
-
-class SceneGraphJson(TypedDict):
-    """A scene graph as ``scene.schema.json`` (checked by :func:`agrilogic.scene.scene_from_json` where read)."""
-
-    objects: list[ObjectJson]
-    relations: NotRequired[list[RelationJson]]
-    scene_id: NotRequired[str]
-    image: NotRequired[JsonValue]
-    camera: NotRequired[JsonValue]
-
-
-class SceneJson(TypedDict, total=False):
-    """``scene``: the observation (paths relative to the run directory) and the two scene graphs."""
-
-    scene_id: str
-    image: str | None
-    depth: str | None
-    ground_truth: SceneGraphJson
-    predicted: SceneGraphJson | None
 
 
 class FactsJson(TypedDict):
@@ -153,6 +127,13 @@ class ReferenceJson(TypedDict):
     cooperation_occlusion: NotRequired[bool]
     approach_access: NotRequired[JsonObject | None]
     rule: NotRequired[str]
+    matches_scenario: NotRequired[bool]
+    feasible: NotRequired[bool | None]  # the reference plan passed the motion gate (agrilogic/sim/labels.py)
+    candidates_tried: NotRequired[int]
+    redraws: NotRequired[int]
+    redraws_infeasible: NotRequired[int]
+    placement: NotRequired[JsonValue]  # the kept cart stop (null: the default; agrilogic/sim/placement.py)
+    placements_tried: NotRequired[int]
     draws: NotRequired[list[JsonObject]]
 
 
@@ -161,87 +142,24 @@ class FailureJson(TypedDict):
     message: str
 
 
+class StepJson(TypedDict):
+    index: int
+    primitive: str
+    object_id: int
+    feasible: bool
+    ik_ok: bool | None
+    collision_free: bool | None
+    path_found: bool | None
+    reason: str | None
+"""One screened action (``agrilogic/eval/trial/motion_check.py`` ``Screening.steps``; None: the proxy's)."""
+
+
 class FeasibilityJson(TypedDict):
     checked: bool
     feasible: bool | None
-    steps: NotRequired[list[JsonObject]]
+    steps: NotRequired[list[StepJson]]
     violations: NotRequired[list[ViolationJson]]
-
-
-class SafetyEventJson(TypedDict):
-    t_s: float
-    kind: str
-    detail: NotRequired[str]
-
-
-class PushJson(TypedDict, total=False):
-    """One executed push as measured in MuJoCo (``agrilogic/sim/push_loop.py``, ``PushRecord.to_json``)."""
-
-    index: int
-    object_id: int
-    direction: str
-    orientation: str
-    contact_occluder: bool
-    occluder_displacement_m: float | None
-    visible_fraction_before: float | None
-    visible_fraction_after: float | None
-    access_rays_total: int
-    access_rays_blocked_before: int | None
-    access_rays_blocked_after: int | None
-    clear_after: bool
-
-
-class RevisionJson(TypedDict, total=False):
-    """One look of the closed loop (``agrilogic/sim/push_loop.py``)."""
-
-    after_push: int
-    verdict: str
-    violations: list[str]
-    reason: str | None
-
-
-class LoopJson(TypedDict, total=False):
-    """``execution.loop``: the closed loop's protocol, looks and revisions (``LoopResult.loop_json``)."""
-
-    protocol: str
-    max_pushes: int
-    observations: int
-    revisions: list[RevisionJson]
-    extra_time_s: float
-    end: str
-
-
-class AccessJson(TypedDict, total=False):
-    """An access-ray test (``agrilogic/sim/access.py``, ``AccessCheck.to_json``)."""
-
-    rays: int
-    leaf_blocked: int
-    rigid_blocked: int
-    clear: bool
-
-
-class NoPushJson(TypedDict):
-    """``execution.no_push``: the approach alone in a copy of the scene (``eval/trial/counterfactual.py``)."""
-
-    plan: PlanJson | None
-    executed: bool
-    success: bool
-    outcome: NotRequired[str]
-    reasons: NotRequired[list[str]]
-    access: NotRequired[AccessJson | None]
-
-
-class ExecutionJson(TypedDict):
-    executed: bool
-    success: bool
-    abort_reason: Literal["invalid_plan", "infeasible"] | None
-    exec_time_s: float | None
-    safety_events: list[SafetyEventJson]
-    effect: NotRequired[str | None]
-    skipped: NotRequired[bool]
-    no_push: NotRequired[NoPushJson]
-    pushes: NotRequired[list[PushJson]]
-    loop: NotRequired[LoopJson | None]
+    screener: NotRequired[str]  # robot | proxy
 
 
 class FlagsJson(TypedDict):
@@ -258,14 +176,6 @@ class EvidenceJson(TypedDict):
     admitted: bool
 
 
-class ConfidenceJson(TypedDict):
-    mode: str
-    outcome: str | None
-    planning: NotRequired[str]
-    uncertain_facts: NotRequired[list[str]]
-    candidate_plan: NotRequired[PlanJson | None]
-
-
 class BaselineJson(TypedDict):
     planner: str
     task: str
@@ -279,13 +189,14 @@ class TimingJson(TypedDict):
     wall_s: NotRequired[float]
 
 
-class TrialJson(TypedDict):
-    """One schema-valid campaign record."""
+class RecordHeadJson(TypedDict):
+    """The blocks every campaign record has, up to ``planner_extra`` (:class:`TrialJson`)."""
 
     schema_version: int
     trial_id: str
     seed: int
     config: ConfigJson
+    scene: NotRequired[SceneJson]
     facts: FactsJson
     reference: ReferenceJson
     attempts: list[AttemptJson]
@@ -294,8 +205,70 @@ class TrialJson(TypedDict):
     feasibility: FeasibilityJson
     execution: ExecutionJson
     flags: FlagsJson
-    timing: TimingJson
-    scene: NotRequired[SceneJson]
-    occlusion_evidence: NotRequired[EvidenceJson]
-    confidence: NotRequired[ConfidenceJson]
     baseline: NotRequired[BaselineJson]
+    planner_extra: NotRequired[JsonObject]  # the planner's own (agrilogic/eval/trial/planning.py)
+
+
+class RecordBlocksJson(TypedDict, total=False):
+    """The optional blocks, each only when there is one: the confidence check (``--confidence``),
+    the second view the plan was made on, the occlusion evidence of the decision's target."""
+
+    confidence: ConfidenceJson
+    second_view: SecondViewBlockJson
+    occlusion_evidence: EvidenceJson
+
+
+class RecordTimingJson(TypedDict):
+    """The last block: wall times and memory (agrilogic/eval/records/log.py ``TIMING_KEYS``)."""
+
+    timing: TimingJson
+
+
+class TrialJson(RecordHeadJson, RecordBlocksJson, RecordTimingJson):
+    """One campaign record: what the campaign's runner builds
+    (:meth:`agrilogic.eval.trial.record_build.RecordParts.to_json`: :class:`RecordHeadJson`,
+    :class:`RecordBlocksJson`, :class:`RecordTimingJson`, in that order) and what a schema-valid
+    line reads as."""
+
+
+__all__ = [
+    "AccessJson",
+    "AttemptJson",
+    "BaselineJson",
+    "BlockJson",
+    "ConfidenceJson",
+    "ConfigJson",
+    "EvidenceJson",
+    "ExecActionJson",
+    "ExecutionJson",
+    "FactsJson",
+    "FailureJson",
+    "FeasibilityJson",
+    "FlagsJson",
+    "GateReportJson",
+    "GatesJson",
+    "LoopJson",
+    "NoPushJson",
+    "OutcomeJson",
+    "ObjectJson",
+    "ParseJson",
+    "PlanJson",
+    "PushJson",
+    "RanJson",
+    "RecordBlocksJson",
+    "RecordHeadJson",
+    "RecordTimingJson",
+    "ReferenceJson",
+    "RelationJson",
+    "RevisionJson",
+    "SafetyEventJson",
+    "SceneGraphJson",
+    "SceneJson",
+    "SecondViewBlockJson",
+    "SecondViewJson",
+    "StepJson",
+    "TimingJson",
+    "TrialJson",
+    "ViewJson",
+    "ViolationJson",
+]

@@ -111,7 +111,7 @@ class Replanner:
         gates = AdmissionConfig(self.cfg.tau_det, k_rel if k_rel is not None else self.cfg.effective_k_rel)
         return build_facts(scene_from_json(dict(scene), str(scene.get("scene_id", "scene"))), gates)
 
-    def plan(self, facts: FactSet, scene: SceneGraphJson) -> JsonObject | None:
+    def plan(self, facts: FactSet, scene: SceneGraphJson) -> PlanJson | None:
         """The accepted plan (feasible by the campaign's screening), or None (also when the
         campaign's ``--confidence`` check withholds it: re-observe)."""
         screening = Screening(self.gate, scene_from_json(dict(scene), str(scene.get("scene_id", "scene"))))

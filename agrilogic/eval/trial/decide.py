@@ -9,15 +9,15 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
 
 from agrilogic.confidence import ConfidenceOutcome, assess
+from agrilogic.eval.records.trial_json import FeasibilityJson, FlagsJson
 from agrilogic.eval.trial.motion_check import Screening
 from agrilogic.eval.trial.planning import Decision, errors_of, plan_trial, violation_json
 from agrilogic.eval.trial.resources import Modules
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig
 from agrilogic.facts import FactSet
-from agrilogic.plan import Plan
+from agrilogic.plan import Plan, PlanJson
 from agrilogic.planners.base import BaselineTrace
 from agrilogic.scene import Scene
 from agrilogic.sim.outcome import ExecConfig
@@ -40,8 +40,8 @@ class Decided:
 
     screening: Screening
     decision: Decision
-    feasibility: dict[str, Any]
-    flags: dict[str, bool]
+    feasibility: FeasibilityJson
+    flags: FlagsJson
     confidence: ConfidenceOutcome | None
 
     @property
@@ -49,12 +49,12 @@ class Decided:
         return self.decision.plan
 
     @property
-    def plan_json(self) -> dict[str, Any] | None:
+    def plan_json(self) -> PlanJson | None:
         """The accepted plan as the trial record keeps it (the language model's own JSON)."""
         return self.decision.plan_json
 
 
-def validity_flags(final: CheckResult | None, hallucination: bool) -> dict[str, bool]:
+def validity_flags(final: CheckResult | None, hallucination: bool) -> FlagsJson:
     """PSR, FnE, CAS of the final candidate, and the trial-level hallucination flag."""
     if final is None or final.plan is None:
         return {"psr": False, "fne": False, "cas": False, "hallucination": bool(hallucination)}
@@ -74,7 +74,7 @@ def decide(pspec: PlannerSpec, cfg: TrialConfig, seed: int, admitted: FactSet, s
     screening = Screening(gate, scene, exec_config)
     decision = plan_trial(pspec, cfg.confidence, seed, admitted, rules, verifier, screening, modules, baseline)
     plan = decision.plan
-    feasibility: dict[str, Any] = {"checked": False, "feasible": None, "steps": [], "violations": []}
+    feasibility: FeasibilityJson = {"checked": False, "feasible": None, "steps": [], "violations": []}
     if plan is not None:
         found = screening.violations(plan)
         feasibility = {"checked": True, "feasible": not any(v.is_error for v in found),

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from agrilogic.errors import AgrilogicError
+from agrilogic.eval.records.trial_json import StepJson
 from agrilogic.plan import Plan
 from agrilogic.scene import Scene
 from agrilogic.sim.executable import executable_reasons, points_b
@@ -99,10 +100,10 @@ class Screening:
                 self.calls += 1
         return self._proxy_memo[plan]
 
-    def steps(self, plan: Plan) -> list[dict[str, object]]:
+    def steps(self, plan: Plan) -> list[StepJson]:
         """Per action: feasible, and (robot) IK / collision / path verdicts read off the codes."""
         found = [v for v in self.violations(plan) if v.is_error]
-        out = []
+        out: list[StepJson] = []
         robot = self.gate is not None
         for k, a in enumerate(plan.actions):
             mine = [v for v in found if v.step == k + 1]

@@ -1,8 +1,7 @@
-"""Plan one trial with each planner (rules, asp, llm) on the same admitted FACTs: the planner
-:func:`agrilogic.planners.factory.make_planner` builds (the one ``agrilogic plan`` runs), its typed
-result read into a :class:`Decision` -- every attempt with its :class:`~agrilogic.violation.Violation`
-tuple, the accepted :class:`~agrilogic.plan.Plan` or a typed :class:`Failure` -- written as the
-trial record's JSON once, when the record is built."""
+"""Plan one trial with each planner (rules, asp, llm) on the same admitted FACTs: the planner that
+:func:`agrilogic.planners.factory.make_planner` builds (the one ``agrilogic plan`` runs), its typed result read into
+a :class:`Decision` -- every attempt with its :class:`~agrilogic.violation.Violation` tuple, the accepted
+:class:`~agrilogic.plan.Plan` or a typed :class:`Failure` -- written once, as typed JSON, when the record is built."""
 
 from __future__ import annotations
 
@@ -12,12 +11,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from agrilogic.eval.records.trial_json import AttemptJson, FailureJson
 from agrilogic.eval.trial.motion_check import Screening
 from agrilogic.eval.trial.resources import MODEL_CACHE, Modules, llm_backend
 from agrilogic.eval.trial.spec import PlannerSpec
 from agrilogic.facts import FactSet
-from agrilogic.jsonio import JsonValue
-from agrilogic.plan import Plan
+from agrilogic.jsonio import JsonObject, JsonValue
+from agrilogic.plan import Plan, PlanJson
 from agrilogic.planners.base import BaselineTrace, LanguageModelExtras, PlannerResult, RuleExtras, SolverExtras
 from agrilogic.planners.factory import PlannerConfig, make_planner
 from agrilogic.planners.llm import LLMOptions
@@ -26,7 +26,7 @@ from agrilogic.planners.llm.loop import Attempt
 from agrilogic.planners.rules import RulePlanner
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import CheckResult, Verifier
-from agrilogic.violation import Violation
+from agrilogic.violation import Violation, ViolationJson
 
 #: Where planning stopped without a plan (the record's ``failure.stage``).
 FailureStage = Literal["planner", "verify", "feasibility", "parse", "timeout", "repair_budget"]
@@ -35,7 +35,7 @@ AttemptKind = Literal["generate", "repair"]
 REPLAN = "re-plan with the infeasible primitives forbidden"
 
 
-def violation_json(v: Violation) -> dict[str, Any]:
+def violation_json(v: Violation) -> ViolationJson:
     out = v.to_json()
     out.setdefault("args", list(v.objects))
     return out
@@ -52,7 +52,7 @@ class TrialAttempt:
 
     index: int
     kind: AttemptKind
-    candidate: JsonValue
+    candidate: PlanJson | JsonValue
     check: CheckResult | None
     parse_error: str | None = None
     prompt: str | None = None
@@ -67,11 +67,11 @@ class TrialAttempt:
         return () if self.check is None else self.check.violations
 
     @property
-    def stored_plan(self) -> dict[str, Any] | None:
+    def stored_plan(self) -> PlanJson | JsonObject | None:
         return self.candidate if isinstance(self.candidate, dict) else None
 
-    def to_json(self) -> dict[str, Any]:
-        out: dict[str, Any] = {
+    def to_json(self) -> AttemptJson:
+        out: AttemptJson = {
             "index": self.index, "kind": self.kind, "prompt": self.prompt, "raw": self.raw,
             "parse": {"ok": self.parse_error is None, "plan": self.stored_plan, "error": self.parse_error},
             "violations": [violation_json(v) for v in self.violations],
@@ -91,7 +91,7 @@ class Failure:
     stage: FailureStage
     message: str
 
-    def to_json(self) -> dict[str, str]:
+    def to_json(self) -> FailureJson:
         return {"stage": self.stage, "message": self.message}
 
 
@@ -110,17 +110,17 @@ class Decision:
     failure: Failure | None
     final: CheckResult | None
     hallucination: bool
-    extra: Mapping[str, Any] = field(default_factory=dict)
-    written: Mapping[str, Any] | None = None
+    extra: Mapping[str, JsonValue] = field(default_factory=dict)
+    written: PlanJson | None = None
 
     @property
-    def plan_json(self) -> dict[str, Any] | None:
+    def plan_json(self) -> PlanJson | None:
         """The accepted plan as the trial record keeps it."""
         if self.plan is None:
             return None
-        return dict(self.written) if self.written is not None else self.plan.to_json()
+        return PlanJson(**self.written) if self.written is not None else self.plan.to_json()
 
-    def attempts_json(self) -> list[dict[str, Any]]:
+    def attempts_json(self) -> list[AttemptJson]:
         return [a.to_json() for a in self.attempts]
 
 
@@ -186,7 +186,7 @@ def _solver(result: PlannerResult, extras: SolverExtras, facts: FactSet, verifie
         replanned = verifier.check_plan(facts, r.plan, extra=r.violations)
         attempts.append(TrialAttempt(k, "generate" if k == 0 else "repair", r.plan.to_json(), replanned,
                                      repair=REPLAN))
-    extra: dict[str, Any] = {"cost": None if extras.cost is None else list(extras.cost),
+    extra: dict[str, JsonValue] = {"cost": None if extras.cost is None else list(extras.cost),
                              "preferences": dict(extras.preferences)}
     if extras.fallback:  # why the plan is not the most preferred decision
         extra["fallback"] = extras.fallback

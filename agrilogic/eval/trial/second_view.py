@@ -24,8 +24,9 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
+from agrilogic.eval.records.trial_json import SecondViewJson, ViewJson
 from agrilogic.eval.trial.observe_view import View, look
 from agrilogic.eval.trial.spec import TrialConfig
 from agrilogic.facts import FactSet, build_facts
@@ -61,8 +62,9 @@ class SecondView:
     def scene(self) -> Mapping[str, Any]:
         return self.fusion.scene
 
-    def to_json(self) -> dict[str, object]:
-        return {**self.view.to_json(), "fusion": self.fusion.to_json(), "seconds": round(self.seconds, 4),
+    def to_json(self) -> SecondViewJson:
+        view = cast("ViewJson", self.view.to_json())  # observe_view.py (issue #26's file) types it dict[str, object]
+        return {**view, "fusion": self.fusion.to_json(), "seconds": round(self.seconds, 4),
                 "objects_fused": len(self.scene["objects"]), "relations_fused": len(self.scene["relations"])}
 
 

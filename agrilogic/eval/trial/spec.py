@@ -9,10 +9,10 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 from agrilogic.errors import InputError
-from agrilogic.gates import AdmissionConfig
+from agrilogic.gates import AdmissionConfig, GatesJson
 from agrilogic.jsonio import JsonObject
 from perception.noise import PRESETS
 from perception.shipped import DEFAULT_MODEL, model_tau_det, resolve_model
@@ -28,6 +28,15 @@ GT_K_REL = 1_000_000
 # ---------------------------------------------------------------------------------------------
 # What a trial is
 # ---------------------------------------------------------------------------------------------
+class PlannerJson(TypedDict):
+    """A planner configuration as a campaign's ``campaign.json`` and a record's ``config`` write it."""
+
+    planner: str
+    label: str
+    decoding: str | None
+    llm: JsonObject | None
+
+
 @dataclass(frozen=True)
 class PlannerSpec:
     """One planner configuration of a campaign: ``label`` names it in trial ids and reports."""
@@ -40,7 +49,7 @@ class PlannerSpec:
     def label(self) -> str:
         return self.name if self.name != "llm" else f"llm-{self.decoding or 'free'}"
 
-    def to_json(self) -> JsonObject:
+    def to_json(self) -> PlannerJson:
         return {"planner": self.name, "label": self.label, "decoding": self.decoding,
                 "llm": dict(self.llm) if self.name == "llm" else None}
 
@@ -72,7 +81,7 @@ class TrialConfig:
     bag: bool = False  # also write the trial as ROS 2 recordings (agrilogic/ros/trial_bag.py); output only
 
     @property
-    def gates(self) -> dict[str, float]:
+    def gates(self) -> GatesJson:
         return {"tau_det": self.tau_det, "k_rel": self.effective_k_rel}
 
     @property

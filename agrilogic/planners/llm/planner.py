@@ -16,6 +16,7 @@ from agrilogic.diagnose import Diagnoser
 from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.facts import FactSet
 from agrilogic.ontology import Ontology
+from agrilogic.plan import PlanJson
 from agrilogic.planners.asp import AspPlanner
 from agrilogic.planners.base import FeasibilityCallback, LanguageModelExtras, PlannerResult
 from agrilogic.planners.llm.backend import Backend, Generation, GenerationRequest
@@ -194,7 +195,7 @@ class LLMPlanner:
             hint=self._fix_hint(facts) if opts.repair_fix else None,
         )
 
-    def _menu(self, facts: FactSet) -> tuple[dict[str, Any], ...]:
+    def _menu(self, facts: FactSet) -> tuple[PlanJson, ...]:
         """The solver's best valid decisions for this scene (``choices`` mode), as the JSON the
         model is shown and copies."""
         solved = AspPlanner(self.verifier.rules, self.verifier).enumerate(facts, self.options.choices)
@@ -250,7 +251,7 @@ class LLMPlanner:
             raise InputError(str(path), f"cannot append to the log ({exc.strerror})") from exc
 
 
-def _menu_text(menu: tuple[dict[str, Any], ...]) -> str:
+def _menu_text(menu: tuple[PlanJson, ...]) -> str:
     """The menu as prompt lines (``choices`` mode): the model copies one of them."""
     if not menu:
         return ""
