@@ -43,6 +43,7 @@ from agrilogic.sim.outcome import ActionResult, ExecConfig
 from agrilogic.sim.plan_screen import PlanScreen, screen_from
 from agrilogic.sim.render import Observation
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
+from agrilogic.sim.rig import T_BASE_CAMERA
 from agrilogic.sim.robot_servo import SIDES, RobotServo
 from agrilogic.sim.track import along_line, stop_at_waypoints
 from motion.camera import FloatArray
@@ -61,6 +62,8 @@ AT_MAX_PUSHES = ("stop", "approach")
 # re-push or a second occluder from the new look; each push and look costs about 2-4 s of
 # simulated time, against the paper's 9.8 s cooperative mean.
 DEFAULT_MAX_PUSHES = 3
+# the head camera's optical axis in the base frame B (the push record's depth offsets)
+_VIEW_AXIS_B = np.asarray(T_BASE_CAMERA[:3, 2], dtype=np.float64) / float(np.linalg.norm(T_BASE_CAMERA[:3, 2]))
 
 
 @dataclass(frozen=True)
@@ -133,6 +136,9 @@ class PushRecord:
     access_after: AccessCheck | None
     revision: int
     seen: Seen | None = None  # the robot's own look (LoopConfig.look), beside the simulator's measurement
+    # how far the straight segment's start (the TCP) lies in front of the occluder's geoms' centre
+    # along the camera's optical axis, before the push [m]; > 0: between the camera and the leaf
+    tool_front_of_occluder_m: float | None = None
 
     @property
     def clear_after(self) -> bool:
@@ -159,6 +165,7 @@ class PushRecord:
                 "contact_occluder_path": self.contact_path_steps > 0,
                 "contact_occluder_peak_n": round(self.contact_peak_n, 4),
                 "occluder_displacement_m": r(self.occluder_displacement_m),
+                "tool_front_of_occluder_m": r(self.tool_front_of_occluder_m),
                 "visible_fraction_before": r(self.visible_fraction_before),
                 "visible_fraction_after": r(self.visible_fraction_after),
                 "access_rays_total": 0 if self.access_after is None else self.access_after.rays,
@@ -262,6 +269,8 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
             before = check_access(sim, approach_p, part) \
                 if fruit and approach_p is not None else None
             centre0 = _centre(ex.data, geoms)
+            tool_front = None if centre0 is None or not res.goals else \
+                float((centre0 - np.asarray(res.goals[0].goal.pose.p)) @ _VIEW_AXIS_B)
             ex.watch, ex.touch_steps, ex.touch_peak_n = (side, geoms), 0, 0.0
         lag, dev = ex.follow(side, stop_at_waypoints(np.asarray(res.path.waypoints), v, acc_max))
         goal = res.goals[-1].goal.pose
@@ -294,7 +303,7 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
             look = PushRecord(k, oid, side, res.push_candidate, res.orientation,
                               getattr(res, "predicted_clearance", None), seg_touch, path_touch,
                               ex.touch_peak_n, moved,
-                              vf, vf_after, before, after, revision)
+                              vf, vf_after, before, after, revision, tool_front_of_occluder_m=tool_front)
             if loop.look is not None:  # the robot's own look decides (agrilogic/eval/trial/look.py)
                 look = dataclasses.replace(look, seen=loop.look(obs, graph, len(out.pushes)))
             out.pushes.append(look)

@@ -19,6 +19,7 @@ from agrilogic.sim.execute import execute_plan
 from agrilogic.sim.push_loop import LoopConfig, part_geoms
 from agrilogic.sim.revise import ClingoReviser, revision_verifier
 from agrilogic.verify import Verifier
+from motion.clearing import FRONT_STANDOFF_M
 
 pytest.importorskip("pinocchio")
 pytest.importorskip("ompl")
@@ -81,6 +82,7 @@ def test_every_push_is_measured_contact_displacement_and_access(arms: Arms) -> N
     assert p["access_rays_total"] == 9 and p["access_rays_blocked_before"] > 0
     assert p["access_rays_clear_after"] is True
     assert p["direction"] and p["revision"] == 0
+    assert isinstance(p["tool_front_of_occluder_m"], float) and abs(p["tool_front_of_occluder_m"]) < 0.1
     assert out.loop["protocol"] == "single" and out.loop["observations"] == 1
 
 
@@ -103,6 +105,9 @@ def test_a_push_of_the_hand_scene_misses_its_leaf(arms: Arms) -> None:
     assert p["contact_occluder"] is False and p["occluder_displacement_m"] < 0.001
     assert p["access_rays_clear_before"] is False and p["access_rays_clear_after"] is False
     assert not out.success and out.success_rule == "access"
+    # why: the push starts δ_front in front of the thin plate's centre along the camera axis and
+    # stays at that depth (motion/clearing.py FRONT_STANDOFF_M), so the tool passes in front of it
+    assert p["tool_front_of_occluder_m"] == pytest.approx(FRONT_STANDOFF_M, abs=0.006)
 
 
 def _closed(verifier: Any, max_pushes: int = 3) -> Any:

@@ -28,6 +28,7 @@ class PushJson(TypedDict, total=False):
     orientation: str
     contact_occluder: bool
     occluder_displacement_m: float | None
+    tool_front_of_occluder_m: float | None
     visible_fraction_before: float | None
     visible_fraction_after: float | None
     access_rays_total: int
