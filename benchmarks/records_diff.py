@@ -26,7 +26,9 @@ from pathlib import Path
 #: ``rss_bytes``; the simulated ``execution.exec_time_s`` and ``safety_events[].t_s`` are kept
 #: (deterministic).
 TIMING_KEYS = frozenset({"timing", "latency_s", "generation_s", "verification_s", "screening_ms",
-                         "solve_s", "total_ms", "timings_ms", "wall_s"})
+                         "solve_s", "total_ms", "timings_ms", "wall_s",
+                         # a view's render and model times and the second view's total (observe_view.py, second_view.py)
+                         "render_s", "perceive_s", "seconds"})
 
 LOG_NAME = "trials.jsonl"
 

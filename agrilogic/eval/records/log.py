@@ -27,7 +27,9 @@ from agrilogic.solver.ruleset import RuleSet
 
 #: Record keys that hold wall-clock time or memory (everything else is deterministic).
 TIMING_KEYS = frozenset({"timing", "latency_s", "generation_s", "verification_s", "screening_ms",
-                         "solve_s", "total_ms", "timings_ms", "wall_s"})
+                         "solve_s", "total_ms", "timings_ms", "wall_s",
+                         # a view's render and model times and the second view's total (observe_view.py, second_view.py)
+                         "render_s", "perceive_s", "seconds"})
 
 
 def strip_timing(value: object) -> object:

@@ -255,6 +255,14 @@ def test_strip_timing_keeps_simulated_time() -> None:
     assert strip_timing(rec) == {"execution": {"exec_time_s": 2.0}, "attempts": [{"raw": "x"}]}
 
 
+def test_strip_timing_drops_a_views_wall_times() -> None:
+    """A second view's (and a look's) render, model and total wall times are not part of what
+    two runs of one trial must share; what it saw is."""
+    rec = {"second_view": {"render_s": 0.8, "perceive_s": 1.1, "seconds": 1.9, "objects": 12,
+                           "fusion": {"matched": 9}}}
+    assert strip_timing(rec) == {"second_view": {"objects": 12, "fusion": {"matched": 9}}}
+
+
 @pytest.mark.parametrize("objects", [[{"class": "fruit"}], "x", [{"id": "1"}], [1]])
 def test_a_perceived_graph_without_object_ids_is_one_line(objects: Any) -> None:
     raw = first_record()
