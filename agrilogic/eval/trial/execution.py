@@ -103,9 +103,7 @@ def _ran(outcome: Outcome, plan: Plan, real_ids: set[int], written: PlanJson | N
                      "orientation": a.orientation, "push_direction": a.push_direction} for a in outcome.actions]}
     ran: RanJson = {}
     if outcome.aborted:  # the validity gate passed, so this is the physical layer's refusal
-        refused: BlockJson = {"executed": False, "success": False, "abort_reason": "infeasible",
-                              "exec_time_s": None, "effect": None, "safety_events": []}
-        out: ExecutionJson = {**head, **ran, **refused}
+        out: ExecutionJson = {**head, **ran, **not_executed("infeasible")}
         out["reasons"] = list(outcome.abort_reasons)  # after the five keys, as the records have it
         return out
     if outcome.loop_reasons:  # the closed loop stopped before the approach
