@@ -19,7 +19,9 @@ actions are screened by the motion gate from the arms' present joint positions o
 look's geometry, and only then does an arm move; under ``ranked`` that screening may give the
 push to the other arm (``MotionGateConfig.clearing_pusher``), and the arms swap roles. A rejected or
 infeasible revision ends the trial before the approach; so do ``max_pushes`` pushes without a
-clear view, unless ``at_max_pushes`` is ``approach``: then the screened approach runs anyway.
+clear view, unless ``at_max_pushes`` is ``approach``: then the screened approach runs anyway, at
+``max_pushes`` and when the gate finds no feasible revision (a revision the verifier rejects still
+ends the trial).
 """
 
 from __future__ import annotations
@@ -54,9 +56,10 @@ if TYPE_CHECKING:
     import mujoco  # the sim extra: imported where the simulation runs
 
 PROTOCOLS = ("single", "closed")
-# What the closed loop does at --max-pushes pushes without a clear view: stop before the approach
-# (the default: approach only when clear), or approach anyway (the gate screened that approach from
-# the arms' present joints; the record says ``approached_uncleared``).
+# What the closed loop does when it can push no more without a clear view (--max-pushes pushes, or,
+# under ``approach``, no revision the motion gate can screen): stop before the approach (the default:
+# approach only when clear), or approach anyway (the gate screened that approach from the arms' joints
+# before the last push; the record says ``approached_uncleared``).
 AT_MAX_PUSHES = ("stop", "approach")
 # Three pushes in all (the planned one and two revisions): the gate's best direction, then a
 # re-push or a second occluder from the new look; each push and look costs about 2-4 s of
@@ -330,6 +333,12 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
             break
         step = _revise(ex, gate, primary, loop, out, seen, look)
         if step is None:
+            if out.end == "revision_infeasible" and loop.at_max_pushes == "approach" and \
+                    not any(a.primitive == "push" for a in actions[k:]):
+                # the gate finds no further push: the screened approach runs without a clear look
+                out.approached_uncleared = True
+                out.reasons.pop()  # the trial goes on; the revision's entry keeps the reason
+                continue
             break
         rep2, remainder = step
         if rep2.primary_side != primary:  # the other arm pushes now, this one approaches

@@ -220,3 +220,35 @@ def test_a_revision_may_give_the_push_to_the_other_arm_and_the_arms_swap_roles(
     assert rev and rev[0]["verdict"] == "accepted" and rev[0]["pusher_switched"] is True, out.to_json()
     assert [p["side"] for p in out.pushes] == ["left", "right"]
     assert [(a.primitive, a.side) for a in out.actions][-1] == ("approach", "left")
+
+
+def test_at_max_pushes_approach_also_approaches_when_no_revision_is_feasible(
+        arms: Arms, monkeypatch: pytest.MonkeyPatch) -> None:
+    """--at-max-pushes approach: the hand scene's push leaves the rays blocked, clingo accepts the
+    revision, and the motion gate finds no pose for it (its IK made to fail); the primary arm runs the
+    approach screened before the push, and the record says why. Under ``stop`` the same trial ends
+    before the approach with the gate's reason."""
+    import agrilogic.sim.push_loop as push_loop
+    from motion.errors import IKFailure
+
+    def no_pose(*args: Any, **kwargs: Any) -> Any:
+        raise IKFailure("unreachable", 0.05, 0.0)
+
+    monkeypatch.setattr(push_loop, "screen_from", no_pose)
+
+    def make(at_max: str) -> Any:
+        def loop(sim: Any, plan: Plan) -> LoopConfig:
+            return LoopConfig("closed", 3, ClingoReviser(revision_verifier((), (), 3), _facts(sim), plan),
+                              at_max_pushes=at_max)
+        return loop
+
+    out = _run(arms, _plan, make("approach"))
+    assert [a.primitive for a in out.actions] == ["push", "approach"], out.to_json()
+    assert out.loop["end"] == "revision_infeasible" and out.loop["approached_uncleared"] is True
+    rev = out.loop["revisions"]
+    assert len(rev) == 1 and rev[0]["verified"] and rev[0]["verdict"] == "infeasible"
+    assert "unreachable" in str(rev[0]["reason"]) and not out.loop_reasons and out.access is not None
+    stop = _run(arms, _plan, make("stop"))
+    assert [a.primitive for a in stop.actions] == ["push"] and not stop.success
+    assert stop.loop["end"] == "revision_infeasible" and "approached_uncleared" not in stop.loop
+    assert any("infeasible for the motion gate" in r for r in stop.loop_reasons)
