@@ -54,10 +54,11 @@ def add_sim_parser(
                    help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the feasibility gate's planner (default 0)")
-    p.add_argument("--push-direction", choices=("clearing", "paper", "ranked"), default="clearing",
-                   help="push geometry: clearing (default, motion/clearing.py), paper (Eq. 27) or ranked "
-                        "(by the calibrated predicted clearance, edge starts first; the other arm pushes when that "
-                        "is better)")
+    p.add_argument("--push-direction", choices=("clearing", "paper", "ranked"), default=None,
+                   help="push geometry: clearing (the default under --loop single, motion/clearing.py), paper "
+                        "(Eq. 27) or ranked (the default under --loop closed: by the calibrated predicted "
+                        "clearance, edge starts first, sideways pushes at the blade's depth; the other arm pushes "
+                        "when that is better)")
     p.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     p.add_argument("--loop", choices=("single", "closed"), default="single",
                    help="single (default): the plan runs open loop; closed: after every push the scene is "
@@ -67,9 +68,9 @@ def add_sim_parser(
     p.add_argument("--max-pushes", type=int, default=3, metavar="N",
                    help="closed loop: the most pushes, the planned one included (1..5, default 3)")
     p.add_argument("--at-max-pushes", choices=("stop", "approach"), default="stop",
-                   help="closed loop, after --max-pushes pushes without a clear view: stop (default) before "
-                        "the approach, or approach anyway (the gate screened it; the outcome says "
-                        "approached_uncleared)")
+                   help="closed loop, after --max-pushes pushes without a clear view, or when the gate finds "
+                        "no feasible revision: stop (default) before the approach, or approach anyway (the gate "
+                        "screened it; the outcome says approached_uncleared)")
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "

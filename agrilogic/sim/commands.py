@@ -30,6 +30,7 @@ from agrilogic.sim.execute import execute_plan
 from agrilogic.sim.gl import check_mujoco_gl
 from agrilogic.sim.outcome import ExecConfig, Outcome, failure_reasons
 from agrilogic.sim.perceived import ground_perceived
+from agrilogic.sim.push_loop import push_direction_for
 from agrilogic.sim.robot_plan import load_arms
 from agrilogic.verify import Verifier
 
@@ -101,7 +102,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         cfg = ExecConfig(frame_every_s=0.0 if args.no_record else args.frame_every)
         gate = None
         if arms is not None:
-            config = dataclasses.replace(arms.gate.config, push_direction=args.push_direction)
+            config = dataclasses.replace(arms.gate.config, push_direction=push_direction_for(
+                str(getattr(args, "loop", "single")), args.push_direction))
             if args.tool_tilts is not None:
                 config = dataclasses.replace(config, tool_tilts_deg=args.tool_tilts)
             gate = dataclasses.replace(arms.gate, config=config)

@@ -61,12 +61,21 @@ PROTOCOLS = ("single", "closed")
 # approach only when clear), or approach anyway (the gate screened that approach from the arms' joints
 # before the last push; the record says ``approached_uncleared``).
 AT_MAX_PUSHES = ("stop", "approach")
+# The push geometry a protocol uses when --push-direction is not given: the closed loop ranks the
+# candidates by calibrated clearance (issue #26 measured it above ``clearing`` on every seed), the
+# single-shot protocol keeps ``clearing`` so the paper-comparison rows stay as they were.
+DEFAULT_PUSH_DIRECTION = {"single": "clearing", "closed": "ranked"}
 # Three pushes in all (the planned one and two revisions): the gate's best direction, then a
 # re-push or a second occluder from the new look; each push and look costs about 2-4 s of
 # simulated time, against the paper's 9.8 s cooperative mean.
 DEFAULT_MAX_PUSHES = 3
 # the head camera's optical axis in the base frame B (the push record's depth offsets)
 _VIEW_AXIS_B = np.asarray(T_BASE_CAMERA[:3, 2], dtype=np.float64) / float(np.linalg.norm(T_BASE_CAMERA[:3, 2]))
+
+
+def push_direction_for(loop: str, given: str | None) -> str:
+    """``--push-direction`` as given, else the protocol's default (:data:`DEFAULT_PUSH_DIRECTION`)."""
+    return given if given is not None else DEFAULT_PUSH_DIRECTION.get(loop, "clearing")
 
 
 @dataclass(frozen=True)

@@ -30,9 +30,18 @@ def test_each_sub_command_names_its_handler(argv: list[str], handler: str) -> No
 def test_defaults_of_run() -> None:
     args = _parse(["sim", "run", "b", "plan.json"])
     assert (args.arms, args.seed, args.frame_every, args.push_direction, args.scene) == (
-        "robot", 0, 0.1, "clearing", None)
+        "robot", 0, 0.1, None, None)  # None: the protocol's default, below
     assert args.tool_tilts is None  # the gate's default (motion/tilt.py)
     assert _parse(["sim", "run", "b", "plan.json", "--tool-tilts", "none"]).tool_tilts == ()
+
+
+def test_the_push_direction_defaults_to_the_protocols() -> None:
+    """Not given, --push-direction is clearing under --loop single (the paper-comparison rows) and
+    ranked under --loop closed; given, it is what the user said (agrilogic/sim/push_loop.py)."""
+    from agrilogic.sim.push_loop import push_direction_for
+
+    assert push_direction_for("single", None) == "clearing" and push_direction_for("closed", None) == "ranked"
+    assert push_direction_for("closed", "clearing") == "clearing" and push_direction_for("single", "paper") == "paper"
 
 
 def test_a_sub_command_is_required(capsys: pytest.CaptureFixture[str]) -> None:

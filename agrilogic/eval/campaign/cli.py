@@ -83,11 +83,12 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "proxy: the kinematic fingertip proxy, screened by its reach check")
     g.add_argument("--robot", default=None, metavar="PATH",
                    help="robot URDF (default: $AGRILOGIC_ROBOT, else the embedded model)")
-    g.add_argument("--push-direction", choices=("clearing", "paper", "ranked"), default="clearing",
-                   help="push geometry of the motion gate: clearing (default; the occluder is "
-                        "moved out of the line of sight, motion/clearing.py), paper (Eq. 27) or ranked (every clearing "
-                        "candidate by its predicted clearance calibrated on logged pushes, edge starts first, and the "
-                        "other arm pushes when the kept push is not an edge start predicted to clear; "
+    g.add_argument("--push-direction", choices=("clearing", "paper", "ranked"), default=None,
+                   help="push geometry of the motion gate: clearing (the default under --loop single; the "
+                        "occluder is moved out of the line of sight, motion/clearing.py), paper (Eq. 27) or ranked "
+                        "(the default under --loop closed: every clearing candidate by its predicted clearance "
+                        "calibrated on logged pushes, edge starts first, sideways pushes at the blade's depth, and "
+                        "the other arm pushes when the kept push is not an edge start predicted to clear; "
                         "motion/clearing.py)")
     g.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     g.add_argument("--loop", choices=("single", "closed"), default="single",
@@ -99,9 +100,9 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
     g.add_argument("--max-pushes", type=int, default=3, metavar="N",
                    help="closed loop: the most pushes in a trial, the planned one included (1..5, default 3)")
     g.add_argument("--at-max-pushes", choices=("stop", "approach"), default="stop",
-                   help="closed loop, after --max-pushes pushes without a clear view: stop (default) before "
-                        "the approach, or approach anyway (the gate screened it; the record says "
-                        "approached_uncleared)")
+                   help="closed loop, after --max-pushes pushes without a clear view, or when the gate finds "
+                        "no feasible revision: stop (default) before the approach, or approach anyway (the gate "
+                        "screened it; the record says approached_uncleared)")
     if not validation:  # the operating point is chosen on decisions: its campaigns never execute
         g.add_argument("--no-execute", action="store_true",
                        help="stop after feasibility screening: decisions and validity only (records say "

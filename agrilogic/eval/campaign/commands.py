@@ -26,6 +26,7 @@ from agrilogic.eval.replay.trust import Trust
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, default_tau_det, parse_perception
 from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.planners.llm_options import check_sampling, check_threads, check_url
+from agrilogic.sim.push_loop import push_direction_for
 from agrilogic.sim.revise import check_max_pushes
 from perception.relations.source import resolve_source
 
@@ -62,7 +63,8 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
     tau_det = args.tau_det if args.tau_det is not None else default_tau_det(perception)
     trial = TrialConfig(perception=perception, mix=args.mix, width=args.width,
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
-                        push_direction=args.push_direction, tool_tilts_deg=args.tool_tilts,
+                        push_direction=push_direction_for(str(getattr(args, "loop", "single")), args.push_direction),
+                        tool_tilts_deg=args.tool_tilts,
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence,
                         second_view=_second_view(args, perception),

@@ -124,6 +124,11 @@ class Settings:
     jobs: int = 1
 
 
+# The closed-loop rows approach after the last push without a clear view (--at-max-pushes approach):
+# issue #26 measured 35 of 44 cooperative successes against 26 with ``stop`` (BENCHMARKS.md).
+CLOSED_AT_MAX_PUSHES = "approach"
+
+
 def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list[str]:
     """``agrilogic campaign ...`` for the row's campaign: the paired rows selected run together."""
     paired = [r for r in rows if r.campaign == row.campaign]
@@ -136,8 +141,8 @@ def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list
             "--no-progress", "--out", str(out / row.campaign)]
     if row.robot:
         argv += ["--robot", row.robot]
-    if row.loop != "single":
-        argv += ["--loop", row.loop]
+    if row.loop != "single":  # ranked is the closed loop's push geometry; approach when no push is left
+        argv += ["--loop", row.loop, "--at-max-pushes", CLOSED_AT_MAX_PUSHES]
     return argv
 
 

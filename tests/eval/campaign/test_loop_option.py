@@ -49,3 +49,12 @@ def test_at_max_pushes_reaches_the_trial_and_its_default_keeps_the_run_definitio
     assert trial.at_max_pushes == "stop" and "at_max_pushes" not in trial.to_json()
     trial = _trial(tmp_path, "--loop", "closed", "--at-max-pushes", "approach")
     assert trial.at_max_pushes == "approach" and trial.to_json()["at_max_pushes"] == "approach"
+
+
+def test_the_closed_loop_ranks_its_pushes_unless_told_otherwise(tmp_path: Path) -> None:
+    """--push-direction not given: ranked under --loop closed, clearing under single (its records and the
+    paper-comparison rows as before); a given direction is kept under both."""
+    assert _trial(tmp_path).push_direction == "clearing"
+    assert _trial(tmp_path, "--loop", "closed").push_direction == "ranked"
+    assert _trial(tmp_path, "--loop", "closed", "--push-direction", "clearing").push_direction == "clearing"
+    assert _trial(tmp_path, "--push-direction", "ranked").push_direction == "ranked"
