@@ -67,10 +67,11 @@ def add_sim_parser(
                         "(--arms robot only)")
     p.add_argument("--max-pushes", type=int, default=3, metavar="N",
                    help="closed loop: the most pushes, the planned one included (1..5, default 3)")
-    p.add_argument("--at-max-pushes", choices=("stop", "approach"), default="stop",
+    p.add_argument("--at-max-pushes", choices=("stop", "approach", "withdraw"), default="stop",
                    help="closed loop, after --max-pushes pushes without a clear view, or when the gate finds "
-                        "no feasible revision: stop (default) before the approach, or approach anyway (the gate "
-                        "screened it; the outcome says approached_uncleared)")
+                        "no feasible revision: stop (default) before the approach, approach anyway (the gate "
+                        "screened it; the outcome says approached_uncleared), or withdraw the pushing arm along "
+                        "its own paths first and then approach (the outcome says withdrawn)")
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "

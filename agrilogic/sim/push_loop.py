@@ -60,7 +60,10 @@ PROTOCOLS = ("single", "closed")
 # under ``approach``, no revision the motion gate can screen): stop before the approach (the default:
 # approach only when clear), or approach anyway (the gate screened that approach from the arms' joints
 # before the last push; the record says ``approached_uncleared``).
-AT_MAX_PUSHES = ("stop", "approach")
+AT_MAX_PUSHES = ("stop", "approach", "withdraw")
+# ``withdraw``: as ``approach``, but first the pushing arm retraces its executed joint paths (every
+# segment and leg of its pushes, in reverse) back to where it started, so the approaching gripper
+# meets a free leaf rather than one pinned by the holding tool (``withdrawn``).
 # The push geometry a protocol uses when --push-direction is not given: the closed loop ranks the
 # candidates by calibrated clearance (issue #26 measured it above ``clearing`` on every seed), the
 # single-shot protocol keeps ``clearing`` so the paper-comparison rows stay as they were.
@@ -205,6 +208,7 @@ class LoopResult:
     end: str = "no_push"
     reasons: list[str] = field(default_factory=list)
     approached_uncleared: bool = False
+    withdrawn: tuple[str, ...] = ()  # under ``withdraw``: the arms that retraced their pushes
 
     def loop_json(self, loop: LoopConfig) -> dict[str, object]:
         out: dict[str, object] = {"protocol": loop.protocol, "max_pushes": loop.max_pushes,
@@ -212,6 +216,8 @@ class LoopResult:
                "extra_time_s": round(self.extra_time_s, 3), "end": self.end}
         if loop.at_max_pushes != "stop":  # records from before the option keep their fields
             out.update(at_max_pushes=loop.at_max_pushes, approached_uncleared=self.approached_uncleared)
+        if loop.at_max_pushes == "withdraw":
+            out["withdrawn"] = list(self.withdrawn)
         if loop.look is not None:  # the robot's own look decided; how often the simulator's agreed
             seen = [p for p in self.pushes if p.seen is not None]
             out.update(look="robot", looks_agreeing_with_simulator=sum(p.seen.clear == p.clear_after
@@ -269,6 +275,7 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
     revision, k = 0, 0
     primary = report.primary_side  # a revision may give the push to the other arm (clearing_pusher)
     t_revision: float | None = None
+    trail: dict[str, list[_Traced]] = {s: [] for s in SIDES}  # each arm's executed push paths
     while k < len(actions):
         res = actions[k]
         side = res.side
@@ -285,6 +292,8 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
                 float((centre0 - np.asarray(res.goals[0].goal.pose.p)) @ _VIEW_AXIS_B)
             ex.watch, ex.touch_steps, ex.touch_peak_n = (side, geoms), 0, 0.0
         lag, dev = ex.follow(side, stop_at_waypoints(np.asarray(res.path.waypoints), v, acc_max))
+        if push:
+            trail[side].append(_Traced(np.asarray(res.path.waypoints, dtype=np.float64)))
         goal = res.goals[-1].goal.pose
         path_touch = ex.touch_steps
         if push:
@@ -295,6 +304,7 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
                                                    config.contact_speed_m_s, v, acc_max),
                                   line=(np.asarray(res.goals[0].goal.pose.p), np.asarray(goal.p)))
             lag = max(lag, lag2)
+            trail[side].append(_Traced(np.asarray(seg.waypoints, dtype=np.float64), seg.length_m))
         seg_touch = ex.touch_steps
         ex.watch = None
         ex.wait(config.settle_s)
@@ -334,19 +344,21 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
         # closed loop: the view is not clear -> revise, verify, screen, or stop here
         if len(out.pushes) >= loop.max_pushes:
             out.end = "max_pushes"
-            if loop.at_max_pushes == "approach" and not any(a.primitive == "push" for a in actions[k:]):
+            if loop.at_max_pushes != "stop" and not any(a.primitive == "push" for a in actions[k:]):
                 out.approached_uncleared = True  # the screened approach runs without a clear look
+                _withdraw(ex, loop, out, trail, actions[k:], config)
                 continue
             out.reasons.append(f"the view of the target was still blocked after {len(out.pushes)} pushes "
                                f"(--max-pushes {loop.max_pushes}); the primary arm did not approach")
             break
         step = _revise(ex, gate, primary, loop, out, seen, look)
         if step is None:
-            if out.end == "revision_infeasible" and loop.at_max_pushes == "approach" and \
+            if out.end == "revision_infeasible" and loop.at_max_pushes != "stop" and \
                     not any(a.primitive == "push" for a in actions[k:]):
                 # the gate finds no further push: the screened approach runs without a clear look
                 out.approached_uncleared = True
                 out.reasons.pop()  # the trial goes on; the revision's entry keeps the reason
+                _withdraw(ex, loop, out, trail, actions[k:], config)
                 continue
             break
         rep2, remainder = step
@@ -361,6 +373,39 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
         revision += 1
         t_revision = float(ex.data.time)
     return out
+
+
+@dataclass(frozen=True)
+class _Traced:
+    """One executed joint path of a pushing arm: a leg (``length_m`` None) or a push's straight segment."""
+
+    waypoints: np.ndarray
+    length_m: float | None = None
+
+
+def _withdraw(ex: RobotServo, loop: LoopConfig, out: LoopResult, trail: Mapping[str, list[_Traced]],
+              rest: Sequence[MotionActionResult], config: ExecConfig) -> None:
+    """Under ``withdraw``: every arm that pushed and does not approach next retraces its executed push
+    paths in reverse (each segment along its line at the contact speed, each leg through its waypoints;
+    the leaves in contact as on the way in), back to the joints it started from, before the screened
+    approach runs (:data:`AT_MAX_PUSHES`)."""
+    if loop.at_max_pushes != "withdraw":
+        return
+    t0 = float(ex.data.time)
+    approaching = {a.side for a in rest if a.primitive == "approach"}
+    v, acc = config.joint_speed_rad_s, config.joint_accel_rad_s2
+    done = []
+    for s in SIDES:
+        if s in approaching or not trail[s]:
+            continue
+        for piece in reversed(trail[s]):
+            back = piece.waypoints[::-1]
+            ex.follow(s, stop_at_waypoints(back, v, acc) if piece.length_m is None else
+                      along_line(back, piece.length_m, config.contact_speed_m_s, v, acc))
+        ex.wait(config.settle_s)
+        done.append(s)
+    out.withdrawn = tuple(done)
+    out.extra_time_s += float(ex.data.time) - t0
 
 
 def _revise(ex: RobotServo, gate: PlanScreen, primary: str, loop: LoopConfig, out: LoopResult,

@@ -252,3 +252,28 @@ def test_at_max_pushes_approach_also_approaches_when_no_revision_is_feasible(
     assert [a.primitive for a in stop.actions] == ["push"] and not stop.success
     assert stop.loop["end"] == "revision_infeasible" and "approached_uncleared" not in stop.loop
     assert any("infeasible for the motion gate" in r for r in stop.loop_reasons)
+
+
+def test_at_max_pushes_withdraw_retraces_the_pushing_arm_before_the_approach(arms: Arms) -> None:
+    """--at-max-pushes withdraw: the hand scene's push leaves the rays blocked; at --max-pushes 1 the
+    pushing (left) arm retraces its leg and segment back to the joints it started from, then the right
+    arm approaches; under ``approach`` the left arm still holds at the push's end."""
+    seen: dict[str, Any] = {}
+
+    def make(at_max: str) -> Any:
+        def loop(sim: Any, plan: Plan) -> LoopConfig:
+            return LoopConfig("closed", 1, ClingoReviser(revision_verifier((), (), 1), _facts(sim), plan),
+                              at_max_pushes=at_max)
+        return loop
+
+    def hook(ex: Any) -> None:
+        seen.update(ex=ex, q0={s: ex.q(s).copy() for s in ("left", "right")})
+
+    out = _run(arms, _plan, make("withdraw"), hook=hook)
+    assert [(a.primitive, a.side) for a in out.actions] == [("push", "left"), ("approach", "right")], out.to_json()
+    assert out.loop["withdrawn"] == ["left"] and out.loop["approached_uncleared"] is True
+    assert np.allclose(seen["ex"].q("left"), seen["q0"]["left"], atol=0.02)  # back where it started
+    held = _run(arms, _plan, make("approach"), hook=hook)
+    assert "withdrawn" not in held.loop
+    assert not np.allclose(seen["ex"].q("left"), seen["q0"]["left"], atol=0.02)  # still holding
+    assert out.loop["extra_time_s"] > held.loop["extra_time_s"]

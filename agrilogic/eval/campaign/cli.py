@@ -99,10 +99,11 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "scene-graph model on the new image under --perception sgg)")
     g.add_argument("--max-pushes", type=int, default=3, metavar="N",
                    help="closed loop: the most pushes in a trial, the planned one included (1..5, default 3)")
-    g.add_argument("--at-max-pushes", choices=("stop", "approach"), default="stop",
+    g.add_argument("--at-max-pushes", choices=("stop", "approach", "withdraw"), default="stop",
                    help="closed loop, after --max-pushes pushes without a clear view, or when the gate finds "
-                        "no feasible revision: stop (default) before the approach, or approach anyway (the gate "
-                        "screened it; the record says approached_uncleared)")
+                        "no feasible revision: stop (default) before the approach, approach anyway (the gate "
+                        "screened it; the record says approached_uncleared), or withdraw the pushing arm along "
+                        "its own paths first and then approach (the record says withdrawn)")
     if not validation:  # the operating point is chosen on decisions: its campaigns never execute
         g.add_argument("--no-execute", action="store_true",
                        help="stop after feasibility screening: decisions and validity only (records say "

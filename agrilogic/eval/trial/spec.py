@@ -77,7 +77,7 @@ class TrialConfig:
     relations: str = "learned"  # learned | geometric | fused, under sgg (perception/relations)
     loop: str = "single"  # single (the paper's) | closed: a look after every push (agrilogic/sim/push_loop.py)
     max_pushes: int = 3  # closed loop: the most pushes in a trial (push_loop.DEFAULT_MAX_PUSHES)
-    at_max_pushes: str = "stop"  # closed loop, at max_pushes without a clear view: stop | approach (push_loop.py)
+    at_max_pushes: str = "stop"  # closed loop, no push left, view not clear: stop | approach | withdraw (push_loop.py)
     bag: bool = False  # also write the trial as ROS 2 recordings (agrilogic/ros/trial_bag.py); output only
 
     @property

@@ -58,3 +58,8 @@ def test_the_closed_loop_ranks_its_pushes_unless_told_otherwise(tmp_path: Path) 
     assert _trial(tmp_path, "--loop", "closed").push_direction == "ranked"
     assert _trial(tmp_path, "--loop", "closed", "--push-direction", "clearing").push_direction == "clearing"
     assert _trial(tmp_path, "--push-direction", "ranked").push_direction == "ranked"
+
+
+def test_at_max_pushes_withdraw_reaches_the_trial(tmp_path: Path) -> None:
+    trial = _trial(tmp_path, "--loop", "closed", "--at-max-pushes", "withdraw")
+    assert trial.at_max_pushes == "withdraw" and trial.to_json()["at_max_pushes"] == "withdraw"
