@@ -66,12 +66,6 @@ CALIBRATION_DEFAULT = 0.2
 # push of the present one is below it (motion/feasibility.py).
 CLEARS_MIN = 0.05
 FRONT_STANDOFF_M = 0.02  # δ_front: the clearing push runs this far in front of p_occ [m]
-# δ_front of a sideways push under ``ranked`` [m]: 0.01 m *behind* p_occ. A sideways push moves
-# along the hanging blade's plane, so from in front of it (δ_front = 0.02 m) the tool's rounded end
-# only grazes the blade face, presses it back by a few degrees and passes (33 logged side_away
-# pushes of issue #26, median displacement 0.000 m); at the blade's depth it meets the blade's edge
-# with its side and carries it. The up and away pushes cross the inclined blade and keep δ_front.
-SIDE_FRONT_STANDOFF_M = -0.01
 # The pushing gripper's radius plus 5 mm (the embedded gripper capsule is 0.04 m): how far
 # beyond the occluder box's edge the clearing push starts [m].
 GRIPPER_CLEARANCE_M = 0.045
@@ -184,8 +178,7 @@ def clearing_candidates(p_occ_base: FloatArray, p_tar_base: FloatArray, target: 
                         alpha_m: float, precontact_m: float, cam_base: FloatArray | None = None,
                         front_m: float = FRONT_STANDOFF_M,
                         occ_half_m: tuple[float, float] | None = None,
-                        clearance_m: float = GRIPPER_CLEARANCE_M,
-                        side_front_m: float | None = None) -> tuple[PushCandidate, ...]:
+                        clearance_m: float = GRIPPER_CLEARANCE_M) -> tuple[PushCandidate, ...]:
     """Every clearing candidate with its goals, best predicted clearance first (ties keep
     the fixed order of :func:`candidate_directions`).
 
@@ -197,8 +190,6 @@ def clearing_candidates(p_occ_base: FloatArray, p_tar_base: FloatArray, target: 
     ``occ_half_m``: the occluder box's half width and height at its own depth [m]; with it
     the start distance is s = max(δ_pre, e_d + ``clearance_m``), e_d = |d·u| hw + |d·w| hh
     (module docstring); without it s = δ_pre.
-    ``side_front_m``: δ_front of the ``side_away`` direction (:data:`SIDE_FRONT_STANDOFF_M`);
-    None: ``front_m`` as every other direction.
     """
     u, w = view_plane_axes(z_base)
     z = np.asarray(z_base) / np.linalg.norm(z_base)
@@ -219,8 +210,7 @@ def clearing_candidates(p_occ_base: FloatArray, p_tar_base: FloatArray, target: 
             extent = abs(float(d @ u)) * occ_half_m[0] + abs(float(d @ w)) * occ_half_m[1]
             s_m = max(precontact_m, extent + clearance_m)
         length = s_m + alpha_m + max(0.0, float((p_occ - start) @ d))
-        depth_m = side_front_m if name == "side_away" and side_front_m is not None else front_m
-        p_pre = start - s_m * d - depth_m * z
+        p_pre = start - s_m * d - front_m * z
         pre = Goal("push_precontact", Pose(R_ee_base, p_pre))
         end = Goal("push_end", Pose(R_ee_base, displaced_point(p_pre, d, length)))
         scored.append((-round(gain, 6), k, PushCandidate(name, d, pre, end, gain)))

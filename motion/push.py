@@ -26,7 +26,6 @@ from motion.camera import FloatArray, frozen_array
 from motion.clearing import (
     GRIPPER_CLEARANCE_M,
     HOLD_MARGIN_M,
-    SIDE_FRONT_STANDOFF_M,
     PushCandidate,
     axis_distance_m,
     box_in_view_plane,
@@ -115,16 +114,12 @@ def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alph
     o_box = box_in_view_plane(occ.p_base, occ.half_width_m, occ.half_height_m, z, centre,
                               tar.depth_m)
     half = (occ.half_width_m, occ.half_height_m)  # start beside the blade's edge (clearing.py)
-    # ranked: a sideways push runs at the blade's depth (clearing.py SIDE_FRONT_STANDOFF_M)
-    side_front = SIDE_FRONT_STANDOFF_M if ctx.push_direction == "ranked" else None
     out = clearing_candidates(occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m,
-                              precontact_m, occ_half_m=half, clearance_m=edge_clearance,
-                              side_front_m=side_front)
+                              precontact_m, occ_half_m=half, clearance_m=edge_clearance)
     # fall-backs: the same directions started δ_pre behind the occluder centre, inside the
     # blade (the clearing push before issue #14's second half)
     out += tuple(replace(c, name=f"{c.name}_blade") for c in clearing_candidates(
-        occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m,
-        side_front_m=side_front))
+        occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m))
     if hold_clearance is not None:
         # first the edge starts as they are, then the hold poses out of the approach corridor
         # (carried further where needed), then the rest; the approach may tilt away from a
@@ -140,7 +135,7 @@ def push_candidates(ctx: Context, occ: ObjectGeometry, tar: ObjectGeometry, alph
     if ctx.sweep_from_view_ray:  # fall-backs: the same directions, swept from the view ray
         out += tuple(replace(c, name=f"{c.name}_sweep") for c in clearing_candidates(
             occ.p_base, tar.p_base, t_box, o_box, z, ctx.R_ee_base, alpha_m, precontact_m,
-            centre, side_front_m=side_front))
+            centre))
     if not out:
         raise ValueError("no direction perpendicular to the approach axis")
     if ctx.push_direction == "ranked":  # by tier, then calibrated clearance (ties: the order above)

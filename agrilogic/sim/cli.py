@@ -57,7 +57,7 @@ def add_sim_parser(
     p.add_argument("--push-direction", choices=("clearing", "paper", "ranked"), default=None,
                    help="push geometry: clearing (the default under --loop single, motion/clearing.py), paper "
                         "(Eq. 27) or ranked (the default under --loop closed: by the calibrated predicted "
-                        "clearance, edge starts first, sideways pushes at the blade's depth; the other arm pushes "
+                        "clearance, edge starts first; the other arm pushes "
                         "when that is better)")
     p.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     p.add_argument("--loop", choices=("single", "closed"), default="single",

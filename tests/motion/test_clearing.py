@@ -8,8 +8,6 @@ import numpy as np
 import pytest
 
 from motion.clearing import (
-    FRONT_STANDOFF_M,
-    SIDE_FRONT_STANDOFF_M,
     Box2D,
     PushCandidate,
     axis_distance_m,
@@ -70,24 +68,6 @@ def test_candidates_are_sorted_by_predicted_clearance_and_stay_in_front_of_the_l
     away = next(c for c in swept if c.name == "away")  # from the target's view ray ...
     assert away.precontact.pose.p[1] < 0.0  # ... δ_pre before it ...
     assert np.allclose(away.end.pose.p, OCC + 0.08 * away.v_dir - [0.02, 0, 0])  # ... to Eq. 28
-
-
-def test_a_sideways_push_may_run_at_the_blades_depth_and_only_it() -> None:
-    """``side_front_m`` (``ranked``: SIDE_FRONT_STANDOFF_M, 0.01 m behind the leaf centre) moves the
-    side_away candidate's straight segment deeper along z^B; every other direction keeps δ_front."""
-    target = box_in_view_plane(TAR, 0.03, 0.03, Z, CAM, 0.60)
-    leaf = box_in_view_plane(OCC, 0.05, 0.04, Z, CAM, 0.60)
-    plain = {c.name: c for c in clearing_candidates(OCC, TAR, target, leaf, Z, R, 0.08, 0.03)}
-    deep = {c.name: c for c in clearing_candidates(OCC, TAR, target, leaf, Z, R, 0.08, 0.03,
-                                                   side_front_m=SIDE_FRONT_STANDOFF_M)}
-    assert "side_away" in deep and SIDE_FRONT_STANDOFF_M < 0.0 < FRONT_STANDOFF_M
-    for name, c in deep.items():
-        front = SIDE_FRONT_STANDOFF_M if name == "side_away" else FRONT_STANDOFF_M
-        for goal in (c.precontact, c.end):
-            assert goal.pose.p[0] == pytest.approx(OCC[0] - front)  # Z is +x
-        assert np.allclose(c.end.pose.p - c.precontact.pose.p,
-                           plain[name].end.pose.p - plain[name].precontact.pose.p)
-        assert c.predicted_clearance == plain[name].predicted_clearance
 
 
 def test_paper_candidate_is_eq27() -> None:

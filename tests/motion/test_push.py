@@ -118,30 +118,6 @@ def test_ranked_keeps_the_candidate_with_the_best_calibrated_clearance_first(gat
     assert rank(push) <= rank(today)
 
 
-def test_ranked_runs_the_sideways_pushes_at_the_blades_depth_and_clearing_does_not(
-        gate: FeasibilityGate, monkeypatch: pytest.MonkeyPatch) -> None:
-    """``ranked`` asks for every start's side_away candidate at SIDE_FRONT_STANDOFF_M (motion/clearing.py);
-    ``clearing`` keeps δ_front for every direction, so its records stay as they were."""
-    import motion.push as push
-    from motion.clearing import SIDE_FRONT_STANDOFF_M
-
-    asked: list[object] = []
-    real = push.clearing_candidates
-
-    def spy(*args: Any, **kwargs: Any) -> Any:
-        asked.append(kwargs.get("side_front_m"))
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(push, "clearing_candidates", spy)
-    scene, plan = _case()
-    for direction, want in (("ranked", SIDE_FRONT_STANDOFF_M), ("clearing", None)):
-        asked.clear()
-        g = dataclasses.replace(gate, config=dataclasses.replace(gate.config, mirror_roles=False,
-                                                                push_direction=direction))
-        assert g.screen_plan(*typed(plan, scene)).actions[0].feasible
-        assert asked and set(asked) == {want}, (direction, asked)
-
-
 def test_ranked_gives_the_push_to_the_other_arm_when_the_kept_one_is_predicted_not_to_clear(
         gate: FeasibilityGate, monkeypatch: pytest.MonkeyPatch) -> None:
     """MotionGateConfig.clearing_pusher: the kept push's direction made to predict no gain (as side_away

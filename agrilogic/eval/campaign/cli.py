@@ -87,7 +87,7 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                    help="push geometry of the motion gate: clearing (the default under --loop single; the "
                         "occluder is moved out of the line of sight, motion/clearing.py), paper (Eq. 27) or ranked "
                         "(the default under --loop closed: every clearing candidate by its predicted clearance "
-                        "calibrated on logged pushes, edge starts first, sideways pushes at the blade's depth, and "
+                        "calibrated on logged pushes, edge starts first, and "
                         "the other arm pushes when the kept push is not an edge start predicted to clear; "
                         "motion/clearing.py)")
     g.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
