@@ -48,6 +48,7 @@ from agrilogic.sim.rest import leaf_dofs, wait_for_rest
 from agrilogic.sim.rig import T_BASE_CAMERA
 from agrilogic.sim.robot_servo import SIDES, RobotServo
 from agrilogic.sim.track import along_line, stop_at_waypoints
+from agrilogic.sim.withdraw import TracedPath, withdraw
 from motion.camera import FloatArray
 from motion.report import FeasibilityReport
 from motion.screening import ActionResult as MotionActionResult
@@ -275,7 +276,7 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
     revision, k = 0, 0
     primary = report.primary_side  # a revision may give the push to the other arm (clearing_pusher)
     t_revision: float | None = None
-    trail: dict[str, list[_Traced]] = {s: [] for s in SIDES}  # each arm's executed push paths
+    trail: dict[str, list[TracedPath]] = {s: [] for s in SIDES}  # each arm's executed push paths
     while k < len(actions):
         res = actions[k]
         side = res.side
@@ -293,7 +294,7 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
             ex.watch, ex.touch_steps, ex.touch_peak_n = (side, geoms), 0, 0.0
         lag, dev = ex.follow(side, stop_at_waypoints(np.asarray(res.path.waypoints), v, acc_max))
         if push:
-            trail[side].append(_Traced(np.asarray(res.path.waypoints, dtype=np.float64)))
+            trail[side].append(TracedPath(np.asarray(res.path.waypoints, dtype=np.float64)))
         goal = res.goals[-1].goal.pose
         path_touch = ex.touch_steps
         if push:
@@ -304,7 +305,7 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
                                                    config.contact_speed_m_s, v, acc_max),
                                   line=(np.asarray(res.goals[0].goal.pose.p), np.asarray(goal.p)))
             lag = max(lag, lag2)
-            trail[side].append(_Traced(np.asarray(seg.waypoints, dtype=np.float64), seg.length_m))
+            trail[side].append(TracedPath(np.asarray(seg.waypoints, dtype=np.float64), seg.length_m))
         seg_touch = ex.touch_steps
         ex.watch = None
         ex.wait(config.settle_s)
@@ -375,36 +376,16 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
     return out
 
 
-@dataclass(frozen=True)
-class _Traced:
-    """One executed joint path of a pushing arm: a leg (``length_m`` None) or a push's straight segment."""
-
-    waypoints: np.ndarray
-    length_m: float | None = None
-
-
-def _withdraw(ex: RobotServo, loop: LoopConfig, out: LoopResult, trail: Mapping[str, list[_Traced]],
+def _withdraw(ex: RobotServo, loop: LoopConfig, out: LoopResult, trail: Mapping[str, list[TracedPath]],
               rest: Sequence[MotionActionResult], config: ExecConfig) -> None:
-    """Under ``withdraw``: every arm that pushed and does not approach next retraces its executed push
-    paths in reverse (each segment along its line at the contact speed, each leg through its waypoints;
-    the leaves in contact as on the way in), back to the joints it started from, before the screened
-    approach runs (:data:`AT_MAX_PUSHES`)."""
+    """Under ``withdraw``: the arms that pushed and do not approach next go back along their own paths
+    before the screened approach runs (agrilogic/sim/withdraw.py); the time counts as extra."""
     if loop.at_max_pushes != "withdraw":
         return
     t0 = float(ex.data.time)
-    approaching = {a.side for a in rest if a.primitive == "approach"}
-    v, acc = config.joint_speed_rad_s, config.joint_accel_rad_s2
-    done = []
-    for s in SIDES:
-        if s in approaching or not trail[s]:
-            continue
-        for piece in reversed(trail[s]):
-            back = piece.waypoints[::-1]
-            ex.follow(s, stop_at_waypoints(back, v, acc) if piece.length_m is None else
-                      along_line(back, piece.length_m, config.contact_speed_m_s, v, acc))
-        ex.wait(config.settle_s)
-        done.append(s)
-    out.withdrawn = tuple(done)
+    out.withdrawn = withdraw(ex, trail, {a.side for a in rest if a.primitive == "approach"}, SIDES,
+                             config.contact_speed_m_s, config.joint_speed_rad_s, config.joint_accel_rad_s2,
+                             config.settle_s)
     out.extra_time_s += float(ex.data.time) - t0
 
 
