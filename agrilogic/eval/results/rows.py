@@ -124,9 +124,11 @@ class Settings:
     jobs: int = 1
 
 
-# The closed-loop rows approach after the last push without a clear view (--at-max-pushes approach):
-# issue #26 measured 35 of 44 cooperative successes against 26 with ``stop`` (BENCHMARKS.md).
-CLOSED_AT_MAX_PUSHES = "approach"
+# The closed-loop rows approach when no push is left without a clear view, the pushing arm withdrawn
+# first (--at-max-pushes withdraw): issue #26 measured 35 of 44 cooperative successes with ``approach``
+# against 26 with ``stop``, and ``withdraw`` one more than ``approach`` on seed 0 (none fewer on seeds 13,
+# 1 and the RB-Y1's 0) for 2-4 s more simulated time per cooperative trial (BENCHMARKS.md).
+CLOSED_AT_MAX_PUSHES = "withdraw"
 
 
 def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list[str]:
@@ -141,7 +143,7 @@ def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list
             "--no-progress", "--out", str(out / row.campaign)]
     if row.robot:
         argv += ["--robot", row.robot]
-    if row.loop != "single":  # ranked is the closed loop's push geometry; approach when no push is left
+    if row.loop != "single":  # ranked is the closed loop's push geometry; withdraw, approach when no push is left
         argv += ["--loop", row.loop, "--at-max-pushes", CLOSED_AT_MAX_PUSHES]
     return argv
 

@@ -90,7 +90,7 @@ def test_closed_loop_rows_run_asp_with_loop_closed_beside_the_single_shot_rows(t
     assert closed["asp-closed-rby1"].robot and closed["asp-closed-sgg"].perception == "sgg"
     argv = campaign_argv(closed["asp-closed-gt"], rows, tmp_path, Settings())
     assert argv[argv.index("--loop") + 1] == "closed" and argv[argv.index("--planner") + 1] == "asp"
-    assert argv[argv.index("--at-max-pushes") + 1] == "approach" and "--push-direction" not in argv  # ranked
+    assert argv[argv.index("--at-max-pushes") + 1] == "withdraw" and "--push-direction" not in argv  # ranked
     assert argv[argv.index("--out") + 1] == str(tmp_path / "asp-closed_gt")
     single = campaign_argv(next(r for r in rows if r.key == "asp-gt"), rows, tmp_path, Settings())
     assert "--loop" not in single and "--at-max-pushes" not in single  # the paper's single shot
