@@ -39,10 +39,15 @@ def test_sim_run_closed_loop_revises_and_records_it(tmp_path: Path, capsys: pyte
     out, plan = _bundle_and_plan(tmp_path)
     assert _run(["sim", "run", str(out), str(plan), "--json", "--no-record"]) == 1  # single shot fails
     capsys.readouterr()
-    assert _run(["sim", "run", str(out), str(plan), "--json", "--no-record", "--loop", "closed"]) == 0
+    assert _run(["sim", "run", str(out), str(plan), "--json", "--no-record", "--loop", "closed",
+                 "--push-direction", "clearing"]) == 0  # the earlier order: its first push leaves the target hidden
     outcome = json.loads((out / "trial" / "outcome.json").read_text())
     assert outcome["loop"]["protocol"] == "closed" and outcome["loop"]["end"] == "clear"
     assert len(outcome["pushes"]) == 2 and outcome["success_rule"] == "approach_access"
+    capsys.readouterr()  # the closed loop's default, ranked, clears with its first push here
+    assert _run(["sim", "run", str(out), str(plan), "--json", "--no-record", "--loop", "closed"]) == 0
+    ranked = json.loads((out / "trial" / "outcome.json").read_text())
+    assert ranked["loop"]["end"] == "clear" and len(ranked["pushes"]) == 1
 
 
 def test_sim_run_closed_loop_needs_the_robot_and_a_sane_bound(tmp_path: Path) -> None:
@@ -57,7 +62,7 @@ def test_sim_run_closed_loop_needs_the_robot_and_a_sane_bound(tmp_path: Path) ->
 def test_sim_run_at_max_pushes_approach_approaches_after_the_last_push(tmp_path: Path) -> None:
     out, plan = _bundle_and_plan(tmp_path)  # seed 8: the first push leaves the target hidden
     _run(["sim", "run", str(out), str(plan), "--json", "--no-record", "--loop", "closed", "--max-pushes", "1",
-          "--at-max-pushes", "approach"])
+          "--at-max-pushes", "approach", "--push-direction", "clearing"])
     outcome = json.loads((out / "trial" / "outcome.json").read_text())
     assert outcome["loop"]["end"] == "max_pushes" and outcome["loop"]["approached_uncleared"] is True
     assert [a["primitive"] for a in outcome["actions"]] == ["push", "approach"]
