@@ -19,9 +19,9 @@ actions are screened by the motion gate from the arms' present joint positions o
 look's geometry, and only then does an arm move; under ``ranked`` that screening may give the
 push to the other arm (``MotionGateConfig.clearing_pusher``), and the arms swap roles. A rejected or
 infeasible revision ends the trial before the approach; so do ``max_pushes`` pushes without a
-clear view, unless ``at_max_pushes`` is ``approach``: then the screened approach runs anyway, at
-``max_pushes`` and when the gate finds no feasible revision (a revision the verifier rejects still
-ends the trial).
+clear view, unless ``at_max_pushes`` is ``approach`` or ``withdraw`` (agrilogic/sim/withdraw.py):
+then the screened approach runs anyway, at ``max_pushes`` and when the gate finds no feasible
+revision (a revision the verifier rejects still ends the trial).
 """
 
 from __future__ import annotations
@@ -58,13 +58,14 @@ if TYPE_CHECKING:
 
 PROTOCOLS = ("single", "closed")
 # What the closed loop does when it can push no more without a clear view (--max-pushes pushes, or,
-# under ``approach``, no revision the motion gate can screen): stop before the approach (the default:
+# unless ``stop``, no revision the motion gate can screen): stop before the approach (the default:
 # approach only when clear), or approach anyway (the gate screened that approach from the arms' joints
-# before the last push; the record says ``approached_uncleared``).
+# before the last push; the record says ``approached_uncleared``). ``withdraw``: as ``approach``, but
+# first the pushing arm retraces its executed joint paths (every segment and leg of its pushes, in
+# reverse) back to where it started, so the approaching gripper meets a free leaf rather than one
+# pinned by the holding tool (``withdrawn``).
 AT_MAX_PUSHES = ("stop", "approach", "withdraw")
-# ``withdraw``: as ``approach``, but first the pushing arm retraces its executed joint paths (every
-# segment and leg of its pushes, in reverse) back to where it started, so the approaching gripper
-# meets a free leaf rather than one pinned by the holding tool (``withdrawn``).
+
 # The push geometry a protocol uses when --push-direction is not given: the closed loop ranks the
 # candidates by calibrated clearance (issue #26 measured it above ``clearing`` on every seed), the
 # single-shot protocol keeps ``clearing`` so the paper-comparison rows stay as they were.
@@ -345,21 +346,16 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
         # closed loop: the view is not clear -> revise, verify, screen, or stop here
         if len(out.pushes) >= loop.max_pushes:
             out.end = "max_pushes"
-            if loop.at_max_pushes != "stop" and not any(a.primitive == "push" for a in actions[k:]):
-                out.approached_uncleared = True  # the screened approach runs without a clear look
-                _withdraw(ex, loop, out, trail, actions[k:], config)
+            if _approach_uncleared(ex, loop, out, trail, actions[k:], config):
                 continue
             out.reasons.append(f"the view of the target was still blocked after {len(out.pushes)} pushes "
                                f"(--max-pushes {loop.max_pushes}); the primary arm did not approach")
             break
         step = _revise(ex, gate, primary, loop, out, seen, look)
         if step is None:
-            if out.end == "revision_infeasible" and loop.at_max_pushes != "stop" and \
-                    not any(a.primitive == "push" for a in actions[k:]):
-                # the gate finds no further push: the screened approach runs without a clear look
-                out.approached_uncleared = True
-                out.reasons.pop()  # the trial goes on; the revision's entry keeps the reason
-                _withdraw(ex, loop, out, trail, actions[k:], config)
+            # the gate finds no further push: as at --max-pushes (the revision's entry keeps the reason)
+            if out.end == "revision_infeasible" and _approach_uncleared(ex, loop, out, trail, actions[k:], config):
+                out.reasons.pop()  # the trial goes on
                 continue
             break
         rep2, remainder = step
@@ -376,17 +372,22 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
     return out
 
 
-def _withdraw(ex: RobotServo, loop: LoopConfig, out: LoopResult, trail: Mapping[str, list[TracedPath]],
-              rest: Sequence[MotionActionResult], config: ExecConfig) -> None:
-    """Under ``withdraw``: the arms that pushed and do not approach next go back along their own paths
-    before the screened approach runs (agrilogic/sim/withdraw.py); the time counts as extra."""
+def _approach_uncleared(ex: RobotServo, loop: LoopConfig, out: LoopResult, trail: Mapping[str, list[TracedPath]],
+                        rest: Sequence[MotionActionResult], config: ExecConfig) -> bool:
+    """No push is left and the view is not clear: whether the screened approach in ``rest`` runs anyway
+    (``at_max_pushes`` ``approach`` or ``withdraw``). Under ``withdraw`` the arms that pushed and do not
+    approach next first go back along their own paths (agrilogic/sim/withdraw.py); the time counts as extra."""
+    if loop.at_max_pushes == "stop" or any(a.primitive == "push" for a in rest):
+        return False
+    out.approached_uncleared = True
     if loop.at_max_pushes != "withdraw":
-        return
+        return True
     t0 = float(ex.data.time)
     out.withdrawn = withdraw(ex, trail, {a.side for a in rest if a.primitive == "approach"}, SIDES,
                              config.contact_speed_m_s, config.joint_speed_rad_s, config.joint_accel_rad_s2,
                              config.settle_s)
     out.extra_time_s += float(ex.data.time) - t0
+    return True
 
 
 def _revise(ex: RobotServo, gate: PlanScreen, primary: str, loop: LoopConfig, out: LoopResult,

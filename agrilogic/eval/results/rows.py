@@ -127,7 +127,7 @@ class Settings:
 # The closed-loop rows approach when no push is left without a clear view, the pushing arm withdrawn
 # first (--at-max-pushes withdraw): issue #26 measured 35 of 44 cooperative successes with ``approach``
 # against 26 with ``stop``, and ``withdraw`` one more than ``approach`` on seed 0 (none fewer on seeds 13,
-# 1 and the RB-Y1's 0) for 2-4 s more simulated time per cooperative trial (BENCHMARKS.md).
+# 1) for 2-5 s more simulated time per cooperative trial (BENCHMARKS.md).
 CLOSED_AT_MAX_PUSHES = "withdraw"
 
 
