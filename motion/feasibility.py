@@ -31,12 +31,12 @@ from motion.clearing import CLEARS_MIN, calibrated_clearance, clearance_tier
 from motion.collision import CollisionWorld, leaf_obstacles, obstacles_from_scene
 from motion.errors import unscreenable_code
 from motion.gate_config import MotionGateConfig
-from motion.primitives import camera_facing_rotation
+from motion.primitives import Goal, camera_facing_rotation
 from motion.push import direction_family, screen_push
 from motion.report import FeasibilityReport
 from motion.robot import RobotConfig, RobotModel, load_robot
 from motion.scene3d import SceneGeometry, reconstruct_scene
-from motion.screening import ActionResult, Context, screen_approach, violation
+from motion.screening import ActionResult, Context, approach_goals, screen_approach, violation
 
 __all__ = ["SCREENED_PRIMITIVES", "Callback", "FeasibilityGate", "FeasibilityReport", "MotionGateConfig",
            "unscreenable"]
@@ -98,6 +98,19 @@ class FeasibilityGate:
                 return (unscreenable(exc),)
 
         return check
+
+    def approach_goals(self, scene: Scene, object_id: int, names: Sequence[str],
+                       scene_dir: str | Path | None = None) -> tuple[tuple[str, Goal], ...]:
+        """Eq. (26)'s approach pose on ``object_id`` in ``scene`` for each named tool orientation
+        (motion/tilt.py), as :meth:`screen_plan` would screen it; ``()`` when the object has no
+        3-D position."""
+        camera = camera_from_scene(scene.extras, self.robot.T_base_head_camera, self.config.intrinsics)
+        geometry = reconstruct_scene(scene, camera, Path(scene_dir) if scene_dir else None)
+        obj = geometry.get(object_id)
+        if obj is None:
+            return ()
+        R_ee = camera_facing_rotation(geometry.camera.z_base, roll_rad=self.config.roll_rad)  # noqa: N806
+        return approach_goals(R_ee, obj.p_base, self.config.delta_app_m, tuple(names))
 
     def screen_plan(self, plan: Plan, scene: Scene, scene_dir: str | Path | None = None,
                     q_start: FloatArray | None = None) -> FeasibilityReport:
@@ -221,6 +234,7 @@ class FeasibilityGate:
         return Context(robot, geometry, world, R_ee, q0, self.seed, cfg.ik, cfg.planning,
                        shoulders, cfg.push_direction, cfg.sweep_from_view_ray,
                        cfg.avoid_pushed_leaf, tool_tilts_deg=cfg.tool_tilts_deg,
+                       approach_orientations=cfg.approach_orientations,
                        tried_pushes=frozenset(cfg.tried_pushes))
 
     def _screen_action(self, ctx: Context, step: int, action: Action,

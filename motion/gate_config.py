@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from motion.camera import D435I_1280X720, Intrinsics
 from motion.clearing import PUSH_DIRECTIONS
 from motion.collision import SAFETY_MARGIN_M
@@ -11,7 +13,7 @@ from motion.ik import IKConfig
 from motion.planning import PlanningConfig
 from motion.primitives import ALPHA_M, DELTA_APP_M, PRECONTACT_M
 from motion.robot import RobotConfig
-from motion.tilt import TOOL_TILTS_DEG
+from motion.tilt import TOOL_TILTS_DEG, orientation_named
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,10 @@ class MotionGateConfig:
             screened next, each towards four sides (motion/tilt.py); a tilted approach may
             not look through more leaves than the camera-facing one. ``()`` screens only
             R_EE^B, as the paper does.
+        approach_orientations: when given, an approach screens exactly these orientations
+            (``camera``, ``tilt15_below`` ..., names of motion/tilt.py), in this order, and keeps
+            the first feasible one: the closed loop's aim at a target whose view is blocked
+            (agrilogic/sim/aim.py). ``()``: the order of ``tool_tilts_deg`` above.
         intrinsics: camera intrinsics used when the scene's camera block omits them.
         tried_pushes: (object id, push candidate name) pairs already executed in this trial
             (the closed loop's revisions, agrilogic/sim/push_loop.py): a push of that object
@@ -63,6 +69,7 @@ class MotionGateConfig:
     mirror_roles: bool = True
     avoid_pushed_leaf: bool = True
     tool_tilts_deg: tuple[float, ...] = TOOL_TILTS_DEG
+    approach_orientations: tuple[str, ...] = ()
     intrinsics: Intrinsics = D435I_1280X720
     ik: IKConfig = field(default_factory=IKConfig)
     planning: PlanningConfig = field(default_factory=PlanningConfig)
@@ -74,3 +81,5 @@ class MotionGateConfig:
         if self.push_direction not in PUSH_DIRECTIONS:
             raise ValueError(f"push_direction must be one of {PUSH_DIRECTIONS}, "
                              f"got {self.push_direction!r}")
+        for name in self.approach_orientations:
+            orientation_named(np.eye(3), name)  # ValueError: no such orientation

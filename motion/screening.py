@@ -24,7 +24,7 @@ from motion.planning import CartesianPath, JointPath, PlanningConfig, plan_joint
 from motion.primitives import Goal, approach_goal
 from motion.robot import RobotModel
 from motion.scene3d import ObjectGeometry, SceneGeometry
-from motion.tilt import leaves_crossed, tilted_orientations
+from motion.tilt import leaves_crossed, orientation_named, tilted_orientations
 
 
 @dataclass(frozen=True)
@@ -80,6 +80,8 @@ class Context:
     sweep_from_view_ray: bool = True  # clearing: start on the target's view ray (clearing.py)
     avoid_pushed_leaf: bool = True  # clearing: go around the pushed leaf to an edge start
     tool_tilts_deg: tuple[float, ...] = ()  # tool tilts tried after R_EE^B fails (tilt.py)
+    # when given, the approach orientations screened, in this order (MotionGateConfig.approach_orientations)
+    approach_orientations: tuple[str, ...] = ()
     pushed: set[int] = field(default_factory=set)  # leaves pushed aside by earlier steps
     timings: dict[str, float] = field(default_factory=dict)
     # push step -> index of the first direction to screen (0-based); the gate sets it when a
@@ -201,6 +203,12 @@ def full_q(ctx: Context, side: str, q_arm: FloatArray) -> FloatArray:
     return frozen_array(q)
 
 
+def approach_goals(R_ee_base: FloatArray, p_tar_base: FloatArray, delta_app_m: float,  # noqa: N803
+                   names: tuple[str, ...]) -> tuple[tuple[str, Goal], ...]:
+    """Eq. (26)'s approach pose for each named tool orientation (motion/tilt.py), in order."""
+    return tuple((n, approach_goal(p_tar_base, orientation_named(R_ee_base, n), delta_app_m)) for n in names)
+
+
 def screen_approach(ctx: Context, step: int, arm: str, side: str, object_id: int,
                     delta_app_m: float) -> ActionResult:
     """Approach (Eq. 26): IK for X_app, then an OMPL path there. The approaching arm may
@@ -222,7 +230,11 @@ def screen_approach(ctx: Context, step: int, arm: str, side: str, object_id: int
 
     def candidates() -> Iterator[tuple[str, Goal]]:
         """The camera-facing goal, then (only once it has failed) the tilts that look
-        through no more leaves than it does, fewest first (tilt.py; stable: smaller first)."""
+        through no more leaves than it does, fewest first (tilt.py; stable: smaller first);
+        or exactly ``ctx.approach_orientations``, in their order."""
+        if ctx.approach_orientations:
+            yield from approach_goals(ctx.R_ee_base, obj.p_base, delta_app_m, ctx.approach_orientations)
+            return
         goals = [(name, approach_goal(obj.p_base, rot, delta_app_m))
                  for name, rot in tilted_orientations(ctx.R_ee_base, ctx.tool_tilts_deg)]
         yield goals[0]

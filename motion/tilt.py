@@ -53,6 +53,25 @@ def tilted_orientations(R_ee_base: FloatArray, tilts_deg: tuple[float, ...]  # n
     return tuple(out)
 
 
+def orientation_named(R_ee_base: FloatArray, name: str) -> FloatArray:  # noqa: N803
+    """The orientation :func:`tilted_orientations` names ``name`` (``camera``, ``tilt30_left`` ...).
+
+    Raises:
+        ValueError: ``name`` is no such orientation.
+    """
+    if name == "camera":
+        return frozen_array(np.asarray(R_ee_base, dtype=np.float64))
+    head, _, side = name.partition("_")
+    try:
+        tilt = float(head.removeprefix("tilt")) if head.startswith("tilt") else float("nan")
+    except ValueError:
+        tilt = float("nan")
+    if not np.isfinite(tilt) or side not in dict(TILT_SIDES):
+        raise ValueError(f"no tool orientation named {name!r}: expected camera or tilt<deg>_"
+                         f"{'|'.join(s for s, _ in TILT_SIDES)}")
+    return dict(tilted_orientations(R_ee_base, (tilt,)))[f"tilt{tilt:g}_{side}"]
+
+
 def leaves_crossed(geometry: SceneGeometry, p_from: FloatArray, p_to: FloatArray,
                    skip: Iterable[int] = (), radius_m: float = 0.0) -> int:
     """How many leaves lie between ``p_from`` and ``p_to`` [m, B]: a leaf is its box (half

@@ -72,6 +72,11 @@ def add_sim_parser(
                         "no feasible revision: stop (default) before the approach, approach anyway (the gate "
                         "screened it; the outcome says approached_uncleared), or withdraw the pushing arm along "
                         "its own paths first and then approach (the outcome says withdrawn)")
+    p.add_argument("--aim", choices=("none", "access"), default=None,
+                   help="closed loop, before an approach without a clear look and after one whose access is "
+                        "blocked: access (the default under --loop closed) screens the approach again with the "
+                        "tool orientation, and the free arm, whose access rays are least blocked (camera-facing "
+                        "and the --tool-tilts; up to 3 approaches); none approaches as screened (agrilogic/sim/aim.py)")
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "

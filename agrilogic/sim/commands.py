@@ -30,7 +30,7 @@ from agrilogic.sim.execute import execute_plan
 from agrilogic.sim.gl import check_mujoco_gl
 from agrilogic.sim.outcome import ExecConfig, Outcome, failure_reasons
 from agrilogic.sim.perceived import ground_perceived
-from agrilogic.sim.push_loop import push_direction_for
+from agrilogic.sim.push_loop import aim_for, push_direction_for
 from agrilogic.sim.robot_plan import load_arms
 from agrilogic.verify import Verifier
 
@@ -161,7 +161,8 @@ def _loop(args: argparse.Namespace, scene: dict[str, object], plan: Plan) -> Loo
     check_max_pushes(max_pushes)
     if loop == "closed" and args.arms != "robot":
         raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
-    return loop_config(loop, max_pushes, (), (), _facts(scene), plan, str(getattr(args, "at_max_pushes", "stop")))
+    return loop_config(loop, max_pushes, (), (), _facts(scene), plan, str(getattr(args, "at_max_pushes", "stop")),
+                       aim_for(loop, getattr(args, "aim", None)))
 
 
 def _verify(scene: dict[str, object], plan: dict[str, object]) -> Outcome | None:

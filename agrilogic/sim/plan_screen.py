@@ -45,12 +45,16 @@ def motion_gate(gate: PlanScreen) -> FeasibilityGate:
 
 
 def screen_from(gate: PlanScreen, plan: Plan, scene: Scene, q_start: FloatArray,
-                primary_side: str, tried: Sequence[tuple[int, str]] = ()) -> FeasibilityReport:
+                primary_side: str, tried: Sequence[tuple[int, str]] = (),
+                orientations: Sequence[str] = ()) -> FeasibilityReport:
     """The motion gate's report for ``plan`` from ``q_start``, the roles kept (no mirroring);
-    ``tried``: (object id, direction) pushes already executed, screened after the others."""
+    ``tried``: (object id, direction) pushes already executed, screened after the others;
+    ``orientations``: when given, the only approach orientations screened, in this order
+    (``MotionGateConfig.approach_orientations``)."""
     raw = motion_gate(gate)
     cfg = raw.config
     fixed = dataclasses.replace(cfg, mirror_roles=False, tried_pushes=tuple(tried),
+                                approach_orientations=tuple(orientations),
                                 robot=dataclasses.replace(cfg.robot, primary_side=primary_side))
     return dataclasses.replace(raw, config=fixed).screen_plan(plan, scene, q_start=q_start)
 

@@ -30,14 +30,16 @@ import dataclasses
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from agrilogic.errors import AgrilogicError
+from agrilogic.errors import AgrilogicError, InputError
 from agrilogic.plan import Action, Plan, PlanJson
 from agrilogic.scene import Scene
 from agrilogic.sim.access import AccessCheck, check_access
+from agrilogic.sim.aim import Aim, aim_approach, approach_only
 from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.executable import look_scene, visible_fraction
 from agrilogic.sim.ground_truth import GroundTruthGraph
@@ -50,6 +52,7 @@ from agrilogic.sim.robot_servo import SIDES, RobotServo
 from agrilogic.sim.track import along_line, stop_at_waypoints
 from agrilogic.sim.withdraw import TracedPath, withdraw
 from motion.camera import FloatArray
+from motion.primitives import Pose
 from motion.report import FeasibilityReport
 from motion.screening import ActionResult as MotionActionResult
 
@@ -74,8 +77,28 @@ DEFAULT_PUSH_DIRECTION = {"single": "clearing", "closed": "ranked"}
 # re-push or a second occluder from the new look; each push and look costs about 2-4 s of
 # simulated time, against the paper's 9.8 s cooperative mean.
 DEFAULT_MAX_PUSHES = 3
+# Under ``aim`` access: the most approaches of the target in a trial, the first included (each
+# after a look; agrilogic/sim/aim.py).
+APPROACH_ATTEMPTS = 3
 # the head camera's optical axis in the base frame B (the push record's depth offsets)
 _VIEW_AXIS_B = np.asarray(T_BASE_CAMERA[:3, 2], dtype=np.float64) / float(np.linalg.norm(T_BASE_CAMERA[:3, 2]))
+
+
+# Whether the closed loop aims an approach whose access rays are blocked (agrilogic/sim/aim.py) when
+# --aim is not given: it does (issue #26: 5 of 6 cooperative failures on embedded seeds 0 and 1 it
+# re-ran reached a clear access); the single-shot protocol runs the plan as screened.
+DEFAULT_AIM = {"single": "none", "closed": "access"}
+
+
+def aim_for(loop: str, given: str | None) -> str:
+    """``--aim`` as given, else the protocol's default (:data:`DEFAULT_AIM`).
+
+    Raises:
+        InputError: ``access`` under the single-shot protocol (it looks only in the closed loop).
+    """
+    if given == "access" and loop != "closed":
+        raise InputError("--aim access", "the approach is aimed by the closed loop's look: add --loop closed")
+    return given if given is not None else DEFAULT_AIM.get(loop, "none")
 
 
 def push_direction_for(loop: str, given: str | None) -> str:
@@ -131,6 +154,9 @@ class LoopConfig:
     at_max_pushes: str = "stop"
     # the robot's own look (a perception model); None: the simulator's access rays decide
     look: Looker | None = field(default=None, compare=False, repr=False)
+    # closed loop, before an approach whose access rays are blocked: ``none`` or ``access``
+    # (re-aim the approach at the orientation that sees the target best, agrilogic/sim/aim.py)
+    aim: str = "none"
 
 
 @dataclass(frozen=True)
@@ -211,6 +237,7 @@ class LoopResult:
     reasons: list[str] = field(default_factory=list)
     approached_uncleared: bool = False
     withdrawn: tuple[str, ...] = ()  # under ``withdraw``: the arms that retraced their pushes
+    aims: list[Aim] = field(default_factory=list)  # under ``aim`` access: each look before an approach
 
     def loop_json(self, loop: LoopConfig) -> dict[str, object]:
         out: dict[str, object] = {"protocol": loop.protocol, "max_pushes": loop.max_pushes,
@@ -220,6 +247,8 @@ class LoopResult:
             out.update(at_max_pushes=loop.at_max_pushes, approached_uncleared=self.approached_uncleared)
         if loop.at_max_pushes == "withdraw":
             out["withdrawn"] = list(self.withdrawn)
+        if loop.aim != "none":
+            out.update(aim=loop.aim, aims=[a.to_json() for a in self.aims])
         if loop.look is not None:  # the robot's own look decided; how often the simulator's agreed
             seen = [p for p in self.pushes if p.seen is not None]
             out.update(look="robot", looks_agreeing_with_simulator=sum(p.seen.clear == p.clear_after
@@ -278,8 +307,15 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
     primary = report.primary_side  # a revision may give the push to the other arm (clearing_pusher)
     t_revision: float | None = None
     trail: dict[str, list[TracedPath]] = {s: [] for s in SIDES}  # each arm's executed push paths
+    look_scene_now = scene  # the scene of the latest look (a revision or an aim is screened on it)
     while k < len(actions):
         res = actions[k]
+        if _aims_here(loop, out, res, target, fruit):
+            aimed = _aim(sim, ex, gate, plan, out, res, look_scene_now, part, _free_sides(out, primary))
+            if aimed is not None:
+                actions[k] = res = aimed
+                approach_p = _approach_p([res], target)
+                primary = _roles(ex, res.side, part)
         side = res.side
         oid = res.object_id
         assert res.path is not None and oid is not None  # a feasible action always has its path and object
@@ -314,11 +350,15 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
         if res.primitive == "approach" and target_part is not None and \
                 res.object_id == target and out.access is None:
             out.access = check_access(sim, ex.tcp(side)[0], int(target_part))
+            if _aims_here(loop, out, res, target, fruit, after=True):
+                res, goal, err, rot = _approach_again(sim, ex, gate, plan, out, res, look_scene_now, part,
+                                                      _free_sides(out, primary), config)
+                side, primary = res.side, _roles(ex, res.side, part)
         look = None
         if push:
             wait_for_rest(ex._step, ex.data, leaf_dofs(ex.model), config)
             obs, graph = sim.reobserve(scene.scene_id)
-            seen = look_scene(graph)
+            seen = look_scene_now = look_scene(graph)
             out.observations += 1
             after = check_access(sim, approach_p, part) if fruit and approach_p is not None else None
             vf_after = visible_fraction(seen, target_part)
@@ -370,6 +410,103 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
         revision += 1
         t_revision = float(ex.data.time)
     return out
+
+
+def _aims_here(loop: LoopConfig, out: LoopResult, res: MotionActionResult, target: int | None,
+               fruit: bool, after: bool = False) -> bool:
+    """Whether the loop looks before this approach (``aim`` access, the simulator's look): the
+    primary arm is about to approach its fruit without a look that found the view clear; with
+    ``after``: it has approached, and its access is blocked."""
+    if not (loop.protocol == "closed" and loop.aim == "access" and loop.look is None and fruit
+            and res.primitive == "approach" and res.object_id == target):
+        return False
+    if after:
+        return out.access is not None and not out.access.clear
+    return not out.aims and (out.approached_uncleared or not out.pushes)
+
+
+def _approach_again(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, out: LoopResult,
+                    res: MotionActionResult, seen: Scene, part: int, sides: tuple[str, ...], config: ExecConfig
+                    ) -> tuple[MotionActionResult, Pose, float, float]:
+    """The look after an approach whose access is blocked: the scene is rendered again and the
+    approach re-screened, from the joints it started at, with an orientation not yet tried that sees
+    the target through fewer blocked rays than this one met; where one is feasible the arm backs out
+    along its own path and approaches again. At most :data:`APPROACH_ATTEMPTS` approaches in all.
+    Returns the last approach, its goal pose and its errors (distance [m], angle [rad])."""
+    side = res.side
+    goal = res.goals[-1].goal.pose
+    err, rot = ex.goal_error(side, goal.p, goal.R)
+    tried = {res.orientation or "camera"}
+    while out.access is not None and not out.access.clear and len(tried) < APPROACH_ATTEMPTS:
+        assert res.path is not None  # an executed approach has its path
+        seen = look_scene(sim.reobserve(seen.scene_id)[1])
+        out.observations += 1
+        q0 = _q_now(gate, ex)
+        q0[gate.robot.arm(side).q_slice] = np.asarray(res.path.waypoints[0])
+        report, aim = aim_approach(gate, approach_only(plan), seen, q0, sides, res.orientation,
+                                   out.access.leaf_blocked + out.access.rigid_blocked, partial(_rays, sim, part),
+                                   "after_approach",
+                                   frozenset(tried))
+        out.aims.append(aim)
+        again = None if report is None else next(r for r in report.actions if r.primitive == "approach")
+        if again is None or again.path is None:
+            break
+        t0 = float(ex.data.time)
+        ex.follow(side, TracedPath(np.asarray(res.path.waypoints, dtype=np.float64)).reversed_trajectory(
+            config.contact_speed_m_s, config.joint_speed_rad_s, config.joint_accel_rad_s2))
+        if again.side != side:  # the other arm approaches now (agrilogic/sim/aim.py)
+            _roles(ex, again.side, part)
+            side = again.side
+        ex.follow(side, stop_at_waypoints(np.asarray(again.path.waypoints), config.joint_speed_rad_s,
+                                          config.joint_accel_rad_s2))
+        ex.wait(config.settle_s)
+        tried.add(again.orientation or "camera")
+        res, goal = again, again.goals[-1].goal.pose
+        err, rot = ex.goal_error(side, goal.p, goal.R)
+        out.access = check_access(sim, ex.tcp(side)[0], part)
+        out.extra_time_s += float(ex.data.time) - t0
+    return res, goal, err, rot
+
+
+def _free_sides(out: LoopResult, primary: str) -> tuple[str, ...]:
+    """The arms an aimed approach may use: the primary, then the other where it holds no leaf (it
+    pushed nothing, or withdrew)."""
+    other = "left" if primary == "right" else "right"
+    holding = {p.side for p in out.pushes} - set(out.withdrawn)
+    return (primary,) if other in holding else (primary, other)
+
+
+def _roles(ex: RobotServo, primary: str, part: int) -> str:
+    """``primary`` approaches the target part now (the executor's arm names and contact exemption)."""
+    other = "left" if primary == "right" else "right"
+    ex.arm_name = {primary: "primary", other: "secondary"}
+    ex.exempt = {(primary, part)}
+    return primary
+
+
+def _aim(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, out: LoopResult, res: MotionActionResult,
+         seen: Scene, part: int, sides: tuple[str, ...]) -> MotionActionResult | None:
+    """The look before an approach (agrilogic/sim/aim.py): after pushes, a new render; the approach
+    re-screened where another orientation sees the target through fewer blocked rays."""
+    if out.pushes:  # the pushing arm may have withdrawn since the last look: look again
+        seen = look_scene(sim.reobserve(seen.scene_id)[1])
+        out.observations += 1
+    now = check_access(sim, np.asarray(res.goals[-1].goal.pose.p), part) if res.goals else None
+    if now is None or now.clear and not now.rigid_blocked:
+        return None
+    at = out.end if out.pushes else "no_push"
+    report, aim = aim_approach(gate, approach_only(plan), seen, _q_now(gate, ex), sides, res.orientation,
+                               now.leaf_blocked + now.rigid_blocked, partial(_rays, sim, part), at)
+    out.aims.append(aim)
+    if report is None:
+        return None
+    return next(r for r in report.actions if r.primitive == "approach")
+
+
+def _rays(sim: SimScene, part: int, p: np.ndarray) -> int:
+    """Access rays from ``p`` to the target part that meet a leaf or a rigid organ first."""
+    acc = check_access(sim, p, part)
+    return 0 if acc is None else acc.leaf_blocked + acc.rigid_blocked
 
 
 def _approach_uncleared(ex: RobotServo, loop: LoopConfig, out: LoopResult, trail: Mapping[str, list[TracedPath]],

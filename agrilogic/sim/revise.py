@@ -94,10 +94,10 @@ class ClingoReviser:
 
 
 def loop_config(protocol: str, max_pushes: int, rules: Sequence[str], constants: Sequence[str],
-                facts: FactSet, plan: Plan, at_max_pushes: str = "stop") -> LoopConfig:
+                facts: FactSet, plan: Plan, at_max_pushes: str = "stop", aim: str = "none") -> LoopConfig:
     """The execution's loop settings for one plan (a reviser only for ``closed``)."""
     if protocol != "closed":
-        return LoopConfig(protocol, max_pushes, at_max_pushes=at_max_pushes)
+        return LoopConfig(protocol, max_pushes, at_max_pushes=at_max_pushes, aim=aim)
     return LoopConfig(protocol, max_pushes,
                       ClingoReviser(revision_verifier(rules, constants, max_pushes), facts, plan),
-                      at_max_pushes=at_max_pushes)
+                      at_max_pushes=at_max_pushes, aim=aim)

@@ -26,7 +26,7 @@ from agrilogic.eval.replay.trust import Trust
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, default_tau_det, parse_perception
 from agrilogic.planners.base import PLANNER_NAMES
 from agrilogic.planners.llm_options import check_sampling, check_threads, check_url
-from agrilogic.sim.push_loop import push_direction_for
+from agrilogic.sim.push_loop import aim_for, push_direction_for
 from agrilogic.sim.revise import check_max_pushes
 from perception.relations.source import resolve_source
 
@@ -78,6 +78,7 @@ class _LoopOptions(TypedDict):
     loop: str
     max_pushes: int
     at_max_pushes: str
+    aim: str
 
 
 def _loop(args: argparse.Namespace, perception: str) -> _LoopOptions:
@@ -90,7 +91,8 @@ def _loop(args: argparse.Namespace, perception: str) -> _LoopOptions:
                          f"scene-graph model's on the new image (--perception sgg), got {perception!r}")
     if loop == "closed" and getattr(args, "arms", "robot") != "robot":
         raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
-    return {"loop": loop, "max_pushes": max_pushes, "at_max_pushes": str(getattr(args, "at_max_pushes", "stop"))}
+    return {"loop": loop, "max_pushes": max_pushes, "at_max_pushes": str(getattr(args, "at_max_pushes", "stop")),
+            "aim": aim_for(loop, getattr(args, "aim", None))}
 
 
 def _second_view(args: argparse.Namespace, perception: str) -> bool:

@@ -98,6 +98,7 @@ class ConfigJson(TypedDict):
     loop: NotRequired[str]
     max_pushes: NotRequired[int]
     at_max_pushes: NotRequired[str]  # written only when not "stop"
+    aim: NotRequired[str]  # written only when not "none" (agrilogic/sim/aim.py)
     width: NotRequired[int]
     height: NotRequired[int]
     execute: NotRequired[bool]

@@ -119,6 +119,8 @@ def config_json(pspec: PlannerSpec, cfg: TrialConfig, spec: TrialSpec, arms: Arm
         "loop": cfg.loop, "max_pushes": cfg.max_pushes}
     if cfg.at_max_pushes != "stop":
         out["at_max_pushes"] = cfg.at_max_pushes
+    if cfg.aim != "none":
+        out["aim"] = cfg.aim
     out["tool_tilts_deg"] = None if arms is None else list(arms.gate.config.tool_tilts_deg)
     out["variant"] = variant
     return out

@@ -163,7 +163,7 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                 assert typed is not None  # a plan_json is always the form of a typed plan
                 perceived = screening.scene  # the scene the plan was made and screened on, typed once
                 loop = loop_config(cfg.loop, cfg.max_pushes, cfg.rules, cfg.constants, admitted, typed,
-                                   cfg.at_max_pushes)
+                                   cfg.at_max_pushes, cfg.aim)
                 if cfg.loop == "closed" and kind == "sgg" and typed.target_id is not None:
                     # the robot's own look after a push: the model on the new frame (agrilogic/eval/trial/look.py)
                     loop = dataclasses.replace(loop, look=PerceivedLook(cfg, spec.seed, scene_json, typed.target_id,

@@ -78,6 +78,7 @@ class TrialConfig:
     loop: str = "single"  # single (the paper's) | closed: a look after every push (agrilogic/sim/push_loop.py)
     max_pushes: int = 3  # closed loop: the most pushes in a trial (push_loop.DEFAULT_MAX_PUSHES)
     at_max_pushes: str = "stop"  # closed loop, no push left, view not clear: stop | approach | withdraw (push_loop.py)
+    aim: str = "none"  # closed loop, an approach whose access rays are blocked: none | access (agrilogic/sim/aim.py)
     bag: bool = False  # also write the trial as ROS 2 recordings (agrilogic/ros/trial_bag.py); output only
 
     @property
@@ -101,6 +102,8 @@ class TrialConfig:
             del out["loop"], out["max_pushes"]
         if self.at_max_pushes == "stop":  # likewise runs from before --at-max-pushes
             del out["at_max_pushes"]
+        if self.aim == "none":  # likewise runs from before --aim
+            del out["aim"]
         out["constants"], out["rules"] = list(self.constants), list(self.rules)
         out["gates"] = self.gates
         return out
