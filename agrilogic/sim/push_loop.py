@@ -21,7 +21,10 @@ push to the other arm (``MotionGateConfig.clearing_pusher``), and the arms swap 
 infeasible revision ends the trial before the approach; so do ``max_pushes`` pushes without a
 clear view, unless ``at_max_pushes`` is ``approach`` or ``withdraw`` (agrilogic/sim/withdraw.py):
 then the screened approach runs anyway, at ``max_pushes`` and when the gate finds no feasible
-revision (a revision the verifier rejects still ends the trial).
+revision (a revision the verifier rejects still ends the trial). Under ``aim`` ``access`` the loop
+also looks before an approach that no clear look preceded and after one that met a leaf, and aims it
+anew (agrilogic/sim/loop_aim.py, agrilogic/sim/aim.py). The settings and records are in
+agrilogic/sim/loop_records.py.
 """
 
 from __future__ import annotations
@@ -29,231 +32,53 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-from functools import partial
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from agrilogic.errors import AgrilogicError, InputError
-from agrilogic.plan import Action, Plan, PlanJson
+from agrilogic.errors import AgrilogicError
+from agrilogic.plan import Action, Plan
 from agrilogic.scene import Scene
 from agrilogic.sim.access import AccessCheck, check_access
-from agrilogic.sim.aim import Aim, aim_approach, approach_only
 from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.executable import look_scene, visible_fraction
-from agrilogic.sim.ground_truth import GroundTruthGraph
+from agrilogic.sim.loop_aim import aim_before, aims_here, approach_again, free_sides, q_now, set_roles
+from agrilogic.sim.loop_records import (
+    AT_MAX_PUSHES,
+    DEFAULT_AIM,
+    DEFAULT_MAX_PUSHES,
+    DEFAULT_PUSH_DIRECTION,
+    PROTOCOLS,
+    Looker,
+    LoopConfig,
+    LoopResult,
+    PushRecord,
+    Reviser,
+    Revision,
+    Seen,
+    aim_for,
+    push_direction_for,
+    revision_json,
+)
 from agrilogic.sim.outcome import ActionResult, ExecConfig
 from agrilogic.sim.plan_screen import PlanScreen, screen_from
-from agrilogic.sim.render import Observation
 from agrilogic.sim.rest import leaf_dofs, wait_for_rest
 from agrilogic.sim.rig import T_BASE_CAMERA
 from agrilogic.sim.robot_servo import SIDES, RobotServo
 from agrilogic.sim.track import along_line, stop_at_waypoints
 from agrilogic.sim.withdraw import TracedPath, withdraw
-from motion.camera import FloatArray
-from motion.primitives import Pose
 from motion.report import FeasibilityReport
 from motion.screening import ActionResult as MotionActionResult
 
 if TYPE_CHECKING:
     import mujoco  # the sim extra: imported where the simulation runs
 
-PROTOCOLS = ("single", "closed")
-# What the closed loop does when it can push no more without a clear view (--max-pushes pushes, or,
-# unless ``stop``, no revision the motion gate can screen): stop before the approach (the default:
-# approach only when clear), or approach anyway (the gate screened that approach from the arms' joints
-# before the last push; the record says ``approached_uncleared``). ``withdraw``: as ``approach``, but
-# first the pushing arm retraces its executed joint paths (every segment and leg of its pushes, in
-# reverse) back to where it started, so the approaching gripper meets a free leaf rather than one
-# pinned by the holding tool (``withdrawn``).
-AT_MAX_PUSHES = ("stop", "approach", "withdraw")
+__all__ = ["AT_MAX_PUSHES", "DEFAULT_AIM", "DEFAULT_MAX_PUSHES", "DEFAULT_PUSH_DIRECTION", "PROTOCOLS", "Looker",
+           "LoopConfig", "LoopResult", "PushRecord", "Revision", "Reviser", "Seen", "aim_for", "part_geoms",
+           "push_direction_for", "revision_json", "run_actions"]
 
-# The push geometry a protocol uses when --push-direction is not given: the closed loop ranks the
-# candidates by calibrated clearance (issue #26 measured it above ``clearing`` on every seed), the
-# single-shot protocol keeps ``clearing`` so the paper-comparison rows stay as they were.
-DEFAULT_PUSH_DIRECTION = {"single": "clearing", "closed": "ranked"}
-# Three pushes in all (the planned one and two revisions): the gate's best direction, then a
-# re-push or a second occluder from the new look; each push and look costs about 2-4 s of
-# simulated time, against the paper's 9.8 s cooperative mean.
-DEFAULT_MAX_PUSHES = 3
-# Under ``aim`` access: the most approaches of the target in a trial, the first included (each
-# after a look; agrilogic/sim/aim.py).
-APPROACH_ATTEMPTS = 3
 # the head camera's optical axis in the base frame B (the push record's depth offsets)
 _VIEW_AXIS_B = np.asarray(T_BASE_CAMERA[:3, 2], dtype=np.float64) / float(np.linalg.norm(T_BASE_CAMERA[:3, 2]))
-
-
-# Whether the closed loop aims an approach whose access rays are blocked (agrilogic/sim/aim.py) when
-# --aim is not given: it does (issue #26: 5 of 6 cooperative failures on embedded seeds 0 and 1 it
-# re-ran reached a clear access); the single-shot protocol runs the plan as screened.
-DEFAULT_AIM = {"single": "none", "closed": "access"}
-
-
-def aim_for(loop: str, given: str | None) -> str:
-    """``--aim`` as given, else the protocol's default (:data:`DEFAULT_AIM`).
-
-    Raises:
-        InputError: ``access`` under the single-shot protocol (it looks only in the closed loop).
-    """
-    if given == "access" and loop != "closed":
-        raise InputError("--aim access", "the approach is aimed by the closed loop's look: add --loop closed")
-    return given if given is not None else DEFAULT_AIM.get(loop, "none")
-
-
-def push_direction_for(loop: str, given: str | None) -> str:
-    """``--push-direction`` as given, else the protocol's default (:data:`DEFAULT_PUSH_DIRECTION`)."""
-    return given if given is not None else DEFAULT_PUSH_DIRECTION.get(loop, "clearing")
-
-
-@dataclass(frozen=True)
-class Revision:
-    """A proposed revision: the cumulative plan, clingo's verdict and its error codes."""
-
-    plan: Plan | None
-    verified: bool
-    violations: tuple[str, ...] = ()
-    reason: str | None = None
-
-
-class Reviser(Protocol):
-    """Proposes and verifies a revision from the actions executed so far, the objects whose
-    leaves block access rays (most rays first) and the new look's scene."""
-
-    def __call__(self, executed: Sequence[Action], blocking: Sequence[int], scene: Scene) -> Revision: ...
-
-
-@dataclass(frozen=True)
-class Seen:
-    """The robot's own look after a push (a :class:`Looker`'s answer): whether the view of the
-    target is clear, the objects in its way (the plan's ids, the most in the way first), the scene
-    a revision is screened on (the plan's ids; None: the look's ground truth) and what was
-    seen (the push record's ``seen``)."""
-
-    clear: bool
-    blocking: tuple[int, ...] = ()
-    graph: Scene | None = None
-    record: Mapping[str, object] = field(default_factory=dict)
-
-
-class Looker(Protocol):
-    """The robot's look at the frame rendered after push ``push`` (0-based), given that frame
-    (``obs``) and its ground truth (``graph``): agrilogic/eval/trial/look.py under a perception model."""
-
-    def __call__(self, obs: Observation, graph: GroundTruthGraph, push: int) -> Seen: ...
-
-
-@dataclass(frozen=True)
-class LoopConfig:
-    """The protocol (``single`` | ``closed``), the most pushes in all, the reviser, and what
-    happens at ``max_pushes`` without a clear view (:data:`AT_MAX_PUSHES`)."""
-
-    protocol: str = "single"
-    max_pushes: int = DEFAULT_MAX_PUSHES
-    reviser: Reviser | None = field(default=None, compare=False, repr=False)
-    at_max_pushes: str = "stop"
-    # the robot's own look (a perception model); None: the simulator's access rays decide
-    look: Looker | None = field(default=None, compare=False, repr=False)
-    # closed loop, before an approach whose access rays are blocked: ``none`` or ``access``
-    # (re-aim the approach at the orientation that sees the target best, agrilogic/sim/aim.py)
-    aim: str = "none"
-
-
-@dataclass(frozen=True)
-class PushRecord:
-    """What one executed push did (lengths in metres)."""
-
-    index: int
-    object_id: int
-    side: str
-    direction: str | None
-    orientation: str | None
-    predicted_clearance: float | None
-    contact_steps: int  # sim steps with the arm touching the occluder on the straight segment
-    contact_path_steps: int  # ... on the path to the pre-contact pose
-    contact_peak_n: float  # the largest normal force of those contacts, path and segment [N]
-    occluder_displacement_m: float | None
-    visible_fraction_before: float | None
-    visible_fraction_after: float | None
-    access_before: AccessCheck | None
-    access_after: AccessCheck | None
-    revision: int
-    seen: Seen | None = None  # the robot's own look (LoopConfig.look), beside the simulator's measurement
-    # how far the straight segment's start (the TCP) lies in front of the occluder's geoms' centre
-    # along the camera's optical axis, before the push [m]; > 0: between the camera and the leaf
-    tool_front_of_occluder_m: float | None = None
-
-    @property
-    def clear_after(self) -> bool:
-        """The simulator's verdict: no leaf on an access ray (True where none was cast)."""
-        return self.access_after is None or self.access_after.clear
-
-    @property
-    def verdict_clear(self) -> bool:
-        """What the loop acts on: the robot's own look where it has one, else the simulator's."""
-        return self.seen.clear if self.seen is not None else self.clear_after
-
-    def to_json(self) -> dict[str, object]:
-        def blocked(a: AccessCheck | None) -> int | None:
-            return None if a is None else a.leaf_blocked
-
-        def r(x: float | None) -> float | None:
-            return None if x is None else round(float(x), 4)
-
-        out: dict[str, object] = {
-                "index": self.index, "object_id": self.object_id, "arm": "secondary", "side": self.side,
-                "direction": self.direction, "orientation": self.orientation,
-                "predicted_clearance": self.predicted_clearance,
-                "contact_occluder": self.contact_steps > 0, "contact_occluder_steps": self.contact_steps,
-                "contact_occluder_path": self.contact_path_steps > 0,
-                "contact_occluder_peak_n": round(self.contact_peak_n, 4),
-                "occluder_displacement_m": r(self.occluder_displacement_m),
-                "tool_front_of_occluder_m": r(self.tool_front_of_occluder_m),
-                "visible_fraction_before": r(self.visible_fraction_before),
-                "visible_fraction_after": r(self.visible_fraction_after),
-                "access_rays_total": 0 if self.access_after is None else self.access_after.rays,
-                "access_rays_blocked_before": blocked(self.access_before),
-                "access_rays_blocked_after": blocked(self.access_after),
-                "access_rays_clear_before": None if self.access_before is None else self.access_before.clear,
-                "access_rays_clear_after": None if self.access_after is None else self.access_after.clear,
-                "clear_after": self.clear_after, "revision": self.revision}
-        if self.seen is not None:  # records of looks by the simulator alone keep their fields
-            out["seen"] = dict(self.seen.record)
-        return out
-
-
-@dataclass
-class LoopResult:
-    """The executed actions, the push records, the approach's access check and the loop's log."""
-
-    results: list[ActionResult] = field(default_factory=list)
-    pushes: list[PushRecord] = field(default_factory=list)
-    access: AccessCheck | None = None
-    revisions: list[dict[str, object]] = field(default_factory=list)
-    executed: list[Action] = field(default_factory=list)
-    observations: int = 0
-    extra_time_s: float = 0.0
-    end: str = "no_push"
-    reasons: list[str] = field(default_factory=list)
-    approached_uncleared: bool = False
-    withdrawn: tuple[str, ...] = ()  # under ``withdraw``: the arms that retraced their pushes
-    aims: list[Aim] = field(default_factory=list)  # under ``aim`` access: each look before an approach
-
-    def loop_json(self, loop: LoopConfig) -> dict[str, object]:
-        out: dict[str, object] = {"protocol": loop.protocol, "max_pushes": loop.max_pushes,
-               "observations": self.observations, "revisions": list(self.revisions),
-               "extra_time_s": round(self.extra_time_s, 3), "end": self.end}
-        if loop.at_max_pushes != "stop":  # records from before the option keep their fields
-            out.update(at_max_pushes=loop.at_max_pushes, approached_uncleared=self.approached_uncleared)
-        if loop.at_max_pushes == "withdraw":
-            out["withdrawn"] = list(self.withdrawn)
-        if loop.aim != "none":
-            out.update(aim=loop.aim, aims=[a.to_json() for a in self.aims])
-        if loop.look is not None:  # the robot's own look decided; how often the simulator's agreed
-            seen = [p for p in self.pushes if p.seen is not None]
-            out.update(look="robot", looks_agreeing_with_simulator=sum(p.seen.clear == p.clear_after
-                                                                       for p in seen if p.seen is not None))
-        return out
 
 
 def part_geoms(sim: SimScene, part: int) -> frozenset[int]:
@@ -282,12 +107,6 @@ def _blocking_objects(acc: AccessCheck | None, scene: Scene) -> list[int]:
     return [by_part[p] for p, _ in acc.leaf_hits if p in by_part]
 
 
-def _q_now(gate: PlanScreen, ex: RobotServo) -> FloatArray:
-    robot = gate.robot
-    q = np.array(robot.q_home, dtype=np.float64)
-    for s in SIDES:
-        q[robot.arm(s).q_slice] = ex.q(s)
-    return q
 
 
 def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: FeasibilityReport, plan: Plan,
@@ -310,12 +129,12 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
     look_scene_now = scene  # the scene of the latest look (a revision or an aim is screened on it)
     while k < len(actions):
         res = actions[k]
-        if _aims_here(loop, out, res, target, fruit):
-            aimed = _aim(sim, ex, gate, plan, out, res, look_scene_now, part, _free_sides(out, primary))
+        if aims_here(loop, out, res, target, fruit):
+            aimed = aim_before(sim, ex, gate, plan, out, res, look_scene_now, part, free_sides(out, primary))
             if aimed is not None:
                 actions[k] = res = aimed
                 approach_p = _approach_p([res], target)
-                primary = _roles(ex, res.side, part)
+                primary = set_roles(ex, res.side, part)
         side = res.side
         oid = res.object_id
         assert res.path is not None and oid is not None  # a feasible action always has its path and object
@@ -350,10 +169,10 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
         if res.primitive == "approach" and target_part is not None and \
                 res.object_id == target and out.access is None:
             out.access = check_access(sim, ex.tcp(side)[0], int(target_part))
-            if _aims_here(loop, out, res, target, fruit, after=True):
-                res, goal, err, rot = _approach_again(sim, ex, gate, plan, out, res, look_scene_now, part,
-                                                      _free_sides(out, primary), config)
-                side, primary = res.side, _roles(ex, res.side, part)
+            if aims_here(loop, out, res, target, fruit, after=True):
+                res, goal, err, rot = approach_again(sim, ex, gate, plan, out, res, look_scene_now, part,
+                                                      free_sides(out, primary), config)
+                side, primary = res.side, set_roles(ex, res.side, part)
         look = None
         if push:
             wait_for_rest(ex._step, ex.data, leaf_dofs(ex.model), config)
@@ -412,102 +231,6 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
     return out
 
 
-def _aims_here(loop: LoopConfig, out: LoopResult, res: MotionActionResult, target: int | None,
-               fruit: bool, after: bool = False) -> bool:
-    """Whether the loop looks before this approach (``aim`` access, the simulator's look): the
-    primary arm is about to approach its fruit without a look that found the view clear; with
-    ``after``: it has approached, and its access is blocked."""
-    if not (loop.protocol == "closed" and loop.aim == "access" and loop.look is None and fruit
-            and res.primitive == "approach" and res.object_id == target):
-        return False
-    if after:
-        return out.access is not None and not out.access.clear
-    return not out.aims and (out.approached_uncleared or not out.pushes)
-
-
-def _approach_again(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, out: LoopResult,
-                    res: MotionActionResult, seen: Scene, part: int, sides: tuple[str, ...], config: ExecConfig
-                    ) -> tuple[MotionActionResult, Pose, float, float]:
-    """The look after an approach whose access is blocked: the scene is rendered again and the
-    approach re-screened, from the joints it started at, with an orientation not yet tried that sees
-    the target through fewer blocked rays than this one met; where one is feasible the arm backs out
-    along its own path and approaches again. At most :data:`APPROACH_ATTEMPTS` approaches in all.
-    Returns the last approach, its goal pose and its errors (distance [m], angle [rad])."""
-    side = res.side
-    goal = res.goals[-1].goal.pose
-    err, rot = ex.goal_error(side, goal.p, goal.R)
-    tried = {res.orientation or "camera"}
-    while out.access is not None and not out.access.clear and len(tried) < APPROACH_ATTEMPTS:
-        assert res.path is not None  # an executed approach has its path
-        seen = look_scene(sim.reobserve(seen.scene_id)[1])
-        out.observations += 1
-        q0 = _q_now(gate, ex)
-        q0[gate.robot.arm(side).q_slice] = np.asarray(res.path.waypoints[0])
-        report, aim = aim_approach(gate, approach_only(plan), seen, q0, sides, res.orientation,
-                                   out.access.leaf_blocked + out.access.rigid_blocked, partial(_rays, sim, part),
-                                   "after_approach",
-                                   frozenset(tried))
-        out.aims.append(aim)
-        again = None if report is None else next(r for r in report.actions if r.primitive == "approach")
-        if again is None or again.path is None:
-            break
-        t0 = float(ex.data.time)
-        ex.follow(side, TracedPath(np.asarray(res.path.waypoints, dtype=np.float64)).reversed_trajectory(
-            config.contact_speed_m_s, config.joint_speed_rad_s, config.joint_accel_rad_s2))
-        if again.side != side:  # the other arm approaches now (agrilogic/sim/aim.py)
-            _roles(ex, again.side, part)
-            side = again.side
-        ex.follow(side, stop_at_waypoints(np.asarray(again.path.waypoints), config.joint_speed_rad_s,
-                                          config.joint_accel_rad_s2))
-        ex.wait(config.settle_s)
-        tried.add(again.orientation or "camera")
-        res, goal = again, again.goals[-1].goal.pose
-        err, rot = ex.goal_error(side, goal.p, goal.R)
-        out.access = check_access(sim, ex.tcp(side)[0], part)
-        out.extra_time_s += float(ex.data.time) - t0
-    return res, goal, err, rot
-
-
-def _free_sides(out: LoopResult, primary: str) -> tuple[str, ...]:
-    """The arms an aimed approach may use: the primary, then the other where it holds no leaf (it
-    pushed nothing, or withdrew)."""
-    other = "left" if primary == "right" else "right"
-    holding = {p.side for p in out.pushes} - set(out.withdrawn)
-    return (primary,) if other in holding else (primary, other)
-
-
-def _roles(ex: RobotServo, primary: str, part: int) -> str:
-    """``primary`` approaches the target part now (the executor's arm names and contact exemption)."""
-    other = "left" if primary == "right" else "right"
-    ex.arm_name = {primary: "primary", other: "secondary"}
-    ex.exempt = {(primary, part)}
-    return primary
-
-
-def _aim(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, out: LoopResult, res: MotionActionResult,
-         seen: Scene, part: int, sides: tuple[str, ...]) -> MotionActionResult | None:
-    """The look before an approach (agrilogic/sim/aim.py): after pushes, a new render; the approach
-    re-screened where another orientation sees the target through fewer blocked rays."""
-    if out.pushes:  # the pushing arm may have withdrawn since the last look: look again
-        seen = look_scene(sim.reobserve(seen.scene_id)[1])
-        out.observations += 1
-    now = check_access(sim, np.asarray(res.goals[-1].goal.pose.p), part) if res.goals else None
-    if now is None or now.clear and not now.rigid_blocked:
-        return None
-    at = out.end if out.pushes else "no_push"
-    report, aim = aim_approach(gate, approach_only(plan), seen, _q_now(gate, ex), sides, res.orientation,
-                               now.leaf_blocked + now.rigid_blocked, partial(_rays, sim, part), at)
-    out.aims.append(aim)
-    if report is None:
-        return None
-    return next(r for r in report.actions if r.primitive == "approach")
-
-
-def _rays(sim: SimScene, part: int, p: np.ndarray) -> int:
-    """Access rays from ``p`` to the target part that meet a leaf or a rigid organ first."""
-    acc = check_access(sim, p, part)
-    return 0 if acc is None else acc.leaf_blocked + acc.rigid_blocked
-
 
 def _approach_uncleared(ex: RobotServo, loop: LoopConfig, out: LoopResult, trail: Mapping[str, list[TracedPath]],
                         rest: Sequence[MotionActionResult], config: ExecConfig) -> bool:
@@ -556,7 +279,7 @@ def _revise(ex: RobotServo, gate: PlanScreen, primary: str, loop: LoopConfig, ou
     try:
         tried = [(p.object_id, p.direction) for p in out.pushes if p.direction]
         rep2 = screen_from(gate, dataclasses.replace(rev.plan, actions=tuple(remainder)), seen,
-                           _q_now(gate, ex), primary, tried)
+                           q_now(gate, ex), primary, tried)
         errors = [f"{v.code}: {v.message}" for v in rep2.violations if v.is_error]
     except AgrilogicError as exc:
         errors = [exc.one_line()]
@@ -572,10 +295,3 @@ def _revise(ex: RobotServo, gate: PlanScreen, primary: str, loop: LoopConfig, ou
     entry["pusher_side"] = next((r.side for r in rep2.actions if r.primitive == "push"), None)
     entry["pusher_switched"] = rep2.primary_side != primary
     return rep2, remainder
-
-
-def revision_json(plan: Plan) -> PlanJson:
-    """A revision as its record has it: the plan's JSON without ``evidence`` (a revision states none)."""
-    out = plan.to_json()
-    del out["evidence"]
-    return out

@@ -264,3 +264,22 @@ def test_mirrored_roles_reach_a_fruit_only_the_left_arm_can_reach(gate: Feasibil
     assert report.actions[0].side == "left" and report.actions[0].arm == "primary"
     assert report.to_json()["arms"] == {"primary": "left", "secondary": "right", "mirrored": True}
     assert plan == frozen
+
+
+def test_approach_orientations_screen_exactly_those_in_their_order(gate: FeasibilityGate) -> None:
+    """MotionGateConfig.approach_orientations (the closed loop's aim): the approach screens only the
+    named orientations, in order, and keeps the first feasible one, even where the camera-facing
+    pose is feasible; FeasibilityGate.approach_goals gives the same poses."""
+    scene, plan = load("reach_occluded_fruit")
+    plan = {**plan, "cooperation": False, "actions": plan["actions"][1:]}  # the approach alone
+    p, s = typed(plan, scene)
+    names = ("tilt15_below", "tilt15_above", "camera")
+    report = replace(gate, config=replace(gate.config, approach_orientations=names)).screen_plan(p, s)
+    a = report.actions[0]
+    assert report.feasible and a.orientation in names and a.orientation != "camera", report.to_text()
+    assert a.orientations_tried == names.index(a.orientation) + 1
+    goals = dict(gate.approach_goals(s, p.target_id, names))
+    assert set(goals) == set(names)
+    assert np.allclose(goals[a.orientation].pose.p, a.goals[0].goal.pose.p)
+    assert np.allclose(goals[a.orientation].pose.R, a.goals[0].goal.pose.R)
+    assert gate.approach_goals(s, 999, names) == ()

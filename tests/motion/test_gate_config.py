@@ -26,3 +26,11 @@ def test_an_unknown_push_direction_is_refused() -> None:
 
 def test_the_gate_module_re_exports_it() -> None:
     assert feasibility.MotionGateConfig is MotionGateConfig
+
+
+def test_approach_orientations_are_names_of_motion_tilt() -> None:
+    assert MotionGateConfig().approach_orientations == ()  # the gate's own order (tool_tilts_deg)
+    cfg = MotionGateConfig(approach_orientations=("tilt15_below", "camera"))
+    assert cfg.approach_orientations == ("tilt15_below", "camera")
+    with pytest.raises(ValueError, match="no tool orientation named 'tilt15_sideways'"):
+        MotionGateConfig(approach_orientations=("tilt15_sideways",))

@@ -73,3 +73,14 @@ def test_a_leaf_over_the_targets_rim_counts_with_the_radius() -> None:
     target = leaf.p_base + 0.1 * z + (leaf.half_height_m + 0.01) * w
     assert leaves_crossed(geo, target - 0.3 * z, target) == 0
     assert leaves_crossed(geo, target - 0.3 * z, target, radius_m=0.03) == 1
+
+
+def test_orientation_named_gives_back_what_tilted_orientations_names() -> None:
+    from motion.tilt import orientation_named
+
+    R = camera_facing_rotation(np.array([1.0, 0.0, -0.3]))  # noqa: N806
+    for name, rot in tilted_orientations(R, (15.0, 30.0, 45.0)):
+        assert np.allclose(orientation_named(R, name), rot)
+    for bad in ("tilt", "tiltx_below", "tilt15", "tilt15_sideways", "up", "tiltnan_below"):
+        with pytest.raises(ValueError, match="no tool orientation named"):
+            orientation_named(R, bad)

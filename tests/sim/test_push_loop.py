@@ -277,3 +277,4 @@ def test_at_max_pushes_withdraw_retraces_the_pushing_arm_before_the_approach(arm
     assert "withdrawn" not in held.loop
     assert not np.allclose(seen["ex"].q("left"), seen["q0"]["left"], atol=0.02)  # still holding
     assert out.loop["extra_time_s"] > held.loop["extra_time_s"]
+

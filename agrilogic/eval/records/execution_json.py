@@ -55,6 +55,25 @@ class LoopJson(TypedDict, total=False):
     revisions: list[RevisionJson]
     extra_time_s: float
     end: str
+    at_max_pushes: str  # written when not "stop"
+    approached_uncleared: bool
+    withdrawn: list[str]
+    aim: str  # written when not "none" (agrilogic/sim/aim.py)
+    aims: list[AimJson]
+
+
+class AimJson(TypedDict, total=False):
+    """One look before or after an approach under ``--aim access`` (``Aim.to_json``, agrilogic/sim/aim.py)."""
+
+    at: str  # max_pushes | revision_infeasible | no_push | after_approach
+    before: str | None
+    blocked_before: int
+    blocked: list[list[object]]  # [orientation, blocked rays]
+    screened: list[str]
+    chosen: str | None
+    side: str | None
+    reason: str | None
+    screening_ms: float
 
 
 class AccessJson(TypedDict, total=False):

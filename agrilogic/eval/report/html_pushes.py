@@ -7,6 +7,7 @@ from __future__ import annotations
 from html import escape
 from pathlib import Path
 
+from agrilogic.eval.records.execution_json import LoopJson
 from agrilogic.eval.records.trial_json import ExecutionJson
 from agrilogic.eval.report.html_looks import looks_html
 
@@ -22,7 +23,7 @@ def pushes_html(execution: ExecutionJson, log_dir: Path | None = None) -> str:
     pushes = execution.get("pushes") or []
     loop = execution.get("loop") or {}
     if not pushes and not loop.get("revisions"):
-        return ""
+        return aims_html(loop)
     rows = "".join(
         f"<tr><td>{p.get('index')}</td><td>{escape(str(p.get('object_id')))}</td>"
         f"<td>{escape(str(p.get('direction')))} ({escape(str(p.get('orientation')))})</td>"
@@ -43,8 +44,22 @@ def pushes_html(execution: ExecutionJson, log_dir: Path | None = None) -> str:
     head = (f"<p><b>Pushes</b> (protocol {escape(str(loop.get('protocol', 'single')))}, "
             f"{loop.get('observations', len(pushes))} look(s), end {escape(str(loop.get('end', '–')))}, "
             f"extra time {_n(loop.get('extra_time_s'))} s)</p>")
-    return (head + table + (f"<ul>{revs}</ul>" if revs else "") + looks_html(execution, log_dir)
+    return (head + table + (f"<ul>{revs}</ul>" if revs else "") + aims_html(loop) + looks_html(execution, log_dir)
             + no_push_html(execution))
+
+
+def aims_html(loop: LoopJson) -> str:
+    """The looks before and after an approach under ``--aim access`` (agrilogic/sim/aim.py): the
+    orientation it had, its blocked access rays, and the orientation and arm kept, or why none."""
+    items = []
+    for a in loop.get("aims") or []:
+        kept = (f"approached with {escape(str(a.get('chosen')))} ({escape(str(a.get('side')))} arm)"
+                if a.get("chosen") else f"kept as it was: {escape(str(a.get('reason')))}")
+        best = min((int(str(n)) for _, n in a.get("blocked") or []), default=None)
+        items.append(f"<li>{escape(str(a.get('at')))}: {escape(str(a.get('before')))} with "
+                     f"{a.get('blocked_before')} blocked access ray(s), the best orientation {_n(best, '{}')}; "
+                     f"{kept}</li>")
+    return f"<p><b>Aimed approach</b></p><ul>{''.join(items)}</ul>" if items else ""
 
 
 def no_push_html(execution: ExecutionJson) -> str:

@@ -143,7 +143,7 @@ def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list
             "--no-progress", "--out", str(out / row.campaign)]
     if row.robot:
         argv += ["--robot", row.robot]
-    if row.loop != "single":  # ranked is the closed loop's push geometry; withdraw, approach when no push is left
+    if row.loop != "single":  # closed-loop defaults: ranked, --aim access; withdraw: approach when no push is left
         argv += ["--loop", row.loop, "--at-max-pushes", CLOSED_AT_MAX_PUSHES]
     return argv
 

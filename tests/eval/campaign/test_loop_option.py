@@ -63,3 +63,17 @@ def test_the_closed_loop_ranks_its_pushes_unless_told_otherwise(tmp_path: Path) 
 def test_at_max_pushes_withdraw_reaches_the_trial(tmp_path: Path) -> None:
     trial = _trial(tmp_path, "--loop", "closed", "--at-max-pushes", "withdraw")
     assert trial.at_max_pushes == "withdraw" and trial.to_json()["at_max_pushes"] == "withdraw"
+
+
+def test_the_closed_loop_aims_its_approach_unless_told_otherwise(tmp_path: Path) -> None:
+    """--aim not given: access under --loop closed (in the run's definition), none under single (the
+    definition as before); --aim access under single is one line."""
+    single = _trial(tmp_path)
+    assert single.aim == "none" and "aim" not in single.to_json()
+    closed = _trial(tmp_path, "--loop", "closed")
+    assert closed.aim == "access" and closed.to_json()["aim"] == "access"
+    off = _trial(tmp_path, "--loop", "closed", "--aim", "none")
+    assert off.aim == "none" and "aim" not in off.to_json()
+    with pytest.raises(InputError) as exc:
+        _trial(tmp_path, "--aim", "access")
+    assert exc.value.where == "--aim access" and "\n" not in exc.value.one_line()
