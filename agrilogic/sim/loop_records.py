@@ -49,14 +49,22 @@ APPROACH_ATTEMPTS = 3
 DEFAULT_AIM = {"single": "none", "closed": "access"}
 
 
-def aim_for(loop: str, given: str | None) -> str:
-    """``--aim`` as given, else the protocol's default (:data:`DEFAULT_AIM`).
+def aim_for(loop: str, given: str | None, look: str = "simulator") -> str:
+    """``--aim`` as given, else the protocol's default (:data:`DEFAULT_AIM`); ``look``: whose look the
+    closed loop has, ``simulator`` (``--perception gt``, ``sim run``) or ``robot`` (a perception
+    model's, which casts no access rays: the loop does not aim, and ``none`` is the default).
 
     Raises:
-        InputError: ``access`` under the single-shot protocol (it looks only in the closed loop).
+        InputError: ``access`` under the single-shot protocol (it looks only in the closed loop) or
+            with the robot's own look.
     """
     if given == "access" and loop != "closed":
         raise InputError("--aim access", "the approach is aimed by the closed loop's look: add --loop closed")
+    if given == "access" and look == "robot":
+        raise InputError("--aim access", "the aim casts the simulator's access rays, and under a perception "
+                         "model the look is the robot's own: use --perception gt, or leave --aim out")
+    if look == "robot":
+        return "none"
     return given if given is not None else DEFAULT_AIM.get(loop, "none")
 
 

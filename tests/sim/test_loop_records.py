@@ -70,6 +70,9 @@ def test_aim_only_under_the_closed_loop_and_the_simulators_look() -> None:
     assert aim_for("closed", "none") == "none"
     with pytest.raises(InputError, match="--loop closed"):
         aim_for("single", "access")
+    assert aim_for("closed", None, look="robot") == "none"
+    with pytest.raises(InputError, match="perception"):
+        aim_for("closed", "access", look="robot")
 
 
 def test_the_push_direction_defaults_to_the_protocols() -> None:

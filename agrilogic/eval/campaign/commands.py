@@ -92,7 +92,8 @@ def _loop(args: argparse.Namespace, perception: str) -> _LoopOptions:
     if loop == "closed" and getattr(args, "arms", "robot") != "robot":
         raise InputError("--loop closed", "the look after a push needs the robot's arms (--arms robot)")
     return {"loop": loop, "max_pushes": max_pushes, "at_max_pushes": str(getattr(args, "at_max_pushes", "stop")),
-            "aim": aim_for(loop, getattr(args, "aim", None))}
+            "aim": aim_for(loop, getattr(args, "aim", None),
+                           "robot" if parse_perception(perception)[0] == "sgg" else "simulator")}
 
 
 def _second_view(args: argparse.Namespace, perception: str) -> bool:

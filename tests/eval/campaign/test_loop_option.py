@@ -77,3 +77,13 @@ def test_the_closed_loop_aims_its_approach_unless_told_otherwise(tmp_path: Path)
     with pytest.raises(InputError) as exc:
         _trial(tmp_path, "--aim", "access")
     assert exc.value.where == "--aim access" and "\n" not in exc.value.one_line()
+
+
+def test_under_the_robots_own_look_the_closed_loop_does_not_aim(tmp_path: Path) -> None:
+    """--perception sgg: the look is the model's, which casts no access rays; --aim defaults to none (the
+    run's definition as before --aim) and --aim access is one line."""
+    trial = _trial(tmp_path, "--loop", "closed", "--perception", "sgg")
+    assert trial.aim == "none" and "aim" not in trial.to_json()
+    with pytest.raises(InputError) as exc:
+        _trial(tmp_path, "--loop", "closed", "--perception", "sgg", "--aim", "access")
+    assert exc.value.where == "--aim access" and "perception" in exc.value.one_line()
