@@ -1,12 +1,13 @@
 """Aiming the approach where the view is blocked (``--aim access``; docs/sim.md "The closed loop").
 
-The closed loop looks before the primary arm approaches its target. When the access rays
-(agrilogic/sim/access.py) from the approach pose the gate screened meet a leaf or a rigid organ,
-because no push is left or the plan pushed nothing, the loop casts the same rays from every
-approach pose the gate can screen on that target: Eq. (26)'s camera-facing R_EE^B and the tool
-tilts of motion/tilt.py (``MotionGateConfig.tool_tilts_deg``), each Δ_app from the target. The
-orientations with fewer blocked rays than the screened one are then screened by the motion gate
-from the arms' present joints, fewest blocked first, and the first feasible one replaces the
+The closed loop looks before the primary arm approaches its target and after it arrived
+(agrilogic/sim/loop_aim.py). When the access rays (agrilogic/sim/access.py) from the approach pose
+meet a leaf or a rigid organ (before: no push is left, or the plan pushed nothing; after: the
+gripper met a leaf), the loop casts the same rays from every approach pose the gate can screen on
+that target: Eq. (26)'s camera-facing R_EE^B and the tool tilts of motion/tilt.py
+(``MotionGateConfig.tool_tilts_deg``), each Δ_app from the target. The orientations with fewer
+blocked rays than the one the approach has are then screened by the motion gate from the arms'
+joints, fewest blocked first, with each free arm in turn, and the first feasible one replaces the
 approach (``MotionGateConfig.approach_orientations``). Nothing moves that the gate did not screen,
 and the verified plan is unchanged: the approach's tool orientation is a motion choice, not a
 FACT the rules in ``asp/`` constrain.
