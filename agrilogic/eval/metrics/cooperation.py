@@ -107,6 +107,20 @@ class Counterfactual:
 
 
 @dataclass(frozen=True)
+class AimRow:
+    """The looks around an approach (``execution.loop.aims``, ``--aim access``) over one protocol's
+    trials, cooperative or not."""
+
+    protocol: str
+    trials: int  # trials with at least one look around an approach
+    cooperative: int  # of them, with a cooperative reference
+    looks: int  # looks over those trials (before and after an approach)
+    kept: int  # looks whose re-screened approach ran (an orientation and arm kept)
+    success: int  # of the trials, those that succeeded
+    cooperative_success: int  # of the cooperative ones, those that succeeded
+
+
+@dataclass(frozen=True)
 class LabelCount:
     """The cooperative references of one label reading and how many of them the approach alone
     would have reached with access (known only for records that carry both readings)."""
@@ -179,6 +193,22 @@ def counterfactuals(raws: Sequence[TrialJson]) -> tuple[Counterfactual, ...]:
         ok = [bool(r["execution"].get("success")) for r in rec]
         out.append(Counterfactual(name, len(rec), sum(alone), sum(not a for a in alone),
                                   sum(a and not s for a, s in zip(alone, ok, strict=True))))
+    return tuple(out)
+
+
+def aim_rows(raws: Sequence[TrialJson]) -> tuple[AimRow, ...]:
+    """Per protocol with at least one recorded aim (agrilogic/sim/aim.py)."""
+    out = []
+    for name in sorted({protocol(r) for r in raws}, key=lambda p: (p != "single", p)):
+        aimed = [r for r in raws if protocol(r) == name
+                 and ((r.get("execution") or {}).get("loop") or {}).get("aims")]
+        if not aimed:
+            continue
+        looks = [a for r in aimed for a in ((r.get("execution") or {}).get("loop") or {}).get("aims") or []]
+        coop = [r for r in aimed if _cooperative(r)]
+        out.append(AimRow(name, len(aimed), len(coop), len(looks), sum(bool(a.get("chosen")) for a in looks),
+                          sum(bool(r["execution"].get("success")) for r in aimed),
+                          sum(bool(r["execution"].get("success")) for r in coop)))
     return tuple(out)
 
 

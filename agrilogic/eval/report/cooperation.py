@@ -12,6 +12,7 @@ from typing import cast
 
 from agrilogic.eval.metrics.cooperation import (
     ACCESS_LABEL,
+    aim_rows,
     counterfactuals,
     label_counts,
     protocol_rows,
@@ -95,6 +96,18 @@ def counterfactual_table(raws: Sequence[TrialJson] | Groups) -> list[str]:
                                "push made it worse"), rows)
 
 
+def aim_table(raws: Sequence[TrialJson] | Groups) -> list[str]:
+    """Per protocol with ``--aim access`` looks: the trials that looked around an approach (cooperative
+    or not), the looks, those whose re-aimed approach ran, and how many of those trials succeeded."""
+    def rows(rs: Sequence[TrialJson]) -> list[list[str]]:
+        return [[a.protocol, str(a.trials), str(a.cooperative), str(a.looks), _frac(a.kept, a.looks),
+                 _frac(a.success, a.trials), _frac(a.cooperative_success, a.cooperative)] for a in aim_rows(rs)]
+
+    return _named(_one(raws), ("protocol", "trials that aimed an approach", "of them cooperative",
+                               "looks around an approach", "re-aimed approach ran", "those trials: success",
+                               "cooperative ones: success"), rows)
+
+
 def label_table(raws: Sequence[TrialJson] | Groups) -> list[str]:
     """Per cooperation label in the log: cooperative references, those a leaf occludes, and of
     those the ones whose approach alone had access."""
@@ -123,4 +136,5 @@ def cooperation_section(raws: Sequence[TrialJson] | Groups, heading: str = "##")
             "The label of these records is (also) the older one: a leaf occluding the target is cooperative.")
     return [f"{heading} Cooperation: single shot and closed loop", "", note,
             "Times are simulated seconds; spreads are median [first quartile, third quartile].", "",
-            *protocol_table(groups), *push_table(groups), *counterfactual_table(groups), *label_table(groups)]
+            *protocol_table(groups), *push_table(groups), *aim_table(groups), *counterfactual_table(groups),
+            *label_table(groups)]

@@ -106,3 +106,19 @@ def test_label_counts_read_old_and_new_labels() -> None:
 
 def test_spread_of_nothing_is_not_measured() -> None:
     assert Spread.of([]).text() == "–" and Spread.of([1.0, 2.0, 3.0]).text(1) == "2.0 [1.5, 2.5]"
+
+
+def test_aims_count_the_trials_looks_and_re_aimed_approaches() -> None:
+    from agrilogic.eval.metrics.cooperation import aim_rows
+
+    def aimed(coop: bool, success: bool, kept: list[str | None]) -> dict[str, Any]:
+        rec = _rec(coop, success, "closed")
+        rec["execution"]["loop"]["aims"] = [{"at": "no_push", "chosen": c} for c in kept]
+        return rec
+
+    raws = [aimed(True, True, ["tilt15_below"]), aimed(False, True, [None, "tilt30_left"]),
+            aimed(True, False, [None]), _rec(True, True, "closed"), _rec(False, True)]
+    (row,) = aim_rows(raws)
+    assert (row.protocol, row.trials, row.cooperative, row.looks, row.kept) == ("closed", 3, 2, 4, 2)
+    assert (row.success, row.cooperative_success) == (2, 1)
+    assert aim_rows([_rec(True, True, "closed")]) == ()  # no aim recorded: no row

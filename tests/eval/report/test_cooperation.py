@@ -55,3 +55,12 @@ def test_results_rows_are_named_one_line_per_row_and_protocol() -> None:
     assert lines[0].startswith("| row | protocol |")
     assert any(line.startswith("| asp-gt | single | 1/1 |") for line in lines)
     assert any(line.startswith("| asp-closed-gt | closed | 1/1 | 2.00 | 2.00 |") for line in lines)
+
+
+def test_the_aim_table_lists_the_looks_around_an_approach() -> None:
+    rec = _rec("closed")
+    rec["execution"]["loop"]["aims"] = [{"at": "max_pushes", "chosen": "tilt15_below"}, {"at": "after_approach",
+                                                                                        "chosen": None}]
+    text = "\n".join(cooperation_section([rec, _rec("closed", coop=False, pushes=0)]))
+    assert "| closed | 1 | 1 | 2 | 1/2 | 1/1 | 1/1 |" in text and "re-aimed approach ran" in text
+    assert "re-aimed" not in "\n".join(cooperation_section([_rec("closed")]))  # no aim, no table
