@@ -30,6 +30,7 @@ from typing import NotRequired, TypedDict
 from agrilogic.confidence import ConfidenceJson
 from agrilogic.eval.records.execution_json import (
     AccessJson,
+    AimJson,
     BlockJson,
     ExecActionJson,
     ExecutionJson,
@@ -234,6 +235,7 @@ class TrialJson(RecordHeadJson, RecordBlocksJson, RecordTimingJson):
 
 __all__ = [
     "AccessJson",
+    "AimJson",
     "AttemptJson",
     "BaselineJson",
     "BlockJson",
