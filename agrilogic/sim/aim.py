@@ -2,15 +2,15 @@
 
 The closed loop looks before the primary arm approaches its target and after it arrived
 (agrilogic/sim/loop_aim.py). When the access rays (agrilogic/sim/access.py) from the approach pose
-meet a leaf or a rigid organ (before: no push is left, or the plan pushed nothing; after: the
-gripper met a leaf), the loop casts the same rays from every approach pose the gate can screen on
-that target: Eq. (26)'s camera-facing R_EE^B and the tool tilts of motion/tilt.py
-(``MotionGateConfig.tool_tilts_deg``), each Δ_app from the target. The orientations with fewer
-blocked rays than the one the approach has are then screened by the motion gate from the arms'
-joints, fewest blocked first, with each free arm in turn, and the first feasible one replaces the
-approach (``MotionGateConfig.approach_orientations``). Nothing moves that the gate did not screen,
-and the verified plan is unchanged: the approach's tool orientation is a motion choice, not a
-FACT the rules in ``asp/`` constrain.
+meet a leaf (before: no push is left, or the plan pushed nothing; after: the gripper met a leaf),
+the loop casts the same rays from every approach pose the gate can screen on that target: Eq.
+(26)'s camera-facing R_EE^B and the tool tilts of motion/tilt.py (``MotionGateConfig.tool_tilts_deg``),
+each Δ_app from the target. The orientations with fewer leaf-blocked rays than the one the approach
+has are then screened by the motion gate from the arms' joints, fewest first (then fewest rays on a
+rigid organ), each with the primary arm and then the other arm where it is free, and the first
+feasible one replaces the approach (``MotionGateConfig.approach_orientations``). Nothing moves that
+the gate did not screen, and the verified plan is unchanged: the approach's tool orientation is a
+motion choice, not a FACT the rules in ``asp/`` constrain.
 
 Which rays are blocked is the simulator's measurement, the look of ``--perception gt`` (the same
 rays the success rule casts at the approach); under a perception model's own look the loop does
@@ -35,21 +35,23 @@ from motion.report import FeasibilityReport
 from motion.tilt import tilted_orientations
 
 AIMS = ("none", "access")
-# Blocked access rays seen from a pose [rays]: the leaf and rigid hits of agrilogic/sim/access.py.
-RayCount = Callable[[np.ndarray], int]
+# Blocked access rays seen from a pose: (rays that meet a leaf first, rays that meet a rigid organ
+# first), agrilogic/sim/access.py. Access needs no leaf on a ray; a rigid organ on one is the gate's
+# concern (collision), so orientations rank by leaf rays, then by rigid ones.
+RayCount = Callable[[np.ndarray], tuple[int, int]]
 
 
 @dataclass(frozen=True)
 class Aim:
-    """One aim: where it happened, the orientation screened before and its blocked rays, each
-    orientation's blocked rays (the camera-facing one and the tilts, in the gate's order), the
+    """One aim: where it happened, the orientation screened before and its leaf-blocked rays, each
+    orientation's (leaf-blocked, rigid-blocked) rays (the camera-facing one and the tilts, in the gate's order), the
     orientations screened, the one kept (None: none feasible, or none better), the arm that
     approaches with it, and why none was kept."""
 
     at: str  # max_pushes | revision_infeasible | no_push
     before: str | None
     blocked_before: int
-    blocked: tuple[tuple[str, int], ...]
+    blocked: tuple[tuple[str, int, int], ...]  # (orientation, leaf-blocked rays, rigid-blocked rays)
     screened: tuple[str, ...]
     chosen: str | None
     side: str | None  # the arm that approaches with it
@@ -72,15 +74,16 @@ def aim_approach(gate: PlanScreen, plan: Plan, scene: Scene, q_now: FloatArray, 
                  before: str | None, blocked_before: int, rays: RayCount, at: str,
                  tried: frozenset[str] = frozenset()) -> tuple[FeasibilityReport | None, Aim]:
     """Re-screen ``plan`` (its approach alone, on ``scene``, the look's) with the orientations not in
-    ``tried`` that ``rays`` finds less blocked than ``before`` (``blocked_before`` rays), with each
-    arm of ``sides`` as the approaching one in turn (the primary first); the first feasible report,
-    or None, and the record of the aim."""
+    ``tried`` through which ``rays`` finds fewer leaf-blocked rays than ``before`` had (``blocked_before``;
+    fewest first, then fewest rigid-blocked, then the gate's order), each with every arm of ``sides`` as
+    the approaching one in turn (the primary first); the first feasible report, or None, and the record
+    of the aim."""
     target = plan.target_id
     names = orientation_names(gate)
     goals = motion_gate(gate).approach_goals(scene, target, names) if target is not None else ()
-    blocked = tuple((name, rays(np.asarray(goal.pose.p, dtype=np.float64))) for name, goal in goals)
-    better = tuple(n for _, i, n in sorted((b, i, n) for i, (n, b) in enumerate(blocked)
-                                           if b < blocked_before and n not in tried))
+    blocked = tuple((name, *rays(np.asarray(goal.pose.p, dtype=np.float64))) for name, goal in goals)
+    better = tuple(n for _, _, i, n in sorted((leaf, rigid, i, n) for i, (n, leaf, rigid) in enumerate(blocked)
+                                              if leaf < blocked_before and n not in tried))
     t0 = time.perf_counter()
 
     def record(chosen: str | None, side: str | None, reason: str | None) -> Aim:
@@ -88,19 +91,19 @@ def aim_approach(gate: PlanScreen, plan: Plan, scene: Scene, q_now: FloatArray, 
                    (time.perf_counter() - t0) * 1e3)
 
     if not better:
-        return None, record(None, None, "no approach orientation sees the target through fewer blocked rays")
+        return None, record(None, None, "no approach orientation sees the target through fewer leaf-blocked rays")
     first: str | None = None
-    for side in sides:
-        try:
-            report = screen_from(gate, plan, scene, q_now, side, orientations=better)
-        except AgrilogicError as exc:
-            first = first or exc.one_line()
-            continue
-        errors = [f"{v.code}: {v.message}" for v in report.violations if v.is_error]
-        if not errors:
-            chosen = next((r.orientation for r in report.actions if r.primitive == "approach"), None)
-            return report, record(chosen, side, None)
-        first = first or errors[0]
+    for name in better:  # the least blocked orientation first, each with every free arm
+        for side in sides:
+            try:
+                report = screen_from(gate, plan, scene, q_now, side, orientations=(name,))
+            except AgrilogicError as exc:
+                first = first or exc.one_line()
+                continue
+            errors = [f"{v.code}: {v.message}" for v in report.violations if v.is_error]
+            if not errors:
+                return report, record(name, side, None)
+            first = first or errors[0]
     return None, record(None, None, f"no better orientation is feasible for the motion gate: {first}")
 
 

@@ -69,7 +69,7 @@ def approach_again(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, 
         q0 = q_now(gate, ex)
         q0[gate.robot.arm(side).q_slice] = np.asarray(res.path.waypoints[0])
         report, aim = aim_approach(gate, approach_only(plan), seen, q0, sides, res.orientation,
-                                   out.access.leaf_blocked + out.access.rigid_blocked, partial(blocked_rays, sim, part),
+                                   out.access.leaf_blocked, partial(blocked_rays, sim, part),
                                    "after_approach",
                                    frozenset(tried))
         out.aims.append(aim)
@@ -117,18 +117,18 @@ def aim_before(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, out:
         seen = look_scene(sim.reobserve(seen.scene_id)[1])
         out.observations += 1
     now = check_access(sim, np.asarray(res.goals[-1].goal.pose.p), part) if res.goals else None
-    if now is None or now.clear and not now.rigid_blocked:
+    if now is None or now.clear:
         return None
     at = out.end if out.pushes else "no_push"
     report, aim = aim_approach(gate, approach_only(plan), seen, q_now(gate, ex), sides, res.orientation,
-                               now.leaf_blocked + now.rigid_blocked, partial(blocked_rays, sim, part), at)
+                               now.leaf_blocked, partial(blocked_rays, sim, part), at)
     out.aims.append(aim)
     if report is None:
         return None
     return next(r for r in report.actions if r.primitive == "approach")
 
 
-def blocked_rays(sim: SimScene, part: int, p: np.ndarray) -> int:
-    """Access rays from ``p`` to the target part that meet a leaf or a rigid organ first."""
+def blocked_rays(sim: SimScene, part: int, p: np.ndarray) -> tuple[int, int]:
+    """Access rays from ``p`` to the target part that meet a leaf first, and a rigid organ first."""
     acc = check_access(sim, p, part)
-    return 0 if acc is None else acc.leaf_blocked + acc.rigid_blocked
+    return (0, 0) if acc is None else (acc.leaf_blocked, acc.rigid_blocked)

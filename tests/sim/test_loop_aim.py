@@ -68,9 +68,10 @@ def test_aim_access_turns_the_uncleared_approach_to_the_orientation_that_sees_th
     assert out.loop["aim"] == "access" and len(aims) >= 1, out.to_json()
     first = aims[0]
     assert first["at"] == "max_pushes" and first["before"] == "camera" and first["blocked_before"] > 0
-    blocked = dict(first["blocked"])
+    blocked = {b[0]: b[1] for b in first["blocked"]}
+    rigid = {b[0]: b[2] for b in first["blocked"]}
     assert set(blocked) >= {"camera", "tilt15_below", "tilt30_left"} and blocked["camera"] == first["blocked_before"]
-    assert first["screened"] == sorted(first["screened"], key=lambda n: (blocked[n], list(blocked).index(n)))
+    assert first["screened"] == sorted(first["screened"], key=lambda n: (blocked[n], rigid[n], list(blocked).index(n)))
     assert all(blocked[n] < first["blocked_before"] for n in first["screened"])
     approach = out.actions[-1]
     assert approach.primitive == "approach" and approach.orientation == first["chosen"] != "camera"

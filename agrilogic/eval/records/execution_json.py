@@ -67,8 +67,8 @@ class AimJson(TypedDict, total=False):
 
     at: str  # max_pushes | revision_infeasible | no_push | after_approach
     before: str | None
-    blocked_before: int
-    blocked: list[list[object]]  # [orientation, blocked rays]
+    blocked_before: int  # leaf-blocked access rays from the approach's pose (after: at its arrival)
+    blocked: list[list[object]]  # [orientation, leaf-blocked rays, rigid-blocked rays]
     screened: list[str]
     chosen: str | None
     side: str | None

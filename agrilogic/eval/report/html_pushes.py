@@ -55,9 +55,9 @@ def aims_html(loop: LoopJson) -> str:
     for a in loop.get("aims") or []:
         kept = (f"approached with {escape(str(a.get('chosen')))} ({escape(str(a.get('side')))} arm)"
                 if a.get("chosen") else f"kept as it was: {escape(str(a.get('reason')))}")
-        best = min((int(str(n)) for _, n in a.get("blocked") or []), default=None)
+        best = min((int(str(b[1])) for b in a.get("blocked") or [] if len(b) > 1), default=None)
         items.append(f"<li>{escape(str(a.get('at')))}: {escape(str(a.get('before')))} with "
-                     f"{a.get('blocked_before')} blocked access ray(s), the best orientation {_n(best, '{}')}; "
+                     f"{a.get('blocked_before')} leaf-blocked access ray(s), the best orientation {_n(best, '{}')}; "
                      f"{kept}</li>")
     return f"<p><b>Aimed approach</b></p><ul>{''.join(items)}</ul>" if items else ""
 

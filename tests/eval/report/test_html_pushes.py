@@ -41,14 +41,15 @@ def test_the_no_push_counterfactual_is_shown() -> None:
 
 def test_the_aimed_approach_is_shown_with_what_it_kept_or_why_not() -> None:
     loop = {"protocol": "closed", "aim": "access", "aims": [
-        {"at": "max_pushes", "before": "camera", "blocked_before": 9, "blocked": [["camera", 9], ["tilt15_below", 0]],
-         "screened": ["tilt15_below"], "chosen": "tilt15_below", "side": "left", "reason": None},
-        {"at": "after_approach", "before": "tilt15_below", "blocked_before": 4, "blocked": [["camera", 9]],
+        {"at": "max_pushes", "before": "camera", "blocked_before": 9,
+         "blocked": [["camera", 9, 0], ["tilt15_below", 0, 2]], "screened": ["tilt15_below"],
+         "chosen": "tilt15_below", "side": "left", "reason": None},
+        {"at": "after_approach", "before": "tilt15_below", "blocked_before": 4, "blocked": [["camera", 9, 0]],
          "screened": [], "chosen": None, "side": None, "reason": "no <better>"}]}
     html = pushes_html({"pushes": [PUSH], "loop": loop})
-    assert "max_pushes: camera with 9 blocked access ray(s), the best orientation 0; approached with " \
+    assert "max_pushes: camera with 9 leaf-blocked access ray(s), the best orientation 0; approached with " \
            "tilt15_below (left arm)" in html
-    assert "after_approach: tilt15_below with 4 blocked access ray(s), the best orientation 9; kept as it " \
-           "was: no &lt;better&gt;" in html
+    assert "after_approach: tilt15_below with 4 leaf-blocked access ray(s), the best orientation 9; kept as " \
+           "it was: no &lt;better&gt;" in html
     alone = pushes_html({"loop": {"protocol": "closed", "aims": loop["aims"][:1]}})  # no push: the aim alone
     assert "Aimed approach" in alone and "<table>" not in alone
