@@ -75,7 +75,7 @@ def add_sim_parser(
     p.add_argument("--aim", choices=("none", "access"), default=None,
                    help="closed loop, before an approach without a clear look and after one whose access is "
                         "blocked: access (the default under --loop closed) screens the approach again with the "
-                        "tool orientation, and the free arm, whose access rays are least blocked (camera-facing "
+                        "tool orientation, and the free arm, whose access rays meet the fewest leaves (camera-facing "
                         "and the --tool-tilts; up to 3 approaches); none approaches as screened (agrilogic/sim/aim.py)")
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "

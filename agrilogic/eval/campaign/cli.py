@@ -107,7 +107,7 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
     g.add_argument("--aim", choices=("none", "access"), default=None,
                    help="closed loop, before an approach without a clear look and after one whose access is "
                         "blocked: access (the default under --loop closed) screens the approach again with the "
-                        "tool orientation, and the free arm, whose access rays are least blocked (camera-facing "
+                        "tool orientation, and the free arm, whose access rays meet the fewest leaves (camera-facing "
                         "and the --tool-tilts; up to 3 approaches); none approaches as screened, and is the only "
                         "choice under --perception sgg, whose look casts no access rays (agrilogic/sim/aim.py)")
     if not validation:  # the operating point is chosen on decisions: its campaigns never execute
