@@ -55,7 +55,7 @@ def approach_again(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, 
                    ) -> tuple[MotionActionResult, Pose, float, float]:
     """The look after an approach whose access is blocked: the scene is rendered again and the
     approach re-screened, from the joints it started at, with an orientation not yet tried that sees
-    the target through fewer blocked rays than this one met; where one is feasible the arm backs out
+    the target through fewer leaf-blocked rays than this one met; where one is feasible the arm backs out
     along its own path and approaches again. At most :data:`APPROACH_ATTEMPTS` approaches in all.
     Returns the last approach, its goal pose and its errors (distance [m], angle [rad])."""
     side = res.side
@@ -112,7 +112,7 @@ def set_roles(ex: RobotServo, primary: str, part: int) -> str:
 def aim_before(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, out: LoopResult,
                res: MotionActionResult, seen: Scene, part: int, sides: tuple[str, ...]) -> MotionActionResult | None:
     """The look before an approach (agrilogic/sim/aim.py): after pushes, a new render; the approach
-    re-screened where another orientation sees the target through fewer blocked rays."""
+    re-screened where another orientation sees the target through fewer leaf-blocked rays."""
     if out.pushes:  # the pushing arm may have withdrawn since the last look: look again
         seen = look_scene(sim.reobserve(seen.scene_id)[1])
         out.observations += 1
