@@ -1,9 +1,8 @@
 """Aiming the approach where the view is blocked (``--aim access``; docs/sim.md "The closed loop").
 
-The closed loop looks before the primary arm approaches its target and after it arrived
-(agrilogic/sim/loop_aim.py). When the access rays (agrilogic/sim/access.py) from the approach pose
-meet a leaf (before: no push is left, or the plan pushed nothing; after: the gripper met a leaf),
-the loop casts the same rays from every approach pose the gate can screen on that target: Eq.
+The closed loop looks again after the primary arm approached its target
+(agrilogic/sim/loop_aim.py). When the access rays (agrilogic/sim/access.py) from the gripper
+meet a leaf, the loop casts the same rays from every approach pose the gate can screen on that target: Eq.
 (26)'s camera-facing R_EE^B and the tool tilts of motion/tilt.py (``MotionGateConfig.tool_tilts_deg``),
 each Δ_app from the target. The orientations with fewer leaf-blocked rays than the one the approach
 has are then screened by the motion gate from the arms' joints, fewest first (then fewest rays on a
@@ -48,7 +47,7 @@ class Aim:
     orientations screened, the one kept (None: none feasible, or none better), the arm that
     approaches with it, and why none was kept."""
 
-    at: str  # max_pushes | revision_infeasible | no_push
+    at: str  # after_approach: the look after an approach that met a leaf (agrilogic/sim/loop_aim.py)
     before: str | None
     blocked_before: int
     blocked: tuple[tuple[str, int, int], ...]  # (orientation, leaf-blocked rays, rigid-blocked rays)

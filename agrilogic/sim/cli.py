@@ -73,10 +73,11 @@ def add_sim_parser(
                         "screened it; the outcome says approached_uncleared), or withdraw the pushing arm along "
                         "its own paths first and then approach (the outcome says withdrawn)")
     p.add_argument("--aim", choices=("none", "access"), default=None,
-                   help="closed loop, before an approach without a clear look and after one whose access is "
-                        "blocked: access (the default under --loop closed) screens the approach again with the "
-                        "tool orientation, and the free arm, whose access rays meet the fewest leaves (camera-facing "
-                        "and the --tool-tilts; up to 3 approaches); none approaches as screened (agrilogic/sim/aim.py)")
+                   help="closed loop, after an approach whose gripper met a leaf on the access rays: access "
+                        "(the default under --loop closed) backs the arm out and approaches again with the tool "
+                        "orientation, and the free arm, whose access rays meet the fewest leaves (camera-facing "
+                        "and the --tool-tilts; up to 3 approaches); none ends with the first approach "
+                        "(agrilogic/sim/aim.py)")
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "

@@ -1,8 +1,10 @@
-"""The closed loop's looks before and after an approach (``--aim access``; agrilogic/sim/aim.py ranks
-and screens the orientations, this module moves the arm and keeps the record; docs/sim.md).
+"""The closed loop's look after an approach (``--aim access``; agrilogic/sim/aim.py ranks and screens
+the orientations, this module moves the arm and keeps the record; docs/sim.md).
 
-:func:`aims_here` says whether the loop looks at this approach, :func:`aim_before` re-aims an approach
-no clear look preceded, :func:`approach_again` backs an approach that met a leaf out and runs it again.
+The approach runs as the gate screened it: an approaching gripper often brushes aside a leaf that the
+rays from its pose would meet (issue #26 measured an approach aimed before it by those rays turn a
+success into a failure). :func:`aims_here` says whether the loop looks again after an approach;
+:func:`approach_again` backs an approach that met a leaf out and runs it again, aimed anew.
 """
 
 from __future__ import annotations
@@ -38,16 +40,12 @@ def q_now(gate: PlanScreen, ex: RobotServo) -> FloatArray:
 
 
 def aims_here(loop: LoopConfig, out: LoopResult, res: MotionActionResult, target: int | None,
-              fruit: bool, after: bool = False) -> bool:
-    """Whether the loop looks before this approach (``aim`` access, the simulator's look): the
-    primary arm is about to approach its fruit without a look that found the view clear; with
-    ``after``: it has approached, and its access is blocked."""
-    if not (loop.protocol == "closed" and loop.aim == "access" and loop.look is None and fruit
-            and res.primitive == "approach" and res.object_id == target):
-        return False
-    if after:
-        return out.access is not None and not out.access.clear
-    return not out.aims and (out.approached_uncleared or not out.pushes)
+              fruit: bool) -> bool:
+    """Whether the loop looks again after this approach (``aim`` access, the simulator's look): the
+    primary arm has approached its fruit, and its access is blocked by a leaf."""
+    return (loop.protocol == "closed" and loop.aim == "access" and loop.look is None and fruit
+            and res.primitive == "approach" and res.object_id == target
+            and out.access is not None and not out.access.clear)
 
 
 def approach_again(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, out: LoopResult,
@@ -107,25 +105,6 @@ def set_roles(ex: RobotServo, primary: str, part: int) -> str:
     ex.arm_name = {primary: "primary", other: "secondary"}
     ex.exempt = {(primary, part)}
     return primary
-
-
-def aim_before(sim: SimScene, ex: RobotServo, gate: PlanScreen, plan: Plan, out: LoopResult,
-               res: MotionActionResult, seen: Scene, part: int, sides: tuple[str, ...]) -> MotionActionResult | None:
-    """The look before an approach (agrilogic/sim/aim.py): after pushes, a new render; the approach
-    re-screened where another orientation sees the target through fewer leaf-blocked rays."""
-    if out.pushes:  # the pushing arm may have withdrawn since the last look: look again
-        seen = look_scene(sim.reobserve(seen.scene_id)[1])
-        out.observations += 1
-    now = check_access(sim, np.asarray(res.goals[-1].goal.pose.p), part) if res.goals else None
-    if now is None or now.clear:
-        return None
-    at = out.end if out.pushes else "no_push"
-    report, aim = aim_approach(gate, approach_only(plan), seen, q_now(gate, ex), sides, res.orientation,
-                               now.leaf_blocked, partial(blocked_rays, sim, part), at)
-    out.aims.append(aim)
-    if report is None:
-        return None
-    return next(r for r in report.actions if r.primitive == "approach")
 
 
 def blocked_rays(sim: SimScene, part: int, p: np.ndarray) -> tuple[int, int]:

@@ -22,8 +22,8 @@ infeasible revision ends the trial before the approach; so do ``max_pushes`` pus
 clear view, unless ``at_max_pushes`` is ``approach`` or ``withdraw`` (agrilogic/sim/withdraw.py):
 then the screened approach runs anyway, at ``max_pushes`` and when the gate finds no feasible
 revision (a revision the verifier rejects still ends the trial). Under ``aim`` ``access`` the loop
-also looks before an approach that no clear look preceded and after one that met a leaf, and aims it
-anew (agrilogic/sim/loop_aim.py, agrilogic/sim/aim.py). The settings and records are in
+also looks after an approach: where the gripper met a leaf on the access rays, it backs out and
+approaches again aimed anew (agrilogic/sim/loop_aim.py, agrilogic/sim/aim.py). The settings and records are in
 agrilogic/sim/loop_records.py.
 """
 
@@ -42,7 +42,7 @@ from agrilogic.scene import Scene
 from agrilogic.sim.access import AccessCheck, check_access
 from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.executable import look_scene, visible_fraction
-from agrilogic.sim.loop_aim import aim_before, aims_here, approach_again, free_sides, q_now, set_roles
+from agrilogic.sim.loop_aim import aims_here, approach_again, free_sides, q_now, set_roles
 from agrilogic.sim.loop_records import (
     AT_MAX_PUSHES,
     DEFAULT_AIM,
@@ -129,12 +129,6 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
     look_scene_now = scene  # the scene of the latest look (a revision or an aim is screened on it)
     while k < len(actions):
         res = actions[k]
-        if aims_here(loop, out, res, target, fruit):
-            aimed = aim_before(sim, ex, gate, plan, out, res, look_scene_now, part, free_sides(out, primary))
-            if aimed is not None:
-                actions[k] = res = aimed
-                approach_p = _approach_p([res], target)
-                primary = set_roles(ex, res.side, part)
         side = res.side
         oid = res.object_id
         assert res.path is not None and oid is not None  # a feasible action always has its path and object
@@ -169,7 +163,7 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
         if res.primitive == "approach" and target_part is not None and \
                 res.object_id == target and out.access is None:
             out.access = check_access(sim, ex.tcp(side)[0], int(target_part))
-            if aims_here(loop, out, res, target, fruit, after=True):
+            if aims_here(loop, out, res, target, fruit):
                 res, goal, err, rot = approach_again(sim, ex, gate, plan, out, res, look_scene_now, part,
                                                       free_sides(out, primary), config)
                 side, primary = res.side, set_roles(ex, res.side, part)

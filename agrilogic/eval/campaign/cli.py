@@ -105,11 +105,11 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "screened it; the record says approached_uncleared), or withdraw the pushing arm along "
                         "its own paths first and then approach (the record says withdrawn)")
     g.add_argument("--aim", choices=("none", "access"), default=None,
-                   help="closed loop, before an approach without a clear look and after one whose access is "
-                        "blocked: access (the default under --loop closed) screens the approach again with the "
-                        "tool orientation, and the free arm, whose access rays meet the fewest leaves (camera-facing "
-                        "and the --tool-tilts; up to 3 approaches); none approaches as screened, and is the only "
-                        "choice under --perception sgg, whose look casts no access rays (agrilogic/sim/aim.py)")
+                   help="closed loop, after an approach whose gripper met a leaf on the access rays: access "
+                        "(the default under --loop closed) backs the arm out and approaches again with the tool "
+                        "orientation, and the free arm, whose access rays meet the fewest leaves (camera-facing "
+                        "and the --tool-tilts; up to 3 approaches); none ends with the first approach; none is the "
+                        "only choice under --perception sgg, whose look casts no access rays (agrilogic/sim/aim.py)")
     if not validation:  # the operating point is chosen on decisions: its campaigns never execute
         g.add_argument("--no-execute", action="store_true",
                        help="stop after feasibility screening: decisions and validity only (records say "

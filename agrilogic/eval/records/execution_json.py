@@ -65,7 +65,7 @@ class LoopJson(TypedDict, total=False):
 class AimJson(TypedDict, total=False):
     """One look before or after an approach under ``--aim access`` (``Aim.to_json``, agrilogic/sim/aim.py)."""
 
-    at: str  # max_pushes | revision_infeasible | no_push | after_approach
+    at: str  # after_approach
     before: str | None
     blocked_before: int  # leaf-blocked access rays from the approach's pose (after: at its arrival)
     blocked: list[list[object]]  # [orientation, leaf-blocked rays, rigid-blocked rays]
