@@ -70,16 +70,17 @@ def test_sim_run_at_max_pushes_approach_approaches_after_the_last_push(tmp_path:
 
 @pytest.mark.skipif(not HAS_MOTION, reason="the robot arms need the motion extra")
 def test_sim_run_aims_the_uncleared_approach_unless_told_not_to(tmp_path: Path) -> None:
-    """--aim (agrilogic/sim/aim.py): under --loop closed the look before the uncleared approach is in
-    the outcome (the default, access); --aim none approaches as screened and records no aim; --aim
-    access needs the closed loop."""
+    """--aim (agrilogic/sim/aim.py): under --loop closed the outcome records the looks after the
+    uncleared approach (the default, access: none where it arrives clear); --aim none records no aim;
+    --aim access needs the closed loop."""
     out, plan = _bundle_and_plan(tmp_path)  # seed 8: the first push leaves the target hidden
     argv = ["sim", "run", str(out), str(plan), "--json", "--no-record", "--loop", "closed", "--max-pushes", "1",
             "--at-max-pushes", "approach", "--push-direction", "clearing"]
     _run(argv)
     aimed = json.loads((out / "trial" / "outcome.json").read_text())
-    assert aimed["loop"]["aim"] == "access" and aimed["loop"]["aims"], aimed["loop"]
-    assert aimed["loop"]["aims"][0]["at"] == "max_pushes"
+    assert aimed["loop"]["aim"] == "access" and isinstance(aimed["loop"]["aims"], list), aimed["loop"]
+    assert aimed["loop"]["aims"] or aimed["access"]["clear"]  # it looks again only where a leaf was met
+    assert all(a["at"] == "after_approach" for a in aimed["loop"]["aims"])
     _run([*argv, "--aim", "none"])
     plain = json.loads((out / "trial" / "outcome.json").read_text())
     assert "aim" not in plain["loop"] and "aims" not in plain["loop"]

@@ -58,58 +58,46 @@ def _aimed(at_max: str, aim: str, max_pushes: int = 1) -> Any:
     return loop
 
 
-def test_aim_access_turns_the_uncleared_approach_to_the_orientation_that_sees_the_target(arms: Arms) -> None:
-    """--aim access: the hand scene's push leaves a leaf on the camera-facing approach's rays; at
-    --max-pushes 1 the loop looks again, casts the access rays from every orientation the gate can
-    screen, and the approach runs with the first feasible one that sees the target through fewer
-    blocked rays; the record says which. Without the aim the approach keeps the camera-facing tool."""
+def test_aim_access_backs_out_and_approaches_again_after_the_uncleared_approach(arms: Arms) -> None:
+    """--aim access: the hand scene's push leaves a leaf on the rays; at --max-pushes 1 the pushing arm
+    withdraws and the screened, camera-facing approach runs; its gripper meets the leaf, so the loop
+    looks again, casts the access rays from every orientation the gate can screen, backs the arm out
+    and approaches with the first feasible one through fewer leaf-blocked rays; the record says which.
+    Without the aim the trial ends with the camera-facing approach."""
     out = _run(arms, _plan, _aimed("withdraw", "access"))
     aims = out.loop["aims"]
     assert out.loop["aim"] == "access" and len(aims) >= 1, out.to_json()
     first = aims[0]
-    assert first["at"] == "max_pushes" and first["before"] == "camera" and first["blocked_before"] > 0
+    assert first["at"] == "after_approach" and first["before"] == "camera" and first["blocked_before"] > 0
     blocked = {b[0]: b[1] for b in first["blocked"]}
     rigid = {b[0]: b[2] for b in first["blocked"]}
-    assert set(blocked) >= {"camera", "tilt15_below", "tilt30_left"} and blocked["camera"] == first["blocked_before"]
+    assert set(blocked) >= {"camera", "tilt15_below", "tilt30_left"}
     assert first["screened"] == sorted(first["screened"], key=lambda n: (blocked[n], rigid[n], list(blocked).index(n)))
     assert all(blocked[n] < first["blocked_before"] for n in first["screened"])
     approach = out.actions[-1]
-    assert approach.primitive == "approach" and approach.orientation == first["chosen"] != "camera"
-    assert approach.side == first["side"] and out.access is not None
+    kept = [a for a in aims if a["chosen"]]
+    assert kept and approach.primitive == "approach" and approach.orientation == kept[-1]["chosen"] != "camera"
+    assert approach.side == kept[-1]["side"] and out.access is not None
+    assert out.loop["observations"] == 1 + len(aims)  # the look after the push, then one per aim
     plain = _run(arms, _plan, _aimed("withdraw", "none"))
     assert "aims" not in plain.loop and plain.actions[-1].orientation == "camera"
-    assert out.access.leaf_blocked < (plain.access.leaf_blocked if plain.access else 0) or out.access.clear
+    assert plain.access is not None and plain.access.leaf_blocked == first["blocked_before"]
+    assert out.access.leaf_blocked < plain.access.leaf_blocked
+    assert out.loop["extra_time_s"] > plain.loop["extra_time_s"]  # the back-out and the new approach
 
 
-def test_aim_access_looks_before_an_approach_the_plan_makes_without_a_push(arms: Arms) -> None:
-    """A plan that approaches the hidden fruit without pushing: under --aim access the closed loop
-    casts the rays from the screened pose before the arm moves, and aims the approach ("no_push")."""
-    def alone(sim: Any) -> Plan:
-        return Plan("harvest", _ids(sim)[3], False, (Action("approach", "primary", _ids(sim)[3]),))
+def test_an_approach_that_arrives_clear_is_not_aimed(arms: Arms) -> None:
+    """The look after an approach acts only where the gripper met a leaf: the seeded scene's push clears
+    the target, the approach arrives clear, and no aim is recorded."""
+    from agrilogic.sim.bundle import build_scene
 
-    out = _run(arms, alone, _aimed("stop", "access"))
-    aims = out.loop["aims"]
-    assert aims and aims[0]["at"] == "no_push" and aims[0]["blocked_before"] > 0, out.to_json()
-    assert [a.primitive for a in out.actions] == ["approach"] and out.actions[0].orientation == aims[0]["chosen"]
-    assert out.loop["observations"] == 0  # nothing was pushed: the first frame is the look
-
-
-def test_aim_access_backs_out_and_approaches_again_when_the_arrival_meets_a_leaf(
-        arms: Arms, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The look after an approach: with the look before it switched off, the camera-facing approach
-    arrives with a leaf on its rays; the arm backs out along its path, the scene is rendered again
-    and the approach runs again with a better orientation ("after_approach"), at most 3 in all."""
-    import agrilogic.sim.push_loop as push_loop
-
-    real = push_loop.aims_here
-    monkeypatch.setattr(push_loop, "aims_here", lambda *a, after=False: after and real(*a, after=True))
-
-    def alone(sim: Any) -> Plan:
-        return Plan("harvest", _ids(sim)[3], False, (Action("approach", "primary", _ids(sim)[3]),))
-
-    out = _run(arms, alone, _aimed("stop", "access"))
-    aims = out.loop["aims"]
-    assert aims and all(a["at"] == "after_approach" for a in aims) and len(aims) <= 2, out.to_json()
-    assert aims[0]["before"] == "camera" and out.loop["observations"] == len(aims)
-    kept = [a["chosen"] for a in aims if a["chosen"]]
-    assert kept and out.actions[-1].orientation == kept[-1] and out.loop["extra_time_s"] > 0
+    sim = build_scene(5, "ripe_leaf_occluded", 320, 180, arms="robot", robot=arms.mjcf)
+    try:
+        lab = sim.labels
+        plan = Plan("harvest", lab["target_id"], True, (Action("push", "secondary", lab["flexible_occluders"][0]),
+                                                        Action("approach", "primary", lab["target_id"])))
+        out = execute_plan(sim, plan, gate=arms.gate, loop=_aimed("withdraw", "access", 3)(sim, plan))
+    finally:
+        sim.close()
+    assert out.access is not None and out.access.clear, out.to_json()
+    assert out.loop["aim"] == "access" and out.loop["aims"] == []
