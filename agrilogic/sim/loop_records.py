@@ -43,9 +43,10 @@ DEFAULT_MAX_PUSHES = 3
 APPROACH_ATTEMPTS = 3
 
 
-# Whether the closed loop aims an approach whose access rays are blocked (agrilogic/sim/aim.py) when
-# --aim is not given: it does (issue #26: 5 of 6 cooperative failures on embedded seeds 0 and 1 it
-# re-ran reached a clear access); the single-shot protocol runs the plan as screened.
+# Whether the closed loop looks again after an approach that met a leaf and aims it anew
+# (agrilogic/sim/aim.py) when --aim is not given: it does (issue #26: 8 of 9 cooperative failures on
+# three embedded seeds reached the target, no trial got worse); the single-shot protocol runs the plan
+# as screened.
 DEFAULT_AIM = {"single": "none", "closed": "access"}
 
 
@@ -121,8 +122,8 @@ class LoopConfig:
     at_max_pushes: str = "stop"
     # the robot's own look (a perception model); None: the simulator's access rays decide
     look: Looker | None = field(default=None, compare=False, repr=False)
-    # closed loop, before an approach whose access rays are blocked: ``none`` or ``access``
-    # (re-aim the approach at the orientation that sees the target best, agrilogic/sim/aim.py)
+    # closed loop, after an approach whose gripper met a leaf: ``none`` or ``access`` (back out and
+    # approach again with the orientation that sees the target best, agrilogic/sim/aim.py)
     aim: str = "none"
 
 
@@ -204,7 +205,7 @@ class LoopResult:
     reasons: list[str] = field(default_factory=list)
     approached_uncleared: bool = False
     withdrawn: tuple[str, ...] = ()  # under ``withdraw``: the arms that retraced their pushes
-    aims: list[Aim] = field(default_factory=list)  # under ``aim`` access: each look before an approach
+    aims: list[Aim] = field(default_factory=list)  # under ``aim`` access: each look after an approach
 
     def loop_json(self, loop: LoopConfig) -> dict[str, object]:
         out: dict[str, object] = {"protocol": loop.protocol, "max_pushes": loop.max_pushes,

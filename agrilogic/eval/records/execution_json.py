@@ -63,7 +63,7 @@ class LoopJson(TypedDict, total=False):
 
 
 class AimJson(TypedDict, total=False):
-    """One look before or after an approach under ``--aim access`` (``Aim.to_json``, agrilogic/sim/aim.py)."""
+    """One look after an approach under ``--aim access`` (``Aim.to_json``, agrilogic/sim/aim.py)."""
 
     at: str  # after_approach
     before: str | None

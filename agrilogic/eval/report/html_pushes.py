@@ -49,7 +49,7 @@ def pushes_html(execution: ExecutionJson, log_dir: Path | None = None) -> str:
 
 
 def aims_html(loop: LoopJson) -> str:
-    """The looks before and after an approach under ``--aim access`` (agrilogic/sim/aim.py): the
+    """The looks after an approach under ``--aim access`` (agrilogic/sim/aim.py): the
     orientation it had, its blocked access rays, and the orientation and arm kept, or why none."""
     items = []
     for a in loop.get("aims") or []:
