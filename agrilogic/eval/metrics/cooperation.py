@@ -204,7 +204,8 @@ def aim_rows(raws: Sequence[TrialJson]) -> tuple[AimRow, ...]:
                  and ((r.get("execution") or {}).get("loop") or {}).get("aims")]
         if not aimed:
             continue
-        looks = [a for r in aimed for a in ((r.get("execution") or {}).get("loop") or {}).get("aims") or []]
+        looks = [a for r in aimed for a in ((r.get("execution") or {}).get("loop") or {}).get("aims") or []
+                 if isinstance(a, dict)]  # a run log is untrusted: an entry that is no object counts nowhere
         coop = [r for r in aimed if _cooperative(r)]
         out.append(AimRow(name, len(aimed), len(coop), len(looks), sum(bool(a.get("chosen")) for a in looks),
                           sum(bool(r["execution"].get("success")) for r in aimed),

@@ -52,13 +52,18 @@ def aims_html(loop: LoopJson) -> str:
     """The looks after an approach under ``--aim access`` (agrilogic/sim/aim.py): the
     orientation it had, its blocked access rays, and the orientation and arm kept, or why none."""
     items = []
-    for a in loop.get("aims") or []:
+    aims = loop.get("aims")
+    for a in aims if isinstance(aims, list) else []:
+        if not isinstance(a, dict):  # a run log is untrusted: an entry that is no object shows nothing
+            continue
         kept = (f"approached with {escape(str(a.get('chosen')))} ({escape(str(a.get('side')))} arm)"
                 if a.get("chosen") else f"kept as it was: {escape(str(a.get('reason')))}")
-        best = min((int(str(b[1])) for b in a.get("blocked") or [] if len(b) > 1), default=None)
+        rays = a.get("blocked")
+        best = min((b[1] for b in (rays if isinstance(rays, list) else [])
+                    if isinstance(b, list) and len(b) > 1 and isinstance(b[1], int)), default=None)
         items.append(f"<li>{escape(str(a.get('at')))}: {escape(str(a.get('before')))} with "
-                     f"{a.get('blocked_before')} leaf-blocked access ray(s), the best orientation {_n(best, '{}')}; "
-                     f"{kept}</li>")
+                     f"{escape(str(a.get('blocked_before')))} leaf-blocked access ray(s), the best orientation "
+                     f"{_n(best, '{}')}; {kept}</li>")
     return f"<p><b>Aimed approach</b></p><ul>{''.join(items)}</ul>" if items else ""
 
 

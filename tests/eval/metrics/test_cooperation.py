@@ -122,3 +122,12 @@ def test_aims_count_the_trials_looks_and_re_aimed_approaches() -> None:
     assert (row.protocol, row.trials, row.cooperative, row.looks, row.kept) == ("closed", 3, 2, 4, 2)
     assert (row.success, row.cooperative_success) == (2, 1)
     assert aim_rows([_rec(True, True, "closed")]) == ()  # no aim recorded: no row
+
+
+def test_aims_that_are_no_objects_count_nowhere() -> None:
+    from agrilogic.eval.metrics.cooperation import aim_rows
+
+    rec = _rec(True, True, "closed")
+    rec["execution"]["loop"]["aims"] = [{"chosen": "tilt15_below"}, 7, None]
+    (row,) = aim_rows([rec])
+    assert (row.trials, row.looks, row.kept) == (1, 1, 1)

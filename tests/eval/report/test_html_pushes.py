@@ -53,3 +53,14 @@ def test_the_aimed_approach_is_shown_with_what_it_kept_or_why_not() -> None:
            "it was: no &lt;better&gt;" in html
     alone = pushes_html({"loop": {"protocol": "closed", "aims": loop["aims"][:1]}})  # no push: the aim alone
     assert "Aimed approach" in alone and "<table>" not in alone
+
+
+def test_malformed_aims_in_a_run_log_show_what_they_can() -> None:
+    """A run log is untrusted: aims that are no list, entries that are no object and blocked rays of
+    the wrong shape (an older record's [orientation, rays] pairs included) give no error."""
+    for aims in ("x", [1, None], [{"at": "after_approach", "blocked": [["camera"], ["tilt15_below", "9"], 5]}],
+                 [{"at": "after_approach", "blocked": "rays", "chosen": "camera", "side": "left"}]):
+        html = pushes_html({"loop": {"protocol": "closed", "aims": aims}})  # type: ignore[typeddict-item]
+        assert isinstance(html, str)
+    shown = pushes_html({"loop": {"protocol": "closed", "aims": [{"at": "after_approach", "blocked": [["c", 2, 0]]}]}})
+    assert "the best orientation 2" in shown
