@@ -10,6 +10,14 @@ from __future__ import annotations
 import argparse
 import math
 
+# ``--aim`` (agrilogic/sim/aim.py) re-screens the approach over these tilts: its help, shared by
+# ``campaign`` and ``sim run``, and its choices (agrilogic.sim.aim.AIMS, not imported here).
+AIM_CHOICES = ("none", "access")
+AIM_HELP = ("closed loop, after an approach whose gripper met a leaf on the access rays: access (the default "
+            "under --loop closed) backs the arm out and approaches again with the tool orientation, and the free "
+            "arm, whose access rays meet the fewest leaves (camera-facing and the --tool-tilts; up to 3 "
+            "approaches); none ends with the first approach (agrilogic/sim/aim.py)")
+
 #: The largest tilt [deg] the option accepts: beyond it the tool no longer faces the canopy.
 TILT_MAX_DEG = 60.0
 

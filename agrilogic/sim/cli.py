@@ -11,8 +11,8 @@ import argparse
 from types import ModuleType
 
 from agrilogic.cli.dispatch import Lazy
+from agrilogic.cli.tilt_arg import AIM_CHOICES, AIM_HELP, tool_tilts
 from agrilogic.cli.tilt_arg import HELP as TILTS_HELP
-from agrilogic.cli.tilt_arg import tool_tilts
 
 
 def _commands() -> ModuleType:
@@ -72,12 +72,7 @@ def add_sim_parser(
                         "no feasible revision: stop (default) before the approach, approach anyway (the gate "
                         "screened it; the outcome says approached_uncleared), or withdraw the pushing arm along "
                         "its own paths first and then approach (the outcome says withdrawn)")
-    p.add_argument("--aim", choices=("none", "access"), default=None,
-                   help="closed loop, after an approach whose gripper met a leaf on the access rays: access "
-                        "(the default under --loop closed) backs the arm out and approaches again with the tool "
-                        "orientation, and the free arm, whose access rays meet the fewest leaves (camera-facing "
-                        "and the --tool-tilts; up to 3 approaches); none ends with the first approach "
-                        "(agrilogic/sim/aim.py)")
+    p.add_argument("--aim", choices=AIM_CHOICES, default=None, help=AIM_HELP)
     p.add_argument("--scene", default=None, metavar="SCENE",
                    help="a perceived scene of the bundle's image (e.g. 'agrilogic sgg predict "
                         "BUNDLE/rgb.png'): the plan's ids refer to it; each object is placed from "

@@ -37,7 +37,9 @@ def _case() -> tuple[Plan, Any]:
 def test_the_orientations_are_the_camera_facing_one_then_the_gates_tilts(gate: FeasibilityGate) -> None:
     names = orientation_names(gate)
     assert names[0] == "camera" and len(names) == 1 + 4 * len(gate.config.tool_tilts_deg)
-    assert AIMS == ("none", "access")
+    from agrilogic.cli.tilt_arg import AIM_CHOICES
+
+    assert AIMS == ("none", "access") == AIM_CHOICES  # the CLIs' choices, kept without importing the sim layer
 
 
 def test_approach_only_keeps_the_targets_approach() -> None:

@@ -22,8 +22,8 @@ from types import ModuleType
 from typing import Any
 
 from agrilogic.cli.dispatch import Lazy
+from agrilogic.cli.tilt_arg import AIM_CHOICES, AIM_HELP, tool_tilts
 from agrilogic.cli.tilt_arg import HELP as TILTS_HELP
-from agrilogic.cli.tilt_arg import tool_tilts
 from agrilogic.confidence import MODES as CONFIDENCE_MODES
 from agrilogic.planners.llm_options import DECODINGS, DEFAULT_MAX_REPAIRS, DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES
 
@@ -104,12 +104,8 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "no feasible revision: stop (default) before the approach, approach anyway (the gate "
                         "screened it; the record says approached_uncleared), or withdraw the pushing arm along "
                         "its own paths first and then approach (the record says withdrawn)")
-    g.add_argument("--aim", choices=("none", "access"), default=None,
-                   help="closed loop, after an approach whose gripper met a leaf on the access rays: access "
-                        "(the default under --loop closed) backs the arm out and approaches again with the tool "
-                        "orientation, and the free arm, whose access rays meet the fewest leaves (camera-facing "
-                        "and the --tool-tilts; up to 3 approaches); none ends with the first approach; none is the "
-                        "only choice under --perception sgg, whose look casts no access rays (agrilogic/sim/aim.py)")
+    g.add_argument("--aim", choices=AIM_CHOICES, default=None,
+                   help=AIM_HELP + "; none is the only choice under --perception sgg, whose look casts no access rays")
     if not validation:  # the operating point is chosen on decisions: its campaigns never execute
         g.add_argument("--no-execute", action="store_true",
                        help="stop after feasibility screening: decisions and validity only (records say "
