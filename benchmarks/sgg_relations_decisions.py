@@ -67,7 +67,8 @@ def agree(sgg_run: Path, gt_run: Path) -> int:
     return 0
 
 
-def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: int, out: Path | None) -> int:
+def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: int, out: Path | None,
+           transform: Any = None, quiet: bool = False) -> dict[tuple[str, str, str], dict[str, Any]]:
     """Decisions from each relation source on the collected frames, against the gt campaign's.
 
     Per frame (identical to the campaign's, ``collect``), the model's logged raw SGDet output is given
@@ -76,7 +77,9 @@ def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: 
     planned with every planner of the gt campaign, with that record's seed and motion gate
     (``agrilogic/eval/replay/replanner.py``): a campaign ``--perception sgg --relations X`` without
     the render and the network. Prints the decision agreement (task, target, cooperation) per source
-    and planner; ``--out`` keeps every decision as JSON lines (resumable)."""
+    and planner; ``--out`` keeps every decision as JSON lines (resumable). ``transform(pred, gt, view)``,
+    where given, replaces each frame's raw prediction before the source is applied (the oracle
+    variants of ``benchmarks/sgg_ceiling.py``). Returns every decision by (pair, source, planner)."""
     from agrilogic.eval.records.log import truth_ids, truth_target
     from agrilogic.eval.replay.replanner import Replanner
     from agrilogic.facts import build_facts
@@ -108,7 +111,9 @@ def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: 
         return [str(plan["task"]), truth_target(plan.get("target_id"), truth), bool(plan["cooperation"])]
 
     replanners = {k: Replanner(rec) for k, rec in gt.items()}
-    for pair, gt_raw, _, (pred, view) in _load(data):
+    for pair, gt_raw, gt_graph, (pred, view) in _load(data):
+        if transform is not None:
+            pred = transform(pred, gt_graph, view)
         for source in sources:
             if all((pair, source, label) in done for label in labels):
                 continue
@@ -130,7 +135,10 @@ def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: 
                 if out is not None:
                     with out.open("a", encoding="utf-8") as f:
                         f.write(json.dumps(row) + "\n")
-        print(f"{pair}: done", flush=True)
+        if not quiet:
+            print(f"{pair}: done", flush=True)
+    if quiet:
+        return done
     print(f"{len({k[0] for k in done})} frames; decision agreement with the gt campaign's decisions "
           f"(tau_det {tau_det:g}, K_rel {k_rel})")
     print("| relations | planner | decision | task | target | cooperation |\n|---|---|---:|---:|---:|---:|")
@@ -143,7 +151,7 @@ def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: 
                         and r["decision"][i] == r["gt_decision"][i] for r in rows) for i in range(3)]
             print(f"| {source} | {label} | {ok / max(1, n):.2f} ({ok}/{n}) | {part[0]}/{n} | {part[1]}/{n} | "
                   f"{part[2]}/{n} |")
-    return 0
+    return done
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -162,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("gt_run", type=Path)
     args = ap.parse_args(argv)
     if args.cmd == "replan":
-        return replan(args.data, args.gt_run, args.sources.split(","), args.tau_det, args.k_rel, args.out)
+        replan(args.data, args.gt_run, args.sources.split(","), args.tau_det, args.k_rel, args.out)
+        return 0
     return agree(args.sgg_run, args.gt_run)
 
 

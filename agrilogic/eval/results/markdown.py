@@ -102,18 +102,26 @@ def _wall(s: float) -> str:
 
 
 def runs_table(results: Sequence[RowResult]) -> list[str]:
-    """One line per row: command, N, wall time, machine, commit, status."""
+    """One line per row: command, N, wall time, machine, commit, status.
+
+    The commit column lists every commit that ran or resumed the row's campaign, oldest first (a
+    resumed campaign's trials may come from several). A measured row without an invocation log
+    (its campaign folder was run outside ``agrilogic results``) says so instead of a command."""
     rows = []
     for r in results:
         last: InvocationJson = r.runs[-1] if r.runs else {}
         m: Mapping[str, object] = last.get("machine") or {}
         campaign_wall = sum(float(x.get("wall_s", 0.0)) for x in r.runs)
         n = f"{r.report.n} / {r.row.trials}" if r.report else f"0 / {r.row.trials}"
-        wall = (f"{_wall(r.trials_wall_s)} (trials); campaign {_wall(campaign_wall)}" if r.report else "–")
-        cmd = f"`{last['command']}`" if last.get("command") and r.report else "–"
+        unlogged = "not logged" if r.report else "–"
+        wall = "–"
+        if r.report:
+            wall = f"{_wall(r.trials_wall_s)} (trials); campaign {_wall(campaign_wall) if r.runs else 'not logged'}"
+        cmd = f"`{last['command']}`" if last.get("command") and r.report else unlogged
+        commits = list(dict.fromkeys(str(x["commit"]) for x in r.runs if x.get("commit")))
         rows.append([r.row.key, r.row.perception, "RB-Y1" if r.row.robot else "embedded", n, cmd, wall,
-                     f"{m.get('cores', '?')} cores, {m.get('cpu', '?')}" if m else "–",
-                     str(last.get("commit", "–")), r.status])
+                     f"{m.get('cores', '?')} cores, {m.get('cpu', '?')}" if m else unlogged,
+                     ", ".join(commits) if commits else unlogged, r.status])
     return _table(("row", "perception", "arm", "N (done / planned)", "command", "wall time", "machine", "commit",
                    "status"), rows)
 

@@ -103,3 +103,15 @@ def test_the_page_shows_closed_loop_rows_beside_the_single_shot_rows() -> None:
     assert "## Cooperation: single shot and closed loop" in page
     assert "| rules-gt | single | 1/1 | 1.00 | not recorded | not recorded | 11.0 |" in page
     assert "| asp-closed-gt | closed | 1/1 | 2.00 | 2.00 | 2.5 | 11.0 |" in page
+
+
+def test_the_runs_table_names_every_commit_and_an_unlogged_campaign() -> None:
+    report = build_report(load_table(ROOT / "examples" / "trials_paper.csv"), "paper")
+    machine = {"cores": 2, "cpu": "x86", "python": "3.11"}
+    runs = ({"command": "agrilogic campaign A", "wall_s": 120.0, "commit": "aaa1111", "machine": machine},
+            {"command": "agrilogic campaign A", "wall_s": 3.0, "commit": "bbb2222", "machine": machine},
+            {"command": "agrilogic campaign A", "wall_s": 2.0, "commit": "bbb2222", "machine": machine})
+    line = runs_table([RowResult(ROW, "done", report, runs=runs, trials_wall_s=600.0)])[2]
+    assert "| aaa1111, bbb2222 |" in line and "campaign 2.1 min" in line and "`agrilogic campaign A`" in line
+    unlogged = runs_table([RowResult(ROW, "done", report, trials_wall_s=600.0)])[2]
+    assert unlogged.count("not logged") == 4 and "10.0 min (trials); campaign not logged" in unlogged
