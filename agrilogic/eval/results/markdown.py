@@ -21,7 +21,7 @@ from agrilogic.eval.replay.summary import PlannerReplayJson
 from agrilogic.eval.report.cooperation import cooperation_section
 from agrilogic.eval.report.readings import reading_rows, verdict_text
 from agrilogic.eval.results.collect import RowResult
-from agrilogic.eval.results.rows import InvocationJson, Settings
+from agrilogic.eval.results.rows import InvocationJson, Settings, new_records
 from perception.evaluate import PAPER_TABLE6
 
 #: The comparison groups, by the start of a published number's source.
@@ -104,9 +104,10 @@ def _wall(s: float) -> str:
 def runs_table(results: Sequence[RowResult]) -> list[str]:
     """One line per row: command, N, wall time, machine, commit, status.
 
-    The commit column lists every commit that ran or resumed the row's campaign, oldest first (a
-    resumed campaign's trials may come from several). A measured row without an invocation log
-    (its campaign folder was run outside ``agrilogic results``) says so instead of a command."""
+    The commit column lists every commit whose invocation added trials to the row's campaign, oldest
+    first (a resumed campaign's trials may come from several; a resume that found every trial done
+    adds none). Where no logged invocation added any (the campaign folder was run outside
+    ``agrilogic results``), the commit is "not logged", as are the command and machine without a log."""
     rows = []
     for r in results:
         last: InvocationJson = r.runs[-1] if r.runs else {}
@@ -118,7 +119,7 @@ def runs_table(results: Sequence[RowResult]) -> list[str]:
         if r.report:
             wall = f"{_wall(r.trials_wall_s)} (trials); campaign {_wall(campaign_wall) if r.runs else 'not logged'}"
         cmd = f"`{last['command']}`" if last.get("command") and r.report else unlogged
-        commits = list(dict.fromkeys(str(x["commit"]) for x in r.runs if x.get("commit")))
+        commits = list(dict.fromkeys(str(x["commit"]) for x in r.runs if x.get("commit") and new_records(x) != 0))
         rows.append([r.row.key, r.row.perception, "RB-Y1" if r.row.robot else "embedded", n, cmd, wall,
                      f"{m.get('cores', '?')} cores, {m.get('cpu', '?')}" if m else unlogged,
                      ", ".join(commits) if commits else unlogged, r.status])

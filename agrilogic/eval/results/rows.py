@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import re
 import shlex
 import subprocess
 import sys
@@ -173,6 +174,24 @@ class InvocationJson(TypedDict, total=False):
     machine: MachineJson
     commit: str
     tail: list[str]
+    new_records: int
+
+
+#: The campaign's closing line, ``LOG: N new record(s), ...`` (commands.py): logs written before
+#: ``new_records`` was recorded are read from their tail.
+_NEW_RECORDS = re.compile(r": (\d+) new record\(s\), ")
+
+
+def new_records(entry: InvocationJson) -> int | None:
+    """How many trial records the invocation added (None: not recorded and not in its tail)."""
+    n = entry.get("new_records")
+    if isinstance(n, int) and not isinstance(n, bool):
+        return n
+    for line in entry.get("tail") or []:
+        m = _NEW_RECORDS.search(str(line))
+        if m:
+            return int(m.group(1))
+    return None
 
 
 def machine() -> MachineJson:
@@ -235,6 +254,9 @@ def run_campaign_of(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> In
         "command": shown_command(argv, out), "wall_s": round(time.time() - start, 1), "exit": proc.returncode,
         "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(start)), "machine": machine(),
         "commit": git_commit(), "tail": (text or "").strip().splitlines()[-3:]}
+    added = new_records(entry)  # the campaign's own count, kept as a number
+    if added is not None:
+        entry["new_records"] = added
     with open(folder / RUNS_NAME, "a", encoding="utf-8") as fh:
         fh.write(json.dumps(entry) + "\n")
     if interrupted:

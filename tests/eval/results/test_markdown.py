@@ -115,3 +115,16 @@ def test_the_runs_table_names_every_commit_and_an_unlogged_campaign() -> None:
     assert "| aaa1111, bbb2222 |" in line and "campaign 2.1 min" in line and "`agrilogic campaign A`" in line
     unlogged = runs_table([RowResult(ROW, "done", report, trials_wall_s=600.0)])[2]
     assert unlogged.count("not logged") == 4 and "10.0 min (trials); campaign not logged" in unlogged
+
+
+def test_a_commit_that_added_no_trials_is_not_named() -> None:
+    report = build_report(load_table(ROOT / "examples" / "trials_paper.csv"), "paper")
+    machine = {"cores": 2, "cpu": "x86", "python": "3.11"}
+    ran = {"command": "agrilogic campaign A", "wall_s": 60.0, "commit": "aaa1111", "machine": machine,
+           "tail": ["run/trials.jsonl: 200 new record(s), 0 already there, 200 in all (rules, asp) in 60 s"]}
+    resumed = {"command": "agrilogic campaign A", "wall_s": 2.0, "commit": "bbb2222", "machine": machine,
+               "new_records": 0}
+    line = runs_table([RowResult(ROW, "done", report, runs=(ran, resumed))])[2]
+    assert "| aaa1111 |" in line and "bbb2222" not in line
+    copied = runs_table([RowResult(ROW, "done", report, runs=(resumed,))])[2]
+    assert "`agrilogic campaign A`" in copied and copied.count("not logged") == 1  # the commit only

@@ -13,6 +13,7 @@ from agrilogic.eval.results.rows import (
     campaign_argv,
     git_commit,
     machine,
+    new_records,
     robot_missing,
     select_rows,
     shown_command,
@@ -94,3 +95,11 @@ def test_closed_loop_rows_run_asp_with_loop_closed_beside_the_single_shot_rows(t
     assert argv[argv.index("--out") + 1] == str(tmp_path / "asp-closed_gt")
     single = campaign_argv(next(r for r in rows if r.key == "asp-gt"), rows, tmp_path, Settings())
     assert "--loop" not in single and "--at-max-pushes" not in single  # the paper's single shot
+
+
+def test_new_records_come_from_the_log_or_the_campaigns_closing_line() -> None:
+    assert new_records({"new_records": 7}) == 7
+    tail = ["run/trials.jsonl: 12 new record(s), 188 already there, 200 in all (rules, asp) in 9.0 s",
+            "  report: agrilogic report run"]
+    assert new_records({"tail": tail}) == 12
+    assert new_records({"tail": ["internal error: boom"]}) is None and new_records({}) is None
