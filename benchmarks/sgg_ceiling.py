@@ -138,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tau-det", type=float, default=0.5)
     args = ap.parse_args(argv)
     sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from sgg_relations_decisions import replan
+    from sgg_relations_decisions import ALL_RELATIONS, agreement, replan
 
     from perception.graph import default_vocab
 
@@ -155,14 +155,10 @@ def main(argv: list[str] | None = None) -> int:
 
         # true relations are scored by the (otherwise unused) learned head's channel
         source = "learned" if "relations" in parts else args.source
-        for k_rel, shown in ((100, "100"), (10**6, "all")):
+        for k_rel, shown in ((100, "100"), (ALL_RELATIONS, "all")):
             rows = replan(args.data, args.gt_run, [source], args.tau_det, k_rel, None, transform, quiet=True)
             for label in sorted({k[2] for k in rows}):
-                sel = [r for k, r in sorted(rows.items()) if k[2] == label]
-                n = len(sel)
-                ok = sum(r["decision"] is not None and r["decision"] == r["gt_decision"] for r in sel)
-                part = [sum(r["decision"] is not None and r["gt_decision"] is not None
-                            and r["decision"][i] == r["gt_decision"][i] for r in sel) for i in range(3)]
+                ok, n, part = agreement([r for k, r in sorted(rows.items()) if k[2] == label])
                 print(f"| {rung} | {shown} | {label} | {ok / max(1, n):.2f} ({ok}/{n}) | {part[0]}/{n} | "
                       f"{part[1]}/{n} | {part[2]}/{n} |", flush=True)
     return 0

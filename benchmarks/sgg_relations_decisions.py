@@ -67,6 +67,19 @@ def agree(sgg_run: Path, gt_run: Path) -> int:
     return 0
 
 
+#: K_rel that keeps every relation (as ``--perception gt`` does).
+ALL_RELATIONS = 10**6
+
+
+def agreement(rows: list[dict[str, Any]]) -> tuple[int, int, list[int]]:
+    """Of replanned decisions: how many equal the gt campaign's, how many there are, and how many
+    agree in task, target and cooperation each."""
+    ok = sum(r["decision"] is not None and r["decision"] == r["gt_decision"] for r in rows)
+    part = [sum(r["decision"] is not None and r["gt_decision"] is not None
+                and r["decision"][i] == r["gt_decision"][i] for r in rows) for i in range(3)]
+    return ok, len(rows), part
+
+
 def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: int, out: Path | None,
            transform: Any = None, quiet: bool = False) -> dict[tuple[str, str, str], dict[str, Any]]:
     """Decisions from each relation source on the collected frames, against the gt campaign's.
@@ -144,11 +157,7 @@ def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: 
     print("| relations | planner | decision | task | target | cooperation |\n|---|---|---:|---:|---:|---:|")
     for source in sources:
         for label in labels:
-            rows = [r for k, r in sorted(done.items()) if k[1] == source and k[2] == label]
-            n = len(rows)
-            ok = sum(r["decision"] is not None and r["decision"] == r["gt_decision"] for r in rows)
-            part = [sum(r["decision"] is not None and r["gt_decision"] is not None
-                        and r["decision"][i] == r["gt_decision"][i] for r in rows) for i in range(3)]
+            ok, n, part = agreement([r for k, r in sorted(done.items()) if k[1] == source and k[2] == label])
             print(f"| {source} | {label} | {ok / max(1, n):.2f} ({ok}/{n}) | {part[0]}/{n} | {part[1]}/{n} | "
                   f"{part[2]}/{n} |")
     return done

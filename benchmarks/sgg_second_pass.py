@@ -127,7 +127,9 @@ def evaluate(data: Path, gt_run: Path, tau_det: float) -> int:
 
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import sgg_ceiling
-    from sgg_relations_decisions import replan
+    from sgg_relations_decisions import ALL_RELATIONS, agreement, replan
+
+    from perception.graph import default_vocab
 
     found = {name: [0, 0] for name, _, _ in BANDS}
     unmatched = detections = 0
@@ -148,14 +150,14 @@ def evaluate(data: Path, gt_run: Path, tau_det: float) -> int:
           + f"; {detections} fruit detections, {unmatched} matching no fruit")
 
     def transform(pred: Any, gt: Any, view: Any) -> Any:
-        return sgg_ceiling.with_truth_parts(pred, gt, frozenset(), tau_det, 3)
+        return sgg_ceiling.with_truth_parts(pred, gt, frozenset(), tau_det, n_colours)
 
-    for k_rel, shown in ((100, "100"), (10**6, "all")):
+    n_colours = len(default_vocab().colours)
+    for k_rel, shown in ((100, "100"), (ALL_RELATIONS, "all")):
         rows = replan(data, gt_run, ["geometric"], tau_det, k_rel, None, transform, quiet=True)
         for label in sorted({k[2] for k in rows}):
-            sel = [r for k, r in rows.items() if k[2] == label]
-            ok = sum(r["decision"] is not None and r["decision"] == r["gt_decision"] for r in sel)
-            print(f"K_rel {shown}, {label}: decision {ok}/{len(sel)}")
+            ok, n, _ = agreement([r for k, r in rows.items() if k[2] == label])
+            print(f"K_rel {shown}, {label}: decision {ok}/{n}")
     return 0
 
 
