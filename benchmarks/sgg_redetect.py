@@ -5,7 +5,8 @@ SGDet output. This script runs a different model folder (``--checkpoint``: a tra
 shipped name) and/or the same model at another input size (``--min-size`` / ``--max-size``: the
 detector's resize of the shorter / longer side, 360 / 640 as trained) on those frames, and writes
 ``OUT/<pair>/raw.npz`` (every detection and every pair, as ``collect`` does) beside copies of the
-frame's files, with the CPU seconds of each frame in ``sgdet_s.txt``. Existing frames are skipped
+frame's files, with the CPU seconds of each frame in ``sgdet_cpu_s.txt`` (``collect``'s ``sgdet_s.txt``
+holds wall seconds). Existing frames are skipped
 (resumable). The outputs then go through the same evaluations as the first pass:
 
   python benchmarks/sgg_second_pass.py eval OUT GT_RUN          # fruit recall by visible fraction
@@ -59,13 +60,14 @@ def run(data: Path, out: Path, checkpoint: str | None, min_size: int | None, max
         return 2
     import torch
 
-    from perception.model.predict import load_model
+    from perception.model.predict import Predictor, load_model
     from perception.model.tensors import load_image
     from perception.shipped import resolve_model
 
     torch.set_num_threads(1)
     model, _ = load_model(resolve_model(checkpoint))
     lo, hi = set_input_size(model, min_size, max_size)
+    predictor = Predictor(model)  # the raw SGDet output as collect takes it: every detection and pair
     cpu = []
     for folder in todo:
         target = out / folder.name
@@ -76,11 +78,10 @@ def run(data: Path, out: Path, checkpoint: str | None, min_size: int | None, max
             shutil.copy(folder / name, target / name)
         image = load_image(folder / "rgb.png")
         start = time.process_time()
-        with torch.no_grad():
-            raw = model.predict([image], "sgdet", None)[0]
+        raw = predictor.raw(image, "sgdet")
         cpu.append(time.process_time() - start)
         np.savez(target / "raw.npz", **raw)
-        (target / "sgdet_s.txt").write_text(f"{cpu[-1]:.4f}\n", encoding="utf-8")
+        (target / "sgdet_cpu_s.txt").write_text(f"{cpu[-1]:.4f}\n", encoding="utf-8")
         print(f"{folder.name}: {len(raw['labels'])} detections, {cpu[-1]:.2f} s CPU", flush=True)
     if cpu:
         print(f"input {lo}/{hi}: {np.median(cpu):.2f} s CPU per frame (median), {max(cpu):.2f} s at most")
