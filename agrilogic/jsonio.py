@@ -183,12 +183,41 @@ def non_finite(value: object) -> str | None:
     return None
 
 
+def _clean(value: object, max_depth: int) -> bool:
+    """True when no item of ``value`` is nested deeper than ``max_depth`` and no string or key holds
+    what :func:`bad_text` refuses (the same tests as :func:`walk` + :func:`check_value`, no paths)."""
+    stack: list[tuple[object, int]] = [(value, 0)]
+    search = _CONTROL.search
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, str):
+            if search(item) is not None:
+                return False
+        elif isinstance(item, dict):
+            if depth >= max_depth:
+                return False
+            for key, sub in item.items():
+                if isinstance(key, str) and search(key) is not None:
+                    return False
+                stack.append((sub, depth + 1))
+        elif isinstance(item, list | tuple):
+            if depth >= max_depth:
+                return False
+            stack.extend((sub, depth + 1) for sub in item)
+    return True
+
+
 def check_value(value: object, where: str, max_depth: int = MAX_DEPTH) -> None:
     """Check an in-process JSON value: depth bound, and no string or key that :func:`bad_text` refuses.
+
+    The common case, a clean value, is checked without building a path per item (a scene holds tens
+    of thousands); only a value that fails is walked again by :func:`walk`, whose paths name it.
 
     Raises:
         InputError: naming the path of the first offending item.
     """
+    if _clean(value, max_depth):
+        return
     for path, item in walk(value, where, max_depth):
         if isinstance(item, str):
             problem = bad_text(item)

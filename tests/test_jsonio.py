@@ -124,6 +124,41 @@ def test_check_value_names_the_offending_string_and_escapes_keys() -> None:
     assert "\n" not in info.value.one_line() and "\\x01" in info.value.where
 
 
+def _walk_refuses(value: object, max_depth: int) -> bool:
+    """The slow oracle: every item through :func:`jsonio.walk` and :func:`jsonio.bad_text`."""
+    try:
+        return any(isinstance(item, str) and jsonio.bad_text(item) is not None
+                   for _, item in jsonio.walk(value, "v", max_depth))
+    except InputError:
+        return True
+
+
+def test_check_value_fast_path_refuses_exactly_what_the_walk_refuses() -> None:
+    import random
+    rng = random.Random(7)
+    leaves: list[object] = [1, 2.5, None, True, "ok", "", "x\x00", "\ud800", "tab\tok", "\x1b[0m", "é"]
+
+    def value(depth: int) -> object:
+        roll = rng.random()
+        if depth > 5 or roll < 0.4:
+            return rng.choice(leaves)
+        if roll < 0.7:
+            return [value(depth + 1) for _ in range(rng.randrange(4))]
+        return {rng.choice(["a", "b c", "k\x01", "\x7f", "z"]): value(depth + 1) for _ in range(rng.randrange(4))}
+
+    refused = 0
+    for _ in range(2000):
+        v, depth = value(0), rng.choice([3, 4, jsonio.MAX_DEPTH])
+        expected = _walk_refuses(v, depth)
+        refused += expected
+        if expected:
+            with pytest.raises(InputError):
+                jsonio.check_value(v, "v", depth)
+        else:
+            jsonio.check_value(v, "v", depth)
+    assert 200 < refused < 1800  # both outcomes are exercised
+
+
 # ---------------------------------------------------------------------------------------------
 # Issue 31, items 9 and 10: the size of one input is bounded before it is all read
 # ---------------------------------------------------------------------------------------------
