@@ -21,7 +21,10 @@ with every relation kept (as ``--perception gt`` does).
 
 Usage (``MUJOCO_GL=egl``, from the repository root):
 
-  python benchmarks/sgg_ceiling.py DATA GT_RUN [--source geometric] [--rungs truth,model,...]
+  python benchmarks/sgg_ceiling.py DATA GT_RUN [--source geometric] [--rungs truth,model,...] [--classes leaf]
+
+``--classes`` takes the detection parts from the ground truth for those classes only: how much of
+the detector's gap one class holds (the leaves decide the pruning target, the fruits the others).
 """
 
 from __future__ import annotations
@@ -97,9 +100,12 @@ def match(pred_boxes: np.ndarray, pred_labels: np.ndarray, gt: Any, min_iou: flo
     return out
 
 
-def with_truth_parts(pred: Any, gt: Any, parts: frozenset[str], tau_det: float, n_colours: int) -> Any:
+def with_truth_parts(pred: Any, gt: Any, parts: frozenset[str], tau_det: float, n_colours: int,
+                     classes: frozenset[int] | None = None) -> Any:
     """The model's detections scored >= ``tau_det`` with ``parts`` taken from the ground truth,
-    over every ordered pair, relation scores 0 (the geometric source supplies relations)."""
+    over every ordered pair, relation scores 0 (the geometric source supplies relations). With
+    ``classes`` (class indices), only the detections and objects of those classes change: one
+    class's share of the gap (the leaves', the fruits')."""
     from perception.graph import Prediction
 
     keep = np.flatnonzero(pred.scores >= tau_det)
@@ -108,17 +114,27 @@ def with_truth_parts(pred: Any, gt: Any, parts: frozenset[str], tau_det: float, 
     colours = (np.array(pred.colour_scores[keep], dtype=np.float64) if pred.colour_scores is not None
                else np.zeros((len(keep), n_colours)))
     m = match(boxes, labels, gt)
+    if classes is not None:
+        def in_classes(label: int) -> bool:
+            return int(label) in classes
+    else:
+        def in_classes(label: int) -> bool:
+            return True
     truth_colours = _one_hot(gt.colours, n_colours)
     for d, g in m.items():
+        if not in_classes(gt.labels[g]):
+            continue
         if "boxes" in parts:
             boxes[d] = gt.boxes[g]
         if "colours" in parts and gt.colours[g] >= 0:
             colours[d] = truth_colours[g]
     if "false" in parts:
-        kept = np.array(sorted(m), dtype=np.int64)
+        kept = np.array([d for d in range(len(labels)) if d in m or not in_classes(labels[d])], dtype=np.int64)
         boxes, labels, scores, colours = boxes[kept], labels[kept], scores[kept], colours[kept]
     if "missed" in parts:
-        missed = np.array([g for g in range(len(gt.labels)) if g not in set(m.values())], dtype=np.int64)
+        matched = set(m.values())
+        missed = np.array([g for g in range(len(gt.labels)) if g not in matched and in_classes(gt.labels[g])],
+                          dtype=np.int64)
         boxes = np.vstack([boxes.reshape(-1, 4), gt.boxes[missed].reshape(-1, 4)])
         labels = np.concatenate([labels, gt.labels[missed]])
         scores = np.concatenate([scores, np.ones(len(missed))])
@@ -136,6 +152,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--source", default="geometric", help="relation source of the rungs without true relations")
     ap.add_argument("--rungs", default=",".join(RUNGS))
     ap.add_argument("--tau-det", type=float, default=0.5)
+    ap.add_argument("--classes", default=None,
+                    help="take the detection parts from the ground truth for these classes only (e.g. leaf)")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from sgg_relations_decisions import ALL_RELATIONS, agreement, replan
@@ -144,6 +162,12 @@ def main(argv: list[str] | None = None) -> int:
 
     vocab = default_vocab()
     n_p, n_c = len(vocab.predicates), len(vocab.colours)
+    classes = None
+    if args.classes is not None:
+        unknown = sorted(set(args.classes.split(",")) - set(vocab.classes))
+        if unknown:
+            ap.error(f"--classes: unknown class {', '.join(unknown)} (the vocabulary has {', '.join(vocab.classes)})")
+        classes = frozenset(vocab.classes.index(c) for c in args.classes.split(","))
     print("| rung | K_rel | planner | decision | task | target | cooperation |\n|---|---|---|---:|---:|---:|---:|")
     for rung in args.rungs.split(","):
         parts = RUNGS[rung]
@@ -151,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
         def transform(pred: Any, gt: Any, view: Any, parts: frozenset[str] = parts) -> Any:
             if "objects" in parts:
                 return truth_prediction(pred, gt, "relations" in parts, n_p, n_c)
-            return with_truth_parts(pred, gt, parts, args.tau_det, n_c)
+            return with_truth_parts(pred, gt, parts, args.tau_det, n_c, classes)
 
         # true relations are scored by the (otherwise unused) learned head's channel
         source = "learned" if "relations" in parts else args.source

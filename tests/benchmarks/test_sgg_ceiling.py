@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 
@@ -71,3 +72,21 @@ def test_truth_rungs() -> None:
     assert full.rel_scores[k, 0] == 1.0 and full.rel_scores.sum() == 1.0
     bare = sc.truth_prediction(_model(), gt, False, 4, 3)
     assert not bare.rel_scores.any() and len(bare.rel_pairs) == 6
+
+
+def test_classes_limit_the_parts_to_one_class() -> None:
+    gt, every = _truth(), sc.RUNGS["model+all four"]
+    leaves = sc.with_truth_parts(_model(), gt, every, 0.5, 3, frozenset({LEAF}))
+    # the fruits stay the model's: the loose box, the false fruit, fruit 1 still missed
+    assert sorted(map(tuple, leaves.boxes.tolist())) == sorted([(8, 8, 32, 34), (35, 0, 60, 40), (70, 70, 80, 80)])
+    fruits = sc.with_truth_parts(_model(), gt, every, 0.5, 3, frozenset({FRUIT}))
+    assert sorted(map(tuple, fruits.boxes.tolist())) == sorted(map(tuple, gt.boxes.tolist()))
+    assert sorted(fruits.labels.tolist()) == [FRUIT, FRUIT, LEAF]
+
+
+def test_an_unknown_class_is_one_line_before_any_frame_is_read(tmp_path: Path,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as stop:
+        sc.main([str(tmp_path / "absent"), str(tmp_path / "absent"), "--classes", "leaf,bogus"])
+    assert stop.value.code == 2
+    assert "--classes: unknown class bogus" in capsys.readouterr().err
