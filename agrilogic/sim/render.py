@@ -9,6 +9,7 @@ y down, z forward) into the robot base frame, Eq. (25).
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from dataclasses import dataclass
 from typing import Protocol
@@ -74,10 +75,22 @@ class _MjRenderer(Protocol):
     def close(self) -> None: ...
 
 
+def load_triton_before_gl() -> None:
+    """Import triton, where it is installed (torch brings it), before the first GL context exists.
+
+    Its LLVM and the one Mesa's software renderer loads for ``MUJOCO_GL=egl`` clash: once a frame
+    has been rendered, importing triton (which torchvision does, through ``torch._dynamo``) ends the
+    process with a segmentation fault. Loaded first, both work. A campaign that renders and then
+    perceives with the scene-graph model is such a process (triton 3.8, Mesa llvmpipe)."""
+    if importlib.util.find_spec("triton") is not None:
+        import triton  # noqa: F401
+
+
 class SceneRenderer:
     """Owns the offscreen contexts for one compiled scene; use as a context manager."""
 
     def __init__(self, scene: CompiledScene, mask_scale: int = 2) -> None:
+        load_triton_before_gl()
         import mujoco
 
         check_resolution(scene.width, scene.height)

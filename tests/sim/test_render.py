@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -47,3 +51,24 @@ def test_project_inverts_back_projection() -> None:
     k = d435i_intrinsics(320, 180)
     pts = np.array([back_project(u, v, d, k) for u, v, d in ((10.0, 20.0, 0.5), (160.0, 90.0, 1.2), (300.5, 5.0, 2.0))])
     assert np.allclose(project(k, pts), [[10.0, 20.0], [160.0, 90.0], [300.5, 5.0]])
+
+
+def test_the_model_can_be_loaded_after_a_frame_was_rendered() -> None:
+    # triton (under torchvision) imported after Mesa's EGL context ends the process (SIGSEGV) unless
+    # the renderer loaded it first: a campaign renders, then perceives with the scene-graph model
+    pytest.importorskip("torchvision")
+    code = ("from hand_canopy import hand_scene\n"
+            "import mujoco\n"
+            "from agrilogic.sim.mjcf import compile_scene\n"
+            "from agrilogic.sim.render import SceneRenderer\n"
+            "scene = compile_scene(hand_scene('none'), 64, 36)\n"
+            "data = mujoco.MjData(scene.model)\n"
+            "mujoco.mj_forward(scene.model, data)\n"
+            "with SceneRenderer(scene) as r:\n"
+            "    assert r.observe(data).rgb.shape == (36, 64, 3)\n"
+            "import torchvision\n"
+            "print('loaded', torchvision.__name__)\n")
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+           "PYTHONPATH": os.pathsep.join([str(Path(__file__).resolve().parents[1]), os.environ.get("PYTHONPATH", "")])}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0 and "loaded torchvision" in out.stdout, (out.returncode, out.stderr[-400:])
