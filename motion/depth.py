@@ -8,7 +8,9 @@ and 1.1 m for pedicels. For those classes (:data:`FRONT_SURFACE_CLASSES`) the de
 median of the box's valid pixels within :data:`FRONT_BAND_M` of its 5th percentile, the
 object's own front surface: mean errors 0.013 m and 0.022 m (fruits 0.009 m and stems 0.002 m
 with the box median, 0.016 m and 0.024 m with the front band; docs/motion.md). An empty set
-gives NaN, which the caller reports as ``bad_depth``.
+gives NaN, which the caller reports as ``bad_depth``. A fruit mostly hidden behind a leaf has a
+visible box the leaf fills, so its box median is the leaf's depth: :func:`scene_depths`, which
+sees every object of a scene, looks for such a fruit behind the leaf.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from __future__ import annotations
 import io
 import struct
 import zlib
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +26,8 @@ from numpy.typing import NDArray
 
 from motion.errors import DepthError
 from perception.image_io import MAX_IMAGE_FILE_BYTES, ImageBoundsError, check_image_size, load_npy_bounded
+from perception.relations.depth import depth_behind_m
+from perception.relations.geometric import DEFAULT_CONFIG
 
 FloatArray = NDArray[np.float64]
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -105,6 +110,22 @@ def box_depth(depth_m: FloatArray, bbox_px: tuple[float, float, float, float], c
     if cls in FRONT_SURFACE_CLASSES:
         return box_front_depth(depth_m, bbox_px)
     return box_median_depth(depth_m, bbox_px)
+
+
+def scene_depths(depth_m: FloatArray, boxes_px: Sequence[tuple[float, float, float, float]],
+                 classes: Sequence[str]) -> list[float]:
+    """Every object's depth [m] (NaN where none): :func:`box_depth`, except for a fruit whose box
+    median another object's depth explains (a leaf filling a mostly hidden fruit's visible box),
+    which is looked for behind it, with the rule and thresholds of the geometric relation source
+    (:func:`perception.relations.depth.depth_behind_m`): the arm approaches the fruit, not the leaf."""
+    depths = [box_depth(depth_m, box, cls) for box, cls in zip(boxes_px, classes, strict=True)]
+    others = [(np.asarray(box, dtype=np.float64), z) for box, z in zip(boxes_px, depths, strict=True)]
+    out = list(depths)
+    for i, cls in enumerate(classes):
+        if cls == "fruit" and np.isfinite(depths[i]):
+            out[i] = depth_behind_m(depth_m, others[i][0], depths[i], others[:i] + others[i + 1:],
+                                    DEFAULT_CONFIG.own_band_m, DEFAULT_CONFIG.behind_max_m)
+    return out
 
 
 def _read_png16(data: bytes, where: str = "depth_image") -> NDArray[np.uint16]:

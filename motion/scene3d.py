@@ -18,7 +18,7 @@ import numpy as np
 from agrilogic.errors import SceneError
 from agrilogic.scene import Scene
 from motion.camera import Camera, FloatArray, back_project, frozen_array
-from motion.depth import box_depth, load_depth_image
+from motion.depth import load_depth_image, scene_depths
 from motion.errors import DepthError
 
 # Mirrors ontology/greenhouse.yaml `rigidity_from_class` (Eq. 17; checked by the tests).
@@ -107,8 +107,8 @@ def reconstruct(
     """Place every object of ``scene`` in the base frame (Eqs. 24-25).
 
     Depth comes from the object's ``center_3d`` (camera frame), else its ``depth``,
-    else the scene's ``depth_image`` (motion/depth.py:box_depth: the box median, or the
-    front surface of a leaf or pedicel).
+    else the scene's ``depth_image`` (motion/depth.py:scene_depths: the box median, the front
+    surface of a leaf or pedicel, or for a fruit that a leaf fills the box of, what lies behind it).
 
     Raises:
         SceneError: an object lacks an integer id, a class or a 4-number box.
@@ -118,8 +118,10 @@ def reconstruct(
     if not isinstance(objects, list):
         raise SceneError("scene.objects", "must be a list")
     image = _depth_image(scene, camera, scene_dir)
-    return _geometry(camera, [_place(*_box(obj, index), obj, index, camera, image)
-                              for index, obj in enumerate(objects)])
+    checked = [_box(obj, index) for index, obj in enumerate(objects)]
+    depths = _image_depths(image, [c[1] for c in checked], [c[2] for c in checked])
+    return _geometry(camera, [_place(*c, obj, index, camera, z)
+                              for index, (c, obj, z) in enumerate(zip(checked, objects, depths, strict=True))])
 
 
 def reconstruct_scene(scene: Scene, camera: Camera, scene_dir: Path | None = None) -> SceneGeometry:
@@ -131,8 +133,17 @@ def reconstruct_scene(scene: Scene, camera: Camera, scene_dir: Path | None = Non
         DepthError: a depth value is not a number, or the depth image cannot be read.
     """
     image = _depth_image(scene.extras, camera, scene_dir)
-    return _geometry(camera, [_place(o.id, o.cls, o.bbox_px, o.extras, index, camera, image)
-                              for index, o in enumerate(scene.objects)])
+    depths = _image_depths(image, [o.cls for o in scene.objects], [o.bbox_px for o in scene.objects])
+    return _geometry(camera, [_place(o.id, o.cls, o.bbox_px, o.extras, index, camera, z)
+                              for index, (o, z) in enumerate(zip(scene.objects, depths, strict=True))])
+
+
+def _image_depths(image: FloatArray | None, classes: list[str], boxes: list[tuple[float, float, float, float]]
+                  ) -> list[float | None]:
+    """Each object's depth from the depth image (motion/depth.py:scene_depths), or None without one."""
+    if image is None:
+        return [None] * len(boxes)
+    return list(scene_depths(image, boxes, classes))
 
 
 def _geometry(camera: Camera, results: list[ObjectGeometry | ObjectProblem]) -> SceneGeometry:
@@ -187,9 +198,10 @@ def beyond_image(segment: FloatArray, top: bool, bottom: bool) -> FloatArray:
 
 def _place(
     oid: int, cls: str, bbox: tuple[float, float, float, float], obj: Mapping[str, object], index: int,
-    camera: Camera, image: FloatArray | None,
+    camera: Camera, image_depth: float | None,
 ) -> ObjectGeometry | ObjectProblem:
-    """Place one checked box at its depth (``obj``: where its depth keys are read)."""
+    """Place one checked box at its depth (``obj``: where its depth keys are read; ``image_depth``:
+    its depth from the scene's depth image, None without one)."""
     where = f"scene.objects[{index}]"
     x1, y1, x2, y2 = bbox
     u, v = 0.5 * (x1 + x2), 0.5 * (y1 + y2)
@@ -209,8 +221,8 @@ def _place(
             if isinstance(raw, bool) or not isinstance(raw, int | float):
                 raise DepthError(f"depth must be a number in metres, got {raw!r}", where)
             depth, source = float(raw), "depth"
-        elif image is not None:
-            depth, source = box_depth(image, (x1, y1, x2, y2), cls), "depth_image"
+        elif image_depth is not None:
+            depth, source = image_depth, "depth_image"
         else:
             return ObjectProblem(oid, cls, "bad_depth", "it has no depth (no depth, center_3d "
                                  "or depth image)")

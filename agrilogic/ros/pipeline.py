@@ -4,7 +4,7 @@
 would call from its synchronised image callback (docs/ros.md, "A live node"): scene-graph
 prediction with the model ``sgg predict`` uses (the same :class:`perception.model.predict.Predictor`),
 every object placed in the camera's optical frame from the depth image (Eq. 24 back-projected,
-motion/depth.py:box_depth), the FACTs (Eq. 19), the plan from the planner ``plan`` dispatches
+motion/depth.py:scene_depths), the FACTs (Eq. 19), the plan from the planner ``plan`` dispatches
 (:func:`agrilogic.cli.plan_commands.planner_of`, with all of its options), the verifier's verdict
 and, with ``--feasibility`` or ``--robot``, the motion gate's screening of the plan.
 """
@@ -32,7 +32,7 @@ from agrilogic.solver.ruleset import RuleSet
 from agrilogic.threads import check_threads
 from agrilogic.verify import Verifier
 from motion.camera import Intrinsics, back_project
-from motion.depth import box_depth
+from motion.depth import scene_depths
 
 if TYPE_CHECKING:  # the motion gate loads only with --feasibility or --robot
     from agrilogic.plan import Plan
@@ -112,9 +112,10 @@ def place_objects(scene: dict[str, Any], depth_m: np.ndarray, camera: CameraMode
     optical frame [m] from the depth image; an object with no depth reading keeps none."""
     k = camera.intrinsics
     scene["camera"] = camera.to_scene()
-    for obj in scene.get("objects", []):
-        x1, y1, x2, y2 = (float(v) for v in obj["bbox"])
-        z = box_depth(depth_m, (x1, y1, x2, y2), str(obj.get("class", "")))
+    objects = scene.get("objects", [])
+    boxes = [(float(o["bbox"][0]), float(o["bbox"][1]), float(o["bbox"][2]), float(o["bbox"][3])) for o in objects]
+    depths = scene_depths(depth_m, boxes, [str(o.get("class", "")) for o in objects])
+    for obj, z, (x1, y1, x2, y2) in zip(objects, depths, boxes, strict=True):
         if np.isfinite(z) and z > 0:
             obj["depth"] = round(float(z), 4)
             p = back_project(0.5 * (x1 + x2), 0.5 * (y1 + y2), float(z), k)

@@ -3,7 +3,7 @@
 A perception module (the error model, or a trained scene-graph model from the rendered image)
 gives objects with boxes but no 3-D position and no link to the simulated parts. To plan with
 the motion layer and execute in the simulator, each perceived object gets its depth and
-``center_3d`` from the rendered depth image (motion/depth.py:box_depth, Eq. 24 back-projected), and is matched
+``center_3d`` from the rendered depth image (motion/depth.py:scene_depths, Eq. 24 back-projected), and is matched
 to the ground-truth object it shows (by id for the error model, which keeps the ids of
 surviving objects; else greedily one-to-one by IoU >= 0.5), whose ``sim_part`` and
 ``visible_fraction`` the executor reads. A false detection has no simulated part behind it.
@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from agrilogic.jsonio import JsonObject, JsonValue
-from motion.depth import FloatArray, box_depth
+from motion.depth import scene_depths
 
 #: One perceived object as the simulator hands it on: the core object's keys (``class`` is a keyword,
 #: hence the functional form) and the keys :func:`ground_perceived` adds (``depth``, ``center_3d``,
@@ -76,8 +76,10 @@ def ground_perceived(raw: dict[str, object], gt: Mapping[str, object], depth_m: 
     truth_by_id = {int(o["id"]): o for o in truth}
     matches = (_match_by_id(scene["objects"], truth_by_id) if by_id
                else _match_by_iou(scene["objects"], truth))
-    for obj in scene["objects"]:
-        _camera_point(obj, camera, depth, fallback)
+    boxes = [cast("tuple[float, float, float, float]", tuple(float(v) for v in o["bbox"])) for o in scene["objects"]]
+    depths = scene_depths(depth, boxes, [str(o.get("class", "")) for o in scene["objects"]])
+    for obj, z in zip(scene["objects"], depths, strict=True):
+        _camera_point(obj, camera, z, fallback)
         shown = matches.get(int(obj["id"]))
         if shown is not None:  # the simulated part it shows: the executor measures visibility on it
             obj["gt_id"] = int(shown["id"])
@@ -89,11 +91,10 @@ def ground_perceived(raw: dict[str, object], gt: Mapping[str, object], depth_m: 
     return scene
 
 
-def _camera_point(obj: PerceivedObject, camera: Mapping[str, JsonValue], depth_m: FloatArray,
-                  fallback_m: float) -> None:
-    """Give a perceived object the depth and ``center_3d`` the motion layer reads (Eq. 24)."""
+def _camera_point(obj: PerceivedObject, camera: Mapping[str, JsonValue], z: float, fallback_m: float) -> None:
+    """Give a perceived object its depth ``z`` [m] (motion/depth.py:scene_depths) and the ``center_3d``
+    the motion layer reads (Eq. 24)."""
     x1, y1, x2, y2 = (float(v) for v in obj["bbox"])
-    z = box_depth(depth_m, (x1, y1, x2, y2), str(obj.get("class", "")))
     if not math.isfinite(z) or z <= 0:
         z = fallback_m
     u, v = 0.5 * (x1 + x2), 0.5 * (y1 + y2)

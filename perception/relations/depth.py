@@ -27,6 +27,8 @@ from agrilogic.errors import InputError
 FRONT_SURFACE_CLASSES = frozenset({"leaf", "pedicel"})
 FRONT_BAND_M = 0.10
 FRONT_PERCENTILE = 5.0
+#: Share of a fruit's box that must be left, behind its occluder, for :func:`depth_behind_m` to move it.
+CORNERS_SHARE = 0.25
 
 
 @dataclass(frozen=True)
@@ -90,6 +92,43 @@ def object_depth_m(depth_m: np.ndarray, box: np.ndarray, cls: str) -> float:
         front = float(np.percentile(vals, FRONT_PERCENTILE))
         vals = vals[vals <= front + FRONT_BAND_M]
     return float(np.median(vals))
+
+
+def depth_behind_m(depth_m: np.ndarray, box: np.ndarray, z_m: float, others: list[tuple[np.ndarray, float]],
+                   band_m: float, behind_max_m: float, min_px: int = 8) -> float:
+    """A fruit's depth [m] when its box median ``z_m`` is an occluder's: the front surface of the box's
+    pixels that no other detection explains, if it lies behind ``z_m``; else ``z_m``.
+
+    A fruit half hidden by a leaf has a visible box that the leaf fills: the median of the box is
+    the leaf's depth, and nothing would then be in front of the fruit. ``others`` are the other
+    detections' (box, depth) pairs; those within ``band_m`` of ``z_m`` may fill the box (a leaf well
+    behind the fruit must not take the fruit's own pixels), and a pixel inside one of their boxes,
+    within ``band_m`` of its depth, is theirs. Of the pixels left, the front surface (the median of
+    those within two fruit radii, ``band_m``, of their 5th percentile) is the fruit's depth when it is
+    more than ``band_m`` / 4 behind ``z_m``, at most ``behind_max_m`` behind (the occluder and the
+    fruit share a plant row; farther is the background), and holds at least :data:`CORNERS_SHARE` of
+    the box: a fruit in plain view whose pixels a leaf just behind it took leaves only the box's
+    corners (1 - pi/4, 21 %). Unchanged otherwise, and when fewer than ``min_px`` pixels are left
+    (``perception/relations/geometric.py`` calls it for every fruit).
+    """
+    patch, r0, c0 = crop(depth_m, box)
+    others = [(b, z) for b, z in others if abs(z - z_m) <= band_m]  # those that may fill the box
+    if patch.size == 0 or not others:
+        return z_m
+    vv, uu = np.mgrid[r0:r0 + patch.shape[0], c0:c0 + patch.shape[1]]
+    left = np.isfinite(patch) & (patch > 0.0)
+    for b, z in others:
+        inside = (uu + 0.5 >= b[0]) & (uu + 0.5 <= b[2]) & (vv + 0.5 >= b[1]) & (vv + 0.5 <= b[3])
+        left &= ~(inside & (np.abs(patch - z) <= band_m))
+    vals = patch[left]
+    if vals.size < min_px:
+        return z_m
+    front = float(np.percentile(vals, FRONT_PERCENTILE))
+    behind = vals[vals <= front + band_m]
+    z_behind = float(np.median(behind))
+    if not z_m + band_m / 4.0 < z_behind <= z_m + behind_max_m:
+        return z_m
+    return z_behind if behind.size >= CORNERS_SHARE * patch.size else z_m
 
 
 def load_depth(path: str | Path) -> np.ndarray:

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from motion.depth import FRONT_BAND_M, box_depth, box_front_depth, box_median_depth, load_depth_image
+from motion.depth import FRONT_BAND_M, box_depth, box_front_depth, box_median_depth, load_depth_image, scene_depths
 from motion.errors import DepthError
 
 
@@ -146,3 +146,18 @@ def test_a_depth_png_is_bounded_from_its_header_and_never_inflates_past_it(tmp_p
         np.lib.format.write_array_header_1_0(f, {"descr": "<f4", "fortran_order": False, "shape": (50000, 50000)})
     with pytest.raises(DepthError, match="at most"):
         load_depth_image(tmp_path / "big.npy")
+
+
+def test_a_fruit_a_leaf_hides_two_thirds_of_is_placed_behind_the_leaf_not_on_it() -> None:
+    depth = np.full((100, 120), 1.0)
+    vv, uu = np.mgrid[0:100, 0:120]
+    depth[(uu + 0.5 - 60) ** 2 + (vv + 0.5 - 50) ** 2 <= 15 ** 2] = 0.5  # a fruit, r = 15 px
+    depth[42:90, 52:100] = 0.45  # a leaf 5 cm in front of it: an L-shaped rim of the fruit is seen
+    seen = np.isclose(depth, 0.5)
+    ys, xs = np.nonzero(seen)
+    fruit = (float(xs.min()), float(ys.min()), float(xs.max() + 1), float(ys.max() + 1))
+    leaf = (52.0, 42.0, 100.0, 90.0)
+    assert box_depth(depth, fruit, "fruit") == pytest.approx(0.45)  # alone, the box median is the leaf's
+    assert scene_depths(depth, [fruit, leaf], ["fruit", "leaf"]) == pytest.approx([0.5, 0.45])
+    # the same fruit without the leaf among the scene's objects keeps the box median: nothing explains it
+    assert scene_depths(depth, [fruit], ["fruit"]) == pytest.approx([0.45])

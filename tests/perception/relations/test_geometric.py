@@ -84,3 +84,16 @@ def test_one_predicate_per_pair_in_ontology_order() -> None:
 def test_in_front_threshold_scales_with_the_image_width() -> None:
     cfg = GeometricConfig()
     assert cfg.in_front_min_px(320) == 4 and cfg.in_front_min_px(640) == 16
+
+
+def test_a_fruit_two_thirds_hidden_by_the_leaf_that_fills_its_box_is_occluded() -> None:
+    depth = np.full((scenes.H, scenes.W), scenes.BACKGROUND_M)
+    scenes.disc(depth, 60, 50, 15, 0.5)  # 34 % of the disc is seen, an L-shaped rim
+    scenes.rect(depth, 52, 42, 100, 90, 0.45)  # the leaf fills most of the rim's box
+    view = DepthView(depth, scenes.F, scenes.F, scenes.W / 2, scenes.H / 2)
+    boxes = np.array([scenes.visible_box(depth, 0.5), scenes.visible_box(depth, 0.45)])
+    # the box median alone is the leaf's depth: the fruit seems level with the leaf, nothing in front
+    plain = holds(relation_evidence(boxes, ["fruit", "leaf"], view, config=GeometricConfig(fruit_behind=False)), PRED)
+    assert not plain[0, 1, PRED.index("occluded")]
+    got = _held(view, boxes, ["fruit", "leaf"])
+    assert (0, "occluded", 1) in got and (1, "in_front_of", 0) in got
