@@ -114,12 +114,9 @@ def with_truth_parts(pred: Any, gt: Any, parts: frozenset[str], tau_det: float, 
     colours = (np.array(pred.colour_scores[keep], dtype=np.float64) if pred.colour_scores is not None
                else np.zeros((len(keep), n_colours)))
     m = match(boxes, labels, gt)
-    if classes is not None:
-        def in_classes(label: int) -> bool:
-            return int(label) in classes
-    else:
-        def in_classes(label: int) -> bool:
-            return True
+    def in_classes(label: int) -> bool:
+        return classes is None or int(label) in classes
+
     truth_colours = _one_hot(gt.colours, n_colours)
     for d, g in m.items():
         if not in_classes(gt.labels[g]):

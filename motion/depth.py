@@ -26,8 +26,7 @@ from numpy.typing import NDArray
 
 from motion.errors import DepthError
 from perception.image_io import MAX_IMAGE_FILE_BYTES, ImageBoundsError, check_image_size, load_npy_bounded
-from perception.relations.depth import depth_behind_m
-from perception.relations.geometric import DEFAULT_CONFIG
+from perception.relations.depth import fruit_depths_m
 
 FloatArray = NDArray[np.float64]
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -116,16 +115,10 @@ def scene_depths(depth_m: FloatArray, boxes_px: Sequence[tuple[float, float, flo
                  classes: Sequence[str]) -> list[float]:
     """Every object's depth [m] (NaN where none): :func:`box_depth`, except for a fruit whose box
     median another object's depth explains (a leaf filling a mostly hidden fruit's visible box),
-    which is looked for behind it, with the rule and thresholds of the geometric relation source
-    (:func:`perception.relations.depth.depth_behind_m`): the arm approaches the fruit, not the leaf."""
+    which is looked for behind it with the geometric relation source's rule and thresholds
+    (:func:`perception.relations.depth.fruit_depths_m`): the arm approaches the fruit, not the leaf."""
     depths = [box_depth(depth_m, box, cls) for box, cls in zip(boxes_px, classes, strict=True)]
-    others = [(np.asarray(box, dtype=np.float64), z) for box, z in zip(boxes_px, depths, strict=True)]
-    out = list(depths)
-    for i, cls in enumerate(classes):
-        if cls == "fruit" and np.isfinite(depths[i]):
-            out[i] = depth_behind_m(depth_m, others[i][0], depths[i], others[:i] + others[i + 1:],
-                                    DEFAULT_CONFIG.own_band_m, DEFAULT_CONFIG.behind_max_m)
-    return out
+    return fruit_depths_m(depth_m, boxes_px, classes, depths)
 
 
 def _read_png16(data: bytes, where: str = "depth_image") -> NDArray[np.uint16]:

@@ -15,7 +15,7 @@ surface (the median of the depths within ``FRONT_BAND_M`` of the box's 5th perce
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,6 +29,10 @@ FRONT_BAND_M = 0.10
 FRONT_PERCENTILE = 5.0
 #: Share of a fruit's box that must be left, behind its occluder, for :func:`depth_behind_m` to move it.
 CORNERS_SHARE = 0.25
+#: An object's own pixels: depth within this of its depth [m] (the geometric source's ``own_band_m``).
+OWN_BAND_M = 0.04
+#: How far behind the occluder that fills its box a fruit may be [m] (a plant row; farther is background).
+BEHIND_MAX_M = 0.15
 
 
 @dataclass(frozen=True)
@@ -109,7 +113,7 @@ def depth_behind_m(depth_m: np.ndarray, box: np.ndarray, z_m: float, others: lis
     fruit share a plant row; farther is the background), and holds at least :data:`CORNERS_SHARE` of
     the box: a fruit in plain view whose pixels a leaf just behind it took leaves only the box's
     corners (1 - pi/4, 21 %). Unchanged otherwise, and when fewer than ``min_px`` pixels are left
-    (``perception/relations/geometric.py`` calls it for every fruit).
+    (:func:`fruit_depths_m` calls it for every fruit of a scene).
     """
     patch, r0, c0 = crop(depth_m, box)
     others = [(b, z) for b, z in others if abs(z - z_m) <= band_m]  # those that may fill the box
@@ -129,6 +133,20 @@ def depth_behind_m(depth_m: np.ndarray, box: np.ndarray, z_m: float, others: lis
     if not z_m + band_m / 4.0 < z_behind <= z_m + behind_max_m:
         return z_m
     return z_behind if behind.size >= CORNERS_SHARE * patch.size else z_m
+
+
+def fruit_depths_m(depth_m: np.ndarray, boxes: Sequence[Sequence[float]] | np.ndarray, classes: Sequence[str],
+                   depths_m: Sequence[float] | np.ndarray, band_m: float = OWN_BAND_M,
+                   behind_max_m: float = BEHIND_MAX_M) -> list[float]:
+    """``depths_m`` (one per object, NaN where none) with every fruit's put through
+    :func:`depth_behind_m` against all the other objects: the one rule the geometric source and the
+    motion layer's placement (``motion/depth.py:scene_depths``) share."""
+    others = [(np.asarray(b, dtype=np.float64), float(z)) for b, z in zip(boxes, depths_m, strict=True)]
+    out = [float(z) for z in depths_m]
+    for i, cls in enumerate(classes):
+        if cls == "fruit" and np.isfinite(out[i]):
+            out[i] = depth_behind_m(depth_m, others[i][0], out[i], others[:i] + others[i + 1:], band_m, behind_max_m)
+    return out
 
 
 def load_depth(path: str | Path) -> np.ndarray:

@@ -9,7 +9,7 @@ relations from what it does have, with the ground truth's thresholds where one e
 * **Depth** of a detection: :func:`perception.relations.depth.object_depth_m`, except for a fruit
   whose box median another detection's depth explains (a leaf filling a mostly hidden fruit's
   visible box): its depth is then looked for behind that detection
-  (:func:`perception.relations.depth.depth_behind_m`; ``fruit_behind``, on by default).
+  (:func:`perception.relations.depth.fruit_depths_m`; ``fruit_behind``, on by default).
 * **Amodal region** of a detection: its box, except for a fruit, which is a sphere and so a
   disc: the square of side max(box side, the smallest fruit's diameter at that depth) that holds
   the visible box, shifted along each axis toward where the pixels just outside the box are in
@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.relations.depth import DepthView, crop, depth_behind_m, object_depth_m
+from perception.relations.depth import BEHIND_MAX_M, OWN_BAND_M, DepthView, crop, fruit_depths_m, object_depth_m
 
 PARENT_CLASS = {"fruit": "pedicel", "pedicel": "stem", "leaf": "stem"}
 FAR_M = 0.2  # surface distances beyond this are kept as a lower bound only (every threshold is below it)
@@ -56,10 +56,10 @@ class GeometricConfig:
     near_max_m: float = 0.04  # GTConfig.near_max_m
     attach_max_m: float = 0.03  # an organ's surface within this of its parent's
     front_margin_m: float = 0.015  # a pixel this much nearer than an object is not that object
-    own_band_m: float = 0.04  # an object's own pixels: depth within this of its depth
+    own_band_m: float = OWN_BAND_M  # an object's own pixels: depth within this of its depth
     fruit_min_radius_m: float = 0.018  # the smallest fruit the canopy grows (plants.py fruit_radius_m)
     max_points: int = 120  # point-cloud subsample per detection (deterministic)
-    behind_max_m: float = 0.15  # a fruit's depth behind the occluder that fills its box, at most this
+    behind_max_m: float = BEHIND_MAX_M  # a fruit's depth behind the occluder that fills its box, at most this
     fruit_behind: bool = True  # a fruit's box median that another detection explains: look behind it
 
     def in_front_min_px(self, width: int) -> int:
@@ -144,13 +144,8 @@ def relation_evidence(boxes: np.ndarray, classes: Sequence[str], view: DepthView
     act = np.ones(n, bool) if active is None else np.asarray(active, bool).copy()
     z = np.array([object_depth_m(d, boxes[i], classes[i]) if act[i] else np.nan for i in range(n)])
     act &= np.isfinite(z)
-    if config.fruit_behind:  # a fruit's box filled by an occluder (depth_behind_m)
-        z0 = z.copy()
-        others = [(boxes[j], float(z0[j])) for j in range(n)]  # inactive ones: NaN, never within a band
-        for i in map(int, np.flatnonzero(act)):
-            if classes[i] == "fruit":
-                rest = others[:i] + others[i + 1:]
-                z[i] = depth_behind_m(d, boxes[i], float(z0[i]), rest, config.own_band_m, config.behind_max_m)
+    if config.fruit_behind:  # a fruit's box filled by an occluder (depth_behind_m); inactive ones are NaN
+        z = np.asarray(fruit_depths_m(d, boxes, classes, z, config.own_band_m, config.behind_max_m), dtype=np.float64)
     amodal = np.array([_amodal(boxes[i], classes[i], float(z[i]), view, config) if act[i] else boxes[i]
                        for i in range(n)]).reshape(-1, 4)
     radius = np.array([_radius_m(amodal[i], float(z[i]), view) if act[i] and classes[i] == "fruit" else 0.0
