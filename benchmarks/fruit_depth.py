@@ -67,8 +67,14 @@ def main(argv: list[str] | None = None) -> int:
                      if (f / "gt.json").is_file() and (f / "depth.npy").is_file())
     if not folders:
         ap.error("no collected frames (gt.json + depth.npy) under " + ", ".join(map(str, args.data)))
+    try:
+        rows = errors(folders)
+    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:  # a broken gt.json or depth.npy
+        print(f"fruit_depth.py: unreadable collected frame ({type(exc).__name__}: {' '.join(str(exc).split())})",
+              file=sys.stderr)
+        return 2
     print(f"{len(folders)} frames")
-    print(table(errors(folders)))
+    print(table(rows))
     return 0
 
 

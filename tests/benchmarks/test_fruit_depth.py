@@ -45,3 +45,11 @@ def test_no_collected_frame_is_one_line(tmp_path: Path, capsys: pytest.CaptureFi
     with pytest.raises(SystemExit) as stop:
         fd.main([str(tmp_path)])
     assert stop.value.code == 2 and "no collected frames" in capsys.readouterr().err
+
+
+def test_a_broken_frame_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    _frame(tmp_path / "data" / "t0000")
+    (tmp_path / "data" / "t0000" / "gt.json").write_text('{"objects": [{"class": "fruit"}]}', encoding="utf-8")
+    assert fd.main([str(tmp_path / "data")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unreadable collected frame" in err
