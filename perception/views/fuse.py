@@ -15,7 +15,12 @@ class's :data:`MATCH_M` (greedy, nearest pair first, one-to-one).
   back-projected at its depth, carried to the first camera, projected again: Eqs. 24-25 and their
   inverse; dropped when its centre falls outside the first image); the relations of both views,
   one per (subject, predicate, object), with the larger score. A second view adds evidence and
-  never removes any: every relation of the first view stays, at least as high.
+  never removes any: every relation of the first view stays, at least as high. With
+  ``second_relations="added"`` the second view's relations are kept only where they name an object
+  it added: among the objects both views saw, a view-dependent relation (``occluded``,
+  ``in_front_of``) seen from another camera is not a fact of the first view's, and the first view's
+  relations stand alone; ``add_classes`` limits what it may add (``campaign --second-view always``
+  adds fruits only, agrilogic/eval/trial/second_view.py).
 * :func:`with_unseen`: a view plus the objects of an earlier one it did not see (their earlier
   geometry, no relations), so that a plan naming them can still be screened.
 
@@ -25,7 +30,7 @@ Pure functions on JSON-like mappings; the inputs are not changed.
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, NotRequired, TypedDict
@@ -59,7 +64,7 @@ class Fusion:
         scene: the fused core scene (the first view's camera and ids).
         matched: (second-view id, first-view id, distance [m]) of every object seen in both.
         added: (second-view id, fused id) of every object only the second view saw.
-        dropped: second-view ids left out (no centre, or outside the first image).
+        dropped: second-view ids left out (no centre, outside the first image, or of a class not added).
     """
 
     scene: Mapping[str, Any]
@@ -192,9 +197,22 @@ def _union(relations: Sequence[RelationJson]) -> list[RelationJson]:
     return list(best.values())
 
 
+#: Which of the second view's relations the fusion keeps: every one, or those naming an added object.
+SECOND_RELATIONS = ("all", "added")
+
+
 def fuse_views(first: Mapping[str, Any], second: Mapping[str, Any],
-               match_m: Mapping[str, float] = MATCH_M) -> Fusion:
-    """The first view with the second's evidence added (module docstring)."""
+               match_m: Mapping[str, float] = MATCH_M, second_relations: str = "all",
+               add_classes: Collection[str] | None = None) -> Fusion:
+    """The first view with the second's evidence added (module docstring). ``add_classes``: the
+    classes an object only the second view saw may be added as (None: every class); the others are
+    dropped.
+
+    Raises:
+        ValueError: ``second_relations`` is not one of :data:`SECOND_RELATIONS`.
+    """
+    if second_relations not in SECOND_RELATIONS:
+        raise ValueError(f"second_relations: {second_relations!r} is not one of {', '.join(SECOND_RELATIONS)}")
     matches = match_objects(first, second, match_m)
     names = _names(first, second, matches)
     fused = copy.deepcopy(dict(first))
@@ -208,6 +226,9 @@ def fuse_views(first: Mapping[str, Any], second: Mapping[str, Any],
             if o2.get("score") is not None:
                 o1["score"] = max(float(o1.get("score", 0.0)), float(o2["score"]))
             continue
+        if add_classes is not None and o2.get("class") not in add_classes:
+            dropped.append(j)
+            continue
         moved = moved_object(o2, second["camera"], first["camera"]) if o2.get("center_3d") is not None else None
         if moved is None:
             dropped.append(j)
@@ -217,6 +238,9 @@ def fuse_views(first: Mapping[str, Any], second: Mapping[str, Any],
         added.append((j, names[j]))
     kept = {n for j, n in names.items() if j not in dropped}
     second_rel = [r for r in _relations(second, names) if r["subject"] in kept and r["object"] in kept]
+    if second_relations == "added":
+        new = {n for _, n in added}
+        second_rel = [r for r in second_rel if r["subject"] in new or r["object"] in new]
     fused["relations"] = _union([*_relations(first), *second_rel])
     return Fusion(fused, tuple((j, i, d) for j, (i, d) in sorted(matches.items())), tuple(added), tuple(dropped))
 
@@ -235,5 +259,5 @@ def with_unseen(view: Mapping[str, Any], earlier: Mapping[str, Any]) -> dict[str
     return out
 
 
-__all__ = ["MATCH_M", "Fusion", "align_view", "base_points", "fuse_views", "match_objects", "moved_object",
-           "with_unseen"]
+__all__ = ["MATCH_M", "SECOND_RELATIONS", "Fusion", "align_view", "base_points", "fuse_views", "match_objects",
+           "moved_object", "with_unseen"]

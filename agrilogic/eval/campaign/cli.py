@@ -6,7 +6,7 @@
                        [--perception gt|noise:PRESET[@SCALE]|sgg[:CHECKPOINT]] [--mix paper|NAME=COUNT,...]
                        [--seed S] --out DIR [--jobs K] [--executor local|ray] [--width W --height H]
                        [--arms robot|proxy] [--no-execute] [--confidence off|reobserve|conservative]
-                       [--second-view] [--loop single|closed] [--max-pushes N]
+                       [--second-view [withheld|always]] [--loop single|closed] [--max-pushes N]
     agrilogic campaign sweep --preset PRESET --scales 0,0.5,1,1.5,2 --planner ... --out DIR
     agrilogic campaign replay RUN_DIR [--no-oracle] [--no-counterfactual] [--out DIR]
     agrilogic campaign operating-point --perception sgg[:MODEL] [--taus S,S,...] [--write] --out DIR
@@ -26,6 +26,9 @@ from agrilogic.cli.tilt_arg import AIM_CHOICES, AIM_HELP, tool_tilts
 from agrilogic.cli.tilt_arg import HELP as TILTS_HELP
 from agrilogic.confidence import MODES as CONFIDENCE_MODES
 from agrilogic.planners.llm_options import DECODINGS, DEFAULT_MAX_REPAIRS, DEFAULT_TIMEOUT_S, MAX_RESPONSE_BYTES
+
+#: --second-view's WHEN (agrilogic/eval/trial/second_view.py:WHEN; spelled here so start-up stays light).
+SECOND_VIEW_WHEN = ("withheld", "always")
 
 EPILOG = ("Writes OUT/trials.jsonl (one record per trial and planner, schema "
           "agrilogic/schemas/trial.schema.json), OUT/campaign.json and OUT/trials/<id>/rgb.png. "
@@ -132,10 +135,14 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "decision rests on an occluded relation scored below the band (-c confidence_band=500, "
                         "permille) is not executed, the trial's outcome is re-observe; conservative = the asp "
                         "planner first avoids such decisions (not with the rules planner)")
-    g.add_argument("--second-view", action="store_true",
-                   help="with --confidence: instead of withholding such a decision, look again (the camera "
-                        "moved 0.12 m sideways, rendered again, perceived the same way), fuse the two scene "
-                        "graphs by 3-D position and plan on the fused FACTs; still uncertain: re-observe")
+    g.add_argument("--second-view", nargs="?", const="withheld", default=None, choices=SECOND_VIEW_WHEN,
+                   metavar="WHEN",
+                   help="look again (the camera moved 0.12 m sideways, rendered again, perceived the same way), "
+                        "fuse the two scene graphs by 3-D position and plan on the fused FACTs. withheld (the "
+                        "default WHEN), with --confidence: instead of withholding a decision that rests on an "
+                        "uncertain FACT; still uncertain: re-observe. always: every trial looks twice before "
+                        "deciding, and keeps only the second view's relations of the objects it added (a fruit "
+                        "the first view missed behind a leaf)")
     g = p.add_argument_group("llm planner")
     g.add_argument("--decoding", action="append", default=None, choices=DECODINGS,
                    help="decoding mode(s) of the llm planner; repeat for several (each is its own planner "

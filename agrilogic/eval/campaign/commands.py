@@ -67,7 +67,7 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
                         tool_tilts_deg=args.tool_tilts,
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence,
-                        second_view=_second_view(args, perception),
+                        **_second_view(args, perception),
                         relations=_relations(args, perception), **_loop(args, perception), bag=_bag(args))
     return Campaign(args.trials, _planners(args), trial, args.seed)
 
@@ -96,15 +96,24 @@ def _loop(args: argparse.Namespace, perception: str) -> _LoopOptions:
                            "robot" if parse_perception(perception)[0] == "sgg" else "simulator")}
 
 
-def _second_view(args: argparse.Namespace, perception: str) -> bool:
-    """--second-view (agrilogic/eval/trial/second_view.py): needs --confidence and a perception that can err."""
-    on = bool(getattr(args, "second_view", False))
-    if on and getattr(args, "confidence", "off") == "off":
+class _SecondViewOptions(TypedDict):
+    second_view: bool
+    second_view_when: str
+
+
+def _second_view(args: argparse.Namespace, perception: str) -> _SecondViewOptions:
+    """--second-view [withheld|always] (agrilogic/eval/trial/second_view.py): a perception that can err;
+    withheld also needs --confidence."""
+    when = getattr(args, "second_view", None)
+    when = "withheld" if when is True else when  # a namespace built by hand may still say True
+    if when is None:
+        return {"second_view": False, "second_view_when": "withheld"}
+    if when == "withheld" and getattr(args, "confidence", "off") == "off":
         raise InputError("--second-view", "the second view is taken when a decision rests on an uncertain FACT: "
-                                          "give --confidence reobserve (or conservative)")
-    if on and parse_perception(perception)[0] == "gt":
-        raise InputError("--second-view", "ground truth is never uncertain: give --perception sgg (or noise:PRESET)")
-    return on
+                                          "give --confidence reobserve (or conservative), or --second-view always")
+    if parse_perception(perception)[0] == "gt":
+        raise InputError("--second-view", "the ground truth sees everything: give --perception sgg (or noise:PRESET)")
+    return {"second_view": True, "second_view_when": str(when)}
 
 
 def _relations(args: argparse.Namespace, perception: str) -> str:

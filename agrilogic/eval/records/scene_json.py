@@ -70,5 +70,5 @@ class SecondViewJson(ViewJson):
 class SecondViewBlockJson(SecondViewJson):
     """``second_view``: the second view, the first view's confidence check, the outcome on the fused scene."""
 
-    first: ConfidenceJson
+    first: ConfidenceJson | None  # None: --second-view always (no confidence check ran)
     outcome: str | None

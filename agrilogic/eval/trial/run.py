@@ -126,24 +126,27 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             t_planner = time.perf_counter()
             modules = shared.copy()
             scene_json, scene, admitted, admitted_atoms, real_ids = first_view
-            made = decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config, arms, modules,
-                          baseline=(trace, baseline_plan))  # Algorithm 1 solved once per trial
+            always = cfg.second_view and cfg.second_view_when == "always"  # look twice before deciding
+            made = None if always else decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config,
+                                              arms, modules, baseline=(trace, baseline_plan))  # Algorithm 1 once
             second_json: SecondViewBlockJson | None = None
-            if cfg.second_view and made.confidence is not None and made.confidence.withheld:
-                # --second-view: look again from an offset camera, fuse the two graphs, plan again
-                first_conf = made.confidence
+            withheld = made is not None and made.confidence is not None and made.confidence.withheld
+            if cfg.second_view and (withheld or always):
+                # --second-view: look again from an offset camera, fuse the two graphs, plan (again)
+                first_conf = None if made is None else made.confidence
                 with modules.timed("second_view"):
                     if second is None:  # once per trial, of the scene as observed
                         reset(sim)
-                        second = take_second_view(sim, cfg, spec.seed, scene_json, first_conf.uncertain_facts,
-                                                  folder, folder_rel)
+                        uncertain = first_conf.uncertain_facts if first_conf is not None else ()
+                        second = take_second_view(sim, cfg, spec.seed, scene_json, uncertain, folder, folder_rel)
                     scene_json, admitted, real_ids = dict(second.scene), second.admitted, set(second.real_ids)
                     scene = scene_from_json(scene_json, str(scene_json["scene_id"]))
                     admitted_atoms = list(admitted.atoms())
                     made = decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config, arms,
                                   modules)
-                second_json = {**second.to_json(), "first": first_conf.to_json(),
+                second_json = {**second.to_json(), "first": None if first_conf is None else first_conf.to_json(),
                                "outcome": None if made.confidence is None else made.confidence.outcome}
+            assert made is not None  # planned on the first view, or (always) on the fused one
             screening, decision, feasibility, flags = made.screening, made.decision, made.feasibility, made.flags
             conf, plan = made.confidence, made.plan_json  # the record's form (made.plan: the typed Plan)
             execution: ExecutionJson

@@ -16,6 +16,13 @@ FACT is withheld (``re-observe``), as without the second view.
 The second view is taken once per trial (all planners share it) and only when some planner's
 decision is withheld; the record's ``second_view`` block says what it saw, what the fusion
 matched and added, and what it cost.
+
+With ``--second-view always`` (no ``--confidence`` needed) every trial looks twice before any
+planner decides: the camera moves :data:`OFFSET_M` along +x, and the fusion keeps only the second
+view's fruits that the first view missed (:data:`ALWAYS_ADDS`) and the second view's relations
+that name one of them (``second_relations="added"``, :func:`perception.views.fuse.fuse_views`). A
+fruit hidden behind a leaf in the first view comes in with what the second view saw of it, while
+the first view's own relations among the objects both saw stand as they were. The block's ``first`` is then null (no confidence check ran).
 """
 
 from __future__ import annotations
@@ -37,6 +44,12 @@ from perception.views.fuse import Fusion, fuse_views
 
 #: How far the camera moves for the second view [m], along its image x axis.
 OFFSET_M = 0.12
+#: When the second view is taken: where a decision is withheld (needs ``--confidence``), or always.
+WHEN = ("withheld", "always")
+#: What ``always`` lets the second view add: the fruits the first view missed. A leaf seen only from
+#: the second camera is most often one the first view saw whose box centre moved more than the
+#: match radius, or a false detection, and as a pruning target it is one the first view cannot name.
+ALWAYS_ADDS = frozenset({"fruit"})
 IMAGE_NAME = "rgb-second.png"
 
 
@@ -90,7 +103,9 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
     offset = camera_offset(scene, uncertain)
     view = look(sim, cfg, seed, None if folder is None else folder / IMAGE_NAME,
                 None if rel is None else f"{rel}/{IMAGE_NAME}", offset)
-    fusion = fuse_views(scene, view.graph)
+    always = cfg.second_view_when == "always"  # the look for hidden fruits (module docstring)
+    fusion = fuse_views(scene, view.graph, second_relations="added" if always else "all",
+                        add_classes=ALWAYS_ADDS if always else None)
     fused = fusion.scene
     # an added object's gt_id names the second view's ground truth: name the first view's instead
     # (the reference's), by the simulated part behind it; none when the first view did not see it
@@ -108,4 +123,4 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
     return SecondView(view, fusion, admitted, real, time.perf_counter() - t0)
 
 
-__all__ = ["IMAGE_NAME", "OFFSET_M", "SecondView", "camera_offset", "take_second_view"]
+__all__ = ["ALWAYS_ADDS", "IMAGE_NAME", "OFFSET_M", "WHEN", "SecondView", "camera_offset", "take_second_view"]

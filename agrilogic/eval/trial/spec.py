@@ -72,6 +72,7 @@ class TrialConfig:
     max_variants: int = 16
     confidence: str = "off"  # off | reobserve | conservative (agrilogic.eval.trial.withhold)
     second_view: bool = False  # a withheld decision looks again and plans on both views (trial/second_view.py)
+    second_view_when: str = "withheld"  # withheld | always: every trial looks twice before deciding
     push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
     tool_tilts_deg: tuple[float, ...] | None = None  # None: the gate's default (motion/tilt.py)
     relations: str = "learned"  # learned | geometric | fused, under sgg (perception/relations)
@@ -98,6 +99,8 @@ class TrialConfig:
             del out["relations"]
         if not self.second_view:  # likewise runs from before --second-view
             del out["second_view"]
+        if self.second_view_when == "withheld":  # likewise runs from before --second-view always
+            del out["second_view_when"]
         if self.loop == "single":  # likewise runs from before --loop (max_pushes only acts when closed)
             del out["loop"], out["max_pushes"]
         if self.at_max_pushes == "stop":  # likewise runs from before --at-max-pushes

@@ -39,3 +39,23 @@ def test_unusable_second_view_options_are_one_line(tmp_path: Path, argv: tuple[s
     with pytest.raises(InputError) as exc:
         _trial(tmp_path, *argv)
     assert exc.value.where == "--second-view" and "\n" not in exc.value.one_line()
+
+
+def test_second_view_always_needs_no_confidence_and_is_written_only_when_given(tmp_path: Path) -> None:
+    trial = _trial(tmp_path, "--perception", "sgg", "--second-view", "always")
+    assert trial.second_view is True and trial.second_view_when == "always"
+    assert trial.to_json()["second_view_when"] == "always"
+    withheld = _trial(tmp_path, "--perception", "sgg", "--confidence", "reobserve", "--second-view")
+    assert withheld.second_view_when == "withheld" and "second_view_when" not in withheld.to_json()
+
+
+def test_second_view_choices_are_the_trials() -> None:
+    from agrilogic.eval.campaign.cli import SECOND_VIEW_WHEN
+    from agrilogic.eval.trial.second_view import WHEN
+    assert SECOND_VIEW_WHEN == WHEN
+
+
+def test_second_view_always_under_ground_truth_is_one_line(tmp_path: Path) -> None:
+    with pytest.raises(InputError) as exc:
+        _trial(tmp_path, "--second-view", "always")
+    assert exc.value.where == "--second-view" and "sgg" in exc.value.one_line()

@@ -16,6 +16,7 @@ pytest.importorskip("mujoco")
 from hand_canopy import hand_scene  # noqa: E402 (registered by tests/conftest.py)
 
 import agrilogic.eval.trial.decide as decide_module  # noqa: E402
+import agrilogic.eval.trial.run as run_module  # noqa: E402
 from agrilogic.confidence import ConfidenceOutcome  # noqa: E402
 from agrilogic.eval.records.log import record_from_json, record_validator  # noqa: E402
 from agrilogic.eval.trial.observe_view import render_view  # noqa: E402
@@ -83,3 +84,27 @@ def test_a_withheld_decision_takes_a_second_view_and_plans_on_the_fused_scene(
     assert "second_view" in r["timing"]["modules"]
     assert TrialConfig(second_view=False).to_json() == TrialConfig().to_json()
     assert TrialConfig(second_view=True).to_json()["second_view"] is True
+
+
+def test_always_looks_twice_before_deciding_and_plans_once_on_the_fused_scene(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``--second-view always``: no confidence check, one decision, made on the fused scene; the record
+    validates and says no first check ran."""
+    seen: list[int] = []
+    real_decide = run_module.decide
+
+    def counting(pspec: Any, cfg: Any, seed: int, admitted: Any, *rest: Any, **kw: Any) -> Any:
+        seen.append(len(admitted.object_ids))
+        return real_decide(pspec, cfg, seed, admitted, *rest, **kw)
+
+    monkeypatch.setattr(run_module, "decide", counting)
+    cfg = TrialConfig(perception="noise:mild", arms="proxy", width=160, height=90, second_view=True,
+                      second_view_when="always")
+    (r,) = run_trial(TrialSpec(0, "t0000", 7, "ripe_leaf_occluded"), cfg, [PlannerSpec("rules")], tmp_path)
+    record_validator()(r)
+    record_from_json(r)
+    sv = r["second_view"]
+    assert len(seen) == 1  # one decision, not two
+    assert seen[0] == len(r["scene"]["predicted"]["objects"])  # ... on the fused scene's objects
+    assert sv["first"] is None and sv["offset_m"] == [OFFSET_M, 0.0, 0.0]
+    assert "second_view" in r["timing"]["modules"]

@@ -109,3 +109,29 @@ def test_with_unseen_carries_the_earlier_objects_the_view_missed() -> None:
     stem = next(o for o in full["objects"] if o["id"] == 1)
     assert np.allclose(stem["center_3d"], [STEM_B[0] - 0.1, 0.0, STEM_B[2]])  # in the view's camera
     assert full["relations"] == aligned["relations"]
+
+
+def test_added_keeps_only_the_second_views_relations_of_the_objects_it_added() -> None:
+    """``second_relations="added"``: the added fruit comes with its ``occluded``; the second view's
+    ``attached_to`` between two objects both views saw does not raise the first view's score."""
+    fused = fuse_views(_first(), _second(), second_relations="added").scene
+    assert {"subject": 2, "predicate": "occluded", "object": 0, "score": 0.8} in fused["relations"]
+    assert fused["relations"][:len(_first()["relations"])] == _first()["relations"]  # the first view's, as they were
+    second = _second()
+    second["relations"].append({"subject": 1, "predicate": "near", "object": 2, "score": 0.9})  # leaf near stem
+    fused = fuse_views(_first(), second, second_relations="added").scene
+    assert not any(r["predicate"] == "near" for r in fused["relations"])  # both ends matched: not taken
+    assert any(r["predicate"] == "near" for r in fuse_views(_first(), second).scene["relations"])  # "all" takes it
+    with pytest.raises(ValueError, match="second_relations"):
+        fuse_views(_first(), _second(), second_relations="some")
+
+
+def test_add_classes_adds_only_those_classes_and_drops_the_rest() -> None:
+    second = _second()
+    second["objects"].append(_obj(7, "leaf", (0.02, 0.0, 0.30), 0.1, 0.9, 30))  # a leaf only the second view saw
+    second["relations"].append({"subject": 0, "predicate": "occluded", "object": 7, "score": 0.9})
+    fusion = fuse_views(_first(), second, second_relations="added", add_classes={"fruit"})
+    assert 7 in fusion.dropped and [s for s, _ in fusion.added] == [0]  # the fruit, not the leaf
+    ids = {o["id"] for o in fusion.scene["objects"]}
+    assert all(r["subject"] in ids and r["object"] in ids for r in fusion.scene["relations"])  # not the leaf
+    assert len(fuse_views(_first(), second).added) == 2  # every class by default
