@@ -21,8 +21,10 @@ With ``--second-view always`` (no ``--confidence`` needed) every trial looks twi
 planner decides: the camera moves :data:`OFFSET_M` along +x, and the fusion keeps only the second
 view's fruits that the first view missed (:data:`ALWAYS_ADDS`) and the second view's relations
 that name one of them (``second_relations="added"``, :func:`perception.views.fuse.fuse_views`). A
-fruit hidden behind a leaf in the first view comes in with what the second view saw of it, while
-the first view's own relations among the objects both saw stand as they were. The block's ``first`` is then null (no confidence check ran).
+fruit hidden behind a leaf in the first view comes in with what the second view saw of it, and
+with the ``occluded`` relations the first view's depth gives it (what hides it from the pose the
+arms work from, :func:`perception.views.occluded.first_view_occluded`), while the first view's own
+relations among the objects both saw stand as they were. The block's ``first`` is then null (no confidence check ran).
 """
 
 from __future__ import annotations
@@ -40,7 +42,9 @@ from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import AdmissionConfig
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.bundle import SimScene
+from perception.relations.depth import DepthView
 from perception.views.fuse import Fusion, fuse_views
+from perception.views.occluded import first_view_occluded
 
 #: How far the camera moves for the second view [m], along its image x axis.
 OFFSET_M = 0.12
@@ -100,6 +104,7 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
     """Render and perceive the second view of ``sim`` (as observed: call before any arm moves) and
     fuse it into ``scene`` (the first view's perceived scene)."""
     t0 = time.perf_counter()
+    first_depth_m = sim.obs.depth_m  # the first view's (the look below renders another)
     offset = camera_offset(scene, uncertain)
     view = look(sim, cfg, seed, None if folder is None else folder / IMAGE_NAME,
                 None if rel is None else f"{rel}/{IMAGE_NAME}", offset)
@@ -107,6 +112,12 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
     fusion = fuse_views(scene, view.graph, second_relations="added" if always else "all",
                         add_classes=ALWAYS_ADDS if always else None)
     fused = fusion.scene
+    if always:  # what hides an added fruit from the first pose, in the first view's own depth (occluded.py)
+        first_depth = DepthView.from_camera(first_depth_m, scene["camera"])
+        have = {(r["subject"], r["predicate"], r["object"]) for r in fused["relations"]}
+        for extra in first_view_occluded(fused, first_depth, [n for _, n in fusion.added]):
+            if (extra["subject"], extra["predicate"], extra["object"]) not in have:
+                fused["relations"].append(extra)
     # an added object's gt_id names the second view's ground truth: name the first view's instead
     # (the reference's), by the simulated part behind it; none when the first view did not see it
     first_gt = {int(o["sim_part"]): int(o["id"]) for o in sim.graph["objects"]}
