@@ -141,8 +141,9 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "fuse the two scene graphs by 3-D position and plan on the fused FACTs. withheld (the "
                         "default WHEN), with --confidence: instead of withholding a decision that rests on an "
                         "uncertain FACT; still uncertain: re-observe. always: every trial looks twice before "
-                        "deciding, and keeps only the second view's relations of the objects it added (a fruit "
-                        "the first view missed behind a leaf)")
+                        "deciding; the second view adds only the fruits the first view missed (most often "
+                        "behind a leaf), with its relations that name them and the occluded relations the first "
+                        "view's depth gives them")
     g = p.add_argument_group("llm planner")
     g.add_argument("--decoding", action="append", default=None, choices=DECODINGS,
                    help="decoding mode(s) of the llm planner; repeat for several (each is its own planner "

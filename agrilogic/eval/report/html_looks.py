@@ -123,8 +123,8 @@ def _fusion(fusion: Mapping[str, object]) -> tuple[str, str]:
                       for m in matched)
     new = ", ".join(f"{_text(a.get('second'))} → new id {_text(a.get('fused'))}" for a in added)
     text = (f"{len(matched)} object(s) matched to the first view's, {len(added)} added"
-            f"{' (' + new + ')' if new else ''}, {len(_seq(fusion.get('dropped')))} dropped outside the first "
-            f"image{' (' + escape(dropped) + ')' if dropped else ''}")
+            f"{' (' + new + ')' if new else ''}, {len(_seq(fusion.get('dropped')))} left out (outside the "
+            f"first image, or of a class not added){' (' + escape(dropped) + ')' if dropped else ''}")
     folded = (f"<details><summary>Matched objects (second view → first view)</summary><p>{pairs}</p></details>"
               if pairs else "")
     return text, folded
@@ -160,11 +160,15 @@ def second_view_html(raw: TrialJson, log_dir: Path | None = None, enabled: bool 
                         "second view image")
     words = OUTCOME_WORDS.get(outcome if isinstance(outcome, str) else None, _text(outcome))
     fused, folded = _fusion(_map(sv.get("fusion")))
+    if first:
+        decided = (f"First view: {_text(first.get('outcome', '–'))}, the candidate {_plan_words(before)} rested on "
+                   f"uncertain FACTs {escape(uncertain)}. After fusion: {words}; {_plan_words(now)} ({changed})"
+                   f"{'; scores in the fused scene: ' + scores if scores else ''}")
+    else:  # --second-view always: taken before any decision, the plan made once on the fused scene
+        decided = f"Taken before deciding (--second-view always); on the fused scene: {_plan_words(now)}"
     return (f"<p><b>Second view</b>: taken, the camera moved ({offset}) m along its x, y, z axes; "
             f"{_text(sv.get('source', '–'))} saw {_n(sv.get('objects'), '{}')} object(s); the fused scene has "
             f"{_n(sv.get('objects_fused'), '{}')} objects and {_n(sv.get('relations_fused'), '{}')} relations. "
             f"Fusion: {fused}.</p>{folded}"
-            f"<p>First view: {_text(first.get('outcome', '–'))}, the candidate {_plan_words(before)} rested on "
-            f"uncertain FACTs {escape(uncertain)}. After fusion: {words}; {_plan_words(now)} ({changed})"
-            f"{'; scores in the fused scene: ' + scores if scores else ''}. Time: render {_n(sv.get('render_s'))} s, "
+            f"<p>{decided}. Time: render {_n(sv.get('render_s'))} s, "
             f"perception {_n(sv.get('perceive_s'))} s, {_n(sv.get('seconds'))} s in all.</p>{image}")

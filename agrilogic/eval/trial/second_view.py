@@ -24,7 +24,8 @@ that name one of them (``second_relations="added"``, :func:`perception.views.fus
 fruit hidden behind a leaf in the first view comes in with what the second view saw of it, and
 with the ``occluded`` relations the first view's depth gives it (what hides it from the pose the
 arms work from, :func:`perception.views.occluded.first_view_occluded`), while the first view's own
-relations among the objects both saw stand as they were. The block's ``first`` is then null (no confidence check ran).
+relations among the objects both saw stand as they were. The block's ``first`` is then null (no
+confidence check ran).
 """
 
 from __future__ import annotations

@@ -122,12 +122,21 @@ def test_the_second_view_shows_what_changed(run: Path) -> None:
     assert "Second view</b>: taken, the camera moved (+0.120, +0.000, +0.000) m" in html
     assert "model saw 7 object(s)" in html
     assert "the fused scene has 8 objects and 11 relations. Fusion: 1 object(s) matched to the first view's, " \
-           "1 added (5 → new id 12), 1 dropped outside the first image (9).</p>" in html
+           "1 added (5 → new id 12), 1 left out (outside the first image, or of a class not added) (9).</p>" in html
     assert "<summary>Matched objects (second view → first view)</summary><p>4 → 3 (0.011 m)</p>" in html
     assert "First view: re-observe, the candidate harvest target 3, cooperation False rested on uncertain " \
            "FACTs rel(3,occluded,7). After fusion: released (it rests on no uncertain FACT); harvest target 3, " \
            "cooperation True (a changed decision); scores in the fused scene: rel(3,occluded,7) 0.913." in html
     assert "render 0.20 s, perception 0.70 s, 1.05 s in all" in html and B64 in html
+
+
+def test_a_second_view_taken_always_says_it_came_before_the_decision(run: Path) -> None:
+    raw = {"trial_id": "t1", "second_view": {**SECOND, "first": None, "outcome": None},
+           "plan": {"task": "thin", "target_id": 12, "cooperation": True, "actions": []}}
+    html = second_view_html(raw, run)
+    assert "Taken before deciding (--second-view always); on the fused scene: thin target 12, cooperation True." \
+        in html
+    assert "First view:" not in html
 
 
 def test_a_second_view_that_still_withholds_keeps_the_decision(run: Path) -> None:
