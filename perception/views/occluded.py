@@ -15,8 +15,8 @@ numpy only (no torch); the inputs are not changed.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping
-from typing import Any
+from collections.abc import Collection, Sequence
+from typing import TypedDict
 
 import numpy as np
 
@@ -28,19 +28,26 @@ from perception.views.fuse import RelationJson
 GEOMETRIC_SCORE = 1.0
 
 
-def first_view_occluded(scene: Mapping[str, Any], view: DepthView, subjects: Collection[int]) -> list[RelationJson]:
+class BoxedObjectJson(TypedDict):
+    """The keys :func:`first_view_occluded` reads of a fused scene's object (it has others)."""
+
+    id: int
+    bbox: list[float]
+
+
+def first_view_occluded(objects: Sequence[BoxedObjectJson], classes: Sequence[str], view: DepthView,
+                        subjects: Collection[int]) -> list[RelationJson]:
     """``<f occluded j>`` for every ``f`` in ``subjects`` that the first view's depth shows hidden by ``j``.
 
     Args:
-        scene: the fused scene (the first view's camera and image frame; ``objects`` with ``bbox``).
+        objects: the fused scene's objects (boxes in the first image), every one a possible occluder.
+        classes: their class tokens, in the same order.
         view: the first view's depth image and intrinsics.
         subjects: ids of the objects to ask about (the fruits the second view added).
     """
-    objects = list(scene.get("objects") or [])
     if not objects or not subjects:
         return []
     boxes = np.array([[float(v) for v in o["bbox"]] for o in objects], dtype=np.float64)
-    classes = [str(o["class"]) for o in objects]
     held = holds(relation_evidence(boxes, classes, view), ("occluded",))[:, :, 0]
     ids = [int(o["id"]) for o in objects]
     wanted = {int(s) for s in subjects}
@@ -48,4 +55,4 @@ def first_view_occluded(scene: Mapping[str, Any], view: DepthView, subjects: Col
             for i, j in zip(*np.nonzero(held), strict=True) if ids[i] in wanted]
 
 
-__all__ = ["GEOMETRIC_SCORE", "first_view_occluded"]
+__all__ = ["GEOMETRIC_SCORE", "BoxedObjectJson", "first_view_occluded"]

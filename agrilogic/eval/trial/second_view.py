@@ -116,7 +116,9 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
     if always:  # what hides an added fruit from the first pose, in the first view's own depth (occluded.py)
         first_depth = DepthView.from_camera(first_depth_m, scene["camera"])
         have = {(r["subject"], r["predicate"], r["object"]) for r in fused["relations"]}
-        for extra in first_view_occluded(fused, first_depth, [n for _, n in fusion.added]):
+        objects = fused["objects"]
+        for extra in first_view_occluded(objects, [str(o["class"]) for o in objects], first_depth,
+                                         [n for _, n in fusion.added]):
             if (extra["subject"], extra["predicate"], extra["object"]) not in have:
                 fused["relations"].append(extra)
     # an added object's gt_id names the second view's ground truth: name the first view's instead
