@@ -110,43 +110,52 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
             scene_json = predicted if predicted is not None else gt_graph
             scene = scene_from_json(scene_json, str(scene_json["scene_id"]))  # the planners' scene, typed once
             admitted = build_facts(scene, AdmissionConfig(cfg.tau_det, cfg.effective_k_rel))
+        second: SecondView | None = None  # --second-view (agrilogic/eval/trial/second_view.py)
+        always = cfg.second_view and cfg.second_view_when == "always"
+        if always:  # look twice before anything decides: the fused scene is the planners' from here on
+            with shared.timed("second_view"):
+                reset(sim)  # the scene as observed, as the withheld view below takes it
+                second = take_second_view(sim, cfg, spec.seed, scene_json, (), folder, folder_rel)
+                scene_json, admitted = dict(second.scene), second.admitted
+                scene = scene_from_json(scene_json, str(scene_json["scene_id"]))
         with shared.timed("baseline"):
             trace, baseline_plan = RulePlanner(rules, verifier).decide(admitted)
         baseline: BaselineJson = {"planner": "rules", "task": trace.task,
                                   "cooperation": bool(baseline_plan.cooperation), "target_id": baseline_plan.target_id}
         gt_atoms, admitted_atoms = list(gt_facts.atoms()), list(admitted.atoms())
         real_ids = ({int(o["id"]) for o in gt_graph["objects"]} if predicted is None
+                    else set(second.real_ids) if second is not None
                     else {int(o["id"]) for o in predicted["objects"] if "gt_id" in o})
         reference = reference_json(sim.labels)
         first_view = (scene_json, scene, admitted, admitted_atoms, real_ids)
-        second: SecondView | None = None  # --second-view (agrilogic/eval/trial/second_view.py)
         records: list[TrialJson] = []
         joints: dict[str, JointRecorder | None] = {}  # --bag: each planner's arm joints while its plan ran
         for pspec in planners:
             t_planner = time.perf_counter()
             modules = shared.copy()
             scene_json, scene, admitted, admitted_atoms, real_ids = first_view
-            always = cfg.second_view and cfg.second_view_when == "always"  # look twice before deciding
-            made = None if always else decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config,
-                                              arms, modules, baseline=(trace, baseline_plan))  # Algorithm 1 once
+            made = decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config, arms, modules,
+                          baseline=(trace, baseline_plan))  # Algorithm 1 solved once per trial
             second_json: SecondViewBlockJson | None = None
-            withheld = made is not None and made.confidence is not None and made.confidence.withheld
-            if cfg.second_view and (withheld or always):
-                # --second-view: look again from an offset camera, fuse the two graphs, plan (again)
-                first_conf = None if made is None else made.confidence
+            if always:
+                assert second is not None  # taken above, before anything decided
+                second_json = {**second.to_json(), "first": None,
+                               "outcome": None if made.confidence is None else made.confidence.outcome}
+            elif cfg.second_view and made.confidence is not None and made.confidence.withheld:
+                # --second-view: look again from an offset camera, fuse the two graphs, plan again
+                first_conf = made.confidence
                 with modules.timed("second_view"):
                     if second is None:  # once per trial, of the scene as observed
                         reset(sim)
-                        uncertain = first_conf.uncertain_facts if first_conf is not None else ()
-                        second = take_second_view(sim, cfg, spec.seed, scene_json, uncertain, folder, folder_rel)
+                        second = take_second_view(sim, cfg, spec.seed, scene_json, first_conf.uncertain_facts,
+                                                  folder, folder_rel)
                     scene_json, admitted, real_ids = dict(second.scene), second.admitted, set(second.real_ids)
                     scene = scene_from_json(scene_json, str(scene_json["scene_id"]))
                     admitted_atoms = list(admitted.atoms())
                     made = decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config, arms,
                                   modules)
-                second_json = {**second.to_json(), "first": None if first_conf is None else first_conf.to_json(),
+                second_json = {**second.to_json(), "first": first_conf.to_json(),
                                "outcome": None if made.confidence is None else made.confidence.outcome}
-            assert made is not None  # planned on the first view, or (always) on the fused one
             screening, decision, feasibility, flags = made.screening, made.decision, made.feasibility, made.flags
             conf, plan = made.confidence, made.plan_json  # the record's form (made.plan: the typed Plan)
             execution: ExecutionJson
