@@ -52,6 +52,8 @@ class Row:
             embedded model ends none of their trials with a valid plan, so there is no decision to re-plan).
         loop: ``single`` (the paper's single-shot protocol: one plan, executed open loop) or ``closed``
             (look again after every push and revise, ``campaign --loop closed``; the ``asp-closed-*`` rows).
+        second_view: None (the paper's one look) or ``always`` (``campaign --second-view always``: every
+            trial looks a second time, 0.12 m along the row, before deciding; the ``*-sgg-always`` rows).
     """
 
     key: str
@@ -63,6 +65,7 @@ class Row:
     robot: str | None = None
     oracle: bool = True
     loop: str = "single"
+    second_view: str | None = None
 
     @property
     def kind(self) -> str:
@@ -80,6 +83,10 @@ def all_rows(quick: bool = False) -> tuple[Row, ...]:
         for label in ("rules", "asp"):
             rows.append(Row(f"{label}-{short}", label, f"rules-asp_{short}", ("--planner", "rules,asp"), spec,
                             n(label)))
+    # the shipped model with a second look before every decision (docs/perception.md "Two views")
+    for label in ("rules", "asp"):
+        rows.append(Row(f"{label}-sgg-always", label, "rules-asp_sgg-always", ("--planner", "rules,asp"), "sgg",
+                        n(label), second_view="always"))
     for label in ("rules", "asp"):
         rows.append(Row(f"{label}-rby1", label, "rules-asp_rby1", ("--planner", "rules,asp"), "gt", n(label),
                         robot=RBY1_URDF))
@@ -87,6 +94,8 @@ def all_rows(quick: bool = False) -> tuple[Row, ...]:
     for short, spec, robot in (("gt", "gt", None), ("sgg", "sgg", None), ("rby1", "gt", RBY1_URDF)):
         rows.append(Row(f"asp-closed-{short}", "asp", f"asp-closed_{short}", ("--planner", "asp"), spec, n("asp"),
                         robot=robot, loop="closed"))
+    rows.append(Row("asp-closed-sgg-always", "asp", "asp-closed_sgg-always", ("--planner", "asp"), "sgg", n("asp"),
+                    loop="closed", second_view="always"))
     for decoding in ("choices", "free"):
         for short, spec in PERCEPTIONS:
             rows.append(Row(f"llm-{decoding}-{short}", f"llm-{decoding}", f"llm-{decoding}_{short}",
@@ -146,6 +155,8 @@ def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list
         argv += ["--robot", row.robot]
     if row.loop != "single":  # closed-loop defaults: ranked, --aim access; withdraw: approach when no push is left
         argv += ["--loop", row.loop, "--at-max-pushes", CLOSED_AT_MAX_PUSHES]
+    if row.second_view is not None:
+        argv += ["--second-view", row.second_view]
     return argv
 
 

@@ -87,7 +87,7 @@ def test_paths_are_relative_to_the_current_directory(tmp_path: Path, monkeypatch
 def test_closed_loop_rows_run_asp_with_loop_closed_beside_the_single_shot_rows(tmp_path: Path) -> None:
     rows = all_rows()
     closed = {r.key: r for r in rows if r.loop == "closed"}
-    assert set(closed) == {"asp-closed-gt", "asp-closed-sgg", "asp-closed-rby1"}
+    assert set(closed) == {"asp-closed-gt", "asp-closed-sgg", "asp-closed-rby1", "asp-closed-sgg-always"}
     assert closed["asp-closed-rby1"].robot and closed["asp-closed-sgg"].perception == "sgg"
     argv = campaign_argv(closed["asp-closed-gt"], rows, tmp_path, Settings())
     assert argv[argv.index("--loop") + 1] == "closed" and argv[argv.index("--planner") + 1] == "asp"
@@ -95,6 +95,20 @@ def test_closed_loop_rows_run_asp_with_loop_closed_beside_the_single_shot_rows(t
     assert argv[argv.index("--out") + 1] == str(tmp_path / "asp-closed_gt")
     single = campaign_argv(next(r for r in rows if r.key == "asp-gt"), rows, tmp_path, Settings())
     assert "--loop" not in single and "--at-max-pushes" not in single  # the paper's single shot
+
+
+def test_always_rows_look_twice_under_sgg_in_their_own_campaign(tmp_path: Path) -> None:
+    rows = all_rows()
+    always = {r.key: r for r in rows if r.second_view is not None}
+    assert set(always) == {"rules-sgg-always", "asp-sgg-always", "asp-closed-sgg-always"}
+    assert {r.perception for r in always.values()} == {"sgg"}
+    closed = campaign_argv(always["asp-closed-sgg-always"], rows, tmp_path, Settings())
+    assert closed[closed.index("--second-view") + 1] == "always" and closed[closed.index("--loop") + 1] == "closed"
+    argv = campaign_argv(always["asp-sgg-always"], rows, tmp_path, Settings())
+    assert argv[argv.index("--second-view") + 1] == "always" and argv[argv.index("--planner") + 1] == "rules,asp"
+    assert argv[argv.index("--out") + 1] == str(tmp_path / "rules-asp_sgg-always")  # not the one-look folder
+    one_look = campaign_argv(next(r for r in rows if r.key == "asp-sgg"), rows, tmp_path, Settings())
+    assert "--second-view" not in one_look  # the paper looks once
 
 
 def test_new_records_come_from_the_log_or_the_campaigns_closing_line() -> None:
