@@ -127,13 +127,14 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
                     else set(second.real_ids) if second is not None
                     else {int(o["id"]) for o in predicted["objects"] if "gt_id" in o})
         reference = reference_json(sim.labels)
-        first_view = (scene_json, scene, admitted, admitted_atoms, real_ids)
+        # what every planner plans on: the first view, or (--second-view always) the fused scene
+        observed = (scene_json, scene, admitted, admitted_atoms, real_ids)
         records: list[TrialJson] = []
         joints: dict[str, JointRecorder | None] = {}  # --bag: each planner's arm joints while its plan ran
         for pspec in planners:
             t_planner = time.perf_counter()
             modules = shared.copy()
-            scene_json, scene, admitted, admitted_atoms, real_ids = first_view
+            scene_json, scene, admitted, admitted_atoms, real_ids = observed
             made = decide(pspec, cfg, spec.seed, admitted, scene, rules, verifier, exec_config, arms, modules,
                           baseline=(trace, baseline_plan))  # Algorithm 1 solved once per trial
             second_json: SecondViewBlockJson | None = None
@@ -207,8 +208,8 @@ def run_trial(spec: TrialSpec, cfg: TrialConfig, planners: Sequence[PlannerSpec]
         if cfg.bag and image_path is not None:  # --bag: the trial as ROS 2 recordings, trials/<pair>/bag/
             from agrilogic.ros.trial_bag import write_trial_bags
 
-            write_trial_bags(image_path.parent, sim.obs.rgb, sim.obs.depth_m, gt_graph["camera"], first_view[0],
-                             first_view[2].to_asp(), records, joints)
+            write_trial_bags(image_path.parent, sim.obs.rgb, sim.obs.depth_m, gt_graph["camera"], observed[0],
+                             observed[2].to_asp(), records, joints)
         return records
     finally:
         sim.close()

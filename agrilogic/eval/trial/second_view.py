@@ -105,7 +105,7 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
     """Render and perceive the second view of ``sim`` (as observed: call before any arm moves) and
     fuse it into ``scene`` (the first view's perceived scene)."""
     t0 = time.perf_counter()
-    first_depth_m = sim.obs.depth_m  # the first view's (the look below renders another)
+    first_depth_m = sim.obs.depth_m  # the first view's depth (the look below renders a frame of its own)
     offset = camera_offset(scene, uncertain)
     view = look(sim, cfg, seed, None if folder is None else folder / IMAGE_NAME,
                 None if rel is None else f"{rel}/{IMAGE_NAME}", offset)
