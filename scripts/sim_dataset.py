@@ -1,9 +1,11 @@
 """Render the simulated-canopy training set of the shipped ``sim-motifs`` model.
 
-Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/sim_dataset.py --out runs/sim [--scenes 240]``
+Usage: ``MUJOCO_GL=egl .venv/bin/python scripts/sim_dataset.py --out runs/sim [--scenes 240]
+[--first-seed 900000] [--scenarios a,b,...]``
 
 Scene k (0-based) uses seed ``first_seed + k`` (default 900000, far from the campaign's trial
-seeds ``seed * 100000 + index`` for campaign seeds 0-8), cycles through every scenario, and is
+seeds ``seed * 100000 + index`` for campaign seeds 0-8), cycles through every scenario (or the
+ones ``--scenarios`` names, in the order given), and is
 rendered the way a campaign renders it: two in three with the robot's arms in the scene
 (``--arms robot`` with the embedded model), at 640x360, every third at 320x180 with the proxy
 arms. Existing bundles are skipped, so an interrupted run resumes where it stopped. Only the
@@ -25,6 +27,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", required=True, help="folder of scene bundles to write")
     ap.add_argument("--scenes", type=int, default=240)
     ap.add_argument("--first-seed", type=int, default=900000)
+    ap.add_argument("--scenarios", default=None,
+                    help="comma-separated scenario names to cycle through (default: every scenario, sorted)")
     args = ap.parse_args(argv)
 
     from agrilogic.sim.bundle import build_scene, write_bundle
@@ -33,7 +37,12 @@ def main(argv: list[str] | None = None) -> int:
     from agrilogic.sim.situations import UnplantableDraw
 
     arms = load_arms(None, 0)
-    names = sorted(SCENARIOS)
+    names = sorted(SCENARIOS) if args.scenarios is None else [n.strip() for n in args.scenarios.split(",") if n.strip()]
+    unknown = [n for n in names if n not in SCENARIOS]
+    if unknown or not names:
+        print(f"sim_dataset: error: unknown scenario(s) {', '.join(unknown) or '(none given)'}; "
+              f"known: {', '.join(sorted(SCENARIOS))}", file=sys.stderr)
+        return 2
     out = Path(args.out)
     start = time.time()
     for k in range(args.scenes):

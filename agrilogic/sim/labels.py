@@ -20,7 +20,12 @@ order whose reference plan (push each flexible occluder with the secondary arm, 
 approach with the primary arm) the gate accepts on the ground-truth scene (at most
 ``MAX_SCREENED`` candidates are screened); the labels say
 how many candidates were tried and whether the chosen one is feasible. Without a gate the
-first candidate is the target (``reference_feasible`` is None).
+first candidate is the target (``reference_feasible`` is None). ``reference_push_tier`` is how
+the gate's kept push of the accepted reference plan is ranked (motion/clearing.py
+``clearance_tier``: 0 an edge start predicted to clear, 1 a start inside the leaf's box
+predicted to clear, 2 predicted not to clear; the worst over the plan's pushes; None without a
+push or a gate): ``campaign --cart push`` parks the cart for a better one
+(agrilogic/eval/trial/observe.py).
 Cooperation (Eq. (31)), rule ``access`` (:data:`COOPERATION_RULE`): the chosen target is
 ``occluded`` by a leaf (flexible) *and* the approach alone would not give access: the
 success rule's access-ray test from the approach pose, on the canopy as drawn
@@ -47,9 +52,11 @@ from agrilogic.sim.canopy import Canopy
 from agrilogic.sim.executable import default_push_m, look_scene
 from agrilogic.sim.ground_truth import graph_records
 from agrilogic.solver.ruleset import packaged_dir
+from motion.clearing import clearance_tier
 
 if TYPE_CHECKING:
     from motion.feasibility import FeasibilityGate
+    from motion.report import FeasibilityReport
 
 SHEET_FILES = ("agronomy.lp", "reference.lp")
 MAX_SCREENED = 8  # candidates screened by the gate at most, in rank order
@@ -195,6 +202,7 @@ def reference_labels(graph: Mapping[str, object], canopy: Canopy,
     target: int | None = ranked[0] if ranked else None
     feasible: bool | None = None
     tried, codes = 0, []
+    push_tier: int | None = None
     if gate is not None and ranked:
         feasible = False
         scene = look_scene(graph)
@@ -203,7 +211,7 @@ def reference_labels(graph: Mapping[str, object], canopy: Canopy,
             pushed = occluding(cand, "flexible") if cand in coop else []
             report = gate.screen_plan(reference_plan(task, cand, pushed), scene)
             if report.feasible:
-                target, feasible = cand, True
+                target, feasible, push_tier = cand, True, worst_push_tier(report)
                 break
             codes.append(sorted({v.code for v in report.violations if v.is_error}))
         if not feasible:
@@ -226,4 +234,13 @@ def reference_labels(graph: Mapping[str, object], canopy: Canopy,
         "reference_feasible": feasible,
         "candidates_tried": tried,
         "infeasible_candidates": codes,
+        "reference_push_tier": push_tier,
     }
+
+
+def worst_push_tier(report: FeasibilityReport) -> int | None:
+    """The worst ``clearance_tier`` (motion/clearing.py) of the pushes ``report`` kept; None: no push."""
+    tiers = [clearance_tier(a.push_candidate, float("nan") if a.predicted_clearance is None
+                            else float(a.predicted_clearance))
+             for a in report.actions if a.primitive == "push" and a.push_candidate is not None]
+    return max(tiers) if tiers else None

@@ -70,3 +70,28 @@ def test_a_seed_with_no_plantable_variant_is_one_line_exit_2(monkeypatch: pytest
     err = capsys.readouterr().err
     assert tried == list(range(16)) and not written
     assert err.count("\n") == 1 and "no canopy variant could be planted" in err
+
+
+def test_scenarios_cycle_in_the_order_given(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    import agrilogic.sim.bundle as bundle
+
+    _fake(monkeypatch, unplantable=set())
+    drawn: dict[int, str] = {}
+    inner = bundle.build_scene
+
+    def build_scene(seed: int, scenario: str, *a: Any, **k: Any) -> _Scene:
+        drawn[seed] = scenario
+        return inner(seed, scenario, *a, **k)
+
+    monkeypatch.setattr(bundle, "build_scene", build_scene)
+    picked = "ripe_leaf_occluded,dense_unripe_occluded"
+    assert _load().main(["--out", str(tmp_path), "--scenes", "3", "--scenarios", picked, "--first-seed", "5"]) == 0
+    assert drawn == {5: "ripe_leaf_occluded", 6: "dense_unripe_occluded", 7: "ripe_leaf_occluded"}
+
+def test_an_unknown_scenario_is_one_line_exit_2(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    tried, written = _fake(monkeypatch, unplantable=set())
+    assert _load().main(["--out", str(tmp_path), "--scenes", "1", "--scenarios", "ripe_free,tomato_rain"]) == 2
+    err = capsys.readouterr().err
+    assert not tried and not written
+    assert err.count("\n") == 1 and "unknown scenario(s) tomato_rain" in err

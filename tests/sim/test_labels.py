@@ -42,6 +42,7 @@ class _Verdict:
     def __init__(self, ok: bool) -> None:
         self.feasible = ok
         self.violations = () if ok else (_Unreachable(),)
+        self.actions = ()  # no screened push: reference_push_tier None
 
 
 class _Unreachable:
@@ -74,6 +75,7 @@ def test_feasibility_aware_label_takes_the_next_candidate_when_the_first_is_out_
     assert lab["target_id"] == second and lab["reference_feasible"] is True
     assert lab["candidates_tried"] == 2 and lab["infeasible_candidates"] == [["ik_unreachable"]]
     assert gate.plans[0].actions[-1] == Action("approach", "primary", first)
+    assert plain["reference_push_tier"] is None and lab["reference_push_tier"] is None
     none = reference_labels(sim.graph, sim.canopy, gate=_GateRejecting(set(plain["candidates"])))
     assert none["reference_feasible"] is False and none["target_id"] == first
 
@@ -163,3 +165,27 @@ def test_gate_screens_the_approach_alone_for_a_target_whose_approach_is_clear() 
         sim.close()
     assert lab["cooperation"] is False and lab["cooperation_occlusion"] is True
     assert [a.primitive for a in gate.plans[0].actions] == ["approach"]
+
+
+def test_worst_push_tier_ranks_the_kept_pushes_by_motion_clearing() -> None:
+    """An edge start predicted to clear is tier 0, a blade start 1, a push predicted not to clear 2
+    (motion/clearing.py clearance_tier); a plan ranks by its worst push; no push is None."""
+    from types import SimpleNamespace
+
+    from agrilogic.sim.labels import worst_push_tier
+    from motion.screening import ActionResult
+
+    def push(name: str | None, predicted: float | None) -> ActionResult:
+        return ActionResult(1, "push", "secondary", "left", 7, push_candidate=name, predicted_clearance=predicted)
+
+    approach = ActionResult(2, "approach", "primary", "right", 3)
+
+    def tier(*actions: ActionResult) -> int | None:
+        return worst_push_tier(SimpleNamespace(actions=actions))  # type: ignore[arg-type]
+
+    assert tier(push("away", 0.8), approach) == 0
+    assert tier(push("away_blade", 0.8), approach) == 1
+    assert tier(push("side_away", 0.8)) == 2  # sideways edge starts are calibrated near zero
+    assert tier(push("away", None)) == 2  # no prediction: not predicted to clear
+    assert tier(push("away", 0.8), push("up_blade", 0.9)) == 1
+    assert tier(approach) is None and tier(push(None, None)) is None

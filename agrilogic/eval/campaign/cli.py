@@ -93,6 +93,11 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                         "calibrated on logged pushes, edge starts first, and "
                         "the other arm pushes when the kept push is not an edge start predicted to clear; "
                         "motion/clearing.py)")
+    g.add_argument("--cart", choices=("reach", "push"), default="reach",
+                   help="where the cart stops (agrilogic/sim/placement.py): reach (default) moves it from the "
+                        "default stop only when the reference target is out of the arms' reach; push also moves it "
+                        "in a trial whose reference push would start inside the leaf's box or is predicted not to "
+                        "clear, to the first stop where the push ranks better (needs --arms robot)")
     g.add_argument("--tool-tilts", type=tool_tilts, default=None, metavar="DEG[,DEG]", help=TILTS_HELP)
     g.add_argument("--loop", choices=("single", "closed"), default="single",
                    help="single (default): the paper's protocol, one plan executed open loop; closed: after "

@@ -64,12 +64,21 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
     trial = TrialConfig(perception=perception, mix=args.mix, width=args.width,
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
                         push_direction=push_direction_for(str(getattr(args, "loop", "single")), args.push_direction),
-                        tool_tilts_deg=args.tool_tilts,
+                        tool_tilts_deg=args.tool_tilts, cart=_cart(args),
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence,
                         **_second_view(args, perception),
                         relations=_relations(args, perception), **_loop(args, perception), bag=_bag(args))
     return Campaign(args.trials, _planners(args), trial, args.seed)
+
+
+def _cart(args: argparse.Namespace) -> str:
+    """--cart reach|push (agrilogic/eval/trial/observe.py): parking for a push needs the gate's push ranking."""
+    cart = str(getattr(args, "cart", "reach"))
+    if cart == "push" and getattr(args, "arms", "robot") != "robot":
+        raise InputError("--cart push", "parking the cart for a push needs the robot's arms and motion gate "
+                         "(--arms robot)")
+    return cart
 
 
 class _LoopOptions(TypedDict):

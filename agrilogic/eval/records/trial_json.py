@@ -100,6 +100,7 @@ class ConfigJson(TypedDict):
     max_pushes: NotRequired[int]
     at_max_pushes: NotRequired[str]  # written only when not "stop"
     aim: NotRequired[str]  # written only when not "none" (agrilogic/sim/aim.py)
+    cart: NotRequired[str]  # written only when not "reach" (agrilogic/eval/trial/observe.py)
     width: NotRequired[int]
     height: NotRequired[int]
     execute: NotRequired[bool]
@@ -136,6 +137,7 @@ class ReferenceJson(TypedDict):
     redraws_infeasible: NotRequired[int]
     placement: NotRequired[JsonValue]  # the kept cart stop (null: the default; agrilogic/sim/placement.py)
     placements_tried: NotRequired[int]
+    push_tier: NotRequired[int | None]  # the reference push's clearance tier (agrilogic/sim/labels.py)
     draws: NotRequired[list[JsonObject]]
 
 

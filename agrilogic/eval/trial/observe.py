@@ -25,7 +25,10 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Arms | None) -> SimScene:
     candidate fails the gate at the default cart stop, the cart stops of
     agrilogic/sim/placement.py are tried first (kept: the first stop where that candidate
     passes); else the default stop is kept if a later candidate passes, and the canopy is
-    re-drawn if none does; a variant whose row leaves no room for the scenario's planted
+    re-drawn if none does. With ``cfg.cart == "push"`` a scene whose reference plan passes but whose
+    push would start inside the leaf's box or is predicted not to clear (``reference_push_tier``
+    1 or 2, agrilogic/sim/labels.py) tries the same stops and keeps the first whose plan passes
+    with a better-ranked push, else the default stop. A variant whose row leaves no room for the scenario's planted
     situation (:class:`~agrilogic.sim.canopy.UnplantableDraw`) is re-drawn too, before it is
     rendered. ``labels["redraws"]`` counts the variants drawn before it,
     ``labels["placements_tried"]`` the cart stops tried over all variants, and
@@ -58,19 +61,27 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Arms | None) -> SimScene:
         kept = matches(scene) and scene.labels.get("reference_feasible") is not False
         draw: dict[str, object] = {"variant": variant, "why": why(scene), "stops": []}
         draws.append(draw)
-        if matches(scene) and arms is not None and (
-                scene.labels.get("reference_feasible") is False
-                or _count(scene.labels.get("candidates_tried", 1)) > 1):
-            # the sheet's first candidate fails the gate here: park the cart for it
+        first_fails = scene.labels.get("reference_feasible") is False or \
+            _count(scene.labels.get("candidates_tried", 1)) > 1
+        tier = _push_tier(scene.labels)
+        for_push = cfg.cart == "push" and not first_fails and tier is not None and tier > 0
+        if matches(scene) and arms is not None and (first_fails or for_push):
+            # the sheet's first candidate fails the gate here, or (--cart push) the reference's
+            # push would start inside the leaf's box or is predicted not to clear: park the cart
 
             def at_stop(p: tuple[float, float], v: int = variant) -> SimScene:
                 return build(v, p)
 
-            def first_feasible(s: SimScene) -> bool:
-                return matches(s) and s.labels.get("reference_feasible") is True and \
+            def first_feasible(s: SimScene, worst: int | None = tier, for_push: bool = for_push) -> bool:
+                ok = matches(s) and s.labels.get("reference_feasible") is True and \
                     _count(s.labels.get("candidates_tried", 0)) == 1
+                better = _push_tier(s.labels)
+                return ok and (not for_push or (better is not None and worst is not None and better < worst))
 
-            placed, stops = park_cart(scene, at_stop, first_feasible, arms.gate, why)
+            def why_stop(s: SimScene, for_push: bool = for_push) -> str:
+                return why(s) or (push_why(s.labels) if for_push else "")
+
+            placed, stops = park_cart(scene, at_stop, first_feasible, arms.gate, why_stop)
             placements += len(stops)
             draw["stops"] = [stop.to_json() for stop in stops]
             if placed is not None:
@@ -89,6 +100,21 @@ def observe(spec: TrialSpec, cfg: TrialConfig, arms: Arms | None) -> SimScene:
     scene.labels["placements_tried"] = int(placements)
     scene.labels["draws"] = draws
     return scene
+
+
+def push_why(labels: Mapping[str, object]) -> str:
+    """Why a cart stop whose reference plan passes the gate is not kept under ``--cart push``: its
+    push (``reference_push_tier``, agrilogic/sim/labels.py) is no better than the default stop's."""
+    tier = _push_tier(labels)
+    if tier is None:
+        return "no push in the reference plan here"
+    return {0: "the push is no better here", 1: "the push would start inside the leaf's box"}.get(
+        tier, "the push is predicted not to clear")
+
+
+def _push_tier(labels: Mapping[str, object]) -> int | None:
+    value = labels.get("reference_push_tier")
+    return None if value is None else _count(value)
 
 
 def why_unplantable(spec: TrialSpec, variant: int) -> str:

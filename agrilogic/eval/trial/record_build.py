@@ -121,6 +121,8 @@ def config_json(pspec: PlannerSpec, cfg: TrialConfig, spec: TrialSpec, arms: Arm
         out["at_max_pushes"] = cfg.at_max_pushes
     if cfg.aim != "none":
         out["aim"] = cfg.aim
+    if cfg.cart != "reach":
+        out["cart"] = cfg.cart
     out["tool_tilts_deg"] = None if arms is None else list(arms.gate.config.tool_tilts_deg)
     out["variant"] = variant
     return out
@@ -147,6 +149,8 @@ def reference_json(labels: Mapping[str, Any]) -> ReferenceJson:
             # and how many stops were tried over all variants
             "placement": labels.get("placement"),
             "placements_tried": int(labels.get("placements_tried", 0)),
+            # how the gate ranks the reference plan's push (motion/clearing.py clearance_tier; null: no push)
+            "push_tier": labels.get("reference_push_tier"),
             # every canopy variant drawn: why it was not kept ("" = kept) and the cart stops
             # tried for it, each with why it was not kept (agrilogic/eval/trial/observe.py)
             "draws": list(labels.get("draws", []))}

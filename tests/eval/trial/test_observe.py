@@ -81,3 +81,36 @@ def test_a_draw_with_no_room_for_the_planted_situation_is_re_drawn_and_recorded(
     assert first["why"].startswith("unplantable: no room on the central plant")
     assert kept == {"variant": 1, "why": "", "stops": []}
     assert r["scene"]["ground_truth"]["sim"]["variant"] == 1
+
+
+def test_cart_push_parks_for_a_push_that_ranks_better() -> None:
+    """ripe_leaf_occluded seed 3 with the embedded arms at 160x90: at the default stop the reference
+    plan passes the gate, but its push is predicted not to clear (clearance tier 2). Under
+    ``--cart reach`` the cart stays there; under ``--cart push`` it moves to the first stop whose
+    reference plan passes with a better-ranked push (here tier 1: a start inside the leaf's box
+    predicted to clear)."""
+    pytest.importorskip("pinocchio")
+    runs = {}
+    for cart in ("reach", "push"):
+        cfg = TrialConfig(perception="gt", arms="robot", execute=False, cart=cart, **SMALL)
+        (r,) = run_trial(spec("ripe_leaf_occluded", seed=3), cfg, [PlannerSpec("rules")])
+        record_validator()(r)
+        runs[cart] = r
+    reach, push = runs["reach"]["reference"], runs["push"]["reference"]
+    assert reach["cooperation"] and reach["feasible"] and reach["push_tier"] == 2
+    assert reach["placement"] is None and reach["draws"][-1]["stops"] == []
+    assert push["cooperation"] and push["feasible"] and push["push_tier"] == 1
+    kept = push["draws"][-1]["stops"][-1]
+    assert kept["kept"] and {k: v for k, v in kept.items() if k not in ("kept", "why")} == push["placement"]
+    assert runs["push"]["config"]["cart"] == "push" and "cart" not in runs["reach"]["config"]
+    # the stop moved the row, so the gate screened the planner's plan on another scene
+    assert runs["push"]["scene"]["ground_truth"]["sim"]["placement_m"] != [0.0, 0.0]
+
+
+def test_push_why_says_what_the_stop_lacked() -> None:
+    from agrilogic.eval.trial.observe import push_why
+
+    assert push_why({"reference_push_tier": None}) == "no push in the reference plan here"
+    assert push_why({"reference_push_tier": 1}) == "the push would start inside the leaf's box"
+    assert push_why({"reference_push_tier": 2}) == "the push is predicted not to clear"
+    assert push_why({"reference_push_tier": 0}) == "the push is no better here"
