@@ -86,6 +86,16 @@ def part_geoms(sim: SimScene, part: int) -> frozenset[int]:
     return frozenset(g for g, p in enumerate(sim.compiled.geom_part[:-1]) if int(p) == part)
 
 
+def object_part(scene: Scene, object_id: int) -> int | None:
+    """The canopy part behind the planned-on object ``object_id`` of ``scene``: None for a false
+    detection (its ``sim_part`` is None, agrilogic/sim/perceived.py) or an id the scene lacks."""
+    for o in scene.objects:
+        if o.id == object_id:
+            part = o.extras.get("sim_part")
+            return None if part is None else int(part)
+    return None
+
+
 def _centre(data: mujoco.MjData, geoms: frozenset[int]) -> np.ndarray | None:
     if not geoms:
         return None
@@ -134,8 +144,8 @@ def run_actions(sim: SimScene, ex: RobotServo, gate: PlanScreen, report: Feasibi
         assert res.path is not None and oid is not None  # a feasible action always has its path and object
         push = res.primitive == "push"
         if push:
-            geoms = part_geoms(sim, next((int(o.extras["sim_part"]) for o in scene.objects
-                                          if o.id == oid), 0))
+            pushed = object_part(scene, oid)  # None: a false detection, whose push meets no leaf
+            geoms = frozenset() if pushed is None else part_geoms(sim, pushed)
             before = check_access(sim, approach_p, part) \
                 if fruit and approach_p is not None else None
             centre0 = _centre(ex.data, geoms)

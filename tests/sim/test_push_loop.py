@@ -278,3 +278,28 @@ def test_at_max_pushes_withdraw_retraces_the_pushing_arm_before_the_approach(arm
     assert not np.allclose(seen["ex"].q("left"), seen["q0"]["left"], atol=0.02)  # still holding
     assert out.loop["extra_time_s"] > held.loop["extra_time_s"]
 
+
+
+def test_a_push_on_a_false_detection_runs_and_meets_no_leaf(arms: Arms) -> None:
+    """A plan from pixels may push a leaf the model saw where none is (its object has no ``sim_part``,
+    agrilogic/sim/perceived.py). The push runs where the gate screened it and the record says it
+    touched nothing; before, the loop read the missing part as ``int(None)`` and the campaign died."""
+    from agrilogic.sim.executable import look_scene
+    from agrilogic.sim.push_loop import object_part
+
+    sim = build_scene(5, "ripe_leaf_occluded", 320, 180, arms="robot", robot=arms.mjcf)
+    try:
+        plan = _labelled(sim)
+        pushed = plan.actions[0].object_id
+        graph = {**sim.graph, "objects": [{**o, "sim_part": None} if o["id"] == pushed else o
+                                          for o in sim.graph["objects"]]}
+        seen = look_scene(graph)
+        assert object_part(seen, pushed) is None and object_part(seen, 10_000) is None
+        assert object_part(look_scene(sim.graph), pushed) is not None
+        out = execute_plan(sim, plan, gate=arms.gate, scene=seen)
+    finally:
+        sim.close()
+    assert not out.aborted and len(out.pushes) == 1, out.to_json()
+    p = out.pushes[0]
+    assert p["contact_occluder"] is False and p["contact_occluder_steps"] == 0
+    assert p["occluder_displacement_m"] is None and p["tool_front_of_occluder_m"] is None
