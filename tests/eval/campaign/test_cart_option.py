@@ -4,38 +4,32 @@ robot's motion gate is one line; through the real command line, a bad value is o
 
 from __future__ import annotations
 
-import argparse
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.eval.campaign.cli import add_campaign_parser
-from agrilogic.eval.campaign.commands import campaign_from_args
 from agrilogic.eval.trial.spec import TrialConfig
 
-
-def _trial(tmp_path: Path, *argv: str) -> TrialConfig:
-    parser = argparse.ArgumentParser(prog="agrilogic")
-    add_campaign_parser(parser.add_subparsers(dest="command"))
-    return campaign_from_args(parser.parse_args(["campaign", "--out", str(tmp_path / "c"), *argv])).trial
+TrialFromArgs = Callable[..., TrialConfig]  # the trial_from_args fixture (conftest.py)
 
 
-def test_reach_is_the_default_and_keeps_the_run_definition(tmp_path: Path) -> None:
-    trial = _trial(tmp_path)
+def test_reach_is_the_default_and_keeps_the_run_definition(trial_from_args: TrialFromArgs) -> None:
+    trial = trial_from_args()
     assert trial.cart == "reach" and "cart" not in trial.to_json()
 
 
-def test_push_reaches_the_trial(tmp_path: Path) -> None:
-    trial = _trial(tmp_path, "--cart", "push")
+def test_push_reaches_the_trial(trial_from_args: TrialFromArgs) -> None:
+    trial = trial_from_args("--cart", "push")
     assert trial.cart == "push" and trial.to_json()["cart"] == "push"
 
 
-def test_push_without_the_robot_is_one_line(tmp_path: Path) -> None:
+def test_push_without_the_robot_is_one_line(trial_from_args: TrialFromArgs) -> None:
     with pytest.raises(InputError) as exc:
-        _trial(tmp_path, "--cart", "push", "--arms", "proxy")
+        trial_from_args("--cart", "push", "--arms", "proxy")
     assert exc.value.where == "--cart push" and "\n" not in exc.value.one_line()
     assert "--arms robot" in exc.value.one_line()
 

@@ -3,31 +3,24 @@ configuration; unusable combinations are one line (agrilogic/eval/campaign/comma
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
+from collections.abc import Callable
 
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.eval.campaign.cli import add_campaign_parser
-from agrilogic.eval.campaign.commands import campaign_from_args
 from agrilogic.eval.trial.spec import TrialConfig
 
-
-def _trial(tmp_path: Path, *argv: str) -> TrialConfig:
-    parser = argparse.ArgumentParser(prog="agrilogic")
-    add_campaign_parser(parser.add_subparsers(dest="command"))
-    return campaign_from_args(parser.parse_args(["campaign", "--out", str(tmp_path / "c"), *argv])).trial
+TrialFromArgs = Callable[..., TrialConfig]  # the trial_from_args fixture (conftest.py)
 
 
-def test_the_closed_loop_runs_under_the_scene_graph_model(tmp_path: Path) -> None:
-    trial = _trial(tmp_path, "--loop", "closed", "--perception", "sgg")
+def test_the_closed_loop_runs_under_the_scene_graph_model(trial_from_args: TrialFromArgs) -> None:
+    trial = trial_from_args("--loop", "closed", "--perception", "sgg")
     assert trial.loop == "closed" and trial.perception == "sgg"
 
 
-def test_second_view_reaches_the_trial_and_is_off_by_default(tmp_path: Path) -> None:
-    assert _trial(tmp_path).second_view is False and "second_view" not in _trial(tmp_path).to_json()
-    trial = _trial(tmp_path, "--perception", "sgg", "--confidence", "reobserve", "--second-view")
+def test_second_view_reaches_the_trial_and_is_off_by_default(trial_from_args: TrialFromArgs) -> None:
+    assert trial_from_args().second_view is False and "second_view" not in trial_from_args().to_json()
+    trial = trial_from_args("--perception", "sgg", "--confidence", "reobserve", "--second-view")
     assert trial.second_view is True and trial.to_json()["second_view"] is True
 
 
@@ -35,17 +28,17 @@ def test_second_view_reaches_the_trial_and_is_off_by_default(tmp_path: Path) -> 
     ("--perception", "sgg", "--second-view"),  # no --confidence: nothing is ever withheld
     ("--confidence", "reobserve", "--second-view"),  # ground truth is never uncertain
 ])
-def test_unusable_second_view_options_are_one_line(tmp_path: Path, argv: tuple[str, ...]) -> None:
+def test_unusable_second_view_options_are_one_line(trial_from_args: TrialFromArgs, argv: tuple[str, ...]) -> None:
     with pytest.raises(InputError) as exc:
-        _trial(tmp_path, *argv)
+        trial_from_args(*argv)
     assert exc.value.where == "--second-view" and "\n" not in exc.value.one_line()
 
 
-def test_second_view_always_needs_no_confidence_and_is_written_only_when_given(tmp_path: Path) -> None:
-    trial = _trial(tmp_path, "--perception", "sgg", "--second-view", "always")
+def test_second_view_always_needs_no_confidence_and_is_written_only_when_given(trial_from_args: TrialFromArgs) -> None:
+    trial = trial_from_args("--perception", "sgg", "--second-view", "always")
     assert trial.second_view is True and trial.second_view_when == "always"
     assert trial.to_json()["second_view_when"] == "always"
-    withheld = _trial(tmp_path, "--perception", "sgg", "--confidence", "reobserve", "--second-view")
+    withheld = trial_from_args("--perception", "sgg", "--confidence", "reobserve", "--second-view")
     assert withheld.second_view_when == "withheld" and "second_view_when" not in withheld.to_json()
 
 
@@ -55,7 +48,7 @@ def test_second_view_choices_are_the_trials() -> None:
     assert SECOND_VIEW_WHEN == WHEN
 
 
-def test_second_view_always_under_ground_truth_is_one_line(tmp_path: Path) -> None:
+def test_second_view_always_under_ground_truth_is_one_line(trial_from_args: TrialFromArgs) -> None:
     with pytest.raises(InputError) as exc:
-        _trial(tmp_path, "--second-view", "always")
+        trial_from_args("--second-view", "always")
     assert exc.value.where == "--second-view" and "sgg" in exc.value.one_line()
