@@ -54,6 +54,8 @@ class Row:
             (look again after every push and revise, ``campaign --loop closed``; the ``asp-closed-*`` rows).
         second_view: None (the paper's one look) or ``always`` (``campaign --second-view always``: every
             trial looks a second time, 0.12 m along the row, before deciding; the ``*-sgg-always`` rows).
+        cart: ``reach`` (the cart moves only for a target out of reach) or ``push`` (``campaign --cart push``:
+            also for a reference push the gate ranks poorly; the ``*-cart`` rows).
     """
 
     key: str
@@ -66,6 +68,7 @@ class Row:
     oracle: bool = True
     loop: str = "single"
     second_view: str | None = None
+    cart: str = "reach"
 
     @property
     def kind(self) -> str:
@@ -87,6 +90,11 @@ def all_rows(quick: bool = False) -> tuple[Row, ...]:
     for label in ("rules", "asp"):
         rows.append(Row(f"{label}-sgg-always", label, "rules-asp_sgg-always", ("--planner", "rules,asp"), "sgg",
                         n(label), second_view="always"))
+    # the cart parked for the push (docs/sim.md "Parking for the push"), on the ground truth and from pixels
+    for short, spec in (("gt", "gt"), ("sgg", "sgg")):
+        for label in ("rules", "asp"):
+            rows.append(Row(f"{label}-{short}-cart", label, f"rules-asp_{short}-cart", ("--planner", "rules,asp"),
+                            spec, n(label), cart="push"))
     for label in ("rules", "asp"):
         rows.append(Row(f"{label}-rby1", label, "rules-asp_rby1", ("--planner", "rules,asp"), "gt", n(label),
                         robot=RBY1_URDF))
@@ -157,6 +165,8 @@ def campaign_argv(row: Row, rows: Sequence[Row], out: Path, s: Settings) -> list
         argv += ["--loop", row.loop, "--at-max-pushes", CLOSED_AT_MAX_PUSHES]
     if row.second_view is not None:
         argv += ["--second-view", row.second_view]
+    if row.cart != "reach":
+        argv += ["--cart", row.cart]
     return argv
 
 

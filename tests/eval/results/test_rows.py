@@ -111,6 +111,18 @@ def test_always_rows_look_twice_under_sgg_in_their_own_campaign(tmp_path: Path) 
     assert "--second-view" not in one_look  # the paper looks once
 
 
+def test_cart_rows_park_for_the_push_in_their_own_campaign(tmp_path: Path) -> None:
+    rows = all_rows()
+    cart = {r.key: r for r in rows if r.cart != "reach"}
+    assert set(cart) == {"rules-gt-cart", "asp-gt-cart", "rules-sgg-cart", "asp-sgg-cart"}
+    argv = campaign_argv(cart["asp-gt-cart"], rows, tmp_path, Settings())
+    assert argv[argv.index("--cart") + 1] == "push" and argv[argv.index("--perception") + 1] == "gt"
+    assert argv[argv.index("--out") + 1] == str(tmp_path / "rules-asp_gt-cart")  # not the reach rows' folder
+    assert "--second-view" not in argv and "--loop" not in argv
+    for key in ("asp-gt", "asp-sgg", "asp-sgg-always", "asp-closed-gt"):
+        assert "--cart" not in campaign_argv(next(r for r in rows if r.key == key), rows, tmp_path, Settings())
+
+
 def test_new_records_come_from_the_log_or_the_campaigns_closing_line() -> None:
     assert new_records({"new_records": 7}) == 7
     tail = ["run/trials.jsonl: 12 new record(s), 188 already there, 200 in all (rules, asp) in 9.0 s",
