@@ -36,13 +36,13 @@ def main(argv: list[str] | None = None) -> int:
     from agrilogic.sim.robot_plan import load_arms
     from agrilogic.sim.situations import UnplantableDraw
 
-    arms = load_arms(None, 0)
     names = sorted(SCENARIOS) if args.scenarios is None else [n.strip() for n in args.scenarios.split(",") if n.strip()]
     unknown = [n for n in names if n not in SCENARIOS]
-    if unknown or not names:
+    if unknown or not names:  # before the robot model is loaded: a bad name costs nothing
         print(f"sim_dataset: error: unknown scenario(s) {', '.join(unknown) or '(none given)'}; "
               f"known: {', '.join(sorted(SCENARIOS))}", file=sys.stderr)
         return 2
+    arms = load_arms(None, 0)
     out = Path(args.out)
     start = time.time()
     for k in range(args.scenes):

@@ -74,7 +74,7 @@ class TrialConfig:
     second_view: bool = False  # a withheld decision looks again and plans on both views (trial/second_view.py)
     second_view_when: str = "withheld"  # withheld | always: every trial looks twice before deciding
     push_direction: str = "clearing"  # clearing | paper (Eq. 27): motion/clearing.py
-    cart: str = "reach"  # reach | push: also park a cooperative trial for a push predicted to clear (observe.py)
+    cart: str = "reach"  # reach | push: also park the cart where the reference push ranks better (observe.py)
     tool_tilts_deg: tuple[float, ...] | None = None  # None: the gate's default (motion/tilt.py)
     relations: str = "learned"  # learned | geometric | fused, under sgg (perception/relations)
     loop: str = "single"  # single (the paper's) | closed: a look after every push (agrilogic/sim/push_loop.py)
