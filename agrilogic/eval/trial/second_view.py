@@ -23,8 +23,10 @@ view's fruits that the first view missed (:data:`ALWAYS_ADDS`) and the second vi
 that name one of them (``second_relations="added"``, :func:`perception.views.fuse.fuse_views`). A
 fruit hidden behind a leaf in the first view comes in with what the second view saw of it, and
 with the ``occluded`` relations the first view's depth gives it (what hides it from the pose the
-arms work from, :func:`perception.views.occluded.first_view_occluded`), while the first view's own
-relations among the objects both saw stand as they were. The block's ``first`` is then null (no
+arms work from, :func:`perception.views.occluded.first_view_occluded`) and then with the box of what
+the first camera sees of it (:func:`perception.views.visible.first_view_box`: the rules rank
+thinning targets by visible box area), while the first view's own relations among the objects both
+saw stand as they were. The block's ``first`` is then null (no
 confidence check ran).
 """
 
@@ -46,6 +48,7 @@ from agrilogic.sim.bundle import SimScene
 from perception.relations.depth import DepthView
 from perception.views.fuse import Fusion, fuse_views
 from perception.views.occluded import first_view_occluded
+from perception.views.visible import first_view_box
 
 #: How far the camera moves for the second view [m], along its image x axis.
 OFFSET_M = 0.12
@@ -121,6 +124,12 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
                                          [n for _, n in fusion.added]):
             if (extra["subject"], extra["predicate"], extra["object"]) not in have:
                 fused["relations"].append(extra)
+        new_ids = {n for _, n in fusion.added}
+        for o in objects:  # then its box: what the first camera sees of it (visible.py)
+            if int(o["id"]) in new_ids and "depth" in o:
+                box = first_view_box(o["bbox"], float(o["depth"]), first_depth)
+                if box is not None:
+                    o["bbox"] = box
     # an added object's gt_id names the second view's ground truth: name the first view's instead
     # (the reference's), by the simulated part behind it; none when the first view did not see it
     first_gt = {int(o["sim_part"]): int(o["id"]) for o in sim.graph["objects"]}

@@ -3,6 +3,7 @@ the scene is rendered again and perceived, the graphs are fused and the planner 
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 from typing import Any
@@ -21,9 +22,10 @@ from agrilogic.confidence import ConfidenceOutcome  # noqa: E402
 from agrilogic.eval.records.log import record_from_json, record_validator  # noqa: E402
 from agrilogic.eval.trial.observe_view import render_view  # noqa: E402
 from agrilogic.eval.trial.run import run_trial  # noqa: E402
-from agrilogic.eval.trial.second_view import IMAGE_NAME, OFFSET_M, camera_offset  # noqa: E402
+from agrilogic.eval.trial.second_view import IMAGE_NAME, OFFSET_M, camera_offset, take_second_view  # noqa: E402
 from agrilogic.eval.trial.spec import PlannerSpec, TrialConfig, TrialSpec  # noqa: E402
 from agrilogic.sim.bundle import scene_from_canopy  # noqa: E402
+from perception.views.fuse import moved_object  # noqa: E402
 
 
 def _boxed(u_target: float, u_leaf: float) -> dict[str, Any]:
@@ -108,3 +110,30 @@ def test_always_looks_twice_before_deciding_and_plans_once_on_the_fused_scene(
     assert seen[0] == len(r["scene"]["predicted"]["objects"])  # ... on the fused scene's objects
     assert sv["first"] is None and sv["offset_m"] == [OFFSET_M, 0.0, 0.0]
     assert "second_view" in r["timing"]["modules"]
+
+
+def test_always_gives_a_fruit_only_the_second_view_saw_the_first_cameras_visible_box() -> None:
+    """The hand canopy's fruit, 57 % visible behind the leaf, left out of the first view's graph: the second
+    view finds it, and the fused scene boxes it as the first camera sees it (the ground truth's box of the
+    first view), not as the second camera's box carried into the first image, and keeps its leaf."""
+    sim = scene_from_canopy(hand_scene("leaf"), 160, 90)
+    try:
+        truth: dict[str, Any] = json.loads(json.dumps(sim.graph))
+        fruit = next(o for o in truth["objects"] if o["class"] == "fruit")
+        first = {**truth, "objects": [o for o in truth["objects"] if o["class"] != "fruit"],
+                 "relations": [r for r in truth["relations"] if fruit["id"] not in (r["subject"], r["object"])]}
+        cfg = TrialConfig(perception="gt", arms="proxy", width=160, height=90, second_view=True,
+                          second_view_when="always")
+        sv = take_second_view(sim, cfg, 0, first, [])
+    finally:
+        sim.close()
+    second: dict[str, Any] = json.loads(json.dumps(sv.view.graph))
+    seen = next(o for o in second["objects"] if o["class"] == "fruit")
+    carried = moved_object(seen, second["camera"], truth["camera"])
+    assert carried is not None
+    ((_, fused_id),) = sv.fusion.added
+    added = next(o for o in sv.scene["objects"] if o["id"] == fused_id)
+    assert added["bbox"] == [float(v) for v in fruit["bbox"]] != carried["bbox"]
+    leaf = next(o["id"] for o in sv.scene["objects"] if o["class"] == "leaf")
+    assert {"subject": fused_id, "predicate": "occluded", "object": leaf} in [
+        {k: r[k] for k in ("subject", "predicate", "object")} for r in sv.scene["relations"]]
