@@ -29,6 +29,7 @@ import json
 import os
 import sys
 import tempfile
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -67,6 +68,14 @@ def estimated_diameter_um(obj: dict[str, Any], fx_px: float) -> int:
     return round(max(x2 - x1, y2 - y1) * float(obj["depth"]) / fx_px * 1e6)
 
 
+@lru_cache(maxsize=1)
+def packaged_rules() -> Any:
+    """The packaged rules as they are, loaded once (the "area" runs of every scene share them)."""
+    from agrilogic.solver.ruleset import RuleSet
+
+    return RuleSet.load()
+
+
 def decide(scene: dict[str, Any], k_rel: int, tau_det: float, sizes: dict[int, int] | None,
            folder: Path) -> dict[str, tuple[str, int | None, bool]]:
     """Each planner's (task, target, cooperation) on ``scene``; with ``sizes``: the size-key variant."""
@@ -78,7 +87,7 @@ def decide(scene: dict[str, Any], k_rel: int, tau_det: float, sizes: dict[int, i
     from agrilogic.solver.ruleset import RuleSet
 
     facts = build_facts(scene_from_json(scene, "whatif"), AdmissionConfig(tau_det, k_rel))
-    rules = RuleSet.load() if sizes is None else RuleSet.load(replace=variant_files(folder, sizes))
+    rules = packaged_rules() if sizes is None else RuleSet.load(replace=variant_files(folder, sizes))
     out = {}
     for name, planner in (("rules", RulePlanner(rules)), ("asp", AspPlanner(rules))):
         plan = planner.plan(facts).plan
@@ -166,10 +175,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {key:15s} " + ", ".join(cells))
     for key in ("area", "size"):
         for planner in ("rules", "asp"):
-            cells = [r[f"{key}/{planner}"] for r in rows]
-            other = [c for c in cells if not c["agree"] and c["gt"][0] == c["sgg"][0] and c["gt"][1] != c["sgg"][1]]
-            seen = sum(c["gt"][1] in r["detected"] for r, c in zip(rows, cells, strict=True) if c in other)
-            print(f"  {key}/{planner}: another target in {len(other)} (the truth's target detected in {seen})")
+            picks = [r[f"{key}/{planner}"] for r in rows]
+            other = [c for c in picks if not c["agree"] and c["gt"][0] == c["sgg"][0] and c["gt"][1] != c["sgg"][1]]
+            found = sum(c["gt"][1] in r["detected"] for r, c in zip(rows, picks, strict=True) if c in other)
+            print(f"  {key}/{planner}: another target in {len(other)} (the truth's target detected in {found})")
     errs = sorted(abs(e) for r in rows for e in r["diameter_error"])
     if errs:
         print(f"  estimated diameter of the matched fruits: median |error| {errs[len(errs) // 2]:.3f}, "
