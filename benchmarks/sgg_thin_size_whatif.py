@@ -115,6 +115,9 @@ def main(argv: list[str] | None = None) -> int:
     if seeds is None:
         print(f"sgg_thin_size_whatif: --seeds must be FROM:TO with 0 <= FROM < TO, got {args.seeds!r}", file=sys.stderr)
         return 2
+    if args.k_rel is not None and args.k_rel < 0:
+        print(f"sgg_thin_size_whatif: --k-rel must be >= 0, got {args.k_rel}", file=sys.stderr)
+        return 2
     lo, hi = seeds
     os.environ.setdefault("MUJOCO_GL", "egl")
     from agrilogic.eval.trial.observe_view import perceive_view

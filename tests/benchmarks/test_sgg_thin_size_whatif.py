@@ -51,3 +51,9 @@ def test_a_bad_seed_range_is_one_line_and_exit_2(text: str, capsys: pytest.Captu
     assert ts.main([f"--seeds={text}"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--seeds" in err
+
+
+def test_a_negative_relation_budget_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    assert ts.main(["--seeds", "1:2", "--k-rel=-1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--k-rel" in err
