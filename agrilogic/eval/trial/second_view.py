@@ -26,8 +26,10 @@ with the ``occluded`` relations the first view's depth gives it (what hides it f
 arms work from, :func:`perception.views.occluded.first_view_occluded`) and then with the box of what
 the first camera sees of it (:func:`perception.views.visible.first_view_box`: the rules rank
 thinning targets by visible box area), while the first view's own relations among the objects both
-saw stand as they were. The block's ``first`` is then null (no
-confidence check ran).
+saw stand as they were. A first-view fruit that the second view adds again, because the first view
+measured it at its leaf's depth, is dropped for the added one
+(:func:`perception.views.duplicates.seen_twice`; the block's ``fusion.replaced``). The block's
+``first`` is then null (no confidence check ran).
 """
 
 from __future__ import annotations
@@ -43,9 +45,11 @@ from agrilogic.eval.trial.observe_view import View, look
 from agrilogic.eval.trial.spec import TrialConfig
 from agrilogic.facts import FactSet, build_facts
 from agrilogic.gates import AdmissionConfig
+from agrilogic.jsonio import JsonObject, JsonValue
 from agrilogic.scene import scene_from_json
 from agrilogic.sim.bundle import SimScene
 from perception.relations.depth import DepthView
+from perception.views.duplicates import seen_twice
 from perception.views.fuse import Fusion, fuse_views
 from perception.views.occluded import first_view_occluded
 from perception.views.visible import first_view_box
@@ -71,6 +75,8 @@ class SecondView:
         admitted: the fused scene's admitted FACTs (the trial's gates).
         real_ids: fused ids of objects with a simulated part behind them (not false detections).
         seconds: wall time of the render, perception, fusion and FACTs [s].
+        replaced: (first-view id, added id) of each fruit seen twice whose first-view detection was
+            dropped for the added one (``always`` only; :func:`perception.views.duplicates.seen_twice`).
     """
 
     view: View
@@ -78,6 +84,7 @@ class SecondView:
     admitted: FactSet
     real_ids: frozenset[int]
     seconds: float
+    replaced: tuple[tuple[int, int], ...] = ()
 
     @property
     def scene(self) -> Mapping[str, Any]:
@@ -85,7 +92,9 @@ class SecondView:
 
     def to_json(self) -> SecondViewJson:
         view = cast("ViewJson", self.view.to_json())  # observe_view.py (issue #26's file) types it dict[str, object]
-        return {**view, "fusion": self.fusion.to_json(), "seconds": round(self.seconds, 4),
+        replaced: list[JsonValue] = [{"first": g, "fused": f} for g, f in self.replaced]
+        fusion: JsonObject = {**self.fusion.to_json(), "replaced": replaced}
+        return {**view, "fusion": fusion, "seconds": round(self.seconds, 4),
                 "objects_fused": len(self.scene["objects"]), "relations_fused": len(self.scene["relations"])}
 
 
@@ -116,7 +125,15 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
     fusion = fuse_views(scene, view.graph, second_relations="added" if always else "all",
                         add_classes=ALWAYS_ADDS if always else None)
     fused = fusion.scene
-    if always:  # what hides an added fruit from the first pose, in the first view's own depth (occluded.py)
+    replaced: list[tuple[int, int]] = []
+    if always:
+        # one fruit seen twice: the first view's detection stood at its occluder's depth (duplicates.py);
+        # the added one, whose depth the second camera measured, takes its place
+        replaced = seen_twice(fused["objects"], [n for _, n in fusion.added])
+        gone = {g for g, _ in replaced}
+        fused["objects"][:] = [o for o in fused["objects"] if int(o["id"]) not in gone]
+        fused["relations"][:] = [r for r in fused["relations"] if r["subject"] not in gone and r["object"] not in gone]
+        # what hides an added fruit from the first pose, in the first view's own depth (occluded.py)
         first_depth = DepthView.from_camera(first_depth_m, scene["camera"])
         have = {(r["subject"], r["predicate"], r["object"]) for r in fused["relations"]}
         objects = fused["objects"]
@@ -143,7 +160,7 @@ def take_second_view(sim: SimScene, cfg: TrialConfig, seed: int, scene: Mapping[
     admitted = build_facts(scene_from_json(dict(fused), str(fused["scene_id"])),
                            AdmissionConfig(cfg.tau_det, cfg.effective_k_rel))
     real = frozenset(int(o["id"]) for o in fused["objects"] if o.get("sim_part") is not None)
-    return SecondView(view, fusion, admitted, real, time.perf_counter() - t0)
+    return SecondView(view, fusion, admitted, real, time.perf_counter() - t0, tuple(replaced))
 
 
 __all__ = ["ALWAYS_ADDS", "IMAGE_NAME", "OFFSET_M", "WHEN", "SecondView", "camera_offset", "take_second_view"]

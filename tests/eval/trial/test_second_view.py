@@ -137,3 +137,31 @@ def test_always_gives_a_fruit_only_the_second_view_saw_the_first_cameras_visible
     leaf = next(o["id"] for o in sv.scene["objects"] if o["class"] == "leaf")
     assert {"subject": fused_id, "predicate": "occluded", "object": leaf} in [
         {k: r[k] for k in ("subject", "predicate", "object")} for r in sv.scene["relations"]]
+
+
+def test_always_keeps_one_fruit_where_the_first_view_boxed_it_at_its_leafs_depth() -> None:
+    """The hand canopy's fruit (0.57 m), 57 % visible behind the leaf (0.50 m), as a first view that measured
+    it on the leaf: its depth and centre the leaf's, no `occluded`. The second view sees it at its own depth,
+    7 cm away, so the fusion adds it again; the added one takes the first one's place and gets the leaf."""
+    sim = scene_from_canopy(hand_scene("leaf"), 160, 90)
+    try:
+        truth: dict[str, Any] = json.loads(json.dumps(sim.graph))
+        fruit = next(o for o in truth["objects"] if o["class"] == "fruit")
+        leaf = next(o for o in truth["objects"] if o["class"] == "leaf")
+        scale = float(leaf["depth"]) / float(fruit["depth"])
+        on_leaf = {**fruit, "depth": leaf["depth"], "center_3d": [float(v) * scale for v in fruit["center_3d"]]}
+        first = {**truth, "objects": [on_leaf if o["id"] == fruit["id"] else o for o in truth["objects"]],
+                 "relations": [r for r in truth["relations"]
+                               if {r["subject"], r["object"]} != {fruit["id"], leaf["id"]}]}
+        cfg = TrialConfig(perception="gt", arms="proxy", width=160, height=90, second_view=True,
+                          second_view_when="always")
+        sv = take_second_view(sim, cfg, 0, first, [])
+    finally:
+        sim.close()
+    ((_, fused_id),) = sv.fusion.added
+    assert sv.replaced == ((fruit["id"], fused_id),)
+    fruits = [o["id"] for o in sv.scene["objects"] if o["class"] == "fruit"]
+    assert fruits == [fused_id]
+    rels = [(r["subject"], r["predicate"], r["object"]) for r in sv.scene["relations"]]
+    assert (fused_id, "occluded", leaf["id"]) in rels and all(fruit["id"] not in (s, o) for s, _, o in rels)
+    assert sv.to_json()["fusion"]["replaced"] == [{"first": fruit["id"], "fused": fused_id}]
