@@ -19,10 +19,14 @@ numpy only; the inputs are not changed.
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping, Sequence
-from typing import Any
+from collections.abc import Collection, Sequence
+from typing import TypedDict
 
 import numpy as np
+
+#: The keys :func:`seen_twice` reads of a fused scene's object (it has others; ``class`` is a keyword).
+DepthObjectJson = TypedDict("DepthObjectJson", {"id": int, "class": str, "bbox": list[float], "depth": float | None},
+                            total=False)
 
 #: The least IoU of the added fruit's carried box with the first-view fruit's box (one place in the image).
 SAME_BOX_IOU = 0.5
@@ -40,13 +44,18 @@ def _iou(a: Sequence[float], b: Sequence[float]) -> float:
     return float(iw * ih / union) if union > 0 else 0.0
 
 
-def _usable(o: Mapping[str, Any]) -> bool:
+def _placed(o: DepthObjectJson) -> tuple[int, str, list[float], float] | None:
+    """(id, class, box, depth [m]) of an object with a usable box and depth, else None."""
     box, depth = o.get("bbox"), o.get("depth")
-    return (isinstance(box, list) and len(box) == 4 and all(np.isfinite(float(v)) for v in box)
-            and depth is not None and np.isfinite(float(depth)) and float(depth) > 0.0)
+    if not (isinstance(box, list) and len(box) == 4) or depth is None:
+        return None
+    b, z = [float(v) for v in box], float(depth)
+    if not (all(np.isfinite(b)) and np.isfinite(z) and z > 0.0):
+        return None
+    return int(o.get("id", -1)), str(o.get("class", "")), b, z
 
 
-def seen_twice(objects: Sequence[Mapping[str, Any]], added: Collection[int]) -> list[tuple[int, int]]:
+def seen_twice(objects: Sequence[DepthObjectJson], added: Collection[int]) -> list[tuple[int, int]]:
     """(first-view fruit id, added fruit id) for every added fruit that is a first-view fruit seen
     at its occluder's depth (module docstring); each first-view fruit at most once, best overlap first.
 
@@ -55,22 +64,20 @@ def seen_twice(objects: Sequence[Mapping[str, Any]], added: Collection[int]) -> 
         added: ids of the objects only the second view saw.
     """
     new = {int(i) for i in added}
-    usable = [o for o in objects if _usable(o)]
-    fruits = [o for o in usable if o.get("class") == "fruit"]
-    leaves = [o for o in usable if o.get("class") == "leaf" and int(o["id"]) not in new]
+    placed = [p for p in (_placed(o) for o in objects) if p is not None]
+    fruits = [p for p in placed if p[1] == "fruit"]
+    leaves = [p for p in placed if p[1] == "leaf" and p[0] not in new]
     candidates = []
-    for f in fruits:
-        if int(f["id"]) not in new:
+    for f_id, _, f_box, z_f in fruits:
+        if f_id not in new:
             continue
-        for g in fruits:
-            if int(g["id"]) in new:
+        for g_id, _, g_box, z_g in fruits:
+            if g_id in new:
                 continue
-            iou = _iou(f["bbox"], g["bbox"])
-            z_g = float(g["depth"])
-            at_leaf = any(_iou(leaf["bbox"], g["bbox"]) > 0.0 and abs(float(leaf["depth"]) - z_g) <= LEAF_DEPTH_M
-                          for leaf in leaves)
-            if iou >= SAME_BOX_IOU and float(f["depth"]) - z_g > NEARER_M and at_leaf:
-                candidates.append((iou, int(g["id"]), int(f["id"])))
+            iou = _iou(f_box, g_box)
+            at_leaf = any(_iou(l_box, g_box) > 0.0 and abs(z_l - z_g) <= LEAF_DEPTH_M for _, _, l_box, z_l in leaves)
+            if iou >= SAME_BOX_IOU and z_f - z_g > NEARER_M and at_leaf:
+                candidates.append((iou, g_id, f_id))
     out: list[tuple[int, int]] = []
     used: set[int] = set()
     for _, g_id, f_id in sorted(candidates, key=lambda c: (-c[0], c[1], c[2])):
@@ -80,4 +87,4 @@ def seen_twice(objects: Sequence[Mapping[str, Any]], added: Collection[int]) -> 
     return sorted(out)
 
 
-__all__ = ["LEAF_DEPTH_M", "NEARER_M", "SAME_BOX_IOU", "seen_twice"]
+__all__ = ["LEAF_DEPTH_M", "NEARER_M", "SAME_BOX_IOU", "DepthObjectJson", "seen_twice"]
