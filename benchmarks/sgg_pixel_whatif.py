@@ -40,16 +40,11 @@ from pathlib import Path
 import numpy as np
 from pixel_classes import FRUIT, class_probs, load_net, render, score, train
 
+from perception.boxes import iou_matrix
+
 #: pixel colour class -> index in the model's colour vocabulary (red, green, yellow)
 TO_VOCAB = {0: 0, 1: 2, 2: 1}
 MIN_PX = 28  # GTConfig.min_visible_px at 640x360
-
-
-def _iou(box: np.ndarray, boxes: np.ndarray) -> np.ndarray:
-    iw = np.clip(np.minimum(box[2], boxes[:, 2]) - np.maximum(box[0], boxes[:, 0]), 0, None)
-    ih = np.clip(np.minimum(box[3], boxes[:, 3]) - np.maximum(box[1], boxes[:, 1]), 0, None)
-    union = (box[2] - box[0]) * (box[3] - box[1]) + (boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1]) - iw * ih
-    return np.asarray(iw * ih / np.maximum(union, 1e-9))
 
 
 def _box_slice(box: np.ndarray, shape: tuple[int, ...]) -> tuple[slice, slice]:
@@ -113,7 +108,7 @@ def fragments(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx: flo
         rows, cols = np.nonzero(part)
         box = np.array([sl[1].start + cols.min(), sl[0].start + rows.min(),
                         sl[1].start + cols.max() + 1, sl[0].start + rows.max() + 1], dtype=np.float64)
-        if len(found) and _iou(box, found).max() >= new_iou:
+        if len(found) and iou_matrix(box, found).max() >= new_iou:
             continue
         z_part = float(np.median(z[sl][part]))
         near = [box[0] <= b[2] + touch_px and b[0] <= box[2] + touch_px and box[1] <= b[3] + touch_px

@@ -24,6 +24,8 @@ from typing import TypedDict
 
 import numpy as np
 
+from perception.boxes import iou_matrix
+
 #: The keys :func:`seen_twice` reads of a fused scene's object (it has others; ``class`` is a keyword).
 DepthObjectJson = TypedDict("DepthObjectJson", {"id": int, "class": str, "bbox": list[float], "depth": float | None},
                             total=False)
@@ -35,13 +37,6 @@ NEARER_M = 0.03
 #: A detected leaf over the first-view fruit's box lies within this of its depth [m]: its depth is the
 #: leaf's (a leaf's depth is its box median; a tilted leaf spans a few centimetres).
 LEAF_DEPTH_M = 0.03
-
-
-def _iou(a: Sequence[float], b: Sequence[float]) -> float:
-    iw = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
-    ih = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
-    union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - iw * ih
-    return float(iw * ih / union) if union > 0 else 0.0
 
 
 def _placed(o: DepthObjectJson) -> tuple[int, str, list[float], float] | None:
@@ -65,19 +60,20 @@ def seen_twice(objects: Sequence[DepthObjectJson], added: Collection[int]) -> li
     """
     new = {int(i) for i in added}
     placed = [p for p in (_placed(o) for o in objects) if p is not None]
-    fruits = [p for p in placed if p[1] == "fruit"]
+    adds = [p for p in placed if p[1] == "fruit" and p[0] in new]
+    firsts = [p for p in placed if p[1] == "fruit" and p[0] not in new]
     leaves = [p for p in placed if p[1] == "leaf" and p[0] not in new]
-    candidates = []
-    for f_id, _, f_box, z_f in fruits:
-        if f_id not in new:
-            continue
-        for g_id, _, g_box, z_g in fruits:
-            if g_id in new:
-                continue
-            iou = _iou(f_box, g_box)
-            at_leaf = any(_iou(l_box, g_box) > 0.0 and abs(z_l - z_g) <= LEAF_DEPTH_M for _, _, l_box, z_l in leaves)
-            if iou >= SAME_BOX_IOU and z_f - z_g > NEARER_M and at_leaf:
-                candidates.append((iou, g_id, f_id))
+    if not adds or not firsts or not leaves:
+        return []
+    same_place = iou_matrix(np.array([p[2] for p in adds]), np.array([p[2] for p in firsts]))
+    z_first = np.array([p[3] for p in firsts])
+    # a first-view fruit at a leaf's depth: a detected leaf over its box within LEAF_DEPTH_M of it
+    over = iou_matrix(np.array([p[2] for p in leaves]), np.array([p[2] for p in firsts])) > 0.0
+    z_leaf = np.array([p[3] for p in leaves])
+    at_leaf = (over & (np.abs(z_leaf[:, None] - z_first[None, :]) <= LEAF_DEPTH_M)).any(axis=0)
+    candidates = [(float(same_place[i, j]), firsts[j][0], f[0])
+                  for i, f in enumerate(adds) for j in range(len(firsts))
+                  if same_place[i, j] >= SAME_BOX_IOU and f[3] - z_first[j] > NEARER_M and at_leaf[j]]
     out: list[tuple[int, int]] = []
     used: set[int] = set()
     for _, g_id, f_id in sorted(candidates, key=lambda c: (-c[0], c[1], c[2])):
