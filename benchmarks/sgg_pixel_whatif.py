@@ -12,20 +12,15 @@ on the frames of ``benchmarks/sgg_relations.py collect``:
   behind it. The rest are split into parts at depth jumps over 0.025 m; a part of at least the
   ground truth's 28 px (at 640x360) that overlaps no detected fruit (IoU < 0.3) and does not touch
   one at its depth (within 4 px and 0.02 m) is added, with its colour from the pixel classes.
-* ``instances``: as ``fragments``, but parts of at least 6 px are grouped first: a part joins the
-  group (or detected fruit) whose union box still fits one fruit (longer side at most 0.065 m at
-  its depth, the canopy's largest fruit is 0.06 m) and whose depth is within 0.03 m, largest parts
-  first. Groups joined to a detected fruit are dropped (``grow``: they widen its box); every other
-  group of at least 28 px is a new fruit.
-* ``leaves``: leaf pixels that no detected leaf explains (inside its box, from its front to 0.04 m
-  behind its median depth) are split at depth jumps; a part of at least 800 px that overlaps no
-  detected leaf at IoU 0.5 is a new leaf.
+* ``instances`` (``grow``: the parts a detected fruit takes widen its box), ``leaves`` and
+  ``objects`` (both): the hidden fruits and leaves of ``--pixel-objects``
+  (:mod:`perception.pixels.objects`, which says how parts are grouped and explained).
 * ``refine``: every detected fruit's box is cut to its fruit pixels at its depth (from the 20th
   percentile of their depth, 0.02 m in front to 0.04 m behind), the visible box of the rule sheet;
   ``refine-occluded`` cuts only the fruits the geometric source finds occluded.
 
-The appended detections have no learned pair scores, so the ``fused`` source (whose learned term
-then reads 0) gives them no relations: score the added objects with ``--sources geometric``.
+The appended detections have no learned pair scores; ``fused`` gives their pairs the geometric
+relations (perception/relations/source.py).
 
 Both write ``OUT/<pair>/raw.npz`` beside copies of the frame's files, so the decisions come from
 the real relation sources and planners: ``benchmarks/sgg_relations_decisions.py replan OUT GT_RUN``
@@ -53,37 +48,12 @@ import numpy as np
 from pixel_classes import FRUIT, class_probs, load_net, render, score, train
 
 from perception.boxes import iou_matrix
+from perception.pixels.net import LEAF
+from perception.pixels.objects import _box_slice, explained, hidden_fruits, hidden_leaves
 
 #: pixel colour class -> index in the model's colour vocabulary (red, green, yellow)
 TO_VOCAB = {0: 0, 1: 2, 2: 1}
 MIN_PX = 28  # GTConfig.min_visible_px at 640x360
-
-
-def _box_slice(box: np.ndarray, shape: tuple[int, ...]) -> tuple[slice, slice]:
-    c1, r1 = max(0, int(np.floor(box[0]))), max(0, int(np.floor(box[1])))
-    c2, r2 = min(shape[1], int(np.ceil(box[2]))), min(shape[0], int(np.ceil(box[3])))
-    return slice(r1, max(r1, r2)), slice(c1, max(c1, c2))
-
-
-def explained(fruit: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx: float,
-              grow: float = 1.15, pad_px: float = 3.0, band_m: float = 0.012) -> np.ndarray:
-    """(H, W) the fruit pixels the detected fruit boxes ``found`` explain (module docstring)."""
-    h, w = depth_m.shape
-    out = np.zeros((h, w), dtype=bool)
-    for x1, y1, x2, y2 in np.asarray(found, dtype=np.float64).reshape(-1, 4):
-        cx, cy = (x1 + x2) / 2, (y1 + y2) / 2
-        rx, ry = (x2 - x1) / 2 * grow + pad_px, (y2 - y1) / 2 * grow + pad_px
-        sl = _box_slice(np.array([cx - rx, cy - ry, cx + rx + 1, cy + ry + 1]), (h, w))
-        yy, xx = np.mgrid[sl]
-        ellipse = ((xx - cx) / max(rx, 1.0)) ** 2 + ((yy - cy) / max(ry, 1.0)) ** 2 <= 1.0
-        z = depth_m[sl]
-        mine = z[ellipse & fruit[sl] & (z > 0)]
-        if len(mine) == 0:
-            continue
-        front = float(np.percentile(mine, 10))
-        radius_m = max(x2 - x1, y2 - y1) / 2 * front / fx
-        out[sl] |= ellipse & fruit[sl] & (z >= front - band_m) & (z <= front + radius_m + band_m)
-    return out
 
 
 def fragments(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx: float, min_px: int = MIN_PX,
@@ -133,133 +103,6 @@ def fragments(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx: flo
     return out
 
 
-def _metric_box(box: np.ndarray, z_m: float, fx: float) -> float:
-    """The longer side of pixel box ``box`` in metres at depth ``z_m`` (Eq. 24)."""
-    return float(max(box[2] - box[0], box[3] - box[1])) * z_m / fx
-
-
-def instances(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx: float, min_px: int = MIN_PX,
-              part_px: int = 6, jump_m: float = 0.025, same_m: float = 0.03, diameter_m: float = 0.065,
-              new_iou: float = 0.3, grow: bool = False) -> tuple[list[tuple[list[float], float, int]],
-                                                                  dict[int, list[float]]]:
-    """Like ``fragments``, but the parts of one fruit become one fruit (module docstring, ``instances``).
-
-    The unexplained fruit pixels are split at depth jumps into parts of at least ``part_px``; a part
-    joins the group (or detected fruit) whose union box still fits one fruit (its longer side at most
-    ``diameter_m`` at the group's depth) and whose median depth is within ``same_m``, largest parts
-    first. A group joined to a detected fruit is dropped, or with ``grow`` widens that fruit's box
-    (returned by detection index); every other group of at least ``min_px`` pixels is a new fruit."""
-    from scipy import ndimage
-
-    z = np.asarray(depth_m, dtype=np.float64)
-    p_fruit = probs[list(FRUIT)].sum(axis=0)
-    fruit = (p_fruit > 0.5) & (z > 0)
-    found = np.asarray(found, dtype=np.float64).reshape(-1, 4)
-    free = fruit & ~explained(fruit, z, found, fx)
-    edge = np.zeros_like(free)
-    dx, dy = np.abs(np.diff(z, axis=1)) > jump_m, np.abs(np.diff(z, axis=0)) > jump_m
-    edge[:, 1:] |= dx
-    edge[:, :-1] |= dx
-    edge[1:] |= dy
-    edge[:-1] |= dy
-    labels, _ = ndimage.label(free & ~edge)
-    parts = []
-    for k, sl in enumerate(ndimage.find_objects(labels), 1):
-        if sl is None:
-            continue
-        part = labels[sl] == k
-        n = int(part.sum())
-        if n < part_px:
-            continue
-        rows, cols = np.nonzero(part)
-        box = np.array([sl[1].start + cols.min(), sl[0].start + rows.min(),
-                        sl[1].start + cols.max() + 1, sl[0].start + rows.max() + 1], dtype=np.float64)
-        colour = np.array([probs[c][sl][part].sum() for c in FRUIT])
-        parts.append((n, box, float(np.median(z[sl][part])), float(p_fruit[sl][part].sum()), colour))
-    # groups: [box, depth, pixels, fruit probability sum, colour sums, detection index or -1]
-    groups: list[list] = []
-    for d, b in enumerate(found):
-        sl = _box_slice(b, z.shape)
-        v = z[sl][fruit[sl]]
-        if len(v):
-            groups.append([b.copy(), float(np.median(v)), 0, 0.0, np.zeros(len(FRUIT)), d])
-    for n, box, zp, ps, colour in sorted(parts, key=lambda t: -t[0]):
-        best, best_area = None, np.inf
-        for g in groups:
-            u = np.array([min(box[0], g[0][0]), min(box[1], g[0][1]), max(box[2], g[0][2]), max(box[3], g[0][3])])
-            if abs(zp - g[1]) <= same_m and _metric_box(u, min(zp, g[1]), fx) <= diameter_m:
-                area = (u[2] - u[0]) * (u[3] - u[1])
-                if area < best_area:
-                    best, best_area = (g, u), area
-        if best is None:
-            groups.append([box, zp, n, ps, colour, -1])
-            continue
-        g, u = best
-        if g[5] < 0:
-            g[1] = (g[1] * g[2] + zp * n) / (g[2] + n)
-        g[0], g[2], g[3], g[4] = u, g[2] + n, g[3] + ps, g[4] + colour
-    new, grown = [], {}
-    for box, _, n, ps, colour, d in groups:
-        if d >= 0:
-            if grow and n > 0:
-                grown[d] = [float(v) for v in box]
-            continue
-        if n < min_px or (len(found) and iou_matrix(box, found).max() >= new_iou):
-            continue
-        new.append(([float(v) for v in box], ps / n, int(np.argmax(colour))))
-    return new, grown
-
-
-LEAF = 1  # the leaf class in CLASSES (pixel_classes.py) and in the model's vocabulary
-
-
-def leaves(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, min_px: int = 800, jump_m: float = 0.025,
-           band_m: float = 0.04, new_iou: float = 0.5) -> list[tuple[list[float], float]]:
-    """New leaves (box, mean leaf probability) from leaf pixels that no detected leaf explains.
-
-    A detected leaf explains the leaf pixels inside its box from its front (the 5th percentile of
-    their depths, less 0.01 m) to ``band_m`` behind their median: a leaf is a tilted surface, and a
-    second leaf farther behind in the same box is not explained (one box over both leaves, whose
-    median is the far leaf's, explains both). The rest are split at depth jumps over
-    ``jump_m``; a part of at least ``min_px`` pixels whose box overlaps no detected leaf at IoU
-    ``new_iou`` or more is added."""
-    from scipy import ndimage
-
-    z = np.asarray(depth_m, dtype=np.float64)
-    leaf = (probs[LEAF] > 0.5) & (z > 0)
-    found = np.asarray(found, dtype=np.float64).reshape(-1, 4)
-    free = leaf.copy()
-    for b in found:
-        sl = _box_slice(b, z.shape)
-        mine = leaf[sl]
-        if not mine.any():
-            continue
-        v = z[sl][mine]
-        lo, hi = float(np.percentile(v, 5)) - 0.01, float(np.median(v)) + band_m
-        free[sl] &= ~(mine & (z[sl] >= lo) & (z[sl] <= hi))
-    edge = np.zeros_like(free)
-    dx, dy = np.abs(np.diff(z, axis=1)) > jump_m, np.abs(np.diff(z, axis=0)) > jump_m
-    edge[:, 1:] |= dx
-    edge[:, :-1] |= dx
-    edge[1:] |= dy
-    edge[:-1] |= dy
-    labels, _ = ndimage.label(free & ~edge)
-    out = []
-    for k, sl in enumerate(ndimage.find_objects(labels), 1):
-        if sl is None:
-            continue
-        part = labels[sl] == k
-        if int(part.sum()) < min_px:
-            continue
-        rows, cols = np.nonzero(part)
-        box = np.array([sl[1].start + cols.min(), sl[0].start + rows.min(),
-                        sl[1].start + cols.max() + 1, sl[0].start + rows.max() + 1], dtype=np.float64)
-        if len(found) and iou_matrix(box, found).max() >= new_iou:
-            continue
-        out.append(([float(v) for v in box], float(probs[LEAF][sl][part].mean())))
-    return out
-
-
 def visible_box(box: np.ndarray, fruit: np.ndarray, depth_m: np.ndarray) -> list[float] | None:
     """``box`` cut to its fruit pixels at its depth (module docstring); None with fewer than 4."""
     sl = _box_slice(np.asarray(box, dtype=np.float64), depth_m.shape)
@@ -302,7 +145,7 @@ def apply(mode: str, data: Path, out: Path, model_path: Path, tau_det: float = 0
         probs = class_probs(net, np.asarray(Image.open(folder / "rgb.png").convert("RGB")), depth, fx)
         is_fruit = (raw["labels"] == 0) & (raw["scores"] >= tau_det)
         if mode in ("leaves", "objects"):
-            new_leaves = leaves(probs, depth, raw["boxes"][(raw["labels"] == LEAF) & (raw["scores"] >= tau_det)])
+            new_leaves = hidden_leaves(probs, depth, raw["boxes"][(raw["labels"] == LEAF) & (raw["scores"] >= tau_det)])
             n_new = len(new_leaves)
             raw["boxes"] = np.concatenate([raw["boxes"], np.array([b for b, _ in new_leaves]).reshape(-1, 4)])
             raw["labels"] = np.concatenate([raw["labels"], np.full(n_new, LEAF, dtype=raw["labels"].dtype)])
@@ -314,7 +157,7 @@ def apply(mode: str, data: Path, out: Path, model_path: Path, tau_det: float = 0
             if mode == "fragments":
                 new = fragments(probs, depth, raw["boxes"][is_fruit], fx)
             else:
-                new, grown = instances(probs, depth, raw["boxes"][is_fruit], fx, grow=mode == "grow")
+                new, grown = hidden_fruits(probs, depth, raw["boxes"][is_fruit], fx, grow=mode == "grow")
                 index = np.flatnonzero(is_fruit)
                 for d, box in grown.items():
                     raw["boxes"][index[d]] = box

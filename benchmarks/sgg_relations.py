@@ -7,7 +7,7 @@ Usage (``MUJOCO_GL=egl``, from the repository root):
   python benchmarks/sgg_relations.py collect GT_RUN DATA   # re-render each trial: rgb, depth, gt, raw model output
   python benchmarks/sgg_relations.py calibrate DATA [--write]   # fit perception/relations/fused.json on DATA
   python benchmarks/sgg_relations.py eval DATA [--json]
-  python benchmarks/sgg_relations.py latency DATA [--frames 8]   # SGDet + gates per image, each source
+  python benchmarks/sgg_relations.py latency DATA [--frames 8] [--pixel-objects MODEL]   # SGDet + gates per image
 
 GT_RUN is a ``campaign --perception gt`` run (its ``trials.jsonl`` names each trial's canopy:
 seed, scenario, variant, cart stop); ``collect`` rebuilds each trial's scene as the campaign did
@@ -229,8 +229,9 @@ def evaluate_sources(data: Path, sources: list[str], tau_det: float, as_json: bo
     return 0
 
 
-def latency(data: Path, frames: int, tau_det: float) -> int:
-    """SGDet + gates per image with each relation source: wall and process CPU time [s], one torch thread."""
+def latency(data: Path, frames: int, tau_det: float, pixel_objects: Path | None = None) -> int:
+    """SGDet + gates per image with each relation source: wall and process CPU time [s], one torch thread;
+    with ``pixel_objects`` (a pixel model) also ``fused`` with the objects it adds (``--pixel-objects``)."""
     import torch
 
     from agrilogic.gates import AdmissionConfig
@@ -245,12 +246,20 @@ def latency(data: Path, frames: int, tau_det: float) -> int:
     predictor = Predictor(model, AdmissionConfig(tau_det=tau_det), name=model_dir.name)  # the campaign's gates
     folders = sorted(p for p in data.iterdir() if (p / "raw.npz").is_file())[:frames]
     rows: dict[str, list[tuple[float, float]]] = {s: [] for s in ("learned", "geometric", "fused")}
+    pixels = None
+    if pixel_objects is not None:
+        from perception.pixels.net import load
+
+        pixels = load(pixel_objects)
+        rows["fused + pixel objects"] = []
     for folder in folders:
         gt = json.loads((folder / "gt.json").read_text(encoding="utf-8"))
         view = DepthView.from_camera(np.load(folder / "depth.npy"), gt["camera"])
         for source in rows:
             t0, c0 = time.perf_counter(), time.process_time()
-            predict_scene(predictor, folder / "rgb.png", str(gt["scene_id"]), source, view)
+            with_pixels = source == "fused + pixel objects"
+            predict_scene(predictor, folder / "rgb.png", str(gt["scene_id"]), "fused" if with_pixels else source,
+                          view, pixels if with_pixels else None)
             rows[source].append((time.perf_counter() - t0, time.process_time() - c0))
     print(f"{len(folders)} images 640x360, SGDet + gates, one torch thread; load average "
           f"{os.getloadavg()[0]:.1f} at the end")
@@ -283,11 +292,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("data", type=Path)
     p.add_argument("--frames", type=int, default=8)
     p.add_argument("--tau-det", type=float, default=0.5)
+    p.add_argument("--pixel-objects", type=Path, default=None, metavar="MODEL",
+                   help="also time fused with the objects a pixel model adds")
     args = ap.parse_args(argv)
     if args.cmd == "collect":
         return collect(args.run, args.data, args.limit)
     if args.cmd == "latency":
-        return latency(args.data, args.frames, args.tau_det)
+        return latency(args.data, args.frames, args.tau_det, args.pixel_objects)
     if args.cmd == "calibrate":
         return calibrate(args.data, args.write, args.tau_det, args.label or args.data.name)
     return evaluate_sources(args.data, args.sources.split(","), args.tau_det, args.json)

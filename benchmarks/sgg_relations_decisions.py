@@ -3,7 +3,6 @@
 Usage (``MUJOCO_GL=egl``, from the repository root; DATA from ``benchmarks/sgg_relations.py collect``):
 
   python benchmarks/sgg_relations_decisions.py replan DATA GT_RUN [--out FILE]   # without re-rendering
-  python benchmarks/sgg_relations_decisions.py replan DATA GT_RUN --sources fused-geo   # objects added to DATA
   python benchmarks/sgg_relations_decisions.py agree SGG_RUN GT_RUN   # two campaigns, also on identical frames
 
 ``replan`` re-plans every collected frame with each source (a campaign ``--perception sgg
@@ -81,35 +80,6 @@ def agreement(rows: list[dict[str, Any]]) -> tuple[int, int, list[int]]:
     return ok, len(rows), part
 
 
-FUSED_GEO = "fused-geo"  # fused where the learned head scored the pair, geometric elsewhere (added objects)
-
-
-def fused_or_geometric(pred: Any, view: Any, tau_det: float) -> Any:
-    """``pred`` with the fused source's relation on every pair the learned head scored and the
-    geometric source's on the others: detections appended to the model's output after the head ran
-    (``benchmarks/sgg_pixel_whatif.py``) have no learned scores, which ``fused`` reads as 0."""
-    from dataclasses import replace
-
-    from perception.graph import default_vocab
-    from perception.relations.source import apply_source
-
-    n, n_r = len(pred.labels), len(default_vocab().predicates)
-
-    def dense(p: Any) -> np.ndarray:
-        out = np.zeros((n, n, n_r))
-        pairs = np.asarray(p.rel_pairs, dtype=np.int64).reshape(-1, 2)
-        out[pairs[:, 0], pairs[:, 1]] = np.asarray(p.rel_scores).reshape(len(pairs), n_r)
-        return out
-
-    scored = np.zeros((n, n), bool)
-    pairs = np.asarray(pred.rel_pairs, dtype=np.int64).reshape(-1, 2)
-    scored[pairs[:, 0], pairs[:, 1]] = True
-    rows = np.where(scored[:, :, None], dense(apply_source(pred, "fused", view, tau_det)),
-                    dense(apply_source(pred, "geometric", view, tau_det)))
-    ii, jj = np.nonzero(rows.max(axis=-1) > 0.0)
-    return replace(pred, rel_pairs=np.stack([ii, jj], axis=1).reshape(-1, 2), rel_scores=rows[ii, jj].reshape(-1, n_r))
-
-
 def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: int, out: Path | None,
            transform: Any = None, quiet: bool = False) -> dict[tuple[str, str, str], dict[str, Any]]:
     """Decisions from each relation source on the collected frames, against the gt campaign's.
@@ -160,10 +130,7 @@ def replan(data: Path, gt_run: Path, sources: list[str], tau_det: float, k_rel: 
         for source in sources:
             if all((pair, source, label) in done for label in labels):
                 continue
-            if source == FUSED_GEO:
-                p2 = fused_or_geometric(pred, view, tau_det)
-            else:
-                p2 = apply_source(pred, source, view, tau_det)
+            p2 = apply_source(pred, source, view, tau_det)
             raw = scene_json(p2, vocab, image=f"{pair}/rgb.png")
             raw["width"], raw["height"] = view.shape[1], view.shape[0]
             scene = admit(scene_from_json(raw, pair, onto), gates, onto.relations).scene.to_json()
@@ -203,9 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("replan")
     p.add_argument("data", type=Path)
     p.add_argument("gt_run", type=Path)
-    p.add_argument("--sources", default="learned,geometric,fused",
-                   help=f"comma-separated relation sources; {FUSED_GEO}: fused on the pairs the learned head scored, "
-                        "geometric on the others")
+    p.add_argument("--sources", default="learned,geometric,fused")
     p.add_argument("--tau-det", type=float, default=0.5)
     p.add_argument("--k-rel", type=int, default=100)
     p.add_argument("--out", type=Path, default=None)

@@ -134,6 +134,10 @@ def add_sgg_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentP
                         "trials); geometric and fused need the depth image. Default: fused when there is one "
                         "(--depth and --camera, or IMAGE is a sim bundle's rgb.png beside its depth.npy and "
                         "scene.json), else learned; docs/perception.md")
+    p.add_argument("--pixel-objects", metavar="MODEL", default=None,
+                   help="add the hidden fruits and leaves that a per-pixel classifier finds and the detector "
+                        "missed, with relations from the depth image (MODEL from 'agrilogic sim pixel-model'; "
+                        "needs the depth image; docs/perception.md \"Objects from pixels\")")
     p.add_argument("--depth", metavar="FILE",
                    help="the depth image aligned with IMAGE: .npy in metres or 16-bit .png in millimetres "
                         "(default for a sim bundle's rgb.png: its depth.npy)")

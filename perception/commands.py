@@ -152,11 +152,22 @@ def cmd_predict(args: argparse.Namespace) -> int:
     from perception.model.predict import Predictor, load_model  # imports torch (the perception extra)
     from perception.relations.scene import predict_scene  # imports torch (the perception extra)
 
+    pixels = None
+    if getattr(args, "pixel_objects", None) is not None:
+        if args.relations == "learned":
+            raise InputError("--pixel-objects", "added objects get their relations from the depth image: give "
+                                                "--relations geometric or fused (the default with a depth image)")
+        if view is None:
+            raise InputError("--pixel-objects", "added objects are placed and related by the depth image: give "
+                                                "--depth and --camera (or a sim bundle's rgb.png)")
+        from perception.pixels.net import load as load_pixels
+
+        pixels = load_pixels(Path(args.pixel_objects))
     run = _run_dir(args.checkpoint)
     model, _ = load_model(run, args.weights, args.device)
     gates = AdmissionConfig(args.tau_det if args.tau_det is not None else model_tau_det(run), args.k_rel)
     scene_id = getattr(args, "scene_id", None) or bundle_scene_id(Path(args.image))
-    scene = predict_scene(Predictor(model, gates, name=run.name), args.image, scene_id, args.relations, view)
+    scene = predict_scene(Predictor(model, gates, name=run.name), args.image, scene_id, args.relations, view, pixels)
     text = json.dumps(scene, indent=1) + "\n"
     if args.out:
         Path(args.out).write_text(text, encoding="utf-8")

@@ -25,7 +25,7 @@ def _commands() -> ModuleType:
 def add_sim_parser(
     subparsers: argparse._SubParsersAction[argparse.ArgumentParser],
 ) -> argparse.ArgumentParser:
-    """Register ``sim scene|run|view`` on the main CLI's subparsers."""
+    """Register ``sim scene|run|pixel-model|view`` on the main CLI's subparsers."""
     sim = subparsers.add_parser("sim", help="the simulated tomato greenhouse (MuJoCo)")
     sub = sim.add_subparsers(dest="sim_command", required=True)
     p = sub.add_parser("scene", help="generate a canopy and write a scene bundle")
@@ -85,6 +85,19 @@ def add_sim_parser(
     p.add_argument("--depth-encoding", choices=("16UC1", "32FC1"), default="16UC1",
                    help="--bag's depth image: 16UC1 in mm (the RealSense convention, default) or 32FC1 in m")
     p.set_defaults(func=Lazy(_commands, "cmd_run"))
+    p = sub.add_parser("pixel-model", help="train the pixel classifier of --pixel-objects on simulated frames",
+                       description="Render every preset of the seeds FIRST..LAST-1 (the project's own simulated "
+                                   "canopies), label each pixel with its organ (background, leaf, stem, pedicel, "
+                                   "fruit by colour) and train the per-pixel classifier that --pixel-objects "
+                                   "uses (perception/pixels; about 5 min on 2 cores with the defaults).")
+    p.add_argument("out", metavar="MODEL", help="the model file to write (about 0.12 MB)")
+    p.add_argument("--seeds", default="5000:5017", metavar="FIRST:LAST",
+                   help="canopy seeds, LAST excluded (default 5000:5017: no campaign's seed)")
+    p.add_argument("--steps", type=int, default=600, help="training steps of twelve 128-px crops (default 600)")
+    p.add_argument("--train-seed", type=int, default=0, help="seed of the crops and initial weights (default 0)")
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=360)
+    p.set_defaults(func=Lazy(_commands, "cmd_pixel_model"))
     p = sub.add_parser("view", help="write a GIF of the bundle (and its last trial)")
     p.add_argument("bundle", metavar="SCENE_BUNDLE")
     p.add_argument("--out", default=None, help="GIF path (default SCENE_BUNDLE/view.gif)")

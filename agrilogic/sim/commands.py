@@ -13,6 +13,7 @@ import argparse
 import dataclasses
 import io
 import json
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -60,6 +61,27 @@ def cmd_scene(args: argparse.Namespace) -> int:
           f"cooperation={lab['cooperation']} target={lab['target_id']} "
           f"({len(scene.graph['objects'])} objects, "
           f"{len(scene.graph['relations'])} relations)")
+    return 0
+
+
+def cmd_pixel_model(args: argparse.Namespace) -> int:
+    from agrilogic.sim.pixel_frames import frames, parse_seeds
+    from perception.pixels import net
+
+    first, last = parse_seeds(args.seeds)
+    if args.steps < 1:
+        raise InputError("--steps", f"must be at least 1, got {args.steps}")
+    out = Path(args.out)
+    if out.is_dir():
+        raise InputError("--out", f"{out} is a folder; give the model file to write")
+    _headless()
+    t0 = time.perf_counter()
+    shown = list(frames(first, last, args.width, args.height, log=print))
+    print(f"{len(shown)} labelled frames in {time.perf_counter() - t0:.0f} s; training {args.steps} steps", flush=True)
+    model = net.train(shown, args.steps, seed=args.train_seed, log=lambda line: print(line, flush=True))
+    net.save(model, out)
+    print(f"{out}: pixel model ({len(shown)} frames of seeds {first}-{last - 1}, {args.steps} steps) "
+          f"in {time.perf_counter() - t0:.0f} s")
     return 0
 
 

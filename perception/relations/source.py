@@ -5,7 +5,9 @@
 * ``geometric``: every relation from the boxes and the aligned depth image
   (:mod:`perception.relations.geometric`); the learned head's scores are not used.
 * ``fused``: the learned scores and the geometric evidence combined by the calibrated model of
-  :mod:`perception.relations.fused`.
+  :mod:`perception.relations.fused`. A pair the learned head never scored (a detection added
+  after it ran: ``--pixel-objects``, :mod:`perception.pixels.objects`) takes the geometric
+  relation instead; "not scored" is not "scored 0".
 
 Only detections at or above the admission gate's ``tau_det`` take part in the geometry (lower
 ones are dropped by the gate anyway, Eq. 20, and would split the pixels of the objects they
@@ -58,6 +60,15 @@ def learned_matrix(pred: Prediction, n_r: int) -> np.ndarray:
     return out
 
 
+def scored_pairs(pred: Prediction) -> np.ndarray:
+    """(N, N) which ordered pairs the learned head scored."""
+    n = len(pred.labels)
+    out = np.zeros((n, n), dtype=bool)
+    pairs = np.asarray(pred.rel_pairs, dtype=np.int64).reshape(-1, 2)
+    out[pairs[:, 0], pairs[:, 1]] = True
+    return out
+
+
 def apply_source(pred: Prediction, source: str, view: DepthView | None, tau_det: float,
                  vocab: Vocab | None = None, weights: FusedWeights | None = None,
                  config: GeometricConfig = DEFAULT_CONFIG, image_hw: tuple[int, int] | None = None) -> Prediction:
@@ -90,6 +101,9 @@ def apply_source(pred: Prediction, source: str, view: DepthView | None, tau_det:
         fused = fused_scores(fused_probabilities(features(ev, learned, vocab.predicates, fruit, config),
                                                  vocab.predicates, w), [w.threshold_of(p) for p in vocab.predicates])
         rows = np.where(both[:, :, None], fused, learned)
+        unscored = both & ~scored_pairs(pred)
+        if unscored.any():
+            rows = np.where(unscored[:, :, None], first_held(holds(ev, vocab.predicates, config)), rows)
     keep = rows.max(axis=-1) > 0.0 if n else np.zeros((0, 0), bool)
     ii, jj = np.nonzero(keep)
     return replace(pred, rel_pairs=np.stack([ii, jj], axis=1).reshape(-1, 2), rel_scores=rows[ii, jj].reshape(-1, n_r))

@@ -69,58 +69,6 @@ def test_small_parts_are_not_fruits() -> None:
     assert pw.fragments(probs, depth, found, FX, min_px=10_000) == []
 
 
-def _split_by_stem() -> tuple[np.ndarray, np.ndarray]:
-    """The scene of ``_scene(0.52)`` with a stem at 0.40 m across the hidden fruit's visible half,
-    cutting it into two parts."""
-    probs, depth = _scene(0.52)
-    depth[:, 149:152] = 0.40
-    probs[:, :, 149:152] = 0.0
-    probs[2, :, 149:152] = 1.0  # stem
-    return probs, depth
-
-
-def test_the_parts_of_one_hidden_fruit_become_one_fruit() -> None:
-    probs, depth = _split_by_stem()
-    found = np.array([[32.0, 42.0, 69.0, 79.0]])
-    parts = pw.fragments(probs, depth, found, FX, min_px=10)
-    assert len(parts) == 2  # without grouping, the stem makes two fruits of one
-    new, grown = pw.instances(probs, depth, found, FX)
-    assert grown == {} and len(new) == 1
-    box, score, colour = new[0]
-    assert 142 <= box[0] <= 144 and 157 <= box[2] <= 159  # both parts (less the rim at the depth jump), one box
-    assert score == pytest.approx(1.0) and pc.CLASSES[pc.FRUIT[colour]] == "green"
-    # two fruits side by side are not one: no union wider than one fruit
-    assert len(pw.instances(probs, depth, found, FX, diameter_m=0.005)[0]) == 2
-
-
-def test_a_part_that_fits_a_detected_fruit_is_dropped_or_widens_its_box() -> None:
-    probs, depth = _scene(0.52)
-    short = np.array([[32.0, 42.0, 69.0, 62.0], [142.0, 42.0, 159.0, 79.0]])
-    new, grown = pw.instances(probs, depth, short, FX)
-    assert new == [] and grown == {}
-    new, grown = pw.instances(probs, depth, short, FX, grow=True)
-    assert new == [] and list(grown) == [0] and grown[0][3] >= 78  # the lower part joined detection 0
-
-
-def test_a_leaf_behind_a_detected_leaf_in_its_box_is_a_new_leaf() -> None:
-    depth = np.full((H, W), 1.5)
-    probs = np.zeros((len(pc.CLASSES), H, W))
-    probs[0] = 1.0
-    for (x1, y1, x2, y2), z in (((20, 10, 120, 60), 0.45), ((60, 40, 180, 110), 0.55)):
-        patch = depth[y1:y2, x1:x2]
-        keep = patch > z
-        patch[keep] = z
-        probs[:, y1:y2, x1:x2][:, keep] = 0.0
-        probs[pw.LEAF, y1:y2, x1:x2][keep] = 1.0
-    front = np.array([[20.0, 10.0, 120.0, 60.0]])
-    (box, score), = pw.leaves(probs, depth, front)
-    assert np.allclose(box, [60.0, 40.0, 180.0, 110.0], atol=1.0) and score == pytest.approx(1.0)
-    # the same leaf pixels within the front leaf's depth band: its own (a tilted leaf), nothing new
-    level = np.where(np.isclose(depth, 0.55), 0.47, depth)
-    assert pw.leaves(probs, level, np.array([[20.0, 10.0, 180.0, 110.0]])) == []
-    assert pw.leaves(probs, depth, np.vstack([front, [[60.0, 40.0, 180.0, 110.0]]])) == []
-
-
 def test_refine_occluded_cuts_only_the_fruits_a_detection_hides() -> None:
     _, depth = _scene(0.52)
     raw = {"boxes": np.array([[32.0, 42.0, 69.0, 79.0], [122.0, 42.0, 159.0, 79.0], [110.0, 20.0, 142.0, 100.0]]),

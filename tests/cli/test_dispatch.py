@@ -52,7 +52,7 @@ def test_every_registered_handler_resolves_to_a_callable() -> None:
     found = dict(_handlers(build_parser()))
     assert {"facts", "plan", "check", "explain", "why", "motion", "rules", "schema", "report", "results",
             "campaign", "campaign sweep", "campaign replay", "campaign operating-point", "sim scene", "sim run",
-            "sim view", "bag info", "bag plan",
+            "sim view", "sim pixel-model", "bag info", "bag plan",
             "sgg train", "sgg eval", "sgg predict", "sgg import", "sgg export", "sgg eval-coco",
             "sgg perturb", "sgg seal"} == set(found)
     for command, func in found.items():

@@ -1,4 +1,4 @@
-"""agrilogic.sim.cli: ``sim scene|run|view`` are registered, each naming its handler in
+"""agrilogic.sim.cli: ``sim scene|run|pixel-model|view`` are registered, each naming its handler in
 agrilogic.sim.commands (the handlers themselves: test_commands.py)."""
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     (["sim", "scene", "--seed", "0", "--out", "b"], "cmd_scene"),
     (["sim", "run", "b", "plan.json"], "cmd_run"),
     (["sim", "view", "b"], "cmd_view"),
+    (["sim", "pixel-model", "m.pt"], "cmd_pixel_model"),
 ])
 def test_each_sub_command_names_its_handler(argv: list[str], handler: str) -> None:
     func = _parse(argv).func

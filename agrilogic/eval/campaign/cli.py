@@ -73,6 +73,10 @@ def _add_run_options(p: argparse.ArgumentParser, sweep: bool = False, validation
                             "RGB only; the runs made before this option), geometric (the predicted boxes and the "
                             "rendered depth image) or fused (both, calibrated on validation trials; the "
                             "default); docs/perception.md")
+        g.add_argument("--pixel-objects", default=None, metavar="MODEL",
+                       help="under --perception sgg with depth relations: add the hidden fruits and leaves that a "
+                            "per-pixel classifier finds and the detector missed (MODEL from 'agrilogic sim "
+                            "pixel-model'; perception/pixels, docs/perception.md \"Objects from pixels\")")
     g.add_argument("--out", default=None, metavar="DIR", help="run directory (required)")
     g.add_argument("--bag", action="store_true",
                    help="also write each trial as ROS 2 recordings, DIR/trials/<pair>/bag/<planner>/: the "

@@ -68,7 +68,8 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence,
                         **_second_view(args, perception),
-                        relations=_relations(args, perception), **_loop(args, perception), bag=_bag(args))
+                        relations=_relations(args, perception), **_pixel_objects(args, perception),
+                        **_loop(args, perception), bag=_bag(args))
     return Campaign(args.trials, _planners(args), trial, args.seed)
 
 
@@ -133,6 +134,27 @@ def _relations(args: argparse.Namespace, perception: str) -> str:
         raise InputError("--relations", f"{relations} relations replace a scene-graph model's: give --perception "
                                         f"sgg or sgg:MODEL, got {perception!r}")
     return relations
+
+
+class _PixelOptions(TypedDict):
+    pixel_objects: str | None
+    pixel_objects_sha256: str | None
+
+
+def _pixel_objects(args: argparse.Namespace, perception: str) -> _PixelOptions:
+    """--pixel-objects MODEL (perception/pixels): under sgg with depth relations; the file is loaded once
+    here, so a bad one is one line before any trial runs, and its sha256 is part of the trial definition."""
+    path = getattr(args, "pixel_objects", None)
+    if path is None:
+        return {"pixel_objects": None, "pixel_objects_sha256": None}
+    if _relations(args, perception) == "learned":
+        raise InputError("--pixel-objects", "added objects get their relations from the depth image: give "
+                                            "--perception sgg with --relations geometric or fused (the default)")
+    from perception.pixels.net import load  # imports torch (the perception extra)
+    from perception.shipped import sha256_of
+
+    load(Path(path))
+    return {"pixel_objects": str(path), "pixel_objects_sha256": sha256_of(Path(path))}
 
 
 def _bag(args: argparse.Namespace) -> bool:

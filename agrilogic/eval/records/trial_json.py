@@ -101,6 +101,7 @@ class ConfigJson(TypedDict):
     at_max_pushes: NotRequired[str]  # written only when not "stop"
     aim: NotRequired[str]  # written only when not "none" (agrilogic/sim/aim.py)
     cart: NotRequired[str]  # written only when not "reach" (agrilogic/eval/trial/observe.py)
+    pixel_objects: NotRequired[str]  # the pixel model's path, written only when set (perception/pixels)
     width: NotRequired[int]
     height: NotRequired[int]
     execute: NotRequired[bool]

@@ -28,7 +28,7 @@ import numpy as np
 
 from agrilogic.atomic import write_atomic
 from agrilogic.errors import InputError
-from agrilogic.eval.trial.resources import sgg_predictor
+from agrilogic.eval.trial.resources import pixel_model, sgg_predictor
 from agrilogic.eval.trial.spec import TrialConfig, parse_perception
 from agrilogic.sim.bundle import SimScene
 from agrilogic.sim.ground_truth import GroundTruthGraph
@@ -142,7 +142,8 @@ def perceive_frame(cfg: TrialConfig, seed: int, gt: GroundTruthGraph, depth_m: n
             from perception.relations.scene import predict_scene  # imports torch (the perception extra)
 
             view = DepthView.from_camera(depth_m, gt["camera"])
-            raw = predict_scene(predictor, image_path, str(gt["scene_id"]), cfg.relations, view)
+            pixels = pixel_model(cfg.pixel_objects) if cfg.pixel_objects is not None else None
+            raw = predict_scene(predictor, image_path, str(gt["scene_id"]), cfg.relations, view, pixels)
         raw.pop("depth_image", None)
     return ground_perceived(raw, gt, depth_m, by_id=kind == "noise")
 

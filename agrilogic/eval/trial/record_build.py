@@ -123,6 +123,8 @@ def config_json(pspec: PlannerSpec, cfg: TrialConfig, spec: TrialSpec, arms: Arm
         out["aim"] = cfg.aim
     if cfg.cart != "reach":
         out["cart"] = cfg.cart
+    if cfg.pixel_objects is not None:
+        out["pixel_objects"] = cfg.pixel_objects
     out["tool_tilts_deg"] = None if arms is None else list(arms.gate.config.tool_tilts_deg)
     out["variant"] = variant
     return out

@@ -10,7 +10,8 @@ import sys
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from agrilogic.eval.trial.spec import TrialConfig, resolve_checkpoint
 from agrilogic.gates import AdmissionConfig
@@ -18,6 +19,9 @@ from agrilogic.planners.llm import LLMOptions, make_backend
 from agrilogic.sim.robot_plan import Arms, load_arms
 from agrilogic.solver.ruleset import RuleSet
 from agrilogic.verify import Verifier
+
+if TYPE_CHECKING:
+    from torch import nn
 
 # ---------------------------------------------------------------------------------------------
 # Per-process caches: robot model, rules, language model, scene-graph model
@@ -76,6 +80,17 @@ def sgg_predictor(checkpoint: str, gates: Mapping[str, Any]) -> Any:
         return Predictor(model, AdmissionConfig(gates["tau_det"], gates["k_rel"]), name=path.name)
 
     return _cached(("sgg", checkpoint, tuple(sorted(gates.items()))), make)
+
+
+def pixel_model(path: str) -> nn.Module:
+    """The pixel classifier of ``--pixel-objects`` (perception/pixels/net.py), loaded once per process."""
+    def make() -> nn.Module:
+        from perception.pixels.net import load  # imports torch (the perception extra)
+
+        return load(Path(path))
+
+    made: nn.Module = _cached(("pixels", path), make)
+    return made
 
 
 # ---------------------------------------------------------------------------------------------

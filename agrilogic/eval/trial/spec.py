@@ -77,6 +77,8 @@ class TrialConfig:
     cart: str = "reach"  # reach | push: also park the cart where the reference push ranks better (observe.py)
     tool_tilts_deg: tuple[float, ...] | None = None  # None: the gate's default (motion/tilt.py)
     relations: str = "learned"  # learned | geometric | fused, under sgg (perception/relations)
+    pixel_objects: str | None = None  # under sgg: a pixel model whose hidden objects are added (perception/pixels)
+    pixel_objects_sha256: str | None = None  # that file's sha256: another file is another campaign
     loop: str = "single"  # single (the paper's) | closed: a look after every push (agrilogic/sim/push_loop.py)
     max_pushes: int = 3  # closed loop: the most pushes in a trial (push_loop.DEFAULT_MAX_PUSHES)
     at_max_pushes: str = "stop"  # closed loop, no push left, view not clear: stop | approach | withdraw (push_loop.py)
@@ -98,6 +100,8 @@ class TrialConfig:
         del out["bag"]  # where the trial is also written, not what it is: no part of the campaign's definition
         if self.relations == "learned":  # runs from before the option define their trials as before
             del out["relations"]
+        if self.pixel_objects is None:  # likewise runs from before --pixel-objects
+            del out["pixel_objects"], out["pixel_objects_sha256"]
         if not self.second_view:  # likewise runs from before --second-view
             del out["second_view"]
         if self.second_view_when == "withheld":  # likewise runs from before --second-view always

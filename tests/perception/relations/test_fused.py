@@ -52,6 +52,21 @@ def test_fused_does_not_invent_it_when_the_leaf_is_behind() -> None:
     assert (0, "occluded", 1) not in _relations(apply_source(pred, "fused", view, tau_det=0.5))
 
 
+def test_a_pair_the_head_never_scored_takes_the_geometric_relation() -> None:
+    pred, view = _missed_occlusion()
+    added = Prediction("s", pred.boxes, pred.labels, pred.scores, np.zeros((0, 2)), np.zeros((0, len(PRED))),
+                       pred.colour_scores)  # both detections added after the head ran (--pixel-objects)
+    got = _relations(apply_source(added, "fused", view, tau_det=0.5))
+    assert got == _relations(apply_source(added, "geometric", view, tau_det=0.5))
+    assert (0, "occluded", 1) in got  # not read as a head sure of "no relation"
+    one = Prediction("s", pred.boxes, pred.labels, pred.scores, pred.rel_pairs[:1], pred.rel_scores[:1],
+                     pred.colour_scores)  # the head scored <fruit, leaf> only
+    mixed = apply_source(one, "fused", view, tau_det=0.5)
+    both = apply_source(pred, "fused", view, tau_det=0.5)
+    assert {r for r in _relations(mixed) if r[0] == 0} == {r for r in _relations(both) if r[0] == 0}
+    assert (1, "in_front_of", 0) in _relations(mixed)  # the unscored pair: geometry's
+
+
 def test_learned_is_returned_unchanged_and_geometric_ignores_the_head() -> None:
     pred, view = _missed_occlusion()
     assert apply_source(pred, "learned", None, tau_det=0.5) is pred
