@@ -73,7 +73,7 @@ def cmd_pixel_model(args: argparse.Namespace) -> int:
         raise InputError("--steps", f"must be at least 1, got {args.steps}")
     out = Path(args.out)
     if out.is_dir():
-        raise InputError("--out", f"{out} is a folder; give the model file to write")
+        raise InputError("MODEL", f"{out} is a folder; give the model file to write")
     _headless()
     t0 = time.perf_counter()
     shown = list(frames(first, last, args.width, args.height, log=print))

@@ -70,6 +70,9 @@ def test_sim_pixel_model_refuses_bad_arguments_in_one_line(tmp_path: Path) -> No
         bad = _run("sim", "pixel-model", str(tmp_path / "m.pt"), *argv)
         assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
     assert not (tmp_path / "m.pt").exists()
+    folder = _run("sim", "pixel-model", str(tmp_path), "--steps", "1")
+    assert folder.returncode == 2 and folder.stderr.strip() == f"agrilogic: error: MODEL: {tmp_path} is a folder; " \
+                                                               "give the model file to write"
 
 
 def test_sgg_predict_and_a_campaign_add_the_pixel_objects(tmp_path: Path, pixel_model: Path) -> None:
