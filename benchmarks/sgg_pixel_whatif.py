@@ -48,8 +48,11 @@ import numpy as np
 from pixel_classes import FRUIT, class_probs, load_net, render, score, train
 
 from perception.boxes import iou_matrix
+from perception.graph import default_vocab
 from perception.pixels.net import LEAF
-from perception.pixels.objects import _box_slice, explained, hidden_fruits, hidden_leaves
+from perception.pixels.objects import box_slice, explained, hidden_fruits, hidden_leaves, parts
+from perception.relations.depth import DepthView
+from perception.relations.geometric import holds, relation_evidence
 
 #: pixel colour class -> index in the model's colour vocabulary (red, green, yellow)
 TO_VOCAB = {0: 0, 1: 2, 2: 1}
@@ -61,35 +64,18 @@ def fragments(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx: flo
               same_m: float = 0.02) -> list[tuple[list[float], float, int]]:
     """New fruits (box, mean fruit probability, colour class 0-2) from the fruit pixels that the
     detected fruit boxes ``found`` do not explain (module docstring)."""
-    from scipy import ndimage
-
     z = np.asarray(depth_m, dtype=np.float64)
     p_fruit = probs[list(FRUIT)].sum(axis=0)
     fruit = (p_fruit > 0.5) & (z > 0)
     found = np.asarray(found, dtype=np.float64).reshape(-1, 4)
     free = fruit & ~explained(fruit, z, found, fx)
-    edge = np.zeros_like(free)
-    dx, dy = np.abs(np.diff(z, axis=1)) > jump_m, np.abs(np.diff(z, axis=0)) > jump_m
-    edge[:, 1:] |= dx
-    edge[:, :-1] |= dx
-    edge[1:] |= dy
-    edge[:-1] |= dy
     depth_of = []
     for b in found:
-        sl = _box_slice(b, z.shape)
+        sl = box_slice(b, z.shape)
         v = z[sl][fruit[sl]]
         depth_of.append(float(np.median(v)) if len(v) else -1.0)
-    labels, _ = ndimage.label(free & ~edge)
     out = []
-    for k, sl in enumerate(ndimage.find_objects(labels), 1):
-        if sl is None:
-            continue
-        part = labels[sl] == k
-        if int(part.sum()) < min_px:
-            continue
-        rows, cols = np.nonzero(part)
-        box = np.array([sl[1].start + cols.min(), sl[0].start + rows.min(),
-                        sl[1].start + cols.max() + 1, sl[0].start + rows.max() + 1], dtype=np.float64)
+    for box, sl, part in parts(free, z, min_px, jump_m):
         if len(found) and iou_matrix(box, found).max() >= new_iou:
             continue
         z_part = float(np.median(z[sl][part]))
@@ -105,7 +91,7 @@ def fragments(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx: flo
 
 def visible_box(box: np.ndarray, fruit: np.ndarray, depth_m: np.ndarray) -> list[float] | None:
     """``box`` cut to its fruit pixels at its depth (module docstring); None with fewer than 4."""
-    sl = _box_slice(np.asarray(box, dtype=np.float64), depth_m.shape)
+    sl = box_slice(np.asarray(box, dtype=np.float64), depth_m.shape)
     z = depth_m[sl]
     mine = fruit[sl] & (z > 0)
     if int(mine.sum()) < 4:
@@ -116,17 +102,12 @@ def visible_box(box: np.ndarray, fruit: np.ndarray, depth_m: np.ndarray) -> list
     return [float(sl[1].start + cols.min()), float(sl[0].start + rows.min()),
             float(sl[1].start + cols.max() + 1), float(sl[0].start + rows.max() + 1)]
 
-def occluded_fruits(raw: dict[str, np.ndarray], depth_m: np.ndarray, fx: float, tau_det: float) -> set[int]:
+def occluded_fruits(raw: dict[str, np.ndarray], view: DepthView, tau_det: float) -> set[int]:
     """The detections that are fruits the geometric source finds occluded by another detection."""
-    from perception.graph import default_vocab
-    from perception.relations.depth import DepthView
-    from perception.relations.geometric import relation_evidence
-
     classes = [default_vocab().classes[int(c)] for c in raw["labels"]]
-    h, w = depth_m.shape
-    view = DepthView(depth_m, fx, fx, (w - 1) / 2, (h - 1) / 2)
-    share = np.asarray(relation_evidence(raw["boxes"], classes, view, raw["scores"] >= tau_det).share)
-    return {i for i, c in enumerate(classes) if c == "fruit" and (share[i] >= 0.1).any()}
+    ev = relation_evidence(raw["boxes"], classes, view, raw["scores"] >= tau_det)
+    occluded = holds(ev, ("occluded",))[:, :, 0].any(axis=1)
+    return {i for i, c in enumerate(classes) if c == "fruit" and occluded[i]}
 
 
 def apply(mode: str, data: Path, out: Path, model_path: Path, tau_det: float = 0.5) -> int:
@@ -141,7 +122,8 @@ def apply(mode: str, data: Path, out: Path, model_path: Path, tau_det: float = 0
         with np.load(folder / "raw.npz") as z:
             raw: dict[str, np.ndarray] = {str(k): np.array(z[k]) for k in z.files}
         depth = np.load(folder / "depth.npy").astype(np.float64)
-        fx = float(json.loads((folder / "gt.json").read_text(encoding="utf-8"))["camera"]["fx"])
+        camera = json.loads((folder / "gt.json").read_text(encoding="utf-8"))["camera"]
+        fx = float(camera["fx"])
         probs = class_probs(net, np.asarray(Image.open(folder / "rgb.png").convert("RGB")), depth, fx)
         is_fruit = (raw["labels"] == 0) & (raw["scores"] >= tau_det)
         if mode in ("leaves", "objects"):
@@ -174,7 +156,7 @@ def apply(mode: str, data: Path, out: Path, model_path: Path, tau_det: float = 0
             fruit = probs[list(FRUIT)].sum(axis=0) > 0.5
             cut = np.flatnonzero(is_fruit)
             if mode == "refine-occluded":
-                hidden = occluded_fruits(raw, depth, fx, tau_det)
+                hidden = occluded_fruits(raw, DepthView.from_camera(depth, camera), tau_det)
                 cut = [d for d in cut if int(d) in hidden]
             for d in cut:
                 box = visible_box(raw["boxes"][d], fruit, depth)

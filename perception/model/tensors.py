@@ -18,7 +18,12 @@ def load_image(path: str | Path) -> torch.Tensor:
     Raises:
         InputError: the file is missing, not an image, or larger than :mod:`perception.image_io`'s bounds.
     """
-    arr = read_rgb(Path(path)).astype(np.float32) / 255.0
+    return image_tensor(read_rgb(Path(path)))
+
+
+def image_tensor(rgb: np.ndarray) -> torch.Tensor:
+    """An (H, W, 3) uint8 RGB array as the float tensor (3, H, W) in [0, 1] the model takes."""
+    arr = np.asarray(rgb).astype(np.float32) / 255.0
     return torch.from_numpy(arr).permute(2, 0, 1).contiguous()
 
 

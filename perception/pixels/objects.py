@@ -49,7 +49,7 @@ class Added:
         return {"fruits": self.fruits, "leaves": self.leaves}
 
 
-def _box_slice(box: np.ndarray, shape: tuple[int, ...]) -> tuple[slice, slice]:
+def box_slice(box: np.ndarray, shape: tuple[int, ...]) -> tuple[slice, slice]:
     c1, r1 = max(0, int(np.floor(box[0]))), max(0, int(np.floor(box[1])))
     c2, r2 = min(shape[1], int(np.ceil(box[2]))), min(shape[0], int(np.ceil(box[3])))
     return slice(r1, max(r1, r2)), slice(c1, max(c1, c2))
@@ -65,11 +65,13 @@ def _edges(z: np.ndarray, jump_m: float) -> np.ndarray:
     return edge
 
 
-def _parts(free: np.ndarray, z: np.ndarray, min_px: int) -> list[tuple[np.ndarray, tuple[slice, slice], np.ndarray]]:
-    """(pixel box, slice, mask in the slice) of every connected part of ``free`` split at depth jumps."""
+def parts(free: np.ndarray, z: np.ndarray, min_px: int,
+          jump_m: float = JUMP_M) -> list[tuple[np.ndarray, tuple[slice, slice], np.ndarray]]:
+    """(pixel box, slice, mask in the slice) of every connected part of ``free`` of at least
+    ``min_px`` pixels, split where the depth ``z`` jumps by more than ``jump_m``."""
     from scipy import ndimage
 
-    labels, _ = ndimage.label(free & ~_edges(z, JUMP_M))
+    labels, _ = ndimage.label(free & ~_edges(z, jump_m))
     out = []
     for k, sl in enumerate(ndimage.find_objects(labels), 1):
         if sl is None:
@@ -92,7 +94,7 @@ def explained(fruit: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx_px: 
     for x1, y1, x2, y2 in np.asarray(found, dtype=np.float64).reshape(-1, 4):
         cx, cy = (x1 + x2) / 2, (y1 + y2) / 2
         rx, ry = (x2 - x1) / 2 * grow + pad_px, (y2 - y1) / 2 * grow + pad_px
-        sl = _box_slice(np.array([cx - rx, cy - ry, cx + rx + 1, cy + ry + 1]), (h, w))
+        sl = box_slice(np.array([cx - rx, cy - ry, cx + rx + 1, cy + ry + 1]), (h, w))
         yy, xx = np.mgrid[sl]
         ellipse = ((xx - cx) / max(rx, 1.0)) ** 2 + ((yy - cy) / max(ry, 1.0)) ** 2 <= 1.0
         z = depth_m[sl]
@@ -135,13 +137,13 @@ def hidden_fruits(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, fx_
     free = fruit & ~explained(fruit, z, found, fx_px)
     groups: list[_Group] = []
     for d, b in enumerate(found):
-        sl = _box_slice(b, z.shape)
+        sl = box_slice(b, z.shape)
         v = z[sl][fruit[sl]]
         if len(v):
             groups.append(_Group(b.copy(), float(np.median(v)), 0, 0.0, np.zeros(len(FRUIT)), d))
-    parts = [(int(part.sum()), box, float(np.median(z[sl][part])), float(p_fruit[sl][part].sum()),
-              np.array([probs[c][sl][part].sum() for c in FRUIT])) for box, sl, part in _parts(free, z, part_px)]
-    for n, box, zp, ps, colour in sorted(parts, key=lambda t: -t[0]):
+    pieces = [(int(part.sum()), box, float(np.median(z[sl][part])), float(p_fruit[sl][part].sum()),
+              np.array([probs[c][sl][part].sum() for c in FRUIT])) for box, sl, part in parts(free, z, part_px)]
+    for n, box, zp, ps, colour in sorted(pieces, key=lambda t: -t[0]):
         best: tuple[_Group, np.ndarray] | None = None
         best_area = np.inf
         for g in groups:
@@ -179,7 +181,7 @@ def hidden_leaves(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, min
     found = np.asarray(found, dtype=np.float64).reshape(-1, 4)
     free = leaf.copy()
     for b in found:
-        sl = _box_slice(b, z.shape)
+        sl = box_slice(b, z.shape)
         mine = leaf[sl]
         if not mine.any():
             continue
@@ -187,7 +189,7 @@ def hidden_leaves(probs: np.ndarray, depth_m: np.ndarray, found: np.ndarray, min
         lo, hi = float(np.percentile(v, 5)) - 0.01, float(np.median(v)) + band_m
         free[sl] &= ~(mine & (z[sl] >= lo) & (z[sl] <= hi))
     out = []
-    for box, sl, part in _parts(free, z, min_px):
+    for box, sl, part in parts(free, z, min_px):
         if len(found) and iou_matrix(box, found).max() >= new_iou:
             continue
         out.append(([float(v) for v in box], float(probs[LEAF][sl][part].mean())))

@@ -16,8 +16,9 @@ from agrilogic.gates import admit
 from agrilogic.ontology import Ontology
 from agrilogic.scene import scene_from_json
 from perception.graph import default_vocab, scene_json
+from perception.image_io import read_rgb
 from perception.model.predict import Predictor, as_prediction
-from perception.model.tensors import load_image
+from perception.model.tensors import image_tensor
 from perception.relations.depth import DepthView
 from perception.relations.source import DEFAULT_SOURCE, apply_source, check_source
 
@@ -45,19 +46,19 @@ def predict_scene(predictor: Predictor, image_path: str | Path, scene_id: str | 
         return predictor.scene(image_path, scene_id=scene_id)
     assert view is not None
     path = Path(image_path)
-    image = load_image(path)
+    rgb = read_rgb(path)
+    image = image_tensor(rgb)
     hw = (int(image.shape[-2]), int(image.shape[-1]))
     pred = as_prediction(predictor.raw(image, "sgdet", gated=True), scene_id or path.stem)
     added = None
     if pixels is not None:
-        from perception.image_io import read_rgb
         from perception.pixels.net import class_probs
         from perception.pixels.objects import add_pixel_objects
 
         if hw != view.shape:
             raise InputError("--depth", f"the depth image is {view.shape[1]}x{view.shape[0]}, the RGB image "
                                         f"{hw[1]}x{hw[0]}: they must be aligned")
-        probs = class_probs(pixels, read_rgb(path), view.depth_m, view.fx)
+        probs = class_probs(pixels, rgb, view.depth_m, view.fx)
         pred, added = add_pixel_objects(pred, probs, view.depth_m, view.fx, predictor.gates.tau_det)
     pred = apply_source(pred, relations, view, predictor.gates.tau_det, image_hw=hw)
     raw = scene_json(pred, default_vocab(), image=str(path))

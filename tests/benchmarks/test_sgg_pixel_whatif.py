@@ -13,6 +13,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 import pixel_classes as pc  # noqa: E402
 import sgg_pixel_whatif as pw  # noqa: E402
 
+from perception.relations.depth import DepthView  # noqa: E402
+
 FX = 462.87
 H, W = 120, 200
 
@@ -73,9 +75,10 @@ def test_refine_occluded_cuts_only_the_fruits_a_detection_hides() -> None:
     _, depth = _scene(0.52)
     raw = {"boxes": np.array([[32.0, 42.0, 69.0, 79.0], [122.0, 42.0, 159.0, 79.0], [110.0, 20.0, 142.0, 100.0]]),
            "labels": np.array([0, 0, 1]), "scores": np.array([0.9, 0.9, 0.9])}
-    assert pw.occluded_fruits(raw, depth, FX, 0.5) == {1}  # the fruit half behind the leaf, not the plain one
+    view = DepthView(depth, FX, FX, (W - 1) / 2, (H - 1) / 2)
+    assert pw.occluded_fruits(raw, view, 0.5) == {1}  # the fruit half behind the leaf, not the plain one
     raw["scores"] = np.array([0.9, 0.9, 0.1])  # the leaf below tau_det hides nothing
-    assert pw.occluded_fruits(raw, depth, FX, 0.5) == set()
+    assert pw.occluded_fruits(raw, view, 0.5) == set()
 
 
 def test_the_visible_box_leaves_out_the_leaf_in_front() -> None:

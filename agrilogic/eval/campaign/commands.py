@@ -61,6 +61,7 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
         raise InputError("--out", "give the run directory, e.g. --out runs/NAME")
     perception = perception or args.perception
     tau_det = args.tau_det if args.tau_det is not None else default_tau_det(perception)
+    relations = _relations(args, perception)
     trial = TrialConfig(perception=perception, mix=args.mix, width=args.width,
                         height=args.height, arms=args.arms, robot=args.robot, execute=not args.no_execute,
                         push_direction=push_direction_for(str(getattr(args, "loop", "single")), args.push_direction),
@@ -68,7 +69,7 @@ def campaign_from_args(args: argparse.Namespace, perception: str | None = None) 
                         tau_det=tau_det, k_rel=args.k_rel, constants=tuple(args.const),
                         rules=tuple(args.rules), confidence=args.confidence,
                         **_second_view(args, perception),
-                        relations=_relations(args, perception), **_pixel_objects(args, perception),
+                        relations=relations, **_pixel_objects(args, relations),
                         **_loop(args, perception), bag=_bag(args))
     return Campaign(args.trials, _planners(args), trial, args.seed)
 
@@ -141,13 +142,14 @@ class _PixelOptions(TypedDict):
     pixel_objects_sha256: str | None
 
 
-def _pixel_objects(args: argparse.Namespace, perception: str) -> _PixelOptions:
-    """--pixel-objects MODEL (perception/pixels): under sgg with depth relations; the file is loaded once
-    here, so a bad one is one line before any trial runs, and its sha256 is part of the trial definition."""
+def _pixel_objects(args: argparse.Namespace, relations: str) -> _PixelOptions:
+    """--pixel-objects MODEL (perception/pixels): under sgg with depth relations (``relations``, from
+    :func:`_relations`); the file is loaded once here, so a bad one is one line before any trial runs,
+    and its sha256 is part of the trial definition."""
     path = getattr(args, "pixel_objects", None)
     if path is None:
         return {"pixel_objects": None, "pixel_objects_sha256": None}
-    if _relations(args, perception) == "learned":
+    if relations == "learned":
         raise InputError("--pixel-objects", "added objects get their relations from the depth image: give "
                                             "--perception sgg with --relations geometric or fused (the default)")
     from perception.pixels.net import load  # imports torch (the perception extra)

@@ -6,19 +6,19 @@ in the same process, docs/perception.md)."""
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 from agrilogic.errors import InputError
-from agrilogic.eval.campaign.cli import add_campaign_parser
-from agrilogic.eval.campaign.commands import campaign_from_args
 from agrilogic.eval.trial.spec import TrialConfig
+
+TrialFromArgs = Callable[..., TrialConfig]  # the trial_from_args fixture (conftest.py)
 
 ENV = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"), "OMP_NUM_THREADS": "1"}
 
@@ -28,28 +28,22 @@ def _run(*argv: str) -> subprocess.CompletedProcess[str]:
                           timeout=900, check=False)
 
 
-def _campaign(tmp_path: Path, *argv: str) -> TrialConfig:
-    parser = argparse.ArgumentParser(prog="agrilogic")
-    add_campaign_parser(parser.add_subparsers(dest="command"))
-    return campaign_from_args(parser.parse_args(["campaign", "--out", str(tmp_path / "c"), *argv])).trial
-
-
-def test_without_the_option_a_trial_is_defined_as_before(tmp_path: Path) -> None:
-    trial = _campaign(tmp_path, "--perception", "sgg")
+def test_without_the_option_a_trial_is_defined_as_before(trial_from_args: TrialFromArgs) -> None:
+    trial = trial_from_args("--perception", "sgg")
     assert trial.pixel_objects is None and "pixel_objects" not in trial.to_json()
 
 
-def test_the_option_needs_depth_relations_and_a_pixel_model(tmp_path: Path) -> None:
+def test_the_option_needs_depth_relations_and_a_pixel_model(tmp_path: Path, trial_from_args: TrialFromArgs) -> None:
     with pytest.raises(InputError, match="--pixel-objects"):
-        _campaign(tmp_path, "--perception", "gt", "--pixel-objects", "m.pt")
+        trial_from_args("--perception", "gt", "--pixel-objects", "m.pt")
     with pytest.raises(InputError, match="--pixel-objects"):
-        _campaign(tmp_path, "--perception", "sgg", "--relations", "learned", "--pixel-objects", "m.pt")
+        trial_from_args("--perception", "sgg", "--relations", "learned", "--pixel-objects", "m.pt")
     pytest.importorskip("torch")
     with pytest.raises(InputError, match="no such pixel model file"):
-        _campaign(tmp_path, "--perception", "sgg", "--pixel-objects", str(tmp_path / "none.pt"))
+        trial_from_args("--perception", "sgg", "--pixel-objects", str(tmp_path / "none.pt"))
     (tmp_path / "x.pt").write_text("{}")
     with pytest.raises(InputError, match="not a pixel model file"):
-        _campaign(tmp_path, "--perception", "sgg", "--pixel-objects", str(tmp_path / "x.pt"))
+        trial_from_args("--perception", "sgg", "--pixel-objects", str(tmp_path / "x.pt"))
 
 
 @pytest.fixture(scope="module")
